@@ -1,0 +1,155 @@
+#include "image.h"
+
+#include <string.h>
+
+#include "alloc.h"
+
+struct vox_image *vox_image_new(uint32_t w, uint32_t h, enum vox_mode mode)
+{
+	struct vox_image *img;
+	size_t n;
+
+	if (!w || !h || w > VOX_IMAGE_MAX || h > VOX_IMAGE_MAX ||
+	    (unsigned)mode >= VOX_MODE_COUNT) {
+		errno = EINVAL;
+		return NULL;
+	}
+	n = (size_t)w * h;
+	img = vox_calloc(1, sizeof(*img));
+	if (!img)
+		return NULL;
+	img->w = w;
+	img->h = h;
+	img->mode = mode;
+	img->mask = vox_calloc(n, 1);
+	if (!img->mask)
+		goto err_free_img;
+	if (mode == VOX_MODE_INTEGRATE) {
+		img->count = vox_calloc(n, sizeof(*img->count));
+		if (!img->count)
+			goto err_free_mask;
+	} else {
+		img->val = vox_calloc(n, 1);
+		if (!img->val)
+			goto err_free_mask;
+	}
+	return img;
+
+err_free_mask:
+	vox_free(img->mask);
+err_free_img:
+	vox_free(img);
+	errno = ENOMEM;
+	return NULL;
+}
+
+void vox_image_free(struct vox_image *img)
+{
+	if (!img)
+		return;
+	vox_free(img->val);
+	vox_free(img->mask);
+	vox_free(img->count);
+	vox_free(img);
+}
+
+void vox_image_clear(struct vox_image *img, uint32_t z0, uint32_t z1)
+{
+	size_t n = (size_t)img->w * img->h;
+
+	memset(img->mask, 0, n);
+	if (img->val)
+		memset(img->val, 0, n);
+	if (img->count)
+		memset(img->count, 0, n * sizeof(*img->count));
+	img->z0 = z0;
+	img->z1 = z1;
+}
+
+/* Pixels of @near win over @far where @near covers them. */
+static void image_overwrite(uint8_t *val, uint8_t *mask, const uint8_t *nval,
+			    const uint8_t *nmask, size_t n)
+{
+	for (size_t i = 0; i < n; i++) {
+		if (nmask[i]) {
+			val[i] = nval[i];
+			mask[i] = 1;
+		}
+	}
+}
+
+int vox_image_combine(struct vox_image *acc, const struct vox_image *other,
+		      const struct vox_view *view, struct vox_err *err)
+{
+	size_t n = (size_t)acc->w * acc->h;
+	bool other_after, other_empty = other->z0 == other->z1;
+
+	if (acc->w != other->w || acc->h != other->h || acc->mode != other->mode)
+		return vox_err_set(err, -EINVAL,
+				   "partial images differ: %ux%u %s vs %ux%u %s",
+				   acc->w, acc->h, vox_mode_name(acc->mode),
+				   other->w, other->h, vox_mode_name(other->mode));
+	if (other_empty)
+		return 0;
+	if (acc->z0 == acc->z1) {
+		other_after = true; /* acc holds nothing: take other whole */
+	} else if (acc->z1 == other->z0) {
+		other_after = vox_view_forward(view, 2); /* other has higher z */
+	} else if (other->z1 == acc->z0) {
+		other_after = !vox_view_forward(view, 2);
+	} else {
+		return vox_err_set(err, -EINVAL,
+				   "partial images cover slices [%u,%u) and [%u,%u): not adjacent",
+				   acc->z0, acc->z1, other->z0, other->z1);
+	}
+
+	switch (acc->mode) {
+	case VOX_MODE_INTEGRATE:
+		for (size_t i = 0; i < n; i++) {
+			acc->count[i] += other->count[i];
+			acc->mask[i] |= other->mask[i];
+		}
+		break;
+	case VOX_MODE_MIP:
+		for (size_t i = 0; i < n; i++) {
+			if (other->mask[i] && (!acc->mask[i] || other->val[i] > acc->val[i]))
+				acc->val[i] = other->val[i];
+			acc->mask[i] |= other->mask[i];
+		}
+		break;
+	default:
+		if (other_after) {
+			image_overwrite(acc->val, acc->mask, other->val, other->mask, n);
+		} else {
+			/* acc is nearer: fill only where acc has nothing */
+			for (size_t i = 0; i < n; i++) {
+				if (!acc->mask[i] && other->mask[i]) {
+					acc->val[i] = other->val[i];
+					acc->mask[i] = 1;
+				}
+			}
+		}
+		break;
+	}
+	if (acc->z0 == acc->z1) {
+		acc->z0 = other->z0;
+		acc->z1 = other->z1;
+	} else {
+		acc->z0 = acc->z0 < other->z0 ? acc->z0 : other->z0;
+		acc->z1 = acc->z1 > other->z1 ? acc->z1 : other->z1;
+	}
+	return 0;
+}
+
+void vox_image_final(const struct vox_image *img, uint8_t *out)
+{
+	size_t n = (size_t)img->w * img->h;
+
+	if (img->mode == VOX_MODE_INTEGRATE) {
+		for (size_t i = 0; i < n; i++)
+			out[i] = img->count[i] > 255 ? 255 : (uint8_t)img->count[i];
+		return;
+	}
+	for (size_t i = 0; i < n; i++)
+		out[i] = img->mask[i] ? img->val[i] : 0;
+}

@@ -1,0 +1,68 @@
+/*
+ * image.h - partial images and the compositing contract (the merger's core).
+ *
+ * A partial image is what a renderer produces for a contiguous range of
+ * slices [z0, z1): per pixel a coverage flag (some voxel passed the tests
+ * and landed there) and a value, or for integrate a 32-bit count.  A value
+ * of 0 is not "no voxel" (depth shading of the farthest layer is 0, layer
+ * view of slice 0 is 0), hence the mask.
+ *
+ * Two partial images of adjacent slice ranges combine into one covering
+ * the union:
+ *   view, shade, layer: the nearer range wins where it covers a pixel; the
+ *                       nearer range is the one the renderer walks later
+ *                       (vox_view_forward(view, 2)), exactly as painting
+ *                       the slabs back to front in one pass would
+ *   mip:                maximum where both cover
+ *   integrate:          sum of counts (clipped to 255 only by vox_image_final)
+ * This is exact (byte-identical to an unsplit render) because slabs are
+ * separated by planes of constant z and every node uses the same integer
+ * positions (geometry.h).
+ */
+#ifndef VOX_IMAGE_H
+#define VOX_IMAGE_H
+
+#include <stdint.h>
+
+#include "error.h"
+#include "geometry.h"
+
+struct vox_image {
+	uint32_t w, h;
+	enum vox_mode mode;
+	uint32_t z0, z1;     /* slices covered, half-open; z0 == z1: nothing yet */
+	uint8_t *val;        /* w*h values (all modes but integrate) */
+	uint8_t *mask;       /* w*h coverage, 0 or 1 */
+	uint32_t *count;     /* w*h counts (integrate only, else NULL) */
+};
+
+/*
+ * New empty partial image (nothing covered).  Returns NULL with errno
+ * EINVAL (size 0 or above VOX_IMAGE_MAX, bad mode) or ENOMEM.  Caller frees
+ * with vox_image_free().
+ */
+struct vox_image *vox_image_new(uint32_t w, uint32_t h, enum vox_mode mode);
+
+/* Free @img; NULL is a no-op. */
+void vox_image_free(struct vox_image *img);
+
+/* Reset to nothing covered over slices [z0, z1). */
+void vox_image_clear(struct vox_image *img, uint32_t z0, uint32_t z1);
+
+/*
+ * Composite @other into @acc.  Both must have the same size and mode and
+ * cover adjacent slice ranges (acc->z1 == other->z0 or other->z1 ==
+ * acc->z0; an empty range is adjacent to anything).  Afterwards @acc covers
+ * the union.  Returns 0, or -EINVAL with a message if the images do not fit
+ * together.
+ */
+int vox_image_combine(struct vox_image *acc, const struct vox_image *other,
+		      const struct vox_view *view, struct vox_err *err);
+
+/*
+ * The final 8-bit picture: uncovered pixels 0, integrate counts clipped to
+ * 255.  @out holds w*h bytes.
+ */
+void vox_image_final(const struct vox_image *img, uint8_t *out);
+
+#endif

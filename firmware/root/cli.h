@@ -1,0 +1,55 @@
+/*
+ * cli.h - voxrender's command line: parse into a job, run the job.
+ *
+ * Kept out of main() so tests can parse and run jobs in-process.  This is a
+ * front end: vox_cli_run() writes the "WxH" line of --raw to @out, nothing
+ * else; errors and warnings come back in @err for main() to print.
+ */
+#ifndef VOX_CLI_H
+#define VOX_CLI_H
+
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "common/error.h"
+#include "common/geometry.h"
+
+struct vox_cli {
+	const char *input;       /* volume spec (volume.h) */
+	const char *output;      /* -o */
+	enum vox_mode mode;
+	double rot[3];           /* degrees about x, y, z */
+	unsigned threshold;      /* 0..255 */
+	uint32_t zcut;
+	bool have_voi;
+	struct vox_voi voi;
+	uint32_t slabs;          /* 1 = unsplit */
+	uint32_t size;           /* 0 = the volume's ID */
+	const char *lut;         /* "0".."3" or a LUT file; NULL = grey */
+	bool raw;                /* bare 8-bit pixels, "WxH" on @out */
+	uint32_t frames;         /* 1 = a single image */
+	double step[3];          /* degrees added per frame */
+	bool skip_empty;         /* false with --no-skip */
+	bool help, version;
+};
+
+/* Usage text for --help. */
+extern const char vox_cli_usage[];
+
+/*
+ * Parse argv into @cli (defaults first).  Returns 0, or -EINVAL with a
+ * message naming the bad option or value.  Re-entrant (resets getopt).
+ */
+int vox_cli_parse(int argc, char **argv, struct vox_cli *cli, struct vox_err *err);
+
+/*
+ * Load the input, render every frame and write it.  Returns 0 or a
+ * negative errno with a message (bad input names the file or option).
+ */
+int vox_cli_run(const struct vox_cli *cli, FILE *out, struct vox_err *err);
+
+/* Output file name of frame @k: OUT itself for one frame, else BASE-kkkk.EXT. */
+int vox_cli_frame_path(const struct vox_cli *cli, uint32_t k, char *buf, size_t len);
+
+#endif

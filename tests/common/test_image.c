@@ -1,0 +1,163 @@
+/* Tests for firmware/common/image.c: the compositing contract. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <string.h>
+
+#include "common/alloc.h"
+#include "common/image.h"
+
+/* A view whose z axis goes away from the viewer (slice 0 nearest) or towards it. */
+static struct vox_view view_z(bool slice0_near)
+{
+	struct vox_view v;
+
+	assert_int_equal(vox_view_init(&v, 4, 4, 4, 0, slice0_near ? 0 : 180, 0, 0, NULL), 0);
+	assert_true(vox_view_forward(&v, 2) == !slice0_near);
+	return v;
+}
+
+static struct vox_image *part(enum vox_mode mode, uint32_t z0, uint32_t z1,
+			      const int covered[4], const uint8_t val[4])
+{
+	struct vox_image *img = vox_image_new(2, 2, mode);
+
+	assert_non_null(img);
+	vox_image_clear(img, z0, z1);
+	for (int i = 0; i < 4; i++) {
+		img->mask[i] = (uint8_t)(covered[i] != 0);
+		if (img->count)
+			img->count[i] = covered[i] ? (uint32_t)covered[i] : 0;
+		else
+			img->val[i] = val[i];
+	}
+	return img;
+}
+
+static void test_nearer_slab_wins_where_it_covers(void **state)
+{
+	const int cov_a[4] = { 1, 1, 0, 0 }, cov_b[4] = { 1, 0, 1, 0 };
+	const uint8_t val_a[4] = { 0, 7, 0, 0 }, val_b[4] = { 9, 0, 5, 0 };
+	uint8_t out[4];
+	(void)state;
+
+	for (int near0 = 0; near0 < 2; near0++) {
+		struct vox_view v = view_z(near0);
+		for (int order = 0; order < 2; order++) {
+			/* a covers slices [0,2), b [2,4); a covered value 0 at pixel 0 */
+			struct vox_image *a = part(VOX_MODE_VIEW, 0, 2, cov_a, val_a);
+			struct vox_image *b = part(VOX_MODE_VIEW, 2, 4, cov_b, val_b);
+			struct vox_image *acc = order ? b : a, *other = order ? a : b;
+
+			assert_int_equal(vox_image_combine(acc, other, &v, NULL), 0);
+			assert_int_equal(acc->z0, 0);
+			assert_int_equal(acc->z1, 4);
+			vox_image_final(acc, out);
+			/* pixel 0: both cover: the nearer wins (a's 0 when slice 0 is near) */
+			assert_int_equal(out[0], near0 ? 0 : 9);
+			assert_int_equal(acc->mask[0], 1);
+			assert_int_equal(out[1], 7);
+			assert_int_equal(out[2], 5);
+			assert_int_equal(out[3], 0);
+			assert_int_equal(acc->mask[3], 0);
+			vox_image_free(a);
+			vox_image_free(b);
+		}
+	}
+}
+
+static void test_mip_takes_the_maximum_and_integrate_sums_counts(void **state)
+{
+	const int cov_a[4] = { 1, 1, 0, 0 }, cov_b[4] = { 1, 0, 1, 0 };
+	const uint8_t val_a[4] = { 3, 7, 0, 0 }, val_b[4] = { 9, 0, 5, 0 };
+	struct vox_view v = view_z(true);
+	uint8_t out[4];
+	(void)state;
+
+	struct vox_image *a = part(VOX_MODE_MIP, 4, 6, cov_a, val_a);
+	struct vox_image *b = part(VOX_MODE_MIP, 0, 4, cov_b, val_b);
+	assert_int_equal(vox_image_combine(a, b, &v, NULL), 0);
+	vox_image_final(a, out);
+	assert_int_equal(out[0], 9);
+	assert_int_equal(out[1], 7);
+	assert_int_equal(out[2], 5);
+	assert_int_equal(a->z0, 0);
+	assert_int_equal(a->z1, 6);
+	vox_image_free(a);
+	vox_image_free(b);
+
+	const int cnt_a[4] = { 200, 1, 0, 0 }, cnt_b[4] = { 100, 0, 3, 0 };
+	a = part(VOX_MODE_INTEGRATE, 0, 1, cnt_a, NULL);
+	b = part(VOX_MODE_INTEGRATE, 1, 2, cnt_b, NULL);
+	assert_int_equal(vox_image_combine(a, b, &v, NULL), 0);
+	assert_int_equal(a->count[0], 300); /* 32-bit until the end */
+	vox_image_final(a, out);
+	assert_int_equal(out[0], 255);
+	assert_int_equal(out[1], 1);
+	assert_int_equal(out[2], 3);
+	assert_int_equal(out[3], 0);
+	vox_image_free(a);
+	vox_image_free(b);
+}
+
+static void test_combine_rejects_images_that_do_not_fit(void **state)
+{
+	const int cov[4] = { 0 };
+	const uint8_t val[4] = { 0 };
+	struct vox_view v = view_z(true);
+	struct vox_err err = { 0 };
+	(void)state;
+
+	struct vox_image *a = part(VOX_MODE_VIEW, 0, 2, cov, val);
+	struct vox_image *gap = part(VOX_MODE_VIEW, 3, 4, cov, val);
+	struct vox_image *mip = part(VOX_MODE_MIP, 2, 4, cov, val);
+	struct vox_image *big = vox_image_new(3, 2, VOX_MODE_VIEW);
+	struct vox_image *empty = vox_image_new(2, 2, VOX_MODE_VIEW);
+
+	assert_int_equal(vox_image_combine(a, gap, &v, &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "not adjacent"));
+	assert_int_equal(vox_image_combine(a, mip, &v, &err), -EINVAL);
+	assert_int_equal(vox_image_combine(a, big, &v, &err), -EINVAL);
+	/* an empty range fits anywhere and changes nothing */
+	assert_int_equal(vox_image_combine(a, empty, &v, &err), 0);
+	assert_int_equal(a->z0, 0);
+	assert_int_equal(a->z1, 2);
+	assert_int_equal(vox_image_combine(empty, a, &v, &err), 0);
+	assert_int_equal(empty->z1, 2);
+	vox_image_free(a);
+	vox_image_free(gap);
+	vox_image_free(mip);
+	vox_image_free(big);
+	vox_image_free(empty);
+}
+
+static void test_image_new_fails_cleanly(void **state)
+{
+	(void)state;
+	assert_null(vox_image_new(0, 4, VOX_MODE_VIEW));
+	assert_int_equal(errno, EINVAL);
+	assert_null(vox_image_new(4, VOX_IMAGE_MAX + 1, VOX_MODE_VIEW));
+	assert_null(vox_image_new(4, 4, VOX_MODE_COUNT));
+	for (unsigned long n = 1; n <= 3; n++) {
+		vox_alloc_fail_after(n);
+		struct vox_image *img = vox_image_new(4, 4, n == 3 ? VOX_MODE_INTEGRATE : VOX_MODE_VIEW);
+		vox_alloc_fail_after(0);
+		assert_null(img);
+		assert_int_equal(errno, ENOMEM);
+	}
+	vox_image_free(NULL);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_nearer_slab_wins_where_it_covers),
+		cmocka_unit_test(test_mip_takes_the_maximum_and_integrate_sums_counts),
+		cmocka_unit_test(test_combine_rejects_images_that_do_not_fit),
+		cmocka_unit_test(test_image_new_fails_cleanly),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}

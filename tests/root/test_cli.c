@@ -1,0 +1,327 @@
+/* Tests for firmware/root/cli.c and the voxrender program. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "common/alloc.h"
+#include "common/png.h"
+#include "common/volume.h"
+#include "root/cli.h"
+#include "support/scene.h"
+
+static char tmpdir[64];
+
+static int setup(void **state)
+{
+	(void)state;
+	strcpy(tmpdir, "/tmp/voxcli.XXXXXX");
+	return mkdtemp(tmpdir) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+	char cmd[128];
+
+	(void)state;
+	snprintf(cmd, sizeof(cmd), "rm -rf '%s'", tmpdir);
+	return system(cmd) == 0 ? 0 : -1;
+}
+
+static int parse(struct vox_cli *cli, struct vox_err *err, const char *line)
+{
+	static char buf[1024]; /* cli keeps pointers into it */
+	char *argv[64];
+	int argc = 0;
+
+	snprintf(buf, sizeof(buf), "voxrender %s", line);
+	for (char *t = strtok(buf, " "); t && argc < 63; t = strtok(NULL, " "))
+		argv[argc++] = t;
+	argv[argc] = NULL;
+	return vox_cli_parse(argc, argv, cli, err);
+}
+
+static void test_cli_parses_every_option(void **state)
+{
+	struct vox_cli cli;
+	struct vox_err err = { 0 };
+	(void)state;
+
+	assert_int_equal(parse(&cli, &err, "in.nrrd -o out.png"), 0);
+	assert_string_equal(cli.input, "in.nrrd");
+	assert_int_equal(cli.mode, VOX_MODE_VIEW);
+	assert_int_equal(cli.slabs, 1);
+	assert_int_equal(cli.frames, 1);
+	assert_true(cli.skip_empty);
+	assert_int_equal(parse(&cli, &err,
+			       "--mode mip --rot 10,-20.5,30 --threshold 40 --zcut 7 "
+			       "--voi 1:5,2:6,0:3 --slabs 4 --size 99 --lut 2 --raw --frames 3 "
+			       "--step 0,5,1 --no-skip phantom:head -o x.raw"), 0);
+	assert_int_equal(cli.mode, VOX_MODE_MIP);
+	assert_true(cli.rot[1] == -20.5);
+	assert_int_equal(cli.threshold, 40);
+	assert_int_equal(cli.zcut, 7);
+	assert_true(cli.have_voi);
+	assert_int_equal(cli.voi.x0, 1);
+	assert_int_equal(cli.voi.y1, 6);
+	assert_int_equal(cli.voi.z1, 3);
+	assert_int_equal(cli.slabs, 4);
+	assert_int_equal(cli.size, 99);
+	assert_string_equal(cli.lut, "2");
+	assert_true(cli.raw);
+	assert_int_equal(cli.frames, 3);
+	assert_true(cli.step[2] == 1);
+	assert_false(cli.skip_empty);
+	assert_int_equal(parse(&cli, &err, "--help"), 0);
+	assert_true(cli.help);
+	assert_int_equal(parse(&cli, &err, "--version"), 0);
+	assert_true(cli.version);
+}
+
+static void test_cli_names_the_bad_option(void **state)
+{
+	static const struct { const char *line, *needle; } bad[] = {
+		{ "in -o o --mode foo", "--mode" },
+		{ "in -o o --rot 1,2", "--rot" },
+		{ "in -o o --rot 1,2,x", "--rot" },
+		{ "in -o o --threshold 256", "--threshold" },
+		{ "in -o o --threshold -1", "--threshold" },
+		{ "in -o o --slabs 0", "--slabs" },
+		{ "in -o o --size 1", "--size" },
+		{ "in -o o --voi 1:2,3:4", "--voi" },
+		{ "in -o o --voi 1:2,3:4,5:x", "--voi" },
+		{ "in -o o --frames 0", "--frames" },
+		{ "in -o o --bogus", "--bogus" },
+		{ "-o o", "INPUT" },
+		{ "in", "-o" },
+		{ "in extra -o o", "extra" },
+	};
+	(void)state;
+
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		struct vox_cli cli;
+		struct vox_err err = { 0 };
+		assert_int_equal(parse(&cli, &err, bad[i].line), -EINVAL);
+		if (!strstr(err.msg, bad[i].needle))
+			fail_msg("'%s': message '%s' does not name '%s'", bad[i].line, err.msg,
+				 bad[i].needle);
+	}
+}
+
+static void test_cli_frame_names_number_a_series(void **state)
+{
+	struct vox_cli cli = { .output = "dir.v1/turn.png", .frames = 1 };
+	char buf[64];
+	(void)state;
+
+	assert_int_equal(vox_cli_frame_path(&cli, 0, buf, sizeof(buf)), 0);
+	assert_string_equal(buf, "dir.v1/turn.png");
+	cli.frames = 12;
+	assert_int_equal(vox_cli_frame_path(&cli, 7, buf, sizeof(buf)), 0);
+	assert_string_equal(buf, "dir.v1/turn-0007.png");
+	cli.output = "dir.v1/turn";
+	assert_int_equal(vox_cli_frame_path(&cli, 11, buf, sizeof(buf)), 0);
+	assert_string_equal(buf, "dir.v1/turn-0011");
+	assert_int_equal(vox_cli_frame_path(&cli, 11, buf, 8), -ENAMETOOLONG);
+}
+
+static uint8_t *read_file(const char *path, size_t *len)
+{
+	FILE *f = fopen(path, "rb");
+	uint8_t *buf;
+	long n;
+
+	assert_non_null(f);
+	fseek(f, 0, SEEK_END);
+	n = ftell(f);
+	rewind(f);
+	buf = malloc((size_t)n + 1);
+	assert_non_null(buf);
+	assert_int_equal(fread(buf, 1, (size_t)n, f), (size_t)n);
+	fclose(f);
+	*len = (size_t)n;
+	return buf;
+}
+
+static void test_cli_run_writes_the_rendered_pixels(void **state)
+{
+	struct vox_volume *v = scene_volume(20, 14, 9);
+	char vol[128], out[128], line[512], buf[64];
+	struct vox_cli cli;
+	struct vox_err err = { 0 };
+	uint32_t w, h, pw, ph;
+	unsigned ch;
+	uint8_t *want, *got, *png;
+	size_t len;
+	FILE *o;
+	(void)state;
+
+	scene_fill_random(v, 3, 30);
+	snprintf(vol, sizeof(vol), "%s/v.nrrd", tmpdir);
+	assert_int_equal(vox_volume_save(v, vol, true, &err), 0);
+	want = scene_render(v, &(struct scene){ .mode = VOX_MODE_SHADE, .rot = { 10, 20, 30 },
+						.threshold = 60 }, 3, &w, &h);
+
+	snprintf(out, sizeof(out), "%s/img.raw", tmpdir);
+	snprintf(line, sizeof(line), "%s -o %s --mode shade --rot 10,20,30 --threshold 60 "
+		 "--slabs 3 --raw", vol, out);
+	assert_int_equal(parse(&cli, &err, line), 0);
+	o = fmemopen(buf, sizeof(buf), "w");
+	assert_int_equal(vox_cli_run(&cli, o, &err), 0);
+	fclose(o);
+	char dims[32];
+	snprintf(dims, sizeof(dims), "%ux%u\n", w, h);
+	assert_string_equal(buf, dims);
+	got = read_file(out, &len);
+	assert_int_equal(len, (size_t)w * h);
+	assert_memory_equal(got, want, len);
+	free(got);
+
+	snprintf(out, sizeof(out), "%s/img.png", tmpdir);
+	snprintf(line, sizeof(line), "%s -o %s --mode shade --rot 10,20,30 --threshold 60", vol, out);
+	assert_int_equal(parse(&cli, &err, line), 0);
+	assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_equal(vox_png_read(out, &png, &pw, &ph, &ch, &err), 0);
+	assert_int_equal(pw, w);
+	assert_int_equal(ch, 1);
+	assert_memory_equal(png, want, (size_t)w * h);
+	vox_free(png);
+
+	/* colour LUT: RGB */
+	snprintf(line, sizeof(line), "%s -o %s --lut 3", vol, out);
+	assert_int_equal(parse(&cli, &err, line), 0);
+	assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_equal(vox_png_read(out, &png, &pw, &ph, &ch, &err), 0);
+	assert_int_equal(ch, 3);
+	vox_free(png);
+	free(want);
+	vox_volume_free(v);
+}
+
+static void test_cli_run_writes_a_turntable_series(void **state)
+{
+	char out[128], line[512], path[160];
+	struct vox_cli cli;
+	struct vox_err err = { 0 };
+	struct stat st;
+	uint32_t w, h;
+	(void)state;
+
+	snprintf(out, sizeof(out), "%s/turn.raw", tmpdir);
+	snprintf(line, sizeof(line), "phantom:marker -o %s --frames 4 --step 0,90,0 --raw", out);
+	assert_int_equal(parse(&cli, &err, line), 0);
+	assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+	for (int k = 0; k < 4; k++) {
+		snprintf(path, sizeof(path), "%s/turn-%04d.raw", tmpdir, k);
+		assert_int_equal(stat(path, &st), 0);
+	}
+	snprintf(path, sizeof(path), "%s/turn-0004.raw", tmpdir);
+	assert_int_not_equal(stat(path, &st), 0);
+	/* frame 1 is the (0,90,0) view */
+	struct vox_volume *v = NULL;
+	assert_int_equal(vox_volume_load("phantom:marker", &v, &err), 0);
+	uint8_t *want = scene_render(v, &(struct scene){ .rot = { 0, 90, 0 } }, 1, &w, &h);
+	size_t len;
+	snprintf(path, sizeof(path), "%s/turn-0001.raw", tmpdir);
+	uint8_t *got = read_file(path, &len);
+	assert_int_equal(len, (size_t)w * h);
+	assert_memory_equal(got, want, len);
+	free(got);
+	free(want);
+	vox_volume_free(v);
+}
+
+static void test_cli_run_reports_bad_input_by_name(void **state)
+{
+	char line[512], out[128], bad[128];
+	struct vox_cli cli;
+	struct vox_err err = { 0 };
+	FILE *f;
+	(void)state;
+
+	snprintf(out, sizeof(out), "%s/o.png", tmpdir);
+	snprintf(bad, sizeof(bad), "%s/short.raw", tmpdir);
+	f = fopen(bad, "wb");
+	fputs("abc", f);
+	fclose(f);
+	snprintf(line, sizeof(line), "raw:4x4x4:%s -o %s", bad, out);
+	assert_int_equal(parse(&cli, &err, line), 0);
+	assert_int_not_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_non_null(strstr(err.msg, "short.raw"));
+
+	snprintf(line, sizeof(line), "phantom:marker -o %s --voi 0:17,0:12,0:8", out);
+	assert_int_equal(parse(&cli, &err, line), 0);
+	assert_int_equal(vox_cli_run(&cli, stdout, &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "x range"));
+
+	snprintf(line, sizeof(line), "phantom:marker -o %s --slabs 9", out);
+	assert_int_equal(parse(&cli, &err, line), 0);
+	assert_int_equal(vox_cli_run(&cli, stdout, &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "--slabs"));
+
+	snprintf(line, sizeof(line), "phantom:marker -o %s --lut %s", out, bad);
+	assert_int_equal(parse(&cli, &err, line), 0);
+	assert_int_not_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_non_null(strstr(err.msg, "short.raw"));
+}
+
+/* Run the real program (as $QEMU_RUN $VOX_BIN/voxrender ...); return its exit status. */
+static int run_voxrender(const char *args, char *err_out, size_t len)
+{
+	const char *bin = getenv("VOX_BIN"), *qemu = getenv("QEMU_RUN");
+	char cmd[1024], errfile[128];
+	int st;
+	FILE *f;
+
+	snprintf(errfile, sizeof(errfile), "%s/stderr.txt", tmpdir);
+	snprintf(cmd, sizeof(cmd), "%s %s/voxrender %s >/dev/null 2>%s", qemu ? qemu : "",
+		 bin ? bin : "build/host-test/bin", args, errfile);
+	st = system(cmd);
+	f = fopen(errfile, "r");
+	assert_non_null(f);
+	size_t n = fread(err_out, 1, len - 1, f);
+	err_out[n] = '\0';
+	fclose(f);
+	return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static void test_voxrender_exits_1_with_one_line_naming_the_problem(void **state)
+{
+	char args[512], msg[1024];
+	(void)state;
+
+	snprintf(args, sizeof(args), "%s/missing.nrrd -o %s/o.png", tmpdir, tmpdir);
+	assert_int_equal(run_voxrender(args, msg, sizeof(msg)), 1);
+	assert_non_null(strstr(msg, "missing.nrrd"));
+	size_t lines = 0;
+	for (const char *c = msg; *c; c++)
+		lines += *c == '\n';
+	assert_int_equal(lines, 1);
+	assert_int_equal(run_voxrender("--mode nope phantom:marker -o x.png", msg, sizeof(msg)), 1);
+	assert_non_null(strstr(msg, "--mode"));
+	snprintf(args, sizeof(args), "phantom:marker -o %s/ok.png --rot 30,45,60", tmpdir);
+	assert_int_equal(run_voxrender(args, msg, sizeof(msg)), 0);
+	assert_int_equal(run_voxrender("--help", msg, sizeof(msg)), 0);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_cli_parses_every_option),
+		cmocka_unit_test(test_cli_names_the_bad_option),
+		cmocka_unit_test(test_cli_frame_names_number_a_series),
+		cmocka_unit_test(test_cli_run_writes_the_rendered_pixels),
+		cmocka_unit_test(test_cli_run_writes_a_turntable_series),
+		cmocka_unit_test(test_cli_run_reports_bad_input_by_name),
+		cmocka_unit_test(test_voxrender_exits_1_with_one_line_naming_the_problem),
+	};
+	return cmocka_run_group_tests(tests, setup, teardown);
+}

@@ -1,0 +1,111 @@
+/*
+ * bench_render - renderer speed on fixed scenes (printed, never asserted).
+ *
+ * Scenes: the built-in phantoms head (128^3), ic and pollen (256x256x32)
+ * and ct512 (512x512x128); threshold fixed per scene; 10 fixed angles; each
+ * render from scratch (nothing cached between frames), one core.  Prints
+ * per mode the median ms over all angles and repetitions, ns per voxel of
+ * the volume, and the same with the empty-space skip off, measured in the
+ * same run as the reference for the skip's gain.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "common/image.h"
+#include "common/phantom.h"
+#include "node/render.h"
+
+#define ANGLES 10
+#define REPS 5
+
+static const double angles[ANGLES][3] = {
+	{ 0, 0, 0 }, { 30, 45, 60 }, { 90, 0, 0 }, { 0, 90, 0 }, { 15, 30, 0 },
+	{ 45, 45, 45 }, { 120, 10, 200 }, { 200, 300, 30 }, { 10, 170, 80 }, { 330, 60, 250 },
+};
+
+struct bench_scene {
+	const char *phantom;
+	unsigned threshold;
+	int reps;
+};
+
+static double now_ms(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return (x > y) - (x < y);
+}
+
+/* Median ms of one render of @vol in @mode over all angles and @reps. */
+static double bench_mode(const struct vox_volume *vol, enum vox_mode mode, unsigned threshold,
+			 bool skip, int reps)
+{
+	double t[ANGLES * REPS];
+	int n = 0;
+
+	for (int a = 0; a < ANGLES; a++) {
+		struct vox_render_params p = { .mode = mode, .threshold = (uint8_t)threshold,
+					       .skip_empty = skip };
+		struct vox_image *img;
+
+		p.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
+		if (vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, angles[a][0], angles[a][1],
+				  angles[a][2], 0, NULL))
+			exit(1);
+		img = vox_image_new(p.view.w, p.view.h, mode);
+		if (!img)
+			exit(1);
+		for (int r = 0; r < reps; r++) {
+			double t0 = now_ms();
+			if (vox_render_slab(&p, vol, 0, 0, vol->dz, img, NULL))
+				exit(1);
+			t[n++] = now_ms() - t0;
+		}
+		vox_image_free(img);
+	}
+	qsort(t, (size_t)n, sizeof(t[0]), cmp_double);
+	return (t[(n - 1) / 2] + t[n / 2]) / 2;
+}
+
+int main(void)
+{
+	const struct bench_scene scenes[] = {
+		{ "head", 40, REPS }, { "ic", 20, REPS }, { "pollen", 20, REPS }, { "ct512", 40, 2 },
+	};
+
+	printf("render bench: median over %d angles, one core, no caching between frames\n",
+	       ANGLES);
+	printf("%-8s %-10s %-4s %10s %10s %12s %12s %8s\n", "scene", "mode", "T", "ms", "ns/voxel",
+	       "noskip ms", "noskip ns/v", "gain");
+	for (size_t s = 0; s < sizeof(scenes) / sizeof(scenes[0]); s++) {
+		struct vox_volume *vol = NULL;
+		struct vox_err err = { 0 };
+
+		if (vox_phantom_new(scenes[s].phantom, &(struct vox_phantom_opts){ 0 }, &vol, &err)) {
+			fprintf(stderr, "bench: %s\n", err.msg);
+			return 1;
+		}
+		double nvox = (double)vol->dx * vol->dy * vol->dz;
+		for (int m = 0; m < VOX_MODE_COUNT; m++) {
+			double fast = bench_mode(vol, (enum vox_mode)m, scenes[s].threshold, true,
+						 scenes[s].reps);
+			double slow = bench_mode(vol, (enum vox_mode)m, scenes[s].threshold, false,
+						 scenes[s].reps > 2 ? 2 : 1);
+			printf("%-8s %-10s %-4u %10.3f %10.3f %12.3f %12.3f %7.2fx\n",
+			       scenes[s].phantom, vox_mode_name((enum vox_mode)m), scenes[s].threshold,
+			       fast, fast * 1e6 / nvox, slow, slow * 1e6 / nvox, slow / fast);
+		}
+		vox_volume_free(vol);
+	}
+	return 0;
+}

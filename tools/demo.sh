@@ -1,0 +1,21 @@
+#!/bin/sh
+# The main job on the built-in datasets: render each phantom in every mode,
+# through the seed's colour tables, plus a turntable of the head.
+#   tools/demo.sh BIN_DIR OUT_DIR
+set -eu
+bin=$1
+out=$2
+mkdir -p "$out"
+vr="$bin/voxrender"
+
+for mode in view shade integrate layer mip; do
+	"$vr" phantom:head -o "$out/head-$mode.png" --mode "$mode" --rot 20,30,0 --threshold 40
+done
+"$vr" phantom:head -o "$out/head-cut.png" --rot 0,30,0 --zcut 112 --threshold 10 --lut 2
+"$vr" phantom:ic -o "$out/ic-layer.png" --mode layer --rot 50,0,20 --lut 3
+"$vr" phantom:ic -o "$out/ic-view.png" --rot 50,0,20 --lut 2
+"$vr" phantom:pollen,noise=8 -o "$out/pollen-shade.png" --mode shade --rot 40,20,0 --threshold 20
+"$vr" phantom:pollen -o "$out/pollen-mip.png" --mode mip --rot 70,0,0 --lut 2
+"$vr" phantom:head -o "$out/turn.png" --frames 12 --step 0,30,0 --rot 10,0,0 --threshold 40 --slabs 4
+echo "demo: wrote $(ls "$out" | wc -l) images to $out/:"
+ls "$out"

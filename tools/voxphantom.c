@@ -1,0 +1,107 @@
+/* voxphantom - write a built-in dataset (phantom.h) to a volume file. */
+#include <errno.h>
+#include <getopt.h>
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "common/phantom.h"
+#include "common/volume.h"
+
+static void usage(FILE *f)
+{
+	fputs("usage: voxphantom NAME OUT [--noise N] [--seed S] [--gzip]\n"
+	      "  NAME          one of:", f);
+	for (size_t i = 0; vox_phantom_names[i]; i++)
+		fprintf(f, " %s", vox_phantom_names[i]);
+	fputs("\n"
+	      "  OUT           NRRD file (FILE.nrrd, FILE.nrrd.gz) or raw:FILE[.gz]\n"
+	      "  --noise N     add uniform noise +-N (0..255) to non-zero voxels (default 0)\n"
+	      "  --seed S      noise seed, 0..4294967295 (default 0, as phantom:NAME)\n"
+	      "  --gzip        gzip-encode the NRRD data\n"
+	      "  --help\n", f);
+}
+
+/* Whole decimal number in [0, max]; false otherwise. */
+static bool parse_uint(const char *s, unsigned long max, unsigned long *out)
+{
+	char *end;
+	unsigned long v;
+
+	if (*s < '0' || *s > '9')
+		return false;
+	errno = 0;
+	v = strtoul(s, &end, 10);
+	if (errno || *end || v > max)
+		return false;
+	*out = v;
+	return true;
+}
+
+int main(int argc, char **argv)
+{
+	static const struct option opts[] = {
+		{ "noise", required_argument, NULL, 'n' },
+		{ "seed", required_argument, NULL, 's' },
+		{ "gzip", no_argument, NULL, 'z' },
+		{ "help", no_argument, NULL, 'h' },
+		{ NULL, 0, NULL, 0 },
+	};
+	struct vox_phantom_opts po = { 0, 0 };
+	struct vox_err err = { 0 };
+	struct vox_volume *v;
+	unsigned long val;
+	bool gzip = false;
+	int c;
+
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+		switch (c) {
+		case 'n':
+			if (!parse_uint(optarg, 255, &val)) {
+				fprintf(stderr, "voxphantom: --noise '%s': expected 0..255\n", optarg);
+				return 1;
+			}
+			po.noise = (unsigned)val;
+			break;
+		case 's':
+			if (!parse_uint(optarg, UINT32_MAX, &val)) {
+				fprintf(stderr, "voxphantom: --seed '%s': expected 0..%lu\n", optarg,
+					(unsigned long)UINT32_MAX);
+				return 1;
+			}
+			po.seed = (uint32_t)val;
+			break;
+		case 'z':
+			gzip = true;
+			break;
+		case 'h':
+			usage(stdout);
+			return 0;
+		default:
+			fprintf(stderr, "voxphantom: unknown or incomplete option '%s' (see --help)\n",
+				argv[optind - 1]);
+			return 1;
+		}
+	}
+	if (argc - optind != 2) {
+		fprintf(stderr, "voxphantom: expected NAME and OUT, got %d argument%s (see --help)\n",
+			argc - optind, argc - optind == 1 ? "" : "s");
+		return 1;
+	}
+
+	if (vox_phantom_new(argv[optind], &po, &v, &err)) {
+		fprintf(stderr, "voxphantom: %s\n", err.msg);
+		return 1;
+	}
+	if (vox_volume_save(v, argv[optind + 1], gzip, &err)) {
+		fprintf(stderr, "voxphantom: %s\n", err.msg);
+		vox_volume_free(v);
+		return 1;
+	}
+	vox_volume_free(v);
+	if (err.warn[0])
+		fprintf(stderr, "voxphantom: warning: %s\n", err.warn);
+	return 0;
+}
