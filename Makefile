@@ -84,6 +84,11 @@ $(BUILD)/bin/bench_%: $(BUILD)/tools/bench_%.o $(LIB)
 
 $(BUILD)/tests/%.o: CFLAGS += -Itests
 
+# The hot loop gains ~30% from -O3 (unrolled 8-voxel blocks); see docs/bench.md.
+ifneq ($(VARIANT),test)
+$(BUILD)/firmware/node/render.o: CFLAGS += -O3
+endif
+
 $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_SUPPORT_OBJ) $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS) -o $@ $^ -lcmocka $(LDLIBS)

@@ -193,6 +193,23 @@ static uint8_t *ph_row(struct vox_volume *v, uint32_t y, uint32_t z)
 	return v->dst + ((size_t)z * v->dy + y) * v->dx;
 }
 
+/* Fill the box [x0,x1) x [y0,y1) x [z0,z1), clipped to the volume. */
+static void ph_box(struct vox_volume *v, uint32_t x0, uint32_t x1, uint32_t y0, uint32_t y1,
+		   uint32_t z0, uint32_t z1, uint8_t val)
+{
+	if (x1 > v->dx)
+		x1 = v->dx;
+	if (y1 > v->dy)
+		y1 = v->dy;
+	if (z1 > v->dz)
+		z1 = v->dz;
+	if (x0 >= x1)
+		return;
+	for (uint32_t z = z0; z < z1; z++)
+		for (uint32_t y = y0; y < y1; y++)
+			memset(ph_row(v, y, z) + x0, val, x1 - x0);
+}
+
 /* ---- head ------------------------------------------------------------------
  *
  * Axial CT of a head, x left to right, y front (0) to back, z bottom to top:
@@ -314,19 +331,21 @@ static int build_head(struct vox_volume *v)
  *
  * A die seen by a confocal microscope: glass is transparent (0), so what is
  * left is silicon and the conductors, one distinct value per layer, rising
- * upwards (z = slice):
- *   z  0..3   substrate 40, with n-wells 60 in slice 3 under each cell row
- *   z  4..5   polysilicon gates 90: short vertical strips in eight cell rows
- *   z  6..7   contacts 120 where a gate meets a metal-1 track
- *   z  8..9   metal 1 140: horizontal tracks, width 3, pitch 8, segmented
- *   z 10..12  via 1 160
- *   z 13..14  metal 2 180: vertical tracks, width 4, pitch 12, segmented
- *   z 15..17  via 2 195
- *   z 18..20  metal 3 210: power rails (width 8, pitch 32), a ring, and a
+ * upwards.  The stack is imaged from above, so slice 0 is nearest the
+ * objective (and the viewer at angles 0,0,0): height h above the bottom of
+ * the die is slice 31 - h.
+ *   h  0..3   substrate 40, with n-wells 60 at h = 3 under each cell row
+ *   h  4..5   polysilicon gates 90: short vertical strips in eight cell rows
+ *   h  6..7   contacts 120 where a gate meets a metal-1 track
+ *   h  8..9   metal 1 140: horizontal tracks, width 3, pitch 8, segmented
+ *   h 10..12  via 1 160
+ *   h 13..14  metal 2 180: vertical tracks, width 4, pitch 12, segmented
+ *   h 15..17  via 2 195
+ *   h 18..20  metal 3 210: power rails (width 8, pitch 32), a ring, and a
  *             landing under every pad
- *   z 21..23  via 3 225 under each pad
- *   z 24..26  bond pads 245, 20x20, seven per edge
- *   z 27..31  0
+ *   h 21..23  via 3 225 under each pad
+ *   h 24..26  bond pads 245, 20x20, seven per edge
+ *   h 27..31  0 (slices 0..4: the air above the chip)
  * The layout is fixed (hash of position), independent of the noise seed.
  */
 
@@ -336,21 +355,11 @@ enum {
 	IC_PAD = 245,
 };
 
-/* Fill the box [x0,x1) x [y0,y1) x [z0,z1), clipped to the volume. */
-static void ph_box(struct vox_volume *v, uint32_t x0, uint32_t x1, uint32_t y0, uint32_t y1,
-		   uint32_t z0, uint32_t z1, uint8_t val)
+/* The same, given heights [h0,h1) above the bottom of the die (slice dz-1-h). */
+static void ic_box(struct vox_volume *v, uint32_t x0, uint32_t x1, uint32_t y0, uint32_t y1,
+		   uint32_t h0, uint32_t h1, uint8_t val)
 {
-	if (x1 > v->dx)
-		x1 = v->dx;
-	if (y1 > v->dy)
-		y1 = v->dy;
-	if (z1 > v->dz)
-		z1 = v->dz;
-	if (x0 >= x1)
-		return;
-	for (uint32_t z = z0; z < z1; z++)
-		for (uint32_t y = y0; y < y1; y++)
-			memset(ph_row(v, y, z) + x0, val, x1 - x0);
+	ph_box(v, x0, x1, y0, y1, v->dz - h1, v->dz - h0, val);
 }
 
 /*
@@ -359,7 +368,7 @@ static void ph_box(struct vox_volume *v, uint32_t x0, uint32_t x1, uint32_t y0, 
  * @from and @to.
  */
 static void ic_track(struct vox_volume *v, bool along_x, uint32_t at, uint32_t width,
-		     uint32_t from, uint32_t to, uint32_t z0, uint32_t z1, uint8_t val,
+		     uint32_t from, uint32_t to, uint32_t h0, uint32_t h1, uint8_t val,
 		     uint32_t salt)
 {
 	uint32_t pos = from + ph_hash(salt, at, 999) % 8;
@@ -371,16 +380,16 @@ static void ic_track(struct vox_volume *v, bool along_x, uint32_t at, uint32_t w
 		if (end > to)
 			end = to;
 		if (along_x)
-			ph_box(v, pos, end, at, at + width, z0, z1, val);
+			ic_box(v, pos, end, at, at + width, h0, h1, val);
 		else
-			ph_box(v, at, at + width, pos, end, z0, z1, val);
+			ic_box(v, at, at + width, pos, end, h0, h1, val);
 		pos = end + 3 + (h >> 8) % 14;
 	}
 }
 
-static bool ic_at(struct vox_volume *v, uint32_t x, uint32_t y, uint32_t z, uint8_t val)
+static bool ic_at(struct vox_volume *v, uint32_t x, uint32_t y, uint32_t h, uint8_t val)
 {
-	return x < v->dx && y < v->dy && *vox_volume_dst_at(v, x, y, z) == val;
+	return x < v->dx && y < v->dy && *vox_volume_dst_at(v, x, y, v->dz - 1 - h) == val;
 }
 
 #define IC_ROWS 8
@@ -393,15 +402,15 @@ static bool ic_at(struct vox_volume *v, uint32_t x, uint32_t y, uint32_t z, uint
 
 static int build_ic(struct vox_volume *v)
 {
-	ph_box(v, 0, v->dx, 0, v->dy, 0, 4, IC_SUBSTRATE);
+	ic_box(v, 0, v->dx, 0, v->dy, 0, 4, IC_SUBSTRATE);
 
 	for (uint32_t k = 0; k < IC_ROWS; k++) {
 		uint32_t y0 = IC_ROW_Y(k);
 
-		ph_box(v, 18, 238, y0, y0 + 10, 3, 4, IC_WELL);
+		ic_box(v, 18, 238, y0, y0 + 10, 3, 4, IC_WELL);
 		for (uint32_t x = 20; x + 2 <= 236; x += 6)
 			if (ph_hash(1, k, x) % 8 != 0)
-				ph_box(v, x, x + 2, y0 + 2, y0 + 18, 4, 6, IC_POLY);
+				ic_box(v, x, x + 2, y0 + 2, y0 + 18, 4, 6, IC_POLY);
 	}
 	for (uint32_t i = 0; IC_M1_Y(i) + 3 <= 238; i++)
 		ic_track(v, true, IC_M1_Y(i), 3, 16, 240, 8, 10, IC_METAL1, 2);
@@ -416,7 +425,7 @@ static int build_ic(struct vox_volume *v)
 			if (ic_at(v, x, y, 4, IC_POLY) && ic_at(v, x, y + 1, 4, IC_POLY) &&
 			    ic_at(v, x, y, 8, IC_METAL1) && ic_at(v, x + 1, y, 8, IC_METAL1) &&
 			    ph_hash(4, i, x) % 3 == 0)
-				ph_box(v, x, x + 2, y, y + 2, 6, 8, IC_CONTACT);
+				ic_box(v, x, x + 2, y, y + 2, 6, 8, IC_CONTACT);
 		}
 	/* Via 1: metal 1 crossing metal 2. */
 	for (uint32_t i = 0; IC_M1_Y(i) + 3 <= 238; i++)
@@ -426,24 +435,24 @@ static int build_ic(struct vox_volume *v)
 			if (ic_at(v, x, y, 8, IC_METAL1) && ic_at(v, x + 1, y, 8, IC_METAL1) &&
 			    ic_at(v, x, y, 13, IC_METAL2) && ic_at(v, x, y + 2, 13, IC_METAL2) &&
 			    ph_hash(5, i, j) % 4 == 0)
-				ph_box(v, x, x + 2, y, y + 2, 10, 13, IC_VIA1);
+				ic_box(v, x, x + 2, y, y + 2, 10, 13, IC_VIA1);
 		}
 
 	/* Metal 3: rails, ring, pad landings; via 2 where a rail covers metal 2. */
 	for (uint32_t k = 0; IC_M3_Y(k) + 8 <= 232; k++) {
-		ph_box(v, 4, 252, IC_M3_Y(k), IC_M3_Y(k) + 8, 18, 21, IC_METAL3);
+		ic_box(v, 4, 252, IC_M3_Y(k), IC_M3_Y(k) + 8, 18, 21, IC_METAL3);
 		for (uint32_t j = 0; IC_M2_X(j) + 4 <= 238; j++) {
 			uint32_t x = IC_M2_X(j), y = IC_M3_Y(k) + 2;
 
 			if (ic_at(v, x, y, 13, IC_METAL2) && ic_at(v, x, y + 3, 13, IC_METAL2) &&
 			    ph_hash(6, k, j) % 2 == 0)
-				ph_box(v, x, x + 4, y, y + 4, 15, 18, IC_VIA2);
+				ic_box(v, x, x + 4, y, y + 4, 15, 18, IC_VIA2);
 		}
 	}
-	ph_box(v, 22, 234, 22, 26, 18, 21, IC_METAL3);
-	ph_box(v, 22, 234, 230, 234, 18, 21, IC_METAL3);
-	ph_box(v, 22, 26, 22, 234, 18, 21, IC_METAL3);
-	ph_box(v, 230, 234, 22, 234, 18, 21, IC_METAL3);
+	ic_box(v, 22, 234, 22, 26, 18, 21, IC_METAL3);
+	ic_box(v, 22, 234, 230, 234, 18, 21, IC_METAL3);
+	ic_box(v, 22, 26, 22, 234, 18, 21, IC_METAL3);
+	ic_box(v, 230, 234, 22, 234, 18, 21, IC_METAL3);
 
 	for (uint32_t k = 0; k < 7; k++) {
 		const uint32_t side[4][2] = {
@@ -454,9 +463,9 @@ static int build_ic(struct vox_volume *v)
 		for (int s = 0; s < 4; s++) {
 			uint32_t x = side[s][0] - 10, y = side[s][1] - 10;
 
-			ph_box(v, x, x + 20, y, y + 20, 18, 21, IC_METAL3);
-			ph_box(v, x + 7, x + 13, y + 7, y + 13, 21, 24, IC_VIA3);
-			ph_box(v, x, x + 20, y, y + 20, 24, 27, IC_PAD);
+			ic_box(v, x, x + 20, y, y + 20, 18, 21, IC_METAL3);
+			ic_box(v, x + 7, x + 13, y + 7, y + 13, 21, 24, IC_VIA3);
+			ic_box(v, x, x + 20, y, y + 20, 24, 27, IC_PAD);
 		}
 	}
 	return 0;

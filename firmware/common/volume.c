@@ -22,7 +22,6 @@
 
 #include <fcntl.h>
 #include <inttypes.h>
-#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -140,8 +139,8 @@ void vox_volume_free(struct vox_volume *v)
  * written for speed: the zero margins are skipped a 64-bit word at a time,
  * and the maximum is taken in blocks of 16, a fixed trip count gcc -O2
  * vectorises (SSE2 / NEON).  Measured on 512x512x128 at -O2 (x86-64): a
- * byte-at-a-time scan took 25-36 ms, this 7-16 ms depending on how much air
- * the volume has.
+ * byte-at-a-time scan took 17-25 ms, this 7-16 ms depending on how much air
+ * (and noise in it) the volume has.
  */
 static uint32_t first_nonzero(const uint8_t *row, uint32_t dx)
 {

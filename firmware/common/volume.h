@@ -102,8 +102,9 @@ static inline uint8_t *vox_volume_dst_at(const struct vox_volume *v, uint32_t x,
  * is returned:
  *   -ENOENT/-EACCES/-EISDIR/... the file cannot be opened or read
  *   -EINVAL   bad spec, impossible dimensions, not an NRRD file, an
- *             unsupported NRRD type/dimension/encoding/detached data, a
- *             missing required NRRD field (type, dimension, sizes, encoding)
+ *             unsupported NRRD version (above 5), type, dimension, encoding,
+ *             detached data or non-zero byte/line skip, a field given twice,
+ *             a missing required field (type, dimension, sizes, encoding)
  *   -EOVERFLOW dimension product above VOX_VOXELS_MAX
  *   -EPROTO   size mismatch, malformed or truncated NRRD header (lines are
  *             at most 1024 bytes, the header at most 64 KiB), truncated or

@@ -83,10 +83,11 @@ render_voxel(const struct render_out o, enum vox_mode mode, uint8_t v,
 	case VOX_MODE_VIEW:
 		o.val[i] = v;
 		break;
-	case VOX_MODE_MIP:
-		if (v > o.val[i])
-			o.val[i] = v;
+	case VOX_MODE_MIP: {
+		uint8_t old = o.val[i];
+		o.val[i] = v > old ? v : old; /* branch-free: the comparison is unpredictable */
 		break;
+	}
 	case VOX_MODE_SHADE:
 		o.val[i] = o.shade[pz >> VOX_FIX_SHIFT];
 		o.mask[i] = 1;

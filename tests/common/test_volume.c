@@ -396,11 +396,31 @@ static void test_volume_dst_changed_handles_full_width_rows(void **state)
 
 static void test_volume_dst_changed_matches_a_plain_scan(void **state)
 {
-	struct vox_volume *v = pattern_volume(37, 11, 5, 3);
+	static const uint32_t dims[][3] = { { 37, 11, 5 }, { 61, 40, 2 }, { 64, 33, 1 }, { 1, 9, 2 } };
 
 	(void)state;
-	assert_spans(v);
-	vox_volume_free(v);
+	for (size_t i = 0; i < sizeof(dims) / sizeof(dims[0]); i++) {
+		uint32_t dx = dims[i][0], rows = dims[i][1] * dims[i][2];
+		struct vox_volume *v = pattern_volume(dx, dims[i][1], dims[i][2], 3);
+
+		assert_spans(v);
+		/* Margins of every width, zeros and the maximum anywhere inside. */
+		memset(v->dst, 0, (size_t)dx * rows);
+		for (uint32_t r = 0; r < rows; r++) {
+			uint8_t *row = v->dst + (size_t)r * dx;
+			uint32_t lo = r % dx, hi = lo + 1 + (r * 7) % (dx - lo);
+
+			random_bytes(row + lo, hi - lo, r);
+			for (uint32_t x = lo; x < hi; x++)
+				row[x] &= 0x7f;
+			row[lo] |= 1;
+			row[hi - 1] |= 1;
+			row[lo + (r * 5) % (hi - lo)] = (uint8_t)(128 + r % 128);
+		}
+		vox_volume_dst_changed(v);
+		assert_spans(v);
+		vox_volume_free(v);
+	}
 }
 
 static void test_volume_reload_orig_copies_src_and_rebuilds_spans(void **state)
@@ -757,6 +777,28 @@ static void test_volume_load_rejects_bad_phantom_options(void **state)
 	(void)state;
 	for (size_t i = 0; i < sizeof(specs) / sizeof(specs[0]); i++)
 		expect_load_error(specs[i], -EINVAL, specs[i], true);
+}
+
+/* The marker phantom's voxels are a contract (phantom.h); here only the spec is under test. */
+static void test_volume_load_passes_phantom_spec_through(void **state)
+{
+	static const char *const specs[] = { "phantom:marker", "phantom:marker,seed=7,noise=0" };
+	struct vox_volume *v;
+	struct vox_err err;
+
+	(void)state;
+	for (size_t i = 0; i < sizeof(specs) / sizeof(specs[0]); i++) {
+		v = load_ok(specs[i], &err);
+		assert_int_equal(v->dx, 16);
+		assert_int_equal(v->dy, 12);
+		assert_int_equal(v->dz, 8);
+		assert_int_equal(*vox_volume_dst_at(v, 2, 3, 1), 100);
+		assert_int_equal(*vox_volume_dst_at(v, 12, 3, 1), 150);
+		assert_memory_equal(v->src, v->dst, 16 * 12 * 8);
+		assert_spans(v);
+		vox_volume_free(v);
+	}
+	expect_load_error("phantom:nosuch", -EINVAL, "nosuch", true);
 }
 
 /* ---- gzip ------------------------------------------------------------- */
@@ -1344,6 +1386,7 @@ int main(void)
 		T(test_volume_load_rejects_directory),
 		T(test_volume_load_rejects_empty_spec),
 		T(test_volume_load_rejects_bad_phantom_options),
+		T(test_volume_load_passes_phantom_spec_through),
 		T(test_volume_load_rejects_truncated_gzip),
 		T(test_volume_load_rejects_corrupt_gzip),
 		T(test_volume_load_rejects_gz_name_that_is_not_gzip),
