@@ -34,8 +34,24 @@ struct render_row {
 	int32_t sx, sy, sz;     /* 16.16 steps per visited voxel (dir applied) */
 };
 
+/*
+ * When the x step moves less than about half a pixel, consecutive voxels
+ * of a row mostly land on the same pixel, and a read-modify-write per voxel
+ * (mip, integrate) waits on the previous store.  These variants fold a run
+ * of voxels on one pixel in a register and write once per run.
+ */
+enum {
+	RENDER_MIP_RUN = VOX_MODE_COUNT,
+	RENDER_INTEGRATE_RUN,
+};
+
+struct render_run {
+	size_t i;       /* pixel of the pending run */
+	uint32_t acc;   /* its max (mip) or count (integrate); 0 = nothing pending */
+};
+
 struct render_ctx {
-	enum vox_mode mode;
+	int mode;                       /* enum vox_mode or a RENDER_*_RUN variant */
 	uint8_t threshold;
 	uint32_t w;
 	uint8_t *val, *mask;
@@ -71,7 +87,20 @@ struct render_out {
 };
 
 static inline __attribute__((always_inline)) void
-render_voxel(const struct render_out o, enum vox_mode mode, uint8_t v,
+render_run_flush(const struct render_out o, int mode, struct render_run *run)
+{
+	if (!run->acc)
+		return;
+	if (mode == RENDER_MIP_RUN) {
+		if (run->acc > o.val[run->i])
+			o.val[run->i] = (uint8_t)run->acc;
+	} else {
+		o.count[run->i] += run->acc;
+	}
+}
+
+static inline __attribute__((always_inline)) void
+render_voxel(const struct render_out o, int mode, struct render_run *run, uint8_t v,
 	     int32_t px, int32_t py, int32_t pz)
 {
 	size_t i;
@@ -99,15 +128,29 @@ render_voxel(const struct render_out o, enum vox_mode mode, uint8_t v,
 	case VOX_MODE_INTEGRATE:
 		o.count[i]++;
 		break;
+	case RENDER_MIP_RUN:
+	case RENDER_INTEGRATE_RUN:
+		if (i == run->i) {
+			if (mode == RENDER_INTEGRATE_RUN)
+				run->acc++;
+			else if (v > run->acc)
+				run->acc = v;
+		} else {
+			render_run_flush(o, mode, run);
+			run->i = i;
+			run->acc = mode == RENDER_INTEGRATE_RUN ? 1 : v;
+		}
+		break;
 	default:
 		break;
 	}
 }
 
 static inline __attribute__((always_inline)) void
-render_row_mode(const struct render_ctx *c, const struct render_row *r, enum vox_mode mode,
+render_row_mode(const struct render_ctx *c, const struct render_row *r, int mode,
 		const int dir)
 {
+	struct render_run run = { 0, 0 };
 	const struct render_out o = { c->val, c->mask, c->count, c->shade, c->w, c->threshold,
 				      c->layer };
 	const uint8_t *d = r->d;
@@ -122,7 +165,7 @@ render_row_mode(const struct render_ctx *c, const struct render_row *r, enum vox
 			memcpy(&w, dir > 0 ? d : d - 7, sizeof(w));
 			if (render_any_above(w, o.threshold)) {
 				for (int k = 0; k < 8; k++) {
-					render_voxel(o, mode, d[k * dir], px, py, pz);
+					render_voxel(o, mode, &run, d[k * dir], px, py, pz);
 					px += sx;
 					py += sy;
 					pz += sz;
@@ -136,12 +179,13 @@ render_row_mode(const struct render_ctx *c, const struct render_row *r, enum vox
 		}
 	}
 	for (; n > 0; n--) {
-		render_voxel(o, mode, *d, px, py, pz);
+		render_voxel(o, mode, &run, *d, px, py, pz);
 		d += dir;
 		px += sx;
 		py += sy;
 		pz += sz;
 	}
+	render_run_flush(o, mode, &run);
 }
 
 /* One copy of the row loop per mode and direction, so each is straight code. */
@@ -163,6 +207,12 @@ static void render_row(const struct render_ctx *c, const struct render_row *r)
 		break;
 	case VOX_MODE_MIP:
 		ROW(VOX_MODE_MIP);
+		break;
+	case RENDER_MIP_RUN:
+		ROW(RENDER_MIP_RUN);
+		break;
+	case RENDER_INTEGRATE_RUN:
+		ROW(RENDER_INTEGRATE_RUN);
 		break;
 	default:
 		break;
@@ -272,6 +322,12 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 	c.mask = img->mask;
 	c.count = img->count;
 	c.skip = p->skip_empty;
+	if (p->mode == VOX_MODE_MIP || p->mode == VOX_MODE_INTEGRATE) {
+		/* x step shorter than half a pixel: fold runs (see RENDER_MIP_RUN) */
+		int64_t sx = v->step[0][0], sy = v->step[0][1];
+		if (sx * sx + sy * sy < (int64_t)VOX_FIX_ONE * VOX_FIX_ONE / 4)
+			c.mode = p->mode == VOX_MODE_MIP ? RENDER_MIP_RUN : RENDER_INTEGRATE_RUN;
+	}
 	if (p->mode == VOX_MODE_SHADE) {
 		for (uint32_t d = 0; d < v->id; d++)
 			shade[d] = vox_shade_value(d, v->id);
