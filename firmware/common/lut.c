@@ -16,6 +16,7 @@
 
 #include "alloc.h"
 #include "lut_default.h"
+#include "outfile.h"
 
 _Static_assert(sizeof(struct vox_lut) == VOX_LUT_FILE_SIZE,
 	       "struct vox_lut must be the 768-byte file image");
@@ -96,74 +97,22 @@ err_close_fd:
 	return ret;
 }
 
-static int lut_write_full(int fd, const uint8_t *buf, size_t len)
-{
-	while (len > 0) {
-		ssize_t n = write(fd, buf, len);
-
-		if (n < 0) {
-			if (errno == EINTR)
-				continue;
-			return -errno;
-		}
-		buf += n;
-		len -= (size_t)n;
-	}
-	return 0;
-}
-
 int vox_lut_save(const char *path, const struct vox_lut *lut, struct vox_err *err)
 {
 	uint8_t buf[VOX_LUT_FILE_SIZE];
-	size_t plen = strlen(path);
-	char *tmp;
-	int fd, ret;
+	struct vox_outfile f;
+	int ret;
 
 	memcpy(buf, lut->r, 256);
 	memcpy(buf + 256, lut->g, 256);
 	memcpy(buf + 512, lut->b, 256);
-
-	tmp = vox_malloc(plen + sizeof(".XXXXXX"));
-	if (!tmp)
-		return vox_err_set(err, -ENOMEM, "%s: out of memory", path);
-	memcpy(tmp, path, plen);
-	memcpy(tmp + plen, ".XXXXXX", sizeof(".XXXXXX"));
-
-	fd = mkostemp(tmp, O_CLOEXEC);
-	if (fd < 0) {
-		ret = vox_err_set(err, -errno, "%s: cannot create temporary file: %s", path,
-				  strerror(errno));
-		goto err_free_tmp;
+	ret = vox_outfile_open(&f, path, err);
+	if (ret)
+		return ret;
+	ret = vox_outfile_write(&f, buf, sizeof(buf), err);
+	if (ret) {
+		vox_outfile_abort(&f);
+		return ret;
 	}
-	ret = lut_write_full(fd, buf, sizeof(buf));
-	if (ret == 0 && fchmod(fd, 0644) < 0)
-		ret = -errno;
-	if (ret == 0 && fsync(fd) < 0)
-		ret = -errno;
-	if (ret < 0) {
-		vox_err_set(err, ret, "%s: cannot write LUT file: %s", path, strerror(-ret));
-		goto err_unlink_tmp;
-	}
-	if (close(fd) < 0) {
-		fd = -1;
-		ret = vox_err_set(err, -errno, "%s: cannot write LUT file: %s", path,
-				  strerror(errno));
-		goto err_unlink_tmp;
-	}
-	fd = -1;
-	if (rename(tmp, path) < 0) {
-		ret = vox_err_set(err, -errno, "%s: cannot replace file: %s", path,
-				  strerror(errno));
-		goto err_unlink_tmp;
-	}
-	vox_free(tmp);
-	return 0;
-
-err_unlink_tmp:
-	if (fd >= 0)
-		close(fd);
-	unlink(tmp);
-err_free_tmp:
-	vox_free(tmp);
-	return ret;
+	return vox_outfile_commit(&f, err);
 }

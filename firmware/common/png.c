@@ -42,13 +42,15 @@
 #include <unistd.h>
 
 #include "alloc.h"
+#include "outfile.h"
 
 #define PNG_IO_BUF 8192
 
 struct png_io {
 	png_structp png;
 	png_infop info;
-	int fd;
+	int fd;                 /* reading */
+	struct vox_outfile *out; /* writing */
 	int sys_errno;          /* errno of a failed read()/write(), else 0 */
 	int code;               /* error found by our own checks, else 0 */
 	bool nomem;             /* an allocation for libpng failed */
@@ -115,18 +117,11 @@ static int png_io_code(const struct png_io *io)
 static void png_io_flush(png_structp png)
 {
 	struct png_io *io = png_get_io_ptr(png);
-	size_t done = 0;
+	int ret = vox_outfile_write(io->out, io->buf, io->len, NULL);
 
-	while (done < io->len) {
-		ssize_t n = write(io->fd, io->buf + done, io->len - done);
-
-		if (n < 0) {
-			if (errno == EINTR)
-				continue;
-			io->sys_errno = errno;
-			png_error(png, strerror(errno));
-		}
-		done += (size_t)n;
+	if (ret) {
+		io->sys_errno = -ret;
+		png_error(png, strerror(-ret));
 	}
 	io->len = 0;
 }
@@ -186,9 +181,8 @@ static int png_write_file(const char *path, const uint8_t *pix, uint32_t w, uint
 			  const struct vox_lut *lut, struct vox_err *err)
 {
 	struct png_io io;
+	struct vox_outfile out;
 	uint8_t *row = NULL;
-	size_t plen;
-	char *tmp;
 	int ret;
 
 	if (!pix || w == 0 || h == 0 || w > VOX_PNG_DIM_MAX || h > VOX_PNG_DIM_MAX)
@@ -201,26 +195,16 @@ static int png_write_file(const char *path, const uint8_t *pix, uint32_t w, uint
 		if (!row)
 			return vox_err_set(err, -ENOMEM, "%s: out of memory", path);
 	}
-	plen = strlen(path);
-	tmp = vox_malloc(plen + sizeof(".XXXXXX"));
-	if (!tmp) {
-		ret = vox_err_set(err, -ENOMEM, "%s: out of memory", path);
+	ret = vox_outfile_open(&out, path, err);
+	if (ret)
 		goto err_free_row;
-	}
-	memcpy(tmp, path, plen);
-	memcpy(tmp + plen, ".XXXXXX", sizeof(".XXXXXX"));
-	io.fd = mkostemp(tmp, O_CLOEXEC);
-	if (io.fd < 0) {
-		ret = vox_err_set(err, -errno, "%s: cannot create temporary file: %s", path,
-				  strerror(errno));
-		goto err_free_tmp;
-	}
+	io.out = &out;
 
 	io.png = png_create_write_struct_2(PNG_LIBPNG_VER_STRING, &io, png_on_error,
 					   png_on_warning, &io, png_on_malloc, png_on_free);
 	if (!io.png) {
 		ret = vox_err_set(err, -ENOMEM, "%s: out of memory", path);
-		goto err_unlink_tmp;
+		goto err_abort;
 	}
 	io.info = png_create_info_struct(io.png);
 	if (!io.info) {
@@ -237,35 +221,18 @@ static int png_write_file(const char *path, const uint8_t *pix, uint32_t w, uint
 	}
 	png_destroy_write_struct(&io.png, &io.info);
 
-	if (fchmod(io.fd, 0644) < 0 || fsync(io.fd) < 0) {
-		ret = vox_err_set(err, -errno, "%s: cannot write PNG: %s", path, strerror(errno));
-		goto err_unlink_tmp;
-	}
-	ret = close(io.fd);
-	io.fd = -1;
-	if (ret < 0) {
-		ret = vox_err_set(err, -errno, "%s: cannot write PNG: %s", path, strerror(errno));
-		goto err_unlink_tmp;
-	}
-	if (rename(tmp, path) < 0) {
-		ret = vox_err_set(err, -errno, "%s: cannot replace file: %s", path,
-				  strerror(errno));
-		goto err_unlink_tmp;
-	}
+	ret = vox_outfile_commit(&out, err);
+	if (ret)
+		goto err_free_row;
 	if (io.warn[0])
 		vox_err_warn(err, "%s: %s", path, io.warn);
-	vox_free(tmp);
 	vox_free(row);
 	return 0;
 
 err_destroy_png:
 	png_destroy_write_struct(&io.png, &io.info);
-err_unlink_tmp:
-	if (io.fd >= 0)
-		close(io.fd);
-	unlink(tmp);
-err_free_tmp:
-	vox_free(tmp);
+err_abort:
+	vox_outfile_abort(&out);
 err_free_row:
 	vox_free(row);
 	return ret;

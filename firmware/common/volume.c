@@ -30,6 +30,7 @@
 #include <zlib.h>
 
 #include "alloc.h"
+#include "outfile.h"
 #include "phantom.h"
 
 #define VOL_IO_BUF      16384
@@ -987,30 +988,7 @@ int vox_volume_load(const char *spec, struct vox_volume **out, struct vox_err *e
 
 /* ---- saving ----------------------------------------------------------- */
 
-static int write_all(int fd, const void *buf, size_t n, const char *path,
-		     struct vox_err *err)
-{
-	const uint8_t *p = buf;
-
-	while (n > 0) {
-		ssize_t r = write(fd, p, n < VOL_IO_CHUNK ? n : VOL_IO_CHUNK);
-
-		if (r < 0 && errno == EINTR)
-			continue;
-		if (r < 0) {
-			int e = errno;
-
-			return vox_err_set(err, -e, "%s: write: %s", path, strerror(e));
-		}
-		if (r == 0)
-			return vox_err_set(err, -EIO, "%s: write wrote nothing", path);
-		p += r;
-		n -= (size_t)r;
-	}
-	return 0;
-}
-
-static int write_gzip(int fd, const uint8_t *data, size_t n, const char *path,
+static int write_gzip(struct vox_outfile *f, const uint8_t *data, size_t n, const char *path,
 		      struct vox_err *err)
 {
 	unsigned char out[VOL_IO_BUF];
@@ -1042,7 +1020,7 @@ static int write_gzip(int fd, const uint8_t *data, size_t n, const char *path,
 			rc = vox_err_set(err, -EIO, "%s: gzip encoder: %s", path, zError(zrc));
 			goto out_end;
 		}
-		rc = write_all(fd, out, sizeof(out) - zs.avail_out, path, err);
+		rc = vox_outfile_write(f, out, sizeof(out) - zs.avail_out, err);
 		if (rc)
 			goto out_end;
 	} while (zrc != Z_STREAM_END);
@@ -1056,36 +1034,15 @@ out_end:
 	return rc;
 }
 
-/*
- * Make the rename itself durable.  Best effort: the new file is in place
- * already, and some file systems refuse fsync on a directory.
- */
-static void sync_parent_dir(char *path)
-{
-	char *slash = strrchr(path, '/');
-	int fd;
-
-	if (slash == path)
-		slash[1] = '\0';
-	else if (slash)
-		*slash = '\0';
-	fd = open(slash ? path : ".", O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-	if (fd < 0)
-		return;
-	fsync(fd);
-	close(fd);
-}
-
 int vox_volume_save(const struct vox_volume *v, const char *spec, bool gzip,
 		    struct vox_err *err)
 {
-	static const char suffix[] = ".tmp.XXXXXX";
+	struct vox_outfile f;
 	const char *path;
 	bool raw, gz;
 	char hdr[256];
-	size_t n, tmplen;
-	char *tmp;
-	int fd, rc, e;
+	size_t n;
+	int rc;
 
 	if (!v || !spec)
 		return vox_err_set(err, -EINVAL, "volume save: no volume or no output given");
@@ -1103,24 +1060,9 @@ int vox_volume_save(const struct vox_volume *v, const char *spec, bool gzip,
 		return vox_err_set(err, -EINVAL, "%s: volume has bad dimensions %ux%ux%u",
 				   path, v->dx, v->dy, v->dz);
 
-	tmplen = strlen(path) + sizeof(suffix);
-	tmp = vox_malloc(tmplen);
-	if (!tmp)
-		return vox_err_set(err, -ENOMEM, "%s: out of memory", path);
-	snprintf(tmp, tmplen, "%s%s", path, suffix);
-	fd = mkostemp(tmp, O_CLOEXEC);
-	if (fd < 0) {
-		e = errno;
-		rc = vox_err_set(err, -e, "%s: cannot create a temporary file: %s", path,
-				 strerror(e));
-		goto err_free_tmp;
-	}
-	/* mkstemp makes the file 0600; give it the mode of an ordinary output. */
-	if (fchmod(fd, 0644) < 0) {
-		e = errno;
-		rc = vox_err_set(err, -e, "%s: chmod: %s", tmp, strerror(e));
-		goto err_close_fd;
-	}
+	rc = vox_outfile_open(&f, path, err);
+	if (rc)
+		return rc;
 
 	if (!raw) {
 		int len = snprintf(hdr, sizeof(hdr),
@@ -1134,38 +1076,16 @@ int vox_volume_save(const struct vox_volume *v, const char *spec, bool gzip,
 				   "encoding: %s\n"
 				   "\n", v->dx, v->dy, v->dz, gz ? "gzip" : "raw");
 
-		rc = write_all(fd, hdr, (size_t)len, path, err);
+		rc = vox_outfile_write(&f, hdr, (size_t)len, err);
 		if (rc)
-			goto err_close_fd;
+			goto err_abort;
 	}
-	rc = gz ? write_gzip(fd, v->dst, n, path, err) : write_all(fd, v->dst, n, path, err);
+	rc = gz ? write_gzip(&f, v->dst, n, path, err) : vox_outfile_write(&f, v->dst, n, err);
 	if (rc)
-		goto err_close_fd;
-	if (fsync(fd) < 0) {
-		e = errno;
-		rc = vox_err_set(err, -e, "%s: fsync: %s", path, strerror(e));
-		goto err_close_fd;
-	}
-	if (close(fd) < 0) {
-		e = errno;
-		rc = vox_err_set(err, -e, "%s: close: %s", path, strerror(e));
-		goto err_unlink_tmp;
-	}
-	if (rename(tmp, path) < 0) {
-		e = errno;
-		rc = vox_err_set(err, -e, "%s: cannot rename %s to it: %s", path, tmp,
-				 strerror(e));
-		goto err_unlink_tmp;
-	}
-	sync_parent_dir(tmp);
-	vox_free(tmp);
-	return 0;
+		goto err_abort;
+	return vox_outfile_commit(&f, err);
 
-err_close_fd:
-	close(fd);
-err_unlink_tmp:
-	unlink(tmp);
-err_free_tmp:
-	vox_free(tmp);
+err_abort:
+	vox_outfile_abort(&f);
 	return rc;
 }

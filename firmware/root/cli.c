@@ -8,6 +8,7 @@
 #include "common/alloc.h"
 #include "common/image.h"
 #include "common/lut.h"
+#include "common/outfile.h"
 #include "common/png.h"
 #include "common/volume.h"
 #include "local.h"
@@ -233,19 +234,17 @@ static int cli_lut(const char *name, struct vox_lut *lut, struct vox_err *err)
 static int cli_write_raw(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
 			 struct vox_err *err)
 {
-	FILE *f = fopen(path, "wb");
-	size_t n = (size_t)w * h;
+	struct vox_outfile f;
+	int ret = vox_outfile_open(&f, path, err);
 
-	if (!f)
-		return vox_err_set(err, -errno, "%s: cannot create: %s", path, strerror(errno));
-	if (fwrite(pix, 1, n, f) != n) {
-		int e = errno ? errno : EIO;
-		fclose(f);
-		return vox_err_set(err, -e, "%s: write failed: %s", path, strerror(e));
+	if (ret)
+		return ret;
+	ret = vox_outfile_write(&f, pix, (size_t)w * h, err);
+	if (ret) {
+		vox_outfile_abort(&f);
+		return ret;
 	}
-	if (fclose(f))
-		return vox_err_set(err, -errno, "%s: write failed: %s", path, strerror(errno));
-	return 0;
+	return vox_outfile_commit(&f, err);
 }
 
 int vox_cli_run(const struct vox_cli *cli, FILE *out, struct vox_err *err)
