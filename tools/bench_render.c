@@ -18,7 +18,7 @@
 #include "node/render.h"
 
 #define ANGLES 10
-#define REPS 5
+#define REPS 7
 
 static const double angles[ANGLES][3] = {
 	{ 0, 0, 0 }, { 30, 45, 60 }, { 90, 0, 0 }, { 0, 90, 0 }, { 15, 30, 0 },
@@ -46,33 +46,39 @@ static int cmp_double(const void *a, const void *b)
 	return (x > y) - (x < y);
 }
 
-/* Median ms of one render of @vol in @mode over all angles and @reps. */
+/*
+ * Median ms of one render of @vol in @mode over all angles and @reps.  The
+ * repetitions go round all angles in turn, so a burst of load from other
+ * tenants of the machine spreads over every angle instead of hitting one.
+ */
 static double bench_mode(const struct vox_volume *vol, enum vox_mode mode, unsigned threshold,
 			 bool skip, int reps)
 {
+	struct vox_render_params p[ANGLES];
+	struct vox_image *img[ANGLES];
 	double t[ANGLES * REPS];
 	int n = 0;
 
 	for (int a = 0; a < ANGLES; a++) {
-		struct vox_render_params p = { .mode = mode, .threshold = (uint8_t)threshold,
-					       .skip_empty = skip };
-		struct vox_image *img;
-
-		p.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
-		if (vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, angles[a][0], angles[a][1],
+		p[a] = (struct vox_render_params){ .mode = mode, .threshold = (uint8_t)threshold,
+						   .skip_empty = skip };
+		p[a].voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
+		if (vox_view_init(&p[a].view, vol->dx, vol->dy, vol->dz, angles[a][0], angles[a][1],
 				  angles[a][2], 0, NULL))
 			exit(1);
-		img = vox_image_new(p.view.w, p.view.h, mode);
-		if (!img)
+		img[a] = vox_image_new(p[a].view.w, p[a].view.h, mode);
+		if (!img[a])
 			exit(1);
-		for (int r = 0; r < reps; r++) {
+	}
+	for (int r = 0; r < reps; r++)
+		for (int a = 0; a < ANGLES; a++) {
 			double t0 = now_ms();
-			if (vox_render_slab(&p, vol, 0, 0, vol->dz, img, NULL))
+			if (vox_render_slab(&p[a], vol, 0, 0, vol->dz, img[a], NULL))
 				exit(1);
 			t[n++] = now_ms() - t0;
 		}
-		vox_image_free(img);
-	}
+	for (int a = 0; a < ANGLES; a++)
+		vox_image_free(img[a]);
 	qsort(t, (size_t)n, sizeof(t[0]), cmp_double);
 	return (t[(n - 1) / 2] + t[n / 2]) / 2;
 }
