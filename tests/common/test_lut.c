@@ -18,84 +18,9 @@
 #include <unistd.h>
 
 #include "common/alloc.h"
+#include "support/fixture.h"
 #include "common/error.h"
 #include "common/lut.h"
-
-#define PATH_LEN 320
-
-struct fx {
-	char dir[64];
-};
-
-static int fx_setup(void **state)
-{
-	struct fx *f = calloc(1, sizeof(*f));
-
-	if (!f)
-		return -1;
-	strcpy(f->dir, "/tmp/test_lut.XXXXXX");
-	if (!mkdtemp(f->dir)) {
-		free(f);
-		return -1;
-	}
-	*state = f;
-	return 0;
-}
-
-static int fx_teardown(void **state)
-{
-	struct fx *f = *state;
-	char path[PATH_LEN];
-	struct dirent *de;
-	DIR *d;
-
-	vox_alloc_fail_after(0);
-	d = opendir(f->dir);
-	if (d) {
-		while ((de = readdir(d))) {
-			if (strcmp(de->d_name, ".") == 0 || strcmp(de->d_name, "..") == 0)
-				continue;
-			snprintf(path, sizeof(path), "%s/%s", f->dir, de->d_name);
-			unlink(path);
-		}
-		closedir(d);
-	}
-	rmdir(f->dir);
-	free(f);
-	return 0;
-}
-
-static void fx_path(void **state, const char *name, char *buf)
-{
-	const struct fx *f = *state;
-
-	snprintf(buf, PATH_LEN, "%s/%s", f->dir, name);
-}
-
-static unsigned fx_count_files(void **state)
-{
-	const struct fx *f = *state;
-	struct dirent *de;
-	unsigned n = 0;
-	DIR *d = opendir(f->dir);
-
-	assert_non_null(d);
-	while ((de = readdir(d)))
-		if (strcmp(de->d_name, ".") != 0 && strcmp(de->d_name, "..") != 0)
-			n++;
-	closedir(d);
-	return n;
-}
-
-static void write_bytes(const char *path, const uint8_t *buf, size_t n)
-{
-	FILE *fp = fopen(path, "wb");
-
-	assert_non_null(fp);
-	if (n)
-		assert_int_equal(fwrite(buf, 1, n, fp), n);
-	assert_int_equal(fclose(fp), 0);
-}
 
 static struct vox_lut some_lut(void)
 {
@@ -266,7 +191,7 @@ static void test_lut_load_reads_a_file_written_elsewhere(void **state)
 	for (int i = 0; i < 768; i++)
 		buf[i] = (uint8_t)(i / 3);
 	fx_path(state, "imagej.lut", path);
-	write_bytes(path, buf, sizeof(buf));
+	fx_write_file(path, buf, sizeof(buf));
 	assert_int_equal(vox_lut_load(path, &out, &err), 0);
 	assert_int_equal(out.r[0], 0);
 	assert_int_equal(out.r[255], 85);
@@ -283,7 +208,7 @@ static void check_wrong_size(void **state, size_t n, const char *size_text)
 
 	memset(buf, 7, sizeof(buf));
 	fx_path(state, "bad.lut", path);
-	write_bytes(path, buf, n);
+	fx_write_file(path, buf, n);
 	memset(&out, 0xa5, sizeof(out));
 	before = out;
 	assert_int_equal(vox_lut_load(path, &out, &err), -EPROTO);
@@ -348,7 +273,7 @@ static void test_lut_save_replaces_an_existing_file_atomically(void **state)
 	struct vox_lut out;
 
 	fx_path(state, "x.lut", path);
-	write_bytes(path, (const uint8_t *)"old", 3);
+	fx_write_file(path, (const uint8_t *)"old", 3);
 	assert_int_equal(vox_lut_save(path, vox_lut_builtin(3), &err), 0);
 	assert_int_equal(vox_lut_load(path, &out, &err), 0);
 	assert_memory_equal(&out, vox_lut_builtin(3), sizeof(out));

@@ -21,102 +21,10 @@
 #include <zlib.h>
 
 #include "common/alloc.h"
+#include "support/fixture.h"
 #include "common/error.h"
 #include "common/lut.h"
 #include "common/png.h"
-
-#define PATH_LEN 320
-
-struct fx {
-	char dir[64];
-};
-
-static int fx_setup(void **state)
-{
-	struct fx *f = calloc(1, sizeof(*f));
-
-	if (!f)
-		return -1;
-	strcpy(f->dir, "/tmp/test_png.XXXXXX");
-	if (!mkdtemp(f->dir)) {
-		free(f);
-		return -1;
-	}
-	*state = f;
-	return 0;
-}
-
-static int fx_teardown(void **state)
-{
-	struct fx *f = *state;
-	char path[PATH_LEN];
-	struct dirent *de;
-	DIR *d;
-
-	vox_alloc_fail_after(0);
-	d = opendir(f->dir);
-	if (d) {
-		while ((de = readdir(d))) {
-			if (strcmp(de->d_name, ".") == 0 || strcmp(de->d_name, "..") == 0)
-				continue;
-			snprintf(path, sizeof(path), "%s/%s", f->dir, de->d_name);
-			unlink(path);
-		}
-		closedir(d);
-	}
-	rmdir(f->dir);
-	free(f);
-	return 0;
-}
-
-static void fx_path(void **state, const char *name, char *buf)
-{
-	const struct fx *f = *state;
-
-	snprintf(buf, PATH_LEN, "%s/%s", f->dir, name);
-}
-
-static unsigned fx_count_files(void **state)
-{
-	const struct fx *f = *state;
-	struct dirent *de;
-	unsigned n = 0;
-	DIR *d = opendir(f->dir);
-
-	assert_non_null(d);
-	while ((de = readdir(d)))
-		if (strcmp(de->d_name, ".") != 0 && strcmp(de->d_name, "..") != 0)
-			n++;
-	closedir(d);
-	return n;
-}
-
-static uint8_t *read_file(const char *path, size_t *n)
-{
-	struct stat st;
-	uint8_t *buf;
-	FILE *fp;
-
-	assert_int_equal(stat(path, &st), 0);
-	buf = malloc((size_t)st.st_size + 1);
-	assert_non_null(buf);
-	fp = fopen(path, "rb");
-	assert_non_null(fp);
-	assert_int_equal(fread(buf, 1, (size_t)st.st_size, fp), (size_t)st.st_size);
-	fclose(fp);
-	*n = (size_t)st.st_size;
-	return buf;
-}
-
-static void write_file(const char *path, const uint8_t *buf, size_t n)
-{
-	FILE *fp = fopen(path, "wb");
-
-	assert_non_null(fp);
-	if (n)
-		assert_int_equal(fwrite(buf, 1, n, fp), n);
-	assert_int_equal(fclose(fp), 0);
-}
 
 /* A w*h picture that compresses badly (so a cut file loses image data). */
 static uint8_t *pattern(uint32_t w, uint32_t h)
@@ -308,7 +216,7 @@ static void test_png_write_replaces_an_existing_file_and_leaves_no_temporary(voi
 	unsigned ch;
 
 	fx_path(state, "again.png", path);
-	write_file(path, (const uint8_t *)"not yet a png", 13);
+	fx_write_file(path, (const uint8_t *)"not yet a png", 13);
 	assert_int_equal(vox_png_write_grey(path, in, 8, 8, &err), 0);
 	assert_int_equal(vox_png_read(path, &out, &w, &h, &ch, &err), 0);
 	assert_memory_equal(in, out, 64);
@@ -418,11 +326,11 @@ static void test_png_read_rejects_a_non_png_file(void **state)
 	char path[PATH_LEN];
 
 	fx_path(state, "text.png", path);
-	write_file(path, (const uint8_t *)"P5\n2 2\n255\nabcd", 15);
+	fx_write_file(path, (const uint8_t *)"P5\n2 2\n255\nabcd", 15);
 	expect_read_fails(path, -EPROTO, "not a PNG");
-	write_file(path, (const uint8_t *)"\x89PN", 3);
+	fx_write_file(path, (const uint8_t *)"\x89PN", 3);
 	expect_read_fails(path, -EPROTO, "not a PNG");
-	write_file(path, NULL, 0);
+	fx_write_file(path, NULL, 0);
 	expect_read_fails(path, -EPROTO, "not a PNG");
 }
 
@@ -436,13 +344,13 @@ static void test_png_read_rejects_a_truncated_file(void **state)
 	fx_path(state, "good.png", good);
 	fx_path(state, "cut.png", cut);
 	assert_int_equal(vox_png_write_grey(good, in, 64, 64, &err), 0);
-	png = read_file(good, &n);
+	png = fx_read_file(good, &n);
 	assert_true(n > 1000);
 	/* inside IHDR, inside the image data, and just without IEND */
 	const size_t at[] = { 20, 33, n / 2, n - 12, n - 1 };
 
 	for (size_t k = 0; k < sizeof(at) / sizeof(at[0]); k++) {
-		write_file(cut, png, at[k]);
+		fx_write_file(cut, png, at[k]);
 		expect_read_fails(cut, -EPROTO, NULL);
 	}
 	free(png);
@@ -458,13 +366,13 @@ static void test_png_read_rejects_corrupt_image_data(void **state)
 
 	fx_path(state, "crc.png", path);
 	assert_int_equal(vox_png_write_grey(path, in, 64, 64, &err), 0);
-	png = read_file(path, &n);
+	png = fx_read_file(path, &n);
 	png[n / 2] ^= 0x40;     /* inside IDAT: zlib or the CRC notices */
-	write_file(path, png, n);
+	fx_write_file(path, png, n);
 	expect_read_fails(path, -EPROTO, NULL);
 	png[n / 2] ^= 0x40;
 	png[30] ^= 0x01;        /* IHDR's CRC */
-	write_file(path, png, n);
+	fx_write_file(path, png, n);
 	expect_read_fails(path, -EPROTO, "CRC");
 	free(png);
 	free(in);
@@ -510,7 +418,7 @@ static void test_png_read_rejects_huge_dimensions_before_allocating(void **state
 	n += put_chunk(file + n, "IHDR", ihdr, 13, 0);
 	n += put_chunk(file + n, "IDAT", NULL, 0, 0);
 	n += put_chunk(file + n, "IEND", NULL, 0, 0);
-	write_file(path, file, n);
+	fx_write_file(path, file, n);
 	expect_read_fails(path, -EINVAL, "100000x100000");
 }
 
@@ -560,7 +468,7 @@ static void test_png_libpng_errors_and_warnings_never_reach_stderr(void **state)
 	fx_path(state, "stderr.log", log);
 	assert_int_equal(vox_png_write_grey(path, in, 16, 16, &err), 0);
 	/* a tEXt chunk with a bad CRC after IHDR: libpng warns and skips it */
-	png = read_file(path, &n);
+	png = fx_read_file(path, &n);
 	odd = malloc(n + 64);
 	assert_non_null(odd);
 	memcpy(odd, png, 33);
@@ -574,12 +482,12 @@ static void test_png_libpng_errors_and_warnings_never_reach_stderr(void **state)
 	assert_true(saved >= 0 && fd >= 0);
 	dup2(fd, 2);
 
-	write_file(path, odd, m);
+	fx_write_file(path, odd, m);
 	vox_err_clear(&err);
 	assert_int_equal(vox_png_read(path, &out, &w, &h, &ch, &err), 0);
 	assert_memory_equal(in, out, 256);
 	vox_free(out);
-	write_file(path, odd, m - 20);                  /* and a fatal error */
+	fx_write_file(path, odd, m - 20);                  /* and a fatal error */
 	assert_int_equal(vox_png_read(path, &out, &w, &h, &ch, NULL), -EPROTO);
 
 	fflush(stderr);

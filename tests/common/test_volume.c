@@ -18,74 +18,9 @@
 #include <zlib.h>
 
 #include "common/alloc.h"
+#include "support/fixture.h"
 #include "common/error.h"
 #include "common/volume.h"
-
-#define PATH_LEN 256
-
-struct fx {
-	char dir[64];
-};
-
-static int fx_setup(void **state)
-{
-	struct fx *f = calloc(1, sizeof(*f));
-
-	if (!f)
-		return -1;
-	strcpy(f->dir, "/tmp/test_volume.XXXXXX");
-	if (!mkdtemp(f->dir)) {
-		free(f);
-		return -1;
-	}
-	*state = f;
-	return 0;
-}
-
-static int fx_teardown(void **state)
-{
-	struct fx *f = *state;
-	char path[PATH_LEN + 300];
-	struct dirent *de;
-	DIR *d;
-
-	vox_alloc_fail_after(0);
-	d = opendir(f->dir);
-	if (d) {
-		while ((de = readdir(d))) {
-			if (strcmp(de->d_name, ".") == 0 || strcmp(de->d_name, "..") == 0)
-				continue;
-			snprintf(path, sizeof(path), "%s/%s", f->dir, de->d_name);
-			unlink(path);
-		}
-		closedir(d);
-	}
-	rmdir(f->dir);
-	free(f);
-	return 0;
-}
-
-static void fx_path(void **state, const char *name, char *buf)
-{
-	const struct fx *f = *state;
-
-	snprintf(buf, PATH_LEN, "%s/%s", f->dir, name);
-}
-
-static unsigned fx_count_files(void **state)
-{
-	const struct fx *f = *state;
-	struct dirent *de;
-	unsigned n = 0;
-	DIR *d = opendir(f->dir);
-
-	assert_non_null(d);
-	while ((de = readdir(d)))
-		if (strcmp(de->d_name, ".") != 0 && strcmp(de->d_name, "..") != 0)
-			n++;
-	closedir(d);
-	return n;
-}
 
 /* ---- helpers ---------------------------------------------------------- */
 
@@ -99,25 +34,6 @@ static void write_file(const char *path, const void *a, size_t na, const void *b
 	if (nb)
 		assert_int_equal(fwrite(b, 1, nb, f), nb);
 	assert_int_equal(fclose(f), 0);
-}
-
-static uint8_t *read_whole(const char *path, size_t *len)
-{
-	FILE *f = fopen(path, "rb");
-	uint8_t *buf;
-	long n;
-
-	assert_non_null(f);
-	assert_int_equal(fseek(f, 0, SEEK_END), 0);
-	n = ftell(f);
-	assert_true(n >= 0);
-	rewind(f);
-	buf = malloc((size_t)n + 1);
-	assert_non_null(buf);
-	assert_int_equal(fread(buf, 1, (size_t)n, f), (size_t)n);
-	fclose(f);
-	*len = (size_t)n;
-	return buf;
 }
 
 /* One gzip member holding @data; caller frees. */
@@ -531,7 +447,7 @@ static void test_volume_save_writes_expected_nrrd_header(void **state)
 	fx_path(state, "h.nrrd", path);
 	vox_err_clear(&err);
 	assert_int_equal(vox_volume_save(v, path, false, &err), 0);
-	buf = read_whole(path, &len);
+	buf = fx_read_file(path, &len);
 	assert_int_equal(len, sizeof(want) - 1 + 105);
 	assert_memory_equal(buf, want, sizeof(want) - 1);
 	assert_memory_equal(buf + sizeof(want) - 1, v->dst, 105);
@@ -539,7 +455,7 @@ static void test_volume_save_writes_expected_nrrd_header(void **state)
 
 	fx_path(state, "h.nrrd.gz", path);
 	assert_int_equal(vox_volume_save(v, path, false, &err), 0);
-	buf = read_whole(path, &len);
+	buf = fx_read_file(path, &len);
 	buf[len] = '\0';
 	assert_non_null(strstr((char *)buf, "encoding: gzip\n\n\x1f\x8b"));
 	free(buf);

@@ -16,6 +16,7 @@
 #include "common/png.h"
 #include "common/volume.h"
 #include "root/cli.h"
+#include "support/fixture.h"
 #include "support/scene.h"
 
 static char tmpdir[64];
@@ -133,24 +134,6 @@ static void test_cli_frame_names_number_a_series(void **state)
 	assert_int_equal(vox_cli_frame_path(&cli, 11, buf, 8), -ENAMETOOLONG);
 }
 
-static uint8_t *read_file(const char *path, size_t *len)
-{
-	FILE *f = fopen(path, "rb");
-	uint8_t *buf;
-	long n;
-
-	assert_non_null(f);
-	fseek(f, 0, SEEK_END);
-	n = ftell(f);
-	rewind(f);
-	buf = malloc((size_t)n + 1);
-	assert_non_null(buf);
-	assert_int_equal(fread(buf, 1, (size_t)n, f), (size_t)n);
-	fclose(f);
-	*len = (size_t)n;
-	return buf;
-}
-
 static void test_cli_run_writes_the_rendered_pixels(void **state)
 {
 	struct vox_volume *v = scene_volume(20, 14, 9);
@@ -180,7 +163,7 @@ static void test_cli_run_writes_the_rendered_pixels(void **state)
 	char dims[32];
 	snprintf(dims, sizeof(dims), "%ux%u\n", w, h);
 	assert_string_equal(buf, dims);
-	got = read_file(out, &len);
+	got = fx_read_file(out, &len);
 	assert_int_equal(len, (size_t)w * h);
 	assert_memory_equal(got, want, len);
 	free(got);
@@ -231,7 +214,7 @@ static void test_cli_run_writes_a_turntable_series(void **state)
 	uint8_t *want = scene_render(v, &(struct scene){ .rot = { 0, 90, 0 } }, 1, &w, &h);
 	size_t len;
 	snprintf(path, sizeof(path), "%s/turn-0001.raw", tmpdir);
-	uint8_t *got = read_file(path, &len);
+	uint8_t *got = fx_read_file(path, &len);
 	assert_int_equal(len, (size_t)w * h);
 	assert_memory_equal(got, want, len);
 	free(got);
