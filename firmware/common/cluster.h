@@ -1,0 +1,127 @@
+/*
+ * cluster.h - the cluster description shared by the root and the nodes
+ * (docs/cluster.md): which boards there are, how many cores (nodes) each
+ * runs, how each board's upstream hop is reached, and the topology.
+ *
+ * Nodes are numbered board-major: board b's core k is node first + k, where
+ * first is the sum of the cores of boards 0..b-1.  The topology over those
+ * node ids is topology.h's.  A node whose parent runs on the same board
+ * talks to it over an in-board pair; a node whose parent is on another
+ * board (or is the root controller) uses its board's upstream hop.
+ *
+ * The file format, one statement per line, '#' to the end of a line a
+ * comment:
+ *     topology pipeline|tree                       (optional, default pipeline)
+ *     board B cores C link tcp HOST:PORT           ([v6addr]:PORT too)
+ *     board B cores C link uart DEVICE BAUD from PEER_DEVICE [rtscts]
+ *     board B cores C link pair
+ * Boards 0..B-1 each exactly once, in any order.  A board's link says how
+ * its nodes whose parent is off the board (or is the root controller) are
+ * reached: tcp, core k listens on HOST:PORT+k and the upstream end
+ * connects; uart, one cable from PEER_DEVICE upstream to DEVICE here (so
+ * exactly one such node); pair, a socketpair (the upstream runs in the same
+ * process).  A uart device written "-" is chosen by the local launcher (a
+ * pty), as is a tcp port 0.
+ *
+ * Constructors return NULL and set errno (EINVAL, ENOMEM, or the errno of
+ * a failed open/read); with @err they also say why, naming the file and
+ * line ("cluster.conf:3: ...").  The caller frees the result with
+ * vox_cluster_free().  A description is plain data: share it read-only.
+ */
+#ifndef VOX_CLUSTER_H
+#define VOX_CLUSTER_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "error.h"
+#include "topology.h"
+
+#define VOX_CLUSTER_BOARDS_MAX VOX_TOPO_NODES_MAX
+#define VOX_CLUSTER_LINE_MAX   256          /* bytes of a line, newline excluded */
+#define VOX_CLUSTER_FILE_MAX   (64u << 10)  /* bytes of a whole file */
+#define VOX_CLUSTER_NAME_MAX   64           /* host name or device path, NUL included */
+#define VOX_CLUSTER_BAUD_MAX   4000000u
+#define VOX_CLUSTER_BAUD_DEFAULT 3000000u  /* the shorthand's uart rate (a Pi's PL011) */
+
+enum vox_hop_kind {
+	VOX_HOP_TCP = 0,
+	VOX_HOP_UART = 1,
+	VOX_HOP_PAIR = 2,
+};
+
+/* How one hop is reached, seen from its downstream end. */
+struct vox_cluster_hop {
+	enum vox_hop_kind kind;
+	char host[VOX_CLUSTER_NAME_MAX];    /* tcp: where the board listens (no brackets) */
+	uint16_t port;                      /* tcp: core 0's port (core k: port + k); 0 = launcher's */
+	char device[VOX_CLUSTER_NAME_MAX];  /* uart: this board's end; "" = launcher's pty */
+	char peer[VOX_CLUSTER_NAME_MAX];    /* uart: the upstream's end; "" = launcher's pty */
+	uint32_t baud;                      /* uart: 1..VOX_CLUSTER_BAUD_MAX */
+	bool rtscts;                        /* uart: hardware flow control */
+};
+
+struct vox_cluster_board {
+	int cores;                  /* nodes on this board, >= 1 */
+	int first;                  /* id of its core 0 */
+	struct vox_cluster_hop up;  /* its upstream hop(s) */
+};
+
+struct vox_cluster {
+	enum vox_topo_kind topology;
+	int boards;                 /* 1..VOX_CLUSTER_BOARDS_MAX */
+	int nodes;                  /* sum of cores, 1..VOX_TOPO_NODES_MAX */
+	struct vox_cluster_board board[VOX_CLUSTER_BOARDS_MAX];
+};
+
+/*
+ * Parse @len bytes of @text (a whole file; NUL bytes are rejected), naming
+ * it @name in messages.  Longer than VOX_CLUSTER_FILE_MAX: EINVAL before
+ * anything is allocated.
+ */
+struct vox_cluster *vox_cluster_parse(const char *text, size_t len, const char *name,
+				      struct vox_err *err);
+
+/* Read and parse the file @path (its size checked before it is read). */
+struct vox_cluster *vox_cluster_load(const char *path, struct vox_err *err);
+
+/*
+ * The voxrender shorthand "BxC[,tcp|uart|pair][,pipeline|tree]": B boards
+ * of C cores, every board's upstream hop (board 0's from the root
+ * controller included) of the given kind, default tcp and pipeline; the two
+ * options in either order, each at most once.  Addresses are left to the
+ * local launcher: tcp 127.0.0.1 port 0, uart devices "" at
+ * VOX_CLUSTER_BAUD_DEFAULT.
+ */
+struct vox_cluster *vox_cluster_shorthand(const char *spec, struct vox_err *err);
+
+/* Free @c; NULL is a no-op. */
+void vox_cluster_free(struct vox_cluster *c);
+
+/*
+ * Write @c in the file format into @buf (at most @size bytes, NUL
+ * terminated when size > 0), as snprintf: returns the length the whole
+ * text needs, excluding the NUL; the text is complete only if that is
+ * below @size.  Parsing the text gives back an equal description.
+ */
+size_t vox_cluster_format(const struct vox_cluster *c, char *buf, size_t size);
+
+/* Board and core of node @id.  Returns 0 or -EINVAL (no such node). */
+int vox_cluster_locate(const struct vox_cluster *c, int id, int *board, int *core);
+
+/* The topology of @c's nodes.  Returns 0 or -EINVAL. */
+int vox_cluster_topo(const struct vox_cluster *c, struct vox_topo *t);
+
+/*
+ * The hop from node @id up to its parent in @t (built by
+ * vox_cluster_topo): an in-board pair when the parent runs on the same
+ * board, else the node's board's upstream hop.  Returns 0 or -EINVAL.
+ */
+int vox_cluster_uplink(const struct vox_cluster *c, const struct vox_topo *t, int id,
+		       struct vox_cluster_hop *hop);
+
+/* True if the two descriptions say the same (unused fields ignored). */
+bool vox_cluster_equal(const struct vox_cluster *a, const struct vox_cluster *b);
+
+#endif
