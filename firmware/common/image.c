@@ -81,7 +81,14 @@ static void image_overwrite(uint8_t *val, uint8_t *mask, const uint8_t *nval,
 int vox_image_combine(struct vox_image *acc, const struct vox_image *other,
 		      const struct vox_view *view, struct vox_err *err)
 {
-	size_t n = (size_t)acc->w * acc->h;
+	return vox_image_combine_rows(acc, other, view, 0, acc->h, err);
+}
+
+int vox_image_combine_rows(struct vox_image *acc, const struct vox_image *other,
+			   const struct vox_view *view, uint32_t row0, uint32_t nrows,
+			   struct vox_err *err)
+{
+	size_t n, off;
 	bool other_after, other_empty = other->z0 == other->z1;
 
 	if (acc->w != other->w || acc->h != other->h || acc->mode != other->mode)
@@ -89,8 +96,13 @@ int vox_image_combine(struct vox_image *acc, const struct vox_image *other,
 				   "partial images differ: %ux%u %s vs %ux%u %s",
 				   acc->w, acc->h, vox_mode_name(acc->mode),
 				   other->w, other->h, vox_mode_name(other->mode));
+	if (row0 > acc->h || nrows > acc->h - row0)
+		return vox_err_set(err, -EINVAL, "rows [%u,%u+%u) outside a %u-row image",
+				   row0, row0, nrows, acc->h);
 	if (other_empty)
 		return 0;
+	off = (size_t)row0 * acc->w;
+	n = (size_t)nrows * acc->w;
 	if (acc->z0 == acc->z1) {
 		other_after = true; /* acc holds nothing: take other whole */
 	} else if (acc->z1 == other->z0) {
@@ -105,13 +117,13 @@ int vox_image_combine(struct vox_image *acc, const struct vox_image *other,
 
 	switch (acc->mode) {
 	case VOX_MODE_INTEGRATE:
-		for (size_t i = 0; i < n; i++) {
+		for (size_t i = off; i < off + n; i++) {
 			acc->count[i] += other->count[i];
 			acc->mask[i] |= other->mask[i];
 		}
 		break;
 	case VOX_MODE_MIP:
-		for (size_t i = 0; i < n; i++) {
+		for (size_t i = off; i < off + n; i++) {
 			if (other->mask[i] && (!acc->mask[i] || other->val[i] > acc->val[i]))
 				acc->val[i] = other->val[i];
 			acc->mask[i] |= other->mask[i];
@@ -119,10 +131,11 @@ int vox_image_combine(struct vox_image *acc, const struct vox_image *other,
 		break;
 	default:
 		if (other_after) {
-			image_overwrite(acc->val, acc->mask, other->val, other->mask, n);
+			image_overwrite(acc->val + off, acc->mask + off, other->val + off,
+					other->mask + off, n);
 		} else {
 			/* acc is nearer: fill only where acc has nothing */
-			for (size_t i = 0; i < n; i++) {
+			for (size_t i = off; i < off + n; i++) {
 				if (!acc->mask[i] && other->mask[i]) {
 					acc->val[i] = other->val[i];
 					acc->mask[i] = 1;

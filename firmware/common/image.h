@@ -60,6 +60,16 @@ int vox_image_combine(struct vox_image *acc, const struct vox_image *other,
 		      const struct vox_view *view, struct vox_err *err);
 
 /*
+ * The same for rows [row0, row0 + nrows) only (a merger's band): pixels of
+ * other rows are left alone, the slice range is updated as above.  A
+ * merger combining band after band resets acc's z0/z1 to its own range
+ * before each band.
+ */
+int vox_image_combine_rows(struct vox_image *acc, const struct vox_image *other,
+			   const struct vox_view *view, uint32_t row0, uint32_t nrows,
+			   struct vox_err *err);
+
+/*
  * The final 8-bit picture: uncovered pixels 0, integrate counts clipped to
  * 255.  @out holds w*h bytes.
  */

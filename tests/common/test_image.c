@@ -134,6 +134,58 @@ static void test_combine_rejects_images_that_do_not_fit(void **state)
 	vox_image_free(empty);
 }
 
+static struct vox_image *random_part(enum vox_mode mode, uint32_t z0, uint32_t z1, unsigned seed)
+{
+	struct vox_image *img = vox_image_new(7, 9, mode);
+
+	assert_non_null(img);
+	vox_image_clear(img, z0, z1);
+	for (size_t i = 0; i < 63; i++) {
+		seed = seed * 1103515245u + 12345u;
+		img->mask[i] = (seed >> 16) % 3 != 0;
+		if (img->count)
+			img->count[i] = img->mask[i] ? (seed >> 8) % 500 + 1 : 0;
+		else
+			img->val[i] = img->mask[i] ? (uint8_t)(seed >> 20) : 0;
+	}
+	return img;
+}
+
+static void test_combining_band_by_band_equals_combining_whole(void **state)
+{
+	(void)state;
+	for (int m = 0; m < VOX_MODE_COUNT; m++)
+		for (int near0 = 0; near0 < 2; near0++) {
+			struct vox_view v = view_z(near0);
+			struct vox_image *whole = random_part((enum vox_mode)m, 2, 3, 1);
+			struct vox_image *banded = random_part((enum vox_mode)m, 2, 3, 1);
+			struct vox_image *lo = random_part((enum vox_mode)m, 0, 2, 2);
+			struct vox_image *hi = random_part((enum vox_mode)m, 3, 4, 3);
+
+			assert_int_equal(vox_image_combine(whole, lo, &v, NULL), 0);
+			assert_int_equal(vox_image_combine(whole, hi, &v, NULL), 0);
+			for (uint32_t row0 = 0; row0 < 9; row0 += 4) {
+				uint32_t n = row0 + 4 <= 9 ? 4 : 9 - row0;
+				banded->z0 = 2; /* the merger's own range before each band */
+				banded->z1 = 3;
+				assert_int_equal(vox_image_combine_rows(banded, hi, &v, row0, n, NULL), 0);
+				assert_int_equal(vox_image_combine_rows(banded, lo, &v, row0, n, NULL), 0);
+			}
+			assert_int_equal(banded->z0, 0);
+			assert_int_equal(banded->z1, 4);
+			assert_memory_equal(whole->mask, banded->mask, 63);
+			if (whole->val)
+				assert_memory_equal(whole->val, banded->val, 63);
+			else
+				assert_memory_equal(whole->count, banded->count, 63 * 4);
+			assert_int_equal(vox_image_combine_rows(banded, lo, &v, 8, 2, NULL), -EINVAL);
+			vox_image_free(whole);
+			vox_image_free(banded);
+			vox_image_free(lo);
+			vox_image_free(hi);
+		}
+}
+
 static void test_image_new_fails_cleanly(void **state)
 {
 	(void)state;
@@ -157,6 +209,7 @@ int main(void)
 		cmocka_unit_test(test_nearer_slab_wins_where_it_covers),
 		cmocka_unit_test(test_mip_takes_the_maximum_and_integrate_sums_counts),
 		cmocka_unit_test(test_combine_rejects_images_that_do_not_fit),
+		cmocka_unit_test(test_combining_band_by_band_equals_combining_whole),
 		cmocka_unit_test(test_image_new_fails_cleanly),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
