@@ -7,6 +7,7 @@
 #   make test CROSS=aarch64-linux-gnu- QEMU_RUN=qemu-aarch64   the same tests, emulated
 #   make demo       the main job on the built-in datasets -> out/
 #   make deps       install build and test dependencies (idempotent apt-get)
+#   make fuzz       libFuzzer targets (clang)      -> build/fuzz/, bounded run
 #
 # Build directories are per architecture and variant; dependencies come from
 # -MMD -MP, never by hand.
@@ -34,12 +35,14 @@ CFLAGS   ?=
 CFLAGS   += $(CFLAGS_BASE) $(OPT)
 LDFLAGS  ?=
 LDFLAGS  += $(LDSAN)
-LDLIBS   := -lpng -lz -lm
+LDLIBS   := -lpng -lz -lm -lpthread
 
 # Programs: thin main() files; everything else under firmware/ is the library.
-PROGRAMS       := voxrender voxphantom
+PROGRAMS       := voxrender voxphantom voxlink voxfilter
 voxrender_MAIN := firmware/root/voxrender.c
+voxfilter_MAIN := firmware/root/voxfilter.c
 voxphantom_MAIN := tools/voxphantom.c
+voxlink_MAIN   := firmware/link/voxlink.c
 MAINS          := $(foreach p,$(PROGRAMS),$($(p)_MAIN))
 
 LIB_SRC  := $(filter-out $(MAINS),$(wildcard firmware/*/*.c))
@@ -56,7 +59,7 @@ BENCH_BIN := $(BENCH_SRC:tools/%.c=$(BUILD)/bin/%)
 
 BINS     := $(PROGRAMS:%=$(BUILD)/bin/%)
 
-.PHONY: all programs test test-build bench cross demo deps clean fuzz
+.PHONY: all programs test test-build bench cross demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus
 .DEFAULT_GOAL := all
 
 all: programs
@@ -84,9 +87,10 @@ $(BUILD)/bin/bench_%: $(BUILD)/tools/bench_%.o $(LIB)
 
 $(BUILD)/tests/%.o: CFLAGS += -Itests
 
-# The hot loop gains ~30% from -O3 (unrolled 8-voxel blocks); see docs/bench.md.
+# Hot loops: render.c gains ~30% from -O3 (unrolled 8-voxel blocks), image.c's
+# merge loops are vectorised only at -O3; see docs/bench.md.
 ifneq ($(VARIANT),test)
-$(BUILD)/firmware/node/render.o: CFLAGS += -O3
+$(BUILD)/firmware/node/render.o $(BUILD)/firmware/common/image.o: CFLAGS += -O3
 endif
 
 $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_SUPPORT_OBJ) $(LIB)
@@ -118,4 +122,61 @@ deps:
 clean:
 	rm -rf build out
 
--include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
+# Fuzzing: clang + libFuzzer, ASan and UBSan, with -DVOX_FUZZING (no CRC
+# checks, so inputs reach the parsers).  One target for the whole receive
+# path, one per payload layout (fuzz_msg.c built per layout), the chunk
+# reassembler and COBS.  Seeds: tests/fuzz/corpus/<target>/ (committed;
+# `make fuzz-corpus` regenerates them with tools/gencorpus.c).
+# `make fuzz FUZZ_RUNS=N` runs each target N times (FUZZ_TIME s at most);
+# FUZZ_MIN fails the run if fewer executions were done in total.
+FUZZ_CC    := clang
+FUZZ_SAN   := -fsanitize=address,undefined -fno-sanitize-recover=undefined
+FUZZ_CFLAGS := -std=c11 -D_GNU_SOURCE -DVOX_FUZZING -Ifirmware -g -O1 $(FUZZ_SAN) -MMD -MP
+FUZZ_LIB_SRC := $(filter-out firmware/link/voxlink.c,$(wildcard firmware/link/*.c)) \
+	firmware/common/alloc.c firmware/common/error.c firmware/common/geometry.c \
+	firmware/common/image.c firmware/common/slab.c
+FUZZ_OBJ   := $(FUZZ_LIB_SRC:%.c=build/fuzz/obj/%.o)
+FUZZ_KINDS := hello setup request slice render histreq filter grey image histogram done \
+	lines byte box string line lut text
+FUZZ_TARGETS := frame chunk cobs $(FUZZ_KINDS:%=msg_%)
+FUZZ_BIN   := $(FUZZ_TARGETS:%=build/fuzz/fuzz_%)
+FUZZ_RUNS  ?= 60000
+FUZZ_TIME  ?= 120
+FUZZ_MIN   ?= 0
+
+.SECONDARY: $(FUZZ_OBJ)
+
+build/fuzz/obj/%.o: %.c
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -c -o $@ $<
+
+# Static pattern rules, so that make never takes an included .d file for a target.
+FUZZ_MSG_BIN := $(FUZZ_KINDS:%=build/fuzz/fuzz_msg_%)
+FUZZ_OTHER_BIN := $(filter-out $(FUZZ_MSG_BIN),$(FUZZ_BIN))
+
+$(FUZZ_MSG_BIN): build/fuzz/fuzz_msg_%: tests/fuzz/fuzz_msg.c $(FUZZ_OBJ)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -DFUZZ_KIND='"$*"' -o $@ $< $(FUZZ_OBJ) -lz -lm
+
+$(FUZZ_OTHER_BIN): build/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJ) -lz -lm
+
+fuzz-deps:
+	@tools/deps.sh fuzz
+
+fuzz-build: $(FUZZ_BIN)
+
+fuzz: fuzz-deps
+	$(MAKE) --no-print-directory fuzz-build
+	FUZZ_TIME=$(FUZZ_TIME) FUZZ_MIN=$(FUZZ_MIN) tools/fuzz.sh $(FUZZ_RUNS) $(FUZZ_TARGETS)
+
+fuzz-corpus: $(BUILD)/bin/gencorpus
+	rm -rf tests/fuzz/corpus
+	$(BUILD)/bin/gencorpus tests/fuzz/corpus
+
+$(BUILD)/bin/gencorpus: $(BUILD)/tools/gencorpus.o $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+
+-include $(shell find $(BUILD) build/fuzz -name '*.d' 2>/dev/null)

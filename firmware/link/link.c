@@ -1,0 +1,435 @@
+/*
+ * Invariants: the writer lock is held from the first to the last frame of
+ * an object; tx holds one encoded frame at a time (VOX_FRAME_MAX, or its
+ * stuffed size); the only buffers that grow with an object are the
+ * compressed copy on the way out and the reassembled or inflated object on
+ * the way in, both checked against their limits before allocation.
+ */
+#include "link.h"
+
+#include <pthread.h>
+#include <string.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include "chunk.h"
+#include "common/alloc.h"
+#include "compress.h"
+#include "fdio.h"
+
+#define RX_BUF 4096
+
+struct vox_link {
+	const struct vox_link_ops *ops;
+	int fd;
+	void *priv;
+	struct vox_link_opts opts;
+	uint32_t peer_max;
+
+	pthread_mutex_t tx_lock;
+	bool broken;
+	uint32_t seq, transfer;
+	uint8_t *tx;                /* one encoded frame */
+	uint8_t *scratch;           /* stuffed: the frame before stuffing */
+	uint8_t *piece;             /* one chunk payload */
+
+	struct vox_frame_decoder *dec;
+	struct vox_reasm *reasm;
+	uint8_t *obj;               /* the object last returned, if we allocated it */
+	size_t rx_pos, rx_len;
+	uint8_t rx[RX_BUF];
+
+	struct vox_link_stats st;
+};
+
+int vox_link_fd(const struct vox_link *l)
+{
+	return l->fd;
+}
+
+void *vox_link_priv(const struct vox_link *l)
+{
+	return l->priv;
+}
+
+const char *vox_link_kind(const struct vox_link *l)
+{
+	return l->ops->name;
+}
+
+uint16_t vox_link_node(const struct vox_link *l)
+{
+	return l->opts.node;
+}
+
+void vox_link_set_peer_max(struct vox_link *l, uint32_t max_payload)
+{
+	pthread_mutex_lock(&l->tx_lock);
+	if (max_payload >= 2 * VOX_CHUNK_HDR && max_payload <= VOX_FRAME_PAYLOAD_MAX)
+		l->peer_max = max_payload;
+	pthread_mutex_unlock(&l->tx_lock);
+}
+
+struct vox_link *vox_link_new(const struct vox_link_ops *ops, int fd, void *priv,
+			      const struct vox_link_opts *opts)
+{
+	struct vox_link *l;
+	size_t frame;
+
+	if (!ops || !ops->read || !ops->write || !ops->close || fd < 0)
+		goto err_inval;
+	l = vox_calloc(1, sizeof(*l));
+	if (!l)
+		goto err_close;
+	l->ops = ops;
+	l->fd = fd;
+	l->priv = priv;
+	if (opts)
+		l->opts = *opts;
+	if (!l->opts.max_payload)
+		l->opts.max_payload = VOX_FRAME_PAYLOAD_MAX;
+	if (!l->opts.max_object)
+		l->opts.max_object = VOX_LINK_OBJECT_DEFAULT;
+	if (!l->opts.timeout_ms)
+		l->opts.timeout_ms = 5000;
+	if (l->opts.max_payload < 2 * VOX_CHUNK_HDR || l->opts.max_payload > VOX_FRAME_PAYLOAD_MAX ||
+	    l->opts.max_object > VOX_MSG_MAX)
+		goto err_free_link;
+	l->peer_max = l->opts.max_payload;
+	if (vox_fd_nonblock(fd))
+		goto err_free_link;
+	frame = vox_frame_encoded_size(VOX_FRAME_PAYLOAD_MAX, ops->stuffed);
+	l->tx = vox_malloc(frame);
+	if (!l->tx)
+		goto err_nomem;
+	if (ops->stuffed) {
+		l->scratch = vox_malloc(VOX_FRAME_MAX);
+		if (!l->scratch)
+			goto err_free_tx;
+	}
+	l->piece = vox_malloc(VOX_FRAME_PAYLOAD_MAX);
+	if (!l->piece)
+		goto err_free_scratch;
+	l->dec = vox_frame_decoder_new(l->opts.max_payload, ops->stuffed);
+	if (!l->dec)
+		goto err_free_piece;
+	l->reasm = vox_reasm_new(l->opts.max_object);
+	if (!l->reasm)
+		goto err_free_dec;
+	if (pthread_mutex_init(&l->tx_lock, NULL))
+		goto err_free_reasm;
+	return l;
+
+err_free_reasm:
+	vox_reasm_free(l->reasm);
+err_free_dec:
+	vox_frame_decoder_free(l->dec);
+err_free_piece:
+	vox_free(l->piece);
+err_free_scratch:
+	vox_free(l->scratch);
+err_free_tx:
+	vox_free(l->tx);
+err_nomem:
+	ops->close(l);
+	vox_free(l);
+	errno = ENOMEM;
+	return NULL;
+err_free_link:
+	ops->close(l);
+	vox_free(l);
+	errno = EINVAL;
+	return NULL;
+err_close:
+	close(fd);
+	errno = ENOMEM;
+	return NULL;
+err_inval:
+	if (fd >= 0)
+		close(fd);
+	errno = EINVAL;
+	return NULL;
+}
+
+void vox_link_free(struct vox_link *l)
+{
+	if (!l)
+		return;
+	l->ops->close(l);
+	pthread_mutex_destroy(&l->tx_lock);
+	vox_reasm_free(l->reasm);
+	vox_frame_decoder_free(l->dec);
+	vox_free(l->obj);
+	vox_free(l->piece);
+	vox_free(l->scratch);
+	vox_free(l->tx);
+	vox_free(l);
+}
+
+static int link_timeout(const struct vox_link *l, int timeout_ms)
+{
+	return timeout_ms < 0 ? l->opts.timeout_ms : timeout_ms;
+}
+
+/* Encode and write one frame; the writer lock is held. */
+static int link_frame(struct vox_link *l, struct vox_frame_hdr *h, const uint8_t *payload,
+		      size_t len, int64_t deadline)
+{
+	long n;
+	int rc;
+
+	h->len = (uint32_t)len;
+	h->seq = l->seq++;
+	n = vox_frame_encode(h, payload, len, l->ops->stuffed, l->scratch, l->tx,
+			     vox_frame_encoded_size(VOX_FRAME_PAYLOAD_MAX, l->ops->stuffed));
+	if (n < 0)
+		return (int)n;
+	rc = l->ops->write(l, l->tx, (size_t)n, vox_left_ms(deadline));
+	if (rc) {
+		l->broken = true;   /* part of a frame may be on the wire */
+		return rc;
+	}
+	l->st.frames_out++;
+	l->st.bytes_out += (uint64_t)n;
+	return 0;
+}
+
+static int link_send_locked(struct vox_link *l, const struct vox_link_msg *m, int64_t deadline)
+{
+	struct vox_frame_hdr h = {
+		.tag = (uint8_t)(m->type >> 8), .type = (uint8_t)m->type,
+		.ttl = m->ttl ? m->ttl : VOX_TTL_DEFAULT, .src = m->src, .dst = m->dst,
+	};
+	const uint8_t *obj = m->payload;
+	size_t len = m->len, piece;
+	uint8_t *packed = NULL;
+	int rc = 0;
+
+	if (l->broken)
+		return -ECONNRESET;
+	if (l->opts.compress && len >= VOX_LINK_COMPRESS_MIN) {
+		long n = vox_compress(m->payload, len, 1, &packed);
+		if (n < 0)
+			return (int)n;
+		if ((size_t)n <= len - len / 8) {
+			obj = packed;
+			len = (size_t)n;
+			h.flags |= VOX_FLAG_COMPRESSED;
+		}
+	}
+	if (len <= l->peer_max) {
+		rc = link_frame(l, &h, obj, len, deadline);
+		goto out;
+	}
+	piece = l->peer_max - VOX_CHUNK_HDR;
+	struct vox_chunk c = {
+		.transfer = ++l->transfer, .total = vox_chunk_count(len, piece),
+		.len = (uint32_t)len, .crc = (uint32_t)crc32(0, obj, (uInt)len),
+	};
+	h.flags |= VOX_FLAG_CHUNK;
+	for (size_t off = 0; c.index < c.total; c.index++, off += piece) {
+		size_t k = len - off < piece ? len - off : piece;
+		vox_chunk_pack(&c, l->piece);
+		memcpy(l->piece + VOX_CHUNK_HDR, obj + off, k);
+		rc = link_frame(l, &h, l->piece, VOX_CHUNK_HDR + k, deadline);
+		if (rc)
+			goto out;
+	}
+out:
+	if (!rc)
+		l->st.objects_out++;
+	vox_free(packed);
+	return rc;
+}
+
+int vox_link_send(struct vox_link *l, const struct vox_link_msg *m, int timeout_ms)
+{
+	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
+	int rc;
+
+	if (m->len > VOX_MSG_MAX || (m->len && !m->payload))
+		return -EMSGSIZE;
+	pthread_mutex_lock(&l->tx_lock);
+	rc = link_send_locked(l, m, deadline);
+	pthread_mutex_unlock(&l->tx_lock);
+	return rc;
+}
+
+int vox_link_send_msg(struct vox_link *l, uint16_t dst, const struct vox_msg *msg,
+		      int timeout_ms)
+{
+	size_t n = vox_msg_size(msg);
+	struct vox_link_msg m = { .type = msg->type, .src = l->opts.node, .dst = dst };
+	uint8_t *buf;
+	long len;
+	int rc;
+
+	if (!n)
+		return -EINVAL;   /* a field out of range or an unknown type */
+	if (n > VOX_MSG_MAX)
+		return -EMSGSIZE;
+	buf = vox_malloc(n);
+	if (!buf)
+		return -ENOMEM;
+	len = vox_msg_encode(msg, buf, n);
+	if (len < 0) {
+		vox_free(buf);
+		return (int)len;
+	}
+	m.payload = buf;
+	m.len = (size_t)len;
+	rc = vox_link_send(l, &m, timeout_ms);
+	vox_free(buf);
+	return rc;
+}
+
+int vox_link_forward(struct vox_link *l, const struct vox_link_msg *m, int timeout_ms)
+{
+	struct vox_link_msg f = *m;
+
+	if (m->ttl <= 1)
+		return -ELOOP;
+	f.ttl = (uint8_t)(m->ttl - 1);
+	return vox_link_send(l, &f, timeout_ms);
+}
+
+/*
+ * One decoded frame to an object: 1 with *@out filled, 0 if it was a
+ * chunk of an unfinished object, or a negative error for a dropped one.
+ */
+static int link_object(struct vox_link *l, const struct vox_frame *f, struct vox_link_msg *out)
+{
+	const uint8_t *data = f->payload;
+	size_t len = f->hdr.len;
+	uint8_t flags = f->hdr.flags;
+	uint8_t *whole = NULL;
+	int rc;
+
+	if (flags & VOX_FLAG_CHUNK) {
+		struct vox_chunk c;
+		struct vox_object o;
+		rc = vox_chunk_parse(f->payload, f->hdr.len, &c);
+		if (rc)
+			return rc;
+		rc = vox_reasm_add(l->reasm, &f->hdr, &c, &o);
+		if (rc <= 0)
+			return rc;
+		whole = o.data;
+		data = o.data;
+		len = o.len;
+		flags = o.flags;
+	}
+	if (flags & VOX_FLAG_COMPRESSED) {
+		uint8_t *raw;
+		long n = vox_decompress(data, len, l->opts.max_object, &raw);
+		vox_free(whole);
+		if (n < 0)
+			return (int)n;
+		whole = raw;
+		data = raw;
+		len = (size_t)n;
+	}
+	l->obj = whole;
+	out->type = (uint16_t)(f->hdr.tag << 8 | f->hdr.type);
+	out->src = f->hdr.src;
+	out->dst = f->hdr.dst;
+	out->ttl = f->hdr.ttl;
+	out->seq = f->hdr.seq;
+	out->payload = data;
+	out->len = len;
+	return 1;
+}
+
+int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms)
+{
+	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
+
+	vox_free(l->obj);
+	l->obj = NULL;
+	for (;;) {
+		while (l->rx_pos < l->rx_len) {
+			struct vox_frame f;
+			size_t used;
+			int rc = vox_frame_decoder_feed(l->dec, l->rx + l->rx_pos,
+							l->rx_len - l->rx_pos, &used, &f);
+			l->rx_pos += used;
+			if (rc == 0)
+				break;
+			if (rc < 0)
+				continue;   /* counted by the decoder */
+			l->st.frames_in++;
+			rc = link_object(l, &f, out);
+			if (rc < 0) {
+				l->st.dropped++;
+				continue;
+			}
+			if (rc == 1) {
+				l->st.objects_in++;
+				return 0;
+			}
+		}
+		long n = l->ops->read(l, l->rx, sizeof(l->rx), vox_left_ms(deadline));
+		if (n < 0)
+			return (int)n;
+		l->rx_pos = 0;
+		l->rx_len = (size_t)n;
+		l->st.bytes_in += (uint64_t)n;
+	}
+}
+
+int vox_link_recv_msg(struct vox_link *l, struct vox_link_msg *raw, struct vox_msg *out,
+		      int timeout_ms)
+{
+	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
+
+	for (;;) {
+		int rc = vox_link_recv(l, raw, vox_left_ms(deadline));
+		if (rc)
+			return rc;
+		if (vox_msg_parse(raw->type, raw->payload, raw->len, out, NULL) == 0)
+			return 0;
+		l->st.dropped++;
+	}
+}
+
+int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_msg_hello *peer,
+		   struct vox_err *err)
+{
+	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
+	struct vox_msg m = { .type = VOX_MSG_HELLO };
+	struct vox_link_msg raw;
+	int rc;
+
+	m.u.hello = (struct vox_msg_hello){
+		.version = VOX_PROTO_VERSION, .node = l->opts.node, .role = role,
+		.max_payload = l->opts.max_payload,
+		.features = VOX_FEATURE_ZLIB,
+	};
+	rc = vox_link_send_msg(l, VOX_NODE_BROADCAST, &m, vox_left_ms(deadline));
+	if (rc)
+		return vox_err_set(err, rc, "%s: hello not sent", l->ops->name);
+	rc = vox_link_recv_msg(l, &raw, &m, vox_left_ms(deadline));
+	if (rc)
+		return vox_err_set(err, rc, "%s: no hello from the peer", l->ops->name);
+	if (m.type != VOX_MSG_HELLO)
+		return vox_err_set(err, -EPROTO, "%s: peer sent %s before hello", l->ops->name,
+				   vox_msg_name(m.type));
+	if (m.u.hello.version != VOX_PROTO_VERSION)
+		return vox_err_set(err, -EPROTO, "%s: peer speaks protocol %u, we speak %u",
+				   l->ops->name, m.u.hello.version, VOX_PROTO_VERSION);
+	vox_link_set_peer_max(l, m.u.hello.max_payload);
+	if (!(m.u.hello.features & VOX_FEATURE_ZLIB)) {
+		pthread_mutex_lock(&l->tx_lock);
+		l->opts.compress = false;   /* the peer could not inflate it */
+		pthread_mutex_unlock(&l->tx_lock);
+	}
+	if (peer)
+		*peer = m.u.hello;
+	return 0;
+}
+
+void vox_link_stats(const struct vox_link *l, struct vox_link_stats *st)
+{
+	*st = l->st;
+	st->decoder = *vox_frame_decoder_stats(l->dec);
+}

@@ -1,0 +1,150 @@
+/*
+ * link.h - one link to a peer: framing, chunking, compression and the
+ * single-writer rule over a transport behind struct vox_link_ops.
+ *
+ * Transports: TCP (tcp.h), UART (uart.h), in-board pair (pair.h).  Each
+ * hands vox_link_new() a descriptor and its ops; the code here never knows
+ * which one it drives.  Serial transports set .stuffed and their frames are
+ * COBS-stuffed (frame.h).
+ *
+ * Sending: vox_link_send() turns one object (a message payload) into
+ * frames: zlib-compressed when the link allows it and it pays (at least
+ * 1/8 smaller), chunked when longer than the peer's frame limit.  It holds
+ * the link's writer lock for the whole object, so frames of several threads
+ * sharing an upstream link never interleave.
+ *
+ * Receiving: vox_link_recv() reads, decodes, drops damaged frames (counted
+ * in the stats), reassembles chunks, inflates, and returns the next whole
+ * object, whatever its dst: routing (forwarding objects addressed to other
+ * nodes, decrementing the ttl) is the caller's job.  One reader per link
+ * at a time.
+ *
+ * Every call takes a timeout in milliseconds (< 0: the link's default); a
+ * dead or silent peer yields -ECONNRESET or -ETIMEDOUT, never a hang or a
+ * SIGPIPE.  A send that fails part way leaves the stream unusable: the
+ * link turns broken and later sends return -ECONNRESET at once.
+ */
+#ifndef VOX_LINK_H
+#define VOX_LINK_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "common/error.h"
+#include "frame.h"
+#include "message.h"
+
+struct vox_link;
+
+struct vox_link_ops {
+	const char *name;      /* "tcp", "uart", "pair" */
+	bool stuffed;          /* COBS framing (serial lines) */
+	/* Read up to @len bytes within @timeout_ms: > 0 bytes, -ETIMEDOUT, -ECONNRESET or -errno. */
+	long (*read)(struct vox_link *l, void *buf, size_t len, int timeout_ms);
+	/* Write all @len bytes within @timeout_ms: 0, -ETIMEDOUT, -ECONNRESET or -errno. */
+	int (*write)(struct vox_link *l, const void *buf, size_t len, int timeout_ms);
+	/* Release the transport (closes the descriptor). */
+	void (*close)(struct vox_link *l);
+};
+
+struct vox_link_opts {
+	uint16_t node;          /* our node id: src of what we originate */
+	uint32_t max_payload;   /* frame payload limit, both ways; 0: VOX_FRAME_PAYLOAD_MAX */
+	size_t max_object;      /* largest object received; 0: VOX_LINK_OBJECT_DEFAULT */
+	bool compress;          /* compress payloads where it pays */
+	int timeout_ms;         /* default for calls given a negative timeout; 0: 5000 */
+};
+
+#define VOX_LINK_OBJECT_DEFAULT (64u << 20)
+#define VOX_LINK_COMPRESS_MIN   512u   /* smaller payloads are never compressed */
+
+/* An object sent or received. */
+struct vox_link_msg {
+	uint16_t type;          /* enum vox_msg_type: tag << 8 | type */
+	uint16_t src, dst;      /* send: as given (a router keeps the originator's src) */
+	uint8_t ttl;            /* send: 0 means VOX_TTL_DEFAULT */
+	uint32_t seq;           /* received: seq of the (first) frame */
+	const uint8_t *payload; /* received: owned by the link until its next recv or free */
+	size_t len;
+};
+
+struct vox_link_stats {
+	uint64_t frames_out, frames_in;
+	uint64_t objects_out, objects_in;
+	uint64_t bytes_out, bytes_in;       /* on the wire */
+	uint64_t dropped;                   /* frames or objects rejected after decoding */
+	struct vox_frame_stats decoder;
+};
+
+/*
+ * New link over @fd (made non-blocking; the link owns it from here on,
+ * closing it with ops->close even when this fails).  @priv is the
+ * transport's own state (may be NULL).  Returns NULL with errno EINVAL or
+ * ENOMEM.  Free with vox_link_free().
+ */
+struct vox_link *vox_link_new(const struct vox_link_ops *ops, int fd, void *priv,
+			      const struct vox_link_opts *opts);
+
+/* Close the transport and free @l; NULL is a no-op. */
+void vox_link_free(struct vox_link *l);
+
+/* The transport's descriptor and private state (for struct vox_link_ops). */
+int vox_link_fd(const struct vox_link *l);
+void *vox_link_priv(const struct vox_link *l);
+const char *vox_link_kind(const struct vox_link *l);
+
+/* Our node id, and the peer's frame limit (set by vox_link_hello or by hand). */
+uint16_t vox_link_node(const struct vox_link *l);
+void vox_link_set_peer_max(struct vox_link *l, uint32_t max_payload);
+
+/*
+ * Send one object (@m->payload, @m->len <= VOX_MSG_MAX).  Thread-safe:
+ * callers serialise on the writer lock.  Returns 0, -EMSGSIZE, -ENOMEM,
+ * -ETIMEDOUT, -ECONNRESET or -errno.
+ */
+int vox_link_send(struct vox_link *l, const struct vox_link_msg *m, int timeout_ms);
+
+/* Encode @msg and send it from us to @dst. */
+int vox_link_send_msg(struct vox_link *l, uint16_t dst, const struct vox_msg *msg,
+		      int timeout_ms);
+
+/*
+ * Forward @m (as received on another link) towards its dst over @l: src,
+ * dst and type unchanged, ttl one less.  Returns as vox_link_send, or
+ * -ELOOP (nothing sent) when the ttl is used up: a frame caught in a
+ * routing loop dies after VOX_TTL_DEFAULT hops.
+ */
+int vox_link_forward(struct vox_link *l, const struct vox_link_msg *m, int timeout_ms);
+
+/*
+ * Receive the next whole object into *@out.  Returns 0, -ETIMEDOUT,
+ * -ECONNRESET (the peer closed or the transport failed) or -errno.
+ * Damaged frames are dropped and counted, never returned.
+ */
+int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms);
+
+/*
+ * Receive and parse the next message (an unknown or malformed one is
+ * dropped and counted, and the next is awaited).  @out's pointers point
+ * into the link's buffer until its next recv.
+ */
+int vox_link_recv_msg(struct vox_link *l, struct vox_link_msg *raw, struct vox_msg *out,
+		      int timeout_ms);
+
+/*
+ * Say hello (protocol version, our node id, @role) and wait for the peer's
+ * hello; take its frame limit, and stop compressing if it cannot inflate.  Returns 0, -EPROTO (the peer speaks another
+ * protocol version or said something else first; @err says which),
+ * -ETIMEDOUT or -ECONNRESET.
+ */
+int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_msg_hello *peer,
+		   struct vox_err *err);
+
+/*
+ * Copy the counters.  Call it from the reader's thread; the writer-side
+ * counters may lag by a frame while another thread sends.
+ */
+void vox_link_stats(const struct vox_link *l, struct vox_link_stats *st);
+
+#endif

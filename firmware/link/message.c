@@ -1,0 +1,762 @@
+/*
+ * One codec per payload layout, run in either direction: the same function
+ * walks the fields when encoding and when parsing, so the two cannot drift
+ * apart.  A cursor either writes (or only counts, for vox_msg_size) or
+ * reads; a failed check or a short payload marks it bad and every later
+ * step is a no-op.  Range checks are the same both ways, so whatever
+ * encodes also parses.
+ */
+#include "message.h"
+
+#include <stdio.h>
+#include <string.h>
+
+#include "common/volume.h"
+#include "frame.h"
+
+struct cur {
+	bool writing;
+	uint8_t *w;            /* writing: output, NULL to count only */
+	const uint8_t *r;      /* reading: input */
+	size_t cap;            /* room (writing) or length (reading) */
+	size_t n;              /* bytes done */
+	int rc;                /* 0 or the first error */
+	struct vox_err *err;
+};
+
+static bool c_room(struct cur *c, uint64_t k)
+{
+	if (c->rc)
+		return false;
+	if (c->writing && !c->w) {
+		c->n += k;
+		return false;   /* counting: nothing to copy */
+	}
+	if (k > c->cap - c->n) {
+		c->rc = vox_err_set(c->err, c->writing ? -EMSGSIZE : -EBADMSG,
+				    "payload too short: %zu bytes", c->cap);
+		return false;
+	}
+	return true;
+}
+
+static void c_u8(struct cur *c, uint8_t *v)
+{
+	if (!c_room(c, 1))
+		return;
+	if (c->writing)
+		c->w[c->n] = *v;
+	else
+		*v = c->r[c->n];
+	c->n += 1;
+}
+
+static void c_pad(struct cur *c, size_t k)
+{
+	uint8_t z = 0;
+
+	for (size_t i = 0; i < k; i++)
+		c_u8(c, &z);    /* sent as 0, ignored on receipt */
+}
+
+static void c_u16(struct cur *c, uint16_t *v)
+{
+	if (!c_room(c, 2))
+		return;
+	if (c->writing)
+		vox_put16(c->w + c->n, *v);
+	else
+		*v = vox_get16(c->r + c->n);
+	c->n += 2;
+}
+
+static void c_u32(struct cur *c, uint32_t *v)
+{
+	if (!c_room(c, 4))
+		return;
+	if (c->writing)
+		vox_put32(c->w + c->n, *v);
+	else
+		*v = vox_get32(c->r + c->n);
+	c->n += 4;
+}
+
+static void c_i32(struct cur *c, int32_t *v)
+{
+	uint32_t u = (uint32_t)*v;
+
+	c_u32(c, &u);
+	if (!c->writing)
+		*v = (int32_t)u;   /* two's complement on every target we build for */
+}
+
+static void c_i16(struct cur *c, int16_t *v)
+{
+	uint16_t u = (uint16_t)*v;
+
+	c_u16(c, &u);
+	if (!c->writing)
+		*v = (int16_t)u;
+}
+
+static void c_u64(struct cur *c, uint64_t *v)
+{
+	uint32_t lo = (uint32_t)*v, hi = (uint32_t)(*v >> 32);
+
+	c_u32(c, &lo);
+	c_u32(c, &hi);
+	if (!c->writing)
+		*v = (uint64_t)hi << 32 | lo;
+}
+
+/* @k bytes at *@p: copied out when writing, pointed at when reading. */
+static void c_bytes(struct cur *c, const uint8_t **p, uint64_t k)
+{
+	if (!c_room(c, k))
+		return;
+	if (c->writing) {
+		if (k)
+			memcpy(c->w + c->n, *p, (size_t)k);
+	} else {
+		*p = c->r + c->n;
+	}
+	c->n += (size_t)k;
+}
+
+/* A fixed array copied both ways. */
+static void c_array(struct cur *c, uint8_t *a, size_t k)
+{
+	if (!c_room(c, k))
+		return;
+	if (c->writing)
+		memcpy(c->w + c->n, a, k);
+	else
+		memcpy(a, c->r + c->n, k);
+	c->n += k;
+}
+
+/* Check a field; on failure the cursor turns bad with a message naming it. */
+static bool c_check(struct cur *c, bool ok, const char *what)
+{
+	if (c->rc || ok)
+		return !c->rc;
+	c->rc = vox_err_set(c->err, c->writing ? -EINVAL : -EBADMSG, "bad %s", what);
+	return false;
+}
+
+static void c_voi(struct cur *c, struct vox_voi *v)
+{
+	c_u32(c, &v->x0);
+	c_u32(c, &v->x1);
+	c_u32(c, &v->y0);
+	c_u32(c, &v->y1);
+	c_u32(c, &v->z0);
+	c_u32(c, &v->z1);
+	c_check(c, v->x0 <= v->x1 && v->x1 <= VOX_DIM_MAX && v->y0 <= v->y1 &&
+		   v->y1 <= VOX_DIM_MAX && v->z0 <= v->z1 && v->z1 <= VOX_DIM_MAX, "voi");
+}
+
+static bool dim_ok(uint32_t d)
+{
+	return d >= 1 && d <= VOX_DIM_MAX;
+}
+
+static bool edge_ok(uint32_t e)
+{
+	return e >= 1 && e <= VOX_IMAGE_MAX;
+}
+
+static void k_hello(struct cur *c, struct vox_msg_hello *m)
+{
+	c_u16(c, &m->version);
+	c_u16(c, &m->node);
+	c_u8(c, &m->role);
+	c_pad(c, 3);
+	c_u32(c, &m->max_payload);
+	c_u32(c, &m->features);
+	c_check(c, m->version >= 1, "hello version");
+}
+
+static void k_setup(struct cur *c, struct vox_msg_setup *m)
+{
+	c_u32(c, &m->request);
+	c_u32(c, &m->dx);
+	c_u32(c, &m->dy);
+	c_u32(c, &m->dz);
+	c_u8(c, &m->topology);
+	c_pad(c, 1);
+	c_u16(c, &m->count);
+	c_check(c, dim_ok(m->dx) && dim_ok(m->dy) && dim_ok(m->dz), "setup dimensions");
+	c_check(c, m->topology <= VOX_TOPO_TREE, "setup topology");
+	if (!c_check(c, m->count >= 1 && m->count <= VOX_NODES_MAX, "setup node count"))
+		return;
+	for (unsigned i = 0; i < m->count; i++) {
+		struct vox_msg_node *n = &m->nodes[i];
+		c_u16(c, &n->node);
+		c_u16(c, &n->parent);
+		c_u32(c, &n->z0);
+		c_u32(c, &n->z1);
+		c_check(c, n->z0 <= n->z1 && n->z1 <= m->dz, "setup slab");
+	}
+}
+
+static void k_request(struct cur *c, struct vox_msg_request *m)
+{
+	c_u32(c, &m->request);
+	c_u32(c, &m->arg);
+}
+
+static void k_slice(struct cur *c, struct vox_msg_slice *m)
+{
+	c_u32(c, &m->request);
+	c_u32(c, &m->z);
+	c_u32(c, &m->dx);
+	c_u32(c, &m->dy);
+	if (c_check(c, dim_ok(m->dx) && dim_ok(m->dy) && m->z < VOX_DIM_MAX, "slice size"))
+		c_bytes(c, &m->data, (uint64_t)m->dx * m->dy);
+}
+
+static void k_render(struct cur *c, struct vox_msg_render *m)
+{
+	struct vox_render_params *p = &m->p;
+	struct vox_view *v = &p->view;
+	uint8_t mode = (uint8_t)p->mode, flags = p->skip_empty ? 1 : 0;
+
+	c_u32(c, &m->request);
+	c_u8(c, &mode);
+	c_u8(c, &p->threshold);
+	c_u8(c, &flags);
+	c_pad(c, 1);
+	c_u32(c, &v->dx);
+	c_u32(c, &v->dy);
+	c_u32(c, &v->dz);
+	c_u32(c, &v->id);
+	c_u32(c, &v->w);
+	c_u32(c, &v->h);
+	for (int a = 0; a < 3; a++)
+		for (int k = 0; k < 3; k++)
+			c_i32(c, &v->step[a][k]);
+	for (int k = 0; k < 3; k++)
+		c_i32(c, &v->origin[k]);
+	c_voi(c, &p->voi);
+	c_u32(c, &p->zcut);
+	c_check(c, mode < VOX_MODE_COUNT, "render mode");
+	c_check(c, (flags & ~1u) == 0, "render flags");
+	c_check(c, dim_ok(v->dx) && dim_ok(v->dy) && dim_ok(v->dz), "render dimensions");
+	c_check(c, v->id >= 2 && v->id <= 2 * VOX_IMAGE_MAX, "render id");
+	c_check(c, edge_ok(v->w) && edge_ok(v->h), "render image size");
+	if (!c->writing) {
+		p->mode = (enum vox_mode)mode;
+		p->skip_empty = flags & 1;
+	}
+}
+
+static void k_histreq(struct cur *c, struct vox_msg_histreq *m)
+{
+	c_u32(c, &m->request);
+	c_voi(c, &m->voi);
+	c_u8(c, &m->threshold);
+	c_pad(c, 3);
+}
+
+static void k_filter(struct cur *c, struct vox_msg_filter *m)
+{
+	c_u32(c, &m->request);
+	c_u8(c, &m->op);
+	c_u8(c, &m->flags);
+	c_u8(c, &m->kx);
+	c_u8(c, &m->ky);
+	c_u8(c, &m->kz);
+	c_pad(c, 3);
+	c_voi(c, &m->voi);
+	c_i32(c, &m->divisor);
+	c_i32(c, &m->bias);
+	c_u16(c, &m->nweights);
+	c_pad(c, 2);
+	c_check(c, m->op >= 1 && m->op <= VOX_FILTER_OP_MAX, "filter op");
+	c_check(c, (m->flags & ~VOX_FILTER_ADD) == 0, "filter flags");
+	c_check(c, m->kx >= 1 && m->kx <= VOX_KERNEL_EDGE_MAX && m->ky >= 1 &&
+		   m->ky <= VOX_KERNEL_EDGE_MAX && m->kz >= 1 && m->kz <= VOX_KERNEL_EDGE_MAX,
+		"filter kernel size");
+	if (!c_check(c, m->nweights == 0 || m->nweights == (unsigned)m->kx * m->ky * m->kz,
+		     "filter weight count"))
+		return;
+	for (unsigned i = 0; i < m->nweights; i++)
+		c_i16(c, &m->weights[i]);
+}
+
+static void k_grey(struct cur *c, struct vox_msg_grey *m)
+{
+	c_u32(c, &m->request);
+	c_voi(c, &m->voi);
+	c_array(c, m->table, sizeof(m->table));
+}
+
+static bool plane_bytes_ok(uint8_t b)
+{
+	return b == 1 || b == 2 || b == 4;
+}
+
+static void k_image(struct cur *c, struct vox_msg_image *m)
+{
+	c_u32(c, &m->request);
+	c_u32(c, &m->w);
+	c_u32(c, &m->h);
+	c_u8(c, &m->mode);
+	c_u8(c, &m->flags);
+	c_u8(c, &m->nplanes);
+	c_pad(c, 1);
+	c_u32(c, &m->z0);
+	c_u32(c, &m->z1);
+	c_u32(c, &m->row0);
+	c_u32(c, &m->nrows);
+	c_check(c, edge_ok(m->w) && edge_ok(m->h), "image size");
+	c_check(c, m->z0 <= m->z1 && m->z1 <= VOX_DIM_MAX, "image slice range");
+	c_check(c, m->row0 <= m->h && m->nrows <= m->h - m->row0, "image band");
+	if (!c_check(c, m->nplanes <= VOX_PLANES_MAX, "image plane count"))
+		return;
+	for (unsigned i = 0; i < m->nplanes; i++) {
+		c_u8(c, &m->planes[i].kind);
+		c_u8(c, &m->planes[i].bytes);
+		c_pad(c, 2);
+		c_check(c, m->planes[i].kind != 0 && plane_bytes_ok(m->planes[i].bytes),
+			"image plane");
+	}
+	for (unsigned i = 0; i < m->nplanes; i++)
+		c_bytes(c, &m->planes[i].data, (uint64_t)m->w * m->nrows * m->planes[i].bytes);
+}
+
+static void k_histogram(struct cur *c, struct vox_msg_histogram *m)
+{
+	uint32_t nbins = VOX_HIST_BINS;
+
+	c_u32(c, &m->request);
+	c_u32(c, &nbins);
+	if (!c_check(c, nbins == VOX_HIST_BINS, "histogram bin count"))
+		return;
+	for (unsigned i = 0; i < VOX_HIST_BINS; i++)
+		c_u64(c, &m->bins[i]);
+}
+
+static void k_done(struct cur *c, struct vox_msg_done *m)
+{
+	c_u32(c, &m->request);
+	c_i32(c, &m->status);
+	c_u32(c, &m->nodes);
+	c_check(c, m->status <= 0, "done status");
+}
+
+static void k_lines(struct cur *c, struct vox_msg_lines *m)
+{
+	c_u32(c, &m->request);
+	c_u32(c, &m->w);
+	c_u32(c, &m->h);
+	c_u32(c, &m->row0);
+	c_u32(c, &m->nrows);
+	c_check(c, edge_ok(m->w) && edge_ok(m->h), "lines image size");
+	if (c_check(c, m->row0 <= m->h && m->nrows <= m->h - m->row0, "lines band"))
+		c_bytes(c, &m->data, (uint64_t)m->w * m->nrows);
+}
+
+static void k_byte(struct cur *c, struct vox_msg_byte *m)
+{
+	c_u8(c, &m->value);
+}
+
+static void k_box(struct cur *c, struct vox_msg_box *m)
+{
+	c_i32(c, &m->x);
+	c_i32(c, &m->y);
+	c_u32(c, &m->w);
+	c_u32(c, &m->h);
+	c_u8(c, &m->colour);
+	c_pad(c, 3);
+	c_check(c, m->w <= VOX_IMAGE_MAX && m->h <= VOX_IMAGE_MAX, "box size");
+}
+
+static void k_string(struct cur *c, struct vox_msg_string *m)
+{
+	const uint8_t *t = (const uint8_t *)m->text;
+
+	c_i32(c, &m->x);
+	c_i32(c, &m->y);
+	c_u8(c, &m->bg);
+	c_u8(c, &m->fg);
+	c_u16(c, &m->len);
+	if (c_check(c, m->len <= VOX_TEXT_MAX, "string length"))
+		c_bytes(c, &t, m->len);
+	m->text = (const char *)t;
+}
+
+static void k_line(struct cur *c, struct vox_msg_line *m)
+{
+	c_i32(c, &m->x0);
+	c_i32(c, &m->y0);
+	c_i32(c, &m->x1);
+	c_i32(c, &m->y1);
+	c_u8(c, &m->colour);
+	c_pad(c, 3);
+}
+
+static void k_lut(struct cur *c, struct vox_msg_lut *m)
+{
+	c_u8(c, &m->lut);
+	c_pad(c, 3);
+	c_array(c, m->r, 256);
+	c_array(c, m->g, 256);
+	c_array(c, m->b, 256);
+	c_check(c, m->lut < 4, "lut number");
+}
+
+static void k_text(struct cur *c, struct vox_msg_text *m)
+{
+	const uint8_t *t = (const uint8_t *)m->text;
+
+	c_array(c, (uint8_t *)m->sender, sizeof(m->sender));
+	c_u16(c, &m->len);
+	if (c_check(c, m->len <= VOX_TEXT_MAX, "text length"))
+		c_bytes(c, &t, m->len);
+	m->text = (const char *)t;
+}
+
+struct msg_info {
+	uint16_t type;
+	uint8_t kind;
+	const char *name;
+};
+
+static const struct msg_info msg_table[] = {
+	{ VOX_MSG_HELLO, VOX_KIND_HELLO, "hello" },
+	{ VOX_MSG_SETUP, VOX_KIND_SETUP, "setup" },
+	{ VOX_MSG_PE_LOAD_SLICE, VOX_KIND_SLICE, "pe.load.slice" },
+	{ VOX_MSG_PE_SEND_SLICE, VOX_KIND_REQUEST, "pe.send.slice" },
+	{ VOX_MSG_PE_RELOAD_ORIG, VOX_KIND_REQUEST, "pe.reload.orig" },
+	{ VOX_MSG_PE_RESULT_AS_ORIG, VOX_KIND_REQUEST, "pe.result.as.orig" },
+	{ VOX_MSG_PE_RENDER, VOX_KIND_RENDER, "pe.render" },
+	{ VOX_MSG_PE_HISTOGRAM, VOX_KIND_HISTREQ, "pe.histogram" },
+	{ VOX_MSG_PE_FILTER, VOX_KIND_FILTER, "pe.filter" },
+	{ VOX_MSG_PE_GREY_TRANSFORM, VOX_KIND_GREY, "pe.grey.transform" },
+	{ VOX_MSG_MERGE_IMAGE, VOX_KIND_IMAGE, "merge.image" },
+	{ VOX_MSG_MERGE_HISTOGRAM, VOX_KIND_HISTOGRAM, "merge.histogram" },
+	{ VOX_MSG_MERGE_DONE, VOX_KIND_DONE, "merge.done" },
+	{ VOX_MSG_TFG_LOAD_SLICE, VOX_KIND_SLICE, "tfg.load.slice" },
+	{ VOX_MSG_TFG_SEND_SLICE, VOX_KIND_REQUEST, "tfg.send.slice" },
+	{ VOX_MSG_TFG_SEND_IMAGE, VOX_KIND_REQUEST, "tfg.send.image" },
+	{ VOX_MSG_TFG_LOAD_IMAGE, VOX_KIND_LINES, "tfg.load.image" },
+	{ VOX_MSG_TFG_MEM_PRESET, VOX_KIND_BYTE, "tfg.mem.preset" },
+	{ VOX_MSG_TFG_LOAD_HISTOGRAM, VOX_KIND_HISTOGRAM, "tfg.load.histogram" },
+	{ VOX_MSG_TFG_SLICE_BORDER, VOX_KIND_BOX, "tfg.slice.border" },
+	{ VOX_MSG_TFG_LOAD_STRING, VOX_KIND_STRING, "tfg.load.string" },
+	{ VOX_MSG_TFG_LOGO, VOX_KIND_REQUEST, "tfg.logo" },
+	{ VOX_MSG_TFG_DRAW_LINE, VOX_KIND_LINE, "tfg.draw.line" },
+	{ VOX_MSG_TFG_GREY_REF_BAR, VOX_KIND_BOX, "tfg.grey.ref.bar" },
+	{ VOX_MSG_TFG_TEST_PATTERN, VOX_KIND_REQUEST, "tfg.test.pattern" },
+	{ VOX_MSG_TFG_CONTINUOUS_GRAB, VOX_KIND_REQUEST, "tfg.continuous.grab" },
+	{ VOX_MSG_TFG_SNAPSHOT_GRAB, VOX_KIND_REQUEST, "tfg.snapshot.grab" },
+	{ VOX_MSG_TFG_SELECT_LUT, VOX_KIND_BYTE, "tfg.select.lut" },
+	{ VOX_MSG_TFG_LOAD_LUT, VOX_KIND_LUT, "tfg.load.lut" },
+	{ VOX_MSG_MESSAGE, VOX_KIND_TEXT, "message" },
+	{ VOX_MSG_DATA_SLICE, VOX_KIND_SLICE, "data.slice" },
+	{ VOX_MSG_DATA_IMAGE, VOX_KIND_LINES, "data.image" },
+	{ VOX_MSG_QUIT, VOX_KIND_REQUEST, "quit" },
+};
+
+#define MSG_COUNT (sizeof(msg_table) / sizeof(msg_table[0]))
+
+static const struct msg_info *msg_info(uint16_t type)
+{
+	for (size_t i = 0; i < MSG_COUNT; i++)
+		if (msg_table[i].type == type)
+			return &msg_table[i];
+	return NULL;
+}
+
+int vox_msg_kind(uint16_t type)
+{
+	const struct msg_info *mi = msg_info(type);
+
+	return mi ? mi->kind : -ENOMSG;
+}
+
+const char *vox_msg_name(uint16_t type)
+{
+	const struct msg_info *mi = msg_info(type);
+
+	return mi ? mi->name : NULL;
+}
+
+int vox_msg_lookup(const char *name)
+{
+	for (size_t i = 0; i < MSG_COUNT; i++)
+		if (strcmp(msg_table[i].name, name) == 0)
+			return msg_table[i].type;
+	return -ENOMSG;
+}
+
+size_t vox_msg_types(uint16_t *types, size_t cap)
+{
+	for (size_t i = 0; i < MSG_COUNT && i < cap; i++)
+		types[i] = msg_table[i].type;
+	return MSG_COUNT;
+}
+
+/* Walk @m's fields with @c; the union member follows from the kind. */
+static int msg_walk(struct cur *c, int kind, struct vox_msg *m)
+{
+	switch (kind) {
+	case VOX_KIND_HELLO: k_hello(c, &m->u.hello); break;
+	case VOX_KIND_SETUP: k_setup(c, &m->u.setup); break;
+	case VOX_KIND_REQUEST: k_request(c, &m->u.request); break;
+	case VOX_KIND_SLICE: k_slice(c, &m->u.slice); break;
+	case VOX_KIND_RENDER: k_render(c, &m->u.render); break;
+	case VOX_KIND_HISTREQ: k_histreq(c, &m->u.histreq); break;
+	case VOX_KIND_FILTER: k_filter(c, &m->u.filter); break;
+	case VOX_KIND_GREY: k_grey(c, &m->u.grey); break;
+	case VOX_KIND_IMAGE: k_image(c, &m->u.image); break;
+	case VOX_KIND_HISTOGRAM: k_histogram(c, &m->u.histogram); break;
+	case VOX_KIND_DONE: k_done(c, &m->u.done); break;
+	case VOX_KIND_LINES: k_lines(c, &m->u.lines); break;
+	case VOX_KIND_BYTE: k_byte(c, &m->u.byte); break;
+	case VOX_KIND_BOX: k_box(c, &m->u.box); break;
+	case VOX_KIND_STRING: k_string(c, &m->u.string); break;
+	case VOX_KIND_LINE: k_line(c, &m->u.line); break;
+	case VOX_KIND_LUT: k_lut(c, &m->u.lut); break;
+	case VOX_KIND_TEXT: k_text(c, &m->u.text); break;
+	default: return -ENOMSG;
+	}
+	return c->rc;
+}
+
+static long msg_write(const struct vox_msg *m, uint8_t *out, size_t cap)
+{
+	/* the codec takes a mutable struct; encoding must not touch the caller's */
+	struct vox_msg copy = *m;
+	struct cur c = { .writing = true, .w = out, .cap = cap };
+	int kind = vox_msg_kind(m->type);
+	int rc;
+
+	if (kind < 0)
+		return -EINVAL;
+	rc = msg_walk(&c, kind, &copy);
+	return rc ? rc : (long)c.n;
+}
+
+size_t vox_msg_size(const struct vox_msg *m)
+{
+	long n = msg_write(m, NULL, 0);
+
+	if (n < 0) {
+		errno = EINVAL;
+		return 0;
+	}
+	return (size_t)n;
+}
+
+long vox_msg_encode(const struct vox_msg *m, uint8_t *out, size_t cap)
+{
+	if (!out)
+		return -EINVAL;
+	return msg_write(m, out, cap);
+}
+
+int vox_msg_parse(uint16_t type, const uint8_t *p, size_t len, struct vox_msg *m,
+		  struct vox_err *err)
+{
+	struct cur c = { .writing = false, .r = p, .cap = len, .err = err };
+	int kind = vox_msg_kind(type);
+	int rc;
+
+	if (kind < 0)
+		return vox_err_set(err, -ENOMSG, "unknown message type 0x%04x", type);
+	memset(m, 0, sizeof(*m));
+	m->type = type;
+	rc = msg_walk(&c, kind, m);
+	if (rc)
+		return rc;
+	if (c.n != len)
+		return vox_err_set(err, -EBADMSG, "%s: %zu bytes, expected %zu",
+				   vox_msg_name(type), len, c.n);
+	return 0;
+}
+
+long vox_msg_render_encode(uint32_t request, const struct vox_render_params *p, uint8_t *out,
+			   size_t cap)
+{
+	struct vox_msg m = { .type = VOX_MSG_PE_RENDER };
+
+	m.u.render.request = request;
+	m.u.render.p = *p;
+	return vox_msg_encode(&m, out, cap);
+}
+
+int vox_msg_render_parse(const uint8_t *p, size_t len, uint32_t *request,
+			 struct vox_render_params *out, struct vox_err *err)
+{
+	struct vox_msg m;
+	int rc = vox_msg_parse(VOX_MSG_PE_RENDER, p, len, &m, err);
+
+	if (rc)
+		return rc;
+	*request = m.u.render.request;
+	*out = m.u.render.p;
+	return 0;
+}
+
+int vox_msg_image_from(struct vox_msg *m, uint32_t request, const struct vox_image *img,
+		       const struct vox_view *view, uint32_t row0, uint32_t nrows)
+{
+	struct vox_msg_image *im = &m->u.image;
+	size_t off = (size_t)row0 * img->w;
+
+	if (row0 > img->h || nrows > img->h - row0)
+		return -EINVAL;
+	memset(m, 0, sizeof(*m));
+	m->type = VOX_MSG_MERGE_IMAGE;
+	im->request = request;
+	im->w = img->w;
+	im->h = img->h;
+	im->mode = (uint8_t)img->mode;
+	im->flags = view && vox_view_forward(view, 2) ? VOX_IMAGE_NEAR_HIGH : 0;
+	im->z0 = img->z0;
+	im->z1 = img->z1;
+	im->row0 = row0;
+	im->nrows = nrows;
+	im->planes[0] = (struct vox_msg_plane){ VOX_PLANE_MASK, 1, img->mask + off };
+	if (img->count)
+		im->planes[1] = (struct vox_msg_plane){ VOX_PLANE_COUNT, 4,
+							(const uint8_t *)(img->count + off) };
+	else
+		im->planes[1] = (struct vox_msg_plane){ VOX_PLANE_VALUE, 1, img->val + off };
+	im->nplanes = 2;
+	return 0;
+}
+
+/*
+ * The count plane is little-endian on the wire; vox_msg_image_from points
+ * at the host's uint32_t array.  Every target we build for (x86_64,
+ * aarch64) is little-endian, which this asserts at compile time.
+ */
+_Static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "count planes assume little-endian");
+
+static const struct vox_msg_plane *image_plane(const struct vox_msg_image *m, uint8_t kind)
+{
+	for (unsigned i = 0; i < m->nplanes; i++)
+		if (m->planes[i].kind == kind)
+			return &m->planes[i];
+	return NULL;
+}
+
+int vox_msg_image_apply(const struct vox_msg_image *m, struct vox_image *img,
+			struct vox_err *err)
+{
+	const struct vox_msg_plane *mask = image_plane(m, VOX_PLANE_MASK);
+	const struct vox_msg_plane *val = image_plane(m, VOX_PLANE_VALUE);
+	const struct vox_msg_plane *cnt = image_plane(m, VOX_PLANE_COUNT);
+	size_t off = (size_t)m->row0 * m->w, n = (size_t)m->nrows * m->w;
+
+	if (m->w != img->w || m->h != img->h || m->mode != (uint8_t)img->mode)
+		return vox_err_set(err, -EBADMSG, "merge.image %ux%u mode %u does not fit %ux%u mode %u",
+				   m->w, m->h, m->mode, img->w, img->h, (unsigned)img->mode);
+	if (!mask || mask->bytes != 1)
+		return vox_err_set(err, -EBADMSG, "merge.image without a mask plane");
+	if (img->count && (!cnt || cnt->bytes != 4))
+		return vox_err_set(err, -EBADMSG, "merge.image without a 32-bit count plane");
+	if (img->val && (!val || val->bytes != 1))
+		return vox_err_set(err, -EBADMSG, "merge.image without a value plane");
+	memcpy(img->mask + off, mask->data, n);
+	if (img->count)
+		memcpy(img->count + off, cnt->data, n * 4);
+	if (img->val)
+		memcpy(img->val + off, val->data, n);
+	img->z0 = m->z0;
+	img->z1 = m->z1;
+	return 0;
+}
+
+static int fmt_text(char *buf, size_t len, const char *what, const char *t, unsigned n)
+{
+	return snprintf(buf, len, "%s\"%.*s\"", what, (int)n, t);
+}
+
+int vox_msg_format(const struct vox_msg *m, char *buf, size_t len)
+{
+	const char *name = vox_msg_name(m->type);
+	int n = snprintf(buf, len, "%s", name ? name : "?");
+	size_t at = n > 0 && (size_t)n < len ? (size_t)n : len ? len - 1 : 0;
+	char *b = buf + at;
+	size_t l = len - at;
+
+	switch (vox_msg_kind(m->type)) {
+	case VOX_KIND_HELLO: {
+		const struct vox_msg_hello *h = &m->u.hello;
+		return n + snprintf(b, l, " version=%u node=%u role=%u max_payload=%u features=0x%x",
+				    h->version, h->node, h->role, h->max_payload, h->features);
+	}
+	case VOX_KIND_SETUP: {
+		const struct vox_msg_setup *s = &m->u.setup;
+		return n + snprintf(b, l, " request=%u volume=%ux%ux%u topology=%s nodes=%u",
+				    s->request, s->dx, s->dy, s->dz,
+				    s->topology == VOX_TOPO_TREE ? "tree" : "pipeline", s->count);
+	}
+	case VOX_KIND_REQUEST:
+		return n + snprintf(b, l, " request=%u arg=%u", m->u.request.request,
+				    m->u.request.arg);
+	case VOX_KIND_SLICE:
+		return n + snprintf(b, l, " request=%u z=%u %ux%u", m->u.slice.request,
+				    m->u.slice.z, m->u.slice.dx, m->u.slice.dy);
+	case VOX_KIND_RENDER: {
+		const struct vox_render_params *p = &m->u.render.p;
+		const char *mode = vox_mode_name(p->mode);
+		return n + snprintf(b, l, " request=%u mode=%s image=%ux%u threshold=%u zcut=%u",
+				    m->u.render.request, mode ? mode : "?", p->view.w, p->view.h,
+				    p->threshold, p->zcut);
+	}
+	case VOX_KIND_HISTREQ:
+		return n + snprintf(b, l, " request=%u threshold=%u", m->u.histreq.request,
+				    m->u.histreq.threshold);
+	case VOX_KIND_FILTER:
+		return n + snprintf(b, l, " request=%u op=%u flags=0x%x kernel=%ux%ux%u weights=%u",
+				    m->u.filter.request, m->u.filter.op, m->u.filter.flags,
+				    m->u.filter.kx, m->u.filter.ky, m->u.filter.kz,
+				    m->u.filter.nweights);
+	case VOX_KIND_GREY:
+		return n + snprintf(b, l, " request=%u", m->u.grey.request);
+	case VOX_KIND_IMAGE: {
+		const struct vox_msg_image *im = &m->u.image;
+		return n + snprintf(b, l, " request=%u %ux%u mode=%u z=[%u,%u) rows=[%u,%u) planes=%u",
+				    im->request, im->w, im->h, im->mode, im->z0, im->z1, im->row0,
+				    im->row0 + im->nrows, im->nplanes);
+	}
+	case VOX_KIND_HISTOGRAM: {
+		uint64_t total = 0;
+		for (unsigned i = 0; i < VOX_HIST_BINS; i++)
+			total += m->u.histogram.bins[i];
+		return n + snprintf(b, l, " request=%u total=%llu", m->u.histogram.request,
+				    (unsigned long long)total);
+	}
+	case VOX_KIND_DONE:
+		return n + snprintf(b, l, " request=%u status=%d nodes=%u", m->u.done.request,
+				    m->u.done.status, m->u.done.nodes);
+	case VOX_KIND_LINES:
+		return n + snprintf(b, l, " request=%u %ux%u rows=[%u,%u)", m->u.lines.request,
+				    m->u.lines.w, m->u.lines.h, m->u.lines.row0,
+				    m->u.lines.row0 + m->u.lines.nrows);
+	case VOX_KIND_BYTE:
+		return n + snprintf(b, l, " value=%u", m->u.byte.value);
+	case VOX_KIND_BOX:
+		return n + snprintf(b, l, " at=%d,%d size=%ux%u colour=%u", m->u.box.x, m->u.box.y,
+				    m->u.box.w, m->u.box.h, m->u.box.colour);
+	case VOX_KIND_STRING:
+		return n + fmt_text(b, l, " text=", m->u.string.text, m->u.string.len);
+	case VOX_KIND_LINE:
+		return n + snprintf(b, l, " from=%d,%d to=%d,%d colour=%u", m->u.line.x0,
+				    m->u.line.y0, m->u.line.x1, m->u.line.y1, m->u.line.colour);
+	case VOX_KIND_LUT:
+		return n + snprintf(b, l, " lut=%u", m->u.lut.lut);
+	case VOX_KIND_TEXT:
+		return n + snprintf(b, l, " from=%.8s text=\"%.*s\"", m->u.text.sender,
+				    (int)m->u.text.len, m->u.text.text);
+	default:
+		return n;
+	}
+}

@@ -1,0 +1,134 @@
+#include "uart.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <string.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include "fdio.h"
+
+static const struct { uint32_t baud; speed_t code; } uart_rates[] = {
+	{ 50, B50 }, { 75, B75 }, { 110, B110 }, { 134, B134 }, { 150, B150 },
+	{ 200, B200 }, { 300, B300 }, { 600, B600 }, { 1200, B1200 }, { 1800, B1800 },
+	{ 2400, B2400 }, { 4800, B4800 }, { 9600, B9600 }, { 19200, B19200 },
+	{ 38400, B38400 }, { 57600, B57600 }, { 115200, B115200 }, { 230400, B230400 },
+	{ 460800, B460800 }, { 500000, B500000 }, { 576000, B576000 }, { 921600, B921600 },
+	{ 1000000, B1000000 }, { 1152000, B1152000 }, { 1500000, B1500000 },
+	{ 2000000, B2000000 }, { 2500000, B2500000 }, { 3000000, B3000000 },
+	{ 3500000, B3500000 }, { 4000000, B4000000 },
+};
+
+#define RATES (sizeof(uart_rates) / sizeof(uart_rates[0]))
+
+static bool uart_code(uint32_t baud, speed_t *code)
+{
+	for (size_t i = 0; i < RATES; i++)
+		if (uart_rates[i].baud == baud) {
+			*code = uart_rates[i].code;
+			return true;
+		}
+	return false;
+}
+
+bool vox_uart_baud_ok(uint32_t baud)
+{
+	speed_t c;
+
+	return uart_code(baud, &c);
+}
+
+static long uart_read(struct vox_link *l, void *buf, size_t len, int timeout_ms)
+{
+	return vox_fd_read(vox_link_fd(l), buf, len, timeout_ms, false);
+}
+
+static int uart_write(struct vox_link *l, const void *buf, size_t len, int timeout_ms)
+{
+	return vox_fd_write(vox_link_fd(l), buf, len, timeout_ms, false);
+}
+
+static void uart_close(struct vox_link *l)
+{
+	close(vox_link_fd(l));
+}
+
+const struct vox_link_ops vox_uart_ops = {
+	.name = "uart",
+	.stuffed = true,
+	.read = uart_read,
+	.write = uart_write,
+	.close = uart_close,
+};
+
+int vox_uart_configure(int fd, const struct vox_uart_cfg *cfg, struct vox_err *err)
+{
+	struct termios t;
+	speed_t code;
+
+	if (!uart_code(cfg->baud, &code))
+		return vox_err_set(err, -EINVAL, "uart: %u baud is not a termios rate", cfg->baud);
+	if (tcgetattr(fd, &t) < 0)
+		return vox_err_set(err, -errno, "uart: tcgetattr: %s", strerror(errno));
+	cfmakeraw(&t);
+	t.c_cflag |= CLOCAL | CREAD;
+	t.c_cflag &= ~(tcflag_t)(CSTOPB | PARENB);
+	if (cfg->rtscts)
+		t.c_cflag |= CRTSCTS;
+	else
+		t.c_cflag &= ~(tcflag_t)CRTSCTS;
+	t.c_cc[VMIN] = 1;    /* reads are paced by poll() in fdio, not by the driver */
+	t.c_cc[VTIME] = 0;
+	if (cfsetispeed(&t, code) < 0 || cfsetospeed(&t, code) < 0)
+		return vox_err_set(err, -EINVAL, "uart: %u baud refused", cfg->baud);
+	if (tcsetattr(fd, TCSANOW, &t) < 0)
+		return vox_err_set(err, -errno, "uart: tcsetattr: %s", strerror(errno));
+	return 0;
+}
+
+int vox_uart_read_cfg(int fd, struct vox_uart_cfg *cfg)
+{
+	struct termios t;
+	speed_t code;
+
+	if (tcgetattr(fd, &t) < 0)
+		return -errno;
+	code = cfgetospeed(&t);
+	cfg->rtscts = (t.c_cflag & CRTSCTS) != 0;
+	for (size_t i = 0; i < RATES; i++)
+		if (uart_rates[i].code == code) {
+			cfg->baud = uart_rates[i].baud;
+			return 0;
+		}
+	return -EINVAL;
+}
+
+struct vox_link *vox_uart_link(int fd, const struct vox_link_opts *opts)
+{
+	return vox_link_new(&vox_uart_ops, fd, NULL, opts);
+}
+
+struct vox_link *vox_uart_open(const char *path, const struct vox_uart_cfg *cfg,
+			       const struct vox_link_opts *opts, struct vox_err *err)
+{
+	int fd = open(path, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+	int rc;
+
+	if (fd < 0) {
+		int e = errno;
+		vox_err_set(err, -e, "%s: %s", path, strerror(e));
+		errno = e;
+		return NULL;
+	}
+	rc = vox_uart_configure(fd, cfg, err);
+	if (rc) {
+		close(fd);
+		errno = -rc;
+		return NULL;
+	}
+	tcflush(fd, TCIOFLUSH);   /* what the line held before we owned it is noise */
+	struct vox_link *l = vox_uart_link(fd, opts);
+	if (!l)
+		vox_err_set(err, -errno, "%s: %s", path, strerror(errno));
+	return l;
+}

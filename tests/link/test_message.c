@@ -1,0 +1,419 @@
+/* Tests for firmware/link/message.c: every payload layout, both ways. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/alloc.h"
+#include "common/image.h"
+#include "common/slab.h"
+#include "link/message.h"
+
+static uint8_t bulk[4096 * 4];
+static char text[VOX_TEXT_MAX + 2];
+
+/* A message of @type with every field set to something recognisable. */
+static void sample(uint16_t type, struct vox_msg *m)
+{
+	memset(m, 0, sizeof(*m));
+	m->type = type;
+	for (size_t i = 0; i < sizeof(bulk); i++)
+		bulk[i] = (uint8_t)(i * 7 + 1);
+	for (size_t i = 0; i < sizeof(text); i++)
+		text[i] = (char)('a' + i % 26);
+	switch (vox_msg_kind(type)) {
+	case VOX_KIND_HELLO:
+		m->u.hello = (struct vox_msg_hello){ 1, 42, VOX_ROLE_NODE, 65536, VOX_FEATURE_ZLIB };
+		break;
+	case VOX_KIND_SETUP:
+		m->u.setup.request = 9;
+		m->u.setup.dx = 256;
+		m->u.setup.dy = 256;
+		m->u.setup.dz = 32;
+		m->u.setup.topology = VOX_TOPO_TREE;
+		m->u.setup.count = 5;
+		for (uint16_t i = 0; i < 5; i++) {
+			struct vox_msg_node *n = &m->u.setup.nodes[i];
+			n->node = (uint16_t)(i + 1);
+			n->parent = (uint16_t)(i / 2);
+			assert_int_equal(vox_slab_bounds(32, 5, i, &n->z0, &n->z1), 0);
+		}
+		break;
+	case VOX_KIND_REQUEST:
+		m->u.request = (struct vox_msg_request){ 77, 5 };
+		break;
+	case VOX_KIND_SLICE:
+		m->u.slice = (struct vox_msg_slice){ 3, 17, 31, 7, bulk };
+		break;
+	case VOX_KIND_RENDER: {
+		struct vox_render_params *p = &m->u.render.p;
+		m->u.render.request = 1234567;
+		assert_int_equal(vox_view_init(&p->view, 128, 96, 40, 30, 45, 60, 0, NULL), 0);
+		p->mode = VOX_MODE_INTEGRATE;
+		p->voi = (struct vox_voi){ 1, 100, 2, 90, 3, 39 };
+		p->zcut = 11;
+		p->threshold = 200;
+		p->skip_empty = true;
+		break;
+	}
+	case VOX_KIND_HISTREQ:
+		m->u.histreq = (struct vox_msg_histreq){ 5, { 0, 10, 0, 20, 0, 30 }, 9 };
+		break;
+	case VOX_KIND_FILTER:
+		m->u.filter.request = 8;
+		m->u.filter.op = VOX_FILTER_CONVOLVE;
+		m->u.filter.flags = VOX_FILTER_ADD;
+		m->u.filter.kx = 3;
+		m->u.filter.ky = 3;
+		m->u.filter.kz = 3;
+		m->u.filter.voi = (struct vox_voi){ 0, 4, 0, 4, 0, 4 };
+		m->u.filter.divisor = 27;
+		m->u.filter.bias = -3;
+		m->u.filter.nweights = 27;
+		for (int i = 0; i < 27; i++)
+			m->u.filter.weights[i] = (int16_t)(i - 13);
+		break;
+	case VOX_KIND_GREY:
+		m->u.grey.request = 4;
+		m->u.grey.voi = (struct vox_voi){ 0, 1, 0, 1, 0, 1 };
+		for (int i = 0; i < 256; i++)
+			m->u.grey.table[i] = (uint8_t)(255 - i);
+		break;
+	case VOX_KIND_IMAGE:
+		m->u.image = (struct vox_msg_image){ .request = 6, .w = 16, .h = 8, .mode = VOX_MODE_VIEW,
+						     .z0 = 4, .z1 = 8, .row0 = 2, .nrows = 3,
+						     .nplanes = 2 };
+		m->u.image.planes[0] = (struct vox_msg_plane){ VOX_PLANE_MASK, 1, bulk };
+		m->u.image.planes[1] = (struct vox_msg_plane){ VOX_PLANE_VALUE, 1, bulk + 100 };
+		break;
+	case VOX_KIND_HISTOGRAM:
+		m->u.histogram.request = 3;
+		for (int i = 0; i < 256; i++)
+			m->u.histogram.bins[i] = (uint64_t)i << 40 | (uint64_t)i;
+		break;
+	case VOX_KIND_DONE:
+		m->u.done = (struct vox_msg_done){ 3, -EIO, 4 };
+		break;
+	case VOX_KIND_LINES:
+		m->u.lines = (struct vox_msg_lines){ 2, 20, 10, 4, 6, bulk };
+		break;
+	case VOX_KIND_BYTE:
+		m->u.byte.value = 3;
+		break;
+	case VOX_KIND_BOX:
+		m->u.box = (struct vox_msg_box){ -5, 7, 100, 50, 255 };
+		break;
+	case VOX_KIND_STRING:
+		m->u.string = (struct vox_msg_string){ 10, -20, 1, 254, 12, text };
+		break;
+	case VOX_KIND_LINE:
+		m->u.line = (struct vox_msg_line){ -1, -2, 300, 400, 128 };
+		break;
+	case VOX_KIND_LUT:
+		m->u.lut.lut = 2;
+		for (int i = 0; i < 256; i++) {
+			m->u.lut.r[i] = (uint8_t)i;
+			m->u.lut.g[i] = (uint8_t)(i / 2);
+			m->u.lut.b[i] = (uint8_t)(i / 4);
+		}
+		break;
+	case VOX_KIND_TEXT:
+		memcpy(m->u.text.sender, "node-03", 7);
+		m->u.text.len = 5;
+		m->u.text.text = text;
+		break;
+	default:
+		fail_msg("no sample for type 0x%04x", type);
+	}
+}
+
+/* Encode, parse, re-encode: the bytes must match; returns the parsed message. */
+static size_t roundtrip(const struct vox_msg *m, struct vox_msg *back, uint8_t *buf, size_t cap)
+{
+	struct vox_err err = { 0 };
+	size_t n = vox_msg_size(m);
+	uint8_t *again = malloc(n + 1);
+
+	assert_true(n > 0 || vox_msg_kind(m->type) < 0);
+	assert_true(n <= cap);
+	assert_int_equal(vox_msg_encode(m, buf, cap), (long)n);
+	if (vox_msg_parse(m->type, buf, n, back, &err))
+		fail_msg("%s: %s", vox_msg_name(m->type), err.msg);
+	assert_int_equal(back->type, m->type);
+	assert_int_equal(vox_msg_encode(back, again, n), (long)n);
+	assert_memory_equal(again, buf, n);
+	free(again);
+	return n;
+}
+
+static void test_message_every_type_round_trips(void **state)
+{
+	uint16_t types[64];
+	size_t nt = vox_msg_types(types, 64);
+	static uint8_t buf[8192];
+	(void)state;
+
+	assert_true(nt >= 33);
+	for (size_t t = 0; t < nt; t++) {
+		struct vox_msg m, back;
+		sample(types[t], &m);
+		roundtrip(&m, &back, buf, sizeof(buf));
+		assert_non_null(vox_msg_name(types[t]));
+		assert_int_equal(vox_msg_lookup(vox_msg_name(types[t])), types[t]);
+		char line[256];
+		assert_true(vox_msg_format(&back, line, sizeof(line)) > 0);
+		assert_non_null(strstr(line, vox_msg_name(types[t])));
+		for (size_t u = 0; u < t; u++)
+			assert_int_not_equal(types[u], types[t]);
+	}
+	assert_int_equal(vox_msg_lookup("pe.nonsense"), -ENOMSG);
+	assert_int_equal(vox_msg_kind(0x7777), -ENOMSG);
+}
+
+static void test_message_every_wrong_length_is_rejected(void **state)
+{
+	uint16_t types[64];
+	size_t nt = vox_msg_types(types, 64);
+	static uint8_t buf[8192];
+	(void)state;
+
+	for (size_t t = 0; t < nt; t++) {
+		struct vox_msg m, back;
+		sample(types[t], &m);
+		size_t n = roundtrip(&m, &back, buf, sizeof(buf) - 1);
+		for (size_t k = 0; k < n; k++)
+			assert_int_equal(vox_msg_parse(types[t], buf, k, &back, NULL), -EBADMSG);
+		buf[n] = 0;
+		assert_int_equal(vox_msg_parse(types[t], buf, n + 1, &back, NULL), -EBADMSG);
+		/* the encoder refuses a buffer one byte short */
+		assert_int_equal(vox_msg_encode(&m, buf, n - 1), -EMSGSIZE);
+	}
+	assert_int_equal(vox_msg_parse(0x7777, buf, 0, NULL, NULL), -ENOMSG);
+}
+
+static void test_message_text_tails_at_edge_lengths(void **state)
+{
+	static const uint16_t lens[] = { 0, 1, 254, 255, VOX_TEXT_MAX };
+	static uint8_t buf[VOX_TEXT_MAX + 64];
+	struct vox_msg m, back;
+	(void)state;
+
+	for (int which = 0; which < 2; which++) {
+		uint16_t type = which ? VOX_MSG_TFG_LOAD_STRING : VOX_MSG_MESSAGE;
+		for (size_t k = 0; k < sizeof(lens) / sizeof(lens[0]); k++) {
+			sample(type, &m);
+			if (which)
+				m.u.string.len = lens[k];
+			else
+				m.u.text.len = lens[k];
+			roundtrip(&m, &back, buf, sizeof(buf));
+			const char *t = which ? back.u.string.text : back.u.text.text;
+			assert_memory_equal(t, text, lens[k]);
+		}
+		/* maximum + 1 */
+		sample(type, &m);
+		if (which)
+			m.u.string.len = VOX_TEXT_MAX + 1;
+		else
+			m.u.text.len = VOX_TEXT_MAX + 1;
+		assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
+		assert_int_equal(vox_msg_size(&m), 0);
+		/* a parser fed a header claiming max + 1 with the bytes there */
+		size_t off = which ? 10 : 8;
+		sample(type, &m);
+		long n = vox_msg_encode(&m, buf, sizeof(buf));
+		assert_true(n > 0);
+		buf[off] = (uint8_t)((VOX_TEXT_MAX + 1) & 0xff);
+		buf[off + 1] = (uint8_t)((VOX_TEXT_MAX + 1) >> 8);
+		assert_int_equal(vox_msg_parse(type, buf, off + 2 + VOX_TEXT_MAX + 1, &back, NULL),
+				 -EBADMSG);
+	}
+}
+
+static void test_message_render_carries_the_exact_integer_view(void **state)
+{
+	struct vox_msg m;
+	struct vox_render_params back;
+	uint32_t request = 0;
+	uint8_t buf[256];
+	(void)state;
+
+	sample(VOX_MSG_PE_RENDER, &m);
+	long n = vox_msg_render_encode(1234567, &m.u.render.p, buf, sizeof(buf));
+	assert_int_equal(n, 108);
+	assert_int_equal(vox_msg_render_parse(buf, (size_t)n, &request, &back, NULL), 0);
+	assert_int_equal(request, 1234567);
+	const struct vox_render_params *p = &m.u.render.p;
+	assert_int_equal(back.mode, p->mode);
+	assert_int_equal(back.threshold, p->threshold);
+	assert_int_equal(back.zcut, p->zcut);
+	assert_true(back.skip_empty);
+	assert_memory_equal(&back.voi, &p->voi, sizeof(p->voi));
+	assert_memory_equal(&back.view, &p->view, sizeof(p->view));
+	/* a mode the node does not know is refused, not guessed */
+	buf[4] = VOX_MODE_COUNT;
+	assert_int_equal(vox_msg_render_parse(buf, (size_t)n, &request, &back, NULL), -EBADMSG);
+}
+
+static struct vox_image *random_image(enum vox_mode mode, uint32_t w, uint32_t h, unsigned seed)
+{
+	struct vox_image *img = vox_image_new(w, h, mode);
+
+	assert_non_null(img);
+	vox_image_clear(img, 3, 9);
+	for (size_t i = 0; i < (size_t)w * h; i++) {
+		img->mask[i] = rand_r(&seed) % 3 == 0;
+		if (img->count)
+			img->count[i] = img->mask[i] ? (uint32_t)rand_r(&seed) : 0;
+		else
+			img->val[i] = img->mask[i] ? (uint8_t)rand_r(&seed) : 0;
+	}
+	return img;
+}
+
+static void test_message_image_bands_rebuild_the_partial_image(void **state)
+{
+	static uint8_t buf[40 * 33 * 5 + 64];
+	(void)state;
+
+	for (int mode = 0; mode < VOX_MODE_COUNT; mode++) {
+		struct vox_image *a = random_image((enum vox_mode)mode, 40, 33, 5u + (unsigned)mode);
+		struct vox_image *b = vox_image_new(40, 33, (enum vox_mode)mode);
+		struct vox_view v;
+		assert_int_equal(vox_view_init(&v, 8, 8, 8, 0, 180, 0, 0, NULL), 0);
+		/* three bands: rows [0,10), [10,30), [30,33) */
+		static const uint32_t band[4] = { 0, 10, 30, 33 };
+		for (int k = 0; k < 3; k++) {
+			struct vox_msg m, back;
+			assert_int_equal(vox_msg_image_from(&m, 99, a, &v, band[k],
+							    band[k + 1] - band[k]), 0);
+			roundtrip(&m, &back, buf, sizeof(buf));
+			assert_int_equal(back.u.image.request, 99);
+			assert_int_equal(back.u.image.flags, VOX_IMAGE_NEAR_HIGH);
+			assert_int_equal(vox_msg_image_apply(&back.u.image, b, NULL), 0);
+		}
+		assert_int_equal(b->z0, 3);
+		assert_int_equal(b->z1, 9);
+		assert_memory_equal(b->mask, a->mask, 40 * 33);
+		if (a->count)
+			assert_memory_equal(b->count, a->count, 40 * 33 * 4);
+		else
+			assert_memory_equal(b->val, a->val, 40 * 33);
+		vox_image_free(a);
+		vox_image_free(b);
+	}
+}
+
+static void test_message_image_planes_leave_room_for_mean_mode(void **state)
+{
+	static uint8_t buf[4096];
+	struct vox_msg m, back;
+	struct vox_err err = { 0 };
+	uint32_t sums[16], counts[16];
+	uint8_t mask[16];
+	(void)state;
+
+	/* a future mean mode: mask, 32-bit sums, 32-bit counts */
+	for (int i = 0; i < 16; i++) {
+		sums[i] = (uint32_t)i * 1000;
+		counts[i] = (uint32_t)i;
+		mask[i] = (uint8_t)(i & 1);
+	}
+	memset(&m, 0, sizeof(m));
+	m.type = VOX_MSG_MERGE_IMAGE;
+	m.u.image = (struct vox_msg_image){ .request = 1, .w = 4, .h = 4, .mode = VOX_MODE_INTEGRATE,
+					    .z0 = 0, .z1 = 2, .row0 = 0, .nrows = 4, .nplanes = 3 };
+	m.u.image.planes[0] = (struct vox_msg_plane){ VOX_PLANE_MASK, 1, mask };
+	m.u.image.planes[1] = (struct vox_msg_plane){ VOX_PLANE_SUM, 4, (const uint8_t *)sums };
+	m.u.image.planes[2] = (struct vox_msg_plane){ VOX_PLANE_COUNT, 4, (const uint8_t *)counts };
+	roundtrip(&m, &back, buf, sizeof(buf));
+	assert_int_equal(back.u.image.nplanes, 3);
+	assert_memory_equal(back.u.image.planes[1].data, sums, sizeof(sums));
+	/* an integrate image takes the count plane and ignores the sums */
+	struct vox_image *img = vox_image_new(4, 4, VOX_MODE_INTEGRATE);
+	assert_int_equal(vox_msg_image_apply(&back.u.image, img, &err), 0);
+	assert_memory_equal(img->count, counts, sizeof(counts));
+	/* a view image needs a value plane this message lacks */
+	struct vox_image *view = vox_image_new(4, 4, VOX_MODE_VIEW);
+	back.u.image.mode = VOX_MODE_VIEW;
+	assert_int_equal(vox_msg_image_apply(&back.u.image, view, &err), -EBADMSG);
+	assert_non_null(strstr(err.msg, "value"));
+	/* a size that does not fit */
+	struct vox_image *big = vox_image_new(5, 4, VOX_MODE_INTEGRATE);
+	back.u.image.mode = VOX_MODE_INTEGRATE;
+	assert_int_equal(vox_msg_image_apply(&back.u.image, big, &err), -EBADMSG);
+	vox_image_free(img);
+	vox_image_free(view);
+	vox_image_free(big);
+}
+
+static void test_message_lying_sizes_are_refused_without_allocating(void **state)
+{
+	uint8_t buf[64] = { 0 };
+	struct vox_msg back;
+	unsigned long before = vox_alloc_count();
+	(void)state;
+
+	for (int i = 0; i < 100000; i++) {
+		/* merge.image claiming 16384 x 16384 with 4 planes of 4 bytes in 64 bytes */
+		uint32_t edge = 1 + (uint32_t)i % VOX_IMAGE_MAX;
+		memset(buf, 0, sizeof(buf));
+		buf[4] = (uint8_t)edge, buf[5] = (uint8_t)(edge >> 8);     /* w */
+		buf[8] = (uint8_t)edge, buf[9] = (uint8_t)(edge >> 8);     /* h */
+		buf[14] = 4;                                                 /* nplanes */
+		buf[28] = (uint8_t)edge, buf[29] = (uint8_t)(edge >> 8);   /* nrows */
+		for (int p = 0; p < 4; p++) {
+			buf[32 + 4 * p] = 3;
+			buf[33 + 4 * p] = 4;
+		}
+		assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_IMAGE, buf, 48 + 16, &back, NULL),
+				 edge * (uint64_t)edge * 16 == 16 ? 0 : -EBADMSG);
+		/* a slice claiming 4096 x 4096 */
+		memset(buf, 0, sizeof(buf));
+		buf[9] = 0x10, buf[13] = 0x10;
+		assert_int_equal(vox_msg_parse(VOX_MSG_PE_LOAD_SLICE, buf, 40, &back, NULL), -EBADMSG);
+	}
+	assert_int_equal(vox_alloc_count(), before);
+}
+
+static void test_message_setup_carries_the_slab_table(void **state)
+{
+	static uint8_t buf[8192];
+	struct vox_msg m, back;
+	(void)state;
+
+	sample(VOX_MSG_SETUP, &m);
+	roundtrip(&m, &back, buf, sizeof(buf));
+	assert_int_equal(back.u.setup.count, 5);
+	for (int i = 0; i < 5; i++)
+		assert_memory_equal(&back.u.setup.nodes[i], &m.u.setup.nodes[i],
+				    sizeof(struct vox_msg_node));
+	/* a slab past the volume, and too many nodes */
+	m.u.setup.nodes[4].z1 = 33;
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
+	sample(VOX_MSG_SETUP, &m);
+	m.u.setup.count = VOX_NODES_MAX + 1;
+	assert_int_equal(vox_msg_size(&m), 0);
+	m.u.setup.count = VOX_NODES_MAX;
+	assert_int_equal(vox_msg_size(&m), 20 + 12 * VOX_NODES_MAX);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_message_every_type_round_trips),
+		cmocka_unit_test(test_message_every_wrong_length_is_rejected),
+		cmocka_unit_test(test_message_text_tails_at_edge_lengths),
+		cmocka_unit_test(test_message_render_carries_the_exact_integer_view),
+		cmocka_unit_test(test_message_image_bands_rebuild_the_partial_image),
+		cmocka_unit_test(test_message_image_planes_leave_room_for_mean_mode),
+		cmocka_unit_test(test_message_lying_sizes_are_refused_without_allocating),
+		cmocka_unit_test(test_message_setup_carries_the_slab_table),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,266 @@
+/* Tests for the voxlink program (firmware/link/voxlink.c), run as $QEMU_RUN $VOX_BIN/voxlink. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <errno.h>
+#include <pthread.h>
+#include <pty.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "link/chunk.h"
+#include "link/fdio.h"
+#include "link/tcp.h"
+#include "link/uart.h"
+
+static char tmpdir[64];
+
+static int scale(void)
+{
+	const char *s = getenv("VOX_TIME_SCALE");
+	int v = s ? atoi(s) : 1;
+
+	return v < 1 ? 1 : v;
+}
+
+static int setup(void **state)
+{
+	(void)state;
+	snprintf(tmpdir, sizeof(tmpdir), "/tmp/voxlink-test-XXXXXX");
+	return mkdtemp(tmpdir) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+	char cmd[128];
+	(void)state;
+	snprintf(cmd, sizeof(cmd), "rm -rf %s", tmpdir);
+	return system(cmd) == 0 ? 0 : -1;
+}
+
+static void command(char *cmd, size_t len, const char *args)
+{
+	const char *bin = getenv("VOX_BIN"), *qemu = getenv("QEMU_RUN");
+
+	snprintf(cmd, len, "%s %s/voxlink %s", qemu ? qemu : "", bin ? bin : "build/host-test/bin",
+		 args);
+}
+
+/* Run voxlink with @args; its stdout+stderr in @out; returns the exit status. */
+static int run(const char *args, char *out, size_t len)
+{
+	char cmd[1024];
+	size_t n = 0;
+
+	command(cmd, sizeof(cmd) - 8, args);
+	strcat(cmd, " 2>&1");
+	FILE *p = popen(cmd, "r");
+	assert_non_null(p);
+	n = fread(out, 1, len - 1, p);
+	out[n] = '\0';
+	int st = pclose(p);
+	return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static size_t put_frame(uint8_t *out, uint16_t type, uint8_t flags, uint32_t seq,
+			const uint8_t *p, size_t len, bool stuffed)
+{
+	static uint8_t scratch[VOX_FRAME_MAX];
+	struct vox_frame_hdr h = { .tag = (uint8_t)(type >> 8), .type = (uint8_t)type,
+				   .flags = flags, .src = 4, .dst = 0, .seq = seq,
+				   .len = (uint32_t)len };
+	long n = vox_frame_encode(&h, p, len, stuffed, scratch, out, 1 << 20);
+
+	assert_true(n > 0);
+	return (size_t)n;
+}
+
+static void test_voxlink_decode_lists_frames_and_drops(void **state)
+{
+	static uint8_t file[1 << 20];
+	char path[128], args[256], out[8192];
+	uint8_t p[256];
+	struct vox_msg m = { .type = VOX_MSG_MESSAGE };
+	size_t n = 0;
+	(void)state;
+
+	for (int stuffed = 0; stuffed < 2; stuffed++) {
+		n = 0;
+		memcpy(m.u.text.sender, "node-04", 7);
+		m.u.text.text = "slab ready";
+		m.u.text.len = 10;
+		long k = vox_msg_encode(&m, p, sizeof(p));
+		n += put_frame(file + n, VOX_MSG_MESSAGE, 0, 1, p, (size_t)k, stuffed);
+		/* a damaged frame */
+		size_t at = n;
+		n += put_frame(file + n, VOX_MSG_MESSAGE, 0, 2, p, (size_t)k, stuffed);
+		file[at + 25] ^= 0x10;
+		/* a chunk */
+		struct vox_chunk c = { .transfer = 9, .index = 0, .total = 3, .len = 300 };
+		vox_chunk_pack(&c, p);
+		n += put_frame(file + n, VOX_MSG_MERGE_IMAGE, VOX_FLAG_CHUNK, 3, p, VOX_CHUNK_HDR + 100,
+			       stuffed);
+		snprintf(path, sizeof(path), "%s/capture.bin", tmpdir);
+		FILE *f = fopen(path, "wb");
+		assert_non_null(f);
+		assert_int_equal(fwrite(file, 1, n, f), n);
+		fclose(f);
+		snprintf(args, sizeof(args), "decode %s%s", path, stuffed ? " --stuffed" : "");
+		assert_int_equal(run(args, out, sizeof(out)), 0);
+		assert_non_null(strstr(out, "seq=1 src=4 dst=0 len=20 message from=node-04 text=\"slab ready\""));
+		assert_non_null(strstr(out, "dropped"));
+		assert_non_null(strstr(out, "merge.image chunk 1/3 of transfer 9"));
+		assert_null(strstr(out, "seq=2"));
+	}
+	assert_int_equal(run("decode /nonexistent/file", out, sizeof(out)), 1);
+	assert_non_null(strstr(out, "/nonexistent/file"));
+	assert_int_equal(run("frobnicate", out, sizeof(out)), 1);
+	assert_int_equal(run("--help", out, sizeof(out)), 0);
+	assert_non_null(strstr(out, "usage"));
+	assert_int_equal(run("send --tcp 127.0.0.1:1 raw nonsense 00", out, sizeof(out)), 1);
+	assert_non_null(strstr(out, "nonsense"));
+}
+
+struct acceptor {
+	int lfd;
+	int rc;
+	struct vox_msg msg;
+	char text[64];
+	uint16_t src, dst;
+};
+
+static void *accept_main(void *arg)
+{
+	struct acceptor *a = arg;
+	struct vox_link_opts o = { .timeout_ms = 20000 * scale() };
+	struct vox_link *l = vox_tcp_accept(a->lfd, &o, 20000 * scale(), NULL);
+	struct vox_link_msg raw;
+
+	a->rc = -1;
+	if (!l)
+		return NULL;
+	a->rc = vox_link_recv_msg(l, &raw, &a->msg, -1);
+	if (!a->rc && a->msg.type == VOX_MSG_MESSAGE)
+		snprintf(a->text, sizeof(a->text), "%.*s", (int)a->msg.u.text.len,
+			 a->msg.u.text.text);
+	a->src = raw.src;
+	a->dst = raw.dst;
+	vox_link_free(l);
+	return NULL;
+}
+
+static void test_voxlink_send_over_tcp(void **state)
+{
+	uint16_t port;
+	char args[256], out[4096];
+	pthread_t t;
+	(void)state;
+
+	struct acceptor a = { .lfd = vox_tcp_listen("127.0.0.1", 0, &port, NULL) };
+	assert_true(a.lfd >= 0);
+	pthread_create(&t, NULL, accept_main, &a);
+	snprintf(args, sizeof(args), "send --tcp 127.0.0.1:%u --src 7 --dst 3 message 'hi there'",
+		 port);
+	assert_int_equal(run(args, out, sizeof(out)), 0);
+	pthread_join(t, NULL);
+	assert_int_equal(a.rc, 0);
+	assert_string_equal(a.text, "hi there");
+	assert_int_equal(a.src, 7);
+	assert_int_equal(a.dst, 3);
+	close(a.lfd);
+}
+
+static void test_voxlink_dump_listens_and_prints_what_arrives(void **state)
+{
+	char cmd[512], line[512], out[4096] = "";
+	unsigned port = 0;
+	struct vox_err err = { 0 };
+	(void)state;
+
+	command(cmd, sizeof(cmd), "dump --listen 127.0.0.1:0 --count 2 --timeout 20");
+	FILE *p = popen(cmd, "r");
+	assert_non_null(p);
+	assert_non_null(fgets(line, sizeof(line), p));
+	assert_int_equal(sscanf(line, "listening on %u", &port), 1);
+	struct vox_link_opts o = { .node = 5, .timeout_ms = 5000 * scale() };
+	struct vox_tcp_retry r = { .attempts = 5, .base_ms = 50, .max_ms = 500 };
+	struct vox_link *l = vox_tcp_connect("127.0.0.1", (uint16_t)port, &o, &r, 2000 * scale(), &err);
+	assert_non_null(l);
+	struct vox_msg m = { .type = VOX_MSG_MERGE_DONE };
+	m.u.done = (struct vox_msg_done){ 12, 0, 3 };
+	assert_int_equal(vox_link_send_msg(l, 0, &m, -1), 0);
+	m.type = VOX_MSG_QUIT;
+	m.u.request = (struct vox_msg_request){ 13, 0 };
+	assert_int_equal(vox_link_send_msg(l, 0, &m, -1), 0);
+	size_t n = fread(out, 1, sizeof(out) - 1, p);
+	out[n] = '\0';
+	int st = pclose(p);
+	vox_link_free(l);
+	assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+	assert_non_null(strstr(out, "src=5 dst=0 len=12 merge.done request=12 status=0 nodes=3"));
+	assert_non_null(strstr(out, "quit request=13"));
+}
+
+struct pusher {
+	int fd;
+	atomic_int stop;
+};
+
+/* Keep sending quit frames until told to stop (the dump opens the device at some point). */
+static void *push_main(void *arg)
+{
+	struct pusher *p = arg;
+	uint8_t f[128], pl[8] = { 5, 0, 0, 0, 0, 0, 0, 0 };
+	size_t n = put_frame(f, VOX_MSG_QUIT, 0, 1, pl, 8, true);
+
+	while (!atomic_load(&p->stop)) {
+		/* a full pty (nobody reading yet) times out: keep trying */
+		int rc = vox_fd_write(p->fd, f, n, 100, false);
+		if (rc && rc != -ETIMEDOUT)
+			break;
+		usleep(20000);
+	}
+	return NULL;
+}
+
+static void test_voxlink_dump_decodes_a_uart(void **state)
+{
+	char args[256], out[8192];
+	int m, s;
+	pthread_t t;
+	(void)state;
+
+	assert_int_equal(openpty(&m, &s, NULL, NULL, NULL), 0);
+	struct vox_uart_cfg cfg = { 115200, false };
+	assert_int_equal(vox_uart_configure(s, &cfg, NULL), 0);
+	assert_int_equal(vox_fd_nonblock(m), 0);
+	struct pusher p = { .fd = m };
+	pthread_create(&t, NULL, push_main, &p);
+	snprintf(args, sizeof(args), "dump --uart %s --count 2 --timeout %d", ttyname(s),
+		 10 * scale());
+	int rc = run(args, out, sizeof(out));
+	atomic_store(&p.stop, 1);
+	pthread_join(t, NULL);
+	assert_int_equal(rc, 0);
+	assert_non_null(strstr(out, "quit request=5"));
+	close(m);
+	close(s);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_voxlink_decode_lists_frames_and_drops),
+		cmocka_unit_test(test_voxlink_send_over_tcp),
+		cmocka_unit_test(test_voxlink_dump_decodes_a_uart),
+		cmocka_unit_test(test_voxlink_dump_listens_and_prints_what_arrives),
+	};
+	return cmocka_run_group_tests(tests, setup, teardown);
+}

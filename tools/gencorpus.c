@@ -1,0 +1,258 @@
+/*
+ * gencorpus - writes the fuzzers' seed corpora (tests/fuzz/corpus/), a few
+ * valid inputs per target, from the protocol's own encoders:
+ *
+ *   gencorpus DIR
+ *
+ * DIR/frame/     streams for fuzz_frame: mode byte, step byte, then frames
+ *                (plain and stuffed; a chunked and a compressed object)
+ * DIR/msg_KIND/  for each payload layout: type index byte + a valid payload
+ * DIR/chunk/     chunk payloads for fuzz_chunk, separated by 0xff 0xff
+ * DIR/cobs/      byte strings with zeros at block edges
+ *
+ * The output is deterministic; `make fuzz-corpus` regenerates it.
+ */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <zlib.h>
+
+#include "common/alloc.h"
+#include "link/chunk.h"
+#include "link/compress.h"
+#include "link/message.h"
+
+static const char *const kind_names[VOX_KIND_COUNT] = {
+	[VOX_KIND_HELLO] = "hello", [VOX_KIND_SETUP] = "setup", [VOX_KIND_REQUEST] = "request",
+	[VOX_KIND_SLICE] = "slice", [VOX_KIND_RENDER] = "render", [VOX_KIND_HISTREQ] = "histreq",
+	[VOX_KIND_FILTER] = "filter", [VOX_KIND_GREY] = "grey", [VOX_KIND_IMAGE] = "image",
+	[VOX_KIND_HISTOGRAM] = "histogram", [VOX_KIND_DONE] = "done", [VOX_KIND_LINES] = "lines",
+	[VOX_KIND_BYTE] = "byte", [VOX_KIND_BOX] = "box", [VOX_KIND_STRING] = "string",
+	[VOX_KIND_LINE] = "line", [VOX_KIND_LUT] = "lut", [VOX_KIND_TEXT] = "text",
+};
+
+static uint8_t bulk[1024];
+
+static void sample(uint16_t type, struct vox_msg *m)
+{
+	memset(m, 0, sizeof(*m));
+	m->type = type;
+	switch (vox_msg_kind(type)) {
+	case VOX_KIND_HELLO:
+		m->u.hello = (struct vox_msg_hello){ 1, 2, VOX_ROLE_NODE, 65536, VOX_FEATURE_ZLIB };
+		break;
+	case VOX_KIND_SETUP:
+		m->u.setup = (struct vox_msg_setup){ .request = 1, .dx = 16, .dy = 12, .dz = 8,
+						     .topology = VOX_TOPO_TREE, .count = 2 };
+		m->u.setup.nodes[0] = (struct vox_msg_node){ 1, 0, 0, 4 };
+		m->u.setup.nodes[1] = (struct vox_msg_node){ 2, 1, 4, 8 };
+		break;
+	case VOX_KIND_REQUEST:
+		m->u.request = (struct vox_msg_request){ 3, 1 };
+		break;
+	case VOX_KIND_SLICE:
+		m->u.slice = (struct vox_msg_slice){ 1, 2, 16, 12, bulk };
+		break;
+	case VOX_KIND_RENDER:
+		vox_view_init(&m->u.render.p.view, 16, 12, 8, 30, 45, 60, 0, NULL);
+		m->u.render.request = 4;
+		m->u.render.p.mode = VOX_MODE_VIEW;
+		m->u.render.p.voi = vox_voi_all(16, 12, 8);
+		m->u.render.p.threshold = 10;
+		m->u.render.p.skip_empty = true;
+		break;
+	case VOX_KIND_HISTREQ:
+		m->u.histreq = (struct vox_msg_histreq){ 5, { 0, 16, 0, 12, 0, 8 }, 3 };
+		break;
+	case VOX_KIND_FILTER:
+		m->u.filter = (struct vox_msg_filter){ .request = 6, .op = VOX_FILTER_CONVOLVE,
+						       .kx = 3, .ky = 1, .kz = 1,
+						       .voi = { 0, 16, 0, 12, 0, 8 }, .divisor = 3,
+						       .nweights = 3, .weights = { 1, 1, 1 } };
+		break;
+	case VOX_KIND_GREY:
+		for (int i = 0; i < 256; i++)
+			m->u.grey.table[i] = (uint8_t)(255 - i);
+		m->u.grey.voi = (struct vox_voi){ 0, 16, 0, 12, 0, 8 };
+		break;
+	case VOX_KIND_IMAGE:
+		m->u.image = (struct vox_msg_image){ .request = 7, .w = 8, .h = 8, .mode = VOX_MODE_VIEW,
+						     .z0 = 0, .z1 = 4, .row0 = 2, .nrows = 4,
+						     .nplanes = 2 };
+		m->u.image.planes[0] = (struct vox_msg_plane){ VOX_PLANE_MASK, 1, bulk };
+		m->u.image.planes[1] = (struct vox_msg_plane){ VOX_PLANE_VALUE, 1, bulk };
+		break;
+	case VOX_KIND_HISTOGRAM:
+		for (int i = 0; i < 256; i++)
+			m->u.histogram.bins[i] = (uint64_t)i * 3;
+		break;
+	case VOX_KIND_DONE:
+		m->u.done = (struct vox_msg_done){ 8, 0, 2 };
+		break;
+	case VOX_KIND_LINES:
+		m->u.lines = (struct vox_msg_lines){ 9, 8, 8, 0, 2, bulk };
+		break;
+	case VOX_KIND_BYTE:
+		m->u.byte.value = 1;
+		break;
+	case VOX_KIND_BOX:
+		m->u.box = (struct vox_msg_box){ 1, 2, 3, 4, 5 };
+		break;
+	case VOX_KIND_STRING:
+		m->u.string = (struct vox_msg_string){ 1, 2, 0, 255, 5, "hello" };
+		break;
+	case VOX_KIND_LINE:
+		m->u.line = (struct vox_msg_line){ 0, 0, 10, 20, 255 };
+		break;
+	case VOX_KIND_LUT:
+		for (int i = 0; i < 256; i++)
+			m->u.lut.r[i] = m->u.lut.g[i] = m->u.lut.b[i] = (uint8_t)i;
+		break;
+	case VOX_KIND_TEXT:
+		m->u.text = (struct vox_msg_text){ "node-01", 4, "done" };
+		break;
+	}
+}
+
+static int write_file(const char *dir, const char *sub, int n, const uint8_t *p, size_t len)
+{
+	char path[512];
+	FILE *f;
+
+	snprintf(path, sizeof(path), "%s/%s", dir, sub);
+	mkdir(path, 0755);
+	snprintf(path, sizeof(path), "%s/%s/seed-%03d", dir, sub, n);
+	f = fopen(path, "wb");
+	if (!f || fwrite(p, 1, len, f) != len || fclose(f)) {
+		fprintf(stderr, "gencorpus: %s: %s\n", path, strerror(errno));
+		return 1;
+	}
+	return 0;
+}
+
+static size_t put_frame(uint8_t *out, uint16_t type, uint8_t flags, const uint8_t *p, size_t len,
+			bool stuffed)
+{
+	static uint8_t scratch[VOX_FRAME_MAX];
+	static uint32_t seq;
+	struct vox_frame_hdr h = { .tag = (uint8_t)(type >> 8), .type = (uint8_t)type,
+				   .flags = flags, .src = 1, .seq = seq++, .len = (uint32_t)len };
+	long n = vox_frame_encode(&h, p, len, stuffed, scratch, out, 1 << 16);
+
+	return n > 0 ? (size_t)n : 0;
+}
+
+int main(int argc, char **argv)
+{
+	static uint8_t buf[1 << 16], pl[8192];
+	uint16_t types[64];
+	size_t nt = vox_msg_types(types, 64);
+	int rc = 0;
+
+	if (argc != 2) {
+		fprintf(stderr, "usage: gencorpus DIR\n");
+		return 1;
+	}
+	mkdir(argv[1], 0755);
+	for (size_t i = 0; i < sizeof(bulk); i++)
+		bulk[i] = (uint8_t)(i % 7 == 0 ? 0 : i);
+
+	/* one payload per message type, under its layout's directory */
+	for (int k = 0; k < VOX_KIND_COUNT; k++) {
+		char sub[64];
+		int idx = 0, n = 0;
+		snprintf(sub, sizeof(sub), "msg_%s", kind_names[k]);
+		for (size_t t = 0; t < nt; t++) {
+			struct vox_msg m;
+			if (vox_msg_kind(types[t]) != k)
+				continue;
+			sample(types[t], &m);
+			buf[0] = (uint8_t)idx++;
+			long len = vox_msg_encode(&m, buf + 1, sizeof(buf) - 1);
+			if (len < 0) {
+				fprintf(stderr, "gencorpus: %s does not encode\n", vox_msg_name(types[t]));
+				return 1;
+			}
+			rc |= write_file(argv[1], sub, n++, buf, (size_t)len + 1);
+		}
+	}
+
+	/* frame streams, plain and stuffed */
+	for (int stuffed = 0; stuffed < 2; stuffed++) {
+		size_t n = 0;
+		buf[n++] = (uint8_t)stuffed;
+		buf[n++] = 13;
+		for (size_t t = 0; t < nt; t += 5) {
+			struct vox_msg m;
+			sample(types[t], &m);
+			long len = vox_msg_encode(&m, pl, sizeof(pl));
+			n += put_frame(buf + n, types[t], 0, pl, (size_t)len, stuffed);
+		}
+		rc |= write_file(argv[1], "frame", stuffed, buf, n);
+
+		/* a 2016-byte slice in two chunks, and a compressed one */
+		struct vox_msg m;
+		static uint8_t big[2000];
+		memset(big, 0, sizeof(big));
+		sample(VOX_MSG_DATA_SLICE, &m);
+		m.u.slice.dx = 50;
+		m.u.slice.dy = 40;
+		m.u.slice.data = big;
+		long len = vox_msg_encode(&m, pl, sizeof(pl));
+		uint32_t crc = (uint32_t)crc32(0, pl, (uInt)len);
+		n = 0;
+		buf[n++] = (uint8_t)stuffed;
+		buf[n++] = 40;
+		for (uint32_t i = 0; i < 2; i++) {
+			struct vox_chunk c = { .transfer = 1, .index = i, .total = 2,
+					       .len = (uint32_t)len, .crc = crc };
+			uint8_t chunk[4096];
+			size_t piece = i ? (size_t)len - 1200 : 1200;
+			vox_chunk_pack(&c, chunk);
+			memcpy(chunk + VOX_CHUNK_HDR, pl + i * 1200, piece);
+			n += put_frame(buf + n, VOX_MSG_DATA_SLICE, VOX_FLAG_CHUNK, chunk,
+				       VOX_CHUNK_HDR + piece, stuffed);
+		}
+		uint8_t *z;
+		long zl = vox_compress(pl, (size_t)len, 1, &z);
+		if (zl > 0) {
+			n += put_frame(buf + n, VOX_MSG_DATA_SLICE, VOX_FLAG_COMPRESSED, z, (size_t)zl,
+				       stuffed);
+			vox_free(z);
+		}
+		rc |= write_file(argv[1], "frame", 2 + stuffed, buf, n);
+	}
+
+	/* chunk sequences */
+	{
+		uint8_t obj[300];
+		size_t n = 0;
+		memset(obj, 1, sizeof(obj));
+		uint32_t crc = (uint32_t)crc32(0, obj, sizeof(obj));
+		for (uint32_t i = 0; i < 3; i++) {
+			struct vox_chunk c = { .transfer = 2, .index = i, .total = 3, .len = 300,
+					       .crc = crc };
+			buf[n++] = 4;   /* src */
+			vox_chunk_pack(&c, buf + n);
+			n += VOX_CHUNK_HDR;
+			memcpy(buf + n, obj, 100);
+			n += 100;
+			buf[n++] = 0xff;
+			buf[n++] = 0xff;
+		}
+		rc |= write_file(argv[1], "chunk", 0, buf, n);
+	}
+
+	/* stuffing */
+	{
+		memset(buf, 0x42, 600);
+		buf[253] = 0;
+		buf[254] = 0;
+		buf[508] = 0;
+		rc |= write_file(argv[1], "cobs", 0, buf, 600);
+		rc |= write_file(argv[1], "cobs", 1, (const uint8_t *)"\0", 1);
+	}
+	return rc;
+}
