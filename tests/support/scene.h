@@ -47,4 +47,42 @@ static inline uint8_t scene_px(const uint8_t *img, uint32_t w, uint32_t col, uin
 /* Number of pixels that differ; prints the first few to help debugging. */
 size_t scene_diff(const uint8_t *a, const uint8_t *b, uint32_t w, uint32_t h, const char *what);
 
+/*
+ * As scene_render, with the reference renderer (node/reference.h) and
+ * @sampling 0 (nearest) or 1 (trilinear); slabs composite as in local.c.
+ */
+uint8_t *scene_render_ref(const struct vox_volume *v, const struct scene *s, int sampling,
+			  uint32_t nslabs, uint32_t *w, uint32_t *h);
+
+/*
+ * A phantom (phantom.h) reduced by keeping every @fx-th, @fy-th, @fz-th
+ * voxel along x, y, z, e.g. ("head", 2, 2, 2): 64^3; free with
+ * vox_volume_free.
+ */
+struct vox_volume *scene_phantom_reduced(const char *name, uint32_t fx, uint32_t fy,
+					 uint32_t fz);
+
+/*
+ * PSNR in dB of @b against @a, 10 log10(255^2 / MSE), over the pixels
+ * where at least one of them is non-zero (the blank surround would only
+ * inflate it); INFINITY when they are equal there, and *@n (may be NULL)
+ * gets the number of pixels compared.
+ */
+double scene_psnr(const uint8_t *a, const uint8_t *b, uint32_t w, uint32_t h, size_t *n);
+
+/*
+ * Depth maps of two shade-mode pictures of the same view (ID-cube @id,
+ * id <= 256 so the shade value identifies the depth), compared: pixels
+ * covered by both, by only one, and over those covered by both the mean
+ * absolute depth difference, the largest one, and how many differ by at
+ * most one pixel.
+ */
+struct scene_depth_cmp {
+	size_t both, only_a, only_b, within1;
+	double mean_abs;
+	unsigned max_abs;
+};
+void scene_depth_compare(const uint8_t *a, const uint8_t *b, uint32_t w, uint32_t h,
+			 uint32_t id, struct scene_depth_cmp *out);
+
 #endif

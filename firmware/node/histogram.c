@@ -1,0 +1,127 @@
+#include "histogram.h"
+
+#include <math.h>
+#include <string.h>
+
+/* Check @voi and [z0, z1); the part of the VOI inside the slab is [*a, *b) (maybe empty). */
+static int voi_in_slab(const struct vox_voi *voi, uint32_t dx, uint32_t dy, uint32_t dz,
+		       uint32_t z0, uint32_t z1, uint32_t *a, uint32_t *b,
+		       struct vox_err *err)
+{
+	int ret = vox_voi_check(voi, dx, dy, dz, err);
+
+	if (ret)
+		return ret;
+	if (z0 > z1 || z1 > dz)
+		return vox_err_set(err, -EINVAL, "histogram: slices [%u, %u) not inside [0, %u)",
+				   z0, z1, dz);
+	*a = voi->z0 > z0 ? voi->z0 : z0;
+	*b = voi->z1 < z1 ? voi->z1 : z1;
+	if (*a > *b)
+		*a = *b;
+	return 0;
+}
+
+int vox_histogram_count(struct vox_histogram *h, const uint8_t *data, uint32_t dx,
+			uint32_t dy, uint32_t dz, uint32_t z0, uint32_t z1,
+			const struct vox_voi *voi, uint8_t threshold, struct vox_err *err)
+{
+	uint64_t bin[256] = { 0 };
+	uint32_t za = 0, zb = 0;
+	int ret = voi_in_slab(voi, dx, dy, dz, z0, z1, &za, &zb, err);
+
+	if (ret)
+		return ret;
+	for (uint32_t z = za; z < zb; z++)
+		for (uint32_t y = voi->y0; y < voi->y1; y++) {
+			const uint8_t *row = data + ((size_t)(z - z0) * dy + y) * dx;
+
+			for (uint32_t x = voi->x0; x < voi->x1; x++)
+				bin[row[x]]++;
+		}
+	/* count everything, then drop the bins at or below the threshold */
+	for (unsigned v = threshold + 1u; v < 256; v++)
+		h->bin[v] += bin[v];
+	return 0;
+}
+
+void vox_histogram_merge(struct vox_histogram *acc, const struct vox_histogram *part)
+{
+	for (int v = 0; v < 256; v++)
+		acc->bin[v] += part->bin[v];
+}
+
+uint64_t vox_histogram_total(const struct vox_histogram *h)
+{
+	uint64_t n = 0;
+
+	for (int v = 0; v < 256; v++)
+		n += h->bin[v];
+	return n;
+}
+
+void vox_histogram_equalise(const struct vox_histogram *h, uint8_t threshold,
+			    uint8_t table[256])
+{
+	uint64_t n = 0, cmin = 0, c = 0, range = 254u - threshold;
+
+	for (unsigned v = 0; v < 256; v++)
+		table[v] = (uint8_t)v;
+	for (unsigned v = threshold + 1u; v < 256; v++) {
+		if (cmin == 0)
+			cmin = h->bin[v];   /* the count of the lowest present value */
+		n += h->bin[v];
+	}
+	if (n == cmin)
+		return;                     /* empty, or a single value: identity */
+	for (unsigned v = threshold + 1u; v < 256; v++) {
+		uint64_t a;
+
+		c += h->bin[v];
+		/* below the lowest present value c < cmin: those map to threshold + 1 */
+		a = c > cmin ? range * (c - cmin) : 0;
+		/* round half up of a / (n - cmin) */
+		table[v] = (uint8_t)(threshold + 1u + (2 * a + (n - cmin)) / (2 * (n - cmin)));
+	}
+}
+
+int vox_histogram_gamma(double gamma, uint8_t table[256], struct vox_err *err)
+{
+	if (!isfinite(gamma) || gamma < 0.01 || gamma > 100)
+		return vox_err_set(err, -EINVAL, "gamma %g: expected 0.01..100", gamma);
+	for (int v = 0; v < 256; v++)
+		table[v] = (uint8_t)floor(255.0 * pow(v / 255.0, gamma) + 0.5);
+	return 0;
+}
+
+int vox_histogram_transform_slab(const uint8_t *src, uint8_t *dst, uint32_t dx, uint32_t dy,
+				 uint32_t dz, uint32_t z0, uint32_t z1,
+				 const struct vox_voi *voi, const uint8_t table[256],
+				 struct vox_err *err)
+{
+	uint32_t za = 0, zb = 0;
+	int ret = voi_in_slab(voi, dx, dy, dz, z0, z1, &za, &zb, err);
+
+	if (ret)
+		return ret;
+	for (uint32_t z = za; z < zb; z++)
+		for (uint32_t y = voi->y0; y < voi->y1; y++) {
+			size_t row = ((size_t)(z - z0) * dy + y) * dx;
+
+			for (uint32_t x = voi->x0; x < voi->x1; x++)
+				dst[row + x] = table[src[row + x]];
+		}
+	return 0;
+}
+
+int vox_histogram_transform(struct vox_volume *v, const struct vox_voi *voi,
+			    const uint8_t table[256], struct vox_err *err)
+{
+	struct vox_voi all = vox_voi_all(v->dx, v->dy, v->dz);
+	int ret = vox_histogram_transform_slab(v->src, v->dst, v->dx, v->dy, v->dz, 0, v->dz,
+					       voi ? voi : &all, table, err);
+
+	if (ret == 0)
+		vox_volume_dst_changed(v);
+	return ret;
+}

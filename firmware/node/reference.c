@@ -1,0 +1,364 @@
+/*
+ * reference.c - the exact reference renderer: one ray per pixel, inverse
+ * mapping, fine sampling.  Written for clarity, not speed.
+ *
+ * The ray of pixel (col, row) is the line of view points
+ * (col - w/2, row - h/2, t), mapped back to object space with the exact
+ * rotation in doubles: p = c + R^T v (docs/geometry.md).  Its depth
+ * t + id/2 runs over the ID-cube, [-1/2, id - 1/2), which is cut into id
+ * unit intervals, one per integer depth d (the d a point at that depth
+ * rounds to).  Interval d is sampled at the centres of S equal parts:
+ *   depth = d - 1/2 + (j + 1/2) / S,   j = 0 .. S-1   (S = VOX_REF_STEPS).
+ * A sample's integer depth is therefore its interval's d, and the z-cut,
+ * depth shading and depth cueing use that d.
+ *
+ * Why this makes nearest sampling equal the forward renderer at
+ * axis-aligned angles: R^T is then a signed permutation, the two
+ * coordinates across the ray are integers (every ray runs through a row of
+ * voxel centres) and along the ray the voxel cells [n - 1/2, n + 1/2) are
+ * exactly the depth intervals, each holding S samples; S is even, so no
+ * sample lies on a cell face and rounding to the nearest centre has no
+ * ties.  Each interval then sees one voxel, at the forward renderer's
+ * depth, and walking the intervals front to back finds the voxels in the
+ * order of the painter's algorithm, reversed.
+ *
+ * Slabs: an interval belongs to the slab holding the slice its centre
+ * rounds to (clamped into the volume), so the intervals of one ray are
+ * shared out among slabs without overlap, in depth order, whatever the
+ * angle; every sample is computed from global positions only.  That keeps
+ * compositing exact (image.h) for every mode, provided each slab can read
+ * the voxels its samples round to or interpolate from: up to one slice
+ * past the slab (two for trilinear).
+ *
+ * The volume of interest is a set of voxels; a sample is inside when the
+ * voxel nearest to it is, so the region a ray crosses is the union of the
+ * VOI's voxel cells for both samplings.  Trilinear sampling treats voxels
+ * outside the VOI (or outside the held slices) as absent and uses the
+ * nearest one inside instead (edge replication), so a VOI face cuts
+ * through a structure without darkening it.
+ */
+#include "reference.h"
+
+#include <math.h>
+#include <stdbool.h>
+#include <string.h>
+
+#define REF_S VOX_REF_STEPS
+
+_Static_assert(REF_S >= 2 && REF_S % 2 == 0, "samples per pixel must be even (no ties)");
+
+struct ref_ctx {
+	enum vox_mode mode;
+	enum vox_sampling sampling;
+	uint8_t threshold;
+	const struct vox_volume *vol;
+	uint32_t zbase;
+	int32_t lo[3], hi[3];   /* readable voxels: VOI within the held slices, half-open */
+	int32_t z0, z1;         /* slices whose depth intervals this image takes */
+	int32_t dz;             /* global depth of the volume */
+	uint32_t id, zcut;
+	double r[3][3];
+	double c[3];
+};
+
+/* What one ray has met so far. */
+struct ref_ray {
+	bool hit;           /* a sample was drawn */
+	uint8_t first;      /* the nearest drawn sample's value ... */
+	uint32_t first_d;   /* ... its integer depth ... */
+	int32_t first_z;    /* ... and the slice of its nearest voxel */
+	uint8_t max;        /* largest drawn value */
+	uint32_t groups;    /* depth intervals with at least half their samples drawn */
+};
+
+static inline uint8_t ref_voxel(const struct ref_ctx *c, int32_t x, int32_t y, int32_t z)
+{
+	const struct vox_volume *v = c->vol;
+
+	return v->dst[((size_t)(uint32_t)(z - (int32_t)c->zbase) * v->dy + (uint32_t)y) * v->dx +
+		      (uint32_t)x];
+}
+
+/* floor() for the coordinates here (|x| far below 2^31), without a libm call per sample. */
+static inline int32_t ref_floor(double x)
+{
+	int32_t i = (int32_t)x;
+
+	return i - (x < (double)i);
+}
+
+static inline int32_t ref_clamp(int32_t v, int32_t lo, int32_t hi)
+{
+	return v < lo ? lo : v > hi ? hi : v;
+}
+
+/*
+ * Value of the sample at object position @q (0..255), or -1 if the voxel
+ * nearest to it is outside the readable voxels; *@iz gets that voxel's
+ * slice.
+ */
+static int ref_sample(const struct ref_ctx *c, const double q[3], int32_t *iz)
+{
+	int32_t n[3], i0[3], i1[3];
+	double f[3], acc = 0;
+
+	for (int a = 0; a < 3; a++) {
+		n[a] = ref_floor(q[a] + 0.5);
+		if (n[a] < c->lo[a] || n[a] >= c->hi[a])
+			return -1;
+	}
+	*iz = n[2];
+	if (c->sampling == VOX_SAMPLING_NEAREST)
+		return ref_voxel(c, n[0], n[1], n[2]);
+
+	for (int a = 0; a < 3; a++) {
+		int32_t fl = ref_floor(q[a]);
+
+		f[a] = q[a] - fl;
+		i0[a] = ref_clamp(fl, c->lo[a], c->hi[a] - 1);
+		i1[a] = ref_clamp(fl + 1, c->lo[a], c->hi[a] - 1);
+	}
+	for (int k = 0; k < 8; k++) {
+		double wgt = ((k & 1) ? f[0] : 1 - f[0]) * ((k & 2) ? f[1] : 1 - f[1]) *
+			     ((k & 4) ? f[2] : 1 - f[2]);
+
+		if (wgt != 0)
+			acc += wgt * ref_voxel(c, (k & 1) ? i1[0] : i0[0], (k & 2) ? i1[1] : i0[1],
+					       (k & 4) ? i1[2] : i0[2]);
+	}
+	return (int)(acc + 0.5);
+}
+
+/*
+ * The grey value a trilinear hit at @q shows: the voxel nearest to it if
+ * that one is above the threshold, else the brightest of the eight it
+ * interpolates (one of them is above, since their weighted mean is).  The
+ * interpolated value itself would only repeat the threshold: the first
+ * sample above it lies on the ramp into the structure.
+ */
+static uint8_t ref_surface_value(const struct ref_ctx *c, const double q[3])
+{
+	int32_t n[3], i0[3], i1[3];
+	uint8_t best = 0, v;
+
+	for (int a = 0; a < 3; a++) {
+		int32_t fl = ref_floor(q[a]);
+
+		n[a] = ref_floor(q[a] + 0.5);
+		i0[a] = ref_clamp(fl, c->lo[a], c->hi[a] - 1);
+		i1[a] = ref_clamp(fl + 1, c->lo[a], c->hi[a] - 1);
+	}
+	v = ref_voxel(c, n[0], n[1], n[2]);
+	if (v > c->threshold)
+		return v;
+	for (int k = 0; k < 8; k++) {
+		v = ref_voxel(c, (k & 1) ? i1[0] : i0[0], (k & 2) ? i1[1] : i0[1],
+			      (k & 4) ? i1[2] : i0[2]);
+		if (v > best)
+			best = v;
+	}
+	return best;
+}
+
+static bool ref_first_hit_mode(enum vox_mode mode)
+{
+	return mode == VOX_MODE_VIEW || mode == VOX_MODE_SHADE || mode == VOX_MODE_LAYER;
+}
+
+/*
+ * The depth intervals [*mlo, *mhi] that can hold a readable sample of the
+ * ray base + t*dir; false if none.  Conservative by a voxel on each side:
+ * whether a sample counts is decided by ref_sample() alone.
+ */
+static bool ref_ray_bounds(const struct ref_ctx *c, const double base[3], const double dir[3],
+			   int64_t *mlo, int64_t *mhi)
+{
+	double tmin = -1e300, tmax = 1e300, half = c->id / 2;
+
+	for (int a = 0; a < 3; a++) {
+		double lo = c->lo[a] - 1.5, hi = c->hi[a] + 0.5;
+
+		if (fabs(dir[a]) < 1e-9) {
+			if (base[a] < lo || base[a] > hi)
+				return false;
+			continue;
+		}
+		double t1 = (lo - base[a]) / dir[a], t2 = (hi - base[a]) / dir[a];
+		if (t1 > t2) {
+			double s = t1;
+			t1 = t2;
+			t2 = s;
+		}
+		if (t1 > tmin)
+			tmin = t1;
+		if (t2 < tmax)
+			tmax = t2;
+	}
+	if (tmin > tmax)
+		return false;
+	*mlo = (int64_t)floor(tmin + half) - 1;
+	*mhi = (int64_t)ceil(tmax + half) + 1;
+	if (*mlo < (int64_t)c->zcut)
+		*mlo = c->zcut;
+	if (*mhi > (int64_t)c->id - 1)
+		*mhi = (int64_t)c->id - 1;
+	return *mlo <= *mhi;
+}
+
+/* Walk the ray of view point (vx, vy) front to back. */
+static void ref_cast(const struct ref_ctx *c, double vx, double vy, struct ref_ray *ray)
+{
+	const double half = c->id / 2;
+	double base[3], dir[3];
+	int64_t mlo, mhi;
+
+	memset(ray, 0, sizeof(*ray));
+	for (int a = 0; a < 3; a++) {
+		base[a] = c->c[a] + c->r[0][a] * vx + c->r[1][a] * vy;
+		dir[a] = c->r[2][a];
+	}
+	if (!ref_ray_bounds(c, base, dir, &mlo, &mhi))
+		return;
+	for (int64_t m = mlo; m <= mhi; m++) {
+		double tc = (double)m - half;
+		int32_t zc = ref_floor(base[2] + dir[2] * tc + 0.5);
+		unsigned drawn = 0;
+
+		zc = ref_clamp(zc, 0, c->dz - 1);
+		if (zc < c->z0 || zc >= c->z1)
+			continue;
+		for (int j = 0; j < REF_S; j++) {
+			double t = tc - 0.5 + (j + 0.5) / REF_S, q[3];
+			int32_t iz;
+			int v;
+
+			for (int a = 0; a < 3; a++)
+				q[a] = base[a] + dir[a] * t;
+			v = ref_sample(c, q, &iz);
+			if (v <= (int)c->threshold)
+				continue;
+			drawn++;
+			if (ref_first_hit_mode(c->mode)) {
+				ray->hit = true;
+				ray->first = c->sampling == VOX_SAMPLING_LINEAR ? ref_surface_value(c, q)
+										: (uint8_t)v;
+				ray->first_d = (uint32_t)m;
+				ray->first_z = iz;
+				return;
+			}
+			if (!ray->hit || v > ray->max)
+				ray->max = (uint8_t)v;
+			ray->hit = true;
+			if (c->mode == VOX_MODE_MIP && v == 255)
+				return; /* nothing can change the pixel any more */
+		}
+		if (2 * drawn >= REF_S)
+			ray->groups++;
+	}
+}
+
+/* Store what @ray met into pixel @i of @img. */
+static void ref_store(const struct ref_ctx *c, const struct ref_ray *ray, struct vox_image *img,
+		      size_t i)
+{
+	switch (c->mode) {
+	case VOX_MODE_INTEGRATE:
+		img->count[i] = ray->groups;
+		img->mask[i] = ray->groups != 0;
+		return;
+	case VOX_MODE_VIEW:
+		img->val[i] = ray->first;
+		break;
+	case VOX_MODE_SHADE:
+		img->val[i] = ray->hit ? vox_shade_value(ray->first_d, c->id) : 0;
+		break;
+	case VOX_MODE_LAYER:
+		img->val[i] = ray->hit ? vox_layer_value((uint32_t)ray->first_z, (uint32_t)c->dz) : 0;
+		break;
+	case VOX_MODE_MIP:
+		img->val[i] = ray->max;
+		break;
+	default:
+		break;
+	}
+	img->mask[i] = ray->hit;
+}
+
+/* @rot gives p->view's steps: the rays and the forward renderer share one geometry. */
+static bool ref_rot_matches(const struct vox_view *v, const double r[3][3])
+{
+	for (int a = 0; a < 3; a++)
+		for (int k = 0; k < 3; k++)
+			if (lround(r[k][a] * VOX_FIX_ONE) != v->step[a][k])
+				return false;
+	return true;
+}
+
+int vox_reference_slab(const struct vox_render_params *p, const double rot[3],
+		       enum vox_sampling sampling, const struct vox_volume *vol, uint32_t zbase,
+		       uint32_t z0, uint32_t z1, struct vox_image *img, struct vox_err *err)
+{
+	const struct vox_view *v = &p->view;
+	struct ref_ctx c;
+
+	if (vol->dx != v->dx || vol->dy != v->dy)
+		return vox_err_set(err, -EINVAL,
+				   "reference: volume %ux%u slices, view expects %ux%u",
+				   vol->dx, vol->dy, v->dx, v->dy);
+	if (z0 > z1 || z0 < zbase || z1 > zbase + vol->dz || z1 > v->dz)
+		return vox_err_set(err, -EINVAL,
+				   "reference: slices [%u,%u) outside the slab [%u,%u) or volume depth %u",
+				   z0, z1, zbase, zbase + vol->dz, v->dz);
+	if ((unsigned)p->mode >= VOX_MODE_COUNT || v->id < 2 ||
+	    (sampling != VOX_SAMPLING_NEAREST && sampling != VOX_SAMPLING_LINEAR))
+		return vox_err_set(err, -EINVAL, "reference: bad mode %d, sampling %d or ID-cube %u",
+				   p->mode, sampling, v->id);
+	if (img->w != v->w || img->h != v->h || img->mode != p->mode)
+		return vox_err_set(err, -EINVAL, "reference: image %ux%u %s, request %ux%u %s",
+				   img->w, img->h, vox_mode_name(img->mode), v->w, v->h,
+				   vox_mode_name(p->mode));
+	if (vox_voi_check(&p->voi, v->dx, v->dy, v->dz, err))
+		return err ? err->code : -EINVAL;
+	if (!isfinite(rot[0]) || !isfinite(rot[1]) || !isfinite(rot[2]))
+		return vox_err_set(err, -EINVAL, "reference: rotation angles must be finite");
+
+	memset(&c, 0, sizeof(c));
+	vox_rotation(rot[0], rot[1], rot[2], c.r);
+	if (!ref_rot_matches(v, c.r))
+		return vox_err_set(err, -EINVAL,
+				   "reference: angles (%g,%g,%g) are not those of the view",
+				   rot[0], rot[1], rot[2]);
+	c.mode = p->mode;
+	c.sampling = sampling;
+	c.threshold = p->threshold;
+	c.vol = vol;
+	c.zbase = zbase;
+	c.lo[0] = (int32_t)p->voi.x0;
+	c.hi[0] = (int32_t)p->voi.x1;
+	c.lo[1] = (int32_t)p->voi.y0;
+	c.hi[1] = (int32_t)p->voi.y1;
+	c.lo[2] = (int32_t)(p->voi.z0 > zbase ? p->voi.z0 : zbase);
+	c.hi[2] = (int32_t)(p->voi.z1 < zbase + vol->dz ? p->voi.z1 : zbase + vol->dz);
+	c.z0 = (int32_t)z0;
+	c.z1 = (int32_t)z1;
+	c.dz = (int32_t)v->dz;
+	c.id = v->id;
+	c.zcut = p->zcut;
+	c.c[0] = v->dx / 2;
+	c.c[1] = v->dy / 2;
+	c.c[2] = v->dz / 2;
+
+	vox_image_clear(img, z0, z1);
+	if (z0 == z1 || c.lo[2] >= c.hi[2])
+		return 0;
+	for (uint32_t row = 0; row < v->h; row++) {
+		for (uint32_t col = 0; col < v->w; col++) {
+			struct ref_ray ray;
+
+			ref_cast(&c, (double)col - (double)(v->w / 2), (double)row - (double)(v->h / 2),
+				 &ray);
+			ref_store(&c, &ray, img, (size_t)row * v->w + col);
+		}
+	}
+	return 0;
+}

@@ -1,0 +1,68 @@
+/*
+ * filter_cli.h - voxfilter's command line: parse into a job, run the job.
+ *
+ * Kept out of main() so tests can parse and run jobs in-process.  Nothing
+ * is printed here: errors and warnings come back in @err for main().
+ *
+ * A job is a chain of one or more operations (--op median,sobel): each
+ * after the first starts with result.as.orig (dst -> src), so it works on
+ * the previous result, as the seed chained its operations.
+ */
+#ifndef VOX_FILTER_CLI_H
+#define VOX_FILTER_CLI_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "common/error.h"
+#include "common/geometry.h"
+#include "node/filter.h"
+
+/* Operations beyond the neighbourhood filters: grey-scale transforms. */
+enum vox_filter_cli_op {
+	VOX_FCLI_EQUALISE = VOX_FILTER_COUNT,  /* histogram equalisation of the VOI */
+	VOX_FCLI_GAMMA,                        /* gamma table (--gamma) */
+	VOX_FCLI_TABLE,                        /* a 256-entry table file (--table) */
+	VOX_FCLI_OP_END
+};
+
+#define VOX_FCLI_OPS_MAX 16
+
+struct vox_filter_cli {
+	const char *input;        /* volume spec (volume.h) */
+	const char *output;       /* NRRD path, raw:PATH or raw:WxHxD:PATH */
+	int ops[VOX_FCLI_OPS_MAX];/* enum vox_filter_op or enum vox_filter_cli_op */
+	unsigned nops;
+	bool add;                 /* edge ops add to the voxel */
+	const char *kernel;       /* --kernel FILE (conv) */
+	double gamma;             /* --gamma G */
+	bool have_gamma;
+	const char *table;        /* --table FILE */
+	bool have_voi;
+	struct vox_voi voi;
+	unsigned threshold;       /* histogram and equalisation count values above it */
+	const char *histogram;    /* --histogram FILE: of the result's VOI */
+	bool help, version;
+};
+
+/* Usage text for --help. */
+extern const char vox_filter_cli_usage[];
+
+/* Name of a chain operation (filters and grey transforms), NULL if out of range. */
+const char *vox_filter_cli_op_name(int op);
+
+/*
+ * Parse argv into @cli (defaults first).  Returns 0, or -EINVAL with a
+ * message naming the bad option or value.  Re-entrant (resets getopt).
+ */
+int vox_filter_cli_parse(int argc, char **argv, struct vox_filter_cli *cli,
+			 struct vox_err *err);
+
+/*
+ * Load the kernel/table files and the input, run the chain, write the
+ * histogram file if asked and the output volume.  Returns 0 or a negative
+ * errno with a message naming the file or option at fault.
+ */
+int vox_filter_cli_run(const struct vox_filter_cli *cli, struct vox_err *err);
+
+#endif
