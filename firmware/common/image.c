@@ -66,15 +66,45 @@ void vox_image_clear(struct vox_image *img, uint32_t z0, uint32_t z1)
 	img->z1 = z1;
 }
 
+/*
+ * The per-pixel loops below are written without branches (byte masks of
+ * 0x00/0xff) so the compiler turns them into vector code: a merger runs
+ * them over whole images for every frame.
+ */
+
 /* Pixels of @near win over @far where @near covers them. */
-static void image_overwrite(uint8_t *val, uint8_t *mask, const uint8_t *nval,
-			    const uint8_t *nmask, size_t n)
+static void image_overwrite(uint8_t *restrict val, uint8_t *restrict mask,
+			    const uint8_t *restrict nval, const uint8_t *restrict nmask, size_t n)
 {
 	for (size_t i = 0; i < n; i++) {
-		if (nmask[i]) {
-			val[i] = nval[i];
-			mask[i] = 1;
-		}
+		uint8_t m = (uint8_t)-(nmask[i] != 0);
+
+		val[i] = (uint8_t)((nval[i] & m) | (val[i] & ~m));
+		mask[i] = (uint8_t)(mask[i] | (m & 1));
+	}
+}
+
+/* Pixels of @far show where @near (in val/mask) covers nothing. */
+static void image_underlay(uint8_t *restrict val, uint8_t *restrict mask,
+			   const uint8_t *restrict fval, const uint8_t *restrict fmask, size_t n)
+{
+	for (size_t i = 0; i < n; i++) {
+		uint8_t m = (uint8_t)-((fmask[i] != 0) & (mask[i] == 0));
+
+		val[i] = (uint8_t)((fval[i] & m) | (val[i] & ~m));
+		mask[i] = (uint8_t)(mask[i] | (m & 1));
+	}
+}
+
+static void image_max(uint8_t *restrict val, uint8_t *restrict mask,
+		      const uint8_t *restrict oval, const uint8_t *restrict omask, size_t n)
+{
+	for (size_t i = 0; i < n; i++) {
+		uint8_t a = val[i] & (uint8_t)-(mask[i] != 0);
+		uint8_t b = oval[i] & (uint8_t)-(omask[i] != 0);
+
+		val[i] = a > b ? a : b;
+		mask[i] = (uint8_t)((mask[i] != 0) | (omask[i] != 0));
 	}
 }
 
@@ -119,28 +149,20 @@ int vox_image_combine_rows(struct vox_image *acc, const struct vox_image *other,
 	case VOX_MODE_INTEGRATE:
 		for (size_t i = off; i < off + n; i++) {
 			acc->count[i] += other->count[i];
-			acc->mask[i] |= other->mask[i];
+			acc->mask[i] = (uint8_t)((acc->mask[i] != 0) | (other->mask[i] != 0));
 		}
 		break;
 	case VOX_MODE_MIP:
-		for (size_t i = off; i < off + n; i++) {
-			if (other->mask[i] && (!acc->mask[i] || other->val[i] > acc->val[i]))
-				acc->val[i] = other->val[i];
-			acc->mask[i] |= other->mask[i];
-		}
+		image_max(acc->val + off, acc->mask + off, other->val + off, other->mask + off, n);
 		break;
 	default:
 		if (other_after) {
 			image_overwrite(acc->val + off, acc->mask + off, other->val + off,
 					other->mask + off, n);
 		} else {
-			/* acc is nearer: fill only where acc has nothing */
-			for (size_t i = off; i < off + n; i++) {
-				if (!acc->mask[i] && other->mask[i]) {
-					acc->val[i] = other->val[i];
-					acc->mask[i] = 1;
-				}
-			}
+			/* acc is nearer: other shows only where acc has nothing */
+			image_underlay(acc->val + off, acc->mask + off, other->val + off,
+				       other->mask + off, n);
 		}
 		break;
 	}

@@ -1,0 +1,81 @@
+/*
+ * node.h - one node instance: the seed's subcube processor on one core.
+ *
+ * An instance runs three loops, each a thread with its state in struct
+ * vox_node (no globals, so a whole cluster can run in one process):
+ *
+ *   distributor   reads the upstream link; forwards every command to the
+ *                 children, keeps the slices of its own slab and routes the
+ *                 others towards the child whose subtree holds them; hands
+ *                 local work to the subprocessor and tells the merger what
+ *                 reply to build, in command order
+ *   subprocessor  owns the slab (source and destination sets): loads and
+ *                 sends slices, renders, histograms
+ *   merger        composites its own partial result with the children's, by
+ *                 the compositing contract (docs/geometry.md), band by band
+ *                 as the children's bands arrive, and sends each merged band
+ *                 upstream at once; passes messages and slice data up
+ *                 untouched; reports a lost child
+ *
+ * plus one reader thread per child link, feeding the merger's mailbox (so a
+ * slow consumer pushes back on the child's link instead of buffering).
+ *
+ * The node's slab and the cluster's shape come from the root's setup
+ * message (docs/protocol.md); its links come from whoever builds the
+ * cluster (firmware/root/launch.c, voxnode).
+ */
+#ifndef VOX_NODE_H
+#define VOX_NODE_H
+
+#include <stdint.h>
+
+#include "common/error.h"
+#include "link/link.h"
+
+#define VOX_NODE_CHILDREN_MAX 2
+#define VOX_NODE_BANDS_QUEUED 4      /* most bands of one child a merger holds */
+/*
+ * Bytes of image data in one merge.image band, roughly: a band of rows fits
+ * one frame (no chunking, one CRC pass) and every node cuts the same bands.
+ */
+#define VOX_NODE_BAND_BYTES   32768
+
+struct vox_node_cfg {
+	uint16_t id;                                /* wire id, 1..VOX_NODES_MAX */
+	struct vox_link *up;                        /* towards the root (owned from start) */
+	struct vox_link *down[VOX_NODE_CHILDREN_MAX];  /* children, NULL if none (owned) */
+	int child_timeout_ms;                       /* a child silent this long is lost; 0: 10 s */
+	int pin_cpu;                                /* >= 0: pin the instance's threads to this CPU */
+};
+
+struct vox_node_stats {
+	unsigned bands_buffered_max;   /* most child bands queued at once, any child */
+	uint64_t bands_sent;
+	uint64_t cpu_ns_compute;       /* subprocessor thread CPU time */
+	uint64_t cpu_ns_merge;         /* merger and child readers CPU time */
+	uint64_t cpu_ns_link;          /* distributor thread CPU time (commands, slices) */
+};
+
+struct vox_node;
+
+/*
+ * Start an instance: its threads say hello on every link (upstream first)
+ * and then serve commands.  Takes ownership of the links even on failure.
+ * Returns NULL with errno and a message in @err.
+ */
+struct vox_node *vox_node_start(const struct vox_node_cfg *cfg, struct vox_err *err);
+
+/*
+ * The counters so far, CPU times included (read from the threads' CPU
+ * clocks, so this may be called while the node runs).
+ */
+void vox_node_stats(struct vox_node *n, struct vox_node_stats *st);
+
+/*
+ * Wait until the instance has stopped (after quit, or when its upstream
+ * link is gone), then free it and its links.  Returns 0 after an orderly
+ * quit, else a negative errno.  @st, if non-NULL, receives its counters.
+ */
+int vox_node_join(struct vox_node *n, struct vox_node_stats *st);
+
+#endif

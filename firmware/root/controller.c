@@ -1,0 +1,332 @@
+/*
+ * controller.c - request/reply over the cluster (controller.h).
+ *
+ * Each command carries a fresh request id; replies with another id (late
+ * answers to a command that already failed) are dropped.  A failed node
+ * shows up as a merge.done with a negative status for the current request,
+ * preceded by its parent's "lost node ..." message, which becomes the error
+ * text.
+ */
+#include "controller.h"
+
+#include <stdio.h>
+#include <string.h>
+
+#include "common/alloc.h"
+#include "common/slab.h"
+#include "link/frame.h"
+
+struct vox_ctl {
+	struct vox_link *link;
+	uint32_t request;
+	uint32_t nodes, dx, dy, dz;
+	int node_timeout_ms;
+	unsigned height;            /* of the topology, for the reply bound */
+	vox_ctl_message_fn on_message;
+	void *on_message_arg;
+	char lost[VOX_ERR_LEN];     /* the last "lost node" report */
+};
+
+struct vox_ctl *vox_ctl_new(struct vox_link *link, int node_timeout_ms, struct vox_err *err)
+{
+	struct vox_ctl *c;
+	struct vox_msg_hello peer;
+
+	if (!link) {
+		vox_err_set(err, -EINVAL, "controller: no link");
+		return NULL;
+	}
+	c = vox_calloc(1, sizeof(*c));
+	if (!c) {
+		vox_link_free(link);
+		vox_err_set(err, -ENOMEM, "controller: out of memory");
+		return NULL;
+	}
+	c->link = link;
+	c->node_timeout_ms = node_timeout_ms > 0 ? node_timeout_ms : 10000;
+	if (vox_link_hello(link, VOX_ROLE_ROOT, c->node_timeout_ms, &peer, err)) {
+		vox_ctl_free(c);
+		return NULL;
+	}
+	return c;
+}
+
+void vox_ctl_free(struct vox_ctl *c)
+{
+	if (!c)
+		return;
+	vox_link_free(c->link);
+	vox_free(c);
+}
+
+void vox_ctl_on_message(struct vox_ctl *c, vox_ctl_message_fn fn, void *arg)
+{
+	c->on_message = fn;
+	c->on_message_arg = arg;
+}
+
+static int ctl_reply_ms(const struct vox_ctl *c)
+{
+	return c->node_timeout_ms * (int)(c->height + 2);
+}
+
+static int ctl_send(struct vox_ctl *c, const struct vox_msg *m, struct vox_err *err)
+{
+	int rc = vox_link_send_msg(c->link, VOX_NODE_BROADCAST, m, ctl_reply_ms(c));
+
+	if (rc)
+		return vox_err_set(err, rc, "cannot send %s to the cluster: %s",
+				   vox_msg_name(m->type), strerror(-rc));
+	return 0;
+}
+
+static void ctl_message(struct vox_ctl *c, uint16_t src, const struct vox_msg_text *t)
+{
+	char sender[9], text[VOX_TEXT_MAX + 1];
+
+	memcpy(sender, t->sender, 8);
+	sender[8] = '\0';
+	memcpy(text, t->text, t->len);
+	text[t->len] = '\0';
+	if (strncmp(text, "lost node", 9) == 0)
+		snprintf(c->lost, sizeof(c->lost), "%.200s", text);
+	if (c->on_message)
+		c->on_message(c->on_message_arg, src, sender, text);
+}
+
+/* Request id carried by a reply, or false for messages that carry none. */
+static bool ctl_reply_request(const struct vox_msg *m, uint32_t *request)
+{
+	switch (m->type) {
+	case VOX_MSG_MERGE_IMAGE:
+		*request = m->u.image.request;
+		return true;
+	case VOX_MSG_MERGE_HISTOGRAM:
+		*request = m->u.histogram.request;
+		return true;
+	case VOX_MSG_MERGE_DONE:
+		*request = m->u.done.request;
+		return true;
+	case VOX_MSG_DATA_SLICE:
+		*request = m->u.slice.request;
+		return true;
+	default:
+		return false;
+	}
+}
+
+/*
+ * The next reply to request @c->request: messages go to the callback,
+ * other requests' replies are dropped.  A merge.done with an error status
+ * becomes the return value, with the lost-node text if there is one.
+ */
+static int ctl_next(struct vox_ctl *c, struct vox_msg *m, struct vox_err *err)
+{
+	struct vox_link_msg raw;
+	uint32_t req;
+
+	for (;;) {
+		int rc = vox_link_recv_msg(c->link, &raw, m, ctl_reply_ms(c));
+
+		if (rc == -ETIMEDOUT)
+			return vox_err_set(err, rc, "the cluster did not answer within %d ms%s%s",
+					   ctl_reply_ms(c), c->lost[0] ? ": " : "", c->lost);
+		if (rc)
+			return vox_err_set(err, rc, "link to the cluster failed: %s", strerror(-rc));
+		if (m->type == VOX_MSG_MESSAGE) {
+			ctl_message(c, raw.src, &m->u.text);
+			continue;
+		}
+		if (!ctl_reply_request(m, &req) || req != c->request)
+			continue;
+		if (m->type == VOX_MSG_MERGE_DONE && m->u.done.status < 0)
+			return vox_err_set(err, m->u.done.status, "%s",
+					   c->lost[0] ? c->lost : "a node failed the request");
+		return 0;
+	}
+}
+
+/* Send a command with a merge.done reply and check that every node answered. */
+static int ctl_command_done(struct vox_ctl *c, struct vox_msg *m, struct vox_err *err)
+{
+	int rc = ctl_send(c, m, err);
+
+	if (rc)
+		return rc;
+	rc = ctl_next(c, m, err);
+	if (rc)
+		return rc;
+	if (m->type != VOX_MSG_MERGE_DONE)
+		return vox_err_set(err, -EPROTO, "expected merge.done, got %s", vox_msg_name(m->type));
+	if (m->u.done.nodes != c->nodes)
+		return vox_err_set(err, -EPROTO, "only %u of %u nodes answered", m->u.done.nodes,
+				   c->nodes);
+	return 0;
+}
+
+int vox_ctl_setup(struct vox_ctl *c, uint32_t dx, uint32_t dy, uint32_t dz,
+		  const struct vox_topo *topo, struct vox_err *err)
+{
+	struct vox_msg *m;
+	int rc;
+
+	if (topo->count < 1 || (uint32_t)topo->count > dz)
+		return vox_err_set(err, -EINVAL, "%d nodes for %u slices: need 1..%u nodes",
+				   topo->count, dz, dz);
+	m = vox_calloc(1, sizeof(*m));
+	if (!m)
+		return vox_err_set(err, -ENOMEM, "out of memory");
+	m->type = VOX_MSG_SETUP;
+	m->u.setup.request = ++c->request;
+	m->u.setup.dx = dx;
+	m->u.setup.dy = dy;
+	m->u.setup.dz = dz;
+	m->u.setup.topology = topo->kind == VOX_TOPO_KIND_TREE ? VOX_TOPO_TREE : VOX_TOPO_PIPELINE;
+	m->u.setup.count = (uint16_t)topo->count;
+	for (int i = 0; i < topo->count; i++) {
+		const struct vox_topo_node *t = &topo->node[i];
+		struct vox_msg_node *e = &m->u.setup.nodes[i];
+
+		e->node = (uint16_t)(i + 1);
+		e->parent = t->parent < 0 ? VOX_NODE_ROOT : (uint16_t)(t->parent + 1);
+		vox_slab_bounds(dz, (uint32_t)topo->count, t->slab, &e->z0, &e->z1);
+	}
+	c->nodes = (uint32_t)topo->count;
+	c->dx = dx;
+	c->dy = dy;
+	c->dz = dz;
+	c->height = (unsigned)topo->depth;
+	rc = ctl_command_done(c, m, err);
+	vox_free(m);
+	return rc;
+}
+
+static int ctl_simple(struct vox_ctl *c, uint16_t type, struct vox_err *err)
+{
+	struct vox_msg m = { .type = type };
+
+	m.u.request.request = ++c->request;
+	return ctl_command_done(c, &m, err);
+}
+
+int vox_ctl_reload_orig(struct vox_ctl *c, struct vox_err *err)
+{
+	return ctl_simple(c, VOX_MSG_PE_RELOAD_ORIG, err);
+}
+
+int vox_ctl_result_as_orig(struct vox_ctl *c, struct vox_err *err)
+{
+	return ctl_simple(c, VOX_MSG_PE_RESULT_AS_ORIG, err);
+}
+
+int vox_ctl_load(struct vox_ctl *c, const struct vox_volume *vol, struct vox_err *err)
+{
+	if (vol->dx != c->dx || vol->dy != c->dy || vol->dz != c->dz)
+		return vox_err_set(err, -EINVAL, "volume %ux%ux%u, cluster set up for %ux%ux%u",
+				   vol->dx, vol->dy, vol->dz, c->dx, c->dy, c->dz);
+	for (uint32_t z = 0; z < vol->dz; z++) {
+		struct vox_msg m = { .type = VOX_MSG_PE_LOAD_SLICE };
+		int rc;
+
+		m.u.slice = (struct vox_msg_slice){ c->request, z, vol->dx, vol->dy,
+						    vox_volume_dst_at(vol, 0, 0, z) };
+		rc = ctl_send(c, &m, err);
+		if (rc)
+			return rc;
+	}
+	/* slices have no reply; a command that does waits until they are all in */
+	return ctl_simple(c, VOX_MSG_PE_RELOAD_ORIG, err);
+}
+
+int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct vox_image *out,
+		   struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_PE_RENDER };
+	uint32_t rows = 0;
+	int rc;
+
+	if (out->w != p->view.w || out->h != p->view.h || out->mode != p->mode)
+		return vox_err_set(err, -EINVAL, "render: image does not match the request");
+	m.u.render.request = ++c->request;
+	m.u.render.p = *p;
+	rc = ctl_send(c, &m, err);
+	if (rc)
+		return rc;
+	vox_image_clear(out, 0, 0);
+	while (rows < out->h) {
+		rc = ctl_next(c, &m, err);
+		if (rc)
+			return rc;
+		if (m.type != VOX_MSG_MERGE_IMAGE)
+			return vox_err_set(err, -EPROTO, "render: expected merge.image, got %s",
+					   vox_msg_name(m.type));
+		rc = vox_msg_image_apply(&m.u.image, out, err);
+		if (rc)
+			return rc;
+		rows += m.u.image.nrows;
+	}
+	if (out->z0 != 0 || out->z1 != c->dz)
+		return vox_err_set(err, -EPROTO, "render: the image covers slices [%u,%u) of %u",
+				   out->z0, out->z1, c->dz);
+	return 0;
+}
+
+int vox_ctl_histogram(struct vox_ctl *c, const struct vox_voi *voi, uint8_t threshold,
+		      uint64_t bins[256], struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_PE_HISTOGRAM };
+	int rc;
+
+	m.u.histreq = (struct vox_msg_histreq){ ++c->request, *voi, threshold };
+	rc = ctl_send(c, &m, err);
+	if (rc)
+		return rc;
+	rc = ctl_next(c, &m, err);
+	if (rc)
+		return rc;
+	if (m.type != VOX_MSG_MERGE_HISTOGRAM)
+		return vox_err_set(err, -EPROTO, "histogram: got %s", vox_msg_name(m.type));
+	memcpy(bins, m.u.histogram.bins, sizeof(m.u.histogram.bins));
+	return 0;
+}
+
+int vox_ctl_send_slice(struct vox_ctl *c, uint32_t z, uint8_t *out, struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_PE_SEND_SLICE };
+	int rc;
+
+	if (z >= c->dz)
+		return vox_err_set(err, -EINVAL, "slice %u: the volume has %u", z, c->dz);
+	m.u.request = (struct vox_msg_request){ ++c->request, z };
+	rc = ctl_send(c, &m, err);
+	if (rc)
+		return rc;
+	rc = ctl_next(c, &m, err);
+	if (rc)
+		return rc;
+	if (m.type != VOX_MSG_DATA_SLICE || m.u.slice.z != z || m.u.slice.dx != c->dx ||
+	    m.u.slice.dy != c->dy)
+		return vox_err_set(err, -EPROTO, "send slice %u: unexpected reply %s", z,
+				   vox_msg_name(m.type));
+	memcpy(out, m.u.slice.data, (size_t)c->dx * c->dy);
+	return 0;
+}
+
+int vox_ctl_quit(struct vox_ctl *c, struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_QUIT };
+	struct vox_link_msg raw;
+	int rc = ctl_send(c, &m, err);
+
+	while (!rc) {
+		rc = vox_link_recv_msg(c->link, &raw, &m, ctl_reply_ms(c));
+		if (rc)
+			return vox_err_set(err, rc, "quit: no echo from the cluster: %s",
+					   strerror(-rc));
+		if (m.type == VOX_MSG_MESSAGE)
+			ctl_message(c, raw.src, &m.u.text);
+		else if (m.type == VOX_MSG_QUIT)
+			return 0;
+	}
+	return rc;
+}

@@ -1,0 +1,73 @@
+/*
+ * controller.h - the root's controller core: drives a cluster of nodes
+ * through the link to its first node.  The batch tools (voxrender
+ * --cluster) and, later, the menu controller are front ends of this.
+ *
+ * Every call sends one command and waits for its reply, with a bound: a
+ * node that dies or stops answering is reported by its parent (a `message`
+ * naming the node and its slices) and the call fails with that text in
+ * @err within (tree height + 2) node timeouts, never hanging.  Messages
+ * that nodes send on their own go to the callback, tagged with the sender.
+ *
+ * Node ids on the wire: the root is 0, node i of the topology is i + 1.
+ * Threading: one thread at a time per controller.
+ */
+#ifndef VOX_CONTROLLER_H
+#define VOX_CONTROLLER_H
+
+#include <stdint.h>
+
+#include "common/error.h"
+#include "common/geometry.h"
+#include "common/image.h"
+#include "common/topology.h"
+#include "common/volume.h"
+#include "link/link.h"
+
+struct vox_ctl;
+
+/* Called for each `message` from a node: its wire id, 8-byte sender name and text. */
+typedef void (*vox_ctl_message_fn)(void *arg, uint16_t node, const char *sender,
+				   const char *text);
+
+/*
+ * A controller over @link (to node 1, the topology's node 0; owned from
+ * here, even on failure).  Says hello.  @node_timeout_ms is the nodes'
+ * child timeout (the bound above).  Returns NULL with a message.
+ */
+struct vox_ctl *vox_ctl_new(struct vox_link *link, int node_timeout_ms, struct vox_err *err);
+
+/* Free @c and its link; NULL is a no-op. */
+void vox_ctl_free(struct vox_ctl *c);
+
+void vox_ctl_on_message(struct vox_ctl *c, vox_ctl_message_fn fn, void *arg);
+
+/*
+ * Tell the nodes the volume size and the cluster's shape; each allocates
+ * its slab.  Returns 0, or a negative errno with a message (which node).
+ */
+int vox_ctl_setup(struct vox_ctl *c, uint32_t dx, uint32_t dy, uint32_t dz,
+		  const struct vox_topo *topo, struct vox_err *err);
+
+/* Load every slice of @vol (its dst set), then wait until all nodes hold them. */
+int vox_ctl_load(struct vox_ctl *c, const struct vox_volume *vol, struct vox_err *err);
+
+/* Render: @out (p->view.w x h, mode p->mode) receives the composited image. */
+int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct vox_image *out,
+		   struct vox_err *err);
+
+/* Histogram of @voi above @threshold over the whole cluster. */
+int vox_ctl_histogram(struct vox_ctl *c, const struct vox_voi *voi, uint8_t threshold,
+		      uint64_t bins[256], struct vox_err *err);
+
+/* Slice @z of the destination set back from its node into @out (dx*dy bytes). */
+int vox_ctl_send_slice(struct vox_ctl *c, uint32_t z, uint8_t *out, struct vox_err *err);
+
+/* The seed's pe.reload.orig (src -> dst) and pe.result.as.orig (dst -> src) on every node. */
+int vox_ctl_reload_orig(struct vox_ctl *c, struct vox_err *err);
+int vox_ctl_result_as_orig(struct vox_ctl *c, struct vox_err *err);
+
+/* Quit: travels down, and returns when the echo has come back up. */
+int vox_ctl_quit(struct vox_ctl *c, struct vox_err *err);
+
+#endif

@@ -1,0 +1,261 @@
+/*
+ * Tests for firmware/root/launch.c, controller.c and firmware/node/node.c
+ * together: whole clusters in this process.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <dirent.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "common/cluster.h"
+#include "common/image.h"
+#include "node/histogram.h"
+#include "root/controller.h"
+#include "root/launch.h"
+#include "root/local.h"
+#include "support/scene.h"
+
+static int time_scale(void)
+{
+	const char *s = getenv("VOX_TIME_SCALE");
+	int v = s ? atoi(s) : 1;
+
+	return v > 0 ? v : 1;
+}
+
+struct cluster {
+	struct vox_launch *launch;
+	struct vox_ctl *ctl;
+	int nodes;
+};
+
+static void cluster_up(struct cluster *cl, const char *spec, const struct vox_volume *v)
+{
+	struct vox_err err = { 0 };
+	struct vox_cluster *c = vox_cluster_shorthand(spec, &err);
+	struct vox_link *root;
+
+	if (!c)
+		fail_msg("%s: %s", spec, err.msg);
+	cl->nodes = c->nodes;
+	cl->launch = vox_launch_start(c, 2000 * time_scale(), &root, &err);
+	vox_cluster_free(c);
+	if (!cl->launch)
+		fail_msg("%s: launch: %s", spec, err.msg);
+	cl->ctl = vox_ctl_new(root, 2000 * time_scale(), &err);
+	if (!cl->ctl)
+		fail_msg("%s: controller: %s", spec, err.msg);
+	if (vox_ctl_setup(cl->ctl, v->dx, v->dy, v->dz, vox_launch_topo(cl->launch), &err))
+		fail_msg("%s: setup: %s", spec, err.msg);
+	if (vox_ctl_load(cl->ctl, v, &err))
+		fail_msg("%s: load: %s", spec, err.msg);
+}
+
+static void cluster_down(struct cluster *cl, const char *spec)
+{
+	struct vox_err err = { 0 };
+
+	if (vox_ctl_quit(cl->ctl, &err))
+		fail_msg("%s: quit: %s", spec, err.msg);
+	vox_ctl_free(cl->ctl);
+	assert_int_equal(vox_launch_join(cl->launch, NULL), 0);
+}
+
+/* Render @s on the cluster; compare with the single-process render, byte for byte. */
+static void check_render(struct cluster *cl, const struct vox_volume *v, const struct scene *s,
+			 const char *spec)
+{
+	struct vox_render_params p = { .mode = s->mode, .threshold = s->threshold, .zcut = s->zcut,
+				       .skip_empty = true };
+	struct vox_err err = { 0 };
+	struct vox_image *img;
+	uint32_t w, h;
+	uint8_t *want = scene_render(v, s, 1, &w, &h), *got;
+
+	p.voi = vox_voi_all(v->dx, v->dy, v->dz);
+	assert_int_equal(vox_view_init(&p.view, v->dx, v->dy, v->dz, s->rot[0], s->rot[1],
+				       s->rot[2], 0, NULL), 0);
+	img = vox_image_new(p.view.w, p.view.h, p.mode);
+	if (vox_ctl_render(cl->ctl, &p, img, &err))
+		fail_msg("%s: render: %s", spec, err.msg);
+	got = malloc((size_t)w * h);
+	vox_image_final(img, got);
+	if (scene_diff(want, got, w, h, spec))
+		fail_msg("%s: %s at (%g,%g,%g) differs from the single-process image", spec,
+			 vox_mode_name(s->mode), s->rot[0], s->rot[1], s->rot[2]);
+	free(got);
+	free(want);
+	vox_image_free(img);
+}
+
+static void check_cluster(const char *spec, const struct vox_volume *v, bool all_modes)
+{
+	static const double rot[][3] = { { 0, 0, 0 }, { 30, 45, 60 }, { 0, 90, 0 }, { 200, 10, 100 } };
+	struct cluster cl;
+
+	cluster_up(&cl, spec, v);
+	for (size_t a = 0; a < sizeof(rot) / sizeof(rot[0]); a++)
+		for (int m = 0; m < VOX_MODE_COUNT; m++) {
+			if (!all_modes && (m + (int)a) % 2)
+				continue;
+			struct scene s = { .mode = (enum vox_mode)m,
+					   .rot = { rot[a][0], rot[a][1], rot[a][2] },
+					   .threshold = (uint8_t)(a * 30) };
+			check_render(&cl, v, &s, spec);
+		}
+	cluster_down(&cl, spec);
+}
+
+static void test_pipeline_and_tree_of_pairs_equal_the_single_process_image(void **state)
+{
+	static const char *const specs[] = {
+		"1x1,pair", "1x2,pair", "1x3,pair", "1x4,pair", "1x8,pair", "1x16,pair",
+		"1x2,pair,tree", "1x3,pair,tree", "1x4,pair,tree", "1x8,pair,tree", "1x16,pair,tree",
+	};
+	struct vox_volume *v = scene_volume(23, 19, 21); /* 21 slices: not divisible by 2, 4, 8, 16 */
+	(void)state;
+
+	scene_fill_random(v, 8, 30);
+	for (size_t i = 0; i < sizeof(specs) / sizeof(specs[0]); i++)
+		check_cluster(specs[i], v, true);
+	vox_volume_free(v);
+}
+
+static void test_boards_over_tcp_and_uart_equal_the_single_process_image(void **state)
+{
+	static const char *const specs[] = {
+		"2x2,tcp", "3x1,tcp,tree", "4x2,tcp,tree", "2x2,uart", "3x1,uart", "2x3,pair,tree",
+	};
+	struct vox_volume *v = scene_volume(17, 21, 13);
+	(void)state;
+
+	scene_fill_random(v, 9, 25);
+	for (size_t i = 0; i < sizeof(specs) / sizeof(specs[0]); i++)
+		check_cluster(specs[i], v, false);
+	vox_volume_free(v);
+}
+
+static void test_cluster_histogram_and_slices_match_the_volume(void **state)
+{
+	static const char *const specs[] = { "1x5,pair", "1x6,pair,tree", "2x2,tcp,tree" };
+	struct vox_volume *v = scene_volume(16, 12, 11);
+	(void)state;
+
+	scene_fill_random(v, 10, 40);
+	for (size_t i = 0; i < sizeof(specs) / sizeof(specs[0]); i++) {
+		struct cluster cl;
+		struct vox_err err = { 0 };
+		struct vox_voi voi = { 2, 15, 1, 12, 1, 10 };
+		struct vox_histogram want = { { 0 } };
+		uint64_t bins[256];
+		uint8_t slice[16 * 12];
+
+		cluster_up(&cl, specs[i], v);
+		assert_int_equal(vox_histogram_count(&want, v->dst, v->dx, v->dy, v->dz, 0, v->dz,
+						     &voi, 30, NULL), 0);
+		if (vox_ctl_histogram(cl.ctl, &voi, 30, bins, &err))
+			fail_msg("%s: histogram: %s", specs[i], err.msg);
+		assert_memory_equal(bins, want.bin, sizeof(bins));
+		for (uint32_t z = 0; z < v->dz; z++) {
+			if (vox_ctl_send_slice(cl.ctl, z, slice, &err))
+				fail_msg("%s: send slice %u: %s", specs[i], z, err.msg);
+			assert_memory_equal(slice, vox_volume_dst_at(v, 0, 0, z), sizeof(slice));
+		}
+		assert_int_equal(vox_ctl_result_as_orig(cl.ctl, &err), 0);
+		assert_int_equal(vox_ctl_reload_orig(cl.ctl, &err), 0);
+		cluster_down(&cl, specs[i]);
+	}
+	vox_volume_free(v);
+}
+
+/*
+ * A 600-pixel image travels in many bands (VOX_NODE_BAND_BYTES of 2 bytes
+ * a pixel): every merger of a 12-deep pipeline must stream them, holding
+ * at most VOX_NODE_BANDS_QUEUED bands of a child at any time.
+ */
+static void test_mergers_stream_bands_and_buffer_a_bounded_number(void **state)
+{
+	struct vox_volume *v = scene_volume(40, 30, 24);
+	struct vox_node_stats st[12];
+	struct vox_render_params p = { .mode = VOX_MODE_VIEW, .skip_empty = true };
+	struct vox_err err = { 0 };
+	struct vox_image *img;
+	struct cluster cl;
+	(void)state;
+
+	scene_fill_random(v, 12, 30);
+	cluster_up(&cl, "1x12,pair", v);
+	p.voi = vox_voi_all(v->dx, v->dy, v->dz);
+	assert_int_equal(vox_view_init(&p.view, v->dx, v->dy, v->dz, 10, 20, 30, 600, NULL), 0);
+	img = vox_image_new(600, 600, p.mode);
+	for (int r = 0; r < 3; r++)
+		if (vox_ctl_render(cl.ctl, &p, img, &err))
+			fail_msg("render: %s", err.msg);
+	assert_int_equal(vox_ctl_quit(cl.ctl, &err), 0);
+	vox_ctl_free(cl.ctl);
+	assert_int_equal(vox_launch_join(cl.launch, st), 0);
+	uint32_t rows = VOX_NODE_BAND_BYTES / (600 * 2), bands = (600 + rows - 1) / rows;
+	assert_true(bands > 8);
+	for (int i = 0; i < 12; i++) {
+		assert_int_equal(st[i].bands_sent, 3 * bands);
+		assert_true(st[i].bands_buffered_max <= VOX_NODE_BANDS_QUEUED);
+		if (i < 11) /* every merger with a child really had bands waiting */
+			assert_true(st[i].bands_buffered_max >= 1);
+	}
+	vox_image_free(img);
+	vox_volume_free(v);
+}
+
+static unsigned count_dir(const char *path)
+{
+	DIR *d = opendir(path);
+	unsigned n = 0;
+
+	assert_non_null(d);
+	while (readdir(d))
+		n++;
+	closedir(d);
+	return n;
+}
+
+static void test_a_cluster_that_comes_and_goes_leaves_no_threads_or_descriptors(void **state)
+{
+	struct vox_volume *v = scene_volume(8, 8, 8);
+	unsigned fds = count_dir("/proc/self/fd"), tasks = count_dir("/proc/self/task");
+	(void)state;
+
+	scene_fill_random(v, 11, 30);
+	for (int round = 0; round < 2; round++) {
+		struct cluster cl;
+		cluster_up(&cl, "2x2,tcp,tree", v);
+		cluster_down(&cl, "2x2,tcp,tree");
+		cluster_up(&cl, "1x3,uart", v);
+		cluster_down(&cl, "1x3,uart");
+	}
+	/* an exited thread may linger a moment in /proc (notably under qemu-user) */
+	for (int i = 0; i < 100 * time_scale() && (count_dir("/proc/self/fd") != fds ||
+						  count_dir("/proc/self/task") != tasks); i++)
+		usleep(10000);
+	assert_int_equal(count_dir("/proc/self/fd"), fds);
+	assert_int_equal(count_dir("/proc/self/task"), tasks);
+	vox_volume_free(v);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_pipeline_and_tree_of_pairs_equal_the_single_process_image),
+		cmocka_unit_test(test_boards_over_tcp_and_uart_equal_the_single_process_image),
+		cmocka_unit_test(test_cluster_histogram_and_slices_match_the_volume),
+		cmocka_unit_test(test_mergers_stream_bands_and_buffer_a_bounded_number),
+		cmocka_unit_test(test_a_cluster_that_comes_and_goes_leaves_no_threads_or_descriptors),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,135 @@
+/*
+ * bench_cluster - the seed's table (view, integrate, layer, shade,
+ * histogram on 128^3) for 1, 2, 4, 8 and 16 nodes, measured on one machine
+ * (a cluster of node instances in this process, in-board pair links).
+ *
+ * This machine has 2 cores, so wall time says little about 16 nodes: the
+ * bench reports, per frame, the CPU time of the slowest node's compute
+ * (subprocessor), and the largest merge (merger) and link (distributor) CPU
+ * time of any node, and from those a stated model of a Pi cluster:
+ *   frame = compute_max * PI_SLOWDOWN + (merge + link) * PI_SLOWDOWN
+ *           + image bytes / link rate + depth * band bytes / link rate
+ * (the image streams in bands through the mergers, so each level of the
+ * topology adds one band's transfer, not one image's).
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "common/cluster.h"
+#include "common/phantom.h"
+#include "node/histogram.h"
+#include "root/controller.h"
+#include "root/launch.h"
+
+#define FRAMES 8
+#define PI_SLOWDOWN 2.5          /* a Cortex-A72 core at 1.5 GHz vs this machine's core, assumed */
+#define GBE_BYTES_S 110e6        /* Gigabit Ethernet payload rate */
+#define UART_BYTES_S 300e3       /* 3 Mbaud, 8N1 */
+
+static double now_ms(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+/* One row of the table: N nodes, one mode (or histogram when mode < 0). */
+static int bench_row(const struct vox_volume *vol, int nodes, int mode)
+{
+	struct vox_node_stats st0[16], st[16];
+	struct vox_err err = { 0 };
+	struct vox_render_params p = { .threshold = 40, .skip_empty = true };
+	struct vox_link *root;
+	struct vox_image *img = NULL;
+	char spec[32];
+	double wall;
+	uint64_t bins[256];
+
+	snprintf(spec, sizeof(spec), "1x%d,pair", nodes);
+	struct vox_cluster *c = vox_cluster_shorthand(spec, &err);
+	struct vox_launch *l = c ? vox_launch_start(c, 10000, &root, &err) : NULL;
+	struct vox_ctl *ctl = l ? vox_ctl_new(root, 10000, &err) : NULL;
+
+	vox_cluster_free(c);
+	if (!ctl || vox_ctl_setup(ctl, vol->dx, vol->dy, vol->dz, vox_launch_topo(l), &err) ||
+	    vox_ctl_load(ctl, vol, &err)) {
+		fprintf(stderr, "bench: %s\n", err.msg);
+		return 1;
+	}
+	p.mode = mode < 0 ? VOX_MODE_VIEW : (enum vox_mode)mode;
+	p.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
+	img = vox_image_new(vox_image_id(vol->dx, vol->dy, vol->dz),
+			    vox_image_id(vol->dx, vol->dy, vol->dz), p.mode);
+	vox_launch_stats(l, st0);
+	wall = now_ms();
+	for (int f = 0; f < FRAMES; f++) {
+		int rc;
+		if (mode < 0) {
+			rc = vox_ctl_histogram(ctl, &p.voi, 40, bins, &err);
+		} else {
+			vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, 30, 10.0 * f, 0, 0, NULL);
+			rc = vox_ctl_render(ctl, &p, img, &err);
+		}
+		if (rc) {
+			fprintf(stderr, "bench: %s\n", err.msg);
+			return 1;
+		}
+	}
+	wall = (now_ms() - wall) / FRAMES;
+	vox_launch_stats(l, st);
+	vox_ctl_quit(ctl, &err);
+	vox_ctl_free(ctl);
+	vox_launch_join(l, NULL);
+
+	double comp = 0, merge = 0, link = 0;
+	for (int i = 0; i < nodes; i++) {
+		double cpu = (st[i].cpu_ns_compute - st0[i].cpu_ns_compute) / 1e6 / FRAMES;
+		comp = cpu > comp ? cpu : comp;
+		cpu = (st[i].cpu_ns_merge - st0[i].cpu_ns_merge) / 1e6 / FRAMES;
+		merge = cpu > merge ? cpu : merge;
+		cpu = (st[i].cpu_ns_link - st0[i].cpu_ns_link) / 1e6 / FRAMES;
+		link = cpu > link ? cpu : link;
+	}
+	/* the image (mask + value, or + 32-bit counts) and its band, over the first hop */
+	double bytes = mode < 0 ? 256 * 8 : (double)img->w * img->h * (mode == VOX_MODE_INTEGRATE ? 5 : 2);
+	double band = bytes < 65536 ? bytes : 65536;
+	int depth = nodes; /* pipeline: every node a level */
+	double cpu_pi = (comp + merge + link) * PI_SLOWDOWN;
+	double gbe = cpu_pi + 1e3 * (bytes + depth * band) / GBE_BYTES_S;
+	double uart = cpu_pi + 1e3 * (bytes + depth * band) / UART_BYTES_S;
+
+	printf("%-10s %3d %9.2f %9.2f %9.2f %9.2f %7.1f%% %9.1f %10.0f\n",
+	       mode < 0 ? "histogram" : vox_mode_name((enum vox_mode)mode), nodes, wall, comp,
+	       merge, link, comp > 0 ? 100 * (merge + link) / comp : 0, gbe, uart);
+	vox_image_free(img);
+	return 0;
+}
+
+int main(void)
+{
+	static const int modes[] = { VOX_MODE_VIEW, VOX_MODE_INTEGRATE, VOX_MODE_LAYER,
+				     VOX_MODE_SHADE, -1 };
+	static const int counts[] = { 1, 2, 4, 8, 16 };
+	struct vox_volume *vol = NULL;
+	struct vox_err err = { 0 };
+
+	if (vox_phantom_new("head", &(struct vox_phantom_opts){ 0 }, &vol, &err)) {
+		fprintf(stderr, "bench: %s\n", err.msg);
+		return 1;
+	}
+	printf("cluster bench: 128^3 head, threshold 40, pipeline of in-board pairs, %d frames;\n"
+	       "CPU ms per frame (slowest node's compute, largest merge and link of any node);\n"
+	       "model: Pi 4 cores %.1fx slower, GbE %.0f MB/s, UART %.0f kB/s\n",
+	       FRAMES, PI_SLOWDOWN, GBE_BYTES_S / 1e6, UART_BYTES_S / 1e3);
+	printf("%-10s %3s %9s %9s %9s %9s %8s %9s %10s\n", "op", "N", "wall ms", "compute",
+	       "merge", "link", "m+l/c", "Pi GbE", "Pi UART");
+	for (size_t m = 0; m < sizeof(modes) / sizeof(modes[0]); m++)
+		for (size_t k = 0; k < sizeof(counts) / sizeof(counts[0]); k++)
+			if (bench_row(vol, counts[k], modes[m]))
+				return 1;
+	vox_volume_free(vol);
+	return 0;
+}
