@@ -38,7 +38,8 @@ LDFLAGS  += $(LDSAN)
 LDLIBS   := -lpng -lz -lm -lpthread
 
 # Programs: thin main() files; everything else under firmware/ is the library.
-PROGRAMS       := voxrender voxphantom voxlink voxfilter
+PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode
+voxnode_MAIN   := firmware/node/voxnode.c
 voxrender_MAIN := firmware/root/voxrender.c
 voxfilter_MAIN := firmware/root/voxfilter.c
 voxphantom_MAIN := tools/voxphantom.c

@@ -17,5 +17,11 @@ done
 "$vr" phantom:pollen,noise=8 -o "$out/pollen-shade.png" --mode shade --rot 40,20,0 --threshold 20
 "$vr" phantom:pollen -o "$out/pollen-mip.png" --mode mip --rot 70,0,0 --lut 2
 "$vr" phantom:head -o "$out/turn.png" --frames 12 --step 0,30,0 --rot 10,0,0 --threshold 40 --slabs 4
+# the same renders on local clusters: 2 boards x 4 cores over TCP (one voxnode process
+# per board, ports chosen by the kernel), and 4 boards over UART pty pairs, as a tree
+"$vr" phantom:head -o "$out/head-cluster.png" --rot 20,30,0 --threshold 40 --cluster 2x4,tcp,tree
+"$vr" phantom:ct512 -o "$out/ct512-cluster.png" --mode mip --rot 90,0,30 --threshold 40 --cluster 4x2,uart
+"$vr" phantom:head -o "$out/head-local.png" --rot 20,30,0 --threshold 40
+cmp "$out/head-cluster.png" "$out/head-local.png" && echo "demo: the 8-node cluster's image equals the single-process one"
 echo "demo: wrote $(ls "$out" | wc -l) images to $out/:"
 ls "$out"

@@ -10,8 +10,10 @@
 #include "common/lut.h"
 #include "common/outfile.h"
 #include "common/png.h"
+#include "common/topology.h"
 #include "common/volume.h"
 #include "local.h"
+#include "session.h"
 
 const char vox_cli_usage[] =
 	"usage: voxrender INPUT -o OUT.png [options]\n"
@@ -30,11 +32,16 @@ const char vox_cli_usage[] =
 	"  --frames N            turntable series OUT-0000.png ... (default 1)\n"
 	"  --step DX,DY,DZ       degrees added per frame (default 0,10,0)\n"
 	"  --no-skip             turn off the empty-space skip (same pixels, slower)\n"
+	"  --cluster BxC[,tcp|uart|pair][,pipeline|tree]\n"
+	"                        render on B boards of C cores: pair in this process, tcp/uart as\n"
+	"                        one voxnode process per board on this machine (default tcp, pipeline)\n"
+	"  --nodes N             the same as --cluster 1xN,pair,pipeline\n"
 	"  --version, --help\n";
 
 enum {
 	OPT_MODE = 256, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS, OPT_SIZE,
 	OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_VERSION, OPT_HELP,
+	OPT_CLUSTER = 400, OPT_NODES,
 };
 
 static const struct option cli_options[] = {
@@ -51,6 +58,8 @@ static const struct option cli_options[] = {
 	{ "frames", required_argument, NULL, OPT_FRAMES },
 	{ "step", required_argument, NULL, OPT_STEP },
 	{ "no-skip", no_argument, NULL, OPT_NOSKIP },
+	{ "cluster", required_argument, NULL, OPT_CLUSTER },
+	{ "nodes", required_argument, NULL, OPT_NODES },
 	{ "version", no_argument, NULL, OPT_VERSION },
 	{ "help", no_argument, NULL, OPT_HELP },
 	{ NULL, 0, NULL, 0 },
@@ -175,6 +184,16 @@ int vox_cli_parse(int argc, char **argv, struct vox_cli *cli, struct vox_err *er
 		case OPT_NOSKIP:
 			cli->skip_empty = false;
 			break;
+		case OPT_CLUSTER:
+			cli->cluster = optarg;
+			break;
+		case OPT_NODES:
+			ret = cli_uint("nodes", optarg, 1, VOX_TOPO_NODES_MAX, &u, err);
+			if (ret)
+				break;
+			snprintf(cli->nodes_spec, sizeof(cli->nodes_spec), "1x%u,pair,pipeline", u);
+			cli->cluster = cli->nodes_spec;
+			break;
 		case OPT_VERSION:
 			cli->version = true;
 			return 0;
@@ -200,6 +219,9 @@ int vox_cli_parse(int argc, char **argv, struct vox_cli *cli, struct vox_err *er
 	cli->input = argv[optind];
 	if (!cli->output)
 		return vox_err_set(err, -EINVAL, "no output given: use -o OUT.png");
+	if (cli->cluster && cli->slabs != 1)
+		return vox_err_set(err, -EINVAL,
+				   "--slabs and --cluster/--nodes: a cluster renders one slab per node");
 	return 0;
 }
 
@@ -250,6 +272,7 @@ static int cli_write_raw(const char *path, const uint8_t *pix, uint32_t w, uint3
 int vox_cli_run(const struct vox_cli *cli, FILE *out, struct vox_err *err)
 {
 	struct vox_volume *vol = NULL;
+	struct vox_session *cluster = NULL;
 	struct vox_image *img = NULL;
 	struct vox_render_params p;
 	struct vox_lut lut;
@@ -278,8 +301,19 @@ int vox_cli_run(const struct vox_cli *cli, FILE *out, struct vox_err *err)
 				  cli->slabs, vol->dz);
 		goto out_free_vol;
 	}
+	if (cli->cluster) {
+		cluster = vox_session_start(cli->cluster, vol, 0, err);
+		if (!cluster) {
+			ret = err && err->code ? err->code : -EIO;
+			goto out_free_vol;
+		}
+	}
 
 	for (uint32_t k = 0; k < cli->frames; k++) {
+		if (cli->interrupted && *cli->interrupted) {
+			ret = vox_err_set(err, -EINTR, "interrupted");
+			break;
+		}
 		ret = vox_view_init(&p.view, vol->dx, vol->dy, vol->dz,
 				    cli->rot[0] + k * cli->step[0], cli->rot[1] + k * cli->step[1],
 				    cli->rot[2] + k * cli->step[2], cli->size, err);
@@ -294,7 +328,8 @@ int vox_cli_run(const struct vox_cli *cli, FILE *out, struct vox_err *err)
 				break;
 			}
 		}
-		ret = vox_local_render(&p, vol, cli->slabs, img, err);
+		ret = cluster ? vox_ctl_render(vox_session_ctl(cluster), &p, img, err)
+			      : vox_local_render(&p, vol, cli->slabs, img, err);
 		if (ret)
 			break;
 		vox_image_final(img, pix);
@@ -315,6 +350,14 @@ int vox_cli_run(const struct vox_cli *cli, FILE *out, struct vox_err *err)
 	}
 	vox_free(pix);
 	vox_image_free(img);
+	if (cluster) {
+		struct vox_err serr = { 0 };
+		int rc = vox_session_stop(cluster, &serr);
+		if (rc && !ret)
+			ret = vox_err_set(err, rc, "cluster %s: %s", cli->cluster, serr.msg);
+		else if (rc)
+			vox_err_warn(err, "cluster %s: %s", cli->cluster, serr.msg);
+	}
 out_free_vol:
 	vox_volume_free(vol);
 	return ret;

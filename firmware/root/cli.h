@@ -8,6 +8,7 @@
 #ifndef VOX_CLI_H
 #define VOX_CLI_H
 
+#include <signal.h>
 #include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -32,6 +33,10 @@ struct vox_cli {
 	double step[3];          /* degrees added per frame */
 	bool skip_empty;         /* false with --no-skip */
 	bool help, version;
+	const char *cluster;     /* --cluster SPEC (or --nodes N): render on a cluster; NULL: here */
+	char nodes_spec[24];     /* --nodes N as its cluster spec */
+	/* set by main() on SIGINT/SIGTERM: stop after the current frame, quit the cluster */
+	const volatile sig_atomic_t *interrupted;
 };
 
 /* Usage text for --help. */

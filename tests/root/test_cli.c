@@ -5,6 +5,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,6 +21,22 @@
 #include "support/scene.h"
 
 static char tmpdir[64];
+
+/*
+ * voxnode is built only once the Makefile lists it in PROGRAMS: until then
+ * the tests that start it are skipped, saying so.
+ */
+static bool voxnode_missing(void)
+{
+	const char *bin = getenv("VOX_BIN");
+	char path[512];
+
+	snprintf(path, sizeof(path), "%s/voxnode", bin ? bin : "build/host-test/bin");
+	if (access(path, X_OK) == 0)
+		return false;
+	print_message("skipped: %s not built\n", path);
+	return true;
+}
 
 static int setup(void **state)
 {
@@ -256,6 +273,91 @@ static void test_cli_run_reports_bad_input_by_name(void **state)
 	assert_non_null(strstr(err.msg, "short.raw"));
 }
 
+static void test_cli_parses_cluster_and_nodes(void **state)
+{
+	struct vox_cli cli;
+	struct vox_err err = { 0 };
+	(void)state;
+
+	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png"), 0);
+	assert_null(cli.cluster);
+	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png --cluster 2x2,tcp,tree"), 0);
+	assert_string_equal(cli.cluster, "2x2,tcp,tree");
+	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png --nodes 3"), 0);
+	assert_string_equal(cli.cluster, "1x3,pair,pipeline");
+	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png --nodes 0"), -EINVAL);
+	assert_non_null(strstr(err.msg, "--nodes"));
+	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png --cluster 2x2 --slabs 2"), -EINVAL);
+	assert_non_null(strstr(err.msg, "--slabs"));
+}
+
+/* The same pixels as one process, in this process (pair) and as board processes (tcp, uart). */
+static void test_cli_run_on_a_cluster_writes_the_single_process_pixels(void **state)
+{
+	static const char *const how[] = { "--cluster 2x2,tcp", "--cluster 3x1,uart,tree",
+					   "--cluster 1x3,pair,tree", "--nodes 4" };
+	struct vox_volume *v;
+	char vol[128], out[128], line[512], buf[64];
+	struct vox_err err = { 0 };
+	struct vox_cli cli;
+	uint32_t w, h;
+	uint8_t *want;
+	(void)state;
+
+	if (voxnode_missing())
+		skip();
+	v = scene_volume(18, 13, 10);
+	scene_fill_random(v, 4, 30);
+	snprintf(vol, sizeof(vol), "%s/c.nrrd", tmpdir);
+	snprintf(out, sizeof(out), "%s/c.raw", tmpdir);
+	assert_int_equal(vox_volume_save(v, vol, true, &err), 0);
+	want = scene_render(v, &(struct scene){ .mode = VOX_MODE_LAYER, .rot = { 30, 20, 10 },
+						.threshold = 50 }, 1, &w, &h);
+	for (size_t i = 0; i < sizeof(how) / sizeof(how[0]); i++) {
+		uint8_t *got;
+		size_t len;
+		FILE *o = fmemopen(buf, sizeof(buf), "w");
+
+		snprintf(line, sizeof(line), "%s -o %s --mode layer --rot 30,20,10 --threshold 50 "
+			 "--raw %s", vol, out, how[i]);
+		assert_int_equal(parse(&cli, &err, line), 0);
+		if (vox_cli_run(&cli, o, &err))
+			fail_msg("%s: %s", how[i], err.msg);
+		fclose(o);
+		got = fx_read_file(out, &len);
+		assert_int_equal(len, (size_t)w * h);
+		if (memcmp(got, want, len))
+			fail_msg("%s: pixels differ from the single-process render", how[i]);
+		free(got);
+	}
+	free(want);
+	vox_volume_free(v);
+}
+
+static void test_cli_run_on_a_cluster_names_the_missing_voxnode(void **state)
+{
+	const char *bin = getenv("VOX_BIN");
+	char saved[256] = "", out[128], line[512];
+	struct vox_err err = { 0 };
+	struct vox_cli cli;
+	int rc;
+	(void)state;
+
+	if (bin)
+		snprintf(saved, sizeof(saved), "%s", bin);
+	setenv("VOX_BIN", "/nonexistent", 1);
+	snprintf(out, sizeof(out), "%s/n.png", tmpdir);
+	snprintf(line, sizeof(line), "phantom:marker -o %s --cluster 2x1,tcp", out);
+	assert_int_equal(parse(&cli, &err, line), 0);
+	rc = vox_cli_run(&cli, stdout, &err);
+	if (bin)
+		setenv("VOX_BIN", saved, 1);
+	else
+		unsetenv("VOX_BIN");
+	assert_true(rc < 0);
+	assert_non_null(strstr(err.msg, "/nonexistent/voxnode"));
+}
+
 /* Run the real program (as $QEMU_RUN $VOX_BIN/voxrender ...); return its exit status. */
 static int run_voxrender(const char *args, char *err_out, size_t len)
 {
@@ -295,6 +397,62 @@ static void test_voxrender_exits_1_with_one_line_naming_the_problem(void **state
 	assert_int_equal(run_voxrender("--help", msg, sizeof(msg)), 0);
 }
 
+/*
+ * Ctrl-C during a cluster run: the frame in hand finishes, the cluster
+ * quits in order (a board that did not would add a warning line), exit 1.
+ */
+static void test_voxrender_on_a_cluster_stops_in_order_on_sigint(void **state)
+{
+	const char *bin = getenv("VOX_BIN"), *qemu = getenv("QEMU_RUN");
+	const char *scale_s = getenv("VOX_TIME_SCALE");
+	int scale = scale_s && atoi(scale_s) > 0 ? atoi(scale_s) : 1;
+	char prog[256], out[128], first[160], errfile[128], msg[1024];
+	char *argv[] = { qemu && *qemu ? (char *)qemu : prog, prog, "phantom:marker", "-o", out,
+			 "--cluster", "2x2,tcp", "--frames", "100000", NULL };
+	struct stat st;
+	int status = 0, waited = 0;
+	pid_t pid;
+	FILE *f;
+	(void)state;
+
+	if (voxnode_missing())
+		skip();
+	snprintf(prog, sizeof(prog), "%s/voxrender", bin ? bin : "build/host-test/bin");
+	snprintf(out, sizeof(out), "%s/spin.png", tmpdir);
+	snprintf(first, sizeof(first), "%s/spin-0000.png", tmpdir);
+	snprintf(errfile, sizeof(errfile), "%s/sigint.txt", tmpdir);
+	pid = fork();
+	assert_true(pid >= 0);
+	if (pid == 0) {
+		FILE *e = freopen(errfile, "w", stderr);
+		(void)e;
+		execvp(argv[0], qemu && *qemu ? argv : argv + 1);
+		_exit(127);
+	}
+	while (stat(first, &st) != 0 && waited < 10000 * scale) {
+		usleep(10000);
+		waited += 10;
+	}
+	assert_int_equal(stat(first, &st), 0);
+	assert_int_equal(kill(pid, SIGINT), 0);
+	for (waited = 0; waitpid(pid, &status, WNOHANG) == 0; waited += 10) {
+		if (waited > 10000 * scale) {
+			kill(pid, SIGKILL);
+			waitpid(pid, &status, 0);
+			fail_msg("voxrender did not stop within %d ms of SIGINT", 10000 * scale);
+		}
+		usleep(10000);
+	}
+	assert_true(WIFEXITED(status));
+	assert_int_equal(WEXITSTATUS(status), 1);
+	f = fopen(errfile, "r");
+	assert_non_null(f);
+	size_t n = fread(msg, 1, sizeof(msg) - 1, f);
+	msg[n] = '\0';
+	fclose(f);
+	assert_string_equal(msg, "voxrender: interrupted\n");
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -304,7 +462,11 @@ int main(void)
 		cmocka_unit_test(test_cli_run_writes_the_rendered_pixels),
 		cmocka_unit_test(test_cli_run_writes_a_turntable_series),
 		cmocka_unit_test(test_cli_run_reports_bad_input_by_name),
+		cmocka_unit_test(test_cli_parses_cluster_and_nodes),
+		cmocka_unit_test(test_cli_run_on_a_cluster_writes_the_single_process_pixels),
+		cmocka_unit_test(test_cli_run_on_a_cluster_names_the_missing_voxnode),
 		cmocka_unit_test(test_voxrender_exits_1_with_one_line_naming_the_problem),
+		cmocka_unit_test(test_voxrender_on_a_cluster_stops_in_order_on_sigint),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }

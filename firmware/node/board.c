@@ -1,0 +1,387 @@
+/*
+ * board.c - one board's node instances and links (board.h).
+ *
+ * Node ids are board-major, and both topologies give a child a larger id
+ * than its parent, so a board's nodes with off-board parents are reached
+ * from lower-numbered boards and its off-board children live on
+ * higher-numbered ones: boards started from the last to the first always
+ * find their children listening.
+ *
+ * Messages name nodes by their wire id (topology node i is node i + 1), as
+ * the root's messages do.
+ */
+#include "board.h"
+
+#include <fcntl.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "common/alloc.h"
+#include "link/pair.h"
+#include "link/tcp.h"
+#include "link/uart.h"
+
+#define BOARD_PORT_TRIES 64
+
+struct vox_board {
+	int first, cores;
+	struct vox_node *node[VOX_TOPO_NODES_MAX];
+};
+
+/* Everything vox_board_start builds before the instances own it. */
+struct board_build {
+	const struct vox_board_cfg *cfg;
+	const struct vox_cluster *c;
+	const struct vox_cluster_board *bd;
+	struct vox_topo topo;
+	struct vox_link *up[VOX_TOPO_NODES_MAX];          /* per core: towards its parent */
+	struct vox_link *down[VOX_TOPO_NODES_MAX][VOX_NODE_CHILDREN_MAX];
+	int lfd[VOX_TOPO_NODES_MAX];                      /* per core: tcp listener or -1 */
+	uint16_t port[VOX_TOPO_NODES_MAX];
+	int fd[VOX_TOPO_NODES_MAX];                       /* per node: hop_fd not yet used */
+	int link_ms;
+};
+
+void vox_board_cfg_init(struct vox_board_cfg *cfg, const struct vox_cluster *c, int board)
+{
+	memset(cfg, 0, sizeof(*cfg));
+	cfg->cluster = c;
+	cfg->board = board;
+	cfg->accept_timeout_ms = -1;
+	for (int i = 0; i < VOX_TOPO_NODES_MAX; i++)
+		cfg->hop_fd[i] = -1;
+}
+
+static bool on_board(const struct board_build *bb, int id)
+{
+	return id >= bb->bd->first && id < bb->bd->first + bb->bd->cores;
+}
+
+static struct vox_link_opts link_opts(const struct board_build *bb, int id)
+{
+	return (struct vox_link_opts){ .node = (uint16_t)(id + 1), .timeout_ms = bb->link_ms };
+}
+
+/* The inherited terminal of the hop above node @id, wrapped as node @side's end. */
+static struct vox_link *board_hop_fd(struct board_build *bb, int id, int side,
+				     struct vox_err *err)
+{
+	struct vox_link_opts o = link_opts(bb, side);
+	struct vox_link *l;
+	int fd = bb->fd[id];
+
+	if (fd < 0) {
+		vox_err_set(err, -EINVAL,
+			    "node %d: uart device '-' is the launcher's: no descriptor given for it",
+			    id + 1);
+		errno = EINVAL;
+		return NULL;
+	}
+	bb->fd[id] = -1;
+	fd = fcntl(fd, F_DUPFD_CLOEXEC, 0);
+	if (fd < 0) {
+		vox_err_set(err, -errno, "node %d: uart descriptor: %s", id + 1, strerror(errno));
+		return NULL;
+	}
+	l = vox_uart_link(fd, &o);
+	if (!l)
+		vox_err_set(err, -ENOMEM, "node %d: cannot make a uart link", id + 1);
+	return l;
+}
+
+/*
+ * Bind the listening cores' ports (@core ascending, core 0 always among
+ * them: the board's first node has its parent elsewhere): as given, or
+ * with a kernel-chosen base and the others at their offsets from it.
+ */
+static int board_listen(struct board_build *bb, const int *core, int n, struct vox_err *err)
+{
+	const struct vox_cluster_hop *h = &bb->bd->up;
+	const bool chosen = h->port == 0;
+
+	for (int attempt = 0; attempt < BOARD_PORT_TRIES; attempt++) {
+		long base = h->port;
+		int k, rc = 0;
+
+		for (k = 0; k < n; k++) {
+			long want = chosen && k == 0 ? 0 : base + core[k];
+			uint16_t got;
+
+			if (want > 65535) {
+				rc = chosen ? -EADDRINUSE
+					    : vox_err_set(err, -EINVAL, "node %d: port %ld is out of range",
+							  bb->bd->first + core[k] + 1, want);
+				break;
+			}
+			rc = vox_tcp_listen(h->host, (uint16_t)want, &got, err);
+			if (rc < 0)
+				break;
+			bb->lfd[core[k]] = rc;
+			bb->port[core[k]] = got;
+			if (chosen && k == 0)
+				base = (long)got - core[0];
+			rc = 0;
+		}
+		if (k == n)
+			return 0;
+		for (int j = 0; j < k; j++) {
+			close(bb->lfd[core[j]]);
+			bb->lfd[core[j]] = -1;
+		}
+		/* with a kernel-chosen base, a taken neighbour means: try another base */
+		if (!chosen || rc != -EADDRINUSE)
+			return rc;
+	}
+	return vox_err_set(err, -EADDRINUSE, "no free run of %d ports for the cores", n);
+}
+
+/* The downstream ends of the hops from upstream (other boards or the root). */
+static int board_uplinks(struct board_build *bb, struct vox_err *err)
+{
+	const struct vox_cluster_hop *h = &bb->bd->up;
+	int core[VOX_TOPO_NODES_MAX], node[VOX_TOPO_NODES_MAX], n = 0, rc;
+
+	for (int k = 0; k < bb->bd->cores; k++) {
+		int id = bb->bd->first + k, parent = bb->topo.node[id].parent;
+		if (parent < 0 || !on_board(bb, parent))
+			core[n++] = k;
+	}
+	switch (h->kind) {
+	case VOX_HOP_PAIR:
+		return vox_err_set(err, -EINVAL,
+				   "link pair: the upstream end runs in another process "
+				   "(use tcp or uart)");
+	case VOX_HOP_UART:
+		for (int j = 0; j < n; j++) {
+			int id = bb->bd->first + core[j];
+			struct vox_uart_cfg u = { .baud = h->baud, .rtscts = h->rtscts };
+			struct vox_link_opts o = link_opts(bb, id);
+
+			bb->up[core[j]] = h->device[0] ? vox_uart_open(h->device, &u, &o, err)
+						       : board_hop_fd(bb, id, id, err);
+			if (!bb->up[core[j]])
+				return err && err->code ? err->code : -EIO;
+		}
+		if (bb->cfg->on_ports)
+			bb->cfg->on_ports(bb->cfg->on_ports_arg, 0, node, bb->port);
+		return 0;
+	case VOX_HOP_TCP:
+		break;
+	}
+	rc = board_listen(bb, core, n, err);
+	if (rc)
+		return rc;
+	if (bb->cfg->on_ports) {
+		uint16_t port[VOX_TOPO_NODES_MAX];
+		for (int j = 0; j < n; j++) {
+			node[j] = bb->bd->first + core[j];
+			port[j] = bb->port[core[j]];
+		}
+		bb->cfg->on_ports(bb->cfg->on_ports_arg, n, node, port);
+	}
+	for (int j = 0; j < n; j++) {
+		int k = core[j], id = bb->bd->first + k;
+		struct vox_link_opts o = link_opts(bb, id);
+		struct vox_err e = { 0 };
+
+		bb->up[k] = vox_tcp_accept(bb->lfd[k], &o, bb->cfg->accept_timeout_ms, &e);
+		close(bb->lfd[k]);
+		bb->lfd[k] = -1;
+		if (!bb->up[k])
+			return vox_err_set(err, e.code ? e.code : -EIO, "node %d: port %u: %s", id + 1,
+					   bb->port[k], e.msg);
+	}
+	return 0;
+}
+
+/* The upstream end of the hop down to node @ch, a child of @id on another board. */
+static struct vox_link *board_child(struct board_build *bb, int id, int ch, struct vox_err *err)
+{
+	struct vox_link_opts o = link_opts(bb, id);
+	int cb, ck;
+
+	if (vox_cluster_locate(bb->c, ch, &cb, &ck)) {
+		vox_err_set(err, -EINVAL, "node %d: child %d is on no board", id + 1, ch + 1);
+		return NULL;
+	}
+	const struct vox_cluster_hop *h = &bb->c->board[cb].up;
+	switch (h->kind) {
+	case VOX_HOP_TCP: {
+		int total = bb->cfg->connect_timeout_ms > 0 ? bb->cfg->connect_timeout_ms : 10000;
+		struct vox_tcp_retry retry = { .attempts = 1, .base_ms = 50, .max_ms = 1000 };
+		struct vox_err e = { 0 };
+		struct vox_link *l;
+
+		/* enough attempts to cover @total at the capped back-off */
+		retry.attempts = (unsigned)(total / retry.max_ms + 6);
+		if (h->port == 0 || (long)h->port + ck > 65535) {
+			vox_err_set(err, -EINVAL, "node %d: board %d has no port for node %d", id + 1,
+				    cb, ch + 1);
+			return NULL;
+		}
+		l = vox_tcp_connect(h->host, (uint16_t)(h->port + ck), &o, &retry, 2000, &e);
+		if (!l)
+			vox_err_set(err, e.code ? e.code : -EIO, "node %d: child node %d: %s", id + 1, ch + 1,
+				    e.msg);
+		return l;
+	}
+	case VOX_HOP_UART: {
+		struct vox_uart_cfg u = { .baud = h->baud, .rtscts = h->rtscts };
+		return h->peer[0] ? vox_uart_open(h->peer, &u, &o, err) : board_hop_fd(bb, ch, id, err);
+	}
+	case VOX_HOP_PAIR:
+		break;
+	}
+	vox_err_set(err, -EINVAL, "node %d: child node %d is on board %d, linked by pair",
+		    id + 1, ch + 1, cb);
+	return NULL;
+}
+
+/* In-board pairs first (no waiting), then the off-board children. */
+static int board_downlinks(struct board_build *bb, bool off_board, struct vox_err *err)
+{
+	for (int k = 0; k < bb->bd->cores; k++) {
+		int id = bb->bd->first + k;
+		const struct vox_topo_node *t = &bb->topo.node[id];
+
+		for (int j = 0; j < t->nchild; j++) {
+			int ch = t->child[j];
+
+			if (on_board(bb, ch) == off_board)
+				continue;
+			if (off_board) {
+				bb->down[k][j] = board_child(bb, id, ch, err);
+				if (!bb->down[k][j])
+					return err && err->code ? err->code : -EIO;
+				continue;
+			}
+			struct vox_link_opts a = link_opts(bb, id), b = link_opts(bb, ch);
+			struct vox_link *ends[2];
+			int rc = vox_pair_new(&a, &b, ends);
+			if (rc)
+				return vox_err_set(err, rc, "node %d: cannot make a pair to node %d",
+						   id + 1, ch + 1);
+			bb->down[k][j] = ends[0];
+			bb->up[ch - bb->bd->first] = ends[1];
+		}
+	}
+	return 0;
+}
+
+static void board_build_free(struct board_build *bb)
+{
+	for (int k = 0; k < VOX_TOPO_NODES_MAX; k++) {
+		vox_link_free(bb->up[k]);
+		for (int j = 0; j < VOX_NODE_CHILDREN_MAX; j++)
+			vox_link_free(bb->down[k][j]);
+		if (bb->lfd[k] >= 0)
+			close(bb->lfd[k]);
+	}
+	vox_free(bb);
+}
+
+/* The hop descriptors this board uses (dup'ed when used: the caller keeps its own). */
+static void board_take_fds(struct board_build *bb)
+{
+	for (int k = 0; k < bb->bd->cores; k++) {
+		int id = bb->bd->first + k;
+		const struct vox_topo_node *t = &bb->topo.node[id];
+
+		if (t->parent < 0 || !on_board(bb, t->parent))
+			bb->fd[id] = bb->cfg->hop_fd[id];
+		for (int j = 0; j < t->nchild; j++)
+			if (!on_board(bb, t->child[j]))
+				bb->fd[t->child[j]] = bb->cfg->hop_fd[t->child[j]];
+	}
+}
+
+struct vox_board *vox_board_start(const struct vox_board_cfg *cfg, struct vox_err *err)
+{
+	const struct vox_cluster *c = cfg->cluster;
+	struct board_build *bb;
+	struct vox_board *b;
+	long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+	int k;
+
+	if (!c || cfg->board < 0 || cfg->board >= c->boards) {
+		vox_err_set(err, -EINVAL, "no such board (the cluster has boards 0..%d)",
+			    c ? c->boards - 1 : -1);
+		goto err_out;
+	}
+	bb = vox_calloc(1, sizeof(*bb));
+	b = vox_calloc(1, sizeof(*b));
+	if (!bb || !b) {
+		vox_free(bb);
+		vox_free(b);
+		vox_err_set(err, -ENOMEM, "out of memory");
+		goto err_out;
+	}
+	bb->cfg = cfg;
+	bb->c = c;
+	bb->bd = &c->board[cfg->board];
+	bb->link_ms = cfg->node_timeout_ms > 5000 ? cfg->node_timeout_ms : 0;
+	for (k = 0; k < VOX_TOPO_NODES_MAX; k++)
+		bb->lfd[k] = bb->fd[k] = -1;
+	if (vox_cluster_topo(c, &bb->topo)) {
+		vox_err_set(err, -EINVAL, "bad cluster description");
+		goto err_build;
+	}
+	board_take_fds(bb);
+	if (board_downlinks(bb, false, err) || board_uplinks(bb, err) ||
+	    board_downlinks(bb, true, err))
+		goto err_build;
+
+	b->first = bb->bd->first;
+	b->cores = bb->bd->cores;
+	for (k = 0; k < b->cores; k++) {
+		struct vox_node_cfg nc = { .id = (uint16_t)(b->first + k + 1), .up = bb->up[k],
+					   .child_timeout_ms = cfg->node_timeout_ms,
+					   .pin_cpu = cfg->pin ? (int)(k % (ncpu > 0 ? ncpu : 1)) : -1 };
+
+		for (int j = 0; j < VOX_NODE_CHILDREN_MAX; j++) {
+			nc.down[j] = bb->down[k][j];
+			bb->down[k][j] = NULL;
+		}
+		bb->up[k] = NULL;
+		b->node[k] = vox_node_start(&nc, err);
+		if (!b->node[k])
+			goto err_nodes;
+	}
+	board_build_free(bb);
+	return b;
+
+err_nodes:
+	/*
+	 * Only ENOMEM gets here.  The links not handed over close first; the
+	 * instances started so far then stop when a hello or their upstream
+	 * fails (one whose upstream is another board's stops when that goes).
+	 */
+	board_build_free(bb);
+	for (int j = 0; j < k; j++)
+		vox_node_join(b->node[j], NULL);
+	vox_free(b);
+	errno = err && err->code ? -err->code : ENOMEM;
+	return NULL;
+err_build:
+	board_build_free(bb);
+	vox_free(b);
+err_out:
+	errno = err && err->code ? -err->code : EINVAL;
+	return NULL;
+}
+
+int vox_board_join(struct vox_board *b, struct vox_err *err)
+{
+	int ret = 0;
+
+	if (!b)
+		return -EINVAL;
+	for (int k = 0; k < b->cores; k++) {
+		int rc = vox_node_join(b->node[k], NULL);
+		if (rc && !ret)
+			ret = vox_err_set(err, rc, "node %d: stopped without the cluster's quit: %s",
+					  b->first + k + 1, strerror(-rc));
+	}
+	vox_free(b);
+	return ret;
+}

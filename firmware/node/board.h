@@ -1,0 +1,77 @@
+/*
+ * board.h - one board of a cluster description in this process: its node
+ * instances (one per core), the in-board pairs between its cores, and its
+ * hops to other boards (docs/cluster.md).
+ *
+ * For each of its nodes whose parent is on another board (or is the root
+ * controller) the board holds the downstream end of its board's upstream
+ * hop:
+ *   tcp   core k listens on HOST:PORT+k.  PORT 0: the kernel picks the port
+ *         of the first listening core and the others take the ports at
+ *         their offsets from it (tried again elsewhere if one is taken), so
+ *         PORT+k still holds and one port describes the board.  The ports
+ *         are reported before any connection is awaited.
+ *   uart  DEVICE, opened and configured raw at BAUD; a device "-" (the
+ *         local launcher's pty) is the inherited descriptor @hop_fd[node].
+ * For each child on another board it holds the upstream end: tcp, a
+ * connection to that board's HOST:PORT+k (retried with back-off, for a
+ * board that is still starting); uart, the PEER device (or @hop_fd[child]).
+ *
+ * The order is the one that lets boards started leaf-first come up without
+ * a timeout: bind and report, accept the hop(s) from upstream, connect to
+ * the children, then start the instances (whose hellos are answered at
+ * once, since everything above is already running).
+ *
+ * Threading: vox_board_start() and vox_board_join() from one thread.
+ */
+#ifndef VOX_BOARD_H
+#define VOX_BOARD_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "common/cluster.h"
+#include "common/error.h"
+#include "common/topology.h"
+#include "node/node.h"
+
+/* The listening ports chosen, one per listening node (topology ids, 0-based). */
+typedef void (*vox_board_ports_fn)(void *arg, int count, const int *node, const uint16_t *port);
+
+struct vox_board_cfg {
+	const struct vox_cluster *cluster;   /* read during vox_board_start only */
+	int board;                           /* which board this process runs */
+	int node_timeout_ms;                 /* the nodes' child timeout; 0: node.h's default */
+	int accept_timeout_ms;               /* wait for the upstream end; < 0: for ever */
+	int connect_timeout_ms;              /* connecting to a child board, retries included;
+						0: 10 s */
+	bool pin;                            /* pin core k's instance to CPU k (mod online CPUs) */
+	int hop_fd[VOX_TOPO_NODES_MAX];      /* >= 0: the terminal of the uart hop above node i
+						(device "-"); the caller keeps it (duplicated) */
+	vox_board_ports_fn on_ports;         /* called once, before accepting; may be NULL */
+	void *on_ports_arg;
+};
+
+struct vox_board;
+
+/* Defaults: no timeouts given, no pinning, every hop_fd -1. */
+void vox_board_cfg_init(struct vox_board_cfg *cfg, const struct vox_cluster *c, int board);
+
+/*
+ * Make the board's links and start its instances.  Blocks until every hop
+ * is made (accept and connect above).  The board works on duplicates of
+ * the hop_fd descriptors it uses: close yours after the call, so that a
+ * hang-up reaches the peer when the board lets go.  Returns NULL
+ * with errno and a message naming the node and hop (the board is the
+ * caller's to name).
+ */
+struct vox_board *vox_board_start(const struct vox_board_cfg *cfg, struct vox_err *err);
+
+/*
+ * Wait for every instance to stop (after the cluster's quit, or when an
+ * upstream link is gone) and free the board.  Returns 0 if every instance
+ * quit in order, else the first error, with @err naming its node.
+ */
+int vox_board_join(struct vox_board *b, struct vox_err *err);
+
+#endif

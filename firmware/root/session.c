@@ -1,0 +1,106 @@
+/* session.c - a cluster to work with (session.h). */
+#include "session.h"
+
+#include "common/alloc.h"
+#include "common/cluster.h"
+#include "launch.h"
+#include "spawn.h"
+
+#define SESSION_TIMEOUT_MS 5000
+
+struct vox_session {
+	struct vox_launch *launch;   /* pair links: in this process */
+	struct vox_spawn *spawn;     /* else: board processes */
+	struct vox_ctl *ctl;
+	int timeout_ms;
+};
+
+/* Stop what runs: the nodes after the root link went away or quit came back. */
+static int session_join(struct vox_session *s, struct vox_err *err)
+{
+	int rc = 0;
+
+	if (s->launch) {
+		rc = vox_launch_join(s->launch, NULL);
+		if (rc)
+			vox_err_set(err, rc, "a node stopped without the cluster's quit");
+	} else if (s->spawn) {
+		rc = vox_spawn_stop(s->spawn, 2 * s->timeout_ms, NULL, err);
+	}
+	s->launch = NULL;
+	s->spawn = NULL;
+	return rc;
+}
+
+static bool all_pairs(const struct vox_cluster *c)
+{
+	for (int b = 0; b < c->boards; b++)
+		if (c->board[b].up.kind != VOX_HOP_PAIR)
+			return false;
+	return true;
+}
+
+struct vox_session *vox_session_start(const char *spec, const struct vox_volume *vol,
+				      int node_timeout_ms, struct vox_err *err)
+{
+	struct vox_session *s = vox_calloc(1, sizeof(*s));
+	struct vox_cluster *c;
+	const struct vox_topo *topo;
+	struct vox_link *root = NULL;
+
+	if (!s) {
+		vox_err_set(err, -ENOMEM, "out of memory for the cluster");
+		return NULL;
+	}
+	s->timeout_ms = node_timeout_ms > 0 ? node_timeout_ms : SESSION_TIMEOUT_MS;
+	c = vox_cluster_shorthand(spec, err);
+	if (!c)
+		goto err_free;
+	if (all_pairs(c)) {
+		s->launch = vox_launch_start(c, s->timeout_ms, &root, err);
+	} else {
+		struct vox_spawn_cfg cfg = { .node_timeout_ms = s->timeout_ms };
+		s->spawn = vox_spawn_start(c, &cfg, &root, err);
+	}
+	vox_cluster_free(c);
+	if (!s->launch && !s->spawn)
+		goto err_free;
+	topo = s->launch ? vox_launch_topo(s->launch) : vox_spawn_topo(s->spawn);
+	s->ctl = vox_ctl_new(root, s->timeout_ms, err);
+	if (!s->ctl)
+		goto err_join;
+	if (vox_ctl_setup(s->ctl, vol->dx, vol->dy, vol->dz, topo, err) ||
+	    vox_ctl_load(s->ctl, vol, err))
+		goto err_quit;
+	return s;
+
+err_quit:
+	vox_ctl_quit(s->ctl, NULL);
+	vox_ctl_free(s->ctl);
+err_join:
+	session_join(s, NULL);
+err_free:
+	vox_free(s);
+	return NULL;
+}
+
+struct vox_ctl *vox_session_ctl(struct vox_session *s)
+{
+	return s->ctl;
+}
+
+int vox_session_stop(struct vox_session *s, struct vox_err *err)
+{
+	struct vox_err qerr = { 0 };
+	int rc, qrc;
+
+	if (!s)
+		return 0;
+	qrc = vox_ctl_quit(s->ctl, &qerr);
+	vox_ctl_free(s->ctl);
+	rc = session_join(s, err);
+	if (qrc && !rc)
+		rc = vox_err_set(err, qrc, "quit: %s", qerr.msg);
+	vox_free(s);
+	return rc;
+}
