@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/args.h"
 #include "common/kernel.h"
 #include "common/outfile.h"
 #include "common/volume.h"
@@ -77,45 +78,6 @@ static int fcli_ops(const char *s, struct vox_filter_cli *cli, struct vox_err *e
 			return 0;
 		p += len + 1;
 	}
-}
-
-static int fcli_uint(const char *opt, const char *s, unsigned long max, unsigned *out,
-		     struct vox_err *err)
-{
-	char *end;
-	unsigned long v;
-
-	errno = 0;
-	v = strtoul(s, &end, 10);
-	if (errno || end == s || *end || s[0] == '-' || v > max)
-		return vox_err_set(err, -EINVAL, "--%s '%s': expected an integer 0..%lu", opt, s,
-				   max);
-	*out = (unsigned)v;
-	return 0;
-}
-
-static int fcli_voi(const char *s, struct vox_voi *voi, struct vox_err *err)
-{
-	unsigned long v[6];
-	const char *p = s;
-	char *end;
-
-	for (int i = 0; i < 6; i++) {
-		char want = i == 5 ? '\0' : (i % 2 == 0 ? ':' : ',');
-
-		errno = 0;
-		if (*p < '0' || *p > '9')
-			goto bad;
-		v[i] = strtoul(p, &end, 10);
-		if (errno || *end != want || v[i] > VOX_DIM_MAX)
-			goto bad;
-		p = end + 1;
-	}
-	*voi = (struct vox_voi){ (uint32_t)v[0], (uint32_t)v[1], (uint32_t)v[2],
-				 (uint32_t)v[3], (uint32_t)v[4], (uint32_t)v[5] };
-	return 0;
-bad:
-	return vox_err_set(err, -EINVAL, "--voi '%s': expected x0:x1,y0:y1,z0:z1", s);
 }
 
 static bool fcli_has(const struct vox_filter_cli *cli, int op)
@@ -200,12 +162,16 @@ int vox_filter_cli_parse(int argc, char **argv, struct vox_filter_cli *cli,
 			cli->table = optarg;
 			break;
 		case OPT_VOI:
-			ret = fcli_voi(optarg, &cli->voi, err);
+			ret = vox_arg_voi("voi", optarg, &cli->voi, err);
 			cli->have_voi = true;
 			break;
 		case OPT_THRESHOLD:
-			ret = fcli_uint("threshold", optarg, 255, &cli->threshold, err);
+		{
+			uint32_t t;
+			ret = vox_arg_uint("threshold", optarg, 0, 255, &t, err);
+			cli->threshold = t;
 			break;
+		}
 		case OPT_HISTOGRAM:
 			cli->histogram = optarg;
 			break;
