@@ -678,6 +678,26 @@ static int fmt_text(char *buf, size_t len, const char *what, const char *t, unsi
 	return snprintf(buf, len, "%s\"%.*s\"", what, (int)n, t);
 }
 
+bool vox_msg_reply_request(const struct vox_msg *m, uint32_t *request)
+{
+	switch (m->type) {
+	case VOX_MSG_MERGE_IMAGE:
+		*request = m->u.image.request;
+		return true;
+	case VOX_MSG_MERGE_HISTOGRAM:
+		*request = m->u.histogram.request;
+		return true;
+	case VOX_MSG_MERGE_DONE:
+		*request = m->u.done.request;
+		return true;
+	case VOX_MSG_DATA_SLICE:
+		*request = m->u.slice.request;
+		return true;
+	default:
+		return false;
+	}
+}
+
 int vox_msg_format(const struct vox_msg *m, char *buf, size_t len)
 {
 	const char *name = vox_msg_name(m->type);

@@ -359,6 +359,12 @@ int vox_msg_image_from(struct vox_msg *m, uint32_t request, const struct vox_ima
 int vox_msg_image_apply(const struct vox_msg_image *m, struct vox_image *img,
 			struct vox_err *err);
 
+/*
+ * The request id a reply carries back (merge.image, merge.histogram,
+ * merge.done, data.slice); false for messages that are not replies.
+ */
+bool vox_msg_reply_request(const struct vox_msg *m, uint32_t *request);
+
 /* One line describing @m for people (voxlink dump); returns snprintf's count. */
 int vox_msg_format(const struct vox_msg *m, char *buf, size_t len);
 

@@ -257,23 +257,30 @@ static void sub_post(struct vox_node *n, struct item *it)
 		item_free(it);
 }
 
-static void sub_message(struct vox_node *n, const char *text)
+/* Encode @m from us and queue it for the merger to pass upstream. */
+static void sub_post_msg(struct vox_node *n, const struct vox_msg *m, uint32_t request)
 {
-	struct item *it = item_new(ITEM_MSG, 0);
-	struct vox_msg m;
+	struct item *it = item_new(ITEM_MSG, request);
 
 	if (!it)
 		return;
-	node_text(n, &m, text, strlen(text));
-	it->type = VOX_MSG_MESSAGE;
+	it->type = m->type;
 	it->src = n->id;
-	it->len = vox_msg_size(&m);
-	it->payload = vox_malloc(it->len);
-	if (!it->payload || vox_msg_encode(&m, it->payload, it->len) < 0) {
+	it->len = vox_msg_size(m);
+	it->payload = vox_malloc(it->len ? it->len : 1);
+	if (!it->payload || vox_msg_encode(m, it->payload, it->len) < 0) {
 		item_free(it);
 		return;
 	}
 	sub_post(n, it);
+}
+
+static void sub_message(struct vox_node *n, const char *text)
+{
+	struct vox_msg m;
+
+	node_text(n, &m, text, strlen(text));
+	sub_post_msg(n, &m, 0);
 }
 
 static int sub_setup(struct vox_node *n, const struct work *w)
@@ -290,10 +297,9 @@ static int sub_setup(struct vox_node *n, const struct work *w)
 
 static void sub_load(struct vox_node *n, const struct work *w)
 {
+	struct vox_volume *v = n->slab;
 	char text[128];
 	size_t sz;
-
-	struct vox_volume *v = n->slab;
 
 	if (!v || w->z < n->sub_z0 || w->z >= n->sub_z0 + v->dz || w->dx != v->dx ||
 	    w->dy != v->dy) {
@@ -311,8 +317,6 @@ static void sub_load(struct vox_node *n, const struct work *w)
 static void sub_send(struct vox_node *n, const struct work *w)
 {
 	struct vox_msg m = { .type = VOX_MSG_DATA_SLICE };
-	struct item *it;
-
 	struct vox_volume *v = n->slab;
 
 	if (!v || w->z < n->sub_z0 || w->z >= n->sub_z0 + v->dz) {
@@ -321,18 +325,7 @@ static void sub_send(struct vox_node *n, const struct work *w)
 	}
 	m.u.slice = (struct vox_msg_slice){ w->request, w->z, v->dx, v->dy,
 					    v->dst + (size_t)(w->z - n->sub_z0) * v->dx * v->dy };
-	it = item_new(ITEM_MSG, w->request);
-	if (!it)
-		return;
-	it->type = VOX_MSG_DATA_SLICE;
-	it->src = n->id;
-	it->len = vox_msg_size(&m);
-	it->payload = vox_malloc(it->len);
-	if (!it->payload || vox_msg_encode(&m, it->payload, it->len) < 0) {
-		item_free(it);
-		return;
-	}
-	sub_post(n, it);
+	sub_post_msg(n, &m, w->request);
 }
 
 static void sub_render(struct vox_node *n, const struct work *w)
@@ -821,21 +814,8 @@ static void merge_lose(struct vox_node *n, unsigned k, const char *why)
 /* Request id of a child's result item, or false if it is not a result. */
 static bool item_request(const struct item *it, uint32_t *request, struct vox_msg *m)
 {
-	if (it->kind != ITEM_MSG || vox_msg_parse(it->type, it->payload, it->len, m, NULL))
-		return false;
-	switch (m->type) {
-	case VOX_MSG_MERGE_IMAGE:
-		*request = m->u.image.request;
-		return true;
-	case VOX_MSG_MERGE_HISTOGRAM:
-		*request = m->u.histogram.request;
-		return true;
-	case VOX_MSG_MERGE_DONE:
-		*request = m->u.done.request;
-		return true;
-	default:
-		return false;
-	}
+	return it->kind == ITEM_MSG && vox_msg_parse(it->type, it->payload, it->len, m, NULL) == 0 &&
+	       vox_msg_reply_request(m, request);
 }
 
 /*

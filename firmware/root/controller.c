@@ -94,27 +94,6 @@ static void ctl_message(struct vox_ctl *c, uint16_t src, const struct vox_msg_te
 		c->on_message(c->on_message_arg, src, sender, text);
 }
 
-/* Request id carried by a reply, or false for messages that carry none. */
-static bool ctl_reply_request(const struct vox_msg *m, uint32_t *request)
-{
-	switch (m->type) {
-	case VOX_MSG_MERGE_IMAGE:
-		*request = m->u.image.request;
-		return true;
-	case VOX_MSG_MERGE_HISTOGRAM:
-		*request = m->u.histogram.request;
-		return true;
-	case VOX_MSG_MERGE_DONE:
-		*request = m->u.done.request;
-		return true;
-	case VOX_MSG_DATA_SLICE:
-		*request = m->u.slice.request;
-		return true;
-	default:
-		return false;
-	}
-}
-
 /*
  * The next reply to request @c->request: messages go to the callback,
  * other requests' replies are dropped.  A merge.done with an error status
@@ -137,7 +116,7 @@ static int ctl_next(struct vox_ctl *c, struct vox_msg *m, struct vox_err *err)
 			ctl_message(c, raw.src, &m->u.text);
 			continue;
 		}
-		if (!ctl_reply_request(m, &req) || req != c->request)
+		if (!vox_msg_reply_request(m, &req) || req != c->request)
 			continue;
 		if (m->type == VOX_MSG_MERGE_DONE && m->u.done.status < 0)
 			return vox_err_set(err, m->u.done.status, "%s",
