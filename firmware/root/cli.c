@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "common/alloc.h"
+#include "common/args.h"
 #include "common/image.h"
 #include "common/lut.h"
 #include "common/outfile.h"
@@ -65,62 +66,6 @@ static const struct option cli_options[] = {
 	{ NULL, 0, NULL, 0 },
 };
 
-static int cli_uint(const char *opt, const char *s, unsigned long min, unsigned long max,
-		    uint32_t *out, struct vox_err *err)
-{
-	char *end;
-	unsigned long v;
-
-	errno = 0;
-	v = strtoul(s, &end, 10);
-	if (errno || end == s || *end || s[0] == '-' || v < min || v > max)
-		return vox_err_set(err, -EINVAL, "--%s '%s': expected an integer %lu..%lu",
-				   opt, s, min, max);
-	*out = (uint32_t)v;
-	return 0;
-}
-
-static int cli_triple(const char *opt, const char *s, double v[3], struct vox_err *err)
-{
-	const char *p = s;
-	char *end;
-
-	for (int i = 0; i < 3; i++) {
-		errno = 0;
-		v[i] = strtod(p, &end);
-		if (errno || end == p || !isfinite(v[i]) || (i < 2 && *end != ',') ||
-		    (i == 2 && *end))
-			return vox_err_set(err, -EINVAL, "--%s '%s': expected X,Y,Z in degrees",
-					   opt, s);
-		p = end + 1;
-	}
-	return 0;
-}
-
-static int cli_voi(const char *s, struct vox_voi *voi, struct vox_err *err)
-{
-	unsigned long v[6];
-	const char *p = s;
-	char *end;
-
-	for (int i = 0; i < 6; i++) {
-		char want = i == 5 ? '\0' : (i % 2 == 0 ? ':' : ',');
-
-		errno = 0;
-		if (*p < '0' || *p > '9')
-			goto bad;
-		v[i] = strtoul(p, &end, 10);
-		if (errno || end == p || *end != want || v[i] > VOX_DIM_MAX)
-			goto bad;
-		p = end + 1;
-	}
-	*voi = (struct vox_voi){ (uint32_t)v[0], (uint32_t)v[1], (uint32_t)v[2],
-				 (uint32_t)v[3], (uint32_t)v[4], (uint32_t)v[5] };
-	return 0;
-bad:
-	return vox_err_set(err, -EINVAL, "--voi '%s': expected x0:x1,y0:y1,z0:z1", s);
-}
-
 int vox_cli_parse(int argc, char **argv, struct vox_cli *cli, struct vox_err *err)
 {
 	int c, ret = 0;
@@ -150,24 +95,24 @@ int vox_cli_parse(int argc, char **argv, struct vox_cli *cli, struct vox_err *er
 			ret = 0;
 			break;
 		case OPT_ROT:
-			ret = cli_triple("rot", optarg, cli->rot, err);
+			ret = vox_arg_triple("rot", optarg, cli->rot, err);
 			break;
 		case OPT_THRESHOLD:
-			ret = cli_uint("threshold", optarg, 0, 255, &u, err);
+			ret = vox_arg_uint("threshold", optarg, 0, 255, &u, err);
 			cli->threshold = u;
 			break;
 		case OPT_ZCUT:
-			ret = cli_uint("zcut", optarg, 0, VOX_IMAGE_MAX, &cli->zcut, err);
+			ret = vox_arg_uint("zcut", optarg, 0, VOX_IMAGE_MAX, &cli->zcut, err);
 			break;
 		case OPT_VOI:
-			ret = cli_voi(optarg, &cli->voi, err);
+			ret = vox_arg_voi("voi", optarg, &cli->voi, err);
 			cli->have_voi = true;
 			break;
 		case OPT_SLABS:
-			ret = cli_uint("slabs", optarg, 1, VOX_DIM_MAX, &cli->slabs, err);
+			ret = vox_arg_uint("slabs", optarg, 1, VOX_DIM_MAX, &cli->slabs, err);
 			break;
 		case OPT_SIZE:
-			ret = cli_uint("size", optarg, 2, VOX_IMAGE_MAX, &cli->size, err);
+			ret = vox_arg_uint("size", optarg, 2, VOX_IMAGE_MAX, &cli->size, err);
 			break;
 		case OPT_LUT:
 			cli->lut = optarg;
@@ -176,10 +121,10 @@ int vox_cli_parse(int argc, char **argv, struct vox_cli *cli, struct vox_err *er
 			cli->raw = true;
 			break;
 		case OPT_FRAMES:
-			ret = cli_uint("frames", optarg, 1, 100000, &cli->frames, err);
+			ret = vox_arg_uint("frames", optarg, 1, 100000, &cli->frames, err);
 			break;
 		case OPT_STEP:
-			ret = cli_triple("step", optarg, cli->step, err);
+			ret = vox_arg_triple("step", optarg, cli->step, err);
 			break;
 		case OPT_NOSKIP:
 			cli->skip_empty = false;
@@ -188,7 +133,7 @@ int vox_cli_parse(int argc, char **argv, struct vox_cli *cli, struct vox_err *er
 			cli->cluster = optarg;
 			break;
 		case OPT_NODES:
-			ret = cli_uint("nodes", optarg, 1, VOX_TOPO_NODES_MAX, &u, err);
+			ret = vox_arg_uint("nodes", optarg, 1, VOX_TOPO_NODES_MAX, &u, err);
 			if (ret)
 				break;
 			snprintf(cli->nodes_spec, sizeof(cli->nodes_spec), "1x%u,pair,pipeline", u);
