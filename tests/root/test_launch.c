@@ -131,9 +131,10 @@ static void test_pipeline_and_tree_of_pairs_equal_the_single_process_image(void 
 static void test_boards_over_tcp_and_uart_equal_the_single_process_image(void **state)
 {
 	static const char *const specs[] = {
-		"2x2,tcp", "3x1,tcp,tree", "4x2,tcp,tree", "2x2,uart", "3x1,uart", "2x3,pair,tree",
+		"2x2,tcp", "3x1,tcp,tree", "4x2,tcp,tree", "4x4,tcp", "4x4,tcp,tree", "2x2,uart",
+		"3x1,uart", "2x4,uart,tree", "8x2,uart", "2x3,pair,tree",
 	};
-	struct vox_volume *v = scene_volume(17, 21, 13);
+	struct vox_volume *v = scene_volume(17, 19, 19) /* 19 slices: no N here divides it */;
 	(void)state;
 
 	scene_fill_random(v, 9, 25);
