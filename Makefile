@@ -60,7 +60,7 @@ BENCH_BIN := $(BENCH_SRC:tools/%.c=$(BUILD)/bin/%)
 
 BINS     := $(PROGRAMS:%=$(BUILD)/bin/%)
 
-.PHONY: all programs test test-build bench cross demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus
+.PHONY: all programs test test-build bench cross qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus
 .DEFAULT_GOAL := all
 
 all: programs
@@ -113,6 +113,16 @@ bench:
 
 cross:
 	$(MAKE) --no-print-directory CROSS=aarch64-linux-gnu- VARIANT=release programs
+
+# The same tests cross-built for the Pi and run under qemu-user.
+qemu-test:
+	$(MAKE) --no-print-directory test CROSS=aarch64-linux-gnu- QEMU_RUN=qemu-aarch64
+
+# Install the programs (PREFIX=/usr/local; DESTDIR for staging a board image).
+PREFIX  ?= /usr/local
+install: programs
+	install -d $(DESTDIR)$(PREFIX)/bin
+	install -m 755 $(BINS) $(DESTDIR)$(PREFIX)/bin/
 
 demo: deps programs
 	tools/demo.sh $(BUILD)/bin out
