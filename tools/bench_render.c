@@ -7,6 +7,12 @@
  * per mode the median ms over all angles and repetitions, ns per voxel of
  * the volume, and the same with the empty-space skip off, measured in the
  * same run as the reference for the skip's gain.
+ *
+ * Then forward against the reference ray caster (node/reference.h), per
+ * mode, on head 128^3 at a few angles only (the reference is slow on
+ * purpose): the median forward time, the median reference time (nearest
+ * and trilinear), and how many times slower the reference is, all in the
+ * same run.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,6 +22,7 @@
 #include "common/image.h"
 #include "common/phantom.h"
 #include "node/render.h"
+#include "root/local.h"
 
 #define ANGLES 10
 #define REPS 7
@@ -83,6 +90,71 @@ static double bench_mode(const struct vox_volume *vol, enum vox_mode mode, unsig
 	return (t[(n - 1) / 2] + t[n / 2]) / 2;
 }
 
+#define REF_ANGLES 3
+
+static const double ref_angles[REF_ANGLES][3] = { { 0, 0, 0 }, { 30, 45, 60 }, { 120, 10, 200 } };
+
+/* Median ms of one render of @vol in @mode by @method over ref_angles and @reps. */
+static double bench_method(const struct vox_volume *vol, enum vox_mode mode,
+			   enum vox_method method, unsigned threshold, int reps)
+{
+	double t[REF_ANGLES * REPS];
+	int n = 0;
+
+	for (int a = 0; a < REF_ANGLES; a++) {
+		struct vox_render_params p = { .mode = mode, .threshold = (uint8_t)threshold,
+					       .cue = 100, .skip_empty = true };
+		struct vox_image *img;
+		struct vox_err err = { 0 };
+
+		p.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
+		if (vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, ref_angles[a][0],
+				  ref_angles[a][1], ref_angles[a][2], 0, NULL))
+			exit(1);
+		img = vox_image_new(p.view.w, p.view.h, mode);
+		if (!img)
+			exit(1);
+		for (int r = 0; r < reps; r++) {
+			double t0 = now_ms();
+			if (vox_local_render_method(&p, method, ref_angles[a], vol, 1, img, &err)) {
+				fprintf(stderr, "bench: %s\n", err.msg);
+				exit(1);
+			}
+			t[n++] = now_ms() - t0;
+		}
+		vox_image_free(img);
+	}
+	qsort(t, (size_t)n, sizeof(t[0]), cmp_double);
+	return (t[(n - 1) / 2] + t[n / 2]) / 2;
+}
+
+static int bench_reference(void)
+{
+	struct vox_volume *vol = NULL;
+	struct vox_err err = { 0 };
+	const unsigned threshold = 40;
+
+	if (vox_phantom_new("head", &(struct vox_phantom_opts){ 0 }, &vol, &err)) {
+		fprintf(stderr, "bench: %s\n", err.msg);
+		return 1;
+	}
+	printf("\nforward vs reference: head %ux%ux%u, T %u, median over %d angles "
+	       "(reference: one render per angle)\n", vol->dx, vol->dy, vol->dz, threshold,
+	       REF_ANGLES);
+	printf("%-10s %12s %12s %10s %14s %10s\n", "mode", "forward ms", "reference ms", "ratio",
+	       "ref-linear ms", "ratio");
+	for (int m = 0; m < VOX_MODE_COUNT; m++) {
+		double fwd = bench_method(vol, (enum vox_mode)m, VOX_METHOD_FORWARD, threshold, REPS);
+		double ref = bench_method(vol, (enum vox_mode)m, VOX_METHOD_REFERENCE, threshold, 1);
+		double lin = bench_method(vol, (enum vox_mode)m, VOX_METHOD_REFERENCE_LINEAR,
+					  threshold, 1);
+		printf("%-10s %12.3f %12.1f %9.0fx %14.1f %9.0fx\n", vox_mode_name((enum vox_mode)m),
+		       fwd, ref, ref / fwd, lin, lin / fwd);
+	}
+	vox_volume_free(vol);
+	return 0;
+}
+
 int main(void)
 {
 	const struct bench_scene scenes[] = {
@@ -113,5 +185,5 @@ int main(void)
 		}
 		vox_volume_free(vol);
 	}
-	return 0;
+	return bench_reference();
 }

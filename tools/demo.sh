@@ -8,9 +8,13 @@ out=$2
 mkdir -p "$out"
 vr="$bin/voxrender"
 
-for mode in view shade integrate layer mip; do
+for mode in view shade integrate layer mip minip mean cue; do
 	"$vr" phantom:head -o "$out/head-$mode.png" --mode "$mode" --rot 20,30,0 --threshold 40
 done
+# the exact reference ray caster (slow on purpose), the yardstick of the forward renderer
+"$vr" phantom:head -o "$out/head-view-reference.png" --rot 20,30,0 --threshold 40 --method reference
+"$vr" phantom:head -o "$out/head-cue-reference-linear.png" --mode cue --cue 60 --rot 20,30,0 \
+	--threshold 40 --method reference-linear
 "$vr" phantom:head -o "$out/head-cut.png" --rot 0,30,0 --zcut 112 --threshold 10 --lut 2
 "$vr" phantom:ic -o "$out/ic-layer.png" --mode layer --rot 50,0,20 --lut 3
 "$vr" phantom:ic -o "$out/ic-view.png" --rot 50,0,20 --lut 2

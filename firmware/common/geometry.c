@@ -17,6 +17,9 @@ static const char *const mode_names[VOX_MODE_COUNT] = {
 	[VOX_MODE_INTEGRATE] = "integrate",
 	[VOX_MODE_LAYER] = "layer",
 	[VOX_MODE_MIP] = "mip",
+	[VOX_MODE_MINIP] = "minip",
+	[VOX_MODE_MEAN] = "mean",
+	[VOX_MODE_CUE] = "cue",
 };
 
 const char *vox_mode_name(enum vox_mode mode)

@@ -43,6 +43,9 @@ enum vox_mode {
 	VOX_MODE_INTEGRATE,  /* count of voxels above threshold, clipped to 255 at the end */
 	VOX_MODE_LAYER,      /* slice index of that voxel (scaled to 0..255 when dz > 256) */
 	VOX_MODE_MIP,        /* maximum value above threshold */
+	VOX_MODE_MINIP,      /* minimum value above threshold */
+	VOX_MODE_MEAN,       /* mean value above threshold: 32-bit sum and count, divided at the end */
+	VOX_MODE_CUE,        /* the view's value dimmed linearly with depth (vox_cue_weight) */
 	VOX_MODE_COUNT
 };
 
@@ -107,6 +110,7 @@ struct vox_render_params {
 	struct vox_voi voi;
 	uint32_t zcut;       /* skip voxels whose depth (pixels from the front of the ID-cube) < zcut */
 	uint8_t threshold;   /* skip voxels <= threshold */
+	uint8_t cue;         /* cue mode: depth-cueing percentage 0..100 (0 = none, 100 = full) */
 	bool skip_empty;     /* use the empty-data skip (changes no pixel; off for proof) */
 };
 
@@ -114,6 +118,25 @@ struct vox_render_params {
 static inline uint8_t vox_layer_value(uint32_t z, uint32_t dz)
 {
 	return dz > 256 ? (uint8_t)((uint64_t)z * 255 / (dz - 1)) : (uint8_t)z;
+}
+
+/*
+ * Depth cueing as in ImageJ's surface depth-cueing: @pct percent of the
+ * brightness fades out linearly from the front of the ID-cube (d = 0, the
+ * value unchanged) to its back (d = id - 1, (100 - pct) % left).  The
+ * factor for integer depth @d in 16.16, floor(65536 (1 - pct d / (100 (id - 1)))),
+ * and the cued value of @v, floor(v * weight / 65536).  @pct <= 100, @d < @id.
+ */
+static inline uint32_t vox_cue_weight(uint32_t d, uint32_t id, uint32_t pct)
+{
+	uint64_t den = 100 * (uint64_t)(id - 1);
+
+	return (uint32_t)(((den - (uint64_t)pct * d) << 16) / den);
+}
+
+static inline uint8_t vox_cue_value(uint8_t v, uint32_t weight)
+{
+	return (uint8_t)(((uint32_t)v * weight) >> 16);
 }
 
 /* Depth-shade value of integer depth @d in an ID-cube of edge @id. */

@@ -24,10 +24,15 @@ struct vox_image *vox_image_new(uint32_t w, uint32_t h, enum vox_mode mode)
 	img->mask = vox_calloc(n, 1);
 	if (!img->mask)
 		goto err_free_img;
-	if (mode == VOX_MODE_INTEGRATE) {
+	if (mode == VOX_MODE_INTEGRATE || mode == VOX_MODE_MEAN) {
 		img->count = vox_calloc(n, sizeof(*img->count));
 		if (!img->count)
 			goto err_free_mask;
+		if (mode == VOX_MODE_MEAN) {
+			img->sum = vox_calloc(n, sizeof(*img->sum));
+			if (!img->sum)
+				goto err_free_count;
+		}
 	} else {
 		img->val = vox_calloc(n, 1);
 		if (!img->val)
@@ -35,12 +40,23 @@ struct vox_image *vox_image_new(uint32_t w, uint32_t h, enum vox_mode mode)
 	}
 	return img;
 
+err_free_count:
+	vox_free(img->count);
 err_free_mask:
 	vox_free(img->mask);
 err_free_img:
 	vox_free(img);
 	errno = ENOMEM;
 	return NULL;
+}
+
+size_t vox_image_pixel_bytes(enum vox_mode mode)
+{
+	if (mode == VOX_MODE_INTEGRATE)
+		return 1 + 4;
+	if (mode == VOX_MODE_MEAN)
+		return 1 + 4 + 4;
+	return 1 + 1;
 }
 
 void vox_image_free(struct vox_image *img)
@@ -50,6 +66,7 @@ void vox_image_free(struct vox_image *img)
 	vox_free(img->val);
 	vox_free(img->mask);
 	vox_free(img->count);
+	vox_free(img->sum);
 	vox_free(img);
 }
 
@@ -62,6 +79,8 @@ void vox_image_clear(struct vox_image *img, uint32_t z0, uint32_t z1)
 		memset(img->val, 0, n);
 	if (img->count)
 		memset(img->count, 0, n * sizeof(*img->count));
+	if (img->sum)
+		memset(img->sum, 0, n * sizeof(*img->sum));
 	img->z0 = z0;
 	img->z1 = z1;
 }
@@ -105,6 +124,20 @@ static void image_max(uint8_t *restrict val, uint8_t *restrict mask,
 
 		val[i] = a > b ? a : b;
 		mask[i] = (uint8_t)((mask[i] != 0) | (omask[i] != 0));
+	}
+}
+
+/* Uncovered pixels count as 255 (above any value), so a cover of the other side wins. */
+static void image_min(uint8_t *restrict val, uint8_t *restrict mask,
+		      const uint8_t *restrict oval, const uint8_t *restrict omask, size_t n)
+{
+	for (size_t i = 0; i < n; i++) {
+		uint8_t a = val[i] | (uint8_t)-(mask[i] == 0);
+		uint8_t b = oval[i] | (uint8_t)-(omask[i] == 0);
+		uint8_t m = (uint8_t)((mask[i] != 0) | (omask[i] != 0));
+
+		val[i] = (uint8_t)((a < b ? a : b) & (uint8_t)-m);
+		mask[i] = m;
 	}
 }
 
@@ -152,8 +185,18 @@ int vox_image_combine_rows(struct vox_image *acc, const struct vox_image *other,
 			acc->mask[i] = (uint8_t)((acc->mask[i] != 0) | (other->mask[i] != 0));
 		}
 		break;
+	case VOX_MODE_MEAN:
+		for (size_t i = off; i < off + n; i++) {
+			acc->sum[i] += other->sum[i];
+			acc->count[i] += other->count[i];
+			acc->mask[i] = (uint8_t)((acc->mask[i] != 0) | (other->mask[i] != 0));
+		}
+		break;
 	case VOX_MODE_MIP:
 		image_max(acc->val + off, acc->mask + off, other->val + off, other->mask + off, n);
+		break;
+	case VOX_MODE_MINIP:
+		image_min(acc->val + off, acc->mask + off, other->val + off, other->mask + off, n);
 		break;
 	default:
 		if (other_after) {
@@ -183,6 +226,13 @@ void vox_image_final(const struct vox_image *img, uint8_t *out)
 	if (img->mode == VOX_MODE_INTEGRATE) {
 		for (size_t i = 0; i < n; i++)
 			out[i] = img->count[i] > 255 ? 255 : (uint8_t)img->count[i];
+		return;
+	}
+	if (img->mode == VOX_MODE_MEAN) {
+		for (size_t i = 0; i < n; i++) {
+			uint64_t c = img->count[i];
+			out[i] = img->mask[i] && c ? (uint8_t)((2 * (uint64_t)img->sum[i] + c) / (2 * c)) : 0;
+		}
 		return;
 	}
 	for (size_t i = 0; i < n; i++)

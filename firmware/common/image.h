@@ -3,18 +3,20 @@
  *
  * A partial image is what a renderer produces for a contiguous range of
  * slices [z0, z1): per pixel a coverage flag (some voxel passed the tests
- * and landed there) and a value, or for integrate a 32-bit count.  A value
+ * and landed there) and a value, or for integrate a 32-bit count, or for
+ * mean a 32-bit sum and a 32-bit count.  A value
  * of 0 is not "no voxel" (depth shading of the farthest layer is 0, layer
  * view of slice 0 is 0), hence the mask.
  *
  * Two partial images of adjacent slice ranges combine into one covering
  * the union:
- *   view, shade, layer: the nearer range wins where it covers a pixel; the
- *                       nearer range is the one the renderer walks later
+ *   view, shade, layer, cue: the nearer range wins where it covers a pixel;
+ *                       the nearer range is the one the renderer walks later
  *                       (vox_view_forward(view, 2)), exactly as painting
  *                       the slabs back to front in one pass would
- *   mip:                maximum where both cover
+ *   mip, minip:         maximum, minimum where both cover
  *   integrate:          sum of counts (clipped to 255 only by vox_image_final)
+ *   mean:               sums and counts add (divided only by vox_image_final)
  * This is exact (byte-identical to an unsplit render) because slabs are
  * separated by planes of constant z and every node uses the same integer
  * positions (geometry.h).
@@ -22,6 +24,7 @@
 #ifndef VOX_IMAGE_H
 #define VOX_IMAGE_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "error.h"
@@ -31,9 +34,10 @@ struct vox_image {
 	uint32_t w, h;
 	enum vox_mode mode;
 	uint32_t z0, z1;     /* slices covered, half-open; z0 == z1: nothing yet */
-	uint8_t *val;        /* w*h values (all modes but integrate) */
+	uint8_t *val;        /* w*h values (all modes but integrate and mean, else NULL) */
 	uint8_t *mask;       /* w*h coverage, 0 or 1 */
-	uint32_t *count;     /* w*h counts (integrate only, else NULL) */
+	uint32_t *count;     /* w*h counts (integrate and mean, else NULL) */
+	uint32_t *sum;       /* w*h sums of values (mean only, else NULL) */
 };
 
 /*
@@ -42,6 +46,9 @@ struct vox_image {
  * with vox_image_free().
  */
 struct vox_image *vox_image_new(uint32_t w, uint32_t h, enum vox_mode mode);
+
+/* Bytes per pixel of a partial image of @mode: the mask and the value or 32-bit planes. */
+size_t vox_image_pixel_bytes(enum vox_mode mode);
 
 /* Free @img; NULL is a no-op. */
 void vox_image_free(struct vox_image *img);
@@ -71,7 +78,8 @@ int vox_image_combine_rows(struct vox_image *acc, const struct vox_image *other,
 
 /*
  * The final 8-bit picture: uncovered pixels 0, integrate counts clipped to
- * 255.  @out holds w*h bytes.
+ * 255, mean the sum over the count rounded to nearest (halves up).  @out
+ * holds w*h bytes.
  */
 void vox_image_final(const struct vox_image *img, uint8_t *out);
 

@@ -226,7 +226,7 @@ static void k_render(struct cur *c, struct vox_msg_render *m)
 	c_u8(c, &mode);
 	c_u8(c, &p->threshold);
 	c_u8(c, &flags);
-	c_pad(c, 1);
+	c_u8(c, &p->cue);
 	c_u32(c, &v->dx);
 	c_u32(c, &v->dy);
 	c_u32(c, &v->dz);
@@ -242,6 +242,7 @@ static void k_render(struct cur *c, struct vox_msg_render *m)
 	c_u32(c, &p->zcut);
 	c_check(c, mode < VOX_MODE_COUNT, "render mode");
 	c_check(c, (flags & ~1u) == 0, "render flags");
+	c_check(c, p->cue <= 100, "render cue percentage");
 	c_check(c, dim_ok(v->dx) && dim_ok(v->dy) && dim_ok(v->dz), "render dimensions");
 	c_check(c, v->id >= 2 && v->id <= 2 * VOX_IMAGE_MAX, "render id");
 	c_check(c, edge_ok(v->w) && edge_ok(v->h), "render image size");
@@ -621,13 +622,16 @@ int vox_msg_image_from(struct vox_msg *m, uint32_t request, const struct vox_ima
 	im->z1 = img->z1;
 	im->row0 = row0;
 	im->nrows = nrows;
-	im->planes[0] = (struct vox_msg_plane){ VOX_PLANE_MASK, 1, img->mask + off };
+	im->planes[im->nplanes++] = (struct vox_msg_plane){ VOX_PLANE_MASK, 1, img->mask + off };
 	if (img->count)
-		im->planes[1] = (struct vox_msg_plane){ VOX_PLANE_COUNT, 4,
-							(const uint8_t *)(img->count + off) };
-	else
-		im->planes[1] = (struct vox_msg_plane){ VOX_PLANE_VALUE, 1, img->val + off };
-	im->nplanes = 2;
+		im->planes[im->nplanes++] = (struct vox_msg_plane){
+			VOX_PLANE_COUNT, 4, (const uint8_t *)(img->count + off) };
+	if (img->sum)
+		im->planes[im->nplanes++] = (struct vox_msg_plane){
+			VOX_PLANE_SUM, 4, (const uint8_t *)(img->sum + off) };
+	if (img->val)
+		im->planes[im->nplanes++] = (struct vox_msg_plane){ VOX_PLANE_VALUE, 1,
+								     img->val + off };
 	return 0;
 }
 
@@ -652,6 +656,7 @@ int vox_msg_image_apply(const struct vox_msg_image *m, struct vox_image *img,
 	const struct vox_msg_plane *mask = image_plane(m, VOX_PLANE_MASK);
 	const struct vox_msg_plane *val = image_plane(m, VOX_PLANE_VALUE);
 	const struct vox_msg_plane *cnt = image_plane(m, VOX_PLANE_COUNT);
+	const struct vox_msg_plane *sum = image_plane(m, VOX_PLANE_SUM);
 	size_t off = (size_t)m->row0 * m->w, n = (size_t)m->nrows * m->w;
 
 	if (m->w != img->w || m->h != img->h || m->mode != (uint8_t)img->mode)
@@ -661,11 +666,15 @@ int vox_msg_image_apply(const struct vox_msg_image *m, struct vox_image *img,
 		return vox_err_set(err, -EBADMSG, "merge.image without a mask plane");
 	if (img->count && (!cnt || cnt->bytes != 4))
 		return vox_err_set(err, -EBADMSG, "merge.image without a 32-bit count plane");
+	if (img->sum && (!sum || sum->bytes != 4))
+		return vox_err_set(err, -EBADMSG, "merge.image without a 32-bit sum plane");
 	if (img->val && (!val || val->bytes != 1))
 		return vox_err_set(err, -EBADMSG, "merge.image without a value plane");
 	memcpy(img->mask + off, mask->data, n);
 	if (img->count)
 		memcpy(img->count + off, cnt->data, n * 4);
+	if (img->sum)
+		memcpy(img->sum + off, sum->data, n * 4);
 	if (img->val)
 		memcpy(img->val + off, val->data, n);
 	img->z0 = m->z0;

@@ -892,8 +892,7 @@ static void merge_drop_head(struct vox_node *n, unsigned src)
 /* Rows per band: the same on every node, so each knows how many bands to expect. */
 static uint32_t band_rows(uint32_t w, uint32_t h, enum vox_mode mode)
 {
-	size_t bpp = mode == VOX_MODE_INTEGRATE ? 5 : 2;
-	size_t rows = VOX_NODE_BAND_BYTES / ((size_t)w * bpp);
+	size_t rows = VOX_NODE_BAND_BYTES / ((size_t)w * vox_image_pixel_bytes(mode));
 
 	if (rows == 0)
 		rows = 1;

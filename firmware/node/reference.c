@@ -10,7 +10,14 @@
  * rounds to).  Interval d is sampled at the centres of S equal parts:
  *   depth = d - 1/2 + (j + 1/2) / S,   j = 0 .. S-1   (S = VOX_REF_STEPS).
  * A sample's integer depth is therefore its interval's d, and the z-cut,
- * depth shading and depth cueing use that d.
+ * depth shading and depth cueing use that d.  A sample is drawn when it is
+ * inside the VOI and above the threshold; view, shade, layer and cue take
+ * the first drawn sample, mip and minip the extremes, mean sums the drawn
+ * samples (the final division cancels their number per voxel), and
+ * integrate counts the intervals with at least half their samples drawn:
+ * the length of ray inside the structure, which the forward renderer's
+ * voxel count estimates (counting every cell a ray crosses would not: an
+ * oblique ray crosses up to sqrt(3) times more cells than its length).
  *
  * Why this makes nearest sampling equal the forward renderer at
  * axis-aligned angles: R^T is then a signed permutation, the two
@@ -57,6 +64,7 @@ struct ref_ctx {
 	int32_t z0, z1;         /* slices whose depth intervals this image takes */
 	int32_t dz;             /* global depth of the volume */
 	uint32_t id, zcut;
+	uint8_t cue;            /* depth-cueing percentage */
 	double r[3][3];
 	double c[3];
 };
@@ -67,7 +75,8 @@ struct ref_ray {
 	uint8_t first;      /* the nearest drawn sample's value ... */
 	uint32_t first_d;   /* ... its integer depth ... */
 	int32_t first_z;    /* ... and the slice of its nearest voxel */
-	uint8_t max;        /* largest drawn value */
+	uint8_t max, min;   /* largest and smallest drawn value */
+	uint32_t sum, n;    /* sum and number of drawn samples */
 	uint32_t groups;    /* depth intervals with at least half their samples drawn */
 };
 
@@ -162,7 +171,8 @@ static uint8_t ref_surface_value(const struct ref_ctx *c, const double q[3])
 
 static bool ref_first_hit_mode(enum vox_mode mode)
 {
-	return mode == VOX_MODE_VIEW || mode == VOX_MODE_SHADE || mode == VOX_MODE_LAYER;
+	return mode == VOX_MODE_VIEW || mode == VOX_MODE_SHADE || mode == VOX_MODE_LAYER ||
+	       mode == VOX_MODE_CUE;
 }
 
 /*
@@ -248,6 +258,10 @@ static void ref_cast(const struct ref_ctx *c, double vx, double vy, struct ref_r
 			}
 			if (!ray->hit || v > ray->max)
 				ray->max = (uint8_t)v;
+			if (!ray->hit || v < ray->min)
+				ray->min = (uint8_t)v;
+			ray->sum += (uint32_t)v;
+			ray->n++;
 			ray->hit = true;
 			if (c->mode == VOX_MODE_MIP && v == 255)
 				return; /* nothing can change the pixel any more */
@@ -266,6 +280,10 @@ static void ref_store(const struct ref_ctx *c, const struct ref_ray *ray, struct
 		img->count[i] = ray->groups;
 		img->mask[i] = ray->groups != 0;
 		return;
+	case VOX_MODE_MEAN:
+		img->sum[i] = ray->sum;
+		img->count[i] = ray->n;
+		break;
 	case VOX_MODE_VIEW:
 		img->val[i] = ray->first;
 		break;
@@ -277,6 +295,14 @@ static void ref_store(const struct ref_ctx *c, const struct ref_ray *ray, struct
 		break;
 	case VOX_MODE_MIP:
 		img->val[i] = ray->max;
+		break;
+	case VOX_MODE_MINIP:
+		img->val[i] = ray->min;
+		break;
+	case VOX_MODE_CUE:
+		img->val[i] = ray->hit ? vox_cue_value(ray->first,
+						       vox_cue_weight(ray->first_d, c->id, c->cue))
+				       : 0;
 		break;
 	default:
 		break;
@@ -309,10 +335,11 @@ int vox_reference_slab(const struct vox_render_params *p, const double rot[3],
 		return vox_err_set(err, -EINVAL,
 				   "reference: slices [%u,%u) outside the slab [%u,%u) or volume depth %u",
 				   z0, z1, zbase, zbase + vol->dz, v->dz);
-	if ((unsigned)p->mode >= VOX_MODE_COUNT || v->id < 2 ||
+	if ((unsigned)p->mode >= VOX_MODE_COUNT || v->id < 2 || p->cue > 100 ||
 	    (sampling != VOX_SAMPLING_NEAREST && sampling != VOX_SAMPLING_LINEAR))
-		return vox_err_set(err, -EINVAL, "reference: bad mode %d, sampling %d or ID-cube %u",
-				   p->mode, sampling, v->id);
+		return vox_err_set(err, -EINVAL,
+				   "reference: bad mode %d, sampling %d, ID-cube %u or depth cue %u%%",
+				   p->mode, sampling, v->id, p->cue);
 	if (img->w != v->w || img->h != v->h || img->mode != p->mode)
 		return vox_err_set(err, -EINVAL, "reference: image %ux%u %s, request %ux%u %s",
 				   img->w, img->h, vox_mode_name(img->mode), v->w, v->h,
@@ -344,6 +371,7 @@ int vox_reference_slab(const struct vox_render_params *p, const double rot[3],
 	c.dz = (int32_t)v->dz;
 	c.id = v->id;
 	c.zcut = p->zcut;
+	c.cue = p->cue;
 	c.c[0] = v->dx / 2;
 	c.c[1] = v->dy / 2;
 	c.c[2] = v->dz / 2;

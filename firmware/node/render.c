@@ -55,9 +55,10 @@ struct render_ctx {
 	uint8_t threshold;
 	uint32_t w;
 	uint8_t *val, *mask;
-	uint32_t *count;
+	uint32_t *count, *sum;
 	uint8_t layer;                  /* current slice's layer value */
 	const uint8_t *shade;           /* shade[depth] */
+	const uint32_t *cue;            /* cue[depth]: 16.16 depth-cue weight */
 	bool skip;
 };
 
@@ -80,8 +81,9 @@ static inline bool render_any_above(uint64_t w, uint8_t t)
  */
 struct render_out {
 	uint8_t *val, *mask;
-	uint32_t *count;
+	uint32_t *count, *sum;
 	const uint8_t *shade;
+	const uint32_t *cue;
 	size_t w;
 	uint8_t threshold, layer;
 };
@@ -128,6 +130,20 @@ render_voxel(const struct render_out o, int mode, struct render_run *run, uint8_
 	case VOX_MODE_INTEGRATE:
 		o.count[i]++;
 		break;
+	case VOX_MODE_MINIP: {
+		/* 0 is "nothing yet" (drawn values are > threshold >= 0); minus one wraps it to 255 */
+		uint8_t old1 = (uint8_t)(o.val[i] - 1), v1 = (uint8_t)(v - 1);
+		o.val[i] = (uint8_t)((v1 < old1 ? v1 : old1) + 1);
+		break;
+	}
+	case VOX_MODE_MEAN:
+		o.count[i]++;
+		o.sum[i] += v;
+		break;
+	case VOX_MODE_CUE:
+		o.val[i] = vox_cue_value(v, o.cue[pz >> VOX_FIX_SHIFT]);
+		o.mask[i] = 1;
+		break;
 	case RENDER_MIP_RUN:
 	case RENDER_INTEGRATE_RUN:
 		if (i == run->i) {
@@ -151,8 +167,8 @@ render_row_mode(const struct render_ctx *c, const struct render_row *r, int mode
 		const int dir)
 {
 	struct render_run run = { 0, 0 };
-	const struct render_out o = { c->val, c->mask, c->count, c->shade, c->w, c->threshold,
-				      c->layer };
+	const struct render_out o = { c->val, c->mask, c->count, c->sum, c->shade, c->cue, c->w,
+				      c->threshold, c->layer };
 	const uint8_t *d = r->d;
 	int32_t px = r->px, py = r->py, pz = r->pz;
 	const int32_t sx = r->sx, sy = r->sy, sz = r->sz;
@@ -207,6 +223,15 @@ static void render_row(const struct render_ctx *c, const struct render_row *r)
 		break;
 	case VOX_MODE_MIP:
 		ROW(VOX_MODE_MIP);
+		break;
+	case VOX_MODE_MINIP:
+		ROW(VOX_MODE_MINIP);
+		break;
+	case VOX_MODE_MEAN:
+		ROW(VOX_MODE_MEAN);
+		break;
+	case VOX_MODE_CUE:
+		ROW(VOX_MODE_CUE);
 		break;
 	case RENDER_MIP_RUN:
 		ROW(RENDER_MIP_RUN);
@@ -275,10 +300,11 @@ static void render_finish_mask(struct vox_image *img)
 {
 	size_t n = (size_t)img->w * img->h;
 
-	if (img->mode == VOX_MODE_INTEGRATE) {
+	if (img->mode == VOX_MODE_INTEGRATE || img->mode == VOX_MODE_MEAN) {
 		for (size_t i = 0; i < n; i++)
 			img->mask[i] = img->count[i] != 0;
-	} else if (img->mode == VOX_MODE_VIEW || img->mode == VOX_MODE_MIP) {
+	} else if (img->mode == VOX_MODE_VIEW || img->mode == VOX_MODE_MIP ||
+		   img->mode == VOX_MODE_MINIP) {
 		/* values drawn are > threshold >= 0, so 0 means nothing landed */
 		for (size_t i = 0; i < n; i++)
 			img->mask[i] = img->val[i] != 0;
@@ -291,6 +317,7 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 {
 	const struct vox_view *v = &p->view;
 	uint8_t shade[RENDER_ID_MAX];
+	uint32_t cue[RENDER_ID_MAX];
 	struct render_ctx c;
 	int32_t ys;
 	int64_t xlo0, xhi0;
@@ -308,8 +335,10 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 		return vox_err_set(err, -EINVAL, "render: image %ux%u %s, request %ux%u %s",
 				   img->w, img->h, vox_mode_name(img->mode), v->w, v->h,
 				   vox_mode_name(p->mode));
-	if ((unsigned)p->mode >= VOX_MODE_COUNT || v->id > RENDER_ID_MAX || v->id < 2)
-		return vox_err_set(err, -EINVAL, "render: bad mode %d or ID-cube %u", p->mode, v->id);
+	if ((unsigned)p->mode >= VOX_MODE_COUNT || v->id > RENDER_ID_MAX || v->id < 2 ||
+	    p->cue > 100)
+		return vox_err_set(err, -EINVAL, "render: bad mode %d, ID-cube %u or depth cue %u%%",
+				   p->mode, v->id, p->cue);
 	if (vox_voi_check(&p->voi, v->dx, v->dy, v->dz, err))
 		return err ? err->code : -EINVAL;
 
@@ -321,6 +350,7 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 	c.val = img->val;
 	c.mask = img->mask;
 	c.count = img->count;
+	c.sum = img->sum;
 	c.skip = p->skip_empty;
 	if (p->mode == VOX_MODE_MIP || p->mode == VOX_MODE_INTEGRATE) {
 		/* x step shorter than half a pixel: fold runs (see RENDER_MIP_RUN) */
@@ -332,6 +362,11 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 		for (uint32_t d = 0; d < v->id; d++)
 			shade[d] = vox_shade_value(d, v->id);
 		c.shade = shade;
+	}
+	if (p->mode == VOX_MODE_CUE) {
+		for (uint32_t d = 0; d < v->id; d++)
+			cue[d] = vox_cue_weight(d, v->id, p->cue);
+		c.cue = cue;
 	}
 
 	zlo = z0 > p->voi.z0 ? z0 : p->voi.z0;

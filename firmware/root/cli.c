@@ -21,7 +21,10 @@ const char vox_cli_usage[] =
 	"  INPUT                 volume: FILE.nrrd, raw:WxHxD:FILE[.gz], phantom:NAME[,noise=N][,seed=S]\n"
 	"                        (phantoms: head ic pollen ct512 marker)\n"
 	"  -o, --output OUT      output PNG (or raw bytes with --raw)\n"
-	"  --mode M              view|shade|integrate|layer|mip (default view)\n"
+	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue (default view)\n"
+	"  --method M            forward|reference|reference-linear (default forward; the\n"
+	"                        reference ray caster is exact and slow)\n"
+	"  --cue P               cue mode: percent dimmed from front to back, 0..100 (default 100)\n"
 	"  --rot X,Y,Z           rotation in degrees about x, y, z; R = Rz*Ry*Rx (default 0,0,0)\n"
 	"  --threshold T         skip voxels <= T, 0..255 (default 0)\n"
 	"  --zcut Z              skip voxels nearer than depth Z pixels from the front of the ID-cube\n"
@@ -40,14 +43,16 @@ const char vox_cli_usage[] =
 	"  --version, --help\n";
 
 enum {
-	OPT_MODE = 256, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS, OPT_SIZE,
-	OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_VERSION, OPT_HELP,
+	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
+	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_VERSION, OPT_HELP,
 	OPT_CLUSTER = 400, OPT_NODES,
 };
 
 static const struct option cli_options[] = {
 	{ "output", required_argument, NULL, 'o' },
 	{ "mode", required_argument, NULL, OPT_MODE },
+	{ "method", required_argument, NULL, OPT_METHOD },
+	{ "cue", required_argument, NULL, OPT_CUE },
 	{ "rot", required_argument, NULL, OPT_ROT },
 	{ "threshold", required_argument, NULL, OPT_THRESHOLD },
 	{ "zcut", required_argument, NULL, OPT_ZCUT },
@@ -73,6 +78,8 @@ int vox_cli_parse(int argc, char **argv, struct vox_cli *cli, struct vox_err *er
 
 	memset(cli, 0, sizeof(*cli));
 	cli->mode = VOX_MODE_VIEW;
+	cli->method = VOX_METHOD_FORWARD;
+	cli->cue = 100;
 	cli->slabs = 1;
 	cli->frames = 1;
 	cli->step[1] = 10;
@@ -89,10 +96,22 @@ int vox_cli_parse(int argc, char **argv, struct vox_cli *cli, struct vox_err *er
 			ret = vox_mode_parse(optarg);
 			if (ret < 0)
 				return vox_err_set(err, -EINVAL,
-						   "--mode '%s': expected view, shade, integrate, layer or mip",
+						   "--mode '%s': expected view, shade, integrate, layer, mip, minip, mean or cue",
 						   optarg);
 			cli->mode = (enum vox_mode)ret;
 			ret = 0;
+			break;
+		case OPT_METHOD:
+			ret = vox_method_parse(optarg);
+			if (ret < 0)
+				return vox_err_set(err, -EINVAL,
+						   "--method '%s': expected forward, reference or reference-linear",
+						   optarg);
+			cli->method = (enum vox_method)ret;
+			ret = 0;
+			break;
+		case OPT_CUE:
+			ret = vox_arg_uint("cue", optarg, 0, 100, &cli->cue, err);
 			break;
 		case OPT_ROT:
 			ret = vox_arg_triple("rot", optarg, cli->rot, err);
@@ -167,6 +186,10 @@ int vox_cli_parse(int argc, char **argv, struct vox_cli *cli, struct vox_err *er
 	if (cli->cluster && cli->slabs != 1)
 		return vox_err_set(err, -EINVAL,
 				   "--slabs and --cluster/--nodes: a cluster renders one slab per node");
+	if (cli->cluster && cli->method != VOX_METHOD_FORWARD)
+		return vox_err_set(err, -EINVAL,
+				   "--method %s and --cluster/--nodes: a cluster renders forward only",
+				   vox_method_name(cli->method));
 	return 0;
 }
 
@@ -235,6 +258,7 @@ int vox_cli_run(const struct vox_cli *cli, FILE *out, struct vox_err *err)
 	memset(&p, 0, sizeof(p));
 	p.mode = cli->mode;
 	p.threshold = (uint8_t)cli->threshold;
+	p.cue = (uint8_t)cli->cue;
 	p.zcut = cli->zcut;
 	p.skip_empty = cli->skip_empty;
 	p.voi = cli->have_voi ? cli->voi : vox_voi_all(vol->dx, vol->dy, vol->dz);
@@ -255,13 +279,15 @@ int vox_cli_run(const struct vox_cli *cli, FILE *out, struct vox_err *err)
 	}
 
 	for (uint32_t k = 0; k < cli->frames; k++) {
+		const double rot[3] = { cli->rot[0] + k * cli->step[0], cli->rot[1] + k * cli->step[1],
+					cli->rot[2] + k * cli->step[2] };
+
 		if (cli->interrupted && *cli->interrupted) {
 			ret = vox_err_set(err, -EINTR, "interrupted");
 			break;
 		}
-		ret = vox_view_init(&p.view, vol->dx, vol->dy, vol->dz,
-				    cli->rot[0] + k * cli->step[0], cli->rot[1] + k * cli->step[1],
-				    cli->rot[2] + k * cli->step[2], cli->size, err);
+		ret = vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, rot[0], rot[1], rot[2],
+				    cli->size, err);
 		if (ret)
 			break;
 		if (!img) {
@@ -274,7 +300,8 @@ int vox_cli_run(const struct vox_cli *cli, FILE *out, struct vox_err *err)
 			}
 		}
 		ret = cluster ? vox_ctl_render(vox_session_ctl(cluster), &p, img, err)
-			      : vox_local_render(&p, vol, cli->slabs, img, err);
+			      : vox_local_render_method(&p, cli->method, rot, vol, cli->slabs, img,
+							err);
 		if (ret)
 			break;
 		vox_image_final(img, pix);

@@ -15,11 +15,14 @@
 
 #include "common/error.h"
 #include "common/geometry.h"
+#include "local.h"
 
 struct vox_cli {
 	const char *input;       /* volume spec (volume.h) */
 	const char *output;      /* -o */
 	enum vox_mode mode;
+	enum vox_method method;  /* --method, default forward */
+	uint32_t cue;            /* --cue: depth-cueing percentage of the cue mode, default 100 */
 	double rot[3];           /* degrees about x, y, z */
 	unsigned threshold;      /* 0..255 */
 	uint32_t zcut;

@@ -22,4 +22,25 @@
 int vox_local_render(const struct vox_render_params *p, const struct vox_volume *vol,
 		     uint32_t nslabs, struct vox_image *out, struct vox_err *err);
 
+/* How the slabs are rendered: the forward projection or the reference ray caster. */
+enum vox_method {
+	VOX_METHOD_FORWARD,           /* node/render.h, the default */
+	VOX_METHOD_REFERENCE,         /* node/reference.h, nearest sampling */
+	VOX_METHOD_REFERENCE_LINEAR,  /* node/reference.h, trilinear sampling */
+	VOX_METHOD_COUNT
+};
+
+/* Name of @m ("forward", "reference", "reference-linear"), NULL if out of range. */
+const char *vox_method_name(enum vox_method m);
+/* Method for @name, or -EINVAL. */
+int vox_method_parse(const char *name);
+
+/*
+ * As vox_local_render with @method; @rot are the angles in degrees that
+ * p->view was made from (the reference casts its rays with them).
+ */
+int vox_local_render_method(const struct vox_render_params *p, enum vox_method method,
+			    const double rot[3], const struct vox_volume *vol, uint32_t nslabs,
+			    struct vox_image *out, struct vox_err *err);
+
 #endif

@@ -103,6 +103,81 @@ static void test_mip_takes_the_maximum_and_integrate_sums_counts(void **state)
 	vox_image_free(b);
 }
 
+static void test_minip_takes_the_minimum_where_both_cover(void **state)
+{
+	const int cov_a[4] = { 1, 1, 0, 0 }, cov_b[4] = { 1, 0, 1, 0 };
+	const uint8_t val_a[4] = { 3, 7, 0, 0 }, val_b[4] = { 9, 0, 5, 0 };
+	struct vox_view v = view_z(true);
+	uint8_t out[4];
+	(void)state;
+
+	struct vox_image *a = part(VOX_MODE_MINIP, 4, 6, cov_a, val_a);
+	struct vox_image *b = part(VOX_MODE_MINIP, 0, 4, cov_b, val_b);
+	assert_int_equal(vox_image_combine(b, a, &v, NULL), 0);
+	vox_image_final(b, out);
+	assert_int_equal(out[0], 3);
+	assert_int_equal(out[1], 7); /* only a covers: its value, not the empty 0 of b */
+	assert_int_equal(out[2], 5);
+	assert_int_equal(out[3], 0);
+	assert_int_equal(b->mask[3], 0);
+	vox_image_free(a);
+	vox_image_free(b);
+}
+
+static void test_mean_adds_sums_and_counts_and_divides_at_the_end(void **state)
+{
+	struct vox_view v = view_z(false);
+	struct vox_image *a = vox_image_new(2, 2, VOX_MODE_MEAN);
+	struct vox_image *b = vox_image_new(2, 2, VOX_MODE_MEAN);
+	uint8_t out[4];
+	(void)state;
+
+	assert_non_null(a);
+	assert_non_null(b);
+	assert_null(a->val);
+	vox_image_clear(a, 0, 2);
+	vox_image_clear(b, 2, 3);
+	/* pixel 0: 200 + 255 over 2 voxels in a, 100 over 1 in b: 555 / 3 = 185 */
+	a->sum[0] = 455; a->count[0] = 2; a->mask[0] = 1;
+	b->sum[0] = 100; b->count[0] = 1; b->mask[0] = 1;
+	/* pixel 1: 5 / 2 = 2.5 rounds up; pixel 2: 7 / 4 = 1.75 -> 2; pixel 3 empty */
+	a->sum[1] = 5; a->count[1] = 2; a->mask[1] = 1;
+	b->sum[2] = 7; b->count[2] = 4; b->mask[2] = 1;
+	assert_int_equal(vox_image_combine(a, b, &v, NULL), 0);
+	assert_int_equal(a->sum[0], 555);
+	assert_int_equal(a->count[0], 3);
+	assert_int_equal(a->z1, 3);
+	vox_image_final(a, out);
+	assert_int_equal(out[0], 185);
+	assert_int_equal(out[1], 3);
+	assert_int_equal(out[2], 2);
+	assert_int_equal(out[3], 0);
+	vox_image_free(a);
+	vox_image_free(b);
+}
+
+static void test_cue_composites_like_the_view(void **state)
+{
+	const int cov_a[4] = { 1, 1, 0, 0 }, cov_b[4] = { 1, 0, 1, 0 };
+	const uint8_t val_a[4] = { 0, 7, 0, 0 }, val_b[4] = { 9, 0, 5, 0 };
+	uint8_t out[4];
+	(void)state;
+
+	for (int near0 = 0; near0 < 2; near0++) {
+		struct vox_view v = view_z(near0);
+		struct vox_image *a = part(VOX_MODE_CUE, 0, 2, cov_a, val_a);
+		struct vox_image *b = part(VOX_MODE_CUE, 2, 4, cov_b, val_b);
+
+		assert_int_equal(vox_image_combine(a, b, &v, NULL), 0);
+		vox_image_final(a, out);
+		assert_int_equal(out[0], near0 ? 0 : 9);
+		assert_int_equal(out[1], 7);
+		assert_int_equal(out[2], 5);
+		vox_image_free(a);
+		vox_image_free(b);
+	}
+}
+
 static void test_combine_rejects_images_that_do_not_fit(void **state)
 {
 	const int cov[4] = { 0 };
@@ -143,6 +218,8 @@ static struct vox_image *random_part(enum vox_mode mode, uint32_t z0, uint32_t z
 	for (size_t i = 0; i < 63; i++) {
 		seed = seed * 1103515245u + 12345u;
 		img->mask[i] = (seed >> 16) % 3 != 0;
+		if (img->sum)
+			img->sum[i] = img->mask[i] ? (seed >> 4) % 100000 : 0;
 		if (img->count)
 			img->count[i] = img->mask[i] ? (seed >> 8) % 500 + 1 : 0;
 		else
@@ -178,6 +255,8 @@ static void test_combining_band_by_band_equals_combining_whole(void **state)
 				assert_memory_equal(whole->val, banded->val, 63);
 			else
 				assert_memory_equal(whole->count, banded->count, 63 * 4);
+			if (whole->sum)
+				assert_memory_equal(whole->sum, banded->sum, 63 * 4);
 			assert_int_equal(vox_image_combine_rows(banded, lo, &v, 8, 2, NULL), -EINVAL);
 			vox_image_free(whole);
 			vox_image_free(banded);
@@ -200,6 +279,13 @@ static void test_image_new_fails_cleanly(void **state)
 		assert_null(img);
 		assert_int_equal(errno, ENOMEM);
 	}
+	for (unsigned long n = 1; n <= 4; n++) {
+		vox_alloc_fail_after(n);
+		struct vox_image *img = vox_image_new(4, 4, VOX_MODE_MEAN);
+		vox_alloc_fail_after(0);
+		assert_null(img);
+		assert_int_equal(errno, ENOMEM);
+	}
 	vox_image_free(NULL);
 }
 
@@ -208,6 +294,9 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_nearer_slab_wins_where_it_covers),
 		cmocka_unit_test(test_mip_takes_the_maximum_and_integrate_sums_counts),
+		cmocka_unit_test(test_minip_takes_the_minimum_where_both_cover),
+		cmocka_unit_test(test_mean_adds_sums_and_counts_and_divides_at_the_end),
+		cmocka_unit_test(test_cue_composites_like_the_view),
 		cmocka_unit_test(test_combine_rejects_images_that_do_not_fit),
 		cmocka_unit_test(test_combining_band_by_band_equals_combining_whole),
 		cmocka_unit_test(test_image_new_fails_cleanly),

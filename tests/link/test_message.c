@@ -58,6 +58,7 @@ static void sample(uint16_t type, struct vox_msg *m)
 		p->voi = (struct vox_voi){ 1, 100, 2, 90, 3, 39 };
 		p->zcut = 11;
 		p->threshold = 200;
+		p->cue = 70;
 		p->skip_empty = true;
 		break;
 	}
@@ -253,6 +254,7 @@ static void test_message_render_carries_the_exact_integer_view(void **state)
 	assert_int_equal(back.threshold, p->threshold);
 	assert_int_equal(back.zcut, p->zcut);
 	assert_true(back.skip_empty);
+	assert_int_equal(back.cue, p->cue);
 	assert_memory_equal(&back.voi, &p->voi, sizeof(p->voi));
 	assert_memory_equal(&back.view, &p->view, sizeof(p->view));
 	/* a mode the node does not know is refused, not guessed */
@@ -270,7 +272,9 @@ static struct vox_image *random_image(enum vox_mode mode, uint32_t w, uint32_t h
 		img->mask[i] = rand_r(&seed) % 3 == 0;
 		if (img->count)
 			img->count[i] = img->mask[i] ? (uint32_t)rand_r(&seed) : 0;
-		else
+		if (img->sum)
+			img->sum[i] = img->mask[i] ? (uint32_t)rand_r(&seed) : 0;
+		if (img->val)
 			img->val[i] = img->mask[i] ? (uint8_t)rand_r(&seed) : 0;
 	}
 	return img;
@@ -278,7 +282,7 @@ static struct vox_image *random_image(enum vox_mode mode, uint32_t w, uint32_t h
 
 static void test_message_image_bands_rebuild_the_partial_image(void **state)
 {
-	static uint8_t buf[40 * 33 * 5 + 64];
+	static uint8_t buf[40 * 33 * 9 + 128];
 	(void)state;
 
 	for (int mode = 0; mode < VOX_MODE_COUNT; mode++) {
@@ -302,7 +306,9 @@ static void test_message_image_bands_rebuild_the_partial_image(void **state)
 		assert_memory_equal(b->mask, a->mask, 40 * 33);
 		if (a->count)
 			assert_memory_equal(b->count, a->count, 40 * 33 * 4);
-		else
+		if (a->sum)
+			assert_memory_equal(b->sum, a->sum, 40 * 33 * 4);
+		if (a->val)
 			assert_memory_equal(b->val, a->val, 40 * 33);
 		vox_image_free(a);
 		vox_image_free(b);
@@ -318,7 +324,7 @@ static void test_message_image_planes_leave_room_for_mean_mode(void **state)
 	uint8_t mask[16];
 	(void)state;
 
-	/* a future mean mode: mask, 32-bit sums, 32-bit counts */
+	/* mean mode's planes: mask, 32-bit sums, 32-bit counts */
 	for (int i = 0; i < 16; i++) {
 		sums[i] = (uint32_t)i * 1000;
 		counts[i] = (uint32_t)i;

@@ -228,26 +228,34 @@ struct agreement {
 };
 
 /*
- * measured (dB)                  view  shade integ layer mip   depth: mean |d|, within 1
- * head 43^3 (30,45,60) nearest   17.19 23.86 45.82 38.19 18.00        0.623    0.949
- * pollen 43x43x32 (15,30,0) near 15.85 21.79 47.00 39.26 16.80        0.612    0.949
- * ic 43x43x32 (100,200,300) near 18.58 20.82 46.60 38.57 18.64        0.984    0.906
- * head 43^3 (30,0,0) linear      16.31 22.87 43.67 37.94 21.85        1.030    0.846
- * Depth limits: the measured mean plus ~0.15 pixel, the share less ~0.02.
+ * measured (dB)              view  shade integ layer mip   minip mean  cue
+ * head 43^3 (30,45,60) near  17.19 23.86 45.82 38.19 18.00 17.95 18.35 22.12
+ * pollen 43x43x32 (15,30,0)  15.85 21.79 47.00 39.26 16.80 16.34 17.16 20.97
+ * ic 43x43x32 (100,200,300)  18.58 20.82 46.60 38.57 18.64 18.69 18.75 23.32
+ * head 43^3 (30,0,0) linear  16.31 22.87 43.67 37.94 21.85 10.01 17.55 20.90
+ * depth maps (mean |d|, share within 1): head 0.623 0.949, pollen 0.612
+ * 0.949, ic 0.984 0.906, head linear 1.030 0.846; the limits are the
+ * measured mean plus ~0.15 pixel and the share less ~0.02.  Trilinear
+ * minip is low by nature: it finds the interpolation ramp into every
+ * structure (docs/geometry.md), so it is only held to what it was.
  */
 static const struct agreement agreements[] = {
 	{ "head", 3, 3, 40, { 30, 45, 60 }, NEAREST,
 	  { [VOX_MODE_VIEW] = 16.0, [VOX_MODE_SHADE] = 22.5, [VOX_MODE_INTEGRATE] = 44.5,
-	    [VOX_MODE_LAYER] = 37.0, [VOX_MODE_MIP] = 17.0 }, 0.75, 0.93 },
+	    [VOX_MODE_LAYER] = 37.0, [VOX_MODE_MIP] = 17.0, [VOX_MODE_MINIP] = 16.5,
+	    [VOX_MODE_MEAN] = 17.0, [VOX_MODE_CUE] = 21.0 }, 0.75, 0.93 },
 	{ "pollen", 6, 1, 20, { 15, 30, 0 }, NEAREST,
 	  { [VOX_MODE_VIEW] = 14.5, [VOX_MODE_SHADE] = 20.5, [VOX_MODE_INTEGRATE] = 46.0,
-	    [VOX_MODE_LAYER] = 38.0, [VOX_MODE_MIP] = 15.5 }, 0.75, 0.93 },
+	    [VOX_MODE_LAYER] = 38.0, [VOX_MODE_MIP] = 15.5, [VOX_MODE_MINIP] = 15.0,
+	    [VOX_MODE_MEAN] = 16.0, [VOX_MODE_CUE] = 19.5 }, 0.75, 0.93 },
 	{ "ic", 6, 1, 20, { 100, 200, 300 }, NEAREST,
 	  { [VOX_MODE_VIEW] = 17.5, [VOX_MODE_SHADE] = 19.5, [VOX_MODE_INTEGRATE] = 45.5,
-	    [VOX_MODE_LAYER] = 37.5, [VOX_MODE_MIP] = 17.5 }, 1.15, 0.89 },
+	    [VOX_MODE_LAYER] = 37.5, [VOX_MODE_MIP] = 17.5, [VOX_MODE_MINIP] = 17.5,
+	    [VOX_MODE_MEAN] = 17.5, [VOX_MODE_CUE] = 22.0 }, 1.15, 0.89 },
 	{ "head", 3, 3, 40, { 30, 0, 0 }, LINEAR,
 	  { [VOX_MODE_VIEW] = 15.0, [VOX_MODE_SHADE] = 21.5, [VOX_MODE_INTEGRATE] = 42.5,
-	    [VOX_MODE_LAYER] = 36.5, [VOX_MODE_MIP] = 20.5 }, 1.2, 0.83 },
+	    [VOX_MODE_LAYER] = 36.5, [VOX_MODE_MIP] = 20.5, [VOX_MODE_MINIP] = 9.0,
+	    [VOX_MODE_MEAN] = 16.5, [VOX_MODE_CUE] = 19.5 }, 1.2, 0.83 },
 };
 
 static void test_forward_agrees_with_the_reference_at_oblique_angles(void **state)
@@ -307,7 +315,7 @@ static void test_reference_slab_with_its_halo_renders_as_the_whole_volume(void *
 	for (int sampling = NEAREST; sampling <= LINEAR; sampling++) {
 		uint32_t halo = sampling == LINEAR ? 2 : 1, zbase = 9 - halo;
 		struct vox_volume *part = scene_volume(19, 15, 7 + 2 * halo);
-		struct vox_render_params p = { .mode = VOX_MODE_VIEW };
+		struct vox_render_params p = { .cue = 100 };
 
 		memcpy(part->dst, vox_volume_dst_at(whole, 0, 0, zbase), (size_t)19 * 15 * part->dz);
 		vox_volume_dst_changed(part);

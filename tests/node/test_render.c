@@ -227,6 +227,53 @@ static void test_shade_and_layer_values_and_coverage_of_zero(void **state)
 	vox_volume_free(v);
 }
 
+static void test_minip_mean_and_cue_values_by_hand(void **state)
+{
+	struct vox_volume *v = tiny();
+	(void)state;
+
+	/* pixel (4,4): 10 at depth 3 and 50 at depth 5; pixel (6,3): 200 at depth 6 */
+	for (uint32_t n = 1; n <= 4; n++) {
+		assert_int_equal(tiny_px(v, (struct scene){ .mode = VOX_MODE_MINIP }, n, 4, 4), 10);
+		assert_int_equal(tiny_px(v, (struct scene){ .mode = VOX_MODE_MINIP, .threshold = 10 },
+					 n, 4, 4), 50);
+		assert_int_equal(tiny_px(v, (struct scene){ .mode = VOX_MODE_MINIP }, n, 6, 3), 200);
+		assert_int_equal(tiny_px(v, (struct scene){ .mode = VOX_MODE_MEAN }, n, 4, 4), 30);
+		assert_int_equal(tiny_px(v, (struct scene){ .mode = VOX_MODE_MEAN, .threshold = 10 },
+					 n, 4, 4), 50);
+		assert_int_equal(tiny_px(v, (struct scene){ .mode = VOX_MODE_MEAN }, n, 6, 3), 200);
+		/*
+		 * cue 100 %: weight(d) = floor(65536 (900 - 100 d) / 900): d 3 -> 43690,
+		 * 10 * 43690 >> 16 = 6; d 6 -> 21845, 200 * 21845 >> 16 = 66.
+		 * cue 50 %: d 3 -> 54613: 8; d 6 -> 43690: 133.
+		 */
+		assert_int_equal(tiny_px(v, (struct scene){ .mode = VOX_MODE_CUE, .cue = 100 }, n, 4, 4),
+				 6);
+		assert_int_equal(tiny_px(v, (struct scene){ .mode = VOX_MODE_CUE, .cue = 100 }, n, 6, 3),
+				 66);
+		assert_int_equal(tiny_px(v, (struct scene){ .mode = VOX_MODE_CUE, .cue = 50 }, n, 4, 4),
+				 8);
+		assert_int_equal(tiny_px(v, (struct scene){ .mode = VOX_MODE_CUE, .cue = 50 }, n, 6, 3),
+				 133);
+		/* the z-cut hides the 10 in front: the 50 behind shows, cued at depth 5 */
+		assert_int_equal(tiny_px(v, (struct scene){ .mode = VOX_MODE_CUE, .cue = 100, .zcut = 4 },
+					 n, 4, 4), 50 * vox_cue_weight(5, 10, 100) >> 16);
+	}
+	vox_volume_free(v);
+}
+
+static void test_depth_cue_weights_span_the_id_cube(void **state)
+{
+	(void)state;
+	assert_int_equal(vox_cue_weight(0, 224, 100), 65536);
+	assert_int_equal(vox_cue_weight(223, 224, 100), 0);
+	assert_int_equal(vox_cue_weight(223, 224, 40), 65536 * 60 / 100);
+	assert_int_equal(vox_cue_weight(100, 224, 0), 65536);
+	assert_int_equal(vox_cue_value(255, 65536), 255);
+	assert_int_equal(vox_cue_value(255, 0), 0);
+	assert_int_equal(vox_cue_value(200, vox_cue_weight(111, 224, 100)), 100); /* 0.5022 */
+}
+
 static void test_layer_values_scale_when_deeper_than_256(void **state)
 {
 	(void)state;
@@ -450,6 +497,8 @@ static void test_node_slab_renders_the_same_as_the_whole_volume(void **state)
 			assert_memory_equal(a->val, b->val, (size_t)a->w * a->h);
 		else
 			assert_memory_equal(a->count, b->count, (size_t)a->w * a->h * 4);
+		if (a->sum)
+			assert_memory_equal(a->sum, b->sum, (size_t)a->w * a->h * 4);
 		vox_image_free(a);
 		vox_image_free(b);
 	}
@@ -491,6 +540,8 @@ int main(void)
 		cmocka_unit_test(test_zcut_skips_voxels_nearer_than_the_cut),
 		cmocka_unit_test(test_voi_limits_the_rendered_voxels),
 		cmocka_unit_test(test_shade_and_layer_values_and_coverage_of_zero),
+		cmocka_unit_test(test_minip_mean_and_cue_values_by_hand),
+		cmocka_unit_test(test_depth_cue_weights_span_the_id_cube),
 		cmocka_unit_test(test_layer_values_scale_when_deeper_than_256),
 		cmocka_unit_test(test_clipping_keeps_the_centre_of_a_smaller_image),
 		cmocka_unit_test(test_clipped_render_is_an_exact_crop_of_the_full_one),

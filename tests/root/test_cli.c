@@ -79,6 +79,18 @@ static void test_cli_parses_every_option(void **state)
 	assert_int_equal(cli.slabs, 1);
 	assert_int_equal(cli.frames, 1);
 	assert_true(cli.skip_empty);
+	assert_int_equal(cli.method, VOX_METHOD_FORWARD);
+	assert_int_equal(cli.cue, 100);
+	assert_int_equal(parse(&cli, &err, "in -o o --mode cue --cue 40 --method reference-linear"), 0);
+	assert_int_equal(cli.mode, VOX_MODE_CUE);
+	assert_int_equal(cli.cue, 40);
+	assert_int_equal(cli.method, VOX_METHOD_REFERENCE_LINEAR);
+	assert_int_equal(parse(&cli, &err, "in -o o --mode minip --method reference"), 0);
+	assert_int_equal(cli.mode, VOX_MODE_MINIP);
+	assert_int_equal(cli.method, VOX_METHOD_REFERENCE);
+	assert_int_equal(parse(&cli, &err, "in -o o --mode mean --method forward --cue 0"), 0);
+	assert_int_equal(cli.mode, VOX_MODE_MEAN);
+	assert_int_equal(cli.cue, 0);
 	assert_int_equal(parse(&cli, &err,
 			       "--mode mip --rot 10,-20.5,30 --threshold 40 --zcut 7 "
 			       "--voi 1:5,2:6,0:3 --slabs 4 --size 99 --lut 2 --raw --frames 3 "
@@ -108,6 +120,10 @@ static void test_cli_names_the_bad_option(void **state)
 {
 	static const struct { const char *line, *needle; } bad[] = {
 		{ "in -o o --mode foo", "--mode" },
+		{ "in -o o --method splat", "--method" },
+		{ "in -o o --cue 101", "--cue" },
+		{ "in -o o --cue x", "--cue" },
+		{ "in -o o --method reference --nodes 2", "--method reference" },
 		{ "in -o o --rot 1,2", "--rot" },
 		{ "in -o o --rot 1,2,x", "--rot" },
 		{ "in -o o --threshold 256", "--threshold" },
@@ -236,6 +252,44 @@ static void test_cli_run_writes_a_turntable_series(void **state)
 	assert_memory_equal(got, want, len);
 	free(got);
 	free(want);
+	vox_volume_free(v);
+}
+
+/*
+ * --method reference at a quarter turn gives the forward pixels
+ * (reference.h), in every mode; --cue reaches the render.
+ */
+static void test_cli_run_renders_with_the_chosen_method(void **state)
+{
+	char out[128], line[512];
+	struct vox_cli cli;
+	struct vox_err err = { 0 };
+	struct vox_volume *v = NULL;
+	uint32_t w, h;
+	size_t len;
+	(void)state;
+
+	assert_int_equal(vox_volume_load("phantom:marker", &v, &err), 0);
+	snprintf(out, sizeof(out), "%s/ref.raw", tmpdir);
+	for (int m = 0; m < VOX_MODE_COUNT; m++) {
+		uint8_t *want = scene_render(v, &(struct scene){ .mode = (enum vox_mode)m,
+								 .rot = { 0, 90, 0 }, .cue = 30 },
+					     1, &w, &h);
+		snprintf(line, sizeof(line), "phantom:marker -o %s --mode %s --rot 0,90,0 --cue 30 "
+			 "--method reference --slabs 3 --raw", out, vox_mode_name((enum vox_mode)m));
+		assert_int_equal(parse(&cli, &err, line), 0);
+		assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+		uint8_t *got = fx_read_file(out, &len);
+		assert_int_equal(len, (size_t)w * h);
+		assert_memory_equal(got, want, len);
+		free(got);
+		free(want);
+	}
+	/* the linear reference runs too (its pixels are tested in tests/node/test_reference.c) */
+	snprintf(line, sizeof(line), "phantom:marker -o %s --rot 10,20,30 --method reference-linear --raw",
+		 out);
+	assert_int_equal(parse(&cli, &err, line), 0);
+	assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
 	vox_volume_free(v);
 }
 
@@ -461,6 +515,7 @@ int main(void)
 		cmocka_unit_test(test_cli_frame_names_number_a_series),
 		cmocka_unit_test(test_cli_run_writes_the_rendered_pixels),
 		cmocka_unit_test(test_cli_run_writes_a_turntable_series),
+		cmocka_unit_test(test_cli_run_renders_with_the_chosen_method),
 		cmocka_unit_test(test_cli_run_reports_bad_input_by_name),
 		cmocka_unit_test(test_cli_parses_cluster_and_nodes),
 		cmocka_unit_test(test_cli_run_on_a_cluster_writes_the_single_process_pixels),

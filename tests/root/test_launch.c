@@ -73,7 +73,7 @@ static void check_render(struct cluster *cl, const struct vox_volume *v, const s
 			 const char *spec)
 {
 	struct vox_render_params p = { .mode = s->mode, .threshold = s->threshold, .zcut = s->zcut,
-				       .skip_empty = true };
+				       .cue = s->cue ? s->cue : 100, .skip_empty = true };
 	struct vox_err err = { 0 };
 	struct vox_image *img;
 	uint32_t w, h;
@@ -103,11 +103,11 @@ static void check_cluster(const char *spec, const struct vox_volume *v, bool all
 	cluster_up(&cl, spec, v);
 	for (size_t a = 0; a < sizeof(rot) / sizeof(rot[0]); a++)
 		for (int m = 0; m < VOX_MODE_COUNT; m++) {
-			if (!all_modes && (m + (int)a) % 2)
+			if ((!all_modes && (m + (int)a) % 2))
 				continue;
 			struct scene s = { .mode = (enum vox_mode)m,
 					   .rot = { rot[a][0], rot[a][1], rot[a][2] },
-					   .threshold = (uint8_t)(a * 30) };
+					   .threshold = (uint8_t)(a * 30), .cue = (uint8_t)(40 + 20 * a) };
 			check_render(&cl, v, &s, spec);
 		}
 	cluster_down(&cl, spec);

@@ -110,7 +110,7 @@ static int render(struct procs *p, const struct vox_volume *v, const struct scen
 		  uint8_t **pix, uint32_t *w, uint32_t *h, struct vox_err *err)
 {
 	struct vox_render_params rp = { .mode = s->mode, .threshold = s->threshold,
-					.skip_empty = true };
+					.cue = s->cue ? s->cue : 100, .skip_empty = true };
 	struct vox_image *img;
 	int rc;
 

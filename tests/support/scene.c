@@ -60,6 +60,7 @@ uint8_t *scene_render(const struct vox_volume *v, const struct scene *s, uint32_
 	p.mode = s->mode;
 	p.threshold = s->threshold;
 	p.zcut = s->zcut;
+	p.cue = s->cue ? s->cue : 100;
 	p.skip_empty = !s->no_skip;
 	p.voi = s->have_voi ? s->voi : vox_voi_all(v->dx, v->dy, v->dz);
 	ret = vox_view_init(&p.view, v->dx, v->dy, v->dz, s->rot[0], s->rot[1], s->rot[2],
@@ -108,6 +109,7 @@ uint8_t *scene_render_ref(const struct vox_volume *v, const struct scene *s, int
 	p.mode = s->mode;
 	p.threshold = s->threshold;
 	p.zcut = s->zcut;
+	p.cue = s->cue ? s->cue : 100;
 	p.voi = s->have_voi ? s->voi : vox_voi_all(v->dx, v->dy, v->dz);
 	if (vox_view_init(&p.view, v->dx, v->dy, v->dz, s->rot[0], s->rot[1], s->rot[2],
 			  s->size, &err))

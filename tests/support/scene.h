@@ -20,6 +20,7 @@ struct scene {
 	struct vox_voi voi;
 	uint32_t size;        /* 0 = ID */
 	bool no_skip;         /* true: empty-space skip off */
+	uint8_t cue;          /* cue mode's percentage 1..100; 0 = 100, the CLI's default */
 };
 
 /* A zeroed volume (test fails if it cannot be made); free with vox_volume_free. */
