@@ -22,7 +22,7 @@ done
 "$vr" phantom:pollen -o "$out/pollen-mip.png" --mode mip --rot 70,0,0 --lut 2
 "$vr" phantom:head -o "$out/turn.png" --frames 12 --step 0,30,0 --rot 10,0,0 --threshold 40 --slabs 4
 # the same renders on local clusters: 2 boards x 4 cores over TCP (one voxnode process
-# per board, ports chosen by the kernel), and 4 boards over UART pty pairs, as a tree
+# per board, ports chosen by the kernel) as a tree, and 4 boards x 2 cores over UART pty pairs
 "$vr" phantom:head -o "$out/head-cluster.png" --rot 20,30,0 --threshold 40 --cluster 2x4,tcp,tree
 "$vr" phantom:ct512 -o "$out/ct512-cluster.png" --mode mip --rot 90,0,30 --threshold 40 --cluster 4x2,uart
 "$vr" phantom:head -o "$out/head-local.png" --rot 20,30,0 --threshold 40
