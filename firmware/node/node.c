@@ -18,8 +18,14 @@
  * no merger ever holds more than that many bands of a child, and a deeper
  * pipeline adds one band of latency per level, not one image.
  *
- * Messages and slice data pass upstream untouched whenever they reach the
- * head of a FIFO.  A child whose link fails, or that stays silent longer
+ * Messages and slice data pass on untouched whenever they reach the head
+ * of a FIFO: upstream, or, for a halo slice addressed to a node (pe.filter,
+ * docs/filters.md), towards that node by id: to our own subprocessor's
+ * halo inbox, down the child whose subtree holds it, or up.  A halo can
+ * sit at the head of any FIFO while the merger waits for another, so every
+ * wait of the merger keeps passing items on from all sources (merge_peek);
+ * without that, two neighbours' filters could wait on each other's halo.
+ * A child whose link fails, or that stays silent longer
  * than child_timeout_ms while a result is awaited, is lost: the merger
  * tells the root which node and slices, answers the current and every
  * later job with a failed merge.done, and carries on with the rest.
@@ -37,6 +43,7 @@
 #include "common/alloc.h"
 #include "common/image.h"
 #include "common/volume.h"
+#include "filter_wire.h"
 #include "histogram.h"
 #include "link/frame.h"
 #include "mailbox.h"
@@ -45,6 +52,7 @@
 #define NODE_WORK_QUEUED      64     /* work items queued for the subprocessor */
 #define NODE_POLL_MS          200    /* how often blocked loops look at the stop flag */
 #define MERGE_IDLE_MS         20     /* an idle merger's look at pass-through items */
+#define HALO_QUEUED           8      /* halo slices a subprocessor holds before it takes them */
 
 /* Mailbox sources of the merger. */
 enum { SRC_JOBS = 0, SRC_OWN = 1, SRC_CHILD0 = 2 };
@@ -60,7 +68,7 @@ enum item_kind {
 
 struct item {
 	enum item_kind kind;
-	uint16_t type, src;          /* ITEM_MSG */
+	uint16_t type, src, dst;     /* ITEM_MSG */
 	uint32_t request;
 	int status;
 	uint8_t *payload;
@@ -79,7 +87,7 @@ struct job {
 };
 
 enum work_kind { WORK_SETUP, WORK_LOAD, WORK_SEND, WORK_RELOAD, WORK_RESULT, WORK_RENDER,
-		 WORK_HIST, WORK_UNSUPPORTED, WORK_QUIT };
+		 WORK_HIST, WORK_FILTER, WORK_GREY, WORK_QUIT };
 
 struct work {
 	enum work_kind kind;
@@ -88,7 +96,9 @@ struct work {
 	struct vox_render_params p;
 	struct vox_voi voi;
 	uint8_t threshold;
-	uint16_t type;                /* WORK_UNSUPPORTED: the command */
+	uint16_t below, above;        /* setup: the nodes holding slices z0-1 and z1 (0: none) */
+	struct vox_msg_filter filter; /* WORK_FILTER (request as above) */
+	uint8_t table[256];           /* WORK_GREY */
 	uint8_t *data;                /* WORK_LOAD: dx*dy bytes, owned */
 };
 
@@ -96,6 +106,7 @@ struct child {
 	struct vox_link *link;
 	uint16_t id;                  /* from its hello */
 	uint32_t lo, hi;              /* slices its subtree holds (after setup) */
+	bool holds[VOX_NODES_MAX + 1];/* node ids in its subtree, for routing (after setup) */
 	int timeout_ms;               /* silent this long while awaited: lost */
 	bool lost;
 	pthread_t reader;
@@ -116,10 +127,12 @@ struct vox_node {
 	bool have_setup;
 	struct vox_volume *slab;      /* subprocessor only, as are the next three */
 	uint32_t sub_z0, sub_dz;      /* the slab's first global slice, the volume's depth */
+	uint16_t sub_below, sub_above;/* the halo neighbours' node ids, 0 at the volume's ends */
 	bool spans_stale;
 
 	struct vox_mailbox *work;     /* distributor -> subprocessor, source 0 */
 	struct vox_mailbox *merge;    /* jobs, own results, child items -> merger */
+	struct vox_mailbox *halo;     /* halo slices addressed to us -> subprocessor */
 
 	pthread_t distributor, subprocessor, merger;
 	bool started[3];
@@ -240,13 +253,67 @@ static void node_send_done(struct vox_node *n, uint32_t request, int status, uin
 	node_send(n, &m);
 }
 
-/* Pass an encoded message upstream as it came, keeping its originator. */
+/* Where an object for node @dst goes. */
+enum { ROUTE_UP = -1, ROUTE_HERE = -2 };
+
+/*
+ * The child whose subtree holds node @dst, ROUTE_HERE for us, or ROUTE_UP
+ * (the root, broadcasts and nodes outside our subtree).  The subtree sets
+ * are written by the distributor at setup, before any command that routes.
+ */
+static int node_route(const struct vox_node *n, uint16_t dst)
+{
+	if (dst == n->id)
+		return ROUTE_HERE;
+	if (dst == VOX_NODE_ROOT || dst == VOX_NODE_BROADCAST || dst > VOX_NODES_MAX)
+		return ROUTE_UP;
+	for (unsigned k = 0; k < n->nchild; k++)
+		if (n->child[k].holds[dst] && !n->child[k].lost)
+			return (int)k;
+	return ROUTE_UP;
+}
+
+/* Hand a halo slice addressed to us to the subprocessor (a copy of @payload). */
+static void node_deliver(struct vox_node *n, uint16_t type, uint16_t src, const uint8_t *payload,
+			 size_t len)
+{
+	struct item *it = vox_calloc(1, sizeof(*it));
+
+	if (!it)
+		return;
+	it->kind = ITEM_MSG;
+	it->type = type;
+	it->src = src;
+	it->dst = n->id;
+	it->len = len;
+	it->payload = vox_malloc(len ? len : 1);
+	if (it->payload)
+		memcpy(it->payload, payload, len);
+	if (!it->payload || vox_mailbox_put(n->halo, 0, it) < 0)
+		item_free(it);
+}
+
+/*
+ * Pass an encoded message on as it came, keeping its originator: towards
+ * its dst when that is a node (halo slices), else upstream.
+ */
 static void node_forward(struct vox_node *n, const struct item *it)
 {
-	struct vox_link_msg out = { .type = it->type, .src = it->src, .dst = VOX_NODE_ROOT,
+	struct vox_link_msg out = { .type = it->type, .src = it->src, .dst = it->dst,
 				    .payload = it->payload, .len = it->len };
+	int k = node_route(n, it->dst);
 
-	vox_link_send(n->up, &out, -1);
+	if (k == ROUTE_HERE) {
+		node_deliver(n, it->type, it->src, it->payload, it->len);
+		return;
+	}
+	if (k == ROUTE_UP) {
+		if (out.dst == VOX_NODE_BROADCAST)
+			out.dst = VOX_NODE_ROOT;
+		vox_link_send(n->up, &out, -1);
+		return;
+	}
+	vox_link_send(n->child[k].link, &out, -1);
 }
 
 /* ---- the subprocessor -------------------------------------------------- */
@@ -255,6 +322,27 @@ static void sub_post(struct vox_node *n, struct item *it)
 {
 	if (!it || vox_mailbox_put(n->merge, SRC_OWN, it) < 0)
 		item_free(it);
+}
+
+/* Encode @m from us to @dst and queue it for the merger to pass on. */
+static int sub_post_to(struct vox_node *n, const struct vox_msg *m, uint32_t request,
+		       uint16_t dst)
+{
+	struct item *it = item_new(ITEM_MSG, request);
+
+	if (!it)
+		return -ENOMEM;
+	it->type = m->type;
+	it->src = n->id;
+	it->dst = dst;
+	it->len = vox_msg_size(m);
+	it->payload = vox_malloc(it->len ? it->len : 1);
+	if (!it->payload || vox_msg_encode(m, it->payload, it->len) < 0) {
+		item_free(it);
+		return -ENOMEM;
+	}
+	sub_post(n, it);
+	return 0;
 }
 
 /* Encode @m from us and queue it for the merger to pass upstream. */
@@ -291,6 +379,8 @@ static int sub_setup(struct vox_node *n, const struct work *w)
 		return w->z1 > w->z0 ? -errno : -EINVAL;
 	n->sub_z0 = w->z0;
 	n->sub_dz = w->dz;
+	n->sub_below = w->below;
+	n->sub_above = w->above;
 	n->spans_stale = false;
 	return 0;
 }
@@ -383,6 +473,140 @@ static void sub_histogram(struct vox_node *n, const struct work *w)
 	sub_post(n, it);
 }
 
+/* Send global slice @z of our source set to node @dst as a halo slice. */
+static void sub_send_halo(struct vox_node *n, uint32_t request, uint32_t z, uint16_t dst)
+{
+	struct vox_msg m = { .type = VOX_MSG_DATA_SLICE };
+	struct vox_volume *v = n->slab;
+	size_t sz = (size_t)v->dx * v->dy;
+
+	m.u.slice = (struct vox_msg_slice){ request, z, v->dx, v->dy,
+					    v->src + (size_t)(z - n->sub_z0) * sz };
+	if (sub_post_to(n, &m, request, dst) == 0)
+		n->st.halo_bytes_sent += sz;
+}
+
+/*
+ * Take the halo slices of @request from the inbox into @buf, which holds
+ * global slices [lo, hi): slice lo if @below, slice hi-1 if @above.
+ * Halos of older requests are dropped.  Returns 0 or -ETIMEDOUT (@missing
+ * says which slice is missing).
+ */
+static int sub_take_halos(struct vox_node *n, uint32_t request, uint8_t *buf, uint32_t lo,
+			  uint32_t hi, bool below, bool above, uint32_t *missing)
+{
+	struct vox_volume *v = n->slab;
+	size_t sz = (size_t)v->dx * v->dy;
+	struct timespec t0, t;
+
+	clock_gettime(CLOCK_MONOTONIC, &t0);
+	while (below || above) {
+		struct item *it;
+		struct vox_msg m;
+		long ms;
+
+		clock_gettime(CLOCK_MONOTONIC, &t);
+		ms = (t.tv_sec - t0.tv_sec) * 1000 + (t.tv_nsec - t0.tv_nsec) / 1000000;
+		if (ms >= n->child_timeout_ms ||
+		    vox_mailbox_peek(n->halo, 0, n->child_timeout_ms - (int)ms, (void **)&it) < 0) {
+			*missing = below ? lo : hi - 1;
+			return -ETIMEDOUT;
+		}
+		if (vox_msg_parse(it->type, it->payload, it->len, &m, NULL) == 0 &&
+		    m.type == VOX_MSG_DATA_SLICE && m.u.slice.request == request &&
+		    m.u.slice.dx == v->dx && m.u.slice.dy == v->dy) {
+			if (below && m.u.slice.z == lo) {
+				memcpy(buf, m.u.slice.data, sz);
+				below = false;
+			} else if (above && m.u.slice.z == hi - 1) {
+				memcpy(buf + (size_t)(hi - 1 - lo) * sz, m.u.slice.data, sz);
+				above = false;
+			}
+		}
+		vox_mailbox_pop(n->halo, 0);
+		item_free(it);
+	}
+	return 0;
+}
+
+/*
+ * pe.filter: send our edge slices to the neighbours, lay out [halo below,
+ * own source, halo above] and filter our slab into the destination set.
+ */
+static int sub_filter(struct vox_node *n, const struct work *w)
+{
+	const struct vox_msg_filter *f = &w->filter;
+	struct vox_filter_wire fw = { f->op, (f->flags & VOX_FILTER_ADD) != 0, f->kx, f->ky, f->kz,
+				      f->nweights, f->weights, f->divisor, f->bias };
+	struct vox_volume *v = n->slab;
+	struct vox_err err = { 0 };
+	char text[VOX_ERR_LEN + 32];
+	uint32_t lo, hi, z1, missing = 0;
+	bool below, above;
+	size_t sz;
+	uint8_t *buf;
+	int ret;
+
+	if (!v) {
+		sub_message(n, "filter: no setup yet");
+		return -EINVAL;
+	}
+	z1 = n->sub_z0 + v->dz;
+	below = n->sub_z0 > 0;
+	above = z1 < n->sub_dz;
+	if (below && n->sub_below)
+		sub_send_halo(n, w->request, n->sub_z0, n->sub_below);
+	if (above && n->sub_above)
+		sub_send_halo(n, w->request, z1 - 1, n->sub_above);
+	lo = n->sub_z0 - (below ? VOX_FILTER_WIRE_HALO : 0);
+	hi = z1 + (above ? VOX_FILTER_WIRE_HALO : 0);
+	sz = (size_t)v->dx * v->dy;
+	buf = vox_malloc((hi - lo) * sz);
+	if (!buf) {
+		sub_message(n, "filter: out of memory");
+		return -ENOMEM;
+	}
+	memcpy(buf + (n->sub_z0 - lo) * sz, v->src, v->dz * sz);
+	ret = sub_take_halos(n, w->request, buf, lo, hi, below, above, &missing);
+	if (ret)
+		vox_err_set(&err, ret, "no halo slice %u from its node within %d ms", missing,
+			    n->child_timeout_ms);
+	else
+		ret = vox_filter_wire_slab(&fw, v->dx, v->dy, n->sub_dz, buf, lo, hi, n->sub_z0, z1,
+					   &w->voi, v->dst, &err);
+	vox_free(buf);
+	vox_volume_dst_changed(v);
+	n->spans_stale = false;
+	if (ret) {
+		snprintf(text, sizeof(text), "filter: %s", err.msg);
+		sub_message(n, text);
+	}
+	return ret;
+}
+
+/* pe.grey.transform: per voxel, so no halo. */
+static int sub_grey(struct vox_node *n, const struct work *w)
+{
+	struct vox_volume *v = n->slab;
+	struct vox_err err = { 0 };
+	char text[VOX_ERR_LEN + 32];
+	int ret;
+
+	if (!v) {
+		sub_message(n, "grey transform: no setup yet");
+		return -EINVAL;
+	}
+	ret = vox_histogram_transform_slab(v->src, v->dst, v->dx, v->dy, n->sub_dz, n->sub_z0,
+					   n->sub_z0 + v->dz, &w->voi, w->table, &err);
+	vox_volume_dst_changed(v);
+	n->spans_stale = false;
+	if (ret) {
+		snprintf(text, sizeof(text), "grey transform: %s", err.msg);
+		sub_message(n, text);
+	}
+	return ret;
+}
+
 static void *subprocessor_main(void *arg)
 {
 	struct vox_node *n = arg;
@@ -423,14 +647,12 @@ static void *subprocessor_main(void *arg)
 		case WORK_HIST:
 			sub_histogram(n, w);
 			break;
-		case WORK_UNSUPPORTED: {
-			char text[96];
-			snprintf(text, sizeof(text), "%s: not supported by this node yet",
-				 vox_msg_name(w->type));
-			sub_message(n, text);
-			status = -EOPNOTSUPP;
+		case WORK_FILTER:
+			status = sub_filter(n, w);
 			break;
-		}
+		case WORK_GREY:
+			status = sub_grey(n, w);
+			break;
 		case WORK_QUIT:
 			work_free(w);
 			node_thread_done(n, 1);
@@ -438,7 +660,7 @@ static void *subprocessor_main(void *arg)
 			return NULL;
 		}
 		if (w->kind == WORK_SETUP || w->kind == WORK_RELOAD || w->kind == WORK_RESULT ||
-		    w->kind == WORK_UNSUPPORTED) {
+		    w->kind == WORK_FILTER || w->kind == WORK_GREY) {
 			done = item_new(ITEM_DONE, w->request);
 			if (done)
 				done->status = status;
@@ -528,11 +750,25 @@ static unsigned setup_depth_below(const struct vox_msg_setup *s, int i, uint16_t
 	return hops;
 }
 
-/* Learn our slab and each child's subtree range from the setup's node table. */
-static int dist_setup(struct vox_node *n, const struct vox_msg_setup *s)
+/* The node of the table holding slice @z, 0 if none. */
+static uint16_t setup_holder(const struct vox_msg_setup *s, uint32_t z)
+{
+	for (unsigned i = 0; i < s->count; i++)
+		if (z >= s->nodes[i].z0 && z < s->nodes[i].z1)
+			return s->nodes[i].node;
+	return 0;
+}
+
+/*
+ * Learn our slab, our halo neighbours, and each child's subtree (its slice
+ * range and its node ids) from the setup's node table.
+ */
+static int dist_setup(struct vox_node *n, const struct vox_msg_setup *s, uint16_t *below,
+		      uint16_t *above)
 {
 	int self = setup_find(s, n->id);
 
+	*below = *above = 0;
 	if (self < 0)
 		return -ENOENT;
 	n->dx = s->dx;
@@ -541,15 +777,22 @@ static int dist_setup(struct vox_node *n, const struct vox_msg_setup *s)
 	n->z0 = s->nodes[self].z0;
 	n->z1 = s->nodes[self].z1;
 	n->have_setup = true;
+	if (n->z0 > 0)
+		*below = setup_holder(s, n->z0 - 1);
+	if (n->z1 < n->dz)
+		*above = setup_holder(s, n->z1);
 	for (unsigned k = 0; k < n->nchild; k++) {
 		struct child *c = &n->child[k];
 		unsigned height = 0;
 
 		c->lo = UINT32_MAX;
 		c->hi = 0;
+		memset(c->holds, 0, sizeof(c->holds));
 		for (unsigned i = 0; i < s->count; i++) {
 			if (!setup_below(s, (int)i, c->id))
 				continue;
+			if (s->nodes[i].node <= VOX_NODES_MAX)
+				c->holds[s->nodes[i].node] = true;
 			c->lo = s->nodes[i].z0 < c->lo ? s->nodes[i].z0 : c->lo;
 			c->hi = s->nodes[i].z1 > c->hi ? s->nodes[i].z1 : c->hi;
 			unsigned d = setup_depth_below(s, (int)i, c->id);
@@ -587,7 +830,8 @@ static int dist_command(struct vox_node *n, const struct vox_link_msg *raw,
 
 	switch (m->type) {
 	case VOX_MSG_SETUP: {
-		int ret = dist_setup(n, &m->u.setup);
+		uint16_t below, above;
+		int ret = dist_setup(n, &m->u.setup, &below, &above);
 		dist_forward_all(n, raw);
 		w = work_new(WORK_SETUP, m->u.setup.request);
 		if (!w)
@@ -597,6 +841,8 @@ static int dist_command(struct vox_node *n, const struct vox_link_msg *raw,
 		w->dz = n->dz;
 		w->z0 = n->z0;
 		w->z1 = n->z1;
+		w->below = below;
+		w->above = above;
 		if (ret) {
 			node_say(n, "setup names no node %u", n->id);
 			w->z0 = w->z1 = 0; /* the subprocessor answers -EINVAL */
@@ -669,12 +915,18 @@ static int dist_command(struct vox_node *n, const struct vox_link_msg *raw,
 		return 0;
 	case VOX_MSG_PE_FILTER:
 	case VOX_MSG_PE_GREY_TRANSFORM: {
-		uint32_t request = m->type == VOX_MSG_PE_FILTER ? m->u.filter.request
-								 : m->u.grey.request;
+		bool filter = m->type == VOX_MSG_PE_FILTER;
+		uint32_t request = filter ? m->u.filter.request : m->u.grey.request;
+
 		dist_forward_all(n, raw);
-		w = work_new(WORK_UNSUPPORTED, request);
-		if (w)
-			w->type = m->type;
+		w = work_new(filter ? WORK_FILTER : WORK_GREY, request);
+		if (w && filter) {
+			w->filter = m->u.filter;
+			w->voi = m->u.filter.voi;
+		} else if (w) {
+			w->voi = m->u.grey.voi;
+			memcpy(w->table, m->u.grey.table, sizeof(w->table));
+		}
 		dist_job(n, JOB_DONE, request, NULL);
 		dist_work(n, w);
 		return 0;
@@ -688,6 +940,19 @@ static int dist_command(struct vox_node *n, const struct vox_link_msg *raw,
 		node_say(n, "unexpected %s from upstream, ignored", vox_msg_name(m->type));
 		return 0;
 	}
+}
+
+/* An object from upstream for another node (a halo slice): on down its subtree. */
+static void dist_route(struct vox_node *n, const struct vox_link_msg *raw)
+{
+	int k = node_route(n, raw->dst);
+
+	if (k >= 0) {
+		vox_link_forward(n->child[k].link, raw, -1);
+		return;
+	}
+	node_say(n, "%s for node %u: not in this subtree, dropped", vox_msg_name(raw->type),
+		 raw->dst);
 }
 
 static void *distributor_main(void *arg)
@@ -715,6 +980,15 @@ static void *distributor_main(void *arg)
 			dist_job(n, JOB_QUIT, 0, NULL);
 			dist_work(n, work_new(WORK_QUIT, 0));
 			break;
+		}
+		if (raw.dst != VOX_NODE_BROADCAST && raw.dst != n->id) {
+			dist_route(n, &raw);
+			continue;
+		}
+		if (m.type == VOX_MSG_DATA_SLICE) {
+			/* a halo slice from the neighbour above us, addressed to us */
+			node_deliver(n, raw.type, raw.src, raw.payload, raw.len);
+			continue;
 		}
 		if (dist_command(n, &raw, &m))
 			break;
@@ -761,6 +1035,7 @@ static void *reader_main(void *arg)
 			break;
 		it->type = raw.type;
 		it->src = raw.src;
+		it->dst = raw.dst;
 		it->len = raw.len;
 		it->payload = vox_malloc(raw.len ? raw.len : 1);
 		if (!it->payload) {
@@ -801,6 +1076,51 @@ static void merge_pass(struct vox_node *n)
 	}
 }
 
+/*
+ * Wait up to @timeout_ms for an item at @src, or at any other source that
+ * is empty now or has something to pass on at its head.  Sources whose
+ * head waits for a later job are left out, so an idle merger does not spin.
+ */
+static void merge_wait(struct vox_node *n, unsigned src, int timeout_ms)
+{
+	unsigned mask = 1u << src;
+	struct item *it;
+
+	for (unsigned s = SRC_OWN; s < SRC_CHILD0 + n->nchild; s++)
+		if (vox_mailbox_peek(n->merge, s, 0, (void **)&it) == -ETIMEDOUT || item_passes(it))
+			mask |= 1u << s;
+	vox_mailbox_wait_any(n->merge, mask, timeout_ms);
+}
+
+/*
+ * Peek at the head of @src like vox_mailbox_peek, but keep passing items
+ * on from every other source meanwhile: a halo slice that another node's
+ * result waits for may sit at the head of any FIFO, so no wait of the
+ * merger may stop routing.
+ */
+static int merge_peek(struct vox_node *n, unsigned src, int timeout_ms, struct item **it)
+{
+	struct timespec t0, t;
+
+	clock_gettime(CLOCK_MONOTONIC, &t0);
+	for (;;) {
+		long ms = 0;
+		int rc = vox_mailbox_peek(n->merge, src, 0, (void **)it);
+
+		if (rc != -ETIMEDOUT)
+			return rc;
+		merge_pass(n);
+		if (timeout_ms >= 0) {
+			clock_gettime(CLOCK_MONOTONIC, &t);
+			ms = (t.tv_sec - t0.tv_sec) * 1000 + (t.tv_nsec - t0.tv_nsec) / 1000000;
+			if (ms >= timeout_ms)
+				return -ETIMEDOUT;
+		}
+		merge_wait(n, src, timeout_ms < 0 || timeout_ms - ms > MERGE_IDLE_MS
+					   ? MERGE_IDLE_MS : (int)(timeout_ms - ms));
+	}
+}
+
 static void merge_lose(struct vox_node *n, unsigned k, const char *why)
 {
 	struct child *c = &n->child[k];
@@ -832,7 +1152,7 @@ static struct item *merge_take_child(struct vox_node *n, unsigned k, uint32_t re
 	while (!c->lost) {
 		struct item *it;
 		uint32_t req;
-		int rc = vox_mailbox_peek(n->merge, src, c->timeout_ms, (void **)&it);
+		int rc = merge_peek(n, src, c->timeout_ms, &it);
 
 		if (rc == -ETIMEDOUT) {
 			merge_lose(n, k, "stopped answering");
@@ -865,7 +1185,7 @@ static struct item *merge_take_own(struct vox_node *n, uint32_t request)
 	for (;;) {
 		struct item *it;
 
-		if (vox_mailbox_peek(n->merge, SRC_OWN, -1, (void **)&it) < 0)
+		if (merge_peek(n, SRC_OWN, -1, &it) < 0)
 			return NULL;
 		if (item_passes(it)) {
 			node_forward(n, it);
@@ -1110,11 +1430,13 @@ static void *merger_main(void *arg)
 		struct job *j;
 		int rc;
 
-		/* between jobs, messages and slice data still go up within MERGE_IDLE_MS */
+		/* between jobs, messages and slice data still pass as they come */
 		merge_pass(n);
-		rc = vox_mailbox_peek(n->merge, SRC_JOBS, MERGE_IDLE_MS, (void **)&j);
-		if (rc == -ETIMEDOUT)
+		rc = vox_mailbox_peek(n->merge, SRC_JOBS, 0, (void **)&j);
+		if (rc == -ETIMEDOUT) {
+			merge_wait(n, SRC_JOBS, MERGE_IDLE_MS);
 			continue;
+		}
 		if (rc < 0)
 			break;
 		vox_mailbox_pop(n->merge, SRC_JOBS);
@@ -1170,11 +1492,13 @@ struct vox_node *vox_node_start(const struct vox_node_cfg *cfg, struct vox_err *
 	}
 	n->work = vox_mailbox_new(1, NODE_WORK_QUEUED);
 	n->merge = vox_mailbox_new(SRC_CHILD0 + n->nchild, VOX_NODE_BANDS_QUEUED);
-	if (!n->up || !n->work || !n->merge ||
+	n->halo = vox_mailbox_new(1, HALO_QUEUED);
+	if (!n->up || !n->work || !n->merge || !n->halo ||
 	    pthread_create(&n->distributor, NULL, startup_main, n)) {
 		vox_err_set(err, -ENOMEM, "node %u: cannot start", n->id);
 		vox_mailbox_free(n->work, NULL);
 		vox_mailbox_free(n->merge, NULL);
+		vox_mailbox_free(n->halo, NULL);
 		vox_link_free(n->up);
 		for (k = 0; k < n->nchild; k++)
 			vox_link_free(n->child[k].link);
@@ -1236,6 +1560,7 @@ static void *startup_main(void *arg)
 		n->stop = 1;
 		vox_mailbox_close(n->work);
 		vox_mailbox_close(n->merge);
+		vox_mailbox_close(n->halo);
 		return NULL;
 	}
 	return distributor_main(n);
@@ -1269,6 +1594,7 @@ int vox_node_join(struct vox_node *n, struct vox_node_stats *st)
 	n->stop = 1;
 	vox_mailbox_close(n->merge);
 	vox_mailbox_close(n->work);
+	vox_mailbox_close(n->halo);
 	for (unsigned k = 0; k < n->nchild; k++)
 		if (n->child[k].reader_started)
 			pthread_join(n->child[k].reader, NULL);
@@ -1284,6 +1610,7 @@ int vox_node_join(struct vox_node *n, struct vox_node_stats *st)
 	}
 	vox_mailbox_free(n->work, work_free);
 	vox_mailbox_free(n->merge, item_free);
+	vox_mailbox_free(n->halo, item_free);
 	vox_link_free(n->up);
 	for (unsigned k = 0; k < n->nchild; k++) {
 		vox_link_free(n->child[k].link);

@@ -10,12 +10,16 @@
  *                 local work to the subprocessor and tells the merger what
  *                 reply to build, in command order
  *   subprocessor  owns the slab (source and destination sets): loads and
- *                 sends slices, renders, histograms
+ *                 sends slices, renders, histograms, filters (sending its
+ *                 edge slices to the neighbouring slabs' nodes and taking
+ *                 theirs, docs/filters.md), grey-scale transforms
  *   merger        composites its own partial result with the children's, by
  *                 the compositing contract (docs/geometry.md), band by band
  *                 as the children's bands arrive, and sends each merged band
  *                 upstream at once; passes messages and slice data up
- *                 untouched; reports a lost child
+ *                 untouched, and halo slices towards the node they are
+ *                 addressed to (down a child's link, or up); reports a
+ *                 lost child
  *
  * plus one reader thread per child link, feeding the merger's mailbox (so a
  * slow consumer pushes back on the child's link instead of buffering).
@@ -51,6 +55,7 @@ struct vox_node_cfg {
 struct vox_node_stats {
 	unsigned bands_buffered_max;   /* most child bands queued at once, any child */
 	uint64_t bands_sent;
+	uint64_t halo_bytes_sent;      /* slice data of the halo slices sent to neighbours */
 	uint64_t cpu_ns_compute;       /* subprocessor thread CPU time */
 	uint64_t cpu_ns_merge;         /* merger and child readers CPU time */
 	uint64_t cpu_ns_link;          /* distributor thread CPU time (commands, slices) */

@@ -269,6 +269,32 @@ int vox_ctl_histogram(struct vox_ctl *c, const struct vox_voi *voi, uint8_t thre
 	return 0;
 }
 
+int vox_ctl_filter(struct vox_ctl *c, const struct vox_msg_filter *f, struct vox_err *err)
+{
+	struct vox_msg *m = vox_calloc(1, sizeof(*m));
+	int rc;
+
+	if (!m)
+		return vox_err_set(err, -ENOMEM, "out of memory");
+	m->type = VOX_MSG_PE_FILTER;
+	m->u.filter = *f;
+	m->u.filter.request = ++c->request;
+	rc = ctl_command_done(c, m, err);
+	vox_free(m);
+	return rc;
+}
+
+int vox_ctl_grey(struct vox_ctl *c, const struct vox_voi *voi, const uint8_t table[256],
+		 struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_PE_GREY_TRANSFORM };
+
+	m.u.grey.request = ++c->request;
+	m.u.grey.voi = *voi;
+	memcpy(m.u.grey.table, table, sizeof(m.u.grey.table));
+	return ctl_command_done(c, &m, err);
+}
+
 int vox_ctl_send_slice(struct vox_ctl *c, uint32_t z, uint8_t *out, struct vox_err *err)
 {
 	struct vox_msg m = { .type = VOX_MSG_PE_SEND_SLICE };

@@ -60,6 +60,18 @@ int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct 
 int vox_ctl_histogram(struct vox_ctl *c, const struct vox_voi *voi, uint8_t threshold,
 		      uint64_t bins[256], struct vox_err *err);
 
+/*
+ * pe.filter on every node (@f's request id is ignored): each filters its
+ * slab of the source set into the destination set inside @f->voi, with
+ * the neighbours' halo slices (docs/filters.md), so the cluster's result
+ * equals the single-process one.  Waits for every node's merge.done.
+ */
+int vox_ctl_filter(struct vox_ctl *c, const struct vox_msg_filter *f, struct vox_err *err);
+
+/* pe.grey.transform on every node: dst = @table[src] inside @voi; waits for every node. */
+int vox_ctl_grey(struct vox_ctl *c, const struct vox_voi *voi, const uint8_t table[256],
+		 struct vox_err *err);
+
 /* Slice @z of the destination set back from its node into @out (dx*dy bytes). */
 int vox_ctl_send_slice(struct vox_ctl *c, uint32_t z, uint8_t *out, struct vox_err *err);
 

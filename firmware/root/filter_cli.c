@@ -9,7 +9,9 @@
 #include "common/args.h"
 #include "common/kernel.h"
 #include "common/outfile.h"
+#include "common/topology.h"
 #include "common/volume.h"
+#include "filter_cluster.h"
 #include "node/histogram.h"
 
 const char vox_filter_cli_usage[] =
@@ -30,6 +32,10 @@ const char vox_filter_cli_usage[] =
 	"                        its voxels change; histograms count only its voxels\n"
 	"  --threshold T         histogram and equalise count only values > T, 0..255 (default 0)\n"
 	"  --histogram FILE      write the result's VOI histogram (values > T): 256 lines 'V COUNT'\n"
+	"  --cluster BxC[,tcp|uart|pair][,pipeline|tree]\n"
+	"                        run the chain on a cluster of B boards x C cores (docs/cluster.md);\n"
+	"                        the output is the same file as without it\n"
+	"  --nodes N             the same as --cluster 1xN,pair,pipeline\n"
 	"  --version, --help\n"
 	"Definitions of every operation: docs/filters.md.\n";
 
@@ -112,7 +118,7 @@ static int fcli_check(const struct vox_filter_cli *cli, struct vox_err *err)
 
 enum {
 	OPT_OP = 256, OPT_ADD, OPT_KERNEL, OPT_GAMMA, OPT_TABLE, OPT_VOI, OPT_THRESHOLD,
-	OPT_HISTOGRAM, OPT_VERSION, OPT_HELP,
+	OPT_HISTOGRAM, OPT_CLUSTER, OPT_NODES, OPT_VERSION, OPT_HELP,
 };
 
 static const struct option fcli_options[] = {
@@ -124,6 +130,8 @@ static const struct option fcli_options[] = {
 	{ "voi", required_argument, NULL, OPT_VOI },
 	{ "threshold", required_argument, NULL, OPT_THRESHOLD },
 	{ "histogram", required_argument, NULL, OPT_HISTOGRAM },
+	{ "cluster", required_argument, NULL, OPT_CLUSTER },
+	{ "nodes", required_argument, NULL, OPT_NODES },
 	{ "version", no_argument, NULL, OPT_VERSION },
 	{ "help", no_argument, NULL, OPT_HELP },
 	{ NULL, 0, NULL, 0 },
@@ -175,6 +183,17 @@ int vox_filter_cli_parse(int argc, char **argv, struct vox_filter_cli *cli,
 		case OPT_HISTOGRAM:
 			cli->histogram = optarg;
 			break;
+		case OPT_CLUSTER:
+			cli->cluster = optarg;
+			break;
+		case OPT_NODES:
+		{
+			uint32_t u;
+			ret = vox_arg_uint("nodes", optarg, 1, VOX_TOPO_NODES_MAX, &u, err);
+			snprintf(cli->nodes_spec, sizeof(cli->nodes_spec), "1x%u,pair,pipeline", u);
+			cli->cluster = cli->nodes_spec;
+			break;
+		}
 		case OPT_VERSION:
 			cli->version = true;
 			return 0;
@@ -293,6 +312,62 @@ static int fcli_step(const struct vox_filter_cli *cli, int op, struct vox_volume
 	}
 }
 
+/* Chain step @op on the cluster @s, as fcli_step does here. */
+static int fcli_step_cluster(const struct vox_filter_cli *cli, int op, struct vox_session *s,
+			     const struct vox_voi *voi, const struct vox_kernel *kernel,
+			     const uint8_t *table, struct vox_err *err)
+{
+	struct vox_histogram h = { { 0 } };
+	uint8_t t[256];
+	int ret;
+
+	switch (op) {
+	case VOX_FCLI_EQUALISE:
+		/* the destination set equals the source set at the start of a step */
+		ret = vox_filter_cluster_histogram(s, voi, (uint8_t)cli->threshold, &h, err);
+		if (ret)
+			return ret;
+		vox_histogram_equalise(&h, (uint8_t)cli->threshold, t);
+		return vox_filter_cluster_grey(s, voi, t, err);
+	case VOX_FCLI_GAMMA:
+		ret = vox_histogram_gamma(cli->gamma, t, err);
+		if (ret)
+			return ret;
+		return vox_filter_cluster_grey(s, voi, t, err);
+	case VOX_FCLI_TABLE:
+		return vox_filter_cluster_grey(s, voi, table, err);
+	default:
+		return vox_filter_cluster_filter(s, (unsigned)op,
+						 cli->add && vox_filter_is_edge((enum vox_filter_op)op),
+						 kernel, voi, err);
+	}
+}
+
+/* The chain on cluster @cli->cluster: load @v, run, fetch the result into v->dst. */
+static int fcli_run_cluster(const struct vox_filter_cli *cli, struct vox_volume *v,
+			    const struct vox_voi *voi, const struct vox_kernel *kernel,
+			    const uint8_t *table, struct vox_err *err)
+{
+	struct vox_session *s = vox_filter_cluster_start(cli->cluster, v, err);
+	struct vox_err serr = { 0 };
+	int ret = 0, rc;
+
+	if (!s)
+		return err && err->code ? err->code : -EIO;
+	for (unsigned i = 0; i < cli->nops && ret == 0; i++) {
+		if (i > 0)
+			ret = vox_filter_cluster_result_as_orig(s, err);
+		if (ret == 0)
+			ret = fcli_step_cluster(cli, cli->ops[i], s, voi, kernel, table, err);
+	}
+	if (ret == 0)
+		ret = vox_filter_cluster_fetch(s, v, err);
+	rc = vox_filter_cluster_stop(s, &serr);
+	if (rc && ret == 0)
+		ret = vox_err_set(err, rc, "cluster %s: %s", cli->cluster, serr.msg);
+	return ret;
+}
+
 int vox_filter_cli_run(const struct vox_filter_cli *cli, struct vox_err *err)
 {
 	struct vox_volume *v = NULL;
@@ -322,7 +397,9 @@ int vox_filter_cli_run(const struct vox_filter_cli *cli, struct vox_err *err)
 	ret = fcli_save_spec(cli->output, v, spec, sizeof(spec), err);
 	if (ret)
 		goto out_free_vol;
-	for (unsigned i = 0; i < cli->nops && ret == 0; i++) {
+	if (cli->cluster)
+		ret = fcli_run_cluster(cli, v, &voi, cli->kernel ? &kernel : NULL, table, err);
+	for (unsigned i = 0; i < cli->nops && ret == 0 && !cli->cluster; i++) {
 		if (i > 0)
 			vox_volume_result_as_orig(v);
 		ret = fcli_step(cli, cli->ops[i], v, &voi, &kernel, table, err);

@@ -42,6 +42,8 @@ struct vox_filter_cli {
 	struct vox_voi voi;
 	unsigned threshold;       /* histogram and equalisation count values above it */
 	const char *histogram;    /* --histogram FILE: of the result's VOI */
+	const char *cluster;      /* --cluster SPEC (or --nodes N): run on a cluster; NULL: here */
+	char nodes_spec[24];      /* --nodes N as its cluster spec */
 	bool help, version;
 };
 

@@ -126,7 +126,7 @@ static void test_filter_cli_names_the_bad_option(void **state)
 		{ "in out --op table", "--op table needs --table" },
 		{ "in out --op mean --threshold 256", "--threshold '256'" },
 		{ "in out --op mean --voi 1:2,3", "--voi '1:2,3'" },
-		{ "in out --op mean --cluster 2x2", "unknown or incomplete option '--cluster'" },
+		{ "in out --op mean --nodes 0", "--nodes '0'" },
 	};
 	(void)state;
 
@@ -327,6 +327,79 @@ static void test_voxfilter_exits_1_with_one_line_naming_the_problem(void **state
 	assert_int_equal(run_voxfilter("--help", msg, sizeof(msg)), 0);
 }
 
+/* The whole of @path (free with free()), its length in *@n. */
+static uint8_t *slurp(const char *path, size_t *n)
+{
+	FILE *f = fopen(path, "rb");
+	uint8_t *buf;
+	long len;
+
+	assert_non_null(f);
+	assert_int_equal(fseek(f, 0, SEEK_END), 0);
+	len = ftell(f);
+	rewind(f);
+	buf = malloc(len > 0 ? (size_t)len : 1);
+	assert_non_null(buf);
+	assert_int_equal(fread(buf, 1, (size_t)len, f), (size_t)len);
+	fclose(f);
+	*n = (size_t)len;
+	return buf;
+}
+
+/* --nodes 4 and --cluster write the same file as the run in this process. */
+static void test_filter_cli_on_a_cluster_writes_the_same_file(void **state)
+{
+	static const char *const chains[] = {
+		"--op median,sobel,equalise --add --voi 1:19,2:17,1:22 --threshold 5",
+		"--op conv,max,gamma,roberts --kernel %s/k.txt --gamma 0.7",
+		"--op mean,laplace,min,table --add --table %s/t.txt",
+	};
+	static const char *const where[] = { "--nodes 4", "--cluster 1x3,pair,tree",
+					     "--cluster 1x23,pair" };
+	struct vox_volume *v = scene_volume(20, 18, 23);
+	struct vox_err err = { 0 };
+	char path[256], line[1024], ops[512], table[2048];
+	size_t n = 0;
+	(void)state;
+
+	scene_fill_random(v, 31, 60);
+	snprintf(path, sizeof(path), "raw:%s/in.raw", tmpdir);
+	assert_int_equal(vox_volume_save(v, path, false, &err), 0);
+	snprintf(path, sizeof(path), "%s/k.txt", tmpdir);
+	write_text(path, "0 1 0 2 -1 0 0 0 3\n1 0 0 0 4 2 0 -1 0\n0 0 1 0 2 0 5 0 0\n9\n");
+	for (int i = 0; i < 256; i++)
+		n += (size_t)snprintf(table + n, sizeof(table) - n, "%d\n", (i * 7 + 3) % 256);
+	snprintf(path, sizeof(path), "%s/t.txt", tmpdir);
+	write_text(path, table);
+	for (size_t c = 0; c < sizeof(chains) / sizeof(chains[0]); c++) {
+		size_t nwant, ngot;
+		uint8_t *want, *got;
+
+		snprintf(ops, sizeof(ops), chains[c], tmpdir);
+		snprintf(line, sizeof(line), "raw:20x18x23:%s/in.raw raw:%s/want.raw %s", tmpdir,
+			 tmpdir, ops);
+		if (run_line(&err, line))
+			fail_msg("%s: %s", line, err.msg);
+		snprintf(path, sizeof(path), "%s/want.raw", tmpdir);
+		want = slurp(path, &nwant);
+		assert_int_equal(nwant, 20 * 18 * 23);
+		for (size_t w = 0; w < sizeof(where) / sizeof(where[0]); w++) {
+			snprintf(line, sizeof(line), "raw:20x18x23:%s/in.raw raw:%s/got.raw %s %s",
+				 tmpdir, tmpdir, ops, where[w]);
+			if (run_line(&err, line))
+				fail_msg("%s: %s", line, err.msg);
+			snprintf(path, sizeof(path), "%s/got.raw", tmpdir);
+			got = slurp(path, &ngot);
+			assert_int_equal(ngot, nwant);
+			if (memcmp(got, want, nwant))
+				fail_msg("%s: differs from the run without a cluster", line);
+			free(got);
+		}
+		free(want);
+	}
+	vox_volume_free(v);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -337,6 +410,7 @@ int main(void)
 		cmocka_unit_test(test_filter_cli_grey_transforms_touch_only_the_voi),
 		cmocka_unit_test(test_filter_cli_writes_the_histogram_of_the_result),
 		cmocka_unit_test(test_voxfilter_exits_1_with_one_line_naming_the_problem),
+		cmocka_unit_test(test_filter_cli_on_a_cluster_writes_the_same_file),
 	};
 	return cmocka_run_group_tests(tests, setup, teardown);
 }
