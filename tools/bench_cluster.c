@@ -1,7 +1,9 @@
 /*
  * bench_cluster - the seed's table (view, integrate, layer, shade,
- * histogram on 128^3) for 1, 2, 4, 8 and 16 nodes, measured on one machine
+ * histogram, and the filters mean, median, sobel, conv with their halo
+ * exchange, on 128^3) for 1, 2, 4, 8 and 16 nodes, measured on one machine
  * (a cluster of node instances in this process, in-board pair links).
+ * For a filter the transfer in the model is its halo slices.
  *
  * This machine has 2 cores, so wall time says little about 16 nodes: the
  * bench reports, per frame, the CPU time of the slowest node's compute
@@ -36,7 +38,22 @@ static double now_ms(void)
 	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
 }
 
-/* One row of the table: N nodes, one mode (or histogram when mode < 0). */
+#define OP_HISTOGRAM (-1)
+#define OP_FILTER(op) (-10 - (op))   /* a pe.filter op (message.h's 1-based codes) */
+
+static const char *op_name(int mode)
+{
+	static const char *const filters[] = { "", "f:mean", "f:median", "f:min", "f:max",
+					       "f:laplace", "f:sobel", "f:roberts", "f:conv" };
+
+	if (mode == OP_HISTOGRAM)
+		return "histogram";
+	if (mode <= OP_FILTER(1))
+		return filters[-10 - mode];
+	return vox_mode_name((enum vox_mode)mode);
+}
+
+/* One row of the table: N nodes, one mode, the histogram or a filter. */
 static int bench_row(const struct vox_volume *vol, int nodes, int mode)
 {
 	struct vox_node_stats st0[16], st[16];
@@ -59,6 +76,18 @@ static int bench_row(const struct vox_volume *vol, int nodes, int mode)
 		fprintf(stderr, "bench: %s\n", err.msg);
 		return 1;
 	}
+	struct vox_msg_filter flt = { .kx = 3, .ky = 3, .kz = 3 };
+
+	flt.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
+	if (mode <= OP_FILTER(1)) {
+		flt.op = (uint8_t)(-10 - mode);
+		if (flt.op == VOX_FILTER_CONVOLVE) {
+			flt.nweights = 27;
+			flt.divisor = 27;
+			for (int i = 0; i < 27; i++)
+				flt.weights[i] = 1;
+		}
+	}
 	p.mode = mode < 0 ? VOX_MODE_VIEW : (enum vox_mode)mode;
 	p.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
 	img = vox_image_new(vox_image_id(vol->dx, vol->dy, vol->dz),
@@ -67,8 +96,10 @@ static int bench_row(const struct vox_volume *vol, int nodes, int mode)
 	wall = now_ms();
 	for (int f = 0; f < FRAMES; f++) {
 		int rc;
-		if (mode < 0) {
+		if (mode == OP_HISTOGRAM) {
 			rc = vox_ctl_histogram(ctl, &p.voi, 40, bins, &err);
+		} else if (mode < 0) {
+			rc = vox_ctl_filter(ctl, &flt, &err);
 		} else {
 			vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, 30, 10.0 * f, 0, 0, NULL);
 			rc = vox_ctl_render(ctl, &p, img, &err);
@@ -94,7 +125,9 @@ static int bench_row(const struct vox_volume *vol, int nodes, int mode)
 		link = cpu > link ? cpu : link;
 	}
 	/* the image (mask + value, or + 32-bit counts) and its band, over the first hop */
-	double bytes = mode < 0 ? 256 * 8 : (double)img->w * img->h * (mode == VOX_MODE_INTEGRATE ? 5 : 2);
+	double bytes = mode == OP_HISTOGRAM ? 256 * 8
+		       : mode < 0 ? 2.0 * vol->dx * vol->dy /* one halo slice each way per border */
+				  : (double)img->w * img->h * vox_image_pixel_bytes(p.mode);
 	double band = bytes < 65536 ? bytes : 65536;
 	int depth = nodes; /* pipeline: every node a level */
 	double cpu_pi = (comp + merge + link) * PI_SLOWDOWN;
@@ -102,7 +135,7 @@ static int bench_row(const struct vox_volume *vol, int nodes, int mode)
 	double uart = cpu_pi + 1e3 * (bytes + depth * band) / UART_BYTES_S;
 
 	printf("%-10s %3d %9.2f %9.2f %9.2f %9.2f %7.1f%% %9.1f %10.0f\n",
-	       mode < 0 ? "histogram" : vox_mode_name((enum vox_mode)mode), nodes, wall, comp,
+	       op_name(mode), nodes, wall, comp,
 	       merge, link, comp > 0 ? 100 * (merge + link) / comp : 0, gbe, uart);
 	vox_image_free(img);
 	return 0;
@@ -111,7 +144,9 @@ static int bench_row(const struct vox_volume *vol, int nodes, int mode)
 int main(void)
 {
 	static const int modes[] = { VOX_MODE_VIEW, VOX_MODE_INTEGRATE, VOX_MODE_LAYER,
-				     VOX_MODE_SHADE, -1 };
+				     VOX_MODE_SHADE, OP_HISTOGRAM, OP_FILTER(VOX_FILTER_MEAN),
+				     OP_FILTER(VOX_FILTER_MEDIAN), OP_FILTER(VOX_FILTER_SOBEL),
+				     OP_FILTER(VOX_FILTER_CONVOLVE) };
 	static const int counts[] = { 1, 2, 4, 8, 16 };
 	struct vox_volume *vol = NULL;
 	struct vox_err err = { 0 };
