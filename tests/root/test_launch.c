@@ -20,53 +20,8 @@
 #include "root/controller.h"
 #include "root/launch.h"
 #include "root/local.h"
+#include "support/cluster.h"
 #include "support/scene.h"
-
-static int time_scale(void)
-{
-	const char *s = getenv("VOX_TIME_SCALE");
-	int v = s ? atoi(s) : 1;
-
-	return v > 0 ? v : 1;
-}
-
-struct cluster {
-	struct vox_launch *launch;
-	struct vox_ctl *ctl;
-	int nodes;
-};
-
-static void cluster_up(struct cluster *cl, const char *spec, const struct vox_volume *v)
-{
-	struct vox_err err = { 0 };
-	struct vox_cluster *c = vox_cluster_shorthand(spec, &err);
-	struct vox_link *root;
-
-	if (!c)
-		fail_msg("%s: %s", spec, err.msg);
-	cl->nodes = c->nodes;
-	cl->launch = vox_launch_start(c, 2000 * time_scale(), &root, &err);
-	vox_cluster_free(c);
-	if (!cl->launch)
-		fail_msg("%s: launch: %s", spec, err.msg);
-	cl->ctl = vox_ctl_new(root, 2000 * time_scale(), &err);
-	if (!cl->ctl)
-		fail_msg("%s: controller: %s", spec, err.msg);
-	if (vox_ctl_setup(cl->ctl, v->dx, v->dy, v->dz, vox_launch_topo(cl->launch), &err))
-		fail_msg("%s: setup: %s", spec, err.msg);
-	if (vox_ctl_load(cl->ctl, v, &err))
-		fail_msg("%s: load: %s", spec, err.msg);
-}
-
-static void cluster_down(struct cluster *cl, const char *spec)
-{
-	struct vox_err err = { 0 };
-
-	if (vox_ctl_quit(cl->ctl, &err))
-		fail_msg("%s: quit: %s", spec, err.msg);
-	vox_ctl_free(cl->ctl);
-	assert_int_equal(vox_launch_join(cl->launch, NULL), 0);
-}
 
 /* Render @s on the cluster; compare with the single-process render, byte for byte. */
 static void check_render(struct cluster *cl, const struct vox_volume *v, const struct scene *s,
@@ -241,7 +196,7 @@ static void test_a_cluster_that_comes_and_goes_leaves_no_threads_or_descriptors(
 		cluster_down(&cl, "1x3,uart");
 	}
 	/* an exited thread may linger a moment in /proc (notably under qemu-user) */
-	for (int i = 0; i < 100 * time_scale() && (count_dir("/proc/self/fd") != fds ||
+	for (int i = 0; i < 100 * cluster_time_scale() && (count_dir("/proc/self/fd") != fds ||
 						  count_dir("/proc/self/task") != tasks); i++)
 		usleep(10000);
 	assert_int_equal(count_dir("/proc/self/fd"), fds);

@@ -1,0 +1,28 @@
+/*
+ * cluster.h - test helpers: a whole cluster in the test process
+ * (root/launch.c) with its controller, set up and loaded with a volume.
+ * Every helper fails the running cmocka test on error.
+ */
+#ifndef VOX_TEST_CLUSTER_H
+#define VOX_TEST_CLUSTER_H
+
+#include "common/volume.h"
+#include "root/controller.h"
+#include "root/launch.h"
+
+struct cluster {
+	struct vox_launch *launch;
+	struct vox_ctl *ctl;
+	int nodes;
+};
+
+/* VOX_TIME_SCALE (tests/run.sh), at least 1. */
+int cluster_time_scale(void);
+
+/* Start the cluster @spec ("BxC[,tcp|uart|pair][,pipeline|tree]"), set it up for @v and load it. */
+void cluster_up(struct cluster *cl, const char *spec, const struct vox_volume *v);
+
+/* Quit in order and join every node (each must have quit cleanly). */
+void cluster_down(struct cluster *cl, const char *spec);
+
+#endif
