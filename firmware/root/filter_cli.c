@@ -190,6 +190,8 @@ int vox_filter_cli_parse(int argc, char **argv, struct vox_filter_cli *cli,
 		{
 			uint32_t u;
 			ret = vox_arg_uint("nodes", optarg, 1, VOX_TOPO_NODES_MAX, &u, err);
+			if (ret)
+				break;
 			snprintf(cli->nodes_spec, sizeof(cli->nodes_spec), "1x%u,pair,pipeline", u);
 			cli->cluster = cli->nodes_spec;
 			break;
