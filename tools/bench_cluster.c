@@ -20,7 +20,7 @@
 #include <time.h>
 
 #include "common/cluster.h"
-#include "common/phantom.h"
+#include "common/dataset.h"
 #include "node/histogram.h"
 #include "root/controller.h"
 #include "root/launch.h"
@@ -151,7 +151,7 @@ int main(void)
 	struct vox_volume *vol = NULL;
 	struct vox_err err = { 0 };
 
-	if (vox_phantom_new("head", &(struct vox_phantom_opts){ 0 }, &vol, &err)) {
+	if (vox_dataset_load("phantom:head", &vol, &err)) {
 		fprintf(stderr, "bench: %s\n", err.msg);
 		return 1;
 	}

@@ -17,7 +17,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "common/phantom.h"
+#include "common/dataset.h"
 #include "node/filter.h"
 #include "node/histogram.h"
 
@@ -226,7 +226,7 @@ int main(void)
 	char ver[64];
 	const char *sv;
 
-	if (vox_phantom_new("head", &(struct vox_phantom_opts){ 0 }, &v, &err)) {
+	if (vox_dataset_load("phantom:head", &v, &err)) {
 		fprintf(stderr, "bench_filter: %s\n", err.msg);
 		return 1;
 	}

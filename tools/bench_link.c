@@ -22,7 +22,7 @@
 #include <unistd.h>
 
 #include "common/alloc.h"
-#include "common/phantom.h"
+#include "common/dataset.h"
 #include "link/chunk.h"
 #include "link/compress.h"
 #include "link/fdio.h"
@@ -161,8 +161,10 @@ static void bench_slice(const char *name)
 	struct vox_volume *v;
 	struct vox_err err = { 0 };
 	static uint8_t payload[16 + 256 * 256];
+	char spec[64];
 
-	if (vox_phantom_new(name, NULL, &v, &err)) {
+	snprintf(spec, sizeof(spec), "phantom:%s", name);
+	if (vox_dataset_load(spec, &v, &err)) {
 		fprintf(stderr, "bench_link: %s\n", err.msg);
 		exit(1);
 	}

@@ -20,7 +20,7 @@
 #include <time.h>
 
 #include "common/image.h"
-#include "common/phantom.h"
+#include "common/dataset.h"
 #include "node/render.h"
 #include "root/local.h"
 
@@ -134,7 +134,7 @@ static int bench_reference(void)
 	struct vox_err err = { 0 };
 	const unsigned threshold = 40;
 
-	if (vox_phantom_new("head", &(struct vox_phantom_opts){ 0 }, &vol, &err)) {
+	if (vox_dataset_load("phantom:head", &vol, &err)) {
 		fprintf(stderr, "bench: %s\n", err.msg);
 		return 1;
 	}
@@ -168,8 +168,10 @@ int main(void)
 	for (size_t s = 0; s < sizeof(scenes) / sizeof(scenes[0]); s++) {
 		struct vox_volume *vol = NULL;
 		struct vox_err err = { 0 };
+		char spec[64];
 
-		if (vox_phantom_new(scenes[s].phantom, &(struct vox_phantom_opts){ 0 }, &vol, &err)) {
+		snprintf(spec, sizeof(spec), "phantom:%s", scenes[s].phantom);
+		if (vox_dataset_load(spec, &vol, &err)) {
 			fprintf(stderr, "bench: %s\n", err.msg);
 			return 1;
 		}

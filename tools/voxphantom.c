@@ -1,13 +1,11 @@
 /* voxphantom - write a built-in dataset (phantom.h) to a volume file. */
-#include <errno.h>
 #include <getopt.h>
 #include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
-#include <stdlib.h>
 
-#include "common/phantom.h"
-#include "common/volume.h"
+#include "common/args.h"
+#include "common/dataset.h"
 
 static void usage(FILE *f)
 {
@@ -16,27 +14,11 @@ static void usage(FILE *f)
 	for (size_t i = 0; vox_phantom_names[i]; i++)
 		fprintf(f, " %s", vox_phantom_names[i]);
 	fputs("\n"
-	      "  OUT           NRRD file (FILE.nrrd, FILE.nrrd.gz) or raw:FILE[.gz]\n"
+	      "  OUT           " VOX_DATASET_OUTPUT_HELP "\n"
 	      "  --noise N     add uniform noise +-N (0..255) to non-zero voxels (default 0)\n"
 	      "  --seed S      noise seed, 0..4294967295 (default 0, as phantom:NAME)\n"
 	      "  --gzip        gzip-encode the NRRD data\n"
 	      "  --help\n", f);
-}
-
-/* Whole decimal number in [0, max]; false otherwise. */
-static bool parse_uint(const char *s, unsigned long max, unsigned long *out)
-{
-	char *end;
-	unsigned long v;
-
-	if (*s < '0' || *s > '9')
-		return false;
-	errno = 0;
-	v = strtoul(s, &end, 10);
-	if (errno || *end || v > max)
-		return false;
-	*out = v;
-	return true;
 }
 
 int main(int argc, char **argv)
@@ -51,7 +33,7 @@ int main(int argc, char **argv)
 	struct vox_phantom_opts po = { 0, 0 };
 	struct vox_err err = { 0 };
 	struct vox_volume *v;
-	unsigned long val;
+	uint32_t noise;
 	bool gzip = false;
 	int c;
 
@@ -59,19 +41,17 @@ int main(int argc, char **argv)
 	while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
 		switch (c) {
 		case 'n':
-			if (!parse_uint(optarg, 255, &val)) {
-				fprintf(stderr, "voxphantom: --noise '%s': expected 0..255\n", optarg);
+			if (vox_arg_uint("noise", optarg, 0, 255, &noise, &err)) {
+				fprintf(stderr, "voxphantom: %s\n", err.msg);
 				return 1;
 			}
-			po.noise = (unsigned)val;
+			po.noise = noise;
 			break;
 		case 's':
-			if (!parse_uint(optarg, UINT32_MAX, &val)) {
-				fprintf(stderr, "voxphantom: --seed '%s': expected 0..%lu\n", optarg,
-					(unsigned long)UINT32_MAX);
+			if (vox_arg_uint("seed", optarg, 0, UINT32_MAX, &po.seed, &err)) {
+				fprintf(stderr, "voxphantom: %s\n", err.msg);
 				return 1;
 			}
-			po.seed = (uint32_t)val;
 			break;
 		case 'z':
 			gzip = true;
@@ -95,7 +75,7 @@ int main(int argc, char **argv)
 		fprintf(stderr, "voxphantom: %s\n", err.msg);
 		return 1;
 	}
-	if (vox_volume_save(v, argv[optind + 1], gzip, &err)) {
+	if (vox_dataset_save(v, argv[optind + 1], gzip, &err)) {
 		fprintf(stderr, "voxphantom: %s\n", err.msg);
 		vox_volume_free(v);
 		return 1;

@@ -15,14 +15,12 @@
  */
 #include "cluster.h"
 
-#include <fcntl.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include "alloc.h"
+#include "infile.h"
 
 #define WORDS_MAX 12
 
@@ -387,67 +385,20 @@ err_nomem:
 	return NULL;
 }
 
-/* Read all of @fd into a new buffer of at most VOX_CLUSTER_FILE_MAX bytes. */
-static int read_all(int fd, const char *path, char **out, size_t *len, struct vox_err *err)
-{
-	struct stat st;
-	size_t cap, n = 0;
-	char *buf;
-
-	if (fstat(fd, &st) < 0)
-		return vox_err_set(err, -errno, "%s: %s", path, strerror(errno));
-	if (S_ISREG(st.st_mode) && st.st_size > (off_t)VOX_CLUSTER_FILE_MAX)
-		return vox_err_set(err, -EINVAL, "%s: %lld bytes, more than a cluster file may have (%u)",
-				   path, (long long)st.st_size, VOX_CLUSTER_FILE_MAX);
-	/* One byte more than expected, to see a file that is longer than it said. */
-	cap = (S_ISREG(st.st_mode) ? (size_t)st.st_size : VOX_CLUSTER_FILE_MAX) + 1;
-	buf = vox_malloc(cap);
-	if (!buf)
-		return vox_err_set(err, -ENOMEM, "%s: out of memory", path);
-	while (n < cap) {
-		ssize_t r = read(fd, buf + n, cap - n);
-
-		if (r == 0)
-			break;
-		if (r < 0 && errno == EINTR)
-			continue;
-		if (r < 0) {
-			int e = errno;
-
-			vox_free(buf);
-			return vox_err_set(err, -e, "%s: %s", path, strerror(e));
-		}
-		n += (size_t)r;
-	}
-	if (n == cap) {
-		vox_free(buf);
-		if (n > VOX_CLUSTER_FILE_MAX)
-			return vox_err_set(err, -EINVAL, "%s: more than a cluster file may have (%u bytes)",
-					   path, VOX_CLUSTER_FILE_MAX);
-		return vox_err_set(err, -EAGAIN, "%s: changed while being read", path);
-	}
-	*out = buf;
-	*len = n;
-	return 0;
-}
-
 struct vox_cluster *vox_cluster_load(const char *path, struct vox_err *err)
 {
 	struct vox_cluster *c;
 	char *text = NULL;
 	size_t len = 0;
-	int fd, ret;
+	int ret;
 
-	fd = open(path, O_RDONLY | O_CLOEXEC);
-	if (fd < 0) {
-		int e = errno;
-
-		vox_err_set(err, -e, "%s: %s", path, strerror(e));
-		errno = e;
-		return NULL;
-	}
-	ret = read_all(fd, path, &text, &len, err);
-	close(fd);
+	ret = vox_infile_read(path, VOX_CLUSTER_FILE_MAX, &text, &len, err);
+	if (ret == -EFBIG && len)
+		ret = vox_err_set(err, -EINVAL, "%s: %zu bytes, more than a cluster file may have (%u)",
+				  path, len, VOX_CLUSTER_FILE_MAX);
+	else if (ret == -EFBIG)
+		ret = vox_err_set(err, -EINVAL, "%s: more than a cluster file may have (%u bytes)",
+				  path, VOX_CLUSTER_FILE_MAX);
 	if (ret) {
 		errno = -ret;
 		return NULL;

@@ -1,13 +1,12 @@
 #include "kernel.h"
 
 #include <errno.h>
-#include <fcntl.h>
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "alloc.h"
+#include "infile.h"
 
 /*
  * Both formats are "N integers in [min, max]": one scanner reads them,
@@ -115,55 +114,11 @@ int vox_table_parse(const char *text, size_t len, const char *name, uint8_t tabl
 	return 0;
 }
 
-/* Read all of @path (at most VOX_KERNEL_FILE_MAX bytes) into a new buffer; caller frees. */
-static int read_small(const char *path, char **text, size_t *len, struct vox_err *err)
-{
-	size_t cap = VOX_KERNEL_FILE_MAX + 1, n = 0;
-	int fd, ret;
-	char *buf;
-
-	fd = open(path, O_RDONLY | O_CLOEXEC);
-	if (fd < 0)
-		return vox_err_set(err, -errno, "%s: %s", path, strerror(errno));
-	buf = vox_malloc(cap);
-	if (!buf) {
-		ret = vox_err_set(err, -ENOMEM, "%s: out of memory", path);
-		goto err_close;
-	}
-	for (;;) {
-		ssize_t r = read(fd, buf + n, cap - n);
-
-		if (r < 0 && errno == EINTR)
-			continue;
-		if (r < 0) {
-			ret = vox_err_set(err, -errno, "%s: %s", path, strerror(errno));
-			goto err_free;
-		}
-		if (r == 0)
-			break;
-		n += (size_t)r;
-		if (n == cap) {
-			ret = vox_err_set(err, -EFBIG, "%s: larger than %u bytes", path,
-					  VOX_KERNEL_FILE_MAX);
-			goto err_free;
-		}
-	}
-	close(fd);
-	*text = buf;
-	*len = n;
-	return 0;
-err_free:
-	vox_free(buf);
-err_close:
-	close(fd);
-	return ret;
-}
-
 int vox_kernel_load(const char *path, struct vox_kernel *k, struct vox_err *err)
 {
 	char *text;
 	size_t len;
-	int ret = read_small(path, &text, &len, err);
+	int ret = vox_infile_read(path, VOX_KERNEL_FILE_MAX, &text, &len, err);
 
 	if (ret)
 		return ret;
@@ -176,7 +131,7 @@ int vox_table_load(const char *path, uint8_t table[256], struct vox_err *err)
 {
 	char *text;
 	size_t len;
-	int ret = read_small(path, &text, &len, err);
+	int ret = vox_infile_read(path, VOX_KERNEL_FILE_MAX, &text, &len, err);
 
 	if (ret)
 		return ret;

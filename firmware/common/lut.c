@@ -1,20 +1,17 @@
 /*
  * lut.c - built-in colour tables and the 768-byte LUT file.
  *
- * The file is read whole into a local buffer one byte larger than a LUT, so
- * a file that is too long is seen without reading all of it, and *out is
- * written only after the size has been checked.
+ * The file is read whole (infile.h, which refuses a longer one from its
+ * size), and *out is written only after the size has been checked.
  */
 #include "lut.h"
 
-#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include "alloc.h"
+#include "infile.h"
 #include "lut_default.h"
 #include "outfile.h"
 
@@ -34,66 +31,32 @@ bool vox_lut_is_grey(const struct vox_lut *lut)
 	return true;
 }
 
-/* Read until @len bytes or end of file; returns the count or -errno. */
-static ssize_t lut_read_full(int fd, uint8_t *buf, size_t len)
-{
-	size_t got = 0;
-
-	while (got < len) {
-		ssize_t n = read(fd, buf + got, len - got);
-
-		if (n < 0) {
-			if (errno == EINTR)
-				continue;
-			return -errno;
-		}
-		if (n == 0)
-			break;
-		got += (size_t)n;
-	}
-	return (ssize_t)got;
-}
-
 int vox_lut_load(const char *path, struct vox_lut *out, struct vox_err *err)
 {
-	uint8_t buf[VOX_LUT_FILE_SIZE + 1];
-	struct stat st;
-	ssize_t got;
-	int fd, ret;
+	size_t len;
+	char *buf;
+	int ret;
 
-	fd = open(path, O_RDONLY | O_CLOEXEC);
-	if (fd < 0)
-		return vox_err_set(err, -errno, "%s: cannot open LUT file: %s", path,
-				   strerror(errno));
-	got = lut_read_full(fd, buf, sizeof(buf));
-	if (got < 0) {
-		ret = vox_err_set(err, (int)got, "%s: cannot read LUT file: %s", path,
-				  strerror((int)-got));
-		goto err_close_fd;
+	ret = vox_infile_read(path, VOX_LUT_FILE_SIZE, &buf, &len, err);
+	if (ret == -EFBIG && len)
+		return vox_err_set(err, -EPROTO, "%s: LUT file is %zu bytes, expected %u (3x256)",
+				   path, len, VOX_LUT_FILE_SIZE);
+	if (ret == -EFBIG)
+		return vox_err_set(err, -EPROTO,
+				   "%s: LUT file is more than %u bytes, expected %u (3x256)",
+				   path, VOX_LUT_FILE_SIZE, VOX_LUT_FILE_SIZE);
+	if (ret)
+		return ret;
+	if (len != VOX_LUT_FILE_SIZE) {
+		ret = vox_err_set(err, -EPROTO, "%s: LUT file is %zu bytes, expected %u (3x256)",
+				  path, len, VOX_LUT_FILE_SIZE);
+		goto out_free;
 	}
-	if ((size_t)got != VOX_LUT_FILE_SIZE) {
-		if ((size_t)got < VOX_LUT_FILE_SIZE)
-			ret = vox_err_set(err, -EPROTO,
-					  "%s: LUT file is %zd bytes, expected %u (3x256)",
-					  path, got, VOX_LUT_FILE_SIZE);
-		else if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode))
-			ret = vox_err_set(err, -EPROTO,
-					  "%s: LUT file is %lld bytes, expected %u (3x256)",
-					  path, (long long)st.st_size, VOX_LUT_FILE_SIZE);
-		else
-			ret = vox_err_set(err, -EPROTO,
-					  "%s: LUT file is more than %u bytes, expected %u (3x256)",
-					  path, VOX_LUT_FILE_SIZE, VOX_LUT_FILE_SIZE);
-		goto err_close_fd;
-	}
-	close(fd);
 	memcpy(out->r, buf, 256);
 	memcpy(out->g, buf + 256, 256);
 	memcpy(out->b, buf + 512, 256);
-	return 0;
-
-err_close_fd:
-	close(fd);
+out_free:
+	vox_free(buf);
 	return ret;
 }
 

@@ -1,5 +1,5 @@
 /*
- * volume.h - 8-bit voxel volumes: two voxel sets, files, dimensions.
+ * volume.h - 8-bit voxel volumes: two voxel sets, dimensions, row summary.
  *
  * Layout: x is the fastest index, then y, then z (slice):
  *   voxel (x, y, z) is at [(z * dy + y) * dx + x].
@@ -12,16 +12,9 @@
  * changes .dst calls vox_volume_dst_changed() so the row summary that the
  * renderer's empty-space skip relies on stays true.
  *
- * Files (vox_volume_load / vox_volume_save), chosen by the spec string:
- *   raw:WxHxD:PATH       raw bytes, exactly W*H*D of them
- *   raw:WxHxD:PATH.gz    the same, gzip-compressed (exact decompressed length)
- *   PATH                 NRRD with attached data (the self-describing
- *                        default): type uchar, dimension 3, encoding raw or gzip
- *   phantom:NAME[,noise=N][,seed=S]   a built-in dataset (phantom.h)
- *
- * Errors name the file and the problem in @err->msg.  A failed load returns
- * no volume and touches nothing the caller already holds.  @err is never
- * cleared by these functions; they only overwrite .code/.msg or .warn.
+ * Files and specs are not kept here: nrrd.h and rawvol.h read and write
+ * the formats, dataset.h turns a spec string into a volume and back,
+ * phantom.h builds the built-in datasets.
  *
  * Threading: the functions are reentrant; a volume needs outside locking
  * only if one thread changes it while another reads it.
@@ -93,47 +86,5 @@ static inline uint8_t *vox_volume_dst_at(const struct vox_volume *v, uint32_t x,
 {
 	return v->dst + ((size_t)z * v->dy + y) * v->dx + x;
 }
-
-/*
- * Load the volume named by @spec (see above) into a new volume whose src and
- * dst both hold the data and whose row summary is built.  On success *@out
- * receives it (caller frees with vox_volume_free) and 0 is returned; on
- * failure *@out is untouched, nothing stays allocated, and a negative errno
- * is returned:
- *   -ENOENT/-EACCES/-EISDIR/... the file cannot be opened or read
- *   -EINVAL   bad spec, impossible dimensions, not an NRRD file, an
- *             unsupported NRRD version (above 5), type, dimension, encoding,
- *             detached data or non-zero byte/line skip, a field given twice,
- *             a missing required field (type, dimension, sizes, encoding)
- *   -EOVERFLOW dimension product above VOX_VOXELS_MAX
- *   -EPROTO   size mismatch, malformed or truncated NRRD header (lines are
- *             at most 1024 bytes, the header at most 64 KiB), truncated or
- *             corrupt gzip data, a decompressed length other than W*H*D,
- *             bytes after the gzip stream (concatenated gzip members are
- *             fine)
- *   -ENOMEM
- * Sizes are checked against the file before allocating, so a header that
- * claims more voxels than the file can hold is rejected at no cost.
- * NRRD: type uchar (or "unsigned char", "uint8", "uint8_t"), dimension 3,
- * encoding raw or gzip ("gz"); endian, kinds, space fields and comments are
- * accepted and ignored.  A warning (spacings or space directions other than
- * unit length, which we ignore since voxels are treated as cubic) is left in
- * @err->warn.  "phantom:" errors are those of vox_phantom_new(), plus
- * -EINVAL for a bad option (noise 0..255, seed 0..2^32-1).
- */
-int vox_volume_load(const char *spec, struct vox_volume **out, struct vox_err *err);
-
-/*
- * Write .dst of @v.  @spec: "raw:PATH" (dimensions not stored; a ".gz"
- * suffix compresses, and @gzip without that suffix is -EINVAL since a raw
- * load decides by the suffix), or any other PATH: NRRD0004 with the header
- * plain and the data raw, or gzip-encoded when @gzip is set or PATH ends in
- * ".nrrd.gz".  The file is written to PATH.tmp.XXXXXX, fsynced and renamed
- * over PATH (mode 0644), so a failed save leaves any previous file intact and
- * no temporary behind.  Returns 0 or a negative errno (-EINVAL, -ENOMEM, or
- * that of the failing system call) with a message naming the file.
- */
-int vox_volume_save(const struct vox_volume *v, const char *spec, bool gzip,
-		    struct vox_err *err);
 
 #endif

@@ -7,6 +7,7 @@
 
 #include "common/alloc.h"
 #include "common/args.h"
+#include "common/dataset.h"
 #include "common/image.h"
 #include "common/lut.h"
 #include "common/outfile.h"
@@ -18,8 +19,8 @@
 
 const char vox_cli_usage[] =
 	"usage: voxrender INPUT -o OUT.png [options]\n"
-	"  INPUT                 volume: FILE.nrrd, raw:WxHxD:FILE[.gz], phantom:NAME[,noise=N][,seed=S]\n"
-	"                        (phantoms: head ic pollen ct512 marker)\n"
+	"  INPUT                 volume: " VOX_DATASET_INPUT_HELP "\n"
+	"                        (phantoms: " VOX_DATASET_PHANTOMS_HELP ")\n"
 	"  -o, --output OUT      output PNG (or raw bytes with --raw)\n"
 	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue (default view)\n"
 	"  --method M            forward|reference|reference-linear (default forward; the\n"
@@ -251,7 +252,7 @@ int vox_cli_run(const struct vox_cli *cli, FILE *out, struct vox_err *err)
 	ret = cli_lut(cli->lut, &lut, err);
 	if (ret)
 		return ret;
-	ret = vox_volume_load(cli->input, &vol, err);
+	ret = vox_dataset_load(cli->input, &vol, err);
 	if (ret)
 		return ret;
 

@@ -18,7 +18,7 @@
 #include "local.h"
 
 struct vox_cli {
-	const char *input;       /* volume spec (volume.h) */
+	const char *input;       /* volume spec (dataset.h) */
 	const char *output;      /* -o */
 	enum vox_mode mode;
 	enum vox_method method;  /* --method, default forward */

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "common/args.h"
+#include "common/dataset.h"
 #include "common/kernel.h"
 #include "common/outfile.h"
 #include "common/topology.h"
@@ -16,8 +17,8 @@
 
 const char vox_filter_cli_usage[] =
 	"usage: voxfilter INPUT OUTPUT --op OP[,OP...] [options]\n"
-	"  INPUT                 volume: FILE.nrrd, raw:WxHxD:FILE[.gz], phantom:NAME[,noise=N][,seed=S]\n"
-	"  OUTPUT                FILE.nrrd (FILE.nrrd.gz: gzip-encoded), raw:FILE or raw:WxHxD:FILE\n"
+	"  INPUT                 volume: " VOX_DATASET_INPUT_HELP "\n"
+	"  OUTPUT                " VOX_DATASET_OUTPUT_HELP "\n"
 	"  --op OP[,OP...]       one operation or a chain (each works on the previous result):\n"
 	"                        mean median min max       3x3x3 smoothing / rank filters\n"
 	"                        laplace sobel roberts     3x3x3 edge detectors (see --add)\n"
@@ -223,39 +224,6 @@ int vox_filter_cli_parse(int argc, char **argv, struct vox_filter_cli *cli,
 	return fcli_check(cli, err);
 }
 
-/*
- * The save spec for @out: "raw:WxHxD:PATH" must match the volume and
- * becomes "raw:PATH"; anything else is passed on.  @buf holds the result.
- */
-static int fcli_save_spec(const char *out, const struct vox_volume *v, char *buf, size_t len,
-			  struct vox_err *err)
-{
-	unsigned long d[3];
-	const char *p = out + 4;
-	char *end;
-
-	if (strncmp(out, "raw:", 4) != 0 || !strchr(p, ':') || *p < '0' || *p > '9') {
-		snprintf(buf, len, "%s", out);
-		return 0;
-	}
-	for (int i = 0; i < 3; i++) {
-		errno = 0;
-		d[i] = strtoul(p, &end, 10);
-		if (errno || end == p || *end != (i < 2 ? 'x' : ':')) {
-			/* a file name that merely starts with a digit */
-			snprintf(buf, len, "%s", out);
-			return 0;
-		}
-		p = end + 1;
-	}
-	if (d[0] != v->dx || d[1] != v->dy || d[2] != v->dz)
-		return vox_err_set(err, -EINVAL, "%s: the result is %ux%ux%u, not %lux%lux%lu",
-				   out, v->dx, v->dy, v->dz, d[0], d[1], d[2]);
-	if ((size_t)snprintf(buf, len, "raw:%s", p) >= len)
-		return vox_err_set(err, -ENAMETOOLONG, "%s: name too long", out);
-	return 0;
-}
-
 static int fcli_write_histogram(const char *path, const struct vox_histogram *h,
 				const struct vox_voi *voi, unsigned threshold,
 				struct vox_err *err)
@@ -373,10 +341,10 @@ static int fcli_run_cluster(const struct vox_filter_cli *cli, struct vox_volume 
 int vox_filter_cli_run(const struct vox_filter_cli *cli, struct vox_err *err)
 {
 	struct vox_volume *v = NULL;
+	struct vox_dataset out;
 	struct vox_kernel kernel;
 	struct vox_voi voi;
 	uint8_t table[256];
-	char spec[4096];
 	int ret;
 
 	if (cli->kernel) {
@@ -389,14 +357,16 @@ int vox_filter_cli_run(const struct vox_filter_cli *cli, struct vox_err *err)
 		if (ret)
 			return ret;
 	}
-	ret = vox_volume_load(cli->input, &v, err);
+	ret = vox_dataset_load(cli->input, &v, err);
 	if (ret)
 		return ret;
 	voi = cli->have_voi ? cli->voi : vox_voi_all(v->dx, v->dy, v->dz);
 	ret = vox_voi_check(&voi, v->dx, v->dy, v->dz, err);
 	if (ret)
 		goto out_free_vol;
-	ret = fcli_save_spec(cli->output, v, spec, sizeof(spec), err);
+	ret = vox_dataset_parse(cli->output, VOX_DATASET_OUT, &out, err);
+	if (ret == 0)
+		ret = vox_dataset_check(&out, v, err);
 	if (ret)
 		goto out_free_vol;
 	if (cli->cluster)
@@ -418,7 +388,7 @@ int vox_filter_cli_run(const struct vox_filter_cli *cli, struct vox_err *err)
 		if (ret)
 			goto out_free_vol;
 	}
-	ret = vox_volume_save(v, spec, false, err);
+	ret = vox_dataset_write(&out, v, err);
 out_free_vol:
 	vox_volume_free(v);
 	return ret;

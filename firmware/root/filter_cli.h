@@ -29,8 +29,8 @@ enum vox_filter_cli_op {
 #define VOX_FCLI_OPS_MAX 16
 
 struct vox_filter_cli {
-	const char *input;        /* volume spec (volume.h) */
-	const char *output;       /* NRRD path, raw:PATH or raw:WxHxD:PATH */
+	const char *input;        /* volume spec (dataset.h) */
+	const char *output;       /* output spec (dataset.h) */
 	int ops[VOX_FCLI_OPS_MAX];/* enum vox_filter_op or enum vox_filter_cli_op */
 	unsigned nops;
 	bool add;                 /* edge ops add to the voxel */

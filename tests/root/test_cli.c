@@ -15,6 +15,7 @@
 
 #include "common/alloc.h"
 #include "common/png.h"
+#include "common/dataset.h"
 #include "common/volume.h"
 #include "root/cli.h"
 #include "support/fixture.h"
@@ -182,7 +183,7 @@ static void test_cli_run_writes_the_rendered_pixels(void **state)
 
 	scene_fill_random(v, 3, 30);
 	snprintf(vol, sizeof(vol), "%s/v.nrrd", tmpdir);
-	assert_int_equal(vox_volume_save(v, vol, true, &err), 0);
+	assert_int_equal(vox_dataset_save(v, vol, true, &err), 0);
 	want = scene_render(v, &(struct scene){ .mode = VOX_MODE_SHADE, .rot = { 10, 20, 30 },
 						.threshold = 60 }, 3, &w, &h);
 
@@ -243,7 +244,7 @@ static void test_cli_run_writes_a_turntable_series(void **state)
 	assert_int_not_equal(stat(path, &st), 0);
 	/* frame 1 is the (0,90,0) view */
 	struct vox_volume *v = NULL;
-	assert_int_equal(vox_volume_load("phantom:marker", &v, &err), 0);
+	assert_int_equal(vox_dataset_load("phantom:marker", &v, &err), 0);
 	uint8_t *want = scene_render(v, &(struct scene){ .rot = { 0, 90, 0 } }, 1, &w, &h);
 	size_t len;
 	snprintf(path, sizeof(path), "%s/turn-0001.raw", tmpdir);
@@ -269,7 +270,7 @@ static void test_cli_run_renders_with_the_chosen_method(void **state)
 	size_t len;
 	(void)state;
 
-	assert_int_equal(vox_volume_load("phantom:marker", &v, &err), 0);
+	assert_int_equal(vox_dataset_load("phantom:marker", &v, &err), 0);
 	snprintf(out, sizeof(out), "%s/ref.raw", tmpdir);
 	for (int m = 0; m < VOX_MODE_COUNT; m++) {
 		uint8_t *want = scene_render(v, &(struct scene){ .mode = (enum vox_mode)m,
@@ -364,7 +365,7 @@ static void test_cli_run_on_a_cluster_writes_the_single_process_pixels(void **st
 	scene_fill_random(v, 4, 30);
 	snprintf(vol, sizeof(vol), "%s/c.nrrd", tmpdir);
 	snprintf(out, sizeof(out), "%s/c.raw", tmpdir);
-	assert_int_equal(vox_volume_save(v, vol, true, &err), 0);
+	assert_int_equal(vox_dataset_save(v, vol, true, &err), 0);
 	want = scene_render(v, &(struct scene){ .mode = VOX_MODE_LAYER, .rot = { 30, 20, 10 },
 						.threshold = 50 }, 1, &w, &h);
 	for (size_t i = 0; i < sizeof(how) / sizeof(how[0]); i++) {

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "common/dataset.h"
 #include "common/volume.h"
 #include "node/filter.h"
 #include "node/histogram.h"
@@ -71,7 +72,7 @@ static struct vox_volume *load(const char *spec)
 	struct vox_volume *v = NULL;
 	struct vox_err err = { 0 };
 
-	if (vox_volume_load(spec, &v, &err))
+	if (vox_dataset_load(spec, &v, &err))
 		fail_msg("%s", err.msg);
 	return v;
 }
@@ -364,7 +365,7 @@ static void test_filter_cli_on_a_cluster_writes_the_same_file(void **state)
 
 	scene_fill_random(v, 31, 60);
 	snprintf(path, sizeof(path), "raw:%s/in.raw", tmpdir);
-	assert_int_equal(vox_volume_save(v, path, false, &err), 0);
+	assert_int_equal(vox_dataset_save(v, path, false, &err), 0);
 	snprintf(path, sizeof(path), "%s/k.txt", tmpdir);
 	write_text(path, "0 1 0 2 -1 0 0 0 3\n1 0 0 0 4 2 0 -1 0\n0 0 1 0 2 0 5 0 0\n9\n");
 	for (int i = 0; i < 256; i++)

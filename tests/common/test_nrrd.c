@@ -1,0 +1,387 @@
+/*
+ * test_nrrd.c - NRRD files (nrrd.c): the header written, every header and
+ * data rejection path, the variants accepted.  Loaded through their spec
+ * (a plain path), as the front ends load them.
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <dirent.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include "common/alloc.h"
+#include "common/dataset.h"
+#include "common/error.h"
+#include "common/volume.h"
+#include "support/fixture.h"
+#include "support/volfile.h"
+
+static void test_nrrd_save_writes_expected_nrrd_header(void **state)
+{
+	struct vox_volume *v = vf_pattern_volume(7, 5, 3, 9);
+	static const char want[] =
+		"NRRD0004\n# written by voxproc\ntype: uchar\ndimension: 3\nsizes: 7 5 3\n"
+		"spacings: 1 1 1\nendian: little\nencoding: raw\n\n";
+	char path[PATH_LEN];
+	struct vox_err err;
+	uint8_t *buf;
+	size_t len;
+
+	fx_path(state, "h.nrrd", path);
+	vox_err_clear(&err);
+	assert_int_equal(vox_dataset_save(v, path, false, &err), 0);
+	buf = fx_read_file(path, &len);
+	assert_int_equal(len, sizeof(want) - 1 + 105);
+	assert_memory_equal(buf, want, sizeof(want) - 1);
+	assert_memory_equal(buf + sizeof(want) - 1, v->dst, 105);
+	free(buf);
+
+	fx_path(state, "h.nrrd.gz", path);
+	assert_int_equal(vox_dataset_save(v, path, false, &err), 0);
+	buf = fx_read_file(path, &len);
+	buf[len] = '\0';
+	assert_non_null(strstr((char *)buf, "encoding: gzip\n\n\x1f\x8b"));
+	free(buf);
+	vox_volume_free(v);
+}
+
+static void nrrd_expect(void **state, const char *header, const void *data, size_t n, int code,
+			bool no_alloc)
+{
+	char path[PATH_LEN];
+
+	fx_path(state, "vol.nrrd", path);
+	vf_write_nrrd(path, header, data, n);
+	vf_expect_load_error(path, code, path, no_alloc);
+}
+
+static void test_nrrd_load_rejects_nrrd_type_short(void **state)
+{
+	uint8_t data[96] = { 0 };
+	struct vox_err err;
+	struct vox_volume *v = NULL;
+	char path[PATH_LEN];
+
+	nrrd_expect(state, "NRRD0004\ntype: short\ndimension: 3\nsizes: 4 4 3\nencoding: raw\n",
+		    data, 96, -EINVAL, true);
+	fx_path(state, "vol.nrrd", path);
+	vox_err_clear(&err);
+	assert_int_equal(vox_dataset_load(path, &v, &err), -EINVAL);
+	vf_assert_msg_names(&err, "'short'");
+	nrrd_expect(state, "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 4 3\nencoding: raw\n",
+		    data, 96, -EINVAL, true);
+}
+
+static void test_nrrd_load_rejects_nrrd_dimension_2(void **state)
+{
+	uint8_t data[16] = { 0 };
+
+	nrrd_expect(state, "NRRD0004\ntype: uchar\ndimension: 2\nsizes: 4 4\nencoding: raw\n",
+		    data, 16, -EINVAL, true);
+	nrrd_expect(state, "NRRD0004\ntype: uchar\ndimension: 4\nsizes: 1 4 4 1\nencoding: raw\n",
+		    data, 16, -EINVAL, true);
+}
+
+static void test_nrrd_load_rejects_nrrd_detached_data_file(void **state)
+{
+	nrrd_expect(state, VF_HDR_443 "encoding: raw\ndata file: vol.raw\n", NULL, 0, -EINVAL, true);
+	nrrd_expect(state, VF_HDR_443 "encoding: raw\ndatafile: vol.raw\n", NULL, 0, -EINVAL, true);
+}
+
+static void test_nrrd_load_rejects_nrrd_unknown_encodings(void **state)
+{
+	static const char *const enc[] = { "ascii", "text", "hex", "bzip2", "bz2", "zstd" };
+	uint8_t data[48] = { 0 };
+
+	for (size_t i = 0; i < sizeof(enc) / sizeof(enc[0]); i++) {
+		char hdr[256];
+
+		snprintf(hdr, sizeof(hdr), VF_HDR_443 "encoding: %s\n", enc[i]);
+		nrrd_expect(state, hdr, data, sizeof(data), -EINVAL, true);
+	}
+}
+
+static void test_nrrd_load_rejects_nrrd_missing_required_fields(void **state)
+{
+	static const char *const hdr[] = {
+		"NRRD0004\ntype: uchar\ndimension: 3\nencoding: raw\n",        /* sizes */
+		"NRRD0004\ndimension: 3\nsizes: 4 4 3\nencoding: raw\n",       /* type */
+		"NRRD0004\ntype: uchar\nsizes: 4 4 3\nencoding: raw\n",        /* dimension */
+		"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 3\n",         /* encoding */
+	};
+	static const char *const field[] = { "'sizes'", "'type'", "'dimension'", "'encoding'" };
+	uint8_t data[48] = { 0 };
+	char path[PATH_LEN];
+
+	fx_path(state, "vol.nrrd", path);
+	for (size_t i = 0; i < sizeof(hdr) / sizeof(hdr[0]); i++) {
+		struct vox_volume *v = NULL;
+		struct vox_err err;
+
+		nrrd_expect(state, hdr[i], data, sizeof(data), -EINVAL, true);
+		vox_err_clear(&err);
+		assert_int_equal(vox_dataset_load(path, &v, &err), -EINVAL);
+		vf_assert_msg_names(&err, field[i]);
+	}
+}
+
+static void test_nrrd_load_rejects_nrrd_huge_sizes_without_allocating(void **state)
+{
+	uint8_t data[64] = { 0 };
+
+	nrrd_expect(state, "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4096 4096 4096\n"
+		    "encoding: raw\n", data, sizeof(data), -EOVERFLOW, true);
+	nrrd_expect(state, "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4096 4096 4096\n"
+		    "encoding: gzip\n", data, sizeof(data), -EOVERFLOW, true);
+	nrrd_expect(state, "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 0 4\n"
+		    "encoding: raw\n", data, sizeof(data), -EINVAL, true);
+	nrrd_expect(state, "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4097\n"
+		    "encoding: raw\n", data, sizeof(data), -EINVAL, true);
+}
+
+static void test_nrrd_load_rejects_nrrd_lying_sizes_without_allocating(void **state)
+{
+	uint8_t data[64] = { 0 };
+	size_t len;
+	uint8_t *gz = vf_gzip_bytes(data, sizeof(data), &len);
+
+	nrrd_expect(state, "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4096 4096 64\n"
+		    "encoding: raw\n", data, sizeof(data), -EPROTO, true);
+	nrrd_expect(state, "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4096 4096 64\n"
+		    "encoding: gzip\n", gz, len, -EPROTO, true);
+	free(gz);
+}
+
+static void test_nrrd_load_rejects_nrrd_header_without_blank_line(void **state)
+{
+	nrrd_expect(state, VF_HDR_443 "encoding: raw", NULL, 0, -EPROTO, true);
+	nrrd_expect(state, "NRRD0004", NULL, 0, -EPROTO, true);
+}
+
+static void test_nrrd_load_rejects_truncated_nrrd_header(void **state)
+{
+	static const char cut[] = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4";
+	char path[PATH_LEN];
+
+	fx_path(state, "vol.nrrd", path);
+	vf_write_file(path, cut, sizeof(cut) - 1, NULL, 0);
+	vf_expect_load_error(path, -EPROTO, path, true);
+	vf_write_file(path, cut, 8, NULL, 0); /* magic without its newline */
+	vf_expect_load_error(path, -EPROTO, path, true);
+}
+
+static void test_nrrd_load_rejects_garbage_file(void **state)
+{
+	uint8_t junk[3000];
+	char path[PATH_LEN];
+
+	vf_random_bytes(junk, sizeof(junk), 99);
+	fx_path(state, "junk.nrrd", path);
+	vf_write_file(path, junk, sizeof(junk), NULL, 0);
+	vf_expect_load_error(path, -EINVAL, path, true);
+	vf_write_file(path, "hello world\n", 12, NULL, 0);
+	vf_expect_load_error(path, -EINVAL, path, true);
+	vf_write_file(path, "NRRD", 4, NULL, 0);
+	vf_expect_load_error(path, -EINVAL, path, true);
+	vf_write_file(path, NULL, 0, NULL, 0);
+	vf_expect_load_error(path, -EINVAL, path, true);
+}
+
+static void test_nrrd_load_rejects_whole_file_gzip_nrrd(void **state)
+{
+	static const char text[] = VF_HDR_443 "encoding: raw\n\n";
+	size_t len;
+	uint8_t *gz = vf_gzip_bytes((const uint8_t *)text, sizeof(text) - 1, &len);
+	char path[PATH_LEN];
+
+	fx_path(state, "vol.nrrd.gz", path);
+	vf_write_file(path, gz, len, NULL, 0);
+	vf_expect_load_error(path, -EINVAL, path, true);
+	free(gz);
+}
+
+static void test_nrrd_load_rejects_nrrd_line_too_long(void **state)
+{
+	char hdr[2048];
+
+	snprintf(hdr, sizeof(hdr), "NRRD0004\n# %01500d\n" VF_HDR_443 "encoding: raw\n", 0);
+	nrrd_expect(state, hdr, NULL, 0, -EPROTO, true);
+}
+
+static void test_nrrd_load_rejects_nrrd_header_too_big(void **state)
+{
+	static const char line[] = "# padding padding padding padding padding padding\n";
+	char path[PATH_LEN];
+	FILE *f;
+
+	fx_path(state, "vol.nrrd", path);
+	f = fopen(path, "wb");
+	assert_non_null(f);
+	fputs("NRRD0004\n", f);
+	for (int i = 0; i < 2000; i++)
+		fputs(line, f);
+	fputs(VF_HDR_443 "encoding: raw\n\n", f);
+	assert_int_equal(fclose(f), 0);
+	vf_expect_load_error(path, -EPROTO, path, true);
+}
+
+static void test_nrrd_load_rejects_malformed_nrrd_lines(void **state)
+{
+	static const char *const hdr[] = {
+		VF_HDR_443 "encoding: raw\nno colon here\n",
+		VF_HDR_443 "encoding: raw\n: value without field\n",
+		VF_HDR_443 "encoding: raw\n \n",
+	};
+
+	for (size_t i = 0; i < sizeof(hdr) / sizeof(hdr[0]); i++)
+		nrrd_expect(state, hdr[i], NULL, 0, -EPROTO, true);
+}
+
+static void test_nrrd_load_rejects_nrrd_bad_or_duplicate_fields(void **state)
+{
+	static const char *const hdr[] = {
+		"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4\nencoding: raw\n",
+		"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 3 1\nencoding: raw\n",
+		"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 x\nencoding: raw\n",
+		"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 -3\nencoding: raw\n",
+		"NRRD0004\ntype: uchar\ndimension: three\nsizes: 4 4 3\nencoding: raw\n",
+		VF_HDR_443 "sizes: 4 4 3\nencoding: raw\n",
+		VF_HDR_443 "encoding: raw\nencoding: raw\n",
+		VF_HDR_443 "type: uchar\nencoding: raw\n",
+		VF_HDR_443 "encoding: raw\nbyte skip: 16\n",
+		VF_HDR_443 "encoding: raw\nline skip: 1\n",
+		"NRRD0006\ntype: uchar\ndimension: 3\nsizes: 4 4 3\nencoding: raw\n",
+	};
+	uint8_t data[48] = { 0 };
+
+	for (size_t i = 0; i < sizeof(hdr) / sizeof(hdr[0]); i++)
+		nrrd_expect(state, hdr[i], data, sizeof(data), -EINVAL, true);
+}
+
+static void test_nrrd_load_rejects_nrrd_raw_data_short_and_long(void **state)
+{
+	uint8_t data[49] = { 0 };
+
+	nrrd_expect(state, VF_HDR_443 "encoding: raw\n", data, 47, -EPROTO, true);
+	nrrd_expect(state, VF_HDR_443 "encoding: raw\n", data, 49, -EPROTO, true);
+	nrrd_expect(state, VF_HDR_443 "encoding: raw\n", NULL, 0, -EPROTO, true);
+}
+
+static void test_nrrd_load_rejects_nrrd_bad_gzip_data(void **state)
+{
+	uint8_t data[48];
+	size_t len;
+	uint8_t *gz;
+
+	vf_random_bytes(data, sizeof(data), 4);
+	gz = vf_gzip_bytes(data, sizeof(data), &len);
+	nrrd_expect(state, VF_HDR_443 "encoding: gzip\n", gz, len - 3, -EPROTO, false);
+	nrrd_expect(state, VF_HDR_443 "encoding: gzip\n", data, sizeof(data), -EPROTO, false);
+	gz[len / 2] ^= 0x10;
+	nrrd_expect(state, VF_HDR_443 "encoding: gzip\n", gz, len, -EPROTO, false);
+	free(gz);
+	gz = vf_gzip_bytes(data, 47, &len);
+	nrrd_expect(state, VF_HDR_443 "encoding: gzip\n", gz, len, -EPROTO, false);
+	free(gz);
+}
+
+static void test_nrrd_load_warns_on_nrrd_spacing_2(void **state)
+{
+	uint8_t data[48];
+	char path[PATH_LEN];
+	struct vox_volume *v;
+	struct vox_err err;
+
+	vf_fill_pattern(data, 4, 4, 3, 1);
+	fx_path(state, "vol.nrrd", path);
+	vf_write_nrrd(path, VF_HDR_443 "encoding: raw\nspacings: 1 1 2\n", data, sizeof(data));
+	v = vf_load_ok(path, &err);
+	assert_int_equal(err.code, 0);
+	assert_string_equal(err.msg, "");
+	if (!strstr(err.warn, path))
+		fail_msg("warning '%s' does not name %s", err.warn, path);
+	assert_memory_equal(v->dst, data, sizeof(data));
+	vox_volume_free(v);
+
+	vf_write_nrrd(path, VF_HDR_443 "encoding: raw\nspace dimension: 3\n"
+		   "space directions: (1,0,0) (0,1,0) (0,0,2.5)\n", data, sizeof(data));
+	v = vf_load_ok(path, &err);
+	assert_non_null(strstr(err.warn, path));
+	vox_volume_free(v);
+}
+
+static void test_nrrd_load_accepts_nrrd_variants(void **state)
+{
+	static const char *const hdr[] = {
+		"NRRD0001\r\ntype: unsigned char\r\ndimension: 3\r\nsizes: 4 4 3\r\n"
+		"encoding: raw\r\n\r",
+		"NRRD0005\n# a comment\ntype: uint8\ndimension: 3\nsizes:   4  4\t3  \n"
+		"encoding: gz\nendian: big\nkinds: domain domain domain\ncontent: test\n"
+		"spacings: 1 1 1\nsome key:=some value\n",
+		"NRRD0004\ntype: uint8_t\ndimension: 3\nsizes: 4 4 3\nencoding: gzip\n"
+		"space: left-posterior-superior\nspace directions: (1,0,0) (0,1,0) (0,0,1)\n"
+		"space origin: (0,0,0)\nspacings: nan nan nan\nbyte skip: 0\n",
+	};
+	uint8_t data[48];
+	size_t len;
+	uint8_t *gz;
+	char path[PATH_LEN];
+
+	vf_fill_pattern(data, 4, 4, 3, 6);
+	gz = vf_gzip_bytes(data, sizeof(data), &len);
+	fx_path(state, "vol.nrrd", path);
+	for (size_t i = 0; i < sizeof(hdr) / sizeof(hdr[0]); i++) {
+		struct vox_volume *v;
+		struct vox_err err;
+		bool is_gz = strstr(hdr[i], "encoding: g") != NULL;
+
+		vf_write_nrrd(path, hdr[i], is_gz ? gz : data, is_gz ? len : sizeof(data));
+		v = vf_load_ok(path, &err);
+		assert_string_equal(err.warn, "");
+		assert_int_equal(v->dx, 4);
+		assert_int_equal(v->dy, 4);
+		assert_int_equal(v->dz, 3);
+		assert_memory_equal(v->src, data, sizeof(data));
+		vf_assert_spans(v);
+		vox_volume_free(v);
+	}
+	free(gz);
+}
+
+#define T(name) cmocka_unit_test_setup_teardown(name, fx_setup, fx_teardown)
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		T(test_nrrd_save_writes_expected_nrrd_header),
+		T(test_nrrd_load_rejects_nrrd_type_short),
+		T(test_nrrd_load_rejects_nrrd_dimension_2),
+		T(test_nrrd_load_rejects_nrrd_detached_data_file),
+		T(test_nrrd_load_rejects_nrrd_unknown_encodings),
+		T(test_nrrd_load_rejects_nrrd_missing_required_fields),
+		T(test_nrrd_load_rejects_nrrd_huge_sizes_without_allocating),
+		T(test_nrrd_load_rejects_nrrd_lying_sizes_without_allocating),
+		T(test_nrrd_load_rejects_nrrd_header_without_blank_line),
+		T(test_nrrd_load_rejects_truncated_nrrd_header),
+		T(test_nrrd_load_rejects_garbage_file),
+		T(test_nrrd_load_rejects_whole_file_gzip_nrrd),
+		T(test_nrrd_load_rejects_nrrd_line_too_long),
+		T(test_nrrd_load_rejects_nrrd_header_too_big),
+		T(test_nrrd_load_rejects_malformed_nrrd_lines),
+		T(test_nrrd_load_rejects_nrrd_bad_or_duplicate_fields),
+		T(test_nrrd_load_rejects_nrrd_raw_data_short_and_long),
+		T(test_nrrd_load_rejects_nrrd_bad_gzip_data),
+		T(test_nrrd_load_warns_on_nrrd_spacing_2),
+		T(test_nrrd_load_accepts_nrrd_variants),
+	};
+
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
