@@ -99,11 +99,6 @@ static ssize_t read_retry(int fd, void *buf, size_t n)
 	return r;
 }
 
-/*
- * Make at least @want (<= VOX_RAWVOL_BUF) unconsumed bytes available unless the
- * file ends first.  Returns how many are available (0 at end of file) or a
- * negative errno.
- */
 ssize_t vox_rawvol_fill(struct vox_rawvol_in *in, size_t want, struct vox_err *err)
 {
 	if (in->len - in->pos >= want)
