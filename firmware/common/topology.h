@@ -26,13 +26,37 @@
 #ifndef VOX_TOPOLOGY_H
 #define VOX_TOPOLOGY_H
 
+#include <stdbool.h>
 #include <stdint.h>
+
+#include "error.h"
 
 /* Largest number of nodes (equal to link/message.h's VOX_NODES_MAX). */
 #define VOX_TOPO_NODES_MAX 256
 
+/* Most children of one node (equal to node/node.h's VOX_NODE_CHILDREN_MAX). */
+#define VOX_TOPO_CHILDREN_MAX 2
+
 /* Parent of node 0: the root controller, not a node. */
 #define VOX_TOPO_CONTROLLER (-1)
+
+/* Wire id of the root controller (equal to link/frame.h's VOX_NODE_ROOT). */
+#define VOX_TOPO_WIRE_ROOT 0
+
+/*
+ * Wire ids (frame src/dst, hello, setup tables) count the root as 0 and
+ * topology node i as i + 1; these two are the only place that says so.
+ * vox_topo_wire_id(VOX_TOPO_CONTROLLER) is VOX_TOPO_WIRE_ROOT and back.
+ */
+static inline uint16_t vox_topo_wire_id(int i)
+{
+	return (uint16_t)(i + 1);
+}
+
+static inline int vox_topo_index(uint16_t wire)
+{
+	return (int)wire - 1;
+}
 
 /* Values equal to link/message.h's enum vox_topology (the wire byte). */
 enum vox_topo_kind {
@@ -43,7 +67,7 @@ enum vox_topo_kind {
 struct vox_topo_node {
 	int parent;        /* upstream node id; VOX_TOPO_CONTROLLER for node 0 */
 	int nchild;        /* downstream children, 0..2 (pipeline: 0..1) */
-	int child[2];      /* their ids, child[0] holding the lower slabs; -1 past nchild */
+	int child[VOX_TOPO_CHILDREN_MAX];  /* their ids, child[0] holding the lower slabs; -1 past nchild */
 	int depth;         /* hops below node 0 */
 	uint32_t slab;     /* its own slab index */
 	uint32_t lo, hi;   /* slab indices its whole subtree covers, [lo, hi) */
@@ -62,6 +86,47 @@ struct vox_topo {
  * 1..VOX_TOPO_NODES_MAX or kind is unknown (then @t is untouched).
  */
 int vox_topo_build(struct vox_topo *t, int n, enum vox_topo_kind kind);
+
+/* One row of a setup's node table (link/message.h's struct vox_msg_node), wire ids. */
+struct vox_topo_entry {
+	uint16_t node;     /* vox_topo_wire_id(i) */
+	uint16_t parent;   /* VOX_TOPO_WIRE_ROOT for the first node */
+	uint32_t z0, z1;   /* its slab, half-open */
+};
+
+/*
+ * Fill @t from the @count rows of a setup table for a volume of @dz
+ * slices, checking it once: the ids are 1..count, each once; exactly one
+ * node's parent is the root and every other parent is a node of the table;
+ * no cycles; at most VOX_TOPO_CHILDREN_MAX children each; the slabs, in
+ * slice order, are those vox_slab_bounds(dz, count, s) deals out; every
+ * subtree covers a contiguous run of slabs.  Children are ordered by slab
+ * (child[0] the lower), as vox_topo_build does.  Returns 0, or -EINVAL
+ * with @err naming the first fault (then @t is unspecified).
+ */
+int vox_topo_from_setup(struct vox_topo *t, enum vox_topo_kind kind,
+			const struct vox_topo_entry *e, int count, uint32_t dz,
+			struct vox_err *err);
+
+/* True if node @id is @ancestor or below it (false for ids outside the topology). */
+bool vox_topo_contains(const struct vox_topo *t, int ancestor, int id);
+
+/*
+ * The next hop from node @id towards node @dst: @id itself, the child
+ * whose subtree holds @dst, or VOX_TOPO_CONTROLLER (upstream: @dst is not
+ * below @id, or is no node).
+ */
+int vox_topo_next_hop(const struct vox_topo *t, int id, int dst);
+
+/* Hops from node @id down to the deepest node of its subtree (0 for a leaf, -EINVAL for no node). */
+int vox_topo_height(const struct vox_topo *t, int id);
+
+/*
+ * The halo neighbours of node @id: the holders of the slabs just below and
+ * just above its own, VOX_TOPO_CONTROLLER where the volume ends.  Returns
+ * 0 or -EINVAL if id is not a node.
+ */
+int vox_topo_neighbours(const struct vox_topo *t, int id, int *below, int *above);
 
 /* "pipeline" or "tree"; NULL for an unknown kind.  Static storage. */
 const char *vox_topo_kind_name(enum vox_topo_kind kind);

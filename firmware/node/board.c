@@ -59,7 +59,7 @@ static bool on_board(const struct board_build *bb, int id)
 
 static struct vox_link_opts link_opts(const struct board_build *bb, int id)
 {
-	return (struct vox_link_opts){ .node = (uint16_t)(id + 1), .timeout_ms = bb->link_ms };
+	return (struct vox_link_opts){ .node = vox_topo_wire_id(id), .timeout_ms = bb->link_ms };
 }
 
 /* The inherited terminal of the hop above node @id, wrapped as node @side's end. */
@@ -334,7 +334,7 @@ struct vox_board *vox_board_start(const struct vox_board_cfg *cfg, struct vox_er
 	b->first = bb->bd->first;
 	b->cores = bb->bd->cores;
 	for (k = 0; k < b->cores; k++) {
-		struct vox_node_cfg nc = { .id = (uint16_t)(b->first + k + 1), .up = bb->up[k],
+		struct vox_node_cfg nc = { .id = vox_topo_wire_id(b->first + k), .up = bb->up[k],
 					   .child_timeout_ms = cfg->node_timeout_ms,
 					   .pin_cpu = cfg->pin ? (int)(k % (ncpu > 0 ? ncpu : 1)) : -1 };
 

@@ -8,31 +8,38 @@
 
 struct mb_fifo {
 	void **item;
-	unsigned head, len, high;
+	unsigned head, len, high, cap;
 };
 
 struct vox_mailbox {
 	pthread_mutex_t lock;
 	pthread_cond_t changed;     /* an item arrived, left, or the box closed */
-	unsigned nsrc, cap;
+	unsigned nsrc;
 	bool closed;
 	struct mb_fifo fifo[];
 };
 
-struct vox_mailbox *vox_mailbox_new(unsigned nsrc, unsigned cap)
+struct vox_mailbox *vox_mailbox_new(unsigned nsrc, const unsigned *cap)
 {
 	struct vox_mailbox *mb;
 	pthread_condattr_t ca;
 
-	if (nsrc == 0 || nsrc > 32 || cap == 0) {
+	if (nsrc == 0 || nsrc > 32) {
 		errno = EINVAL;
 		return NULL;
+	}
+	for (unsigned s = 0; s < nsrc; s++) {
+		if (cap[s] == 0) {
+			errno = EINVAL;
+			return NULL;
+		}
 	}
 	mb = vox_calloc(1, sizeof(*mb) + nsrc * sizeof(mb->fifo[0]));
 	if (!mb)
 		return NULL;
 	for (unsigned s = 0; s < nsrc; s++) {
-		mb->fifo[s].item = vox_calloc(cap, sizeof(void *));
+		mb->fifo[s].cap = cap[s];
+		mb->fifo[s].item = vox_calloc(cap[s], sizeof(void *));
 		if (!mb->fifo[s].item) {
 			for (unsigned t = 0; t < s; t++)
 				vox_free(mb->fifo[t].item);
@@ -42,7 +49,6 @@ struct vox_mailbox *vox_mailbox_new(unsigned nsrc, unsigned cap)
 		}
 	}
 	mb->nsrc = nsrc;
-	mb->cap = cap;
 	pthread_mutex_init(&mb->lock, NULL);
 	pthread_condattr_init(&ca);
 	pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
@@ -58,7 +64,7 @@ void vox_mailbox_free(struct vox_mailbox *mb, void (*drop)(void *item))
 	for (unsigned s = 0; s < mb->nsrc; s++) {
 		struct mb_fifo *f = &mb->fifo[s];
 		for (unsigned i = 0; drop && i < f->len; i++)
-			drop(f->item[(f->head + i) % mb->cap]);
+			drop(f->item[(f->head + i) % f->cap]);
 		vox_free(f->item);
 	}
 	pthread_cond_destroy(&mb->changed);
@@ -95,13 +101,13 @@ int vox_mailbox_put(struct vox_mailbox *mb, unsigned src, void *item)
 	struct mb_fifo *f = &mb->fifo[src];
 
 	pthread_mutex_lock(&mb->lock);
-	while (!mb->closed && f->len == mb->cap)
+	while (!mb->closed && f->len == f->cap)
 		pthread_cond_wait(&mb->changed, &mb->lock);
 	if (mb->closed) {
 		pthread_mutex_unlock(&mb->lock);
 		return -EPIPE;
 	}
-	f->item[(f->head + f->len) % mb->cap] = item;
+	f->item[(f->head + f->len) % f->cap] = item;
 	f->len++;
 	if (f->len > f->high)
 		f->high = f->len;
@@ -156,7 +162,7 @@ void vox_mailbox_pop(struct vox_mailbox *mb, unsigned src)
 
 	pthread_mutex_lock(&mb->lock);
 	if (f->len) {
-		f->head = (f->head + 1) % mb->cap;
+		f->head = (f->head + 1) % f->cap;
 		f->len--;
 		pthread_cond_broadcast(&mb->changed);
 	}

@@ -3,7 +3,7 @@
  *
  * A mailbox has a fixed number of sources (a node's merger: its own
  * subprocessor, each child link, and the distributor's job list).  Each
- * source is a FIFO of at most @cap items; a producer blocks while its FIFO
+ * source is a FIFO with its own bound; a producer blocks while its FIFO
  * is full, which is how back-pressure reaches a link (its reader stops
  * reading, TCP stops the sender).  One consumer waits for any source with
  * one condition variable, so it can serve whichever is ready.
@@ -19,8 +19,11 @@
 
 struct vox_mailbox;
 
-/* New mailbox of @nsrc sources of @cap items each.  NULL with errno ENOMEM/EINVAL. */
-struct vox_mailbox *vox_mailbox_new(unsigned nsrc, unsigned cap);
+/*
+ * New mailbox of @nsrc (1..32) sources, source s holding at most cap[s]
+ * (>= 1) items.  NULL with errno ENOMEM/EINVAL.
+ */
+struct vox_mailbox *vox_mailbox_new(unsigned nsrc, const unsigned *cap);
 
 /* Free @mb (must be unused); queued items are passed to @drop (may be NULL). */
 void vox_mailbox_free(struct vox_mailbox *mb, void (*drop)(void *item));

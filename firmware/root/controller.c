@@ -166,8 +166,8 @@ int vox_ctl_setup(struct vox_ctl *c, uint32_t dx, uint32_t dy, uint32_t dz,
 		const struct vox_topo_node *t = &topo->node[i];
 		struct vox_msg_node *e = &m->u.setup.nodes[i];
 
-		e->node = (uint16_t)(i + 1);
-		e->parent = t->parent < 0 ? VOX_NODE_ROOT : (uint16_t)(t->parent + 1);
+		e->node = vox_topo_wire_id(i);
+		e->parent = vox_topo_wire_id(t->parent);
 		vox_slab_bounds(dz, (uint32_t)topo->count, t->slab, &e->z0, &e->z1);
 	}
 	c->nodes = (uint32_t)topo->count;

@@ -94,15 +94,14 @@ struct vox_launch *vox_launch_start(const struct vox_cluster *c, int node_timeou
 		int parent = l->topo.node[i].parent;
 
 		if (vox_cluster_uplink(c, &l->topo, i, &hop) ||
-		    launch_hop(&hop, parent < 0 ? VOX_NODE_ROOT : (uint16_t)(parent + 1),
-			       (uint16_t)(i + 1), end, err))
+		    launch_hop(&hop, vox_topo_wire_id(parent), vox_topo_wire_id(i), end, err))
 			goto err_links;
 		up_end[i] = end[0];
 		own_end[i] = end[1];
 	}
 	for (i = 0; i < l->count; i++) {
 		const struct vox_topo_node *t = &l->topo.node[i];
-		struct vox_node_cfg cfg = { .id = (uint16_t)(i + 1), .up = own_end[i],
+		struct vox_node_cfg cfg = { .id = vox_topo_wire_id(i), .up = own_end[i],
 					    .child_timeout_ms = node_timeout_ms, .pin_cpu = -1 };
 
 		for (int k = 0; k < t->nchild; k++) {

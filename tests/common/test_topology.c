@@ -5,6 +5,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -458,6 +459,178 @@ static void test_topo_merging_up_either_topology_gives_the_unsplit_image(void **
 	vox_volume_free(v);
 }
 
+/* The setup table the controller sends for @t (root/controller.c). */
+static void table_of(const struct vox_topo *t, uint32_t dz, struct vox_topo_entry *e)
+{
+	for (int i = 0; i < t->count; i++) {
+		e[i].node = vox_topo_wire_id(i);
+		e[i].parent = vox_topo_wire_id(t->node[i].parent);
+		vox_slab_bounds(dz, (uint32_t)t->count, t->node[i].slab, &e[i].z0, &e[i].z1);
+	}
+}
+
+static void test_topo_wire_ids_count_the_root_as_zero(void **state)
+{
+	(void)state;
+	assert_int_equal(vox_topo_wire_id(VOX_TOPO_CONTROLLER), VOX_TOPO_WIRE_ROOT);
+	assert_int_equal(vox_topo_index(VOX_TOPO_WIRE_ROOT), VOX_TOPO_CONTROLLER);
+	for (int i = 0; i < VOX_TOPO_NODES_MAX; i++) {
+		assert_int_equal(vox_topo_wire_id(i), i + 1);
+		assert_int_equal(vox_topo_index(vox_topo_wire_id(i)), i);
+	}
+}
+
+static void test_topo_from_setup_rebuilds_what_the_controller_sent(void **state)
+{
+	static struct vox_topo t, back;
+	struct vox_topo_entry e[VOX_TOPO_NODES_MAX];
+	struct vox_err err = { 0 };
+
+	(void)state;
+	for (size_t k = 0; k < 2; k++)
+		for (int n = 1; n <= 40; n++) {
+			build(&t, n, kinds[k]);
+			table_of(&t, 97, e);
+			/* the table's row order does not matter */
+			for (int i = 0; i + 1 < n; i += 2) {
+				struct vox_topo_entry x = e[i];
+				e[i] = e[i + 1];
+				e[i + 1] = x;
+			}
+			assert_int_equal(vox_topo_from_setup(&back, kinds[k], e, n, 97, &err), 0);
+			assert_int_equal(back.count, n);
+			assert_int_equal(back.depth, t.depth);
+			for (int i = 0; i < n; i++) {
+				assert_int_equal(back.node[i].parent, t.node[i].parent);
+				assert_int_equal(back.node[i].nchild, t.node[i].nchild);
+				assert_int_equal(back.node[i].child[0], t.node[i].child[0]);
+				assert_int_equal(back.node[i].child[1], t.node[i].child[1]);
+				assert_int_equal(back.node[i].depth, t.node[i].depth);
+				assert_int_equal(back.node[i].slab, t.node[i].slab);
+				assert_int_equal(back.node[i].lo, t.node[i].lo);
+				assert_int_equal(back.node[i].hi, t.node[i].hi);
+				assert_int_equal(back.holder[i], t.holder[i]);
+			}
+		}
+}
+
+/* Build a 5-node tree table, break it with @edit, expect -EINVAL and @words in the message. */
+static void expect_rejected(void (*edit)(struct vox_topo_entry *e, int *count), const char *words)
+{
+	static struct vox_topo t;
+	struct vox_topo_entry e[VOX_TOPO_NODES_MAX];
+	struct vox_err err = { 0 };
+	int count = 5;
+
+	build(&t, count, VOX_TOPO_KIND_TREE);
+	table_of(&t, 20, e);
+	edit(e, &count);
+	assert_int_equal(vox_topo_from_setup(&t, VOX_TOPO_KIND_TREE, e, count, 20, &err), -EINVAL);
+	assert_int_equal(err.code, -EINVAL);
+	if (!strstr(err.msg, words))
+		fail_msg("\"%s\" does not say \"%s\"", err.msg, words);
+}
+
+static void dup_id(struct vox_topo_entry *e, int *n) { (void)n; e[3].node = e[1].node; }
+static void id_out(struct vox_topo_entry *e, int *n) { (void)n; e[4].node = 9; }
+static void no_parent(struct vox_topo_entry *e, int *n) { (void)n; e[4].parent = 7; }
+static void two_roots(struct vox_topo_entry *e, int *n) { (void)n; e[2].parent = VOX_TOPO_WIRE_ROOT; }
+static void no_root(struct vox_topo_entry *e, int *n) { (void)n; e[0].parent = 3; }
+static void self_parent(struct vox_topo_entry *e, int *n) { (void)n; e[3].parent = e[3].node; }
+static void cycle(struct vox_topo_entry *e, int *n)
+{
+	/* nodes 2 and 4 above each other, cut off from node 1 */
+	(void)n;
+	e[1].parent = 4;
+	e[3].parent = 2;
+}
+static void three_children(struct vox_topo_entry *e, int *n) { (void)n; e[4].parent = 1; }
+static void gap(struct vox_topo_entry *e, int *n) { (void)n; e[2].z1--; }
+static void past_end(struct vox_topo_entry *e, int *n) { (void)n; e[2].z1 = 21; }
+static void same_slab(struct vox_topo_entry *e, int *n)
+{
+	(void)n;
+	e[2].z0 = e[1].z0;
+	e[2].z1 = e[1].z1;
+}
+static void apart(struct vox_topo_entry *e, int *n)
+{
+	/* nodes 1 and 5 swap slabs: node 2's subtree {2,4,5} no longer holds a run */
+	uint32_t z0 = e[0].z0, z1 = e[0].z1;
+	(void)n;
+	e[0].z0 = e[4].z0;
+	e[0].z1 = e[4].z1;
+	e[4].z0 = z0;
+	e[4].z1 = z1;
+}
+static void none(struct vox_topo_entry *e, int *n) { (void)e; *n = 0; }
+
+static void test_topo_from_setup_names_what_is_wrong(void **state)
+{
+	static struct vox_topo t;
+	struct vox_topo_entry e[2] = { { 1, 0, 0, 4 }, { 2, 1, 4, 8 } };
+	struct vox_err err = { 0 };
+
+	(void)state;
+	expect_rejected(dup_id, "node 2 is listed twice");
+	expect_rejected(id_out, "node id 9 is outside 1..5");
+	expect_rejected(no_parent, "node 5: parent 7 is not in the table");
+	expect_rejected(two_roots, "nodes 1 and 3 both report to the root");
+	expect_rejected(no_root, "no node reports to the root");
+	expect_rejected(self_parent, "node 4 is its own parent");
+	expect_rejected(cycle, "is on a cycle");
+	expect_rejected(three_children, "node 1 has more than 2 children");
+	expect_rejected(gap, "node 3: slab");
+	expect_rejected(past_end, "is not inside [0,20)");
+	expect_rejected(same_slab, "both hold slices");
+	expect_rejected(apart, "subtree does not hold adjacent slabs");
+	expect_rejected(none, "0 nodes");
+	assert_int_equal(vox_topo_from_setup(&t, VOX_TOPO_KIND_PIPELINE, e, 2, 1, &err), -EINVAL);
+	assert_int_equal(vox_topo_from_setup(&t, (enum vox_topo_kind)7, e, 2, 8, &err), -EINVAL);
+	assert_int_equal(vox_topo_from_setup(&t, VOX_TOPO_KIND_PIPELINE, e, 2, 8, &err), 0);
+}
+
+static void test_topo_next_hop_contains_and_neighbours_follow_the_tree(void **state)
+{
+	static struct vox_topo t;
+	int below, above;
+
+	(void)state;
+	/* tree of five: 0 -> {1, 2}, 1 -> {3, 4}; in-order slabs 3 1 4 0 2 */
+	build(&t, 5, VOX_TOPO_KIND_TREE);
+	assert_true(vox_topo_contains(&t, 0, 4));
+	assert_true(vox_topo_contains(&t, 1, 3));
+	assert_true(vox_topo_contains(&t, 1, 1));
+	assert_false(vox_topo_contains(&t, 1, 2));
+	assert_false(vox_topo_contains(&t, 2, 0));
+	assert_false(vox_topo_contains(&t, 1, 5));
+	assert_int_equal(vox_topo_next_hop(&t, 0, 0), 0);
+	assert_int_equal(vox_topo_next_hop(&t, 0, 4), 1);
+	assert_int_equal(vox_topo_next_hop(&t, 0, 2), 2);
+	assert_int_equal(vox_topo_next_hop(&t, 1, 4), 4);
+	assert_int_equal(vox_topo_next_hop(&t, 1, 2), VOX_TOPO_CONTROLLER);
+	assert_int_equal(vox_topo_next_hop(&t, 3, 0), VOX_TOPO_CONTROLLER);
+	assert_int_equal(vox_topo_next_hop(&t, 0, 300), VOX_TOPO_CONTROLLER);
+	assert_int_equal(vox_topo_height(&t, 0), 2);
+	assert_int_equal(vox_topo_height(&t, 1), 1);
+	assert_int_equal(vox_topo_height(&t, 4), 0);
+	assert_int_equal(vox_topo_height(&t, 5), -EINVAL);
+	assert_int_equal(vox_topo_neighbours(&t, 0, &below, &above), 0);
+	assert_int_equal(below, 4);
+	assert_int_equal(above, 2);
+	assert_int_equal(vox_topo_neighbours(&t, 3, &below, &above), 0);
+	assert_int_equal(below, VOX_TOPO_CONTROLLER);
+	assert_int_equal(above, 1);
+	assert_int_equal(vox_topo_neighbours(&t, 2, &below, &above), 0);
+	assert_int_equal(below, 0);
+	assert_int_equal(above, VOX_TOPO_CONTROLLER);
+	assert_int_equal(vox_topo_neighbours(&t, -1, &below, &above), -EINVAL);
+	build(&t, 6, VOX_TOPO_KIND_PIPELINE);
+	assert_int_equal(vox_topo_height(&t, 0), 5);
+	assert_int_equal(vox_topo_height(&t, 4), 1);
+	assert_int_equal(vox_topo_next_hop(&t, 1, 5), 2);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -473,6 +646,10 @@ int main(void)
 		cmocka_unit_test(test_topo_rejects_bad_arguments),
 		cmocka_unit_test(test_topo_kind_names_round_trip),
 		cmocka_unit_test(test_topo_merging_up_either_topology_gives_the_unsplit_image),
+		cmocka_unit_test(test_topo_wire_ids_count_the_root_as_zero),
+		cmocka_unit_test(test_topo_from_setup_rebuilds_what_the_controller_sent),
+		cmocka_unit_test(test_topo_from_setup_names_what_is_wrong),
+		cmocka_unit_test(test_topo_next_hop_contains_and_neighbours_follow_the_tree),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,0 +1,498 @@
+/*
+ * merger.c - a node's upstream writer (node.h): composites, passes on,
+ * reports lost children.
+ *
+ * Order is the invariant that keeps this simple.  The distributor handles
+ * commands one by one in the order they arrive and, for each command that
+ * has a reply, appends a job to the merger's job list; the subprocessor
+ * executes its work in the same order; each child answers its commands in
+ * the same order.  So the merger can take jobs one at a time and, for each,
+ * the next result of its own subprocessor and of each child: the heads of
+ * their FIFOs.  A result carrying an older request id (the reply of a job
+ * this node already gave up on) is dropped.
+ *
+ * Streaming merge: the subprocessor renders its whole slab image (that work
+ * cannot be split), then the merger walks it in bands of rows.  For each
+ * band it takes the matching band from every child, composites the rows in
+ * slab order (the topology's merge order) and sends the band up before it
+ * waits for the next one.  A child's reader blocks when its FIFO holds
+ * VOX_NODE_BANDS_QUEUED items, so no merger ever holds more than that many
+ * bands of a child, and a deeper pipeline adds one band of latency per
+ * level, not one image.
+ *
+ * Messages and slice data pass on untouched whenever they reach the head
+ * of a FIFO: upstream, or, for a halo slice addressed to a node (pe.filter,
+ * docs/filters.md), towards that node by id: to our own subprocessor's
+ * halo inbox, down the child whose subtree holds it, or up.  A halo can
+ * sit at the head of any FIFO while the merger waits for another, so every
+ * wait of the merger keeps passing items on from all sources (merge_peek);
+ * without that, two neighbours' filters could wait on each other's halo.
+ * A child whose link fails, or that stays silent longer than its timeout
+ * while a result is awaited, is lost: the merger tells the root which node
+ * and slices (merge_report_lost), answers the current and every later job
+ * with a failed merge.done, and carries on with the rest.
+ */
+#include "node_internal.h"
+
+#include <errno.h>
+#include <string.h>
+
+#include "common/alloc.h"
+#include "common/image.h"
+
+static bool item_passes(const struct item *it)
+{
+	return it->kind == ITEM_MSG &&
+	       (it->u.msg.type == VOX_MSG_MESSAGE || it->u.msg.type == VOX_MSG_DATA_SLICE ||
+		it->u.msg.type == VOX_MSG_DATA_IMAGE);
+}
+
+/* An own result's status: ITEM_DONE carries one, the others succeeded. */
+static int item_status(const struct item *it)
+{
+	return it->kind == ITEM_DONE ? it->u.status : 0;
+}
+
+/* Forward every pass-through item at the head of any source but the jobs. */
+static void merge_pass(struct vox_node *n)
+{
+	for (unsigned s = SRC_OWN; s < SRC_CHILD0 + n->nchild; s++) {
+		struct item *it;
+
+		while (vox_mailbox_peek(n->merge, s, 0, (void **)&it) == 0 && item_passes(it)) {
+			vox_node_forward(n, &it->u.msg);
+			vox_mailbox_pop(n->merge, s);
+			vox_node_item_free(it);
+		}
+	}
+}
+
+/*
+ * Wait up to @timeout_ms for an item at @src, or at any other source that
+ * is empty now or has something to pass on at its head.  Sources whose
+ * head waits for a later job are left out, so an idle merger does not spin.
+ */
+static void merge_wait(struct vox_node *n, unsigned src, int timeout_ms)
+{
+	unsigned mask = 1u << src;
+	struct item *it;
+
+	for (unsigned s = SRC_OWN; s < SRC_CHILD0 + n->nchild; s++)
+		if (vox_mailbox_peek(n->merge, s, 0, (void **)&it) == -ETIMEDOUT || item_passes(it))
+			mask |= 1u << s;
+	vox_mailbox_wait_any(n->merge, mask, timeout_ms);
+}
+
+/*
+ * Peek at the head of @src like vox_mailbox_peek, but keep passing items
+ * on from every other source meanwhile: a halo slice that another node's
+ * result waits for may sit at the head of any FIFO, so no wait of the
+ * merger may stop routing.
+ */
+static int merge_peek(struct vox_node *n, unsigned src, int timeout_ms, struct item **it)
+{
+	struct timespec t0, t;
+
+	clock_gettime(CLOCK_MONOTONIC, &t0);
+	for (;;) {
+		long ms = 0;
+		int rc = vox_mailbox_peek(n->merge, src, 0, (void **)it);
+
+		if (rc != -ETIMEDOUT)
+			return rc;
+		merge_pass(n);
+		if (timeout_ms >= 0) {
+			clock_gettime(CLOCK_MONOTONIC, &t);
+			ms = (t.tv_sec - t0.tv_sec) * 1000 + (t.tv_nsec - t0.tv_nsec) / 1000000;
+			if (ms >= timeout_ms)
+				return -ETIMEDOUT;
+		}
+		merge_wait(n, src, timeout_ms < 0 || timeout_ms - ms > MERGE_IDLE_MS
+					   ? MERGE_IDLE_MS : (int)(timeout_ms - ms));
+	}
+}
+
+/* Tell the root that child @c and the slices of its subtree are lost, and why. */
+static void merge_report_lost(struct vox_node *n, const struct child *c, const char *why)
+{
+	vox_node_say(n, "lost node %u (slices [%u,%u)): %s", c->id, atomic_load(&c->lo),
+		     atomic_load(&c->hi), why);
+}
+
+static void merge_lose(struct vox_node *n, unsigned k, const char *why)
+{
+	struct child *c = &n->child[k];
+
+	if (atomic_exchange(&c->lost, true))
+		return;
+	merge_report_lost(n, c, why);
+}
+
+/* Request id of a child's result item, or false if it is not a result. */
+static bool item_request(const struct item *it, uint32_t *request, struct vox_msg *m)
+{
+	return it->kind == ITEM_MSG &&
+	       vox_msg_parse(it->u.msg.type, it->u.msg.payload, it->u.msg.len, m, NULL) == 0 &&
+	       vox_msg_reply_request(m, request);
+}
+
+/*
+ * The next result for @request from child @k: pass-through items are
+ * forwarded, older results dropped.  Returns the item (still queued: pop
+ * it after use) with @m parsed, or NULL if the child is lost.
+ */
+static struct item *merge_take_child(struct vox_node *n, unsigned k, uint32_t request,
+				     struct vox_msg *m)
+{
+	struct child *c = &n->child[k];
+	unsigned src = SRC_CHILD0 + k;
+
+	while (!atomic_load(&c->lost)) {
+		struct item *it;
+		uint32_t req;
+		int rc = merge_peek(n, src, atomic_load(&c->timeout_ms), &it);
+
+		if (rc == -ETIMEDOUT) {
+			merge_lose(n, k, "stopped answering");
+			break;
+		}
+		if (rc < 0)
+			break;
+		if (it->kind == ITEM_LOST) {
+			merge_lose(n, k, strerror(-it->u.error));
+			break;
+		}
+		if (item_passes(it)) {
+			vox_node_forward(n, &it->u.msg);
+		} else if (item_request(it, &req, m) && req == request) {
+			return it;
+		} else if (it->kind == ITEM_QUIT) {
+			merge_lose(n, k, "quit before answering");
+			break;
+		}
+		/* forwarded, stale or unexpected: drop and look at the next */
+		vox_mailbox_pop(n->merge, src);
+		vox_node_item_free(it);
+	}
+	return NULL;
+}
+
+/* Our own result for @request (the subprocessor answers every job in order). */
+static struct item *merge_take_own(struct vox_node *n, uint32_t request)
+{
+	for (;;) {
+		struct item *it;
+
+		if (merge_peek(n, SRC_OWN, -1, &it) < 0)
+			return NULL;
+		if (item_passes(it)) {
+			vox_node_forward(n, &it->u.msg);
+		} else if (it->kind != ITEM_MSG && it->kind != ITEM_QUIT && it->request == request) {
+			return it;
+		} else if (it->kind == ITEM_QUIT) {
+			return NULL;
+		}
+		vox_mailbox_pop(n->merge, SRC_OWN);
+		vox_node_item_free(it);
+	}
+}
+
+static void merge_drop_head(struct vox_node *n, unsigned src)
+{
+	struct item *it;
+
+	if (vox_mailbox_peek(n->merge, src, 0, (void **)&it) == 0) {
+		vox_mailbox_pop(n->merge, src);
+		vox_node_item_free(it);
+	}
+}
+
+/* Rows per band: the same on every node, so each knows how many bands to expect. */
+static uint32_t band_rows(uint32_t w, uint32_t h, enum vox_mode mode)
+{
+	size_t rows = VOX_NODE_BAND_BYTES / ((size_t)w * vox_image_pixel_bytes(mode));
+
+	if (rows == 0)
+		rows = 1;
+	return rows > h ? h : (uint32_t)rows;
+}
+
+/*
+ * After a failed render, take what child @k still sends for @request:
+ * @left bands, or one merge.done if it failed too.
+ */
+static void merge_drain(struct vox_node *n, unsigned k, uint32_t request, uint32_t left)
+{
+	struct vox_msg m;
+
+	while (left > 0 && merge_take_child(n, k, request, &m)) {
+		merge_drop_head(n, SRC_CHILD0 + k);
+		if (m.type != VOX_MSG_MERGE_IMAGE)
+			break;
+		left--;
+	}
+}
+
+/* Each child's band image, sized and moded like ours.  0 or -ENOMEM. */
+static int merge_child_images(struct vox_node *n, uint32_t w, uint32_t h, enum vox_mode mode)
+{
+	for (unsigned k = 0; k < n->nchild; k++) {
+		struct child *c = &n->child[k];
+
+		if (c->img && (c->img->w != w || c->img->h != h || c->img->mode != mode)) {
+			vox_image_free(c->img);
+			c->img = NULL;
+		}
+		if (!c->img)
+			c->img = vox_image_new(w, h, mode);
+		if (!c->img)
+			return -ENOMEM;
+	}
+	return 0;
+}
+
+/*
+ * Child @k's band [row0, row0 + nrows) of job @j, composited into @img;
+ * *@taken counts the child's answers taken (UINT32_MAX once its answer is
+ * over: it failed the job with a merge.done).  Returns 0 or the status to
+ * fail the job with.
+ */
+static int merge_band(struct vox_node *n, const struct job *j, unsigned k, struct vox_image *img,
+		      uint32_t row0, uint32_t nrows, uint32_t *taken)
+{
+	struct child *c = &n->child[k];
+	struct vox_msg m;
+	struct item *it = merge_take_child(n, k, j->request, &m);
+	int rc;
+
+	if (!it)
+		return -ECONNRESET;
+	(*taken)++;
+	if (m.type != VOX_MSG_MERGE_IMAGE) {
+		rc = m.type == VOX_MSG_MERGE_DONE && m.u.done.status ? m.u.done.status : -EPROTO;
+		merge_drop_head(n, SRC_CHILD0 + k);
+		*taken = UINT32_MAX;
+		return rc;
+	}
+	rc = m.u.image.row0 == row0 && m.u.image.nrows == nrows
+		     ? vox_msg_image_apply(&m.u.image, c->img, NULL) : -EPROTO;
+	if (!rc)
+		rc = vox_image_combine_rows(img, c->img, &j->view, row0, nrows, NULL);
+	merge_drop_head(n, SRC_CHILD0 + k);
+	if (rc)
+		vox_node_say(n, "band %u..%u from node %u does not fit", row0, row0 + nrows, c->id);
+	return rc;
+}
+
+static void merge_high_water(struct vox_node *n)
+{
+	for (unsigned k = 0; k < n->nchild; k++) {
+		unsigned hw = vox_mailbox_high_water(n->merge, SRC_CHILD0 + k);
+		unsigned seen = atomic_load(&n->st.bands_buffered_max);
+
+		while (hw > seen && !atomic_compare_exchange_weak(&n->st.bands_buffered_max, &seen, hw))
+			;
+	}
+}
+
+/*
+ * The render job @j with our own image @own: band by band, each child's
+ * band composited in slab order, then sent up.  Returns 0, or the status
+ * of the failed merge.done; @taken counts each child's bands taken
+ * (UINT32_MAX: its answer is over).
+ */
+static int merge_bands(struct vox_node *n, const struct job *j, struct vox_image *img,
+		       uint32_t taken[VOX_NODE_CHILDREN_MAX])
+{
+	const uint32_t h = j->view.h, own_z0 = img->z0, own_z1 = img->z1;
+	const uint32_t rows = band_rows(j->view.w, h, img->mode);
+	unsigned order[VOX_NODE_CHILDREN_MAX], nk = vox_node_merge_order(n, order);
+	struct vox_msg m;
+
+	for (uint32_t row0 = 0; row0 < h; row0 += rows) {
+		uint32_t nrows = row0 + rows <= h ? rows : h - row0;
+
+		img->z0 = own_z0;
+		img->z1 = own_z1;
+		for (unsigned o = 0; o < nk; o++) {
+			int rc = merge_band(n, j, order[o], img, row0, nrows, &taken[order[o]]);
+
+			if (rc)
+				return rc;
+		}
+		merge_high_water(n);
+		vox_msg_image_from(&m, j->request, img, &j->view, row0, nrows);
+		if (vox_node_send(n, &m) == 0)
+			atomic_fetch_add(&n->st.bands_sent, 1);
+	}
+	return 0;
+}
+
+static void merge_render(struct vox_node *n, const struct job *j)
+{
+	struct item *own = merge_take_own(n, j->request);
+	const uint32_t w = j->view.w, h = j->view.h;
+	uint32_t nbands, taken[VOX_NODE_CHILDREN_MAX] = { 0 };
+	enum vox_mode mode = own && own->kind == ITEM_IMAGE ? own->u.img->mode : VOX_MODE_VIEW;
+	int status;
+
+	if (!own || own->kind != ITEM_IMAGE) {
+		status = own && item_status(own) ? item_status(own) : -EPIPE;
+		goto fail;
+	}
+	status = merge_child_images(n, w, h, mode);
+	if (!status)
+		status = merge_bands(n, j, own->u.img, taken);
+	if (!status) {
+		merge_drop_head(n, SRC_OWN);
+		return;
+	}
+fail:
+	if (own)
+		merge_drop_head(n, SRC_OWN);
+	nbands = (h + band_rows(w, h, mode) - 1) / band_rows(w, h, mode);
+	for (unsigned k = 0; k < n->nchild; k++)
+		if (!atomic_load(&n->child[k].lost) && taken[k] != UINT32_MAX)
+			merge_drain(n, k, j->request, nbands - taken[k]);
+	vox_node_send_done(n, j->request, status ? status : -EIO, 0);
+}
+
+static void merge_histogram(struct vox_node *n, const struct job *j)
+{
+	struct item *own = merge_take_own(n, j->request);
+	struct vox_msg m, out = { .type = VOX_MSG_MERGE_HISTOGRAM };
+	int status = 0;
+
+	if (!own || own->kind != ITEM_HIST)
+		status = own ? item_status(own) : -EPIPE;
+	else
+		memcpy(out.u.histogram.bins, own->u.hist->bin, sizeof(out.u.histogram.bins));
+	if (own)
+		merge_drop_head(n, SRC_OWN);
+	for (unsigned k = 0; k < n->nchild; k++) {
+		struct item *it = merge_take_child(n, k, j->request, &m);
+
+		if (!it) {
+			status = status ? status : -ECONNRESET;
+			continue;
+		}
+		if (m.type == VOX_MSG_MERGE_HISTOGRAM) {
+			for (unsigned b = 0; b < VOX_HIST_BINS; b++)
+				out.u.histogram.bins[b] += m.u.histogram.bins[b];
+		} else if (!status) {
+			status = m.type == VOX_MSG_MERGE_DONE && m.u.done.status ? m.u.done.status
+										 : -EPROTO;
+		}
+		merge_drop_head(n, SRC_CHILD0 + k);
+	}
+	if (status) {
+		vox_node_send_done(n, j->request, status, 0);
+		return;
+	}
+	out.u.histogram.request = j->request;
+	vox_node_send(n, &out);
+}
+
+static void merge_done(struct vox_node *n, const struct job *j)
+{
+	struct item *own = merge_take_own(n, j->request);
+	int status = own ? item_status(own) : -EPIPE;
+	uint32_t nodes = own && !item_status(own) ? 1 : 0;
+	struct vox_msg m;
+
+	if (own)
+		merge_drop_head(n, SRC_OWN);
+	for (unsigned k = 0; k < n->nchild; k++) {
+		struct item *it = merge_take_child(n, k, j->request, &m);
+
+		if (!it) {
+			status = status ? status : -ECONNRESET;
+			continue;
+		}
+		if (m.type == VOX_MSG_MERGE_DONE) {
+			nodes += m.u.done.nodes;
+			if (!status)
+				status = m.u.done.status;
+		} else if (!status) {
+			status = -EPROTO;
+		}
+		merge_drop_head(n, SRC_CHILD0 + k);
+	}
+	vox_node_send_done(n, j->request, status, nodes);
+}
+
+/* Pass on what @src holds until its quit (or, for a child, its loss or @timeout_ms of silence). */
+static void merge_until_quit(struct vox_node *n, unsigned src, int timeout_ms)
+{
+	struct item *it;
+
+	while (vox_mailbox_peek(n->merge, src, timeout_ms, (void **)&it) == 0) {
+		bool quit = it->kind == ITEM_QUIT, lost = it->kind == ITEM_LOST;
+
+		if (item_passes(it))
+			vox_node_forward(n, &it->u.msg);
+		vox_mailbox_pop(n->merge, src);
+		vox_node_item_free(it);
+		if (lost)
+			merge_lose(n, src - SRC_CHILD0, "gone during quit");
+		if (quit || lost)
+			break;
+	}
+}
+
+/* Quit: the subprocessor has stopped and every live child has echoed quit. */
+static void merge_quit(struct vox_node *n)
+{
+	struct vox_msg q = { .type = VOX_MSG_QUIT };
+
+	merge_until_quit(n, SRC_OWN, -1);
+	for (unsigned k = 0; k < n->nchild; k++)
+		if (!atomic_load(&n->child[k].lost))
+			merge_until_quit(n, SRC_CHILD0 + k, atomic_load(&n->child[k].timeout_ms));
+	q.u.request = (struct vox_msg_request){ 0, n->id };
+	vox_node_send(n, &q);
+}
+
+void *vox_node_merger(void *arg)
+{
+	struct vox_node *n = arg;
+	bool quit = false;
+
+	vox_node_pin(n);
+	while (!quit) {
+		struct job *j;
+		int rc;
+
+		/* between jobs, messages and slice data still pass as they come */
+		merge_pass(n);
+		rc = vox_mailbox_peek(n->merge, SRC_JOBS, 0, (void **)&j);
+		if (rc == -ETIMEDOUT) {
+			merge_wait(n, SRC_JOBS, MERGE_IDLE_MS);
+			continue;
+		}
+		if (rc < 0)
+			break;
+		vox_mailbox_pop(n->merge, SRC_JOBS);
+		switch (j->kind) {
+		case JOB_RENDER:
+			merge_render(n, j);
+			break;
+		case JOB_HIST:
+			merge_histogram(n, j);
+			break;
+		case JOB_DONE:
+			merge_done(n, j);
+			break;
+		case JOB_QUIT:
+			merge_quit(n);
+			quit = true;
+			break;
+		case JOB_NONE:
+			break;
+		}
+		vox_free(j);
+	}
+	atomic_store(&n->stop, 1);
+	vox_node_thread_done(n, NODE_T_MERGE);
+	return NULL;
+}
