@@ -7,6 +7,7 @@
 #   make test CROSS=aarch64-linux-gnu- QEMU_RUN=qemu-aarch64   the same tests, emulated
 #   make demo       the main job on the built-in datasets -> out/
 #   make deps       install build and test dependencies (idempotent apt-get)
+#   make VARIANT=tsan test-build   ThreadSanitizer build -> build/host-tsan/ (docs/tsan.md)
 #   make fuzz       libFuzzer targets (clang)      -> build/fuzz/, bounded run
 #
 # Build directories are per architecture and variant; dependencies come from
@@ -27,6 +28,11 @@ SAN      := -fsanitize=address,undefined
 ifeq ($(VARIANT),test)
   OPT    := -O1 -g -fno-omit-frame-pointer $(SAN) -fno-sanitize-recover=all
   LDSAN  := $(SAN)
+else ifeq ($(VARIANT),tsan)
+  # ThreadSanitizer (docs/tsan.md): make VARIANT=tsan test-build, then run
+  # build/host-tsan/tests/node/* and tests/root/test_launch with VOX_BIN=build/host-tsan/bin
+  OPT    := -O1 -g -fno-omit-frame-pointer -fsanitize=thread
+  LDSAN  := -fsanitize=thread
 else
   OPT    := -O2 -g
   LDSAN  :=

@@ -258,7 +258,6 @@ void *vox_node_distributor(void *arg)
 	struct vox_link_msg raw;
 	struct vox_msg m;
 
-	vox_node_pin(n);
 	for (;;) {
 		int rc = vox_link_recv_msg(n->up, &raw, &m, NODE_POLL_MS);
 

@@ -458,7 +458,7 @@ void *vox_node_merger(void *arg)
 	struct vox_node *n = arg;
 	bool quit = false;
 
-	vox_node_pin(n);
+	vox_node_thread_start(n, NODE_T_MERGE);
 	while (!quit) {
 		struct job *j;
 		int rc;

@@ -33,10 +33,16 @@ static uint64_t clock_ns(const struct vox_node *n, unsigned t)
 	return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
 }
 
-void vox_node_pin(struct vox_node *n)
+/*
+ * Each thread publishes its own CPU clock as it starts and withdraws it as
+ * it ends, so the two can never land out of order.
+ */
+void vox_node_thread_start(struct vox_node *n, unsigned t)
 {
 	cpu_set_t set;
 
+	if (pthread_getcpuclockid(pthread_self(), &n->clk[t]) == 0)
+		atomic_store(&n->have_clk[t], true);
 	if (n->pin_cpu < 0)
 		return;
 	CPU_ZERO(&set);
@@ -55,12 +61,6 @@ void vox_node_thread_done(struct vox_node *n, unsigned t)
 	atomic_store(&n->have_clk[t], false);
 }
 
-/* The clock of a thread just created, for vox_node_stats. */
-static void node_thread_clock(struct vox_node *n, unsigned t, pthread_t thread)
-{
-	if (pthread_getcpuclockid(thread, &n->clk[t]) == 0)
-		atomic_store(&n->have_clk[t], true);
-}
 
 /* ---- items and work ----------------------------------------------------- */
 
@@ -402,7 +402,7 @@ static void *reader_main(void *arg)
 	unsigned k = ((struct reader_arg *)arg)->k;
 
 	vox_free(arg);
-	vox_node_pin(n);
+	vox_node_thread_start(n, NODE_T_READER0 + k);
 	vox_node_reader(n, k);
 	vox_node_thread_done(n, NODE_T_READER0 + k);
 	return NULL;
@@ -482,21 +482,13 @@ static bool node_start_loops(struct vox_node *n)
 		if (!ra)
 			continue;
 		*ra = (struct reader_arg){ n, k };
-		if (pthread_create(&n->child[k].reader, NULL, reader_main, ra) == 0) {
+		if (pthread_create(&n->child[k].reader, NULL, reader_main, ra) == 0)
 			n->child[k].reader_started = true;
-			node_thread_clock(n, NODE_T_READER0 + k, n->child[k].reader);
-		} else {
+		else
 			vox_free(ra);
-		}
 	}
-	if (pthread_create(&n->subprocessor, NULL, vox_node_subprocessor, n) == 0) {
-		n->started[1] = true;
-		node_thread_clock(n, NODE_T_SUB, n->subprocessor);
-	}
-	if (pthread_create(&n->merger, NULL, vox_node_merger, n) == 0) {
-		n->started[2] = true;
-		node_thread_clock(n, NODE_T_MERGE, n->merger);
-	}
+	n->started[1] = pthread_create(&n->subprocessor, NULL, vox_node_subprocessor, n) == 0;
+	n->started[2] = pthread_create(&n->merger, NULL, vox_node_merger, n) == 0;
 	return n->started[1] && n->started[2];
 }
 
@@ -511,7 +503,7 @@ static void *startup_main(void *arg)
 	struct vox_node *n = arg;
 	struct vox_msg_hello peer;
 
-	node_thread_clock(n, NODE_T_DIST, pthread_self());
+	vox_node_thread_start(n, NODE_T_DIST);
 	if (vox_link_hello(n->up, VOX_ROLE_NODE, -1, &peer, NULL)) {
 		atomic_store(&n->result, -EPROTO);
 		atomic_store(&n->stop, 1);

@@ -4,16 +4,16 @@
  * An instance runs three loops, each a thread with its state in struct
  * vox_node (no globals, so a whole cluster can run in one process):
  *
- *   distributor   reads the upstream link; forwards every command to the
+ *   distributor   (distributor.c) reads the upstream link; forwards every command to the
  *                 children, keeps the slices of its own slab and routes the
  *                 others towards the child whose subtree holds them; hands
  *                 local work to the subprocessor and tells the merger what
  *                 reply to build, in command order
- *   subprocessor  owns the slab (source and destination sets): loads and
+ *   subprocessor  (subprocessor.c) owns the slab (source and destination sets): loads and
  *                 sends slices, renders, histograms, filters (sending its
  *                 edge slices to the neighbouring slabs' nodes and taking
  *                 theirs, docs/filters.md), grey-scale transforms
- *   merger        composites its own partial result with the children's, by
+ *   merger        (merger.c) composites its own partial result with the children's, by
  *                 the compositing contract (docs/geometry.md), band by band
  *                 as the children's bands arrive, and sends each merged band
  *                 upstream at once; passes messages and slice data up
@@ -23,6 +23,8 @@
  *
  * plus one reader thread per child link, feeding the merger's mailbox (so a
  * slow consumer pushes back on the child's link instead of buffering).
+ * node.c starts and joins them and holds what they share: sending,
+ * routing by the setup's topology (common/topology.h), the readers.
  *
  * The node's slab and the cluster's shape come from the root's setup
  * message (docs/protocol.md); its links come from whoever builds the
@@ -37,7 +39,7 @@
 #include "link/link.h"
 
 #define VOX_NODE_CHILDREN_MAX 2
-#define VOX_NODE_BANDS_QUEUED 4      /* most bands of one child a merger holds */
+#define VOX_NODE_BANDS_QUEUED 4      /* most items of one child a merger holds (its bands) */
 /*
  * Bytes of image data in one merge.image band, roughly: a band of rows fits
  * one frame (no chunking, one CRC pass) and every node cuts the same bands.
@@ -52,6 +54,7 @@ struct vox_node_cfg {
 	int pin_cpu;                                /* >= 0: pin the instance's threads to this CPU */
 };
 
+/* Counters; safe to read while the node runs (vox_node_stats). */
 struct vox_node_stats {
 	unsigned bands_buffered_max;   /* most child bands queued at once, any child */
 	uint64_t bands_sent;

@@ -182,8 +182,8 @@ void vox_node_item_free(void *item);
 struct work *vox_node_work_new(enum work_kind kind, uint32_t request);
 void vox_node_work_free(void *work);
 
-/* Pin the calling thread to cfg.pin_cpu, if set. */
-void vox_node_pin(struct vox_node *n);
+/* Called by each thread as it starts (@t: NODE_T_*): its CPU clock, its CPU pin. */
+void vox_node_thread_start(struct vox_node *n, unsigned t);
 /* Called by each thread as it ends (@t: NODE_T_*): keep its CPU time. */
 void vox_node_thread_done(struct vox_node *n, unsigned t);
 

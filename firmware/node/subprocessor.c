@@ -358,7 +358,7 @@ void *vox_node_subprocessor(void *arg)
 {
 	struct vox_node *n = arg;
 
-	vox_node_pin(n);
+	vox_node_thread_start(n, NODE_T_SUB);
 	for (;;) {
 		struct work *w;
 		struct item *done;

@@ -1,0 +1,407 @@
+/*
+ * Tests for firmware/node/merger.c: one node started over pair links with
+ * the test as its parent and as its fake children, which answer with
+ * bands, messages and halo slices of their own choosing.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "common/image.h"
+#include "link/frame.h"
+#include "link/message.h"
+#include "link/pair.h"
+#include "node/node.h"
+#include "node/render.h"
+#include "support/cluster.h"
+#include "support/scene.h"
+
+#define DX 24u
+#define DY 20u
+#define DZ 12u
+#define SIZE 256u    /* image edge: several bands of VOX_NODE_BAND_BYTES */
+
+struct rig {
+	struct vox_node *node;
+	struct vox_link *parent;                      /* our end of the node's upstream */
+	struct vox_link *child[VOX_NODE_CHILDREN_MAX];/* our ends of its downstream links */
+	bool lost[VOX_NODE_CHILDREN_MAX];             /* children the node will have given up */
+	unsigned nchild;
+	int ms;                                       /* the longest any wait here may take */
+};
+
+/* Start node 1 with children announcing @child_ids, and say hello on every link. */
+static void rig_start(struct rig *r, unsigned nchild, const uint16_t *child_ids, int timeout_ms)
+{
+	struct vox_link_opts root = { .node = VOX_NODE_ROOT }, me = { .node = 1 };
+	struct vox_node_cfg cfg = { .id = 1, .child_timeout_ms = timeout_ms, .pin_cpu = -1 };
+	struct vox_link *ends[2];
+	struct vox_msg_hello peer;
+	struct vox_err err = { 0 };
+
+	memset(r, 0, sizeof(*r));
+	r->ms = 5000 * cluster_time_scale();
+	r->nchild = nchild;
+	assert_int_equal(vox_pair_new(&root, &me, ends), 0);
+	r->parent = ends[0];
+	cfg.up = ends[1];
+	for (unsigned k = 0; k < nchild; k++) {
+		struct vox_link_opts c = { .node = child_ids[k] };
+
+		assert_int_equal(vox_pair_new(&me, &c, ends), 0);
+		cfg.down[k] = ends[0];
+		r->child[k] = ends[1];
+	}
+	r->node = vox_node_start(&cfg, &err);
+	if (!r->node)
+		fail_msg("node start: %s", err.msg);
+	assert_int_equal(vox_link_hello(r->parent, VOX_ROLE_ROOT, r->ms, &peer, NULL), 0);
+	for (unsigned k = 0; k < nchild; k++)
+		assert_int_equal(vox_link_hello(r->child[k], VOX_ROLE_NODE, r->ms, &peer, NULL), 0);
+}
+
+static void expect(struct rig *r, struct vox_link *l, uint16_t type, struct vox_link_msg *raw,
+		   struct vox_msg *m)
+{
+	int rc = vox_link_recv_msg(l, raw, m, r->ms);
+
+	if (rc)
+		fail_msg("waiting for %s: %s", vox_msg_name(type), strerror(-rc));
+	if (m->type != type)
+		fail_msg("got %s, expected %s", vox_msg_name(m->type), vox_msg_name(type));
+}
+
+static void expect_text(struct rig *r, struct vox_link *l, const char *words, uint16_t src)
+{
+	struct vox_link_msg raw;
+	struct vox_msg m;
+	char text[VOX_TEXT_MAX + 1];
+
+	expect(r, l, VOX_MSG_MESSAGE, &raw, &m);
+	memcpy(text, m.u.text.text, m.u.text.len);
+	text[m.u.text.len] = '\0';
+	if (!strstr(text, words))
+		fail_msg("\"%s\" does not say \"%s\"", text, words);
+	assert_int_equal(raw.src, src);
+}
+
+static void expect_done(struct rig *r, uint32_t request, int status, uint32_t nodes)
+{
+	struct vox_link_msg raw;
+	struct vox_msg m;
+
+	expect(r, r->parent, VOX_MSG_MERGE_DONE, &raw, &m);
+	assert_int_equal(m.u.done.request, request);
+	assert_int_equal(m.u.done.status, status);
+	assert_int_equal(m.u.done.nodes, nodes);
+}
+
+static void send_msg(struct rig *r, struct vox_link *l, uint16_t dst, const struct vox_msg *m)
+{
+	assert_int_equal(vox_link_send_msg(l, dst, m, r->ms), 0);
+}
+
+static void child_done(struct rig *r, unsigned k, uint32_t request, int status, uint32_t nodes)
+{
+	struct vox_msg m = { .type = VOX_MSG_MERGE_DONE };
+
+	m.u.done = (struct vox_msg_done){ request, status, nodes };
+	send_msg(r, r->child[k], VOX_NODE_ROOT, &m);
+}
+
+/* Send @type to the node; every live fake child sees it come down. */
+static void command(struct rig *r, struct vox_msg *m)
+{
+	struct vox_link_msg raw;
+	struct vox_msg got;
+
+	send_msg(r, r->parent, VOX_NODE_BROADCAST, m);
+	for (unsigned k = 0; k < r->nchild; k++)
+		if (!r->lost[k])
+			expect(r, r->child[k], m->type, &raw, &got);
+}
+
+/*
+ * Setup of @count nodes with the node table @table (node, parent, slab
+ * index) over DZ slices cut in @count slabs; children answer at once.
+ */
+static void setup(struct rig *r, uint8_t topology, unsigned count, const uint16_t table[][3],
+		  bool answer)
+{
+	struct vox_msg *m = calloc(1, sizeof(*m));
+
+	assert_non_null(m);
+	m->type = VOX_MSG_SETUP;
+	m->u.setup = (struct vox_msg_setup){ .request = 1, .dx = DX, .dy = DY, .dz = DZ,
+					     .topology = topology, .count = (uint16_t)count };
+	for (unsigned i = 0; i < count; i++)
+		m->u.setup.nodes[i] = (struct vox_msg_node){ table[i][0], table[i][1],
+							     table[i][2] * DZ / count,
+							     (table[i][2] + 1u) * DZ / count };
+	command(r, m);
+	free(m);
+	for (unsigned k = 0; answer && k < r->nchild; k++)
+		child_done(r, k, 1, 0, 1);
+}
+
+static void rig_quit(struct rig *r)
+{
+	struct vox_msg q = { .type = VOX_MSG_QUIT };
+	struct vox_link_msg raw;
+	struct vox_msg m;
+
+	command(r, &q);
+	for (unsigned k = 0; k < r->nchild; k++)
+		if (!r->lost[k])
+			send_msg(r, r->child[k], VOX_NODE_ROOT, &q);
+	expect(r, r->parent, VOX_MSG_QUIT, &raw, &m);
+	assert_int_equal(vox_node_join(r->node, NULL), 0);
+	vox_link_free(r->parent);
+	for (unsigned k = 0; k < r->nchild; k++)
+		vox_link_free(r->child[k]);
+}
+
+/* The node's own slices [z0, z1) of @v, loaded from upstream. */
+static void load(struct rig *r, const struct vox_volume *v, uint32_t z0, uint32_t z1)
+{
+	for (uint32_t z = z0; z < z1; z++) {
+		struct vox_msg m = { .type = VOX_MSG_PE_LOAD_SLICE };
+
+		m.u.slice = (struct vox_msg_slice){ 2, z, DX, DY, v->src + (size_t)z * DX * DY };
+		send_msg(r, r->parent, VOX_NODE_BROADCAST, &m);
+	}
+}
+
+static void params(struct vox_render_params *p)
+{
+	memset(p, 0, sizeof(*p));
+	p->mode = VOX_MODE_VIEW;
+	p->voi = vox_voi_all(DX, DY, DZ);
+	p->threshold = 30;
+	assert_int_equal(vox_view_init(&p->view, DX, DY, DZ, 30, 50, 20, SIZE, NULL), 0);
+}
+
+static uint32_t band_rows(const struct vox_render_params *p)
+{
+	size_t rows = VOX_NODE_BAND_BYTES / ((size_t)p->view.w * vox_image_pixel_bytes(p->mode));
+
+	rows = rows ? rows : 1;
+	return rows > p->view.h ? p->view.h : (uint32_t)rows;
+}
+
+/* Fake child @k's answer to render @request: its slices [z0, z1) of @v, band by band. */
+static void child_render(struct rig *r, unsigned k, uint32_t request,
+			 const struct vox_render_params *p, const struct vox_volume *v,
+			 uint32_t z0, uint32_t z1)
+{
+	struct vox_image *img = vox_image_new(p->view.w, p->view.h, p->mode);
+	struct vox_err err = { 0 };
+	uint32_t rows = band_rows(p);
+
+	assert_non_null(img);
+	if (vox_render_slab(p, v, 0, z0, z1, img, &err))
+		fail_msg("render: %s", err.msg);
+	for (uint32_t row0 = 0; row0 < p->view.h; row0 += rows) {
+		struct vox_msg m;
+		uint32_t n = row0 + rows <= p->view.h ? rows : p->view.h - row0;
+
+		assert_int_equal(vox_msg_image_from(&m, request, img, &p->view, row0, n), 0);
+		send_msg(r, r->child[k], VOX_NODE_ROOT, &m);
+	}
+	vox_image_free(img);
+}
+
+/* A tree of three: node 1 holds slab 1, node 2 (slab 0) and node 3 (slab 2) are its children. */
+static const uint16_t tree3[][3] = { { 1, 0, 1 }, { 2, 1, 0 }, { 3, 1, 2 } };
+
+static void test_merger_composites_child_bands_in_slab_order(void **state)
+{
+	/* links in the opposite order of the slabs: child[0] is node 3 */
+	const uint16_t ids[] = { 3, 2 };
+	struct vox_volume *v = scene_volume(DX, DY, DZ);
+	struct vox_render_params p;
+	struct vox_image *full, *got;
+	struct vox_node_stats st;
+	struct vox_err err = { 0 };
+	uint8_t *want, *have;
+	uint32_t bands = 0;
+	struct rig r;
+
+	(void)state;
+	scene_fill_random(v, 11, 30);
+	params(&p);
+	rig_start(&r, 2, ids, 2000);
+	setup(&r, VOX_TOPO_TREE, 3, tree3, true);
+	expect_done(&r, 1, 0, 3);
+	load(&r, v, 4, 8);
+	{
+		struct vox_msg m = { .type = VOX_MSG_PE_RENDER };
+
+		m.u.render = (struct vox_msg_render){ 20, p };
+		command(&r, &m);
+	}
+	/* the higher slab's child answers first: the merger must still wait for slab 0 */
+	child_render(&r, 0, 20, &p, v, 8, 12);
+	child_render(&r, 1, 20, &p, v, 0, 4);
+	got = vox_image_new(p.view.w, p.view.h, p.mode);
+	full = vox_image_new(p.view.w, p.view.h, p.mode);
+	assert_non_null(got);
+	assert_non_null(full);
+	while (bands * band_rows(&p) < p.view.h) {
+		struct vox_link_msg raw;
+		struct vox_msg m;
+
+		expect(&r, r.parent, VOX_MSG_MERGE_IMAGE, &raw, &m);
+		assert_int_equal(m.u.image.request, 20);
+		assert_int_equal(m.u.image.row0, bands * band_rows(&p));
+		assert_int_equal(vox_msg_image_apply(&m.u.image, got, NULL), 0);
+		bands++;
+	}
+	assert_true(bands >= 3);
+	if (vox_render_slab(&p, v, 0, 0, DZ, full, &err))
+		fail_msg("render: %s", err.msg);
+	want = malloc((size_t)p.view.w * p.view.h);
+	have = malloc((size_t)p.view.w * p.view.h);
+	assert_non_null(want);
+	assert_non_null(have);
+	vox_image_final(full, want);
+	vox_image_final(got, have);
+	assert_int_equal(scene_diff(want, have, p.view.w, p.view.h, "merged"), 0);
+	vox_node_stats(r.node, &st);
+	assert_int_equal(st.bands_sent, bands);
+	assert_true(st.bands_buffered_max <= VOX_NODE_BANDS_QUEUED);
+	rig_quit(&r);
+	free(want);
+	free(have);
+	vox_image_free(full);
+	vox_image_free(got);
+	vox_volume_free(v);
+}
+
+static void test_merger_passes_messages_and_halo_slices_on(void **state)
+{
+	const uint16_t ids[] = { 2, 3 };
+	uint8_t data[DX * DY];
+	struct vox_msg s = { .type = VOX_MSG_DATA_SLICE }, t;
+	struct vox_link_msg raw;
+	struct vox_msg m;
+	struct rig r;
+
+	(void)state;
+	rig_start(&r, 2, ids, 2000);
+	setup(&r, VOX_TOPO_TREE, 3, tree3, true);
+	expect_done(&r, 1, 0, 3);
+	memset(data, 0x3c, sizeof(data));
+	memset(&t, 0, sizeof(t));
+	t.type = VOX_MSG_MESSAGE;
+	memcpy(t.u.text.sender, "node2", 5);
+	t.u.text.text = "hello from below";
+	t.u.text.len = (uint16_t)strlen(t.u.text.text);
+	send_msg(&r, r.child[0], VOX_NODE_ROOT, &t);
+	expect_text(&r, r.parent, "hello from below", 2);
+	/* node 2's halo for node 3: across, down node 3's link, as sent */
+	s.u.slice = (struct vox_msg_slice){ 5, 3, DX, DY, data };
+	send_msg(&r, r.child[0], 3, &s);
+	expect(&r, r.child[1], VOX_MSG_DATA_SLICE, &raw, &m);
+	assert_int_equal(raw.src, 2);
+	assert_int_equal(raw.dst, 3);
+	assert_int_equal(m.u.slice.z, 3);
+	assert_memory_equal(m.u.slice.data, data, sizeof(data));
+	/* slice data for the root: up */
+	s.u.slice.z = 9;
+	send_msg(&r, r.child[1], VOX_NODE_ROOT, &s);
+	expect(&r, r.parent, VOX_MSG_DATA_SLICE, &raw, &m);
+	assert_int_equal(raw.src, 3);
+	assert_int_equal(m.u.slice.z, 9);
+	assert_memory_equal(m.u.slice.data, data, sizeof(data));
+	rig_quit(&r);
+}
+
+static long ms_since(const struct timespec *t0)
+{
+	struct timespec t;
+
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (t.tv_sec - t0->tv_sec) * 1000 + (t.tv_nsec - t0->tv_nsec) / 1000000;
+}
+
+static void test_merger_reports_a_silent_child_lost_within_its_timeout(void **state)
+{
+	static const uint16_t chain[][3] = { { 1, 0, 0 }, { 2, 1, 1 } };
+	const uint16_t ids[] = { 2 };
+	const int timeout = 300;
+	struct timespec t0;
+	struct rig r;
+	long ms;
+
+	(void)state;
+	rig_start(&r, 1, ids, timeout);
+	clock_gettime(CLOCK_MONOTONIC, &t0);
+	setup(&r, VOX_TOPO_PIPELINE, 2, chain, false);
+	/* node 2 is a leaf: one timeout */
+	expect_text(&r, r.parent, "lost node 2 (slices [6,12)): stopped answering", 1);
+	ms = ms_since(&t0);
+	expect_done(&r, 1, -ECONNRESET, 1);
+	assert_true(ms >= timeout);
+	assert_true(ms < timeout + 2000 * cluster_time_scale());
+	/* later jobs go on without it */
+	r.lost[0] = true;
+	{
+		struct vox_msg m = { .type = VOX_MSG_PE_RELOAD_ORIG };
+
+		m.u.request = (struct vox_msg_request){ 2, 0 };
+		command(&r, &m);
+	}
+	expect_done(&r, 2, -ECONNRESET, 1);
+	rig_quit(&r);
+}
+
+static void test_merger_fails_the_job_a_child_fails(void **state)
+{
+	const uint16_t ids[] = { 2, 3 };
+	struct vox_volume *v = scene_volume(DX, DY, DZ);
+	struct vox_render_params p;
+	struct vox_msg m = { .type = VOX_MSG_PE_RENDER };
+	struct rig r;
+
+	(void)state;
+	scene_fill_random(v, 3, 30);
+	params(&p);
+	rig_start(&r, 2, ids, 2000);
+	setup(&r, VOX_TOPO_TREE, 3, tree3, true);
+	expect_done(&r, 1, 0, 3);
+	load(&r, v, 4, 8);
+	m.u.render = (struct vox_msg_render){ 30, p };
+	command(&r, &m);
+	/* node 2 fails the render; node 3 answers in full */
+	child_done(&r, 0, 30, -EIO, 0);
+	child_render(&r, 1, 30, &p, v, 8, 12);
+	expect_done(&r, 30, -EIO, 0);
+	/* node 3's bands were drained: the next job is answered in step */
+	m.type = VOX_MSG_PE_RESULT_AS_ORIG;
+	m.u.request = (struct vox_msg_request){ 31, 0 };
+	command(&r, &m);
+	child_done(&r, 0, 31, 0, 1);
+	child_done(&r, 1, 31, -ENOSPC, 0);
+	expect_done(&r, 31, -ENOSPC, 2);
+	rig_quit(&r);
+	vox_volume_free(v);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_merger_composites_child_bands_in_slab_order),
+		cmocka_unit_test(test_merger_passes_messages_and_halo_slices_on),
+		cmocka_unit_test(test_merger_reports_a_silent_child_lost_within_its_timeout),
+		cmocka_unit_test(test_merger_fails_the_job_a_child_fails),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
