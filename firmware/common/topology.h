@@ -101,7 +101,8 @@ struct vox_topo_entry {
  * no cycles; at most VOX_TOPO_CHILDREN_MAX children each; the slabs, in
  * slice order, are those vox_slab_bounds(dz, count, s) deals out; every
  * subtree covers a contiguous run of slabs.  Children are ordered by slab
- * (child[0] the lower), as vox_topo_build does.  Returns 0, or -EINVAL
+ * (child[0] the lower), as vox_topo_build does; the node below the root
+ * need not be node 0, and depths count from it.  Returns 0, or -EINVAL
  * with @err naming the first fault (then @t is unspecified).
  */
 int vox_topo_from_setup(struct vox_topo *t, enum vox_topo_kind kind,
