@@ -39,16 +39,16 @@ static double now_ms(void)
 }
 
 #define OP_HISTOGRAM (-1)
-#define OP_FILTER(op) (-10 - (op))   /* a pe.filter op (message.h's 1-based codes) */
+#define OP_FILTER(op) (-10 - (op))   /* a pe.filter op (enum vox_filter_op) */
 
 static const char *op_name(int mode)
 {
-	static const char *const filters[] = { "", "f:mean", "f:median", "f:min", "f:max",
+	static const char *const filters[] = { "f:mean", "f:median", "f:min", "f:max",
 					       "f:laplace", "f:sobel", "f:roberts", "f:conv" };
 
 	if (mode == OP_HISTOGRAM)
 		return "histogram";
-	if (mode <= OP_FILTER(1))
+	if (mode <= OP_FILTER(0))
 		return filters[-10 - mode];
 	return vox_mode_name((enum vox_mode)mode);
 }
@@ -76,16 +76,15 @@ static int bench_row(const struct vox_volume *vol, int nodes, int mode)
 		fprintf(stderr, "bench: %s\n", err.msg);
 		return 1;
 	}
-	struct vox_msg_filter flt = { .kx = 3, .ky = 3, .kz = 3 };
+	struct vox_filter_params flt = { .op = VOX_FILTER_MEAN };
+	struct vox_voi all = vox_voi_all(vol->dx, vol->dy, vol->dz);
 
-	flt.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
-	if (mode <= OP_FILTER(1)) {
-		flt.op = (uint8_t)(-10 - mode);
-		if (flt.op == VOX_FILTER_CONVOLVE) {
-			flt.nweights = 27;
-			flt.divisor = 27;
+	if (mode <= OP_FILTER(0)) {
+		flt.op = (enum vox_filter_op)(-10 - mode);
+		if (flt.op == VOX_FILTER_CONV) {
+			flt.kernel.divisor = 27;
 			for (int i = 0; i < 27; i++)
-				flt.weights[i] = 1;
+				flt.kernel.w[i] = 1;
 		}
 	}
 	p.mode = mode < 0 ? VOX_MODE_VIEW : (enum vox_mode)mode;
@@ -99,7 +98,7 @@ static int bench_row(const struct vox_volume *vol, int nodes, int mode)
 		if (mode == OP_HISTOGRAM) {
 			rc = vox_ctl_histogram(ctl, &p.voi, 40, bins, &err);
 		} else if (mode < 0) {
-			rc = vox_ctl_filter(ctl, &flt, &err);
+			rc = vox_ctl_filter(ctl, &flt, &all, &err);
 		} else {
 			vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, 30, 10.0 * f, 0, 0, NULL);
 			rc = vox_ctl_render(ctl, &p, img, &err);
@@ -146,7 +145,7 @@ int main(void)
 	static const int modes[] = { VOX_MODE_VIEW, VOX_MODE_INTEGRATE, VOX_MODE_LAYER,
 				     VOX_MODE_SHADE, OP_HISTOGRAM, OP_FILTER(VOX_FILTER_MEAN),
 				     OP_FILTER(VOX_FILTER_MEDIAN), OP_FILTER(VOX_FILTER_SOBEL),
-				     OP_FILTER(VOX_FILTER_CONVOLVE) };
+				     OP_FILTER(VOX_FILTER_CONV) };
 	static const int counts[] = { 1, 2, 4, 8, 16 };
 	struct vox_volume *vol = NULL;
 	struct vox_err err = { 0 };

@@ -112,7 +112,7 @@ static void naive_median(struct vox_volume *v)
 
 static double bench_one(const struct bench_row *r, struct vox_volume *v)
 {
-	struct vox_filter_params p = { r->op, false, &bench_kernel };
+	struct vox_filter_params p = { r->op, false, bench_kernel };
 	struct vox_voi all = vox_voi_all(v->dx, v->dy, v->dz);
 	struct vox_err err = { 0 };
 	double t[REPS];

@@ -67,10 +67,9 @@ static void sample(uint16_t type, struct vox_msg *m)
 		m->u.histreq = (struct vox_msg_histreq){ 5, { 0, 16, 0, 12, 0, 8 }, 3 };
 		break;
 	case VOX_KIND_FILTER:
-		m->u.filter = (struct vox_msg_filter){ .request = 6, .op = VOX_FILTER_CONVOLVE,
-						       .kx = 3, .ky = 1, .kz = 1,
-						       .voi = { 0, 16, 0, 12, 0, 8 }, .divisor = 3,
-						       .nweights = 3, .weights = { 1, 1, 1 } };
+		m->u.filter = (struct vox_msg_filter){ .request = 6, .p = { .op = VOX_FILTER_CONV,
+										 .kernel = { { 1, 1, 1 }, 3 } },
+						       .voi = { 0, 16, 0, 12, 0, 8 } };
 		break;
 	case VOX_KIND_GREY:
 		for (int i = 0; i < 256; i++)

@@ -1,11 +1,18 @@
 /*
  * args.h - values of command-line options, parsed strictly, for every
- * program's front end.  Each returns 0 or -EINVAL with a message that names
- * the option and the text: "--threshold '300': expected an integer 0..255".
+ * program's front end: every integer and number on a command line goes
+ * through here.  Each returns 0 or -EINVAL with a message that names the
+ * option and the text: "--threshold '300': expected an integer 0..255".
+ *
+ * The options every front end shares (--cluster, --nodes, --version,
+ * --help) are one table entry macro and one handler, so each program's
+ * getopt loop only adds its own.
  */
 #ifndef VOX_ARGS_H
 #define VOX_ARGS_H
 
+#include <getopt.h>
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "error.h"
@@ -15,10 +22,64 @@
 int vox_arg_uint(const char *opt, const char *s, unsigned long min, unsigned long max,
 		 uint32_t *out, struct vox_err *err);
 
+/* The same, also in C notation (0x hex, 0 octal), for node ids and message types. */
+int vox_arg_uint_c(const char *opt, const char *s, unsigned long min, unsigned long max,
+		   uint32_t *out, struct vox_err *err);
+
+/* A finite number in [@min, @max] ("0.7", "1e-2"; nothing after it). */
+int vox_arg_double(const char *opt, const char *s, double min, double max, double *out,
+		   struct vox_err *err);
+
+/*
+ * Scan a decimal number <= @max at *@s that ends at the character @stop
+ * ('\0' for the end of the text): true with *@out set and *@s just past
+ * @stop (at the end for '\0'); false, *@s unchanged, otherwise.  For
+ * numbers inside a larger spec ("raw:64x64x32:FILE", "PORT,NODE").
+ */
+bool vox_arg_scan_uint(const char **s, char stop, unsigned long max, unsigned long *out);
+
 /* Three finite numbers "X,Y,Z" (degrees, for --rot and --step). */
 int vox_arg_triple(const char *opt, const char *s, double v[3], struct vox_err *err);
 
 /* A VOI "x0:x1,y0:y1,z0:z1" (0-based, half-open; each value <= VOX_DIM_MAX). */
 int vox_arg_voi(const char *opt, const char *s, struct vox_voi *voi, struct vox_err *err);
+
+/* ---- the options every front end shares --------------------------------- */
+
+enum {
+	VOX_ARG_CLUSTER = 0x1000,   /* getopt codes, above any short option */
+	VOX_ARG_NODES,
+	VOX_ARG_VERSION,
+	VOX_ARG_HELP,
+};
+
+/* Their struct option entries, for a program's table. */
+#define VOX_ARG_COMMON_OPTIONS                                            \
+	{ "cluster", required_argument, NULL, VOX_ARG_CLUSTER },          \
+	{ "nodes", required_argument, NULL, VOX_ARG_NODES },              \
+	{ "version", no_argument, NULL, VOX_ARG_VERSION },                \
+	{ "help", no_argument, NULL, VOX_ARG_HELP }
+
+struct vox_arg_common {
+	const char *cluster;     /* --cluster SPEC, or --nodes N as "1xN,pair,pipeline"; NULL: none */
+	char nodes_spec[24];     /* --nodes N's spec, which @cluster then points to */
+	bool help, version;      /* --help (or -h), --version: the parser stops there */
+};
+
+/* True if getopt code @c is one of the shared options (or 'h'). */
+bool vox_arg_is_common(int c);
+
+/*
+ * Take shared option @c with argument @arg into @a: --cluster keeps @arg
+ * (borrowed), --nodes N (1..VOX_TOPO_NODES_MAX) becomes the spec
+ * "1xN,pair,pipeline".  Returns 0 or -EINVAL with a message.
+ */
+int vox_arg_common(int c, const char *arg, struct vox_arg_common *a, struct vox_err *err);
+
+/*
+ * The error for getopt's '?' or ':' (an unknown option or one without its
+ * value), naming it from @argv and getopt's optopt/optind.  Returns -EINVAL.
+ */
+int vox_arg_unknown(char **argv, struct vox_err *err);
 
 #endif

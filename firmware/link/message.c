@@ -260,30 +260,61 @@ static void k_histreq(struct cur *c, struct vox_msg_histreq *m)
 	c_pad(c, 3);
 }
 
+#define FILTER_WIRE_ADD 0x1u   /* flags bit 0: add the result to the original */
+
+/*
+ * The wire's FILTER layout around struct vox_filter_params: op code =
+ * op + 1; kernel edges, weight count and bias exist on the wire (v1), but
+ * only a 3x3x3 conv kernel without bias maps to a filter.
+ */
 static void k_filter(struct cur *c, struct vox_msg_filter *m)
 {
+	struct vox_filter_params *p = &m->p;
+	bool conv = p->op == VOX_FILTER_CONV;
+	uint8_t op = (uint8_t)(p->op + 1), flags = p->add ? FILTER_WIRE_ADD : 0;
+	uint8_t kx = conv ? 3 : 1, ky = kx, kz = kx;
+	int32_t divisor = conv ? p->kernel.divisor : 0, bias = 0;
+	uint16_t nweights = conv ? 27 : 0;
+
+	if (c->writing)
+		c_check(c, (unsigned)p->op < VOX_FILTER_COUNT, "filter op");
 	c_u32(c, &m->request);
-	c_u8(c, &m->op);
-	c_u8(c, &m->flags);
-	c_u8(c, &m->kx);
-	c_u8(c, &m->ky);
-	c_u8(c, &m->kz);
+	c_u8(c, &op);
+	c_u8(c, &flags);
+	c_u8(c, &kx);
+	c_u8(c, &ky);
+	c_u8(c, &kz);
 	c_pad(c, 3);
 	c_voi(c, &m->voi);
-	c_i32(c, &m->divisor);
-	c_i32(c, &m->bias);
-	c_u16(c, &m->nweights);
+	c_i32(c, &divisor);
+	c_i32(c, &bias);
+	c_u16(c, &nweights);
 	c_pad(c, 2);
-	c_check(c, m->op >= 1 && m->op <= VOX_FILTER_OP_MAX, "filter op");
-	c_check(c, (m->flags & ~VOX_FILTER_ADD) == 0, "filter flags");
-	c_check(c, m->kx >= 1 && m->kx <= VOX_KERNEL_EDGE_MAX && m->ky >= 1 &&
-		   m->ky <= VOX_KERNEL_EDGE_MAX && m->kz >= 1 && m->kz <= VOX_KERNEL_EDGE_MAX,
-		"filter kernel size");
-	if (!c_check(c, m->nweights == 0 || m->nweights == (unsigned)m->kx * m->ky * m->kz,
-		     "filter weight count"))
+	c_check(c, op >= 1 && op <= VOX_FILTER_COUNT, "filter op");
+	c_check(c, (flags & ~FILTER_WIRE_ADD) == 0, "filter flags");
+	c_check(c, kx >= 1 && kx <= VOX_KERNEL_EDGE_MAX && ky >= 1 && ky <= VOX_KERNEL_EDGE_MAX &&
+		   kz >= 1 && kz <= VOX_KERNEL_EDGE_MAX, "filter kernel size");
+	if (!c_check(c, nweights == 0 || nweights == (unsigned)kx * ky * kz, "filter weight count"))
 		return;
-	for (unsigned i = 0; i < m->nweights; i++)
-		c_i16(c, &m->weights[i]);
+	conv = op == VOX_FILTER_CONV + 1;
+	if (conv)
+		c_check(c, kx == 3 && ky == 3 && kz == 3 && nweights == 27 && bias == 0,
+			"filter conv kernel (3x3x3, bias 0)");
+	for (unsigned i = 0; i < nweights; i++) {
+		int16_t w = c->writing ? (int16_t)p->kernel.w[i] : 0;
+
+		if (c->writing)
+			c_check(c, p->kernel.w[i] >= INT16_MIN && p->kernel.w[i] <= INT16_MAX,
+				"filter kernel weight (16 bits on the wire)");
+		c_i16(c, &w);
+		if (!c->writing && conv)
+			p->kernel.w[i] = w;
+	}
+	if (!c->writing && !c->rc) {
+		p->op = (enum vox_filter_op)(op - 1);
+		p->add = flags & FILTER_WIRE_ADD;
+		p->kernel.divisor = conv ? (divisor ? divisor : 1) : 0;
+	}
 }
 
 static void k_grey(struct cur *c, struct vox_msg_grey *m)
@@ -743,11 +774,11 @@ int vox_msg_format(const struct vox_msg *m, char *buf, size_t len)
 	case VOX_KIND_HISTREQ:
 		return n + snprintf(b, l, " request=%u threshold=%u", m->u.histreq.request,
 				    m->u.histreq.threshold);
-	case VOX_KIND_FILTER:
-		return n + snprintf(b, l, " request=%u op=%u flags=0x%x kernel=%ux%ux%u weights=%u",
-				    m->u.filter.request, m->u.filter.op, m->u.filter.flags,
-				    m->u.filter.kx, m->u.filter.ky, m->u.filter.kz,
-				    m->u.filter.nweights);
+	case VOX_KIND_FILTER: {
+		const char *op = vox_filter_name(m->u.filter.p.op);
+		return n + snprintf(b, l, " request=%u op=%s add=%d", m->u.filter.request,
+				    op ? op : "?", m->u.filter.p.add);
+	}
 	case VOX_KIND_GREY:
 		return n + snprintf(b, l, " request=%u", m->u.grey.request);
 	case VOX_KIND_IMAGE: {

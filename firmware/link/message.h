@@ -25,6 +25,7 @@
 #include <stdint.h>
 
 #include "common/error.h"
+#include "common/filter_params.h"
 #include "common/geometry.h"
 #include "common/image.h"
 
@@ -167,30 +168,17 @@ struct vox_msg_histreq {
 	uint8_t threshold;   /* count voxels > threshold */
 };
 
-enum vox_filter_op {
-	VOX_FILTER_MEAN = 1,
-	VOX_FILTER_MEDIAN = 2,
-	VOX_FILTER_MIN = 3,
-	VOX_FILTER_MAX = 4,
-	VOX_FILTER_LAPLACE = 5,
-	VOX_FILTER_SOBEL = 6,
-	VOX_FILTER_ROBERTS = 7,
-	VOX_FILTER_CONVOLVE = 8,  /* weights given */
-	VOX_FILTER_OP_MAX = 8
-};
-
-#define VOX_FILTER_ADD 0x1u   /* add the result to the original (edge enhancement) */
-
+/*
+ * pe.filter: the filter's own parameters (common/filter_params.h).  The
+ * codec alone knows the wire's values (docs/protocol.md, FILTER): op code
+ * = op + 1, flag bit 0 = add, and for conv a 3x3x3 kernel of 16-bit
+ * weights with bias 0 (a weight outside -32768..32767 does not encode; a
+ * conv of another size or with a bias does not parse).
+ */
 struct vox_msg_filter {
 	uint32_t request;
-	uint8_t op;                /* enum vox_filter_op */
-	uint8_t flags;             /* VOX_FILTER_ADD */
-	uint8_t kx, ky, kz;        /* kernel edges, 1..VOX_KERNEL_EDGE_MAX */
+	struct vox_filter_params p;
 	struct vox_voi voi;
-	int32_t divisor;           /* convolve: sum / divisor (0 = 1) */
-	int32_t bias;              /* added after the division */
-	uint16_t nweights;         /* 0, or kx*ky*kz (x fastest) */
-	int16_t weights[VOX_KERNEL_MAX];
 };
 
 struct vox_msg_grey {

@@ -48,46 +48,6 @@
 
 #define LANES 32u
 
-static const char *const filter_names[VOX_FILTER_COUNT] = {
-	[VOX_FILTER_MEAN] = "mean",       [VOX_FILTER_MEDIAN] = "median",
-	[VOX_FILTER_MIN] = "min",         [VOX_FILTER_MAX] = "max",
-	[VOX_FILTER_LAPLACE] = "laplace", [VOX_FILTER_SOBEL] = "sobel",
-	[VOX_FILTER_ROBERTS] = "roberts", [VOX_FILTER_CONV] = "conv",
-};
-
-const char *vox_filter_name(enum vox_filter_op op)
-{
-	return (unsigned)op < VOX_FILTER_COUNT ? filter_names[op] : NULL;
-}
-
-int vox_filter_parse(const char *name)
-{
-	for (int i = 0; i < VOX_FILTER_COUNT; i++)
-		if (strcmp(name, filter_names[i]) == 0)
-			return i;
-	return -EINVAL;
-}
-
-bool vox_filter_is_edge(enum vox_filter_op op)
-{
-	return op == VOX_FILTER_LAPLACE || op == VOX_FILTER_SOBEL || op == VOX_FILTER_ROBERTS;
-}
-
-int vox_filter_check(const struct vox_filter_params *p, struct vox_err *err)
-{
-	if ((unsigned)p->op >= VOX_FILTER_COUNT)
-		return vox_err_set(err, -EINVAL, "filter: unknown op %d", (int)p->op);
-	if (p->op == VOX_FILTER_CONV && !p->kernel)
-		return vox_err_set(err, -EINVAL, "filter conv: no kernel given");
-	if (p->op == VOX_FILTER_CONV && p->kernel->divisor == 0)
-		return vox_err_set(err, -EINVAL, "filter conv: the kernel's divisor is 0");
-	if (p->add && !vox_filter_is_edge(p->op))
-		return vox_err_set(err, -EINVAL,
-				   "filter %s: add (edge enhancement) applies to laplace, sobel and roberts only",
-				   filter_names[p->op]);
-	return 0;
-}
-
 /* ---- comparator networks ------------------------------------------------ */
 
 /*
@@ -349,7 +309,7 @@ static int work_init(struct work *wk, const struct vox_filter_params *p, uint32_
 		vox_free(wk->mem);
 		vox_free(wk->imem);
 		return vox_err_set(err, -ENOMEM, "filter %s: out of memory for %u-voxel rows",
-				   filter_names[p->op], dx);
+				   vox_filter_name(p->op), dx);
 	}
 	for (int i = 0; i < NET_WIRES; i++)
 		wk->wire[i] = wk->mem + (size_t)i * len;
@@ -359,12 +319,12 @@ static int work_init(struct work *wk, const struct vox_filter_params *p, uint32_
 	if (p->op == VOX_FILTER_MEDIAN)
 		median_nets_build(&wk->nets);
 	if (p->op == VOX_FILTER_CONV) {
-		int32_t s = p->kernel->divisor < 0 ? -1 : 1;
+		int32_t s = p->kernel.divisor < 0 ? -1 : 1;
 		int64_t bound = 0;
 
-		wk->kdiv = (int64_t)p->kernel->divisor * s;
+		wk->kdiv = (int64_t)p->kernel.divisor * s;
 		for (int i = 0; i < 27; i++) {
-			wk->kw[i] = p->kernel->w[i] * s;
+			wk->kw[i] = p->kernel.w[i] * s;
 			bound += 255 * (int64_t)(wk->kw[i] < 0 ? -wk->kw[i] : wk->kw[i]);
 		}
 		wk->conv32 = bound <= (INT64_C(1) << 30);
@@ -648,13 +608,13 @@ int vox_filter_slab(const struct vox_filter_params *p, uint32_t dx, uint32_t dy,
 		return ret;
 	if (z0 >= z1 || z1 > dz)
 		return vox_err_set(err, -EINVAL, "filter %s: slices [%u, %u) not inside [0, %u)",
-				   filter_names[p->op], z0, z1, dz);
+				   vox_filter_name(p->op), z0, z1, dz);
 	need0 = z0 > 0 ? z0 - VOX_FILTER_HALO : 0;
 	need1 = z1 + VOX_FILTER_HALO < dz ? z1 + VOX_FILTER_HALO : dz;
 	if (src_z0 > need0 || src_z1 < need1 || src_z1 > dz)
 		return vox_err_set(err, -EINVAL,
 				   "filter %s: slices [%u, %u) need source slices [%u, %u), got [%u, %u)",
-				   filter_names[p->op], z0, z1, need0, need1, src_z0, src_z1);
+				   vox_filter_name(p->op), z0, z1, need0, need1, src_z0, src_z1);
 	ret = work_init(&wk, p, dx, dy, dz, err);
 	if (ret)
 		return ret;
@@ -702,5 +662,32 @@ int vox_filter_volume(const struct vox_filter_params *p, struct vox_volume *v,
 		vox_volume_dst_changed(v);
 	}
 	vox_free(tmp);
+	return ret;
+}
+
+int vox_filter_slab_voi(const struct vox_filter_params *p, uint32_t dx, uint32_t dy,
+			uint32_t dz, const uint8_t *src, uint32_t src_z0, uint32_t src_z1,
+			uint32_t z0, uint32_t z1, const struct vox_voi *voi, uint8_t *dst,
+			struct vox_err *err)
+{
+	uint32_t a = voi->z0 > z0 ? voi->z0 : z0, b = voi->z1 < z1 ? voi->z1 : z1;
+	size_t slice = (size_t)dx * dy, row = voi->x1 - voi->x0;
+	uint8_t *out;
+	int ret = vox_filter_check(p, err);
+
+	if (ret)
+		return ret;
+	ret = vox_voi_check(voi, dx, dy, dz, err);
+	if (ret || a >= b)
+		return ret;
+	out = vox_malloc((b - a) * slice);
+	if (!out)
+		return vox_err_set(err, -ENOMEM, "filter: out of memory");
+	ret = vox_filter_slab(p, dx, dy, dz, src, src_z0, src_z1, a, b, out, err);
+	for (uint32_t z = a; z < b && ret == 0; z++)
+		for (uint32_t y = voi->y0; y < voi->y1; y++)
+			memcpy(dst + (z - z0) * slice + (size_t)y * dx + voi->x0,
+			       out + (z - a) * slice + (size_t)y * dx + voi->x0, row);
+	vox_free(out);
 	return ret;
 }

@@ -1,6 +1,7 @@
 /*
  * filter.h - the seed's 3x3x3 neighbourhood filters (docs/filters.md
- * defines each one exactly).
+ * defines each one exactly); their operations and parameters live in
+ * common/filter_params.h.
  *
  * Every filter reads the source set and writes the destination set; each
  * output voxel depends on the 3x3x3 source neighbourhood around it, with
@@ -30,45 +31,9 @@
 #include <stdint.h>
 
 #include "common/error.h"
+#include "common/filter_params.h"
 #include "common/geometry.h"
-#include "common/kernel.h"
 #include "common/volume.h"
-
-/* Slices a slab needs from each neighbour. */
-#define VOX_FILTER_HALO 1u
-
-enum vox_filter_op {
-	VOX_FILTER_MEAN,     /* exact mean of 27, rounded half up */
-	VOX_FILTER_MEDIAN,   /* 14th smallest of 27 */
-	VOX_FILTER_MIN,
-	VOX_FILTER_MAX,
-	VOX_FILTER_LAPLACE,  /* max of the three orthogonal 2D Laplacians, clipped 0..255 */
-	VOX_FILTER_SOBEL,    /* 3D Sobel gradient magnitude / 16, rounded, clipped */
-	VOX_FILTER_ROBERTS,  /* 3D Roberts cross (four body diagonals) magnitude / 2, rounded */
-	VOX_FILTER_CONV,     /* user kernel, correlation order, / divisor, rounded, clipped */
-	VOX_FILTER_COUNT
-};
-
-struct vox_filter_params {
-	enum vox_filter_op op;
-	bool add;                          /* edge ops only: out = min(voxel + edge, 255) */
-	const struct vox_kernel *kernel;   /* VOX_FILTER_CONV only; borrowed */
-};
-
-/* Name of @op ("mean", "median", ...), NULL if out of range. */
-const char *vox_filter_name(enum vox_filter_op op);
-
-/* The op called @name, or -EINVAL. */
-int vox_filter_parse(const char *name);
-
-/* True for laplace, sobel and roberts (the ops that take @add). */
-bool vox_filter_is_edge(enum vox_filter_op op);
-
-/*
- * Check @p: op in range, a kernel for conv (none otherwise is fine), @add
- * only with an edge op.  Returns 0 or -EINVAL with a message.
- */
-int vox_filter_check(const struct vox_filter_params *p, struct vox_err *err);
 
 /*
  * Filter global slices [z0, z1) of a dx*dy*dz volume (see "Slabs" above).
@@ -81,6 +46,17 @@ int vox_filter_check(const struct vox_filter_params *p, struct vox_err *err);
 int vox_filter_slab(const struct vox_filter_params *p, uint32_t dx, uint32_t dy, uint32_t dz,
 		    const uint8_t *src, uint32_t src_z0, uint32_t src_z1, uint32_t z0,
 		    uint32_t z1, uint8_t *dst, struct vox_err *err);
+
+/*
+ * vox_filter_slab() writing only the voxels of @voi (already checked
+ * against the volume by the caller or here): @dst holds global slices
+ * [z0, z1) and is left as it was outside the VOI.  This is what a node
+ * runs for pe.filter.  Returns 0, -EINVAL or -ENOMEM with a message.
+ */
+int vox_filter_slab_voi(const struct vox_filter_params *p, uint32_t dx, uint32_t dy,
+			uint32_t dz, const uint8_t *src, uint32_t src_z0, uint32_t src_z1,
+			uint32_t z0, uint32_t z1, const struct vox_voi *voi, uint8_t *dst,
+			struct vox_err *err);
 
 /*
  * Filter @v: v->src is read, the voxels of @voi (NULL: the whole volume) in

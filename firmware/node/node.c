@@ -43,7 +43,7 @@
 #include "common/alloc.h"
 #include "common/image.h"
 #include "common/volume.h"
-#include "filter_wire.h"
+#include "filter.h"
 #include "histogram.h"
 #include "link/frame.h"
 #include "mailbox.h"
@@ -536,8 +536,6 @@ static int sub_take_halos(struct vox_node *n, uint32_t request, uint8_t *buf, ui
 static int sub_filter(struct vox_node *n, const struct work *w)
 {
 	const struct vox_msg_filter *f = &w->filter;
-	struct vox_filter_wire fw = { f->op, (f->flags & VOX_FILTER_ADD) != 0, f->kx, f->ky, f->kz,
-				      f->nweights, f->weights, f->divisor, f->bias };
 	struct vox_volume *v = n->slab;
 	struct vox_err err = { 0 };
 	char text[VOX_ERR_LEN + 32];
@@ -558,8 +556,8 @@ static int sub_filter(struct vox_node *n, const struct work *w)
 		sub_send_halo(n, w->request, n->sub_z0, n->sub_below);
 	if (above && n->sub_above)
 		sub_send_halo(n, w->request, z1 - 1, n->sub_above);
-	lo = n->sub_z0 - (below ? VOX_FILTER_WIRE_HALO : 0);
-	hi = z1 + (above ? VOX_FILTER_WIRE_HALO : 0);
+	lo = n->sub_z0 - (below ? VOX_FILTER_HALO : 0);
+	hi = z1 + (above ? VOX_FILTER_HALO : 0);
 	sz = (size_t)v->dx * v->dy;
 	buf = vox_malloc((hi - lo) * sz);
 	if (!buf) {
@@ -572,8 +570,8 @@ static int sub_filter(struct vox_node *n, const struct work *w)
 		vox_err_set(&err, ret, "no halo slice %u from its node within %d ms", missing,
 			    n->child_timeout_ms);
 	else
-		ret = vox_filter_wire_slab(&fw, v->dx, v->dy, n->sub_dz, buf, lo, hi, n->sub_z0, z1,
-					   &w->voi, v->dst, &err);
+		ret = vox_filter_slab_voi(&f->p, v->dx, v->dy, n->sub_dz, buf, lo, hi, n->sub_z0, z1,
+					  &w->voi, v->dst, &err);
 	vox_free(buf);
 	vox_volume_dst_changed(v);
 	n->spans_stale = false;

@@ -269,19 +269,19 @@ int vox_ctl_histogram(struct vox_ctl *c, const struct vox_voi *voi, uint8_t thre
 	return 0;
 }
 
-int vox_ctl_filter(struct vox_ctl *c, const struct vox_msg_filter *f, struct vox_err *err)
+int vox_ctl_filter(struct vox_ctl *c, const struct vox_filter_params *p,
+		   const struct vox_voi *voi, struct vox_err *err)
 {
-	struct vox_msg *m = vox_calloc(1, sizeof(*m));
-	int rc;
+	struct vox_msg m = { .type = VOX_MSG_PE_FILTER };
+	int rc = vox_filter_check(p, err);
 
-	if (!m)
-		return vox_err_set(err, -ENOMEM, "out of memory");
-	m->type = VOX_MSG_PE_FILTER;
-	m->u.filter = *f;
-	m->u.filter.request = ++c->request;
-	rc = ctl_command_done(c, m, err);
-	vox_free(m);
-	return rc;
+	if (rc)
+		return rc;
+	m.u.filter = (struct vox_msg_filter){ ++c->request, *p, *voi };
+	if (vox_msg_size(&m) == 0)
+		return vox_err_set(err, -EINVAL, "filter %s: a kernel weight does not fit the wire (16 bits)",
+				   vox_filter_name(p->op));
+	return ctl_command_done(c, &m, err);
 }
 
 int vox_ctl_grey(struct vox_ctl *c, const struct vox_voi *voi, const uint8_t table[256],

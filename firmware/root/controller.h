@@ -18,6 +18,7 @@
 #include <stdint.h>
 
 #include "common/error.h"
+#include "common/filter_params.h"
 #include "common/geometry.h"
 #include "common/image.h"
 #include "common/topology.h"
@@ -61,12 +62,14 @@ int vox_ctl_histogram(struct vox_ctl *c, const struct vox_voi *voi, uint8_t thre
 		      uint64_t bins[256], struct vox_err *err);
 
 /*
- * pe.filter on every node (@f's request id is ignored): each filters its
- * slab of the source set into the destination set inside @f->voi, with
- * the neighbours' halo slices (docs/filters.md), so the cluster's result
- * equals the single-process one.  Waits for every node's merge.done.
+ * Filter @p on every node: each filters its slab of the source set into
+ * the destination set inside @voi, with the neighbours' halo slices
+ * (docs/filters.md), so the cluster's result equals the single-process
+ * one.  Waits for every node's merge.done.  -EINVAL when @p does not
+ * travel (a conv weight beyond 16 bits).
  */
-int vox_ctl_filter(struct vox_ctl *c, const struct vox_msg_filter *f, struct vox_err *err);
+int vox_ctl_filter(struct vox_ctl *c, const struct vox_filter_params *p,
+		   const struct vox_voi *voi, struct vox_err *err);
 
 /* pe.grey.transform on every node: dst = @table[src] inside @voi; waits for every node. */
 int vox_ctl_grey(struct vox_ctl *c, const struct vox_voi *voi, const uint8_t table[256],

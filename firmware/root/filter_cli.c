@@ -1,17 +1,15 @@
+/* filter_cli.c - voxfilter's command line and its chain (filter_cli.h). */
 #include "filter_cli.h"
 
 #include <getopt.h>
-#include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "common/args.h"
 #include "common/kernel.h"
 #include "common/outfile.h"
-#include "common/topology.h"
 #include "common/volume.h"
-#include "filter_cluster.h"
+#include "executor.h"
 #include "node/histogram.h"
 
 const char vox_filter_cli_usage[] =
@@ -118,7 +116,7 @@ static int fcli_check(const struct vox_filter_cli *cli, struct vox_err *err)
 
 enum {
 	OPT_OP = 256, OPT_ADD, OPT_KERNEL, OPT_GAMMA, OPT_TABLE, OPT_VOI, OPT_THRESHOLD,
-	OPT_HISTOGRAM, OPT_CLUSTER, OPT_NODES, OPT_VERSION, OPT_HELP,
+	OPT_HISTOGRAM,
 };
 
 static const struct option fcli_options[] = {
@@ -130,87 +128,51 @@ static const struct option fcli_options[] = {
 	{ "voi", required_argument, NULL, OPT_VOI },
 	{ "threshold", required_argument, NULL, OPT_THRESHOLD },
 	{ "histogram", required_argument, NULL, OPT_HISTOGRAM },
-	{ "cluster", required_argument, NULL, OPT_CLUSTER },
-	{ "nodes", required_argument, NULL, OPT_NODES },
-	{ "version", no_argument, NULL, OPT_VERSION },
-	{ "help", no_argument, NULL, OPT_HELP },
+	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
+
+/* One option @c of voxfilter's own (with @arg, getopt's optarg). */
+static int fcli_option(int c, const char *arg, struct vox_filter_cli *cli, struct vox_err *err)
+{
+	uint32_t t;
+	int ret;
+
+	switch (c) {
+	case OPT_OP: return fcli_ops(arg, cli, err);
+	case OPT_ADD: cli->add = true; return 0;
+	case OPT_KERNEL: cli->kernel = arg; return 0;
+	case OPT_GAMMA:
+		cli->have_gamma = true;
+		return vox_arg_double("gamma", arg, 0.01, 100, &cli->gamma, err);
+	case OPT_TABLE: cli->table = arg; return 0;
+	case OPT_VOI:
+		cli->have_voi = true;
+		return vox_arg_voi("voi", arg, &cli->voi, err);
+	case OPT_THRESHOLD:
+		ret = vox_arg_uint("threshold", arg, 0, 255, &t, err);
+		cli->threshold = t;
+		return ret;
+	case OPT_HISTOGRAM: cli->histogram = arg; return 0;
+	default: return -ENOENT;
+	}
+}
 
 int vox_filter_cli_parse(int argc, char **argv, struct vox_filter_cli *cli,
 			 struct vox_err *err)
 {
 	int c, ret = 0;
-	char *end;
 
 	memset(cli, 0, sizeof(*cli));
 	optind = 0; /* GNU: full re-initialisation, so parse can run again */
 	opterr = 0;
 	while (ret == 0 && (c = getopt_long(argc, argv, "h", fcli_options, NULL)) != -1) {
-		switch (c) {
-		case OPT_OP:
-			ret = fcli_ops(optarg, cli, err);
-			break;
-		case OPT_ADD:
-			cli->add = true;
-			break;
-		case OPT_KERNEL:
-			cli->kernel = optarg;
-			break;
-		case OPT_GAMMA:
-			errno = 0;
-			cli->gamma = strtod(optarg, &end);
-			if (errno || end == optarg || *end || !isfinite(cli->gamma) ||
-			    cli->gamma < 0.01 || cli->gamma > 100)
-				return vox_err_set(err, -EINVAL,
-						   "--gamma '%s': expected a number 0.01..100", optarg);
-			cli->have_gamma = true;
-			break;
-		case OPT_TABLE:
-			cli->table = optarg;
-			break;
-		case OPT_VOI:
-			ret = vox_arg_voi("voi", optarg, &cli->voi, err);
-			cli->have_voi = true;
-			break;
-		case OPT_THRESHOLD:
-		{
-			uint32_t t;
-			ret = vox_arg_uint("threshold", optarg, 0, 255, &t, err);
-			cli->threshold = t;
-			break;
-		}
-		case OPT_HISTOGRAM:
-			cli->histogram = optarg;
-			break;
-		case OPT_CLUSTER:
-			cli->cluster = optarg;
-			break;
-		case OPT_NODES:
-		{
-			uint32_t u;
-			ret = vox_arg_uint("nodes", optarg, 1, VOX_TOPO_NODES_MAX, &u, err);
-			if (ret)
-				break;
-			snprintf(cli->nodes_spec, sizeof(cli->nodes_spec), "1x%u,pair,pipeline", u);
-			cli->cluster = cli->nodes_spec;
-			break;
-		}
-		case OPT_VERSION:
-			cli->version = true;
+		if (vox_arg_is_common(c))
+			ret = vox_arg_common(c, optarg, &cli->common, err);
+		else if ((ret = fcli_option(c, optarg, cli, err)) == -ENOENT)
+			return vox_arg_unknown(argv, err);
+		if (cli->common.help || cli->common.version)
 			return 0;
-		case 'h':
-		case OPT_HELP:
-			cli->help = true;
-			return 0;
-		default:
-			if (optopt && optopt < 256)
-				return vox_err_set(err, -EINVAL,
-						   "unknown or incomplete option '-%c' (see --help)", optopt);
-			return vox_err_set(err, -EINVAL,
-					   "unknown or incomplete option '%s' (see --help)",
-					   argv[optind - 1]);
-		}
 	}
 	if (ret)
 		return ret;
@@ -232,21 +194,17 @@ static int fcli_save_spec(const char *out, const struct vox_volume *v, char *buf
 {
 	unsigned long d[3];
 	const char *p = out + 4;
-	char *end;
 
-	if (strncmp(out, "raw:", 4) != 0 || !strchr(p, ':') || *p < '0' || *p > '9') {
+	if (strncmp(out, "raw:", 4) != 0 || !strchr(p, ':')) {
 		snprintf(buf, len, "%s", out);
 		return 0;
 	}
 	for (int i = 0; i < 3; i++) {
-		errno = 0;
-		d[i] = strtoul(p, &end, 10);
-		if (errno || end == p || *end != (i < 2 ? 'x' : ':')) {
+		if (!vox_arg_scan_uint(&p, i < 2 ? 'x' : ':', UINT32_MAX, &d[i])) {
 			/* a file name that merely starts with a digit */
 			snprintf(buf, len, "%s", out);
 			return 0;
 		}
-		p = end + 1;
 	}
 	if (d[0] != v->dx || d[1] != v->dy || d[2] != v->dz)
 		return vox_err_set(err, -EINVAL, "%s: the result is %ux%ux%u, not %lux%lux%lu",
@@ -283,143 +241,113 @@ static int fcli_write_histogram(const char *path, const struct vox_histogram *h,
 	return vox_outfile_commit(&f, err);
 }
 
-/* Run chain step @op on @v. */
-static int fcli_step(const struct vox_filter_cli *cli, int op, struct vox_volume *v,
-		     const struct vox_voi *voi, const struct vox_kernel *kernel,
-		     const uint8_t *table, struct vox_err *err)
-{
-	struct vox_filter_params p = { (enum vox_filter_op)op, false, kernel };
-	struct vox_histogram h = { { 0 } };
-	uint8_t t[256];
-	int ret;
+/* What every step of a chain reads: the VOI, the kernel and the table files. */
+struct fcli_inputs {
+	struct vox_voi voi;
+	struct vox_kernel kernel;
+	uint8_t table[256];
+};
 
-	switch (op) {
-	case VOX_FCLI_EQUALISE:
-		ret = vox_histogram_count(&h, v->src, v->dx, v->dy, v->dz, 0, v->dz, voi,
-					  (uint8_t)cli->threshold, err);
-		if (ret)
-			return ret;
-		vox_histogram_equalise(&h, (uint8_t)cli->threshold, t);
-		return vox_histogram_transform(v, voi, t, err);
-	case VOX_FCLI_GAMMA:
-		ret = vox_histogram_gamma(cli->gamma, t, err);
-		if (ret)
-			return ret;
-		return vox_histogram_transform(v, voi, t, err);
-	case VOX_FCLI_TABLE:
-		return vox_histogram_transform(v, voi, table, err);
-	default:
-		p.add = cli->add && vox_filter_is_edge(p.op);
-		return vox_filter_volume(&p, v, voi, err);
-	}
-}
-
-/* Chain step @op on the cluster @s, as fcli_step does here. */
-static int fcli_step_cluster(const struct vox_filter_cli *cli, int op, struct vox_session *s,
-			     const struct vox_voi *voi, const struct vox_kernel *kernel,
-			     const uint8_t *table, struct vox_err *err)
+/* Chain step @op through @x (here or on a cluster: the same calls). */
+static int fcli_step(const struct vox_filter_cli *cli, int op, struct vox_exec *x,
+		     const struct fcli_inputs *in, struct vox_err *err)
 {
 	struct vox_histogram h = { { 0 } };
+	struct vox_filter_params p;
 	uint8_t t[256];
 	int ret;
 
 	switch (op) {
 	case VOX_FCLI_EQUALISE:
 		/* the destination set equals the source set at the start of a step */
-		ret = vox_filter_cluster_histogram(s, voi, (uint8_t)cli->threshold, &h, err);
+		ret = vox_exec_histogram(x, &in->voi, (uint8_t)cli->threshold, h.bin, err);
 		if (ret)
 			return ret;
 		vox_histogram_equalise(&h, (uint8_t)cli->threshold, t);
-		return vox_filter_cluster_grey(s, voi, t, err);
+		return vox_exec_grey(x, &in->voi, t, err);
 	case VOX_FCLI_GAMMA:
 		ret = vox_histogram_gamma(cli->gamma, t, err);
-		if (ret)
-			return ret;
-		return vox_filter_cluster_grey(s, voi, t, err);
+		return ret ? ret : vox_exec_grey(x, &in->voi, t, err);
 	case VOX_FCLI_TABLE:
-		return vox_filter_cluster_grey(s, voi, table, err);
+		return vox_exec_grey(x, &in->voi, in->table, err);
 	default:
-		return vox_filter_cluster_filter(s, (unsigned)op,
-						 cli->add && vox_filter_is_edge((enum vox_filter_op)op),
-						 kernel, voi, err);
+		p = (struct vox_filter_params){ (enum vox_filter_op)op, false, in->kernel };
+		p.add = cli->add && vox_filter_is_edge(p.op);
+		return vox_exec_filter(x, &p, &in->voi, err);
 	}
 }
 
-/* The chain on cluster @cli->cluster: load @v, run, fetch the result into v->dst. */
-static int fcli_run_cluster(const struct vox_filter_cli *cli, struct vox_volume *v,
-			    const struct vox_voi *voi, const struct vox_kernel *kernel,
-			    const uint8_t *table, struct vox_err *err)
+/*
+ * The chain on @v, here or on cluster @cli->common.cluster: each step
+ * after the first starts with result.as.orig; the result ends in v->dst.
+ */
+static int fcli_chain(const struct vox_filter_cli *cli, struct vox_volume *v,
+		      const struct fcli_inputs *in, struct vox_err *err)
 {
-	struct vox_session *s = vox_filter_cluster_start(cli->cluster, v, err);
+	const char *cluster = cli->common.cluster;
+	struct vox_exec *x = cluster ? vox_exec_cluster(cluster, v, 0, err)
+				     : vox_exec_local(v, VOX_METHOD_FORWARD, 1, err);
 	struct vox_err serr = { 0 };
 	int ret = 0, rc;
 
-	if (!s)
+	if (!x)
 		return err && err->code ? err->code : -EIO;
 	for (unsigned i = 0; i < cli->nops && ret == 0; i++) {
 		if (i > 0)
-			ret = vox_filter_cluster_result_as_orig(s, err);
+			ret = vox_exec_result_as_orig(x, err);
 		if (ret == 0)
-			ret = fcli_step_cluster(cli, cli->ops[i], s, voi, kernel, table, err);
+			ret = fcli_step(cli, cli->ops[i], x, in, err);
 	}
 	if (ret == 0)
-		ret = vox_filter_cluster_fetch(s, v, err);
-	rc = vox_filter_cluster_stop(s, &serr);
+		ret = vox_exec_fetch(x, v, err);
+	rc = vox_exec_close(x, &serr);
 	if (rc && ret == 0)
-		ret = vox_err_set(err, rc, "cluster %s: %s", cli->cluster, serr.msg);
+		ret = vox_err_set(err, rc, "cluster %s: %s", cluster, serr.msg);
+	return ret;
+}
+
+/* The kernel and table files the chain names. */
+static int fcli_load_files(const struct vox_filter_cli *cli, struct fcli_inputs *in,
+			   struct vox_err *err)
+{
+	int ret = 0;
+
+	memset(in, 0, sizeof(*in));
+	if (cli->kernel)
+		ret = vox_kernel_load(cli->kernel, &in->kernel, err);
+	if (ret == 0 && cli->table)
+		ret = vox_table_load(cli->table, in->table, err);
 	return ret;
 }
 
 int vox_filter_cli_run(const struct vox_filter_cli *cli, struct vox_err *err)
 {
 	struct vox_volume *v = NULL;
-	struct vox_kernel kernel;
-	struct vox_voi voi;
-	uint8_t table[256];
+	struct fcli_inputs in;
 	char spec[4096];
-	int ret;
+	int ret = fcli_load_files(cli, &in, err);
 
-	if (cli->kernel) {
-		ret = vox_kernel_load(cli->kernel, &kernel, err);
-		if (ret)
-			return ret;
-	}
-	if (cli->table) {
-		ret = vox_table_load(cli->table, table, err);
-		if (ret)
-			return ret;
-	}
+	if (ret)
+		return ret;
 	ret = vox_volume_load(cli->input, &v, err);
 	if (ret)
 		return ret;
-	voi = cli->have_voi ? cli->voi : vox_voi_all(v->dx, v->dy, v->dz);
-	ret = vox_voi_check(&voi, v->dx, v->dy, v->dz, err);
-	if (ret)
-		goto out_free_vol;
-	ret = fcli_save_spec(cli->output, v, spec, sizeof(spec), err);
-	if (ret)
-		goto out_free_vol;
-	if (cli->cluster)
-		ret = fcli_run_cluster(cli, v, &voi, cli->kernel ? &kernel : NULL, table, err);
-	for (unsigned i = 0; i < cli->nops && ret == 0 && !cli->cluster; i++) {
-		if (i > 0)
-			vox_volume_result_as_orig(v);
-		ret = fcli_step(cli, cli->ops[i], v, &voi, &kernel, table, err);
-	}
-	if (ret)
-		goto out_free_vol;
-	if (cli->histogram) {
+	in.voi = cli->have_voi ? cli->voi : vox_voi_all(v->dx, v->dy, v->dz);
+	ret = vox_voi_check(&in.voi, v->dx, v->dy, v->dz, err);
+	if (ret == 0)
+		ret = fcli_save_spec(cli->output, v, spec, sizeof(spec), err);
+	if (ret == 0)
+		ret = fcli_chain(cli, v, &in, err);
+	if (ret == 0 && cli->histogram) {
 		struct vox_histogram h = { { 0 } };
 
-		ret = vox_histogram_count(&h, v->dst, v->dx, v->dy, v->dz, 0, v->dz, &voi,
+		ret = vox_histogram_count(&h, v->dst, v->dx, v->dy, v->dz, 0, v->dz, &in.voi,
 					  (uint8_t)cli->threshold, err);
 		if (ret == 0)
-			ret = fcli_write_histogram(cli->histogram, &h, &voi, cli->threshold, err);
-		if (ret)
-			goto out_free_vol;
+			ret = fcli_write_histogram(cli->histogram, &h, &in.voi, cli->threshold, err);
 	}
-	ret = vox_volume_save(v, spec, false, err);
-out_free_vol:
+	if (ret == 0)
+		ret = vox_volume_save(v, spec, false, err);
 	vox_volume_free(v);
 	return ret;
 }

@@ -6,7 +6,9 @@
  *
  * A job is a chain of one or more operations (--op median,sobel): each
  * after the first starts with result.as.orig (dst -> src), so it works on
- * the previous result, as the seed chained its operations.
+ * the previous result, as the seed chained its operations.  The chain is
+ * written once against executor.h and runs here or, with --cluster or
+ * --nodes, on a cluster, with the same result.
  */
 #ifndef VOX_FILTER_CLI_H
 #define VOX_FILTER_CLI_H
@@ -14,6 +16,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "common/args.h"
 #include "common/error.h"
 #include "common/geometry.h"
 #include "node/filter.h"
@@ -42,9 +45,7 @@ struct vox_filter_cli {
 	struct vox_voi voi;
 	unsigned threshold;       /* histogram and equalisation count values above it */
 	const char *histogram;    /* --histogram FILE: of the result's VOI */
-	const char *cluster;      /* --cluster SPEC (or --nodes N): run on a cluster; NULL: here */
-	char nodes_spec[24];      /* --nodes N as its cluster spec */
-	bool help, version;
+	struct vox_arg_common common;  /* --cluster/--nodes (NULL cluster: here), --help, --version */
 };
 
 /* Usage text for --help. */

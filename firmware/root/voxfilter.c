@@ -13,11 +13,11 @@ int main(int argc, char **argv)
 		fprintf(stderr, "voxfilter: %s\n", err.msg);
 		return 1;
 	}
-	if (cli.help) {
+	if (cli.common.help) {
 		fputs(vox_filter_cli_usage, stdout);
 		return 0;
 	}
-	if (cli.version) {
+	if (cli.common.version) {
 		printf("voxfilter %s\n", VOX_VERSION);
 		return 0;
 	}

@@ -4,7 +4,7 @@
 #include <string.h>
 
 #include "common/version.h"
-#include "root/cli.h"
+#include "root/render_cli.h"
 
 /* SIGINT/SIGTERM during a cluster run: finish the frame, quit the cluster, reap its boards. */
 static volatile sig_atomic_t interrupted;
@@ -15,45 +15,35 @@ static void on_signal(int sig)
 	interrupted = 1;
 }
 
-static void catch_interrupts(void)
-{
-	struct sigaction sa;
-
-	memset(&sa, 0, sizeof(sa));
-	sa.sa_handler = on_signal;
-	sigemptyset(&sa.sa_mask);
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
-}
-
 int main(int argc, char **argv)
 {
-	struct vox_cli cli;
+	struct sigaction sa = { .sa_handler = on_signal };
+	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
+	int rc = 0;
 
-	if (vox_cli_parse(argc, argv, &cli, &err)) {
+	if (vox_render_cli_parse(argc, argv, &cli, &err)) {
 		fprintf(stderr, "voxrender: %s\n", err.msg);
 		return 1;
 	}
-	if (cli.help) {
-		fputs(vox_cli_usage, stdout);
+	if (cli.common.help || cli.common.version) {
+		if (cli.common.help)
+			fputs(vox_render_cli_usage, stdout);
+		else
+			printf("voxrender %s\n", VOX_VERSION);
 		return 0;
 	}
-	if (cli.version) {
-		printf("voxrender %s\n", VOX_VERSION);
-		return 0;
-	}
-	if (cli.cluster) {
+	if (cli.common.cluster) {
 		cli.interrupted = &interrupted;
-		catch_interrupts();
+		sigemptyset(&sa.sa_mask);
+		sigaction(SIGINT, &sa, NULL);
+		sigaction(SIGTERM, &sa, NULL);
 	}
-	if (vox_cli_run(&cli, stdout, &err)) {
+	if (vox_render_cli_run(&cli, stdout, &err)) {
 		fprintf(stderr, "voxrender: %s\n", err.msg);
-		if (err.warn[0])
-			fprintf(stderr, "voxrender: warning: %s\n", err.warn);
-		return 1;
+		rc = 1;
 	}
 	if (err.warn[0])
 		fprintf(stderr, "voxrender: warning: %s\n", err.warn);
-	return 0;
+	return rc;
 }

@@ -67,17 +67,12 @@ static void sample(uint16_t type, struct vox_msg *m)
 		break;
 	case VOX_KIND_FILTER:
 		m->u.filter.request = 8;
-		m->u.filter.op = VOX_FILTER_CONVOLVE;
-		m->u.filter.flags = VOX_FILTER_ADD;
-		m->u.filter.kx = 3;
-		m->u.filter.ky = 3;
-		m->u.filter.kz = 3;
+		m->u.filter.p.op = VOX_FILTER_CONV;
+		m->u.filter.p.add = true;
 		m->u.filter.voi = (struct vox_voi){ 0, 4, 0, 4, 0, 4 };
-		m->u.filter.divisor = 27;
-		m->u.filter.bias = -3;
-		m->u.filter.nweights = 27;
+		m->u.filter.p.kernel.divisor = 27;
 		for (int i = 0; i < 27; i++)
-			m->u.filter.weights[i] = (int16_t)(i - 13);
+			m->u.filter.p.kernel.w[i] = (int16_t)(i - 13);
 		break;
 	case VOX_KIND_GREY:
 		m->u.grey.request = 4;

@@ -118,10 +118,10 @@ static int ref_voxel(const struct vox_filter_params *p, const struct vox_volume 
 	}
 	case VOX_FILTER_CONV:
 	case VOX_FILTER_COUNT: {
-		int64_t div = p->kernel->divisor, num;
+		int64_t div = p->kernel.divisor, num;
 
 		for (int i = 0; i < 27; i++)
-			sum += (int64_t)p->kernel->w[i] * n[i];
+			sum += (int64_t)p->kernel.w[i] * n[i];
 		if (div < 0) {
 			div = -div;
 			sum = -sum;
@@ -172,11 +172,11 @@ static size_t all_params(struct vox_filter_params *p)
 	size_t n = 0;
 
 	for (int op = 0; op < VOX_FILTER_COUNT; op++) {
-		p[n++] = (struct vox_filter_params){ (enum vox_filter_op)op, false, &kernel_asym };
+		p[n++] = (struct vox_filter_params){ (enum vox_filter_op)op, false, kernel_asym };
 		if (vox_filter_is_edge((enum vox_filter_op)op))
-			p[n++] = (struct vox_filter_params){ (enum vox_filter_op)op, true, NULL };
+			p[n++] = (struct vox_filter_params){ .op = (enum vox_filter_op)op, .add = true };
 	}
-	p[n++] = (struct vox_filter_params){ VOX_FILTER_CONV, false, &kernel_big };
+	p[n++] = (struct vox_filter_params){ VOX_FILTER_CONV, false, kernel_big };
 	return n;
 }
 
@@ -247,7 +247,7 @@ static void test_filters_match_the_reference_on_random_volumes(void **state)
 
 static void test_median_matches_the_reference_on_few_grey_levels(void **state)
 {
-	struct vox_filter_params p = { VOX_FILTER_MEDIAN, false, NULL };
+	struct vox_filter_params p = { .op = VOX_FILTER_MEDIAN, .add = false };
 	(void)state;
 
 	/* 0/1 volumes (the 0-1 principle's inputs) and 3 levels: many ties */
@@ -279,7 +279,7 @@ static void test_filters_match_the_reference_on_a_reduced_head(void **state)
 static uint8_t run1(struct vox_volume *v, enum vox_filter_op op, bool add, uint32_t x,
 		    uint32_t y, uint32_t z)
 {
-	struct vox_filter_params p = { op, add, &kernel_asym };
+	struct vox_filter_params p = { op, add, kernel_asym };
 	struct vox_err err = { 0 };
 
 	if (vox_filter_volume(&p, v, NULL, &err))
@@ -334,15 +334,15 @@ static void test_filters_give_the_hand_computed_values(void **state)
 static void test_conv_uses_the_kernel_in_correlation_order(void **state)
 {
 	/* w(+1,0,0) = 1, w(0,+1,0) = 2, w(0,0,-1) = -1, divisor 2 */
-	struct vox_kernel k = { { 0 }, 2 };
-	struct vox_filter_params p = { VOX_FILTER_CONV, false, &k };
+	struct vox_filter_params p = { VOX_FILTER_CONV, false, { { 0 }, 2 } };
+	struct vox_kernel *k = &p.kernel;
 	struct vox_volume *v = scene_volume(4, 4, 3);
 	struct vox_err err = { 0 };
 	(void)state;
 
-	k.w[1 * 9 + 1 * 3 + 2] = 1;
-	k.w[1 * 9 + 2 * 3 + 1] = 2;
-	k.w[0 * 9 + 1 * 3 + 1] = -1;
+	k->w[1 * 9 + 1 * 3 + 2] = 1;
+	k->w[1 * 9 + 2 * 3 + 1] = 2;
+	k->w[0 * 9 + 1 * 3 + 1] = -1;
 	for (uint32_t z = 0; z < 3; z++)
 		for (uint32_t y = 0; y < 4; y++)
 			for (uint32_t x = 0; x < 4; x++)
@@ -356,7 +356,7 @@ static void test_conv_uses_the_kernel_in_correlation_order(void **state)
 	/* (3,3,0), clamped: f(3,3,0) + 2 f(3,3,0) - f(3,3,0) = 2 * 33 = 66 -> 33 */
 	assert_int_equal(*vox_volume_dst_at(v, 3, 3, 0), 33);
 	/* a negative divisor flips the sign: everything clips to 0 */
-	k.divisor = -2;
+	k->divisor = -2;
 	assert_int_equal(vox_filter_volume(&p, v, NULL, &err), 0);
 	assert_int_equal(*vox_volume_dst_at(v, 1, 1, 1), 0);
 	vox_volume_free(v);
@@ -423,7 +423,7 @@ static void test_filter_rejects_bad_parameters_by_name(void **state)
 {
 	struct vox_volume *v = scene_volume(4, 4, 6);
 	struct vox_err err = { 0 };
-	struct vox_filter_params p = { VOX_FILTER_COUNT, false, NULL };
+	struct vox_filter_params p = { VOX_FILTER_COUNT, false, { { 0 }, 0 } };
 	struct vox_voi voi = { 0, 4, 0, 4, 2, 7 };
 	uint8_t dst[4 * 4 * 6];
 	(void)state;
@@ -452,7 +452,7 @@ static void test_filter_rejects_bad_parameters_by_name(void **state)
 
 static void test_filter_fails_cleanly_without_memory(void **state)
 {
-	struct vox_filter_params p = { VOX_FILTER_MEDIAN, false, NULL };
+	struct vox_filter_params p = { .op = VOX_FILTER_MEDIAN, .add = false };
 	struct vox_voi voi = { 1, 3, 1, 3, 1, 3 };
 	struct vox_volume *v = scene_volume(5, 5, 5);
 	uint8_t before[125];
@@ -479,7 +479,7 @@ static void test_filter_fails_cleanly_without_memory(void **state)
 
 static void test_filter_volume_writes_only_the_voi_and_keeps_src(void **state)
 {
-	struct vox_filter_params p = { VOX_FILTER_MAX, false, NULL };
+	struct vox_filter_params p = { .op = VOX_FILTER_MAX, .add = false };
 	struct vox_voi voi = { 2, 5, 1, 3, 3, 6 };
 	struct vox_volume *v = scene_volume(7, 5, 8);
 	struct vox_err err = { 0 };
@@ -572,7 +572,7 @@ static void test_filters_match_scipy_ndimage(void **state)
 		snprintf(name, sizeof(name), "v%zu.in", i);
 		write_file(name, v->src, n);
 		for (size_t k = 0; k < sizeof(ops) / sizeof(ops[0]); k++) {
-			struct vox_filter_params p = { ops[k], false, NULL };
+			struct vox_filter_params p = { .op = ops[k], .add = false };
 			struct vox_err err = { 0 };
 
 			assert_int_equal(vox_filter_volume(&p, v, NULL, &err), 0);

@@ -15,7 +15,7 @@
 #include <string.h>
 
 #include "common/cluster.h"
-#include "node/filter_wire.h"
+#include "node/filter.h"
 #include "node/histogram.h"
 #include "root/controller.h"
 #include "root/launch.h"
@@ -79,22 +79,10 @@ static const struct op ops[] = {
 	{ 6, false }, { 4, true },  { 5, true },  { 6, true },  { 7, false },
 };
 
-/* pe.filter's parameters for @o. */
-static void op_wire(const struct op *o, const struct vox_voi *voi, int16_t weights[27],
-		    struct vox_filter_wire *fw, struct vox_msg_filter *f)
+/* The filter parameters for @o. */
+static struct vox_filter_params op_params(const struct op *o)
 {
-	assert_int_equal(vox_filter_wire_from(o->op, o->add, &asym, weights, fw, NULL), 0);
-	memset(f, 0, sizeof(*f));
-	f->op = fw->op;
-	f->flags = fw->add ? VOX_FILTER_ADD : 0;
-	f->kx = fw->kx;
-	f->ky = fw->ky;
-	f->kz = fw->kz;
-	f->voi = *voi;
-	f->divisor = fw->divisor;
-	f->nweights = fw->nweights;
-	for (unsigned i = 0; i < fw->nweights; i++)
-		f->weights[i] = fw->weights[i];
+	return (struct vox_filter_params){ (enum vox_filter_op)o->op, o->add, asym };
 }
 
 /* Every op on @spec equals the single process; each pass sends 2 (N-1) slices of halo. */
@@ -107,18 +95,15 @@ static void check_filters(const char *spec, const struct vox_volume *v, const st
 	cluster_up(&cl, spec, v);
 	for (size_t i = 0; i < sizeof(ops) / sizeof(ops[0]); i++) {
 		struct vox_volume *want = volume_copy(v);
-		struct vox_filter_wire fw;
-		struct vox_msg_filter f;
-		int16_t weights[27];
+		struct vox_filter_params p = op_params(&ops[i]);
 		uint64_t before;
 
 		snprintf(what, sizeof(what), "%s: op %u%s", spec, ops[i].op, ops[i].add ? "+add" : "");
-		op_wire(&ops[i], voi, weights, &fw, &f);
-		assert_int_equal(vox_filter_wire_volume(&fw, want, voi, NULL), 0);
+		assert_int_equal(vox_filter_volume(&p, want, voi, NULL), 0);
 		if (vox_ctl_reload_orig(cl.ctl, &err))
 			fail_msg("%s: reload: %s", what, err.msg);
 		before = cluster_halo_bytes(&cl);
-		if (vox_ctl_filter(cl.ctl, &f, &err))
+		if (vox_ctl_filter(cl.ctl, &p, voi, &err))
 			fail_msg("%s: filter: %s", what, err.msg);
 		assert_int_equal(cluster_halo_bytes(&cl) - before,
 				 2u * (uint64_t)(cl.nodes - 1) * v->dx * v->dy);
@@ -182,24 +167,21 @@ static void test_a_chain_and_a_grey_transform_equal_one_process(void **state)
 	for (size_t s = 0; s < sizeof(specs) / sizeof(specs[0]); s++) {
 		struct vox_volume *want = volume_copy(v);
 		struct vox_histogram h = { { 0 } };
-		struct vox_filter_wire fw;
-		struct vox_msg_filter f;
 		struct vox_err err = { 0 };
 		struct cluster cl;
-		int16_t weights[27];
 		uint64_t bins[256];
 		uint8_t table[256];
 
 		cluster_up(&cl, specs[s], v);
 		for (size_t i = 0; i < 3; i++) {
-			const struct op *o = &ops[i == 0 ? 1 : i == 1 ? 5 : 10];
-			op_wire(o, &voi, weights, &fw, &f);
+			struct vox_filter_params p = op_params(&ops[i == 0 ? 1 : i == 1 ? 5 : 10]);
+
 			if (i > 0) {
 				vox_volume_result_as_orig(want);
 				assert_int_equal(vox_ctl_result_as_orig(cl.ctl, &err), 0);
 			}
-			assert_int_equal(vox_filter_wire_volume(&fw, want, &voi, NULL), 0);
-			if (vox_ctl_filter(cl.ctl, &f, &err))
+			assert_int_equal(vox_filter_volume(&p, want, &voi, NULL), 0);
+			if (vox_ctl_filter(cl.ctl, &p, &voi, &err))
 				fail_msg("%s: filter: %s", specs[s], err.msg);
 		}
 		check_slices(&cl, want, specs[s]);

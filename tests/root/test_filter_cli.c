@@ -104,7 +104,7 @@ static void test_filter_cli_parses_every_option(void **state)
 	assert_int_equal(cli.threshold, 9);
 	assert_string_equal(cli.histogram, "h.txt");
 	assert_int_equal(parse(&cli, &err, "--help"), 0);
-	assert_true(cli.help);
+	assert_true(cli.common.help);
 	for (int op = 0; op < VOX_FCLI_OP_END; op++)
 		assert_non_null(strstr(vox_filter_cli_usage, vox_filter_cli_op_name(op)));
 }
@@ -142,8 +142,8 @@ static void test_filter_cli_names_the_bad_option(void **state)
 
 static void test_filter_cli_chain_equals_the_steps_one_by_one(void **state)
 {
-	struct vox_filter_params med = { VOX_FILTER_MEDIAN, false, NULL };
-	struct vox_filter_params sob = { VOX_FILTER_SOBEL, true, NULL };
+	struct vox_filter_params med = { .op = VOX_FILTER_MEDIAN, .add = false };
+	struct vox_filter_params sob = { .op = VOX_FILTER_SOBEL, .add = true };
 	struct vox_err err = { 0 };
 	struct vox_volume *want, *got;
 	char line[512], spec[256];
@@ -255,7 +255,7 @@ static void test_filter_cli_writes_the_histogram_of_the_result(void **state)
 	(void)state;
 
 	in = load("phantom:marker");
-	struct vox_filter_params p = { VOX_FILTER_MAX, false, NULL };
+	struct vox_filter_params p = { .op = VOX_FILTER_MAX, .add = false };
 	assert_int_equal(vox_filter_volume(&p, in, NULL, &err), 0);
 	assert_int_equal(vox_histogram_count(&want, in->dst, 16, 12, 8, 0, 8, &voi, 5, &err), 0);
 	snprintf(path, sizeof(path), "%s/h.txt", tmpdir);

@@ -1,23 +1,25 @@
 /*
- * cli.h - voxrender's command line: parse into a job, run the job.
+ * render_cli.h - voxrender's command line: parse into a job, run the job
+ * (its frames go through executor.h, here or on a cluster).
  *
  * Kept out of main() so tests can parse and run jobs in-process.  This is a
- * front end: vox_cli_run() writes the "WxH" line of --raw to @out, nothing
+ * front end: vox_render_cli_run() writes the "WxH" line of --raw to @out, nothing
  * else; errors and warnings come back in @err for main() to print.
  */
-#ifndef VOX_CLI_H
-#define VOX_CLI_H
+#ifndef VOX_RENDER_CLI_H
+#define VOX_RENDER_CLI_H
 
 #include <signal.h>
 #include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
 
+#include "common/args.h"
 #include "common/error.h"
 #include "common/geometry.h"
 #include "local.h"
 
-struct vox_cli {
+struct vox_render_cli {
 	const char *input;       /* volume spec (volume.h) */
 	const char *output;      /* -o */
 	enum vox_mode mode;
@@ -35,29 +37,29 @@ struct vox_cli {
 	uint32_t frames;         /* 1 = a single image */
 	double step[3];          /* degrees added per frame */
 	bool skip_empty;         /* false with --no-skip */
-	bool help, version;
-	const char *cluster;     /* --cluster SPEC (or --nodes N): render on a cluster; NULL: here */
-	char nodes_spec[24];     /* --nodes N as its cluster spec */
+	struct vox_arg_common common;  /* --cluster/--nodes (NULL cluster: here), --help, --version */
 	/* set by main() on SIGINT/SIGTERM: stop after the current frame, quit the cluster */
 	const volatile sig_atomic_t *interrupted;
 };
 
 /* Usage text for --help. */
-extern const char vox_cli_usage[];
+extern const char vox_render_cli_usage[];
 
 /*
  * Parse argv into @cli (defaults first).  Returns 0, or -EINVAL with a
  * message naming the bad option or value.  Re-entrant (resets getopt).
  */
-int vox_cli_parse(int argc, char **argv, struct vox_cli *cli, struct vox_err *err);
+int vox_render_cli_parse(int argc, char **argv, struct vox_render_cli *cli,
+			 struct vox_err *err);
 
 /*
  * Load the input, render every frame and write it.  Returns 0 or a
  * negative errno with a message (bad input names the file or option).
  */
-int vox_cli_run(const struct vox_cli *cli, FILE *out, struct vox_err *err);
+int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_err *err);
 
 /* Output file name of frame @k: OUT itself for one frame, else BASE-kkkk.EXT. */
-int vox_cli_frame_path(const struct vox_cli *cli, uint32_t k, char *buf, size_t len);
+int vox_render_cli_frame_path(const struct vox_render_cli *cli, uint32_t k, char *buf,
+			      size_t len);
 
 #endif

@@ -1,4 +1,4 @@
-/* Tests for firmware/root/cli.c and the voxrender program. */
+/* Tests for firmware/root/render_cli.c and the voxrender program. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -16,7 +16,7 @@
 #include "common/alloc.h"
 #include "common/png.h"
 #include "common/volume.h"
-#include "root/cli.h"
+#include "root/render_cli.h"
 #include "support/fixture.h"
 #include "support/scene.h"
 
@@ -54,7 +54,7 @@ static int teardown(void **state)
 	return system(cmd) == 0 ? 0 : -1;
 }
 
-static int parse(struct vox_cli *cli, struct vox_err *err, const char *line)
+static int parse(struct vox_render_cli *cli, struct vox_err *err, const char *line)
 {
 	static char buf[1024]; /* cli keeps pointers into it */
 	char *argv[64];
@@ -64,12 +64,12 @@ static int parse(struct vox_cli *cli, struct vox_err *err, const char *line)
 	for (char *t = strtok(buf, " "); t && argc < 63; t = strtok(NULL, " "))
 		argv[argc++] = t;
 	argv[argc] = NULL;
-	return vox_cli_parse(argc, argv, cli, err);
+	return vox_render_cli_parse(argc, argv, cli, err);
 }
 
 static void test_cli_parses_every_option(void **state)
 {
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 	(void)state;
 
@@ -111,9 +111,9 @@ static void test_cli_parses_every_option(void **state)
 	assert_true(cli.step[2] == 1);
 	assert_false(cli.skip_empty);
 	assert_int_equal(parse(&cli, &err, "--help"), 0);
-	assert_true(cli.help);
+	assert_true(cli.common.help);
 	assert_int_equal(parse(&cli, &err, "--version"), 0);
-	assert_true(cli.version);
+	assert_true(cli.common.version);
 }
 
 static void test_cli_names_the_bad_option(void **state)
@@ -141,7 +141,7 @@ static void test_cli_names_the_bad_option(void **state)
 	(void)state;
 
 	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
-		struct vox_cli cli;
+		struct vox_render_cli cli;
 		struct vox_err err = { 0 };
 		assert_int_equal(parse(&cli, &err, bad[i].line), -EINVAL);
 		if (!strstr(err.msg, bad[i].needle))
@@ -152,26 +152,26 @@ static void test_cli_names_the_bad_option(void **state)
 
 static void test_cli_frame_names_number_a_series(void **state)
 {
-	struct vox_cli cli = { .output = "dir.v1/turn.png", .frames = 1 };
+	struct vox_render_cli cli = { .output = "dir.v1/turn.png", .frames = 1 };
 	char buf[64];
 	(void)state;
 
-	assert_int_equal(vox_cli_frame_path(&cli, 0, buf, sizeof(buf)), 0);
+	assert_int_equal(vox_render_cli_frame_path(&cli, 0, buf, sizeof(buf)), 0);
 	assert_string_equal(buf, "dir.v1/turn.png");
 	cli.frames = 12;
-	assert_int_equal(vox_cli_frame_path(&cli, 7, buf, sizeof(buf)), 0);
+	assert_int_equal(vox_render_cli_frame_path(&cli, 7, buf, sizeof(buf)), 0);
 	assert_string_equal(buf, "dir.v1/turn-0007.png");
 	cli.output = "dir.v1/turn";
-	assert_int_equal(vox_cli_frame_path(&cli, 11, buf, sizeof(buf)), 0);
+	assert_int_equal(vox_render_cli_frame_path(&cli, 11, buf, sizeof(buf)), 0);
 	assert_string_equal(buf, "dir.v1/turn-0011");
-	assert_int_equal(vox_cli_frame_path(&cli, 11, buf, 8), -ENAMETOOLONG);
+	assert_int_equal(vox_render_cli_frame_path(&cli, 11, buf, 8), -ENAMETOOLONG);
 }
 
 static void test_cli_run_writes_the_rendered_pixels(void **state)
 {
 	struct vox_volume *v = scene_volume(20, 14, 9);
 	char vol[128], out[128], line[512], buf[64];
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 	uint32_t w, h, pw, ph;
 	unsigned ch;
@@ -191,7 +191,7 @@ static void test_cli_run_writes_the_rendered_pixels(void **state)
 		 "--slabs 3 --raw", vol, out);
 	assert_int_equal(parse(&cli, &err, line), 0);
 	o = fmemopen(buf, sizeof(buf), "w");
-	assert_int_equal(vox_cli_run(&cli, o, &err), 0);
+	assert_int_equal(vox_render_cli_run(&cli, o, &err), 0);
 	fclose(o);
 	char dims[32];
 	snprintf(dims, sizeof(dims), "%ux%u\n", w, h);
@@ -204,7 +204,7 @@ static void test_cli_run_writes_the_rendered_pixels(void **state)
 	snprintf(out, sizeof(out), "%s/img.png", tmpdir);
 	snprintf(line, sizeof(line), "%s -o %s --mode shade --rot 10,20,30 --threshold 60", vol, out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 	assert_int_equal(vox_png_read(out, &png, &pw, &ph, &ch, &err), 0);
 	assert_int_equal(pw, w);
 	assert_int_equal(ch, 1);
@@ -214,7 +214,7 @@ static void test_cli_run_writes_the_rendered_pixels(void **state)
 	/* colour LUT: RGB */
 	snprintf(line, sizeof(line), "%s -o %s --lut 3", vol, out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 	assert_int_equal(vox_png_read(out, &png, &pw, &ph, &ch, &err), 0);
 	assert_int_equal(ch, 3);
 	vox_free(png);
@@ -225,7 +225,7 @@ static void test_cli_run_writes_the_rendered_pixels(void **state)
 static void test_cli_run_writes_a_turntable_series(void **state)
 {
 	char out[128], line[512], path[160];
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 	struct stat st;
 	uint32_t w, h;
@@ -234,7 +234,7 @@ static void test_cli_run_writes_a_turntable_series(void **state)
 	snprintf(out, sizeof(out), "%s/turn.raw", tmpdir);
 	snprintf(line, sizeof(line), "phantom:marker -o %s --frames 4 --step 0,90,0 --raw", out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 	for (int k = 0; k < 4; k++) {
 		snprintf(path, sizeof(path), "%s/turn-%04d.raw", tmpdir, k);
 		assert_int_equal(stat(path, &st), 0);
@@ -262,7 +262,7 @@ static void test_cli_run_writes_a_turntable_series(void **state)
 static void test_cli_run_renders_with_the_chosen_method(void **state)
 {
 	char out[128], line[512];
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 	struct vox_volume *v = NULL;
 	uint32_t w, h;
@@ -278,7 +278,7 @@ static void test_cli_run_renders_with_the_chosen_method(void **state)
 		snprintf(line, sizeof(line), "phantom:marker -o %s --mode %s --rot 0,90,0 --cue 30 "
 			 "--method reference --slabs 3 --raw", out, vox_mode_name((enum vox_mode)m));
 		assert_int_equal(parse(&cli, &err, line), 0);
-		assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+		assert_int_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 		uint8_t *got = fx_read_file(out, &len);
 		assert_int_equal(len, (size_t)w * h);
 		assert_memory_equal(got, want, len);
@@ -289,14 +289,14 @@ static void test_cli_run_renders_with_the_chosen_method(void **state)
 	snprintf(line, sizeof(line), "phantom:marker -o %s --rot 10,20,30 --method reference-linear --raw",
 		 out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 	vox_volume_free(v);
 }
 
 static void test_cli_run_reports_bad_input_by_name(void **state)
 {
 	char line[512], out[128], bad[128];
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 	FILE *f;
 	(void)state;
@@ -308,37 +308,37 @@ static void test_cli_run_reports_bad_input_by_name(void **state)
 	fclose(f);
 	snprintf(line, sizeof(line), "raw:4x4x4:%s -o %s", bad, out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_not_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_not_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 	assert_non_null(strstr(err.msg, "short.raw"));
 
 	snprintf(line, sizeof(line), "phantom:marker -o %s --voi 0:17,0:12,0:8", out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_equal(vox_cli_run(&cli, stdout, &err), -EINVAL);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), -EINVAL);
 	assert_non_null(strstr(err.msg, "x range"));
 
 	snprintf(line, sizeof(line), "phantom:marker -o %s --slabs 9", out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_equal(vox_cli_run(&cli, stdout, &err), -EINVAL);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), -EINVAL);
 	assert_non_null(strstr(err.msg, "--slabs"));
 
 	snprintf(line, sizeof(line), "phantom:marker -o %s --lut %s", out, bad);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_not_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_not_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 	assert_non_null(strstr(err.msg, "short.raw"));
 }
 
 static void test_cli_parses_cluster_and_nodes(void **state)
 {
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 	(void)state;
 
 	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png"), 0);
-	assert_null(cli.cluster);
+	assert_null(cli.common.cluster);
 	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png --cluster 2x2,tcp,tree"), 0);
-	assert_string_equal(cli.cluster, "2x2,tcp,tree");
+	assert_string_equal(cli.common.cluster, "2x2,tcp,tree");
 	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png --nodes 3"), 0);
-	assert_string_equal(cli.cluster, "1x3,pair,pipeline");
+	assert_string_equal(cli.common.cluster, "1x3,pair,pipeline");
 	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png --nodes 0"), -EINVAL);
 	assert_non_null(strstr(err.msg, "--nodes"));
 	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png --cluster 2x2 --slabs 2"), -EINVAL);
@@ -353,7 +353,7 @@ static void test_cli_run_on_a_cluster_writes_the_single_process_pixels(void **st
 	struct vox_volume *v;
 	char vol[128], out[128], line[512], buf[64];
 	struct vox_err err = { 0 };
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	uint32_t w, h;
 	uint8_t *want;
 	(void)state;
@@ -375,7 +375,7 @@ static void test_cli_run_on_a_cluster_writes_the_single_process_pixels(void **st
 		snprintf(line, sizeof(line), "%s -o %s --mode layer --rot 30,20,10 --threshold 50 "
 			 "--raw %s", vol, out, how[i]);
 		assert_int_equal(parse(&cli, &err, line), 0);
-		if (vox_cli_run(&cli, o, &err))
+		if (vox_render_cli_run(&cli, o, &err))
 			fail_msg("%s: %s", how[i], err.msg);
 		fclose(o);
 		got = fx_read_file(out, &len);
@@ -393,7 +393,7 @@ static void test_cli_run_on_a_cluster_names_the_missing_voxnode(void **state)
 	const char *bin = getenv("VOX_BIN");
 	char saved[256] = "", out[128], line[512];
 	struct vox_err err = { 0 };
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	int rc;
 	(void)state;
 
@@ -403,7 +403,7 @@ static void test_cli_run_on_a_cluster_names_the_missing_voxnode(void **state)
 	snprintf(out, sizeof(out), "%s/n.png", tmpdir);
 	snprintf(line, sizeof(line), "phantom:marker -o %s --cluster 2x1,tcp", out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	rc = vox_cli_run(&cli, stdout, &err);
+	rc = vox_render_cli_run(&cli, stdout, &err);
 	if (bin)
 		setenv("VOX_BIN", saved, 1);
 	else

@@ -1,0 +1,290 @@
+/*
+ * executor.c - the front ends' operations over two backends (executor.h):
+ * this process, or a cluster session.  Each backend is one ops table; the
+ * generic calls below only dispatch, so a chain written against them runs
+ * unchanged on either.
+ */
+#include "executor.h"
+
+#include <string.h>
+
+#include "common/alloc.h"
+#include "node/filter.h"
+#include "node/histogram.h"
+#include "session.h"
+
+struct exec_ops {
+	const char *name;
+	int (*render)(void *priv, const struct vox_render_params *p, const double rot[3],
+		      struct vox_image *out, struct vox_err *err);
+	int (*filter)(void *priv, const struct vox_filter_params *p, const struct vox_voi *voi,
+		      struct vox_err *err);
+	int (*grey)(void *priv, const struct vox_voi *voi, const uint8_t table[256],
+		    struct vox_err *err);
+	int (*histogram)(void *priv, const struct vox_voi *voi, uint8_t threshold,
+			 uint64_t bins[256], struct vox_err *err);
+	int (*result_as_orig)(void *priv, struct vox_err *err);
+	int (*reload_orig)(void *priv, struct vox_err *err);
+	int (*send_slice)(void *priv, uint32_t z, uint8_t *out, struct vox_err *err);
+	int (*close)(void *priv, struct vox_err *err);   /* frees @priv, even on failure */
+};
+
+struct vox_exec {
+	const struct exec_ops *ops;
+	void *priv;
+	uint32_t dx, dy, dz;
+};
+
+/* ---- this process ------------------------------------------------------ */
+
+struct local {
+	struct vox_volume *vol;
+	enum vox_method method;
+	uint32_t nslabs;
+};
+
+static int local_render(void *priv, const struct vox_render_params *p, const double rot[3],
+			struct vox_image *out, struct vox_err *err)
+{
+	struct local *l = priv;
+
+	return vox_local_render_method(p, l->method, rot, l->vol, l->nslabs, out, err);
+}
+
+static int local_filter(void *priv, const struct vox_filter_params *p, const struct vox_voi *voi,
+			struct vox_err *err)
+{
+	return vox_filter_volume(p, ((struct local *)priv)->vol, voi, err);
+}
+
+static int local_grey(void *priv, const struct vox_voi *voi, const uint8_t table[256],
+		      struct vox_err *err)
+{
+	return vox_histogram_transform(((struct local *)priv)->vol, voi, table, err);
+}
+
+static int local_histogram(void *priv, const struct vox_voi *voi, uint8_t threshold,
+			   uint64_t bins[256], struct vox_err *err)
+{
+	const struct vox_volume *v = ((struct local *)priv)->vol;
+	struct vox_histogram h = { { 0 } };
+	int ret = vox_histogram_count(&h, v->dst, v->dx, v->dy, v->dz, 0, v->dz, voi, threshold,
+				      err);
+
+	if (ret == 0)
+		memcpy(bins, h.bin, sizeof(h.bin));
+	return ret;
+}
+
+static int local_result_as_orig(void *priv, struct vox_err *err)
+{
+	(void)err;
+	vox_volume_result_as_orig(((struct local *)priv)->vol);
+	return 0;
+}
+
+static int local_reload_orig(void *priv, struct vox_err *err)
+{
+	(void)err;
+	vox_volume_reload_orig(((struct local *)priv)->vol);
+	return 0;
+}
+
+static int local_send_slice(void *priv, uint32_t z, uint8_t *out, struct vox_err *err)
+{
+	const struct vox_volume *v = ((struct local *)priv)->vol;
+	const uint8_t *slice = vox_volume_dst_at(v, 0, 0, z);
+
+	(void)err;
+	if (out != slice)
+		memcpy(out, slice, (size_t)v->dx * v->dy);
+	return 0;
+}
+
+static int local_close(void *priv, struct vox_err *err)
+{
+	(void)err;
+	vox_free(priv);
+	return 0;
+}
+
+static const struct exec_ops local_ops = {
+	"local", local_render, local_filter, local_grey, local_histogram,
+	local_result_as_orig, local_reload_orig, local_send_slice, local_close,
+};
+
+/* ---- a cluster session -------------------------------------------------- */
+
+static struct vox_ctl *ctl_of(void *priv)
+{
+	return vox_session_ctl(priv);
+}
+
+static int cluster_render(void *priv, const struct vox_render_params *p, const double rot[3],
+			  struct vox_image *out, struct vox_err *err)
+{
+	(void)rot;   /* forward only: p->view says it all */
+	return vox_ctl_render(ctl_of(priv), p, out, err);
+}
+
+static int cluster_filter(void *priv, const struct vox_filter_params *p,
+			  const struct vox_voi *voi, struct vox_err *err)
+{
+	return vox_ctl_filter(ctl_of(priv), p, voi, err);
+}
+
+static int cluster_grey(void *priv, const struct vox_voi *voi, const uint8_t table[256],
+			struct vox_err *err)
+{
+	return vox_ctl_grey(ctl_of(priv), voi, table, err);
+}
+
+static int cluster_histogram(void *priv, const struct vox_voi *voi, uint8_t threshold,
+			     uint64_t bins[256], struct vox_err *err)
+{
+	return vox_ctl_histogram(ctl_of(priv), voi, threshold, bins, err);
+}
+
+static int cluster_result_as_orig(void *priv, struct vox_err *err)
+{
+	return vox_ctl_result_as_orig(ctl_of(priv), err);
+}
+
+static int cluster_reload_orig(void *priv, struct vox_err *err)
+{
+	return vox_ctl_reload_orig(ctl_of(priv), err);
+}
+
+static int cluster_send_slice(void *priv, uint32_t z, uint8_t *out, struct vox_err *err)
+{
+	return vox_ctl_send_slice(ctl_of(priv), z, out, err);
+}
+
+static int cluster_close(void *priv, struct vox_err *err)
+{
+	return vox_session_stop(priv, err);
+}
+
+static const struct exec_ops cluster_ops = {
+	"cluster", cluster_render, cluster_filter, cluster_grey, cluster_histogram,
+	cluster_result_as_orig, cluster_reload_orig, cluster_send_slice, cluster_close,
+};
+
+/* ---- the generic calls ----------------------------------------------- */
+
+static struct vox_exec *exec_new(const struct exec_ops *ops, void *priv,
+				 const struct vox_volume *vol, struct vox_err *err)
+{
+	struct vox_exec *x = vox_calloc(1, sizeof(*x));
+
+	if (!x) {
+		ops->close(priv, NULL);
+		vox_err_set(err, -ENOMEM, "out of memory");
+		return NULL;
+	}
+	*x = (struct vox_exec){ ops, priv, vol->dx, vol->dy, vol->dz };
+	return x;
+}
+
+struct vox_exec *vox_exec_local(struct vox_volume *vol, enum vox_method method, uint32_t nslabs,
+				struct vox_err *err)
+{
+	struct local *l;
+
+	if ((unsigned)method >= VOX_METHOD_COUNT) {
+		vox_err_set(err, -EINVAL, "render method %d unknown", method);
+		return NULL;
+	}
+	if (nslabs == 0 || nslabs > vol->dz) {
+		vox_err_set(err, -EINVAL, "slabs %u: must be 1..%u (the volume's depth)", nslabs,
+			    vol->dz);
+		return NULL;
+	}
+	l = vox_calloc(1, sizeof(*l));
+	if (!l) {
+		vox_err_set(err, -ENOMEM, "out of memory");
+		return NULL;
+	}
+	*l = (struct local){ vol, method, nslabs };
+	return exec_new(&local_ops, l, vol, err);
+}
+
+struct vox_exec *vox_exec_cluster(const char *spec, const struct vox_volume *vol,
+				  int node_timeout_ms, struct vox_err *err)
+{
+	struct vox_session *s = vox_session_start(spec, vol, node_timeout_ms, err);
+
+	return s ? exec_new(&cluster_ops, s, vol, err) : NULL;
+}
+
+int vox_exec_render(struct vox_exec *x, const struct vox_render_params *p, const double rot[3],
+		    struct vox_image *out, struct vox_err *err)
+{
+	return x->ops->render(x->priv, p, rot, out, err);
+}
+
+int vox_exec_filter(struct vox_exec *x, const struct vox_filter_params *p,
+		    const struct vox_voi *voi, struct vox_err *err)
+{
+	return x->ops->filter(x->priv, p, voi, err);
+}
+
+int vox_exec_grey(struct vox_exec *x, const struct vox_voi *voi, const uint8_t table[256],
+		  struct vox_err *err)
+{
+	return x->ops->grey(x->priv, voi, table, err);
+}
+
+int vox_exec_histogram(struct vox_exec *x, const struct vox_voi *voi, uint8_t threshold,
+		       uint64_t bins[256], struct vox_err *err)
+{
+	return x->ops->histogram(x->priv, voi, threshold, bins, err);
+}
+
+int vox_exec_result_as_orig(struct vox_exec *x, struct vox_err *err)
+{
+	return x->ops->result_as_orig(x->priv, err);
+}
+
+int vox_exec_reload_orig(struct vox_exec *x, struct vox_err *err)
+{
+	return x->ops->reload_orig(x->priv, err);
+}
+
+int vox_exec_send_slice(struct vox_exec *x, uint32_t z, uint8_t *out, struct vox_err *err)
+{
+	if (z >= x->dz)
+		return vox_err_set(err, -EINVAL, "slice %u: the volume has %u", z, x->dz);
+	return x->ops->send_slice(x->priv, z, out, err);
+}
+
+int vox_exec_fetch(struct vox_exec *x, struct vox_volume *vol, struct vox_err *err)
+{
+	if (vol->dx != x->dx || vol->dy != x->dy || vol->dz != x->dz)
+		return vox_err_set(err, -EINVAL, "fetch: volume %ux%ux%u, executor holds %ux%ux%u",
+				   vol->dx, vol->dy, vol->dz, x->dx, x->dy, x->dz);
+	for (uint32_t z = 0; z < vol->dz; z++) {
+		int ret = vox_exec_send_slice(x, z, vox_volume_dst_at(vol, 0, 0, z), err);
+
+		if (ret)
+			return ret;
+	}
+	vox_volume_dst_changed(vol);
+	return 0;
+}
+
+const char *vox_exec_name(const struct vox_exec *x)
+{
+	return x->ops->name;
+}
+
+int vox_exec_close(struct vox_exec *x, struct vox_err *err)
+{
+	int ret;
+
+	if (!x)
+		return 0;
+	ret = x->ops->close(x->priv, err);
+	vox_free(x);
+	return ret;
+}

@@ -1,0 +1,91 @@
+/*
+ * executor.h - where the front ends' work runs: one set of operations
+ * (render, filter, grey transform, histogram, result-as-orig, reload-orig,
+ * send-slice) over two backends, this process (local.h) or a cluster
+ * (session.h).  A chain of operations is written once against these calls
+ * and gives the same bytes on either backend.
+ *
+ * Both backends work on the two sets of a volume (volume.h): filters and
+ * grey transforms read src and write dst inside a VOI, result-as-orig
+ * copies dst to src, reload-orig src to dst, the histogram and renders
+ * read dst.  The local backend works on the caller's volume in place; the
+ * cluster backend holds a copy on its nodes, so vox_exec_fetch brings the
+ * destination set back.
+ *
+ * The two backends sit behind a private ops table in executor.c, each
+ * entry a thin call into local.h / node's filter and histogram code or the
+ * controller (controller.h).  Every call returns 0 or a negative errno
+ * with a message in @err.
+ * Threading: one thread at a time per executor.
+ */
+#ifndef VOX_EXECUTOR_H
+#define VOX_EXECUTOR_H
+
+#include <stdint.h>
+
+#include "common/error.h"
+#include "common/filter_params.h"
+#include "common/geometry.h"
+#include "common/image.h"
+#include "common/volume.h"
+#include "local.h"
+
+struct vox_exec;
+
+/*
+ * This process on @vol (borrowed; must outlive the executor, and is
+ * changed in place).  Renders use @method and @nslabs slabs (1..dz) as
+ * vox_local_render_method.  Returns NULL with a message.
+ */
+struct vox_exec *vox_exec_local(struct vox_volume *vol, enum vox_method method, uint32_t nslabs,
+				struct vox_err *err);
+
+/*
+ * The cluster @spec (session.h), started and loaded with @vol (its dst
+ * set).  @node_timeout_ms as vox_session_start (0: its default).  Renders
+ * are forward, one slab per node.  Returns NULL with a message; nothing is
+ * left running then.
+ */
+struct vox_exec *vox_exec_cluster(const char *spec, const struct vox_volume *vol,
+				  int node_timeout_ms, struct vox_err *err);
+
+/*
+ * Render: @out (p->view.w x h, mode p->mode) receives the image.  @rot are
+ * the angles p->view was made from (the reference methods cast with them).
+ */
+int vox_exec_render(struct vox_exec *x, const struct vox_render_params *p, const double rot[3],
+		    struct vox_image *out, struct vox_err *err);
+
+/* Filter @p inside @voi (src -> dst). */
+int vox_exec_filter(struct vox_exec *x, const struct vox_filter_params *p,
+		    const struct vox_voi *voi, struct vox_err *err);
+
+/* dst = @table[src] inside @voi. */
+int vox_exec_grey(struct vox_exec *x, const struct vox_voi *voi, const uint8_t table[256],
+		  struct vox_err *err);
+
+/* Histogram of the dst voxels of @voi above @threshold into @bins. */
+int vox_exec_histogram(struct vox_exec *x, const struct vox_voi *voi, uint8_t threshold,
+		       uint64_t bins[256], struct vox_err *err);
+
+/* dst -> src (between the steps of a chain), and src -> dst. */
+int vox_exec_result_as_orig(struct vox_exec *x, struct vox_err *err);
+int vox_exec_reload_orig(struct vox_exec *x, struct vox_err *err);
+
+/* Slice @z of the destination set into @out (dx*dy bytes). */
+int vox_exec_send_slice(struct vox_exec *x, uint32_t z, uint8_t *out, struct vox_err *err);
+
+/* Every slice of the destination set into @vol->dst (row summary rebuilt). */
+int vox_exec_fetch(struct vox_exec *x, struct vox_volume *vol, struct vox_err *err);
+
+/* The backend's name ("local", "cluster"). */
+const char *vox_exec_name(const struct vox_exec *x);
+
+/*
+ * Close: quit the cluster and reap its boards (the local backend has
+ * nothing to stop), free @x.  Returns 0, or a negative errno with @err
+ * saying what did not stop in order.  NULL is a no-op.
+ */
+int vox_exec_close(struct vox_exec *x, struct vox_err *err);
+
+#endif

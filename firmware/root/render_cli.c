@@ -1,0 +1,338 @@
+/* render_cli.c - voxrender's command line and its frame loop (render_cli.h). */
+#include "render_cli.h"
+
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/alloc.h"
+#include "common/args.h"
+#include "common/image.h"
+#include "common/lut.h"
+#include "common/outfile.h"
+#include "common/png.h"
+#include "common/volume.h"
+#include "executor.h"
+
+const char vox_render_cli_usage[] =
+	"usage: voxrender INPUT -o OUT.png [options]\n"
+	"  INPUT                 volume: FILE.nrrd, raw:WxHxD:FILE[.gz], phantom:NAME[,noise=N][,seed=S]\n"
+	"                        (phantoms: head ic pollen ct512 marker)\n"
+	"  -o, --output OUT      output PNG (or raw bytes with --raw)\n"
+	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue (default view)\n"
+	"  --method M            forward|reference|reference-linear (default forward; the\n"
+	"                        reference ray caster is exact and slow)\n"
+	"  --cue P               cue mode: percent dimmed from front to back, 0..100 (default 100)\n"
+	"  --rot X,Y,Z           rotation in degrees about x, y, z; R = Rz*Ry*Rx (default 0,0,0)\n"
+	"  --threshold T         skip voxels <= T, 0..255 (default 0)\n"
+	"  --zcut Z              skip voxels nearer than depth Z pixels from the front of the ID-cube\n"
+	"  --voi x0:x1,y0:y1,z0:z1  volume of interest, 0-based, half-open\n"
+	"  --slabs N             render N slabs and composite them (1..DZ, default 1)\n"
+	"  --size ID             image edge (default: the volume's ID, which holds it at every angle)\n"
+	"  --lut 0-3|FILE        colour table: 0 grey, 1 inverse, 2 colour, 3 16-band; FILE = 768 bytes R,G,B\n"
+	"  --raw                 write bare 8-bit pixels and print WxH on stdout\n"
+	"  --frames N            turntable series OUT-0000.png ... (default 1)\n"
+	"  --step DX,DY,DZ       degrees added per frame (default 0,10,0)\n"
+	"  --no-skip             turn off the empty-space skip (same pixels, slower)\n"
+	"  --cluster BxC[,tcp|uart|pair][,pipeline|tree]\n"
+	"                        render on B boards of C cores: pair in this process, tcp/uart as\n"
+	"                        one voxnode process per board on this machine (default tcp, pipeline)\n"
+	"  --nodes N             the same as --cluster 1xN,pair,pipeline\n"
+	"  --version, --help\n";
+
+enum {
+	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
+	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP,
+};
+
+static const struct option rcli_options[] = {
+	{ "output", required_argument, NULL, 'o' },
+	{ "mode", required_argument, NULL, OPT_MODE },
+	{ "method", required_argument, NULL, OPT_METHOD },
+	{ "cue", required_argument, NULL, OPT_CUE },
+	{ "rot", required_argument, NULL, OPT_ROT },
+	{ "threshold", required_argument, NULL, OPT_THRESHOLD },
+	{ "zcut", required_argument, NULL, OPT_ZCUT },
+	{ "voi", required_argument, NULL, OPT_VOI },
+	{ "slabs", required_argument, NULL, OPT_SLABS },
+	{ "size", required_argument, NULL, OPT_SIZE },
+	{ "lut", required_argument, NULL, OPT_LUT },
+	{ "raw", no_argument, NULL, OPT_RAW },
+	{ "frames", required_argument, NULL, OPT_FRAMES },
+	{ "step", required_argument, NULL, OPT_STEP },
+	{ "no-skip", no_argument, NULL, OPT_NOSKIP },
+	VOX_ARG_COMMON_OPTIONS,
+	{ NULL, 0, NULL, 0 },
+};
+
+static void rcli_defaults(struct vox_render_cli *cli)
+{
+	memset(cli, 0, sizeof(*cli));
+	cli->mode = VOX_MODE_VIEW;
+	cli->method = VOX_METHOD_FORWARD;
+	cli->cue = 100;
+	cli->slabs = 1;
+	cli->frames = 1;
+	cli->step[1] = 10;
+	cli->skip_empty = true;
+}
+
+static int rcli_mode(const char *arg, struct vox_render_cli *cli, struct vox_err *err)
+{
+	int m = vox_mode_parse(arg);
+
+	if (m < 0)
+		return vox_err_set(err, -EINVAL,
+				   "--mode '%s': expected view, shade, integrate, layer, mip, minip, mean or cue",
+				   arg);
+	cli->mode = (enum vox_mode)m;
+	return 0;
+}
+
+static int rcli_method(const char *arg, struct vox_render_cli *cli, struct vox_err *err)
+{
+	int m = vox_method_parse(arg);
+
+	if (m < 0)
+		return vox_err_set(err, -EINVAL,
+				   "--method '%s': expected forward, reference or reference-linear",
+				   arg);
+	cli->method = (enum vox_method)m;
+	return 0;
+}
+
+/* One option @c of voxrender's own (with @arg, getopt's optarg). */
+static int rcli_option(int c, const char *arg, struct vox_render_cli *cli, struct vox_err *err)
+{
+	uint32_t u;
+	int ret;
+
+	switch (c) {
+	case 'o': cli->output = arg; return 0;
+	case OPT_MODE: return rcli_mode(arg, cli, err);
+	case OPT_METHOD: return rcli_method(arg, cli, err);
+	case OPT_CUE: return vox_arg_uint("cue", arg, 0, 100, &cli->cue, err);
+	case OPT_ROT: return vox_arg_triple("rot", arg, cli->rot, err);
+	case OPT_THRESHOLD:
+		ret = vox_arg_uint("threshold", arg, 0, 255, &u, err);
+		cli->threshold = u;
+		return ret;
+	case OPT_ZCUT: return vox_arg_uint("zcut", arg, 0, VOX_IMAGE_MAX, &cli->zcut, err);
+	case OPT_VOI:
+		cli->have_voi = true;
+		return vox_arg_voi("voi", arg, &cli->voi, err);
+	case OPT_SLABS: return vox_arg_uint("slabs", arg, 1, VOX_DIM_MAX, &cli->slabs, err);
+	case OPT_SIZE: return vox_arg_uint("size", arg, 2, VOX_IMAGE_MAX, &cli->size, err);
+	case OPT_LUT: cli->lut = arg; return 0;
+	case OPT_RAW: cli->raw = true; return 0;
+	case OPT_FRAMES: return vox_arg_uint("frames", arg, 1, 100000, &cli->frames, err);
+	case OPT_STEP: return vox_arg_triple("step", arg, cli->step, err);
+	case OPT_NOSKIP: cli->skip_empty = false; return 0;
+	default: return -ENOENT;
+	}
+}
+
+/* What the options say together, once they are all read. */
+static int rcli_check(int argc, char **argv, struct vox_render_cli *cli, struct vox_err *err)
+{
+	if (optind >= argc)
+		return vox_err_set(err, -EINVAL, "no INPUT volume given (see --help)");
+	if (optind + 1 < argc)
+		return vox_err_set(err, -EINVAL, "unexpected argument '%s' (one INPUT only)",
+				   argv[optind + 1]);
+	cli->input = argv[optind];
+	if (!cli->output)
+		return vox_err_set(err, -EINVAL, "no output given: use -o OUT.png");
+	if (cli->common.cluster && cli->slabs != 1)
+		return vox_err_set(err, -EINVAL,
+				   "--slabs and --cluster/--nodes: a cluster renders one slab per node");
+	if (cli->common.cluster && cli->method != VOX_METHOD_FORWARD)
+		return vox_err_set(err, -EINVAL,
+				   "--method %s and --cluster/--nodes: a cluster renders forward only",
+				   vox_method_name(cli->method));
+	return 0;
+}
+
+int vox_render_cli_parse(int argc, char **argv, struct vox_render_cli *cli,
+			 struct vox_err *err)
+{
+	int c, ret = 0;
+
+	rcli_defaults(cli);
+	optind = 0; /* GNU: full re-initialisation, so parse can run again */
+	opterr = 0;
+	while (ret == 0 && (c = getopt_long(argc, argv, "o:h", rcli_options, NULL)) != -1) {
+		if (vox_arg_is_common(c))
+			ret = vox_arg_common(c, optarg, &cli->common, err);
+		else if ((ret = rcli_option(c, optarg, cli, err)) == -ENOENT)
+			return vox_arg_unknown(argv, err);
+		if (cli->common.help || cli->common.version)
+			return 0;
+	}
+	return ret ? ret : rcli_check(argc, argv, cli, err);
+}
+
+int vox_render_cli_frame_path(const struct vox_render_cli *cli, uint32_t k, char *buf,
+			      size_t len)
+{
+	const char *out = cli->output, *slash = strrchr(out, '/');
+	const char *dot = strrchr(out, '.');
+	int n;
+
+	if (cli->frames == 1)
+		n = snprintf(buf, len, "%s", out);
+	else if (dot && (!slash || dot > slash) && dot != out)
+		n = snprintf(buf, len, "%.*s-%04u%s", (int)(dot - out), out, k, dot);
+	else
+		n = snprintf(buf, len, "%s-%04u", out, k);
+	return n < 0 || (size_t)n >= len ? -ENAMETOOLONG : 0;
+}
+
+static int rcli_lut(const char *name, struct vox_lut *lut, struct vox_err *err)
+{
+	if (!name) {
+		*lut = *vox_lut_builtin(0);
+		return 0;
+	}
+	if (name[0] >= '0' && name[0] <= '3' && name[1] == '\0') {
+		*lut = *vox_lut_builtin((unsigned)(name[0] - '0'));
+		return 0;
+	}
+	return vox_lut_load(name, lut, err);
+}
+
+static int rcli_write_raw(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
+			  struct vox_err *err)
+{
+	struct vox_outfile f;
+	int ret = vox_outfile_open(&f, path, err);
+
+	if (ret)
+		return ret;
+	ret = vox_outfile_write(&f, pix, (size_t)w * h, err);
+	if (ret) {
+		vox_outfile_abort(&f);
+		return ret;
+	}
+	return vox_outfile_commit(&f, err);
+}
+
+/* A job underway: the volume, where it renders, and the frame buffers. */
+struct rcli_job {
+	const struct vox_render_cli *cli;
+	struct vox_volume *vol;
+	struct vox_exec *exec;
+	struct vox_render_params p;
+	struct vox_lut lut;
+	struct vox_image *img;
+	uint8_t *pix;
+};
+
+/* The render parameters every frame shares, checked against the volume. */
+static int rcli_params(struct rcli_job *j, struct vox_err *err)
+{
+	const struct vox_render_cli *cli = j->cli;
+	const struct vox_volume *vol = j->vol;
+	int ret;
+
+	memset(&j->p, 0, sizeof(j->p));
+	j->p.mode = cli->mode;
+	j->p.threshold = (uint8_t)cli->threshold;
+	j->p.cue = (uint8_t)cli->cue;
+	j->p.zcut = cli->zcut;
+	j->p.skip_empty = cli->skip_empty;
+	j->p.voi = cli->have_voi ? cli->voi : vox_voi_all(vol->dx, vol->dy, vol->dz);
+	ret = vox_voi_check(&j->p.voi, vol->dx, vol->dy, vol->dz, err);
+	if (ret == 0 && cli->slabs > vol->dz)
+		ret = vox_err_set(err, -EINVAL, "--slabs %u: the volume has only %u slices",
+				  cli->slabs, vol->dz);
+	return ret;
+}
+
+/* Frame @k: render it where the job runs and write its file. */
+static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err *err)
+{
+	const struct vox_render_cli *cli = j->cli;
+	const double rot[3] = { cli->rot[0] + k * cli->step[0], cli->rot[1] + k * cli->step[1],
+				cli->rot[2] + k * cli->step[2] };
+	char path[4096];
+	int ret = vox_view_init(&j->p.view, j->vol->dx, j->vol->dy, j->vol->dz, rot[0], rot[1],
+				rot[2], cli->size, err);
+
+	if (ret)
+		return ret;
+	if (!j->img) {
+		j->img = vox_image_new(j->p.view.w, j->p.view.h, j->p.mode);
+		j->pix = vox_malloc((size_t)j->p.view.w * j->p.view.h);
+		if (!j->img || !j->pix)
+			return vox_err_set(err, -ENOMEM, "out of memory for a %ux%u image",
+					   j->p.view.w, j->p.view.h);
+	}
+	ret = vox_exec_render(j->exec, &j->p, rot, j->img, err);
+	if (ret)
+		return ret;
+	vox_image_final(j->img, j->pix);
+	if (vox_render_cli_frame_path(cli, k, path, sizeof(path)))
+		return vox_err_set(err, -ENAMETOOLONG, "%s: output name too long", cli->output);
+	if (!cli->raw)
+		return vox_png_write_lut(path, j->pix, j->img->w, j->img->h, &j->lut, err);
+	ret = rcli_write_raw(path, j->pix, j->img->w, j->img->h, err);
+	if (!ret && k == 0)
+		fprintf(out, "%ux%u\n", j->img->w, j->img->h);
+	return ret;
+}
+
+/* Where the job runs: the cluster of --cluster/--nodes, or this process. */
+static int rcli_open(struct rcli_job *j, struct vox_err *err)
+{
+	const struct vox_render_cli *cli = j->cli;
+
+	if (cli->common.cluster)
+		j->exec = vox_exec_cluster(cli->common.cluster, j->vol, 0, err);
+	else
+		j->exec = vox_exec_local(j->vol, cli->method, cli->slabs, err);
+	return j->exec ? 0 : err && err->code ? err->code : -EIO;
+}
+
+/* Close the executor; a cluster that did not stop in order fails the run or warns. */
+static int rcli_close(struct rcli_job *j, int ret, struct vox_err *err)
+{
+	struct vox_err serr = { 0 };
+	int rc = vox_exec_close(j->exec, &serr);
+
+	if (rc && !ret)
+		return vox_err_set(err, rc, "cluster %s: %s", j->cli->common.cluster, serr.msg);
+	if (rc)
+		vox_err_warn(err, "cluster %s: %s", j->cli->common.cluster, serr.msg);
+	return ret;
+}
+
+int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_err *err)
+{
+	struct rcli_job j = { .cli = cli };
+	int ret = rcli_lut(cli->lut, &j.lut, err);
+
+	if (ret)
+		return ret;
+	ret = vox_volume_load(cli->input, &j.vol, err);
+	if (ret)
+		return ret;
+	ret = rcli_params(&j, err);
+	if (ret == 0)
+		ret = rcli_open(&j, err);
+	if (ret)
+		goto out_free_vol;
+	for (uint32_t k = 0; k < cli->frames && ret == 0; k++) {
+		if (cli->interrupted && *cli->interrupted)
+			ret = vox_err_set(err, -EINTR, "interrupted");
+		else
+			ret = rcli_frame(&j, k, out, err);
+	}
+	vox_free(j.pix);
+	vox_image_free(j.img);
+	ret = rcli_close(&j, ret, err);
+out_free_vol:
+	vox_volume_free(j.vol);
+	return ret;
+}
