@@ -31,6 +31,7 @@ static const char *const kind_names[VOX_KIND_COUNT] = {
 	[VOX_KIND_HISTOGRAM] = "histogram", [VOX_KIND_DONE] = "done", [VOX_KIND_LINES] = "lines",
 	[VOX_KIND_BYTE] = "byte", [VOX_KIND_BOX] = "box", [VOX_KIND_STRING] = "string",
 	[VOX_KIND_LINE] = "line", [VOX_KIND_LUT] = "lut", [VOX_KIND_TEXT] = "text",
+	[VOX_KIND_LOST] = "lost",
 };
 
 static uint8_t bulk[1024];
@@ -111,6 +112,9 @@ static void sample(uint16_t type, struct vox_msg *m)
 		break;
 	case VOX_KIND_TEXT:
 		m->u.text = (struct vox_msg_text){ "node-01", 4, "done" };
+		break;
+	case VOX_KIND_LOST:
+		m->u.lost = (struct vox_msg_lost){ 2, 4, 8, -ETIMEDOUT };
 		break;
 	}
 }

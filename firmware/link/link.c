@@ -25,6 +25,7 @@ struct vox_link {
 	void *priv;
 	struct vox_link_opts opts;
 	uint32_t peer_max;
+	uint32_t features;          /* negotiated in hello: both ends' VOX_FEATURE_* */
 
 	pthread_mutex_t tx_lock;
 	bool broken;
@@ -60,6 +61,11 @@ const char *vox_link_kind(const struct vox_link *l)
 uint16_t vox_link_node(const struct vox_link *l)
 {
 	return l->opts.node;
+}
+
+uint32_t vox_link_features(const struct vox_link *l)
+{
+	return l->features;
 }
 
 void vox_link_set_peer_max(struct vox_link *l, uint32_t max_payload)
@@ -401,9 +407,9 @@ int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_
 	int rc;
 
 	m.u.hello = (struct vox_msg_hello){
-		.version = VOX_PROTO_VERSION, .node = l->opts.node, .role = role,
+		.version = VOX_HELLO_VERSION, .node = l->opts.node, .role = role,
 		.max_payload = l->opts.max_payload,
-		.features = VOX_FEATURE_ZLIB,
+		.features = VOX_FEATURES,
 	};
 	rc = vox_link_send_msg(l, VOX_NODE_BROADCAST, &m, vox_left_ms(deadline));
 	if (rc)
@@ -414,11 +420,13 @@ int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_
 	if (m.type != VOX_MSG_HELLO)
 		return vox_err_set(err, -EPROTO, "%s: peer sent %s before hello", l->ops->name,
 				   vox_msg_name(m.type));
-	if (m.u.hello.version != VOX_PROTO_VERSION)
-		return vox_err_set(err, -EPROTO, "%s: peer speaks protocol %u, we speak %u",
-				   l->ops->name, m.u.hello.version, VOX_PROTO_VERSION);
+	if (m.u.hello.version != VOX_HELLO_VERSION)
+		return vox_err_set(err, -EPROTO,
+				   "%s: peer speaks protocol version %u, this end version %u",
+				   l->ops->name, m.u.hello.version, VOX_HELLO_VERSION);
 	vox_link_set_peer_max(l, m.u.hello.max_payload);
-	if (!(m.u.hello.features & VOX_FEATURE_ZLIB)) {
+	l->features = VOX_FEATURES & m.u.hello.features;
+	if (!(l->features & VOX_FEATURE_ZLIB)) {
 		pthread_mutex_lock(&l->tx_lock);
 		l->opts.compress = false;   /* the peer could not inflate it */
 		pthread_mutex_unlock(&l->tx_lock);

@@ -96,6 +96,9 @@ const char *vox_link_kind(const struct vox_link *l);
 
 /* Our node id, and the peer's frame limit (set by vox_link_hello or by hand). */
 uint16_t vox_link_node(const struct vox_link *l);
+
+/* The VOX_FEATURE_* bits both ends announced in hello (0 before it). */
+uint32_t vox_link_features(const struct vox_link *l);
 void vox_link_set_peer_max(struct vox_link *l, uint32_t max_payload);
 
 /*
@@ -133,10 +136,12 @@ int vox_link_recv_msg(struct vox_link *l, struct vox_link_msg *raw, struct vox_m
 		      int timeout_ms);
 
 /*
- * Say hello (protocol version, our node id, @role) and wait for the peer's
- * hello; take its frame limit, and stop compressing if it cannot inflate.  Returns 0, -EPROTO (the peer speaks another
- * protocol version or said something else first; @err says which),
- * -ETIMEDOUT or -ECONNRESET.
+ * Say hello (protocol version VOX_HELLO_VERSION, our node id, @role,
+ * frame limit, VOX_FEATURES) and wait for the peer's hello; take its frame
+ * limit, keep the features both announce (vox_link_features) and stop
+ * compressing if the peer cannot inflate.  Returns 0, -EPROTO (the peer
+ * speaks another protocol version, named with ours in @err, or said
+ * something else first), -ETIMEDOUT or -ECONNRESET.
  */
 int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_msg_hello *peer,
 		   struct vox_err *err);

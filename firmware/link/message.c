@@ -451,6 +451,17 @@ static void k_text(struct cur *c, struct vox_msg_text *m)
 	m->text = (const char *)t;
 }
 
+static void k_lost(struct cur *c, struct vox_msg_lost *m)
+{
+	c_u16(c, &m->node);
+	c_pad(c, 2);
+	c_u32(c, &m->z0);
+	c_u32(c, &m->z1);
+	c_i32(c, &m->error);
+	c_check(c, m->z0 <= m->z1 && m->z1 <= VOX_DIM_MAX, "lost slice range");
+	c_check(c, m->error < 0, "lost error");
+}
+
 struct msg_info {
 	uint16_t type;
 	uint8_t kind;
@@ -471,6 +482,7 @@ static const struct msg_info msg_table[] = {
 	{ VOX_MSG_MERGE_IMAGE, VOX_KIND_IMAGE, "merge.image" },
 	{ VOX_MSG_MERGE_HISTOGRAM, VOX_KIND_HISTOGRAM, "merge.histogram" },
 	{ VOX_MSG_MERGE_DONE, VOX_KIND_DONE, "merge.done" },
+	{ VOX_MSG_MERGE_LOST, VOX_KIND_LOST, "merge.lost" },
 	{ VOX_MSG_TFG_LOAD_SLICE, VOX_KIND_SLICE, "tfg.load.slice" },
 	{ VOX_MSG_TFG_SEND_SLICE, VOX_KIND_REQUEST, "tfg.send.slice" },
 	{ VOX_MSG_TFG_SEND_IMAGE, VOX_KIND_REQUEST, "tfg.send.image" },
@@ -554,6 +566,7 @@ static int msg_walk(struct cur *c, int kind, struct vox_msg *m)
 	case VOX_KIND_LINE: k_line(c, &m->u.line); break;
 	case VOX_KIND_LUT: k_lut(c, &m->u.lut); break;
 	case VOX_KIND_TEXT: k_text(c, &m->u.text); break;
+	case VOX_KIND_LOST: k_lost(c, &m->u.lost); break;
 	default: return -ENOMSG;
 	}
 	return c->rc;
@@ -816,6 +829,9 @@ int vox_msg_format(const struct vox_msg *m, char *buf, size_t len)
 	case VOX_KIND_TEXT:
 		return n + snprintf(b, l, " from=%.8s text=\"%.*s\"", m->u.text.sender,
 				    (int)m->u.text.len, m->u.text.text);
+	case VOX_KIND_LOST:
+		return n + snprintf(b, l, " node=%u z=[%u,%u) error=%d", m->u.lost.node,
+				    m->u.lost.z0, m->u.lost.z1, m->u.lost.error);
 	default:
 		return n;
 	}

@@ -54,6 +54,7 @@ enum vox_msg_type {
 	VOX_MSG_MERGE_IMAGE        = VOX_MSG(VOX_TAG_COMMAND, 0x30),
 	VOX_MSG_MERGE_HISTOGRAM    = VOX_MSG(VOX_TAG_COMMAND, 0x31),
 	VOX_MSG_MERGE_DONE         = VOX_MSG(VOX_TAG_COMMAND, 0x32),
+	VOX_MSG_MERGE_LOST         = VOX_MSG(VOX_TAG_COMMAND, 0x33),   /* v2 */
 	VOX_MSG_TFG_LOAD_SLICE     = VOX_MSG(VOX_TAG_COMMAND, 0x50),
 	VOX_MSG_TFG_SEND_SLICE     = VOX_MSG(VOX_TAG_COMMAND, 0x51),
 	VOX_MSG_TFG_SEND_IMAGE     = VOX_MSG(VOX_TAG_COMMAND, 0x52),
@@ -96,6 +97,7 @@ enum vox_msg_kind {
 	VOX_KIND_LINE,
 	VOX_KIND_LUT,
 	VOX_KIND_TEXT,
+	VOX_KIND_LOST,        /* v2 */
 	VOX_KIND_COUNT
 };
 
@@ -116,11 +118,19 @@ enum vox_role {
 	VOX_ROLE_TOOL = 4,
 };
 
-/* Feature bits announced in hello. */
+/*
+ * The protocol version hello announces; both ends must speak the same
+ * (docs/protocol.md, "Versions").  The frame header's version byte is the
+ * frame format, VOX_PROTO_VERSION (frame.h), which v2 left as it was.
+ */
+#define VOX_HELLO_VERSION 2
+
+/* Feature bits announced in hello; a link uses those both ends announce. */
 #define VOX_FEATURE_ZLIB 0x1u
+#define VOX_FEATURES     VOX_FEATURE_ZLIB   /* what this build offers */
 
 struct vox_msg_hello {
-	uint16_t version;      /* VOX_PROTO_VERSION of the sender */
+	uint16_t version;      /* VOX_HELLO_VERSION of the sender */
 	uint16_t node;         /* sender's node id */
 	uint8_t role;          /* enum vox_role */
 	uint32_t max_payload;  /* largest frame payload the sender accepts */
@@ -267,6 +277,18 @@ struct vox_msg_text {
 	const char *text;          /* not NUL-terminated */
 };
 
+/*
+ * merge.lost (v2): a node's parent reports that the node's subtree stopped
+ * answering, in place of v1's free-text message.
+ */
+struct vox_msg_lost {
+	uint16_t node;             /* the lost node's wire id */
+	uint32_t z0, z1;           /* the slices its subtree held, half-open */
+	int32_t error;             /* negative errno: -ETIMEDOUT silent, -ECANCELED quit
+				      before answering, -ESHUTDOWN gone during quit, else
+				      its link's failure (-ECONNRESET, ...) */
+};
+
 struct vox_msg {
 	uint16_t type;             /* enum vox_msg_type */
 	union {
@@ -288,6 +310,7 @@ struct vox_msg {
 		struct vox_msg_line line;
 		struct vox_msg_lut lut;
 		struct vox_msg_text text;
+		struct vox_msg_lost lost;
 	} u;
 };
 

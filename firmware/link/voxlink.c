@@ -204,7 +204,7 @@ static int cmd_send(const struct opts *o)
 		return fail("send: which message?");
 	if (!strcmp(what, "hello")) {
 		m.type = VOX_MSG_HELLO;
-		m.u.hello = (struct vox_msg_hello){ .version = VOX_PROTO_VERSION,
+		m.u.hello = (struct vox_msg_hello){ .version = VOX_HELLO_VERSION,
 						    .node = (uint16_t)o->src, .role = VOX_ROLE_TOOL,
 						    .max_payload = VOX_FRAME_PAYLOAD_MAX,
 						    .features = VOX_FEATURE_ZLIB };
@@ -367,7 +367,7 @@ int main(int argc, char **argv)
 	if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))
 		return usage(stdout, 0);
 	if (!strcmp(argv[1], "--version")) {
-		printf("voxlink %s (protocol %d)\n", VOX_VERSION, VOX_PROTO_VERSION);
+		printf("voxlink %s (protocol %d)\n", VOX_VERSION, VOX_HELLO_VERSION);
 		return 0;
 	}
 	if (parse_args(argc, argv, &o))

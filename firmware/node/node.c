@@ -75,7 +75,6 @@ struct item {
 	size_t len;
 	struct vox_image *img;
 	struct vox_histogram hist;
-	char why[96];
 };
 
 enum job_kind { JOB_RENDER, JOB_HIST, JOB_DONE, JOB_QUIT };
@@ -1023,7 +1022,7 @@ static void *reader_main(void *arg)
 		if (rc < 0) {
 			it = item_new(ITEM_LOST, 0);
 			if (it)
-				snprintf(it->why, sizeof(it->why), "%s", strerror(-rc));
+				it->status = rc;
 			if (!it || vox_mailbox_put(n->merge, SRC_CHILD0 + k, it) < 0)
 				item_free(it);
 			break;
@@ -1057,8 +1056,8 @@ static void *reader_main(void *arg)
 static bool item_passes(const struct item *it)
 {
 	return it->kind == ITEM_MSG &&
-	       (it->type == VOX_MSG_MESSAGE || it->type == VOX_MSG_DATA_SLICE ||
-		it->type == VOX_MSG_DATA_IMAGE);
+	       (it->type == VOX_MSG_MESSAGE || it->type == VOX_MSG_MERGE_LOST ||
+		it->type == VOX_MSG_DATA_SLICE || it->type == VOX_MSG_DATA_IMAGE);
 }
 
 /* Forward every pass-through item at the head of any source but the jobs. */
@@ -1119,14 +1118,16 @@ static int merge_peek(struct vox_node *n, unsigned src, int timeout_ms, struct i
 	}
 }
 
-static void merge_lose(struct vox_node *n, unsigned k, const char *why)
+static void merge_lose(struct vox_node *n, unsigned k, int error)
 {
 	struct child *c = &n->child[k];
+	struct vox_msg m = { .type = VOX_MSG_MERGE_LOST };
 
 	if (c->lost)
 		return;
 	c->lost = true;
-	node_say(n, "lost node %u (slices [%u,%u)): %s", c->id, c->lo, c->hi, why);
+	m.u.lost = (struct vox_msg_lost){ c->id, c->lo, c->hi, error };
+	node_send(n, &m);
 }
 
 /* Request id of a child's result item, or false if it is not a result. */
@@ -1153,13 +1154,13 @@ static struct item *merge_take_child(struct vox_node *n, unsigned k, uint32_t re
 		int rc = merge_peek(n, src, c->timeout_ms, &it);
 
 		if (rc == -ETIMEDOUT) {
-			merge_lose(n, k, "stopped answering");
+			merge_lose(n, k, -ETIMEDOUT);
 			break;
 		}
 		if (rc < 0)
 			break;
 		if (it->kind == ITEM_LOST) {
-			merge_lose(n, k, it->why);
+			merge_lose(n, k, it->status);
 			break;
 		}
 		if (item_passes(it)) {
@@ -1167,7 +1168,7 @@ static struct item *merge_take_child(struct vox_node *n, unsigned k, uint32_t re
 		} else if (item_request(it, &req, m) && req == request) {
 			return it;
 		} else if (it->kind == ITEM_QUIT) {
-			merge_lose(n, k, "quit before answering");
+			merge_lose(n, k, -ECANCELED);
 			break;
 		}
 		/* forwarded, stale or unexpected: drop and look at the next */
@@ -1409,7 +1410,7 @@ static void merge_quit(struct vox_node *n)
 			vox_mailbox_pop(n->merge, SRC_CHILD0 + k);
 			item_free(it);
 			if (lost)
-				merge_lose(n, k, "gone during quit");
+				merge_lose(n, k, -ESHUTDOWN);
 			if (quit || lost)
 				break;
 		}

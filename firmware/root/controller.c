@@ -4,8 +4,8 @@
  * Each command carries a fresh request id; replies with another id (late
  * answers to a command that already failed) are dropped.  A failed node
  * shows up as a merge.done with a negative status for the current request,
- * preceded by its parent's "lost node ..." message, which becomes the error
- * text.
+ * preceded by its parent's merge.lost, whose text ("lost node 2 (slices
+ * [4,12)): stopped answering") becomes the error.
  */
 #include "controller.h"
 
@@ -88,10 +88,44 @@ static void ctl_message(struct vox_ctl *c, uint16_t src, const struct vox_msg_te
 	sender[8] = '\0';
 	memcpy(text, t->text, t->len);
 	text[t->len] = '\0';
-	if (strncmp(text, "lost node", 9) == 0)
-		snprintf(c->lost, sizeof(c->lost), "%.200s", text);
 	if (c->on_message)
 		c->on_message(c->on_message_arg, src, sender, text);
+}
+
+/* Why a node was lost, for people: merge.lost's error. */
+static const char *lost_reason(int error)
+{
+	switch (error) {
+	case -ETIMEDOUT: return "stopped answering";
+	case -ECANCELED: return "quit before answering";
+	case -ESHUTDOWN: return "gone during quit";
+	default: return strerror(-error);
+	}
+}
+
+/* merge.lost from node @src: the error text of the request it fails, and a message. */
+static void ctl_lost(struct vox_ctl *c, uint16_t src, const struct vox_msg_lost *l)
+{
+	char sender[9];
+
+	snprintf(c->lost, sizeof(c->lost), "lost node %u (slices [%u,%u)): %s", l->node, l->z0,
+		 l->z1, lost_reason(l->error));
+	snprintf(sender, sizeof(sender), "node%u", src % 1000u);
+	if (c->on_message)
+		c->on_message(c->on_message_arg, src, sender, c->lost);
+}
+
+/* Messages nodes send on their own; false for anything else. */
+static bool ctl_unasked(struct vox_ctl *c, const struct vox_link_msg *raw,
+			const struct vox_msg *m)
+{
+	if (m->type == VOX_MSG_MESSAGE)
+		ctl_message(c, raw->src, &m->u.text);
+	else if (m->type == VOX_MSG_MERGE_LOST)
+		ctl_lost(c, raw->src, &m->u.lost);
+	else
+		return false;
+	return true;
 }
 
 /*
@@ -112,10 +146,8 @@ static int ctl_next(struct vox_ctl *c, struct vox_msg *m, struct vox_err *err)
 					   ctl_reply_ms(c), c->lost[0] ? ": " : "", c->lost);
 		if (rc)
 			return vox_err_set(err, rc, "link to the cluster failed: %s", strerror(-rc));
-		if (m->type == VOX_MSG_MESSAGE) {
-			ctl_message(c, raw.src, &m->u.text);
+		if (ctl_unasked(c, &raw, m))
 			continue;
-		}
 		if (!vox_msg_reply_request(m, &req) || req != c->request)
 			continue;
 		if (m->type == VOX_MSG_MERGE_DONE && m->u.done.status < 0)
@@ -328,9 +360,7 @@ int vox_ctl_quit(struct vox_ctl *c, struct vox_err *err)
 		if (rc)
 			return vox_err_set(err, rc, "quit: no echo from the cluster: %s",
 					   strerror(-rc));
-		if (m.type == VOX_MSG_MESSAGE)
-			ctl_message(c, raw.src, &m.u.text);
-		else if (m.type == VOX_MSG_QUIT)
+		if (!ctl_unasked(c, &raw, &m) && m.type == VOX_MSG_QUIT)
 			return 0;
 	}
 	return rc;

@@ -10,6 +10,7 @@
 #include <stdatomic.h>
 #include <sys/socket.h>
 #include <signal.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -573,7 +574,7 @@ static void test_link_never_compresses_towards_a_peer_without_zlib(void **state)
 
 	pair(e, true);
 	/* the peer's hello, sent by hand, announces no features */
-	h.u.hello = (struct vox_msg_hello){ VOX_PROTO_VERSION, 1, VOX_ROLE_NODE, 65536, 0 };
+	h.u.hello = (struct vox_msg_hello){ VOX_HELLO_VERSION, 1, VOX_ROLE_NODE, 65536, 0 };
 	assert_int_equal(vox_link_send_msg(e[1], 0, &h, -1), 0);
 	assert_int_equal(vox_link_hello(e[0], VOX_ROLE_ROOT, -1, NULL, NULL), 0);
 	assert_int_equal(vox_link_recv(e[1], &got, -1), 0);   /* e[0]'s hello */
@@ -585,6 +586,43 @@ static void test_link_never_compresses_towards_a_peer_without_zlib(void **state)
 	vox_link_stats(e[0], &st);
 	assert_true(st.bytes_out > len);   /* all zeros, yet sent as they are */
 	free(obj);
+	vox_link_free(e[0]);
+	vox_link_free(e[1]);
+}
+
+static void test_link_hello_refuses_a_peer_of_another_version_naming_both(void **state)
+{
+	struct vox_link *e[2];
+	struct vox_msg h = { .type = VOX_MSG_HELLO };
+	struct vox_err err = { 0 };
+	struct vox_link_msg got;
+	char want[64];
+	(void)state;
+
+	/* a v1 peer: its hello parses, and is refused with both versions named */
+	pair(e, false);
+	assert_int_equal(vox_link_features(e[0]), 0);
+	h.u.hello = (struct vox_msg_hello){ 1, 1, VOX_ROLE_NODE, 65536, VOX_FEATURE_ZLIB };
+	assert_int_equal(vox_link_send_msg(e[1], 0, &h, -1), 0);
+	assert_int_equal(vox_link_hello(e[0], VOX_ROLE_ROOT, -1, NULL, &err), -EPROTO);
+	snprintf(want, sizeof(want), "protocol version 1, this end version %d", VOX_HELLO_VERSION);
+	if (!strstr(err.msg, want))
+		fail_msg("expected '%s' in '%s'", want, err.msg);
+	assert_int_equal(vox_link_recv(e[1], &got, -1), 0);   /* e[0]'s hello */
+	/* a later version is refused alike */
+	h.u.hello.version = VOX_HELLO_VERSION + 1;
+	assert_int_equal(vox_link_send_msg(e[1], 0, &h, -1), 0);
+	assert_int_equal(vox_link_hello(e[0], VOX_ROLE_ROOT, -1, NULL, &err), -EPROTO);
+	snprintf(want, sizeof(want), "version %d, this end version %d", VOX_HELLO_VERSION + 1,
+		 VOX_HELLO_VERSION);
+	assert_non_null(strstr(err.msg, want));
+	assert_int_equal(vox_link_recv(e[1], &got, -1), 0);
+	/* the same version: the features both announce are kept, unknown bits dropped */
+	h.u.hello = (struct vox_msg_hello){ VOX_HELLO_VERSION, 1, VOX_ROLE_NODE, 65536,
+					    VOX_FEATURE_ZLIB | 0x80000000u };
+	assert_int_equal(vox_link_send_msg(e[1], 0, &h, -1), 0);
+	assert_int_equal(vox_link_hello(e[0], VOX_ROLE_ROOT, -1, NULL, &err), 0);
+	assert_int_equal(vox_link_features(e[0]), VOX_FEATURE_ZLIB);
 	vox_link_free(e[0]);
 	vox_link_free(e[1]);
 }
@@ -652,6 +690,7 @@ int main(void)
 		cmocka_unit_test(test_link_short_writes_through_a_small_socket_buffer),
 		cmocka_unit_test(test_link_hello_exchanges_version_node_and_limits),
 		cmocka_unit_test(test_link_never_compresses_towards_a_peer_without_zlib),
+		cmocka_unit_test(test_link_hello_refuses_a_peer_of_another_version_naming_both),
 		cmocka_unit_test(test_link_compress_round_trips_and_refuses_lies),
 		cmocka_unit_test(test_link_new_fails_cleanly_without_memory),
 	};

@@ -123,6 +123,9 @@ static void sample(uint16_t type, struct vox_msg *m)
 		m->u.text.len = 5;
 		m->u.text.text = text;
 		break;
+	case VOX_KIND_LOST:
+		m->u.lost = (struct vox_msg_lost){ 3, 12, 19, -ECONNRESET };
+		break;
 	default:
 		fail_msg("no sample for type 0x%04x", type);
 	}
@@ -404,6 +407,89 @@ static void test_message_setup_carries_the_slab_table(void **state)
 	assert_int_equal(vox_msg_size(&m), 20 + 12 * VOX_NODES_MAX);
 }
 
+/* pe.filter: wire code = op + 1; conv travels as 3x3x3 16-bit weights; nothing else maps. */
+static void test_message_filter_maps_its_parameters_to_the_v1_layout(void **state)
+{
+	static uint8_t buf[512];
+	struct vox_msg m = { .type = VOX_MSG_PE_FILTER }, back;
+	(void)state;
+
+	for (int op = 0; op < VOX_FILTER_COUNT; op++) {
+		m.u.filter = (struct vox_msg_filter){ 9, { .op = (enum vox_filter_op)op,
+							   .add = vox_filter_is_edge(op) },
+						      { 0, 2, 0, 2, 0, 2 } };
+		if (op == VOX_FILTER_CONV)
+			m.u.filter.p.kernel = (struct vox_kernel){ { 1, -2, 3 }, -7 };
+		long n = vox_msg_encode(&m, buf, sizeof(buf));
+		assert_int_equal(n, op == VOX_FILTER_CONV ? 48 + 54 : 48);
+		assert_int_equal(buf[4], op + 1);                    /* the wire's op code */
+		assert_int_equal(buf[5], vox_filter_is_edge(op) ? 1 : 0);
+		assert_int_equal(buf[6], op == VOX_FILTER_CONV ? 3 : 1);
+		assert_int_equal(vox_msg_parse(VOX_MSG_PE_FILTER, buf, (size_t)n, &back, NULL), 0);
+		assert_int_equal(back.u.filter.p.op, op);
+		assert_int_equal(back.u.filter.p.add, vox_filter_is_edge(op));
+		assert_memory_equal(&back.u.filter.voi, &m.u.filter.voi, sizeof(struct vox_voi));
+		if (op == VOX_FILTER_CONV)
+			assert_memory_equal(&back.u.filter.p.kernel, &m.u.filter.p.kernel,
+					    sizeof(struct vox_kernel));
+	}
+	/* a conv divisor of 0 on the wire means 1 */
+	memset(buf + 36, 0, 4);
+	assert_int_equal(vox_msg_parse(VOX_MSG_PE_FILTER, buf, 48 + 54, &back, NULL), 0);
+	assert_int_equal(back.u.filter.p.kernel.divisor, 1);
+	/* a bias, or a kernel other than 3x3x3, does not map to a filter */
+	buf[40] = 1;
+	assert_int_equal(vox_msg_parse(VOX_MSG_PE_FILTER, buf, 48 + 54, &back, NULL), -EBADMSG);
+	buf[40] = 0;
+	buf[6] = 1, buf[7] = 1, buf[8] = 3, buf[44] = 3;
+	assert_int_equal(vox_msg_parse(VOX_MSG_PE_FILTER, buf, 48 + 6, &back, NULL), -EBADMSG);
+	/* op codes 0 and 9 are not filters; a weight beyond 16 bits does not encode */
+	m.u.filter.p.op = VOX_FILTER_COUNT;
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
+	m.u.filter.p.op = VOX_FILTER_CONV;
+	m.u.filter.p.kernel.w[26] = 40000;
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
+	m.u.filter.p.op = VOX_FILTER_MEAN;
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), 48);
+	buf[4] = 0;
+	assert_int_equal(vox_msg_parse(VOX_MSG_PE_FILTER, buf, 48, &back, NULL), -EBADMSG);
+	buf[4] = 9;
+	assert_int_equal(vox_msg_parse(VOX_MSG_PE_FILTER, buf, 48, &back, NULL), -EBADMSG);
+}
+
+/* merge.lost (v2): u16 node, 2 reserved, u32 z0, z1, i32 error < 0. */
+static void test_message_merge_lost_carries_node_slices_and_errno(void **state)
+{
+	static const uint8_t want[16] = { 2, 0, 0, 0, 4, 0, 0, 0, 12, 0, 0, 0,
+					  (uint8_t)-ETIMEDOUT, 0xff, 0xff, 0xff };
+	struct vox_msg m = { .type = VOX_MSG_MERGE_LOST }, back;
+	uint8_t buf[32];
+	char line[128];
+	(void)state;
+
+	assert_int_equal(vox_msg_lookup("merge.lost"), VOX_MSG_MERGE_LOST);
+	m.u.lost = (struct vox_msg_lost){ 2, 4, 12, -ETIMEDOUT };
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), 16);
+	assert_memory_equal(buf, want, 16);
+	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_LOST, buf, 16, &back, NULL), 0);
+	assert_int_equal(back.u.lost.node, 2);
+	assert_int_equal(back.u.lost.z0, 4);
+	assert_int_equal(back.u.lost.z1, 12);
+	assert_int_equal(back.u.lost.error, -ETIMEDOUT);
+	vox_msg_format(&back, line, sizeof(line));
+	assert_non_null(strstr(line, "merge.lost node=2 z=[4,12)"));
+	/* not a reply, and no error or a backwards range is refused */
+	uint32_t req;
+	assert_false(vox_msg_reply_request(&back, &req));
+	m.u.lost.error = 0;
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
+	m.u.lost = (struct vox_msg_lost){ 2, 5, 4, -EIO };
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
+	memcpy(buf, want, 16);
+	buf[12] = 0, buf[13] = 0, buf[14] = 0, buf[15] = 0;
+	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_LOST, buf, 16, &back, NULL), -EBADMSG);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -415,6 +501,8 @@ int main(void)
 		cmocka_unit_test(test_message_image_planes_leave_room_for_mean_mode),
 		cmocka_unit_test(test_message_lying_sizes_are_refused_without_allocating),
 		cmocka_unit_test(test_message_setup_carries_the_slab_table),
+		cmocka_unit_test(test_message_filter_maps_its_parameters_to_the_v1_layout),
+		cmocka_unit_test(test_message_merge_lost_carries_node_slices_and_errno),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
