@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "common/args.h"
 #include "common/phantom.h"
 #include "common/volume.h"
 
@@ -23,22 +24,6 @@ static void usage(FILE *f)
 	      "  --help\n", f);
 }
 
-/* Whole decimal number in [0, max]; false otherwise. */
-static bool parse_uint(const char *s, unsigned long max, unsigned long *out)
-{
-	char *end;
-	unsigned long v;
-
-	if (*s < '0' || *s > '9')
-		return false;
-	errno = 0;
-	v = strtoul(s, &end, 10);
-	if (errno || *end || v > max)
-		return false;
-	*out = v;
-	return true;
-}
-
 int main(int argc, char **argv)
 {
 	static const struct option opts[] = {
@@ -51,7 +36,7 @@ int main(int argc, char **argv)
 	struct vox_phantom_opts po = { 0, 0 };
 	struct vox_err err = { 0 };
 	struct vox_volume *v;
-	unsigned long val;
+	uint32_t val;
 	bool gzip = false;
 	int c;
 
@@ -59,19 +44,18 @@ int main(int argc, char **argv)
 	while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
 		switch (c) {
 		case 'n':
-			if (!parse_uint(optarg, 255, &val)) {
-				fprintf(stderr, "voxphantom: --noise '%s': expected 0..255\n", optarg);
+			if (vox_arg_uint("noise", optarg, 0, 255, &val, &err)) {
+				fprintf(stderr, "voxphantom: %s\n", err.msg);
 				return 1;
 			}
-			po.noise = (unsigned)val;
+			po.noise = val;
 			break;
 		case 's':
-			if (!parse_uint(optarg, UINT32_MAX, &val)) {
-				fprintf(stderr, "voxphantom: --seed '%s': expected 0..%lu\n", optarg,
-					(unsigned long)UINT32_MAX);
+			if (vox_arg_uint("seed", optarg, 0, UINT32_MAX, &val, &err)) {
+				fprintf(stderr, "voxphantom: %s\n", err.msg);
 				return 1;
 			}
-			po.seed = (uint32_t)val;
+			po.seed = val;
 			break;
 		case 'z':
 			gzip = true;

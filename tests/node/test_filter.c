@@ -596,6 +596,43 @@ static void test_filters_match_scipy_ndimage(void **state)
 	assert_int_equal(WEXITSTATUS(st), 0);
 }
 
+/* The node's unit: a slab filtered into its place, only inside the VOI. */
+static void test_filter_slab_voi_writes_only_the_voi(void **state)
+{
+	struct vox_volume *v = scene_volume(7, 6, 9);
+	struct vox_volume *want = scene_volume(7, 6, 9);
+	struct vox_filter_params p = { .op = VOX_FILTER_MEDIAN };
+	struct vox_voi voi = { 1, 6, 2, 5, 3, 8 };
+	struct vox_err err = { 0 };
+	size_t slice = 7 * 6;
+	uint8_t dst[7 * 6 * 4];
+	(void)state;
+
+	scene_fill_random(v, 5, 80);
+	memcpy(want->src, v->src, slice * 9);
+	memcpy(want->dst, v->dst, slice * 9);
+	assert_int_equal(vox_filter_volume(&p, want, &voi, &err), 0);
+	/* slices [4, 8) from source slices [3, 9) (the halo), as a node holding [4, 8) does */
+	memcpy(dst, v->dst + 4 * slice, sizeof(dst));
+	assert_int_equal(vox_filter_slab_voi(&p, 7, 6, 9, v->src + 3 * slice, 3, 9, 4, 8, &voi, dst,
+					     &err), 0);
+	assert_memory_equal(dst, want->dst + 4 * slice, sizeof(dst));
+	/* a VOI outside the slab leaves it as it was; a bad VOI or op is refused */
+	struct vox_voi below = { 0, 7, 0, 6, 0, 2 };
+	memcpy(dst, v->dst + 4 * slice, sizeof(dst));
+	assert_int_equal(vox_filter_slab_voi(&p, 7, 6, 9, v->src + 3 * slice, 3, 9, 4, 8, &below,
+					     dst, &err), 0);
+	assert_memory_equal(dst, v->dst + 4 * slice, sizeof(dst));
+	struct vox_voi bad = { 0, 8, 0, 6, 0, 9 };
+	assert_int_equal(vox_filter_slab_voi(&p, 7, 6, 9, v->src + 3 * slice, 3, 9, 4, 8, &bad, dst,
+					     &err), -EINVAL);
+	p.op = VOX_FILTER_COUNT;
+	assert_int_equal(vox_filter_slab_voi(&p, 7, 6, 9, v->src + 3 * slice, 3, 9, 4, 8, &voi, dst,
+					     &err), -EINVAL);
+	vox_volume_free(v);
+	vox_volume_free(want);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -605,6 +642,7 @@ int main(void)
 		cmocka_unit_test(test_filters_match_the_reference_on_a_reduced_head),
 		cmocka_unit_test(test_filters_give_the_hand_computed_values),
 		cmocka_unit_test(test_conv_uses_the_kernel_in_correlation_order),
+		cmocka_unit_test(test_filter_slab_voi_writes_only_the_voi),
 		cmocka_unit_test(test_slabs_with_halo_slices_equal_the_whole_volume),
 		cmocka_unit_test(test_filter_rejects_bad_parameters_by_name),
 		cmocka_unit_test(test_filter_fails_cleanly_without_memory),

@@ -15,24 +15,19 @@
 #include "node/filter.h"
 #include "node/histogram.h"
 #include "root/filter_cli.h"
+#include "support/fixture.h"
 #include "support/scene.h"
 
-static char tmpdir[64];
+/* The test directory (tests/support/fixture.h), one for the whole group. */
+static const char *tmpdir;
 
 static int setup(void **state)
 {
-	(void)state;
-	strcpy(tmpdir, "/tmp/voxfcli.XXXXXX");
-	return mkdtemp(tmpdir) ? 0 : -1;
-}
+	int rc = fx_setup(state);
 
-static int teardown(void **state)
-{
-	char cmd[128];
-
-	(void)state;
-	snprintf(cmd, sizeof(cmd), "rm -rf '%s'", tmpdir);
-	return system(cmd) == 0 ? 0 : -1;
+	if (rc == 0)
+		tmpdir = ((struct fx *)*state)->dir;
+	return rc;
 }
 
 static int parse(struct vox_filter_cli *cli, struct vox_err *err, const char *line)
@@ -59,11 +54,7 @@ static int run_line(struct vox_err *err, const char *line)
 
 static void write_text(const char *path, const char *text)
 {
-	FILE *f = fopen(path, "w");
-
-	assert_non_null(f);
-	fputs(text, f);
-	assert_int_equal(fclose(f), 0);
+	fx_write_file(path, text, strlen(text));
 }
 
 static struct vox_volume *load(const char *spec)
@@ -310,10 +301,8 @@ static void test_voxfilter_exits_1_with_one_line_naming_the_problem(void **state
 
 	snprintf(args, sizeof(args), "%s/missing.nrrd %s/o.nrrd --op median", tmpdir, tmpdir);
 	st = run_voxfilter(args, msg, sizeof(msg));
-	if (st == -2) {
-		print_message("skipped: no voxfilter program in $VOX_BIN (not yet listed in the Makefile)\n");
-		skip();
-	}
+	if (st == -2)
+		fail_msg("no voxfilter program in $VOX_BIN");
 	assert_int_equal(st, 1);
 	assert_non_null(strstr(msg, "missing.nrrd"));
 	size_t lines = 0;
@@ -325,25 +314,6 @@ static void test_voxfilter_exits_1_with_one_line_naming_the_problem(void **state
 	snprintf(args, sizeof(args), "phantom:marker %s/ok.nrrd --op roberts --add", tmpdir);
 	assert_int_equal(run_voxfilter(args, msg, sizeof(msg)), 0);
 	assert_int_equal(run_voxfilter("--help", msg, sizeof(msg)), 0);
-}
-
-/* The whole of @path (free with free()), its length in *@n. */
-static uint8_t *slurp(const char *path, size_t *n)
-{
-	FILE *f = fopen(path, "rb");
-	uint8_t *buf;
-	long len;
-
-	assert_non_null(f);
-	assert_int_equal(fseek(f, 0, SEEK_END), 0);
-	len = ftell(f);
-	rewind(f);
-	buf = malloc(len > 0 ? (size_t)len : 1);
-	assert_non_null(buf);
-	assert_int_equal(fread(buf, 1, (size_t)len, f), (size_t)len);
-	fclose(f);
-	*n = (size_t)len;
-	return buf;
 }
 
 /* --nodes 4 and --cluster write the same file as the run in this process. */
@@ -381,7 +351,7 @@ static void test_filter_cli_on_a_cluster_writes_the_same_file(void **state)
 		if (run_line(&err, line))
 			fail_msg("%s: %s", line, err.msg);
 		snprintf(path, sizeof(path), "%s/want.raw", tmpdir);
-		want = slurp(path, &nwant);
+		want = fx_read_file(path, &nwant);
 		assert_int_equal(nwant, 20 * 18 * 23);
 		for (size_t w = 0; w < sizeof(where) / sizeof(where[0]); w++) {
 			snprintf(line, sizeof(line), "raw:20x18x23:%s/in.raw raw:%s/got.raw %s %s",
@@ -389,7 +359,7 @@ static void test_filter_cli_on_a_cluster_writes_the_same_file(void **state)
 			if (run_line(&err, line))
 				fail_msg("%s: %s", line, err.msg);
 			snprintf(path, sizeof(path), "%s/got.raw", tmpdir);
-			got = slurp(path, &ngot);
+			got = fx_read_file(path, &ngot);
 			assert_int_equal(ngot, nwant);
 			if (memcmp(got, want, nwant))
 				fail_msg("%s: differs from the run without a cluster", line);
@@ -412,5 +382,5 @@ int main(void)
 		cmocka_unit_test(test_voxfilter_exits_1_with_one_line_naming_the_problem),
 		cmocka_unit_test(test_filter_cli_on_a_cluster_writes_the_same_file),
 	};
-	return cmocka_run_group_tests(tests, setup, teardown);
+	return cmocka_run_group_tests(tests, setup, fx_teardown);
 }

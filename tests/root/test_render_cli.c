@@ -20,38 +20,16 @@
 #include "support/fixture.h"
 #include "support/scene.h"
 
-static char tmpdir[64];
-
-/*
- * voxnode is built only once the Makefile lists it in PROGRAMS: until then
- * the tests that start it are skipped, saying so.
- */
-static bool voxnode_missing(void)
-{
-	const char *bin = getenv("VOX_BIN");
-	char path[512];
-
-	snprintf(path, sizeof(path), "%s/voxnode", bin ? bin : "build/host-test/bin");
-	if (access(path, X_OK) == 0)
-		return false;
-	print_message("skipped: %s not built\n", path);
-	return true;
-}
+/* The test directory (tests/support/fixture.h), one for the whole group. */
+static const char *tmpdir;
 
 static int setup(void **state)
 {
-	(void)state;
-	strcpy(tmpdir, "/tmp/voxcli.XXXXXX");
-	return mkdtemp(tmpdir) ? 0 : -1;
-}
+	int rc = fx_setup(state);
 
-static int teardown(void **state)
-{
-	char cmd[128];
-
-	(void)state;
-	snprintf(cmd, sizeof(cmd), "rm -rf '%s'", tmpdir);
-	return system(cmd) == 0 ? 0 : -1;
+	if (rc == 0)
+		tmpdir = ((struct fx *)*state)->dir;
+	return rc;
 }
 
 static int parse(struct vox_render_cli *cli, struct vox_err *err, const char *line)
@@ -358,8 +336,6 @@ static void test_cli_run_on_a_cluster_writes_the_single_process_pixels(void **st
 	uint8_t *want;
 	(void)state;
 
-	if (voxnode_missing())
-		skip();
 	v = scene_volume(18, 13, 10);
 	scene_fill_random(v, 4, 30);
 	snprintf(vol, sizeof(vol), "%s/c.nrrd", tmpdir);
@@ -469,8 +445,6 @@ static void test_voxrender_on_a_cluster_stops_in_order_on_sigint(void **state)
 	FILE *f;
 	(void)state;
 
-	if (voxnode_missing())
-		skip();
 	snprintf(prog, sizeof(prog), "%s/voxrender", bin ? bin : "build/host-test/bin");
 	snprintf(out, sizeof(out), "%s/spin.png", tmpdir);
 	snprintf(first, sizeof(first), "%s/spin-0000.png", tmpdir);
@@ -523,5 +497,5 @@ int main(void)
 		cmocka_unit_test(test_voxrender_exits_1_with_one_line_naming_the_problem),
 		cmocka_unit_test(test_voxrender_on_a_cluster_stops_in_order_on_sigint),
 	};
-	return cmocka_run_group_tests(tests, setup, teardown);
+	return cmocka_run_group_tests(tests, setup, fx_teardown);
 }
