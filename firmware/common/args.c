@@ -154,3 +154,22 @@ int vox_arg_unknown(char **argv, struct vox_err *err)
 	return vox_err_set(err, -EINVAL, "unknown or incomplete option '%s' (see --help)",
 			   argv[optind - 1]);
 }
+
+int vox_arg_parse(int argc, char **argv, const char *shorts, const struct option *longs,
+		  vox_arg_option_fn own, void *ctx, struct vox_arg_common *common,
+		  struct vox_err *err)
+{
+	int c, ret = 0;
+
+	optind = 0; /* GNU: full re-initialisation, so parse can run again */
+	opterr = 0;
+	while (ret == 0 && (c = getopt_long(argc, argv, shorts, longs, NULL)) != -1) {
+		if (vox_arg_is_common(c))
+			ret = vox_arg_common(c, optarg, common, err);
+		else if ((ret = own(c, optarg, ctx, err)) == -ENOENT)
+			return vox_arg_unknown(argv, err);
+		if (common->help || common->version)
+			return 0;
+	}
+	return ret;
+}

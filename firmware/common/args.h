@@ -82,4 +82,23 @@ int vox_arg_common(int c, const char *arg, struct vox_arg_common *a, struct vox_
  */
 int vox_arg_unknown(char **argv, struct vox_err *err);
 
+/*
+ * A program's option callback: take option @c (getopt's code) with @arg
+ * into @ctx.  Returns 0, a negative errno with a message, or -ENOENT for a
+ * code it does not know.
+ */
+typedef int (*vox_arg_option_fn)(int c, const char *arg, void *ctx, struct vox_err *err);
+
+/*
+ * The getopt loop every front end runs: resets getopt (so it can run
+ * again), reads argv with @shorts and @longs (which include
+ * VOX_ARG_COMMON_OPTIONS), takes the shared options into @common and gives
+ * the others to @own.  Stops at --help or --version (returning 0), at the
+ * first error, or after the last option; the operands then start at
+ * argv[optind].  Returns 0 or -EINVAL with a message.
+ */
+int vox_arg_parse(int argc, char **argv, const char *shorts, const struct option *longs,
+		  vox_arg_option_fn own, void *ctx, struct vox_arg_common *common,
+		  struct vox_err *err);
+
 #endif

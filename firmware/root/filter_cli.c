@@ -133,8 +133,9 @@ static const struct option fcli_options[] = {
 };
 
 /* One option @c of voxfilter's own (with @arg, getopt's optarg). */
-static int fcli_option(int c, const char *arg, struct vox_filter_cli *cli, struct vox_err *err)
+static int fcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 {
+	struct vox_filter_cli *cli = ctx;
 	uint32_t t;
 	int ret;
 
@@ -161,20 +162,11 @@ static int fcli_option(int c, const char *arg, struct vox_filter_cli *cli, struc
 int vox_filter_cli_parse(int argc, char **argv, struct vox_filter_cli *cli,
 			 struct vox_err *err)
 {
-	int c, ret = 0;
+	int ret;
 
 	memset(cli, 0, sizeof(*cli));
-	optind = 0; /* GNU: full re-initialisation, so parse can run again */
-	opterr = 0;
-	while (ret == 0 && (c = getopt_long(argc, argv, "h", fcli_options, NULL)) != -1) {
-		if (vox_arg_is_common(c))
-			ret = vox_arg_common(c, optarg, &cli->common, err);
-		else if ((ret = fcli_option(c, optarg, cli, err)) == -ENOENT)
-			return vox_arg_unknown(argv, err);
-		if (cli->common.help || cli->common.version)
-			return 0;
-	}
-	if (ret)
+	ret = vox_arg_parse(argc, argv, "h", fcli_options, fcli_option, cli, &cli->common, err);
+	if (ret || cli->common.help || cli->common.version)
 		return ret;
 	if (optind + 2 > argc)
 		return vox_err_set(err, -EINVAL, "expected INPUT and OUTPUT (see --help)");

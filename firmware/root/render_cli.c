@@ -103,8 +103,9 @@ static int rcli_method(const char *arg, struct vox_render_cli *cli, struct vox_e
 }
 
 /* One option @c of voxrender's own (with @arg, getopt's optarg). */
-static int rcli_option(int c, const char *arg, struct vox_render_cli *cli, struct vox_err *err)
+static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 {
+	struct vox_render_cli *cli = ctx;
 	uint32_t u;
 	int ret;
 
@@ -157,20 +158,13 @@ static int rcli_check(int argc, char **argv, struct vox_render_cli *cli, struct 
 int vox_render_cli_parse(int argc, char **argv, struct vox_render_cli *cli,
 			 struct vox_err *err)
 {
-	int c, ret = 0;
+	int ret;
 
 	rcli_defaults(cli);
-	optind = 0; /* GNU: full re-initialisation, so parse can run again */
-	opterr = 0;
-	while (ret == 0 && (c = getopt_long(argc, argv, "o:h", rcli_options, NULL)) != -1) {
-		if (vox_arg_is_common(c))
-			ret = vox_arg_common(c, optarg, &cli->common, err);
-		else if ((ret = rcli_option(c, optarg, cli, err)) == -ENOENT)
-			return vox_arg_unknown(argv, err);
-		if (cli->common.help || cli->common.version)
-			return 0;
-	}
-	return ret ? ret : rcli_check(argc, argv, cli, err);
+	ret = vox_arg_parse(argc, argv, "o:h", rcli_options, rcli_option, cli, &cli->common, err);
+	if (ret || cli->common.help || cli->common.version)
+		return ret;
+	return rcli_check(argc, argv, cli, err);
 }
 
 int vox_render_cli_frame_path(const struct vox_render_cli *cli, uint32_t k, char *buf,
