@@ -751,6 +751,33 @@ bool vox_msg_reply_request(const struct vox_msg *m, uint32_t *request)
 	}
 }
 
+/* vox_msg_format's fields for the small display and report layouts; 0 for others. */
+static int fmt_small(const struct vox_msg *m, char *b, size_t l)
+{
+	switch (vox_msg_kind(m->type)) {
+	case VOX_KIND_BYTE:
+		return snprintf(b, l, " value=%u", m->u.byte.value);
+	case VOX_KIND_BOX:
+		return snprintf(b, l, " at=%d,%d size=%ux%u colour=%u", m->u.box.x, m->u.box.y,
+				    m->u.box.w, m->u.box.h, m->u.box.colour);
+	case VOX_KIND_STRING:
+		return fmt_text(b, l, " text=", m->u.string.text, m->u.string.len);
+	case VOX_KIND_LINE:
+		return snprintf(b, l, " from=%d,%d to=%d,%d colour=%u", m->u.line.x0,
+				    m->u.line.y0, m->u.line.x1, m->u.line.y1, m->u.line.colour);
+	case VOX_KIND_LUT:
+		return snprintf(b, l, " lut=%u", m->u.lut.lut);
+	case VOX_KIND_TEXT:
+		return snprintf(b, l, " from=%.8s text=\"%.*s\"", m->u.text.sender,
+				    (int)m->u.text.len, m->u.text.text);
+	case VOX_KIND_LOST:
+		return snprintf(b, l, " node=%u z=[%u,%u) error=%d", m->u.lost.node,
+				    m->u.lost.z0, m->u.lost.z1, m->u.lost.error);
+	default:
+		return 0;
+	}
+}
+
 int vox_msg_format(const struct vox_msg *m, char *buf, size_t len)
 {
 	const char *name = vox_msg_name(m->type);
@@ -814,25 +841,7 @@ int vox_msg_format(const struct vox_msg *m, char *buf, size_t len)
 		return n + snprintf(b, l, " request=%u %ux%u rows=[%u,%u)", m->u.lines.request,
 				    m->u.lines.w, m->u.lines.h, m->u.lines.row0,
 				    m->u.lines.row0 + m->u.lines.nrows);
-	case VOX_KIND_BYTE:
-		return n + snprintf(b, l, " value=%u", m->u.byte.value);
-	case VOX_KIND_BOX:
-		return n + snprintf(b, l, " at=%d,%d size=%ux%u colour=%u", m->u.box.x, m->u.box.y,
-				    m->u.box.w, m->u.box.h, m->u.box.colour);
-	case VOX_KIND_STRING:
-		return n + fmt_text(b, l, " text=", m->u.string.text, m->u.string.len);
-	case VOX_KIND_LINE:
-		return n + snprintf(b, l, " from=%d,%d to=%d,%d colour=%u", m->u.line.x0,
-				    m->u.line.y0, m->u.line.x1, m->u.line.y1, m->u.line.colour);
-	case VOX_KIND_LUT:
-		return n + snprintf(b, l, " lut=%u", m->u.lut.lut);
-	case VOX_KIND_TEXT:
-		return n + snprintf(b, l, " from=%.8s text=\"%.*s\"", m->u.text.sender,
-				    (int)m->u.text.len, m->u.text.text);
-	case VOX_KIND_LOST:
-		return n + snprintf(b, l, " node=%u z=[%u,%u) error=%d", m->u.lost.node,
-				    m->u.lost.z0, m->u.lost.z1, m->u.lost.error);
 	default:
-		return n;
+		return n + fmt_small(m, b, l);
 	}
 }
