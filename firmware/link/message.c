@@ -759,20 +759,20 @@ static int fmt_small(const struct vox_msg *m, char *b, size_t l)
 		return snprintf(b, l, " value=%u", m->u.byte.value);
 	case VOX_KIND_BOX:
 		return snprintf(b, l, " at=%d,%d size=%ux%u colour=%u", m->u.box.x, m->u.box.y,
-				    m->u.box.w, m->u.box.h, m->u.box.colour);
+				m->u.box.w, m->u.box.h, m->u.box.colour);
 	case VOX_KIND_STRING:
 		return fmt_text(b, l, " text=", m->u.string.text, m->u.string.len);
 	case VOX_KIND_LINE:
 		return snprintf(b, l, " from=%d,%d to=%d,%d colour=%u", m->u.line.x0,
-				    m->u.line.y0, m->u.line.x1, m->u.line.y1, m->u.line.colour);
+				m->u.line.y0, m->u.line.x1, m->u.line.y1, m->u.line.colour);
 	case VOX_KIND_LUT:
 		return snprintf(b, l, " lut=%u", m->u.lut.lut);
 	case VOX_KIND_TEXT:
 		return snprintf(b, l, " from=%.8s text=\"%.*s\"", m->u.text.sender,
-				    (int)m->u.text.len, m->u.text.text);
+				(int)m->u.text.len, m->u.text.text);
 	case VOX_KIND_LOST:
 		return snprintf(b, l, " node=%u z=[%u,%u) error=%d", m->u.lost.node,
-				    m->u.lost.z0, m->u.lost.z1, m->u.lost.error);
+				m->u.lost.z0, m->u.lost.z1, m->u.lost.error);
 	default:
 		return 0;
 	}
