@@ -29,7 +29,7 @@
  * without that, two neighbours' filters could wait on each other's halo.
  * A child whose link fails, or that stays silent longer than its timeout
  * while a result is awaited, is lost: the merger tells the root which node
- * and slices (merge_report_lost), answers the current and every later job
+ * and slices (a merge.lost), answers the current and every later job
  * with a failed merge.done, and carries on with the rest.
  */
 #include "node_internal.h"
@@ -43,8 +43,8 @@
 static bool item_passes(const struct item *it)
 {
 	return it->kind == ITEM_MSG &&
-	       (it->u.msg.type == VOX_MSG_MESSAGE || it->u.msg.type == VOX_MSG_DATA_SLICE ||
-		it->u.msg.type == VOX_MSG_DATA_IMAGE);
+	       (it->u.msg.type == VOX_MSG_MESSAGE || it->u.msg.type == VOX_MSG_MERGE_LOST ||
+		it->u.msg.type == VOX_MSG_DATA_SLICE || it->u.msg.type == VOX_MSG_DATA_IMAGE);
 }
 
 /* An own result's status: ITEM_DONE carries one, the others succeeded. */
@@ -112,20 +112,19 @@ static int merge_peek(struct vox_node *n, unsigned src, int timeout_ms, struct i
 	}
 }
 
-/* Tell the root that child @c and the slices of its subtree are lost, and why. */
-static void merge_report_lost(struct vox_node *n, const struct child *c, const char *why)
-{
-	vox_node_say(n, "lost node %u (slices [%u,%u)): %s", c->id, atomic_load(&c->lo),
-		     atomic_load(&c->hi), why);
-}
-
-static void merge_lose(struct vox_node *n, unsigned k, const char *why)
+/*
+ * Tell the root (a typed merge.lost, protocol v2) that child @k and the
+ * slices of its subtree are lost, and why (a negative errno).
+ */
+static void merge_lose(struct vox_node *n, unsigned k, int error)
 {
 	struct child *c = &n->child[k];
+	struct vox_msg m = { .type = VOX_MSG_MERGE_LOST };
 
 	if (atomic_exchange(&c->lost, true))
 		return;
-	merge_report_lost(n, c, why);
+	m.u.lost = (struct vox_msg_lost){ c->id, atomic_load(&c->lo), atomic_load(&c->hi), error };
+	vox_node_send(n, &m);
 }
 
 /* Request id of a child's result item, or false if it is not a result. */
@@ -153,13 +152,13 @@ static struct item *merge_take_child(struct vox_node *n, unsigned k, uint32_t re
 		int rc = merge_peek(n, src, atomic_load(&c->timeout_ms), &it);
 
 		if (rc == -ETIMEDOUT) {
-			merge_lose(n, k, "stopped answering");
+			merge_lose(n, k, -ETIMEDOUT);
 			break;
 		}
 		if (rc < 0)
 			break;
 		if (it->kind == ITEM_LOST) {
-			merge_lose(n, k, strerror(-it->u.error));
+			merge_lose(n, k, it->u.error);
 			break;
 		}
 		if (item_passes(it)) {
@@ -167,7 +166,7 @@ static struct item *merge_take_child(struct vox_node *n, unsigned k, uint32_t re
 		} else if (item_request(it, &req, m) && req == request) {
 			return it;
 		} else if (it->kind == ITEM_QUIT) {
-			merge_lose(n, k, "quit before answering");
+			merge_lose(n, k, -ECANCELED);
 			break;
 		}
 		/* forwarded, stale or unexpected: drop and look at the next */
@@ -434,7 +433,7 @@ static void merge_until_quit(struct vox_node *n, unsigned src, int timeout_ms)
 		vox_mailbox_pop(n->merge, src);
 		vox_node_item_free(it);
 		if (lost)
-			merge_lose(n, src - SRC_CHILD0, "gone during quit");
+			merge_lose(n, src - SRC_CHILD0, -ESHUTDOWN);
 		if (quit || lost)
 			break;
 	}

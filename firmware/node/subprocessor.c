@@ -14,7 +14,7 @@
 
 #include "common/alloc.h"
 #include "common/image.h"
-#include "filter_wire.h"
+#include "filter.h"
 #include "render.h"
 
 static void sub_post(struct vox_node *n, struct item *it)
@@ -224,12 +224,10 @@ static int sub_take_halos(struct vox_node *n, uint32_t request, uint8_t *buf, ui
 static int sub_filter_call(struct vox_node *n, const struct vox_msg_filter *f, const uint8_t *buf,
 			   uint32_t lo, uint32_t hi, struct vox_err *err)
 {
-	struct vox_filter_wire fw = { f->op, (f->flags & VOX_FILTER_ADD) != 0, f->kx, f->ky, f->kz,
-				      f->nweights, f->weights, f->divisor, f->bias };
 	struct vox_volume *v = n->slab;
 
-	return vox_filter_wire_slab(&fw, v->dx, v->dy, n->sub_dz, buf, lo, hi, n->sub_z0,
-				    n->sub_z0 + v->dz, &f->voi, v->dst, err);
+	return vox_filter_slab_voi(&f->p, v->dx, v->dy, n->sub_dz, buf, lo, hi, n->sub_z0,
+				   n->sub_z0 + v->dz, &f->voi, v->dst, err);
 }
 
 /*
@@ -258,8 +256,8 @@ static int sub_filter(struct vox_node *n, uint32_t request, const struct vox_msg
 		sub_send_halo(n, request, n->sub_z0, n->sub_below);
 	if (above && n->sub_above)
 		sub_send_halo(n, request, z1 - 1, n->sub_above);
-	lo = n->sub_z0 - (below ? VOX_FILTER_WIRE_HALO : 0);
-	hi = z1 + (above ? VOX_FILTER_WIRE_HALO : 0);
+	lo = n->sub_z0 - (below ? VOX_FILTER_HALO : 0);
+	hi = z1 + (above ? VOX_FILTER_HALO : 0);
 	sz = (size_t)v->dx * v->dy;
 	buf = vox_malloc((hi - lo) * sz);
 	if (!buf) {

@@ -118,10 +118,10 @@ static int ref_voxel(const struct vox_filter_params *p, const struct vox_volume 
 	}
 	case VOX_FILTER_CONV:
 	case VOX_FILTER_COUNT: {
-		int64_t div = p->kernel->divisor, num;
+		int64_t div = p->kernel.divisor, num;
 
 		for (int i = 0; i < 27; i++)
-			sum += (int64_t)p->kernel->w[i] * n[i];
+			sum += (int64_t)p->kernel.w[i] * n[i];
 		if (div < 0) {
 			div = -div;
 			sum = -sum;
@@ -172,11 +172,11 @@ static size_t all_params(struct vox_filter_params *p)
 	size_t n = 0;
 
 	for (int op = 0; op < VOX_FILTER_COUNT; op++) {
-		p[n++] = (struct vox_filter_params){ (enum vox_filter_op)op, false, &kernel_asym };
+		p[n++] = (struct vox_filter_params){ (enum vox_filter_op)op, false, kernel_asym };
 		if (vox_filter_is_edge((enum vox_filter_op)op))
-			p[n++] = (struct vox_filter_params){ (enum vox_filter_op)op, true, NULL };
+			p[n++] = (struct vox_filter_params){ .op = (enum vox_filter_op)op, .add = true };
 	}
-	p[n++] = (struct vox_filter_params){ VOX_FILTER_CONV, false, &kernel_big };
+	p[n++] = (struct vox_filter_params){ VOX_FILTER_CONV, false, kernel_big };
 	return n;
 }
 
@@ -247,7 +247,7 @@ static void test_filters_match_the_reference_on_random_volumes(void **state)
 
 static void test_median_matches_the_reference_on_few_grey_levels(void **state)
 {
-	struct vox_filter_params p = { VOX_FILTER_MEDIAN, false, NULL };
+	struct vox_filter_params p = { .op = VOX_FILTER_MEDIAN, .add = false };
 	(void)state;
 
 	/* 0/1 volumes (the 0-1 principle's inputs) and 3 levels: many ties */
@@ -279,7 +279,7 @@ static void test_filters_match_the_reference_on_a_reduced_head(void **state)
 static uint8_t run1(struct vox_volume *v, enum vox_filter_op op, bool add, uint32_t x,
 		    uint32_t y, uint32_t z)
 {
-	struct vox_filter_params p = { op, add, &kernel_asym };
+	struct vox_filter_params p = { op, add, kernel_asym };
 	struct vox_err err = { 0 };
 
 	if (vox_filter_volume(&p, v, NULL, &err))
@@ -334,15 +334,15 @@ static void test_filters_give_the_hand_computed_values(void **state)
 static void test_conv_uses_the_kernel_in_correlation_order(void **state)
 {
 	/* w(+1,0,0) = 1, w(0,+1,0) = 2, w(0,0,-1) = -1, divisor 2 */
-	struct vox_kernel k = { { 0 }, 2 };
-	struct vox_filter_params p = { VOX_FILTER_CONV, false, &k };
+	struct vox_filter_params p = { VOX_FILTER_CONV, false, { { 0 }, 2 } };
+	struct vox_kernel *k = &p.kernel;
 	struct vox_volume *v = scene_volume(4, 4, 3);
 	struct vox_err err = { 0 };
 	(void)state;
 
-	k.w[1 * 9 + 1 * 3 + 2] = 1;
-	k.w[1 * 9 + 2 * 3 + 1] = 2;
-	k.w[0 * 9 + 1 * 3 + 1] = -1;
+	k->w[1 * 9 + 1 * 3 + 2] = 1;
+	k->w[1 * 9 + 2 * 3 + 1] = 2;
+	k->w[0 * 9 + 1 * 3 + 1] = -1;
 	for (uint32_t z = 0; z < 3; z++)
 		for (uint32_t y = 0; y < 4; y++)
 			for (uint32_t x = 0; x < 4; x++)
@@ -356,7 +356,7 @@ static void test_conv_uses_the_kernel_in_correlation_order(void **state)
 	/* (3,3,0), clamped: f(3,3,0) + 2 f(3,3,0) - f(3,3,0) = 2 * 33 = 66 -> 33 */
 	assert_int_equal(*vox_volume_dst_at(v, 3, 3, 0), 33);
 	/* a negative divisor flips the sign: everything clips to 0 */
-	k.divisor = -2;
+	k->divisor = -2;
 	assert_int_equal(vox_filter_volume(&p, v, NULL, &err), 0);
 	assert_int_equal(*vox_volume_dst_at(v, 1, 1, 1), 0);
 	vox_volume_free(v);
@@ -423,7 +423,7 @@ static void test_filter_rejects_bad_parameters_by_name(void **state)
 {
 	struct vox_volume *v = scene_volume(4, 4, 6);
 	struct vox_err err = { 0 };
-	struct vox_filter_params p = { VOX_FILTER_COUNT, false, NULL };
+	struct vox_filter_params p = { VOX_FILTER_COUNT, false, { { 0 }, 0 } };
 	struct vox_voi voi = { 0, 4, 0, 4, 2, 7 };
 	uint8_t dst[4 * 4 * 6];
 	(void)state;
@@ -452,7 +452,7 @@ static void test_filter_rejects_bad_parameters_by_name(void **state)
 
 static void test_filter_fails_cleanly_without_memory(void **state)
 {
-	struct vox_filter_params p = { VOX_FILTER_MEDIAN, false, NULL };
+	struct vox_filter_params p = { .op = VOX_FILTER_MEDIAN, .add = false };
 	struct vox_voi voi = { 1, 3, 1, 3, 1, 3 };
 	struct vox_volume *v = scene_volume(5, 5, 5);
 	uint8_t before[125];
@@ -479,7 +479,7 @@ static void test_filter_fails_cleanly_without_memory(void **state)
 
 static void test_filter_volume_writes_only_the_voi_and_keeps_src(void **state)
 {
-	struct vox_filter_params p = { VOX_FILTER_MAX, false, NULL };
+	struct vox_filter_params p = { .op = VOX_FILTER_MAX, .add = false };
 	struct vox_voi voi = { 2, 5, 1, 3, 3, 6 };
 	struct vox_volume *v = scene_volume(7, 5, 8);
 	struct vox_err err = { 0 };
@@ -572,7 +572,7 @@ static void test_filters_match_scipy_ndimage(void **state)
 		snprintf(name, sizeof(name), "v%zu.in", i);
 		write_file(name, v->src, n);
 		for (size_t k = 0; k < sizeof(ops) / sizeof(ops[0]); k++) {
-			struct vox_filter_params p = { ops[k], false, NULL };
+			struct vox_filter_params p = { .op = ops[k], .add = false };
 			struct vox_err err = { 0 };
 
 			assert_int_equal(vox_filter_volume(&p, v, NULL, &err), 0);
@@ -596,6 +596,43 @@ static void test_filters_match_scipy_ndimage(void **state)
 	assert_int_equal(WEXITSTATUS(st), 0);
 }
 
+/* The node's unit: a slab filtered into its place, only inside the VOI. */
+static void test_filter_slab_voi_writes_only_the_voi(void **state)
+{
+	struct vox_volume *v = scene_volume(7, 6, 9);
+	struct vox_volume *want = scene_volume(7, 6, 9);
+	struct vox_filter_params p = { .op = VOX_FILTER_MEDIAN };
+	struct vox_voi voi = { 1, 6, 2, 5, 3, 8 };
+	struct vox_err err = { 0 };
+	size_t slice = 7 * 6;
+	uint8_t dst[7 * 6 * 4];
+	(void)state;
+
+	scene_fill_random(v, 5, 80);
+	memcpy(want->src, v->src, slice * 9);
+	memcpy(want->dst, v->dst, slice * 9);
+	assert_int_equal(vox_filter_volume(&p, want, &voi, &err), 0);
+	/* slices [4, 8) from source slices [3, 9) (the halo), as a node holding [4, 8) does */
+	memcpy(dst, v->dst + 4 * slice, sizeof(dst));
+	assert_int_equal(vox_filter_slab_voi(&p, 7, 6, 9, v->src + 3 * slice, 3, 9, 4, 8, &voi, dst,
+					     &err), 0);
+	assert_memory_equal(dst, want->dst + 4 * slice, sizeof(dst));
+	/* a VOI outside the slab leaves it as it was; a bad VOI or op is refused */
+	struct vox_voi below = { 0, 7, 0, 6, 0, 2 };
+	memcpy(dst, v->dst + 4 * slice, sizeof(dst));
+	assert_int_equal(vox_filter_slab_voi(&p, 7, 6, 9, v->src + 3 * slice, 3, 9, 4, 8, &below,
+					     dst, &err), 0);
+	assert_memory_equal(dst, v->dst + 4 * slice, sizeof(dst));
+	struct vox_voi bad = { 0, 8, 0, 6, 0, 9 };
+	assert_int_equal(vox_filter_slab_voi(&p, 7, 6, 9, v->src + 3 * slice, 3, 9, 4, 8, &bad, dst,
+					     &err), -EINVAL);
+	p.op = VOX_FILTER_COUNT;
+	assert_int_equal(vox_filter_slab_voi(&p, 7, 6, 9, v->src + 3 * slice, 3, 9, 4, 8, &voi, dst,
+					     &err), -EINVAL);
+	vox_volume_free(v);
+	vox_volume_free(want);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -605,6 +642,7 @@ int main(void)
 		cmocka_unit_test(test_filters_match_the_reference_on_a_reduced_head),
 		cmocka_unit_test(test_filters_give_the_hand_computed_values),
 		cmocka_unit_test(test_conv_uses_the_kernel_in_correlation_order),
+		cmocka_unit_test(test_filter_slab_voi_writes_only_the_voi),
 		cmocka_unit_test(test_slabs_with_halo_slices_equal_the_whole_volume),
 		cmocka_unit_test(test_filter_rejects_bad_parameters_by_name),
 		cmocka_unit_test(test_filter_fails_cleanly_without_memory),

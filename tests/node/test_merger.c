@@ -33,6 +33,7 @@ struct rig {
 	struct vox_link *parent;                      /* our end of the node's upstream */
 	struct vox_link *child[VOX_NODE_CHILDREN_MAX];/* our ends of its downstream links */
 	bool lost[VOX_NODE_CHILDREN_MAX];             /* children the node will have given up */
+	struct vox_node_stats final;                   /* the node's statistics after its quit */
 	unsigned nchild;
 	int ms;                                       /* the longest any wait here may take */
 };
@@ -90,6 +91,20 @@ static void expect_text(struct rig *r, struct vox_link *l, const char *words, ui
 	if (!strstr(text, words))
 		fail_msg("\"%s\" does not say \"%s\"", text, words);
 	assert_int_equal(raw.src, src);
+}
+
+/* A typed merge.lost (protocol v2) from node 1 naming node @node, slices [@z0, @z1) and @error. */
+static void expect_lost(struct rig *r, uint16_t node, uint32_t z0, uint32_t z1, int error)
+{
+	struct vox_link_msg raw;
+	struct vox_msg m;
+
+	expect(r, r->parent, VOX_MSG_MERGE_LOST, &raw, &m);
+	assert_int_equal(raw.src, 1);
+	assert_int_equal(m.u.lost.node, node);
+	assert_int_equal(m.u.lost.z0, z0);
+	assert_int_equal(m.u.lost.z1, z1);
+	assert_int_equal(m.u.lost.error, error);
 }
 
 static void expect_done(struct rig *r, uint32_t request, int status, uint32_t nodes)
@@ -162,7 +177,7 @@ static void rig_quit(struct rig *r)
 		if (!r->lost[k])
 			send_msg(r, r->child[k], VOX_NODE_ROOT, &q);
 	expect(r, r->parent, VOX_MSG_QUIT, &raw, &m);
-	assert_int_equal(vox_node_join(r->node, NULL), 0);
+	assert_int_equal(vox_node_join(r->node, &r->final), 0);
 	vox_link_free(r->parent);
 	for (unsigned k = 0; k < r->nchild; k++)
 		vox_link_free(r->child[k]);
@@ -228,7 +243,6 @@ static void test_merger_composites_child_bands_in_slab_order(void **state)
 	struct vox_volume *v = scene_volume(DX, DY, DZ);
 	struct vox_render_params p;
 	struct vox_image *full, *got;
-	struct vox_node_stats st;
 	struct vox_err err = { 0 };
 	uint8_t *want, *have;
 	uint32_t bands = 0;
@@ -274,10 +288,10 @@ static void test_merger_composites_child_bands_in_slab_order(void **state)
 	vox_image_final(full, want);
 	vox_image_final(got, have);
 	assert_int_equal(scene_diff(want, have, p.view.w, p.view.h, "merged"), 0);
-	vox_node_stats(r.node, &st);
-	assert_int_equal(st.bands_sent, bands);
-	assert_true(st.bands_buffered_max <= VOX_NODE_BANDS_QUEUED);
+	/* after the quit: the merger counts a band once it is sent, after we saw it */
 	rig_quit(&r);
+	assert_int_equal(r.final.bands_sent, bands);
+	assert_true(r.final.bands_buffered_max <= VOX_NODE_BANDS_QUEUED);
 	free(want);
 	free(have);
 	vox_image_free(full);
@@ -346,7 +360,7 @@ static void test_merger_reports_a_silent_child_lost_within_its_timeout(void **st
 	clock_gettime(CLOCK_MONOTONIC, &t0);
 	setup(&r, VOX_TOPO_PIPELINE, 2, chain, false);
 	/* node 2 is a leaf: one timeout */
-	expect_text(&r, r.parent, "lost node 2 (slices [6,12)): stopped answering", 1);
+	expect_lost(&r, 2, 6, 12, -ETIMEDOUT);
 	ms = ms_since(&t0);
 	expect_done(&r, 1, -ECONNRESET, 1);
 	assert_true(ms >= timeout);

@@ -1,4 +1,4 @@
-/* Tests for firmware/root/cli.c and the voxrender program. */
+/* Tests for firmware/root/render_cli.c and the voxrender program. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -17,45 +17,23 @@
 #include "common/png.h"
 #include "common/dataset.h"
 #include "common/volume.h"
-#include "root/cli.h"
+#include "root/render_cli.h"
 #include "support/fixture.h"
 #include "support/scene.h"
 
-static char tmpdir[64];
-
-/*
- * voxnode is built only once the Makefile lists it in PROGRAMS: until then
- * the tests that start it are skipped, saying so.
- */
-static bool voxnode_missing(void)
-{
-	const char *bin = getenv("VOX_BIN");
-	char path[512];
-
-	snprintf(path, sizeof(path), "%s/voxnode", bin ? bin : "build/host-test/bin");
-	if (access(path, X_OK) == 0)
-		return false;
-	print_message("skipped: %s not built\n", path);
-	return true;
-}
+/* The test directory (tests/support/fixture.h), one for the whole group. */
+static const char *tmpdir;
 
 static int setup(void **state)
 {
-	(void)state;
-	strcpy(tmpdir, "/tmp/voxcli.XXXXXX");
-	return mkdtemp(tmpdir) ? 0 : -1;
+	int rc = fx_setup(state);
+
+	if (rc == 0)
+		tmpdir = ((struct fx *)*state)->dir;
+	return rc;
 }
 
-static int teardown(void **state)
-{
-	char cmd[128];
-
-	(void)state;
-	snprintf(cmd, sizeof(cmd), "rm -rf '%s'", tmpdir);
-	return system(cmd) == 0 ? 0 : -1;
-}
-
-static int parse(struct vox_cli *cli, struct vox_err *err, const char *line)
+static int parse(struct vox_render_cli *cli, struct vox_err *err, const char *line)
 {
 	static char buf[1024]; /* cli keeps pointers into it */
 	char *argv[64];
@@ -65,12 +43,12 @@ static int parse(struct vox_cli *cli, struct vox_err *err, const char *line)
 	for (char *t = strtok(buf, " "); t && argc < 63; t = strtok(NULL, " "))
 		argv[argc++] = t;
 	argv[argc] = NULL;
-	return vox_cli_parse(argc, argv, cli, err);
+	return vox_render_cli_parse(argc, argv, cli, err);
 }
 
 static void test_cli_parses_every_option(void **state)
 {
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 	(void)state;
 
@@ -112,9 +90,9 @@ static void test_cli_parses_every_option(void **state)
 	assert_true(cli.step[2] == 1);
 	assert_false(cli.skip_empty);
 	assert_int_equal(parse(&cli, &err, "--help"), 0);
-	assert_true(cli.help);
+	assert_true(cli.common.help);
 	assert_int_equal(parse(&cli, &err, "--version"), 0);
-	assert_true(cli.version);
+	assert_true(cli.common.version);
 }
 
 static void test_cli_names_the_bad_option(void **state)
@@ -142,7 +120,7 @@ static void test_cli_names_the_bad_option(void **state)
 	(void)state;
 
 	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
-		struct vox_cli cli;
+		struct vox_render_cli cli;
 		struct vox_err err = { 0 };
 		assert_int_equal(parse(&cli, &err, bad[i].line), -EINVAL);
 		if (!strstr(err.msg, bad[i].needle))
@@ -153,26 +131,26 @@ static void test_cli_names_the_bad_option(void **state)
 
 static void test_cli_frame_names_number_a_series(void **state)
 {
-	struct vox_cli cli = { .output = "dir.v1/turn.png", .frames = 1 };
+	struct vox_render_cli cli = { .output = "dir.v1/turn.png", .frames = 1 };
 	char buf[64];
 	(void)state;
 
-	assert_int_equal(vox_cli_frame_path(&cli, 0, buf, sizeof(buf)), 0);
+	assert_int_equal(vox_render_cli_frame_path(&cli, 0, buf, sizeof(buf)), 0);
 	assert_string_equal(buf, "dir.v1/turn.png");
 	cli.frames = 12;
-	assert_int_equal(vox_cli_frame_path(&cli, 7, buf, sizeof(buf)), 0);
+	assert_int_equal(vox_render_cli_frame_path(&cli, 7, buf, sizeof(buf)), 0);
 	assert_string_equal(buf, "dir.v1/turn-0007.png");
 	cli.output = "dir.v1/turn";
-	assert_int_equal(vox_cli_frame_path(&cli, 11, buf, sizeof(buf)), 0);
+	assert_int_equal(vox_render_cli_frame_path(&cli, 11, buf, sizeof(buf)), 0);
 	assert_string_equal(buf, "dir.v1/turn-0011");
-	assert_int_equal(vox_cli_frame_path(&cli, 11, buf, 8), -ENAMETOOLONG);
+	assert_int_equal(vox_render_cli_frame_path(&cli, 11, buf, 8), -ENAMETOOLONG);
 }
 
 static void test_cli_run_writes_the_rendered_pixels(void **state)
 {
 	struct vox_volume *v = scene_volume(20, 14, 9);
 	char vol[128], out[128], line[512], buf[64];
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 	uint32_t w, h, pw, ph;
 	unsigned ch;
@@ -192,7 +170,7 @@ static void test_cli_run_writes_the_rendered_pixels(void **state)
 		 "--slabs 3 --raw", vol, out);
 	assert_int_equal(parse(&cli, &err, line), 0);
 	o = fmemopen(buf, sizeof(buf), "w");
-	assert_int_equal(vox_cli_run(&cli, o, &err), 0);
+	assert_int_equal(vox_render_cli_run(&cli, o, &err), 0);
 	fclose(o);
 	char dims[32];
 	snprintf(dims, sizeof(dims), "%ux%u\n", w, h);
@@ -205,7 +183,7 @@ static void test_cli_run_writes_the_rendered_pixels(void **state)
 	snprintf(out, sizeof(out), "%s/img.png", tmpdir);
 	snprintf(line, sizeof(line), "%s -o %s --mode shade --rot 10,20,30 --threshold 60", vol, out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 	assert_int_equal(vox_png_read(out, &png, &pw, &ph, &ch, &err), 0);
 	assert_int_equal(pw, w);
 	assert_int_equal(ch, 1);
@@ -215,7 +193,7 @@ static void test_cli_run_writes_the_rendered_pixels(void **state)
 	/* colour LUT: RGB */
 	snprintf(line, sizeof(line), "%s -o %s --lut 3", vol, out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 	assert_int_equal(vox_png_read(out, &png, &pw, &ph, &ch, &err), 0);
 	assert_int_equal(ch, 3);
 	vox_free(png);
@@ -226,7 +204,7 @@ static void test_cli_run_writes_the_rendered_pixels(void **state)
 static void test_cli_run_writes_a_turntable_series(void **state)
 {
 	char out[128], line[512], path[160];
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 	struct stat st;
 	uint32_t w, h;
@@ -235,7 +213,7 @@ static void test_cli_run_writes_a_turntable_series(void **state)
 	snprintf(out, sizeof(out), "%s/turn.raw", tmpdir);
 	snprintf(line, sizeof(line), "phantom:marker -o %s --frames 4 --step 0,90,0 --raw", out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 	for (int k = 0; k < 4; k++) {
 		snprintf(path, sizeof(path), "%s/turn-%04d.raw", tmpdir, k);
 		assert_int_equal(stat(path, &st), 0);
@@ -263,7 +241,7 @@ static void test_cli_run_writes_a_turntable_series(void **state)
 static void test_cli_run_renders_with_the_chosen_method(void **state)
 {
 	char out[128], line[512];
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 	struct vox_volume *v = NULL;
 	uint32_t w, h;
@@ -279,7 +257,7 @@ static void test_cli_run_renders_with_the_chosen_method(void **state)
 		snprintf(line, sizeof(line), "phantom:marker -o %s --mode %s --rot 0,90,0 --cue 30 "
 			 "--method reference --slabs 3 --raw", out, vox_mode_name((enum vox_mode)m));
 		assert_int_equal(parse(&cli, &err, line), 0);
-		assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+		assert_int_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 		uint8_t *got = fx_read_file(out, &len);
 		assert_int_equal(len, (size_t)w * h);
 		assert_memory_equal(got, want, len);
@@ -290,14 +268,14 @@ static void test_cli_run_renders_with_the_chosen_method(void **state)
 	snprintf(line, sizeof(line), "phantom:marker -o %s --rot 10,20,30 --method reference-linear --raw",
 		 out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 	vox_volume_free(v);
 }
 
 static void test_cli_run_reports_bad_input_by_name(void **state)
 {
 	char line[512], out[128], bad[128];
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 	FILE *f;
 	(void)state;
@@ -309,37 +287,37 @@ static void test_cli_run_reports_bad_input_by_name(void **state)
 	fclose(f);
 	snprintf(line, sizeof(line), "raw:4x4x4:%s -o %s", bad, out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_not_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_not_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 	assert_non_null(strstr(err.msg, "short.raw"));
 
 	snprintf(line, sizeof(line), "phantom:marker -o %s --voi 0:17,0:12,0:8", out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_equal(vox_cli_run(&cli, stdout, &err), -EINVAL);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), -EINVAL);
 	assert_non_null(strstr(err.msg, "x range"));
 
 	snprintf(line, sizeof(line), "phantom:marker -o %s --slabs 9", out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_equal(vox_cli_run(&cli, stdout, &err), -EINVAL);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), -EINVAL);
 	assert_non_null(strstr(err.msg, "--slabs"));
 
 	snprintf(line, sizeof(line), "phantom:marker -o %s --lut %s", out, bad);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	assert_int_not_equal(vox_cli_run(&cli, stdout, &err), 0);
+	assert_int_not_equal(vox_render_cli_run(&cli, stdout, &err), 0);
 	assert_non_null(strstr(err.msg, "short.raw"));
 }
 
 static void test_cli_parses_cluster_and_nodes(void **state)
 {
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 	(void)state;
 
 	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png"), 0);
-	assert_null(cli.cluster);
+	assert_null(cli.common.cluster);
 	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png --cluster 2x2,tcp,tree"), 0);
-	assert_string_equal(cli.cluster, "2x2,tcp,tree");
+	assert_string_equal(cli.common.cluster, "2x2,tcp,tree");
 	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png --nodes 3"), 0);
-	assert_string_equal(cli.cluster, "1x3,pair,pipeline");
+	assert_string_equal(cli.common.cluster, "1x3,pair,pipeline");
 	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png --nodes 0"), -EINVAL);
 	assert_non_null(strstr(err.msg, "--nodes"));
 	assert_int_equal(parse(&cli, &err, "in.nrrd -o o.png --cluster 2x2 --slabs 2"), -EINVAL);
@@ -354,13 +332,11 @@ static void test_cli_run_on_a_cluster_writes_the_single_process_pixels(void **st
 	struct vox_volume *v;
 	char vol[128], out[128], line[512], buf[64];
 	struct vox_err err = { 0 };
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	uint32_t w, h;
 	uint8_t *want;
 	(void)state;
 
-	if (voxnode_missing())
-		skip();
 	v = scene_volume(18, 13, 10);
 	scene_fill_random(v, 4, 30);
 	snprintf(vol, sizeof(vol), "%s/c.nrrd", tmpdir);
@@ -376,7 +352,7 @@ static void test_cli_run_on_a_cluster_writes_the_single_process_pixels(void **st
 		snprintf(line, sizeof(line), "%s -o %s --mode layer --rot 30,20,10 --threshold 50 "
 			 "--raw %s", vol, out, how[i]);
 		assert_int_equal(parse(&cli, &err, line), 0);
-		if (vox_cli_run(&cli, o, &err))
+		if (vox_render_cli_run(&cli, o, &err))
 			fail_msg("%s: %s", how[i], err.msg);
 		fclose(o);
 		got = fx_read_file(out, &len);
@@ -394,7 +370,7 @@ static void test_cli_run_on_a_cluster_names_the_missing_voxnode(void **state)
 	const char *bin = getenv("VOX_BIN");
 	char saved[256] = "", out[128], line[512];
 	struct vox_err err = { 0 };
-	struct vox_cli cli;
+	struct vox_render_cli cli;
 	int rc;
 	(void)state;
 
@@ -404,7 +380,7 @@ static void test_cli_run_on_a_cluster_names_the_missing_voxnode(void **state)
 	snprintf(out, sizeof(out), "%s/n.png", tmpdir);
 	snprintf(line, sizeof(line), "phantom:marker -o %s --cluster 2x1,tcp", out);
 	assert_int_equal(parse(&cli, &err, line), 0);
-	rc = vox_cli_run(&cli, stdout, &err);
+	rc = vox_render_cli_run(&cli, stdout, &err);
 	if (bin)
 		setenv("VOX_BIN", saved, 1);
 	else
@@ -470,8 +446,6 @@ static void test_voxrender_on_a_cluster_stops_in_order_on_sigint(void **state)
 	FILE *f;
 	(void)state;
 
-	if (voxnode_missing())
-		skip();
 	snprintf(prog, sizeof(prog), "%s/voxrender", bin ? bin : "build/host-test/bin");
 	snprintf(out, sizeof(out), "%s/spin.png", tmpdir);
 	snprintf(first, sizeof(first), "%s/spin-0000.png", tmpdir);
@@ -524,5 +498,5 @@ int main(void)
 		cmocka_unit_test(test_voxrender_exits_1_with_one_line_naming_the_problem),
 		cmocka_unit_test(test_voxrender_on_a_cluster_stops_in_order_on_sigint),
 	};
-	return cmocka_run_group_tests(tests, setup, teardown);
+	return cmocka_run_group_tests(tests, setup, fx_teardown);
 }
