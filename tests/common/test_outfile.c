@@ -5,7 +5,6 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include <dirent.h>
 #include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -15,37 +14,8 @@
 
 #include "common/alloc.h"
 #include "common/outfile.h"
+#include "support/fixture.h"
 
-static char dir[64];
-
-static int setup(void **state)
-{
-	(void)state;
-	strcpy(dir, "/tmp/voxout.XXXXXX");
-	return mkdtemp(dir) ? 0 : -1;
-}
-
-static int teardown(void **state)
-{
-	char cmd[128];
-
-	(void)state;
-	snprintf(cmd, sizeof(cmd), "rm -rf '%s'", dir);
-	return system(cmd) == 0 ? 0 : -1;
-}
-
-static int entries(void)
-{
-	DIR *d = opendir(dir);
-	struct dirent *e;
-	int n = 0;
-
-	assert_non_null(d);
-	while ((e = readdir(d)))
-		n += e->d_name[0] != '.';
-	closedir(d);
-	return n;
-}
 
 static void read_back(const char *path, const char *want)
 {
@@ -61,11 +31,10 @@ static void read_back(const char *path, const char *want)
 static void test_outfile_commit_replaces_the_file_whole(void **state)
 {
 	struct vox_outfile f;
-	char path[128];
+	char path[PATH_LEN];
 	struct stat st;
-	(void)state;
 
-	snprintf(path, sizeof(path), "%s/a.txt", dir);
+	fx_path(state, "a.txt", path);
 	assert_int_equal(vox_outfile_open(&f, path, NULL), 0);
 	assert_int_equal(vox_outfile_write(&f, "first", 5, NULL), 0);
 	assert_int_equal(vox_outfile_commit(&f, NULL), 0);
@@ -78,41 +47,39 @@ static void test_outfile_commit_replaces_the_file_whole(void **state)
 	read_back(path, "first"); /* not visible before commit */
 	assert_int_equal(vox_outfile_commit(&f, NULL), 0);
 	read_back(path, "second");
-	assert_int_equal(entries(), 1);
+	assert_int_equal((int)fx_count_files(state), 1);
 }
 
 static void test_outfile_abort_keeps_the_previous_file(void **state)
 {
 	struct vox_outfile f;
-	char path[128];
-	(void)state;
+	char path[PATH_LEN];
 
-	snprintf(path, sizeof(path), "%s/b.txt", dir);
+	fx_path(state, "b.txt", path);
 	assert_int_equal(vox_outfile_open(&f, path, NULL), 0);
 	assert_int_equal(vox_outfile_write(&f, "keep", 4, NULL), 0);
 	assert_int_equal(vox_outfile_commit(&f, NULL), 0);
-	int before = entries();
+	int before = (int)fx_count_files(state);
 	assert_int_equal(vox_outfile_open(&f, path, NULL), 0);
 	assert_int_equal(vox_outfile_write(&f, "lost", 4, NULL), 0);
 	vox_outfile_abort(&f);
 	vox_outfile_abort(&f); /* twice is harmless */
 	read_back(path, "keep");
-	assert_int_equal(entries(), before);
+	assert_int_equal((int)fx_count_files(state), before);
 }
 
 static void test_outfile_errors_name_the_file(void **state)
 {
 	struct vox_outfile f;
 	struct vox_err err = { 0 };
-	char path[128];
-	(void)state;
+	char path[PATH_LEN];
 
-	snprintf(path, sizeof(path), "%s/missing/c.txt", dir);
+	fx_path(state, "missing/c.txt", path);
 	assert_int_equal(vox_outfile_open(&f, path, &err), -ENOENT);
 	assert_non_null(strstr(err.msg, "missing/c.txt"));
 	vox_outfile_abort(&f);
 
-	snprintf(path, sizeof(path), "%s/d.txt", dir);
+	fx_path(state, "d.txt", path);
 	assert_int_equal(vox_outfile_open(&f, path, &err), 0);
 	int fd = f.fd;
 	f.fd = open("/dev/null", O_RDONLY); /* make the write fail */
@@ -132,9 +99,12 @@ static void test_outfile_errors_name_the_file(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_outfile_commit_replaces_the_file_whole),
-		cmocka_unit_test(test_outfile_abort_keeps_the_previous_file),
-		cmocka_unit_test(test_outfile_errors_name_the_file),
+		cmocka_unit_test_setup_teardown(test_outfile_commit_replaces_the_file_whole, fx_setup,
+						fx_teardown),
+		cmocka_unit_test_setup_teardown(test_outfile_abort_keeps_the_previous_file, fx_setup,
+						fx_teardown),
+		cmocka_unit_test_setup_teardown(test_outfile_errors_name_the_file, fx_setup,
+						fx_teardown),
 	};
-	return cmocka_run_group_tests(tests, setup, teardown);
+	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -19,6 +19,7 @@
 #include "common/alloc.h"
 #include "common/slab.h"
 #include "node/filter.h"
+#include "support/fixture.h"
 #include "support/scene.h"
 
 /* ---- the reference ------------------------------------------------------ */
@@ -518,18 +519,12 @@ static void test_filter_volume_writes_only_the_voi_and_keeps_src(void **state)
 
 /* ---- SciPy -------------------------------------------------------------- */
 
-static char tmpdir[64];
-
-static void write_file(const char *name, const uint8_t *data, size_t n)
+static void write_file(void **state, const char *name, const uint8_t *data, size_t n)
 {
-	char path[128];
-	FILE *f;
+	char path[PATH_LEN];
 
-	snprintf(path, sizeof(path), "%s/%s", tmpdir, name);
-	f = fopen(path, "wb");
-	assert_non_null(f);
-	assert_int_equal(fwrite(data, 1, n, f), n);
-	assert_int_equal(fclose(f), 0);
+	fx_path(state, name, path);
+	fx_write_file(path, data, n);
 }
 
 /*
@@ -545,7 +540,6 @@ static void test_filters_match_scipy_ndimage(void **state)
 	const char *py = getenv("VOX_PYTHON");
 	char cmd[512], name[64];
 	int st;
-	(void)state;
 
 	/* Debian's python3-scipy belongs to /usr/bin/python3, which a PATH may shadow */
 	if (!py)
@@ -555,8 +549,6 @@ static void test_filters_match_scipy_ndimage(void **state)
 		print_message("skipped: SciPy check runs natively only (QEMU_RUN is set)\n");
 		skip();
 	}
-	strcpy(tmpdir, "/tmp/voxscipy.XXXXXX");
-	assert_non_null(mkdtemp(tmpdir));
 	for (size_t i = 0; i < sizeof(dims) / sizeof(dims[0]); i++) {
 		struct vox_volume *v = scene_volume(dims[i][0], dims[i][1], dims[i][2]);
 		size_t n = (size_t)v->dx * v->dy * v->dz;
@@ -570,29 +562,26 @@ static void test_filters_match_scipy_ndimage(void **state)
 			fill_random(v, (uint32_t)i + 40, 256);
 		}
 		snprintf(name, sizeof(name), "v%zu.in", i);
-		write_file(name, v->src, n);
+		write_file(state, name, v->src, n);
 		for (size_t k = 0; k < sizeof(ops) / sizeof(ops[0]); k++) {
 			struct vox_filter_params p = { .op = ops[k], .add = false };
 			struct vox_err err = { 0 };
 
 			assert_int_equal(vox_filter_volume(&p, v, NULL, &err), 0);
 			snprintf(name, sizeof(name), "v%zu.%s", i, vox_filter_name(ops[k]));
-			write_file(name, v->dst, n);
+			write_file(state, name, v->dst, n);
 		}
 		vox_volume_free(v);
 	}
 	snprintf(cmd, sizeof(cmd),
-		 "%s tests/scipy/check_filters.py %s %ux%ux%u %ux%ux%u %ux%ux%u", py, tmpdir,
+		 "%s tests/scipy/check_filters.py %s %ux%ux%u %ux%ux%u %ux%ux%u", py, ((struct fx *)*state)->dir,
 		 dims[0][0], dims[0][1], dims[0][2], dims[1][0], dims[1][1], dims[1][2],
 		 dims[2][0], dims[2][1], dims[2][2]);
 	st = system(cmd);
-	snprintf(cmd, sizeof(cmd), "rm -rf '%s'", tmpdir);
-	assert_int_equal(system(cmd), 0);
 	assert_true(WIFEXITED(st));
-	if (WEXITSTATUS(st) == 77) {
-		print_message("skipped: python3-scipy is not installed (apt-get install python3-scipy)\n");
-		skip();
-	}
+	/* make deps installs python3-scipy: without it this is a failure, not a skip */
+	if (WEXITSTATUS(st) == 77)
+		fail_msg("python3-scipy is not installed (make deps installs it)");
 	assert_int_equal(WEXITSTATUS(st), 0);
 }
 
@@ -647,7 +636,7 @@ int main(void)
 		cmocka_unit_test(test_filter_rejects_bad_parameters_by_name),
 		cmocka_unit_test(test_filter_fails_cleanly_without_memory),
 		cmocka_unit_test(test_filter_volume_writes_only_the_voi_and_keeps_src),
-		cmocka_unit_test(test_filters_match_scipy_ndimage),
+		cmocka_unit_test_setup_teardown(test_filters_match_scipy_ndimage, fx_setup, fx_teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
