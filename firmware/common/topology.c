@@ -274,7 +274,8 @@ static int setup_slabs(struct vox_topo *t, const struct vox_topo_entry *e, uint3
 		if (x->z0 >= x->z1 || x->z1 > dz)
 			return vox_err_set(err, -EINVAL, "setup: node %u: slab [%u,%u) is not inside [0,%u)",
 					   x->node, x->z0, x->z1, dz);
-		vox_topo_slab_of(dz, n, x->z0, &s);
+		if (vox_topo_slab_of(dz, n, x->z0, &s))
+			return vox_err_set(err, -EINVAL, "setup: %u nodes for %u slices", n, dz);
 		vox_slab_bounds(dz, n, s, &z0, &z1);
 		if (z0 != x->z0 || z1 != x->z1)
 			return vox_err_set(err, -EINVAL,
