@@ -17,11 +17,9 @@
 #include <unistd.h>
 
 #include "common/alloc.h"
+#include "link/hop.h"
 #include "link/pair.h"
 #include "link/tcp.h"
-#include "link/uart.h"
-
-#define BOARD_PORT_TRIES 64
 
 struct vox_board {
 	int first, cores;
@@ -62,123 +60,66 @@ static struct vox_link_opts link_opts(const struct board_build *bb, int id)
 	return (struct vox_link_opts){ .node = (uint16_t)(id + 1), .timeout_ms = bb->link_ms };
 }
 
-/* The inherited terminal of the hop above node @id, wrapped as node @side's end. */
-static struct vox_link *board_hop_fd(struct board_build *bb, int id, int side,
-				     struct vox_err *err)
-{
-	struct vox_link_opts o = link_opts(bb, side);
-	struct vox_link *l;
-	int fd = bb->fd[id];
-
-	if (fd < 0) {
-		vox_err_set(err, -EINVAL,
-			    "node %d: uart device '-' is the launcher's: no descriptor given for it",
-			    id + 1);
-		errno = EINVAL;
-		return NULL;
-	}
-	bb->fd[id] = -1;
-	fd = fcntl(fd, F_DUPFD_CLOEXEC, 0);
-	if (fd < 0) {
-		vox_err_set(err, -errno, "node %d: uart descriptor: %s", id + 1, strerror(errno));
-		return NULL;
-	}
-	l = vox_uart_link(fd, &o);
-	if (!l)
-		vox_err_set(err, -ENOMEM, "node %d: cannot make a uart link", id + 1);
-	return l;
-}
-
 /*
- * Bind the listening cores' ports (@core ascending, core 0 always among
- * them: the board's first node has its parent elsewhere): as given, or
- * with a kernel-chosen base and the others at their offsets from it.
+ * A duplicate of the launcher's descriptor of the hop above node @id in
+ * *@fd (the caller keeps its own), or -1 if none was given.  Each is used
+ * once.  Returns 0 or -errno.
  */
-static int board_listen(struct board_build *bb, const int *core, int n, struct vox_err *err)
+static int board_fd(struct board_build *bb, int id, int *fd, struct vox_err *err)
 {
-	const struct vox_cluster_hop *h = &bb->bd->up;
-	const bool chosen = h->port == 0;
-
-	for (int attempt = 0; attempt < BOARD_PORT_TRIES; attempt++) {
-		long base = h->port;
-		int k, rc = 0;
-
-		for (k = 0; k < n; k++) {
-			long want = chosen && k == 0 ? 0 : base + core[k];
-			uint16_t got;
-
-			if (want > 65535) {
-				rc = chosen ? -EADDRINUSE
-					    : vox_err_set(err, -EINVAL, "node %d: port %ld is out of range",
-							  bb->bd->first + core[k] + 1, want);
-				break;
-			}
-			rc = vox_tcp_listen(h->host, (uint16_t)want, &got, err);
-			if (rc < 0)
-				break;
-			bb->lfd[core[k]] = rc;
-			bb->port[core[k]] = got;
-			if (chosen && k == 0)
-				base = (long)got - core[0];
-			rc = 0;
-		}
-		if (k == n)
-			return 0;
-		for (int j = 0; j < k; j++) {
-			close(bb->lfd[core[j]]);
-			bb->lfd[core[j]] = -1;
-		}
-		/* with a kernel-chosen base, a taken neighbour means: try another base */
-		if (!chosen || rc != -EADDRINUSE)
-			return rc;
-	}
-	return vox_err_set(err, -EADDRINUSE, "no free run of %d ports for the cores", n);
+	*fd = -1;
+	if (bb->fd[id] < 0)
+		return 0;
+	*fd = fcntl(bb->fd[id], F_DUPFD_CLOEXEC, 0);
+	bb->fd[id] = -1;
+	if (*fd < 0)
+		return vox_err_set(err, -errno, "node %d: hop descriptor: %s", id + 1,
+				   strerror(errno));
+	return 0;
 }
 
 /* The downstream ends of the hops from upstream (other boards or the root). */
 static int board_uplinks(struct board_build *bb, struct vox_err *err)
 {
 	const struct vox_cluster_hop *h = &bb->bd->up;
-	int core[VOX_TOPO_NODES_MAX], node[VOX_TOPO_NODES_MAX], n = 0, rc;
+	int core[VOX_TOPO_NODES_MAX] = { 0 }, node[VOX_TOPO_NODES_MAX] = { 0 };
+	int lfd[VOX_TOPO_NODES_MAX];
+	uint16_t port[VOX_TOPO_NODES_MAX] = { 0 };
+	int n = 0, rc;
 
 	for (int k = 0; k < bb->bd->cores; k++) {
 		int id = bb->bd->first + k, parent = bb->topo.node[id].parent;
 		if (parent < 0 || !on_board(bb, parent))
 			core[n++] = k;
 	}
-	switch (h->kind) {
-	case VOX_HOP_PAIR:
-		return vox_err_set(err, -EINVAL,
-				   "link pair: the upstream end runs in another process "
-				   "(use tcp or uart)");
-	case VOX_HOP_UART:
+	if (h->kind != VOX_HOP_TCP) {
 		for (int j = 0; j < n; j++) {
-			int id = bb->bd->first + core[j];
-			struct vox_uart_cfg u = { .baud = h->baud, .rtscts = h->rtscts };
+			int id = bb->bd->first + core[j], fd;
 			struct vox_link_opts o = link_opts(bb, id);
+			struct vox_err e = { 0 };
 
-			bb->up[core[j]] = h->device[0] ? vox_uart_open(h->device, &u, &o, err)
-						       : board_hop_fd(bb, id, id, err);
+			rc = board_fd(bb, id, &fd, err);
+			if (rc)
+				return rc;
+			bb->up[core[j]] = vox_hop_down(h, fd, &o, &e);
 			if (!bb->up[core[j]])
-				return err && err->code ? err->code : -EIO;
+				return vox_err_set(err, e.code ? e.code : -EIO, "node %d: %s", id + 1,
+						   e.msg);
 		}
 		if (bb->cfg->on_ports)
-			bb->cfg->on_ports(bb->cfg->on_ports_arg, 0, node, bb->port);
+			bb->cfg->on_ports(bb->cfg->on_ports_arg, 0, node, port);
 		return 0;
-	case VOX_HOP_TCP:
-		break;
 	}
-	rc = board_listen(bb, core, n, err);
+	rc = vox_hop_listen(h, bb->bd->first, core, n, lfd, port, err);
 	if (rc)
 		return rc;
-	if (bb->cfg->on_ports) {
-		uint16_t port[VOX_TOPO_NODES_MAX];
-		for (int j = 0; j < n; j++) {
-			node[j] = bb->bd->first + core[j];
-			port[j] = bb->port[core[j]];
-		}
-		bb->cfg->on_ports(bb->cfg->on_ports_arg, n, node, port);
+	for (int j = 0; j < n; j++) {
+		node[j] = bb->bd->first + core[j];
+		bb->lfd[core[j]] = lfd[j];
+		bb->port[core[j]] = port[j];
 	}
+	if (bb->cfg->on_ports)
+		bb->cfg->on_ports(bb->cfg->on_ports_arg, n, node, port);
 	for (int j = 0; j < n; j++) {
 		int k = core[j], id = bb->bd->first + k;
 		struct vox_link_opts o = link_opts(bb, id);
@@ -198,43 +139,21 @@ static int board_uplinks(struct board_build *bb, struct vox_err *err)
 static struct vox_link *board_child(struct board_build *bb, int id, int ch, struct vox_err *err)
 {
 	struct vox_link_opts o = link_opts(bb, id);
-	int cb, ck;
+	struct vox_err e = { 0 };
+	struct vox_link *l;
+	int cb, ck, fd;
 
 	if (vox_cluster_locate(bb->c, ch, &cb, &ck)) {
 		vox_err_set(err, -EINVAL, "node %d: child %d is on no board", id + 1, ch + 1);
 		return NULL;
 	}
-	const struct vox_cluster_hop *h = &bb->c->board[cb].up;
-	switch (h->kind) {
-	case VOX_HOP_TCP: {
-		int total = bb->cfg->connect_timeout_ms > 0 ? bb->cfg->connect_timeout_ms : 10000;
-		struct vox_tcp_retry retry = { .attempts = 1, .base_ms = 50, .max_ms = 1000 };
-		struct vox_err e = { 0 };
-		struct vox_link *l;
-
-		/* enough attempts to cover @total at the capped back-off */
-		retry.attempts = (unsigned)(total / retry.max_ms + 6);
-		if (h->port == 0 || (long)h->port + ck > 65535) {
-			vox_err_set(err, -EINVAL, "node %d: board %d has no port for node %d", id + 1,
-				    cb, ch + 1);
-			return NULL;
-		}
-		l = vox_tcp_connect(h->host, (uint16_t)(h->port + ck), &o, &retry, 2000, &e);
-		if (!l)
-			vox_err_set(err, e.code ? e.code : -EIO, "node %d: child node %d: %s", id + 1, ch + 1,
-				    e.msg);
-		return l;
-	}
-	case VOX_HOP_UART: {
-		struct vox_uart_cfg u = { .baud = h->baud, .rtscts = h->rtscts };
-		return h->peer[0] ? vox_uart_open(h->peer, &u, &o, err) : board_hop_fd(bb, ch, id, err);
-	}
-	case VOX_HOP_PAIR:
-		break;
-	}
-	vox_err_set(err, -EINVAL, "node %d: child node %d is on board %d, linked by pair",
-		    id + 1, ch + 1, cb);
-	return NULL;
+	if (board_fd(bb, ch, &fd, err))
+		return NULL;
+	l = vox_hop_up(&bb->c->board[cb].up, ck, fd, &o, bb->cfg->connect_timeout_ms, &e);
+	if (!l)
+		vox_err_set(err, e.code ? e.code : -EIO, "node %d: child node %d on board %d: %s",
+			    id + 1, ch + 1, cb, e.msg);
+	return l;
 }
 
 /* In-board pairs first (no waiting), then the off-board children. */
@@ -280,19 +199,29 @@ static void board_build_free(struct board_build *bb)
 	vox_free(bb);
 }
 
+enum vox_board_end vox_board_hop_end(const struct vox_cluster *c, const struct vox_topo *t,
+				     int board, int id)
+{
+	int b, k, pb = -1, parent;
+
+	if (id < 0 || id >= t->count || vox_cluster_locate(c, id, &b, &k))
+		return VOX_BOARD_END_NONE;
+	parent = t->node[id].parent;
+	if (parent >= 0 && vox_cluster_locate(c, parent, &pb, &k))
+		return VOX_BOARD_END_NONE;
+	if (b == pb)
+		return VOX_BOARD_END_NONE; /* an in-board pair, the board's own */
+	if (b == board)
+		return VOX_BOARD_END_DOWN;
+	return pb == board ? VOX_BOARD_END_UP : VOX_BOARD_END_NONE;
+}
+
 /* The hop descriptors this board uses (dup'ed when used: the caller keeps its own). */
 static void board_take_fds(struct board_build *bb)
 {
-	for (int k = 0; k < bb->bd->cores; k++) {
-		int id = bb->bd->first + k;
-		const struct vox_topo_node *t = &bb->topo.node[id];
-
-		if (t->parent < 0 || !on_board(bb, t->parent))
+	for (int id = 0; id < bb->topo.count; id++)
+		if (vox_board_hop_end(bb->c, &bb->topo, bb->cfg->board, id) != VOX_BOARD_END_NONE)
 			bb->fd[id] = bb->cfg->hop_fd[id];
-		for (int j = 0; j < t->nchild; j++)
-			if (!on_board(bb, t->child[j]))
-				bb->fd[t->child[j]] = bb->cfg->hop_fd[t->child[j]];
-	}
 }
 
 struct vox_board *vox_board_start(const struct vox_board_cfg *cfg, struct vox_err *err)
@@ -370,14 +299,20 @@ err_out:
 	return NULL;
 }
 
-int vox_board_join(struct vox_board *b, struct vox_err *err)
+void vox_board_stats(struct vox_board *b, struct vox_node_stats *st)
+{
+	for (int k = 0; k < b->cores; k++)
+		vox_node_stats(b->node[k], &st[k]);
+}
+
+int vox_board_join(struct vox_board *b, struct vox_node_stats *st, struct vox_err *err)
 {
 	int ret = 0;
 
 	if (!b)
 		return -EINVAL;
 	for (int k = 0; k < b->cores; k++) {
-		int rc = vox_node_join(b->node[k], NULL);
+		int rc = vox_node_join(b->node[k], st ? &st[k] : NULL);
 		if (rc && !ret)
 			ret = vox_err_set(err, rc, "node %d: stopped without the cluster's quit: %s",
 					  b->first + k + 1, strerror(-rc));

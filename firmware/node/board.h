@@ -13,16 +13,20 @@
  *         are reported before any connection is awaited.
  *   uart  DEVICE, opened and configured raw at BAUD; a device "-" (the
  *         local launcher's pty) is the inherited descriptor @hop_fd[node].
+ *   pair  the descriptor @hop_fd[node]: one end of a socketpair whose other
+ *         end a board of this same process holds (root/launch.c).
  * For each child on another board it holds the upstream end: tcp, a
  * connection to that board's HOST:PORT+k (retried with back-off, for a
- * board that is still starting); uart, the PEER device (or @hop_fd[child]).
+ * board that is still starting); uart, the PEER device (or @hop_fd[child]);
+ * pair, @hop_fd[child].  link/hop.h makes every one of them.
  *
  * The order is the one that lets boards started leaf-first come up without
  * a timeout: bind and report, accept the hop(s) from upstream, connect to
  * the children, then start the instances (whose hellos are answered at
  * once, since everything above is already running).
  *
- * Threading: vox_board_start() and vox_board_join() from one thread.
+ * Threading: vox_board_start() and vox_board_join() from one thread
+ * (vox_board_stats() from any).
  */
 #ifndef VOX_BOARD_H
 #define VOX_BOARD_H
@@ -46,8 +50,9 @@ struct vox_board_cfg {
 	int connect_timeout_ms;              /* connecting to a child board, retries included;
 						0: 10 s */
 	bool pin;                            /* pin core k's instance to CPU k (mod online CPUs) */
-	int hop_fd[VOX_TOPO_NODES_MAX];      /* >= 0: the terminal of the uart hop above node i
-						(device "-"); the caller keeps it (duplicated) */
+	int hop_fd[VOX_TOPO_NODES_MAX];      /* >= 0: this board's end of the launcher's hop
+						above node i (vox_hop_fds: a uart device "-" or a
+						pair); the caller keeps it (duplicated) */
 	vox_board_ports_fn on_ports;         /* called once, before accepting; may be NULL */
 	void *on_ports_arg;
 };
@@ -56,6 +61,17 @@ struct vox_board;
 
 /* Defaults: no timeouts given, no pinning, every hop_fd -1. */
 void vox_board_cfg_init(struct vox_board_cfg *cfg, const struct vox_cluster *c, int board);
+
+/* Which end of the hop above node @id (topology id) a board holds. */
+enum vox_board_end {
+	VOX_BOARD_END_NONE,   /* neither, or the hop is an in-board pair (the board's own) */
+	VOX_BOARD_END_DOWN,   /* the node's: it runs here, its parent elsewhere or the root */
+	VOX_BOARD_END_UP,     /* its parent's: the parent runs here, the node elsewhere */
+};
+
+/* Which end of the hop above node @id board @board holds (@t: vox_cluster_topo of @c). */
+enum vox_board_end vox_board_hop_end(const struct vox_cluster *c, const struct vox_topo *t,
+				     int board, int id);
 
 /*
  * Make the board's links and start its instances.  Blocks until every hop
@@ -67,11 +83,15 @@ void vox_board_cfg_init(struct vox_board_cfg *cfg, const struct vox_cluster *c, 
  */
 struct vox_board *vox_board_start(const struct vox_board_cfg *cfg, struct vox_err *err);
 
+/* Each instance's counters so far (the board's cores entries), while it runs. */
+void vox_board_stats(struct vox_board *b, struct vox_node_stats *st);
+
 /*
  * Wait for every instance to stop (after the cluster's quit, or when an
  * upstream link is gone) and free the board.  Returns 0 if every instance
- * quit in order, else the first error, with @err naming its node.
+ * quit in order, else the first error, with @err naming its node.  @st, if
+ * non-NULL, receives each instance's counters (the board's cores entries).
  */
-int vox_board_join(struct vox_board *b, struct vox_err *err);
+int vox_board_join(struct vox_board *b, struct vox_node_stats *st, struct vox_err *err);
 
 #endif

@@ -172,7 +172,7 @@ int main(int argc, char **argv)
 		fprintf(stderr, "voxnode: board %ld: %s\n", board, err.msg);
 		return 1;
 	}
-	if (vox_board_join(b, &err)) {
+	if (vox_board_join(b, NULL, &err)) {
 		fprintf(stderr, "voxnode: board %ld: %s\n", board, err.msg);
 		return 1;
 	}

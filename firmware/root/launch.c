@@ -1,136 +1,228 @@
+/*
+ * launch.c - every board of a cluster on a thread of this process (launch.h).
+ *
+ * vox_board_start() blocks until its hops are made: a tcp board in accept
+ * until its parent's board (or the root) connects.  So each board starts
+ * on its own thread, and the launcher waits only until it has reported its
+ * ports (after binding, before accepting); the threads are joined once the
+ * root's link is made and every accept can complete.  The launcher keeps
+ * its hop descriptors until then, since a board duplicates the ones it
+ * uses while it starts.
+ *
+ * If a board cannot start, the boards already started may wait in accept
+ * for a parent that never comes: the launcher connects to every port they
+ * reported and hangs up at once, which lets them finish starting; their
+ * nodes then stop as their hellos fail.
+ */
 #include "launch.h"
 
-#include <pty.h>
-#include <stdio.h>
+#include <pthread.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "common/alloc.h"
-#include "link/frame.h"
-#include "link/pair.h"
+#include "link/hop.h"
 #include "link/tcp.h"
-#include "link/uart.h"
+#include "node/board.h"
 
-struct vox_launch {
-	struct vox_topo topo;
-	int count;
-	struct vox_node *node[VOX_TOPO_NODES_MAX];
+#define LAUNCH_ACCEPT_MS  60000   /* a backstop: every accept completes long before */
+#define LAUNCH_CONNECT_MS 10000
+
+struct launch_board {
+	pthread_mutex_t *lock;
+	pthread_cond_t *cond;
+	struct vox_cluster c;        /* this board's copy of the description */
+	struct vox_board_cfg cfg;
+	struct vox_board *board;
+	struct vox_err err;
+	pthread_t thread;
+	bool running;                /* thread created, not joined */
+	bool reported, done;         /* under *lock */
+	int nports;
+	uint16_t port[VOX_TOPO_NODES_MAX];
 };
 
-/* Both ends of one hop: [0] upstream (parent or root, id @up_id), [1] the node's. */
-static int launch_hop(const struct vox_cluster_hop *hop, uint16_t up_id, uint16_t id,
-		      struct vox_link *end[2], struct vox_err *err)
+struct vox_launch {
+	struct vox_cluster c;        /* with the ports the boards chose */
+	struct vox_topo topo;
+	pthread_mutex_t lock;
+	pthread_cond_t cond;
+	int fd[VOX_TOPO_NODES_MAX][2];  /* launcher's descriptors of the hop above node i */
+	struct launch_board *board;  /* c.boards entries */
+};
+
+static void launch_on_ports(void *arg, int count, const int *node, const uint16_t *port)
 {
-	struct vox_link_opts up = { .node = up_id }, down = { .node = id };
+	struct launch_board *lb = arg;
 
-	end[0] = end[1] = NULL;
-	switch (hop->kind) {
-	case VOX_HOP_PAIR:
-		if (vox_pair_new(&up, &down, end))
-			return vox_err_set(err, -errno, "node %u: cannot make a pair link", id);
-		return 0;
-	case VOX_HOP_TCP: {
-		uint16_t port;
-		int lfd = vox_tcp_listen("127.0.0.1", 0, &port, err);
+	(void)node;
+	pthread_mutex_lock(lb->lock);
+	lb->nports = count;
+	memcpy(lb->port, port, sizeof(port[0]) * (size_t)count);
+	lb->reported = true;
+	pthread_cond_broadcast(lb->cond);
+	pthread_mutex_unlock(lb->lock);
+}
 
-		if (lfd < 0)
-			return lfd;
-		end[0] = vox_tcp_connect("127.0.0.1", port, &up, NULL, 5000, err);
-		if (end[0])
-			end[1] = vox_tcp_accept(lfd, &down, 5000, err);
-		close(lfd);
-		if (!end[0] || !end[1]) {
-			vox_link_free(end[0]);
-			end[0] = NULL;
-			return err && err->code ? err->code : -EIO;
-		}
-		return 0;
-	}
-	case VOX_HOP_UART: {
-		struct vox_uart_cfg cfg = { .baud = hop->baud, .rtscts = false };
-		int master, slave;
+static void *launch_board_main(void *arg)
+{
+	struct launch_board *lb = arg;
+	struct vox_board *b = vox_board_start(&lb->cfg, &lb->err);
 
-		if (openpty(&master, &slave, NULL, NULL, NULL) < 0)
-			return vox_err_set(err, -errno, "node %u: openpty: %s", id, strerror(errno));
-		if (vox_uart_configure(master, &cfg, err) || vox_uart_configure(slave, &cfg, err)) {
-			close(master);
-			close(slave);
-			return err && err->code ? err->code : -EIO;
-		}
-		end[0] = vox_uart_link(master, &up);
-		end[1] = vox_uart_link(slave, &down);
-		if (!end[0] || !end[1]) {
-			vox_link_free(end[0]);
-			vox_link_free(end[1]);
-			end[0] = end[1] = NULL;
-			return vox_err_set(err, -ENOMEM, "node %u: cannot make a uart link", id);
-		}
-		return 0;
+	pthread_mutex_lock(lb->lock);
+	lb->board = b;
+	lb->done = true;
+	pthread_cond_broadcast(lb->cond);
+	pthread_mutex_unlock(lb->lock);
+	return NULL;
+}
+
+/* The descriptors of every hop the description leaves to the launcher. */
+static int launch_fds(struct vox_launch *l, struct vox_err *err)
+{
+	for (int id = 0; id < l->topo.count; id++) {
+		struct vox_err e = { 0 };
+		int b, k;
+
+		if (vox_cluster_locate(&l->c, id, &b, &k) ||
+		    vox_board_hop_end(&l->c, &l->topo, b, id) != VOX_BOARD_END_DOWN ||
+		    !vox_hop_is_launchers(&l->c.board[b].up))
+			continue;
+		if (vox_hop_fds(&l->c.board[b].up, l->fd[id], &e))
+			return vox_err_set(err, e.code, "node %d: %s", id + 1, e.msg);
 	}
+	return 0;
+}
+
+/* Start board @b on its thread; wait until it has reported its ports. */
+static int launch_board(struct vox_launch *l, int b, int node_timeout_ms, struct vox_err *err)
+{
+	struct launch_board *lb = &l->board[b];
+	int rc;
+
+	lb->lock = &l->lock;
+	lb->cond = &l->cond;
+	lb->c = l->c;
+	vox_board_cfg_init(&lb->cfg, &lb->c, b);
+	lb->cfg.node_timeout_ms = node_timeout_ms;
+	lb->cfg.accept_timeout_ms = LAUNCH_ACCEPT_MS;
+	lb->cfg.connect_timeout_ms = LAUNCH_CONNECT_MS;
+	lb->cfg.on_ports = launch_on_ports;
+	lb->cfg.on_ports_arg = lb;
+	for (int id = 0; id < l->topo.count; id++) {
+		enum vox_board_end end = vox_board_hop_end(&l->c, &l->topo, b, id);
+		if (end != VOX_BOARD_END_NONE)
+			lb->cfg.hop_fd[id] = l->fd[id][end == VOX_BOARD_END_UP ? 0 : 1];
 	}
-	return vox_err_set(err, -EINVAL, "node %u: unknown link kind", id);
+	rc = pthread_create(&lb->thread, NULL, launch_board_main, lb);
+	if (rc)
+		return vox_err_set(err, -rc, "board %d: cannot start its thread: %s", b, strerror(rc));
+	lb->running = true;
+	pthread_mutex_lock(&l->lock);
+	while (!lb->reported && !lb->done)
+		pthread_cond_wait(&l->cond, &l->lock);
+	pthread_mutex_unlock(&l->lock);
+	if (!lb->reported) {
+		pthread_join(lb->thread, NULL);
+		lb->running = false;
+		return vox_err_set(err, lb->err.code ? lb->err.code : -EIO, "board %d: %s", b,
+				   lb->err.msg);
+	}
+	if (lb->nports > 0)
+		l->c.board[b].up.port = lb->port[0];
+	return 0;
+}
+
+/* Hang up on every port a board listens on (see the top of the file). */
+static void launch_release(struct vox_launch *l)
+{
+	for (int b = 0; b < l->c.boards; b++)
+		for (int j = 0; j < l->board[b].nports; j++) {
+			struct vox_link_opts o = { .node = VOX_NODE_ROOT };
+			vox_link_free(vox_tcp_connect(l->c.board[b].up.host, l->board[b].port[j], &o,
+						      NULL, 1000, NULL));
+		}
+}
+
+/* Join the start threads, close the launcher's descriptors; 0 if every board started. */
+static int launch_settle(struct vox_launch *l, struct vox_err *err)
+{
+	int ret = 0;
+
+	for (int b = l->c.boards - 1; b >= 0; b--) {
+		struct launch_board *lb = &l->board[b];
+
+		if (lb->running)
+			pthread_join(lb->thread, NULL);
+		lb->running = false;
+		if (lb->reported && !lb->board && !ret)
+			ret = vox_err_set(err, lb->err.code ? lb->err.code : -EIO, "board %d: %s", b,
+					  lb->err.msg);
+	}
+	for (int id = 0; id < VOX_TOPO_NODES_MAX; id++)
+		for (int e = 0; e < 2; e++) {
+			if (l->fd[id][e] >= 0)
+				close(l->fd[id][e]);
+			l->fd[id][e] = -1;
+		}
+	return ret;
+}
+
+static void launch_free(struct vox_launch *l)
+{
+	pthread_cond_destroy(&l->cond);
+	pthread_mutex_destroy(&l->lock);
+	vox_free(l->board);
+	vox_free(l);
 }
 
 struct vox_launch *vox_launch_start(const struct vox_cluster *c, int node_timeout_ms,
 				    struct vox_link **root, struct vox_err *err)
 {
-	struct vox_link *up_end[VOX_TOPO_NODES_MAX] = { 0 }, *own_end[VOX_TOPO_NODES_MAX] = { 0 };
+	struct vox_link_opts o = { .node = VOX_NODE_ROOT };
 	struct vox_launch *l = vox_calloc(1, sizeof(*l));
-	int i;
+	int b;
 
 	*root = NULL;
-	if (!l) {
+	if (!l || !(l->board = vox_calloc((size_t)c->boards, sizeof(*l->board)))) {
+		vox_free(l);
 		vox_err_set(err, -ENOMEM, "out of memory for the cluster");
 		return NULL;
 	}
-	if (vox_cluster_topo(c, &l->topo)) {
+	pthread_mutex_init(&l->lock, NULL);
+	pthread_cond_init(&l->cond, NULL);
+	memset(l->fd, -1, sizeof(l->fd));
+	l->c = *c;
+	if (vox_cluster_topo(&l->c, &l->topo)) {
 		vox_err_set(err, -EINVAL, "bad cluster description");
 		goto err_free;
 	}
-	l->count = l->topo.count;
-	for (i = 0; i < l->count; i++) {
-		struct vox_cluster_hop hop;
-		struct vox_link *end[2];
-		int parent = l->topo.node[i].parent;
-
-		if (vox_cluster_uplink(c, &l->topo, i, &hop) ||
-		    launch_hop(&hop, parent < 0 ? VOX_NODE_ROOT : (uint16_t)(parent + 1),
-			       (uint16_t)(i + 1), end, err))
-			goto err_links;
-		up_end[i] = end[0];
-		own_end[i] = end[1];
+	if (launch_fds(l, err))
+		goto err_boards;
+	for (b = c->boards - 1; b >= 0; b--)
+		if (launch_board(l, b, node_timeout_ms, err))
+			goto err_boards;
+	*root = vox_hop_up(&l->c.board[0].up, 0, l->fd[0][0], &o, LAUNCH_CONNECT_MS, err);
+	l->fd[0][0] = -1; /* the root's end: the link owns it, even on failure */
+	if (!*root)
+		goto err_boards;
+	if (launch_settle(l, err)) {
+		vox_link_free(*root);
+		*root = NULL;
+		goto err_join;
 	}
-	for (i = 0; i < l->count; i++) {
-		const struct vox_topo_node *t = &l->topo.node[i];
-		struct vox_node_cfg cfg = { .id = (uint16_t)(i + 1), .up = own_end[i],
-					    .child_timeout_ms = node_timeout_ms, .pin_cpu = -1 };
-
-		for (int k = 0; k < t->nchild; k++) {
-			cfg.down[k] = up_end[t->child[k]];
-			up_end[t->child[k]] = NULL;
-		}
-		own_end[i] = NULL;
-		l->node[i] = vox_node_start(&cfg, err);
-		if (!l->node[i])
-			goto err_nodes;
-	}
-	*root = up_end[0];
 	return l;
 
-err_nodes:
-	/* nodes started so far stop when their upstream goes away */
-	vox_link_free(up_end[0]);
-	up_end[0] = NULL;
-	for (int j = 0; j < i; j++)
-		vox_node_join(l->node[j], NULL);
-	i = l->count;
-err_links:
-	for (int j = 0; j < l->count; j++) {
-		vox_link_free(up_end[j]);
-		vox_link_free(own_end[j]);
-	}
+err_boards:
+	launch_release(l);
+	launch_settle(l, NULL);
+err_join:
+	/* the nodes started stop as their upstream goes; their errors say only that */
+	for (b = 0; b < l->c.boards; b++)
+		vox_board_join(l->board[b].board, NULL, NULL);
 err_free:
-	vox_free(l);
+	launch_settle(l, NULL);
+	launch_free(l);
 	return NULL;
 }
 
@@ -141,8 +233,8 @@ const struct vox_topo *vox_launch_topo(const struct vox_launch *l)
 
 void vox_launch_stats(struct vox_launch *l, struct vox_node_stats *st)
 {
-	for (int i = 0; i < l->count; i++)
-		vox_node_stats(l->node[i], &st[i]);
+	for (int b = 0; b < l->c.boards; b++)
+		vox_board_stats(l->board[b].board, &st[l->c.board[b].first]);
 }
 
 int vox_launch_join(struct vox_launch *l, struct vox_node_stats *st)
@@ -151,11 +243,12 @@ int vox_launch_join(struct vox_launch *l, struct vox_node_stats *st)
 
 	if (!l)
 		return -EINVAL;
-	for (int i = 0; i < l->count; i++) {
-		int rc = vox_node_join(l->node[i], st ? &st[i] : NULL);
+	for (int b = 0; b < l->c.boards; b++) {
+		int rc = vox_board_join(l->board[b].board, st ? &st[l->c.board[b].first] : NULL,
+					NULL);
 		if (rc && !ret)
 			ret = rc;
 	}
-	vox_free(l);
+	launch_free(l);
 	return ret;
 }

@@ -1,11 +1,18 @@
 /*
- * launch.h - a whole cluster inside this process: every node instance of
- * a cluster description, on threads, joined by real links (in-board pairs,
- * TCP on 127.0.0.1 with kernel-chosen ports, or UART over openpty pairs
- * configured raw), with one more link left for the root controller.
+ * launch.h - a whole cluster inside this process: every board of a
+ * cluster description run as its vox_board (node/board.h) on a thread of
+ * this process, with one more link left for the root controller.
  *
- * The same node code runs here as on the boards; only who makes the links
- * differs.  Used by voxrender --cluster and by the tests.
+ * The boards make their own links, as voxnode's do; the launcher only
+ * provides what a description leaves to it (link/hop.h): the descriptors
+ * of pair hops (socketpairs) and of uart hops written "-" (pty pairs
+ * configured raw), and the kernel-chosen ports of tcp hops written port 0
+ * (127.0.0.1 in the shorthand), which each board reports before it accepts
+ * and the next board's copy of the description carries.  Boards start from
+ * the last to the first, so that each finds its children listening.
+ *
+ * Used by voxrender --cluster (pair), bench_cluster and the tests.
+ * Threading: one thread at a time per launch.
  */
 #ifndef VOX_LAUNCH_H
 #define VOX_LAUNCH_H
@@ -19,9 +26,10 @@
 struct vox_launch;
 
 /*
- * Start every node of @c.  *@root receives the controller's end of the
+ * Start every board of @c.  *@root receives the controller's end of the
  * link to the first node (caller owns it: pass it to vox_ctl_new).
- * @node_timeout_ms: the nodes' child timeout.  Returns NULL with a message.
+ * @node_timeout_ms: the nodes' child timeout.  Returns NULL with a message
+ * (every board started so far stopped and freed).
  */
 struct vox_launch *vox_launch_start(const struct vox_cluster *c, int node_timeout_ms,
 				    struct vox_link **root, struct vox_err *err);

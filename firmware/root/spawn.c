@@ -10,7 +10,6 @@
 #include <fcntl.h>
 #include <limits.h>
 #include <poll.h>
-#include <pty.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -25,19 +24,19 @@
 #include "common/alloc.h"
 #include "link/fdio.h"
 #include "link/frame.h"
-#include "link/tcp.h"
-#include "link/uart.h"
+#include "link/hop.h"
+#include "link/portreport.h"
+#include "node/board.h"
 
 #define SPAWN_ARGS_MAX  (16 + 2 * VOX_TOPO_NODES_MAX)
 #define SPAWN_WORD_MAX  32
-#define SPAWN_REPLY_MAX 8192
 
 struct vox_spawn {
 	struct vox_cluster *c;          /* with the ports the boards chose */
 	struct vox_topo topo;
 	pid_t pid[VOX_CLUSTER_BOARDS_MAX];
-	int up_fd[VOX_TOPO_NODES_MAX];  /* launcher pty of the hop above node i: node's end */
-	int peer_fd[VOX_TOPO_NODES_MAX];/* ... and its upstream end */
+	int fd[VOX_TOPO_NODES_MAX][2];  /* launcher pty of the hop above node i: [0] upstream end,
+					   [1] the node's (vox_hop_fds) */
 };
 
 /* Arguments of one board's voxnode, built before the fork. */
@@ -125,12 +124,12 @@ static void spawn_kill_all(struct vox_spawn *s)
 static void spawn_close_ptys(struct vox_spawn *s, bool keep_root)
 {
 	for (int i = 0; i < VOX_TOPO_NODES_MAX; i++) {
-		if (s->up_fd[i] >= 0)
-			close(s->up_fd[i]);
-		s->up_fd[i] = -1;
-		if (s->peer_fd[i] >= 0 && !(keep_root && i == 0)) {
-			close(s->peer_fd[i]);
-			s->peer_fd[i] = -1;
+		if (s->fd[i][1] >= 0)
+			close(s->fd[i][1]);
+		s->fd[i][1] = -1;
+		if (s->fd[i][0] >= 0 && !(keep_root && i == 0)) {
+			close(s->fd[i][0]);
+			s->fd[i][0] = -1;
 		}
 	}
 }
@@ -164,7 +163,7 @@ static int spawn_ptys(struct vox_spawn *s, struct vox_err *err)
 					   "board processes (use tcp or uart)", b);
 	for (int i = 0; i < s->c->nodes; i++) {
 		struct vox_cluster_hop hop;
-		int m, sl;
+		struct vox_err e = { 0 };
 
 		if (vox_cluster_uplink(s->c, &s->topo, i, &hop))
 			return vox_err_set(err, -EINVAL, "node %d: no uplink", i + 1);
@@ -173,56 +172,34 @@ static int spawn_ptys(struct vox_spawn *s, struct vox_err *err)
 		if (!!hop.device[0] != !!hop.peer[0])
 			return vox_err_set(err, -EINVAL,
 					   "node %d: uart devices: name both ends or neither", i + 1);
-		if (hop.device[0])
+		if (!vox_hop_is_launchers(&hop))
 			continue;
-		struct vox_uart_cfg u = { .baud = hop.baud, .rtscts = false };
-		if (openpty(&m, &sl, NULL, NULL, NULL) < 0)
-			return vox_err_set(err, -errno, "node %d: openpty: %s", i + 1, strerror(errno));
-		fcntl(m, F_SETFD, FD_CLOEXEC);
-		fcntl(sl, F_SETFD, FD_CLOEXEC);
-		s->peer_fd[i] = m;
-		s->up_fd[i] = sl;
-		if (vox_uart_configure(m, &u, err) || vox_uart_configure(sl, &u, err))
-			return err && err->code ? err->code : -EIO;
+		if (vox_hop_fds(&hop, s->fd[i], &e))
+			return vox_err_set(err, e.code, "node %d: %s", i + 1, e.msg);
 	}
 	return 0;
 }
 
-/* Read the board's "port NODE PORT" lines up to "ready" into s->c. */
+/* Read the board's port report into s->c. */
 static int spawn_wait_ready(struct vox_spawn *s, int b, int fd, const char *program,
 			    int timeout_ms, struct vox_err *err)
 {
 	struct vox_cluster_board *bd = &s->c->board[b];
-	char buf[SPAWN_REPLY_MAX], *line, *save = NULL;
-	int64_t deadline = vox_now_ms() + timeout_ms;
-	size_t len = 0;
-	bool ready = false;
+	struct vox_port_report *r = vox_malloc(sizeof(*r));
+	struct vox_err e = { 0 };
+	int rc;
 
-	while (len < sizeof(buf) - 1) {
-		long n = vox_fd_read(fd, buf + len, sizeof(buf) - 1 - len, vox_left_ms(deadline),
-				     false);
-		if (n == -ETIMEDOUT)
-			return vox_err_set(err, -ETIMEDOUT, "board %d (pid %d): not ready within %d ms",
-					   b, (int)s->pid[b], timeout_ms);
-		if (n < 0)
-			break;
-		len += (size_t)n;
-	}
-	buf[len] = '\0';
-	for (line = strtok_r(buf, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
-		int node, core, board;
-		unsigned port;
+	if (!r)
+		return vox_err_set(err, -ENOMEM, "board %d: out of memory", b);
+	rc = vox_portreport_read(fd, timeout_ms, r, &e);
+	for (int i = 0; rc == 0 && i < r->count; i++) {
+		int core, board;
 
-		if (strcmp(line, "ready") == 0) {
-			ready = true;
-		} else if (sscanf(line, "port %d %u", &node, &port) == 2 &&
-			   vox_cluster_locate(s->c, node - 1, &board, &core) == 0 && board == b &&
-			   port > (unsigned)core && port <= 65535) {
-			if (core == 0)
-				bd->up.port = (uint16_t)port;
-		}
+		if (vox_cluster_locate(s->c, r->node[i] - 1, &board, &core) == 0 && board == b &&
+		    r->port[i] > core && core == 0)
+			bd->up.port = r->port[i];
 	}
-	if (!ready) {
+	if (rc == 0 && !r->ready) {
 		int status = 0;
 		char how[96] = "did not start";
 
@@ -230,12 +207,17 @@ static int spawn_wait_ready(struct vox_spawn *s, int b, int fd, const char *prog
 			describe_status(how, sizeof(how), status);
 			s->pid[b] = -1;
 		}
-		return vox_err_set(err, -EIO, "board %d: %s %s before it was ready", b, program,
-				   how);
+		rc = vox_err_set(err, -EIO, "board %d: %s %s before it was ready", b, program, how);
+	} else if (rc == -ETIMEDOUT) {
+		vox_err_set(err, rc, "board %d (pid %d): not ready within %d ms", b, (int)s->pid[b],
+			    timeout_ms);
+	} else if (rc) {
+		vox_err_set(err, rc, "board %d (pid %d): %s", b, (int)s->pid[b], e.msg);
+	} else if (bd->up.kind == VOX_HOP_TCP && bd->up.port == 0) {
+		rc = vox_err_set(err, -EPROTO, "board %d: voxnode reported no port for core 0", b);
 	}
-	if (bd->up.kind == VOX_HOP_TCP && bd->up.port == 0)
-		return vox_err_set(err, -EPROTO, "board %d: voxnode reported no port for core 0", b);
-	return 0;
+	vox_free(r);
+	return rc;
 }
 
 /* The voxnode command line of board @b, descriptors to keep included. */
@@ -243,7 +225,6 @@ static int spawn_args(const struct vox_spawn *s, const struct vox_spawn_cfg *cfg
 		      const char *prefix, const char *program, int b, int conf_fd, int port_fd,
 		      struct spawn_args *a)
 {
-	const struct vox_cluster_board *bd = &s->c->board[b];
 	int rc = args_start(a, prefix, program);
 
 	rc = rc ? rc : args_add(a, "--config");
@@ -260,24 +241,16 @@ static int spawn_args(const struct vox_spawn *s, const struct vox_spawn_cfg *cfg
 		rc = rc ? rc : args_add(a, "--pin");
 	a->keep[a->nkeep++] = conf_fd;
 	a->keep[a->nkeep++] = port_fd;
-	for (int k = 0; k < bd->cores && !rc; k++) {
-		int id = bd->first + k;
-		const struct vox_topo_node *t = &s->topo.node[id];
+	for (int id = 0; id < s->topo.count && !rc; id++) {
+		enum vox_board_end end = vox_board_hop_end(s->c, &s->topo, b, id);
+		int fd = end == VOX_BOARD_END_NONE ? -1 : s->fd[id][end == VOX_BOARD_END_UP ? 0 : 1];
 
-		if (s->up_fd[id] >= 0) {
-			rc = args_add(a, "--hop-fd");
-			rc = rc ? rc : args_add(a, "%d=%d", id + 1, s->up_fd[id]);
-			a->keep[a->nkeep++] = s->up_fd[id];
-		}
-		for (int j = 0; j < t->nchild && !rc; j++) {
-			int ch = t->child[j];
-			if (s->peer_fd[ch] < 0 || (ch >= bd->first && ch < bd->first + bd->cores))
-				continue;
-			rc = args_add(a, "--hop-fd");
-			rc = rc ? rc : args_add(a, "%d=%d", ch + 1, s->peer_fd[ch]);
-			if (a->nkeep < SPAWN_ARGS_MAX)
-				a->keep[a->nkeep++] = s->peer_fd[ch];
-		}
+		if (fd < 0)
+			continue;
+		rc = args_add(a, "--hop-fd");
+		rc = rc ? rc : args_add(a, "%d=%d", id + 1, fd);
+		if (a->nkeep < SPAWN_ARGS_MAX)
+			a->keep[a->nkeep++] = fd;
 	}
 	return rc;
 }
@@ -359,23 +332,12 @@ out:
 static struct vox_link *spawn_root_link(struct vox_spawn *s, const struct vox_spawn_cfg *cfg,
 					struct vox_err *err)
 {
-	const struct vox_cluster_hop *h = &s->c->board[0].up;
 	struct vox_link_opts o = { .node = VOX_NODE_ROOT };
-	struct vox_link *l;
+	struct vox_link *l = vox_hop_up(&s->c->board[0].up, 0, s->fd[0][0], &o,
+					cfg->start_timeout_ms > 0 ? cfg->start_timeout_ms : 10000,
+					err);
 
-	if (h->kind == VOX_HOP_TCP) {
-		struct vox_tcp_retry retry = { .attempts = 10, .base_ms = 20, .max_ms = 500 };
-		return vox_tcp_connect(h->host, h->port, &o, &retry,
-				       cfg->start_timeout_ms > 0 ? cfg->start_timeout_ms : 10000, err);
-	}
-	if (h->peer[0]) {
-		struct vox_uart_cfg u = { .baud = h->baud, .rtscts = h->rtscts };
-		return vox_uart_open(h->peer, &u, &o, err);
-	}
-	l = vox_uart_link(s->peer_fd[0], &o);
-	s->peer_fd[0] = -1; /* the link owns it, even on failure */
-	if (!l)
-		vox_err_set(err, -ENOMEM, "root: cannot make a uart link");
+	s->fd[0][0] = -1; /* the link owns it, even on failure */
 	return l;
 }
 
@@ -391,8 +353,7 @@ struct vox_spawn *vox_spawn_start(const struct vox_cluster *c, const struct vox_
 		vox_err_set(err, -ENOMEM, "out of memory for the cluster");
 		return NULL;
 	}
-	for (int i = 0; i < VOX_TOPO_NODES_MAX; i++)
-		s->up_fd[i] = s->peer_fd[i] = -1;
+	memset(s->fd, -1, sizeof(s->fd));
 	s->c = vox_malloc(sizeof(*s->c));
 	if (!s->c) {
 		vox_free(s);

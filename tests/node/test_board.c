@@ -111,7 +111,7 @@ static int board_down(struct board_thread *bt, struct vox_err *err)
 	int rc;
 
 	pthread_join(bt->thread, NULL);
-	rc = bt->board ? vox_board_join(bt->board, err) : bt->err.code;
+	rc = bt->board ? vox_board_join(bt->board, NULL, err) : bt->err.code;
 	close(bt->pipe[0]);
 	close(bt->pipe[1]);
 	free(bt);
