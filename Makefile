@@ -43,7 +43,7 @@ voxnode_MAIN   := firmware/node/voxnode.c
 voxrender_MAIN := firmware/root/voxrender.c
 voxfilter_MAIN := firmware/root/voxfilter.c
 voxphantom_MAIN := tools/voxphantom.c
-voxlink_MAIN   := firmware/link/voxlink.c
+voxlink_MAIN   := tools/voxlink.c
 MAINS          := $(foreach p,$(PROGRAMS),$($(p)_MAIN))
 
 LIB_SRC  := $(filter-out $(MAINS),$(wildcard firmware/*/*.c))
@@ -143,7 +143,7 @@ clean:
 FUZZ_CC    := clang
 FUZZ_SAN   := -fsanitize=address,undefined -fno-sanitize-recover=undefined
 FUZZ_CFLAGS := -std=c11 -D_GNU_SOURCE -DVOX_FUZZING -Ifirmware -g -O1 $(FUZZ_SAN) -MMD -MP
-FUZZ_LIB_SRC := $(filter-out firmware/link/voxlink.c,$(wildcard firmware/link/*.c)) \
+FUZZ_LIB_SRC := $(wildcard firmware/link/*.c) firmware/common/args.c \
 	firmware/common/alloc.c firmware/common/error.c firmware/common/geometry.c \
 	firmware/common/image.c firmware/common/slab.c
 FUZZ_OBJ   := $(FUZZ_LIB_SRC:%.c=build/fuzz/obj/%.o)

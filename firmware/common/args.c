@@ -1,5 +1,6 @@
 #include "args.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stdlib.h>
 
@@ -59,4 +60,22 @@ int vox_arg_voi(const char *opt, const char *s, struct vox_voi *voi, struct vox_
 	return 0;
 bad:
 	return vox_err_set(err, -EINVAL, "--%s '%s': expected x0:x1,y0:y1,z0:z1", opt, s);
+}
+
+int vox_arg_uint_hex(const char *opt, const char *s, unsigned long min, unsigned long max,
+		     uint32_t *out, struct vox_err *err)
+{
+	char *end;
+	unsigned long v;
+
+	if (s[0] != '0' || (s[1] != 'x' && s[1] != 'X'))
+		return vox_arg_uint(opt, s, min, max, out, err);
+	errno = 0;
+	v = strtoul(s + 2, &end, 16);
+	if (errno || end == s + 2 || *end || !isxdigit((unsigned char)s[2]) || v < min ||
+	    v > max || v > UINT32_MAX)
+		return vox_err_set(err, -EINVAL, "--%s '%s': expected an integer %lu..%lu",
+				   opt, s, min, max);
+	*out = (uint32_t)v;
+	return 0;
 }

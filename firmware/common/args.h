@@ -21,4 +21,8 @@ int vox_arg_triple(const char *opt, const char *s, double v[3], struct vox_err *
 /* A VOI "x0:x1,y0:y1,z0:z1" (0-based, half-open; each value <= VOX_DIM_MAX). */
 int vox_arg_voi(const char *opt, const char *s, struct vox_voi *voi, struct vox_err *err);
 
+/* As vox_arg_uint, or hexadecimal after "0x" (codes such as a message type or a node id). */
+int vox_arg_uint_hex(const char *opt, const char *s, unsigned long min, unsigned long max,
+		     uint32_t *out, struct vox_err *err);
+
 #endif

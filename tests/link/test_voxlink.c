@@ -1,4 +1,4 @@
-/* Tests for the voxlink program (firmware/link/voxlink.c), run as $QEMU_RUN $VOX_BIN/voxlink. */
+/* Tests for the voxlink program (tools/voxlink.c, firmware/link/link_cli.c), run as $QEMU_RUN $VOX_BIN/voxlink. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>

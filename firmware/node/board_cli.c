@@ -1,0 +1,188 @@
+/*
+ * board_cli.c - voxnode's command line (board_cli.h).
+ */
+#include "board_cli.h"
+
+#include <getopt.h>
+#include <limits.h>
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "common/args.h"
+#include "common/cluster.h"
+#include "link/portreport.h"
+#include "node/board.h"
+
+#define BOARD_CLI_REPORT_MS 5000
+
+/* Nodes are named by their wire id (topology node i is node i + 1), as in every message. */
+const char vox_board_cli_usage[] =
+	"usage: voxnode --config FILE --board N [options]\n"
+	"  --config FILE     the cluster description (docs/cluster.md)\n"
+	"  --board N         which of its boards this process runs\n"
+	"  --pin             pin core k's node to CPU k\n"
+	"  --timeout MS      a child node silent this long is lost (default 10000)\n"
+	"  --port-fd FD      write 'port NODE PORT' for each listening node to FD, then 'ready',\n"
+	"                    and close it (how the local launcher learns kernel-chosen ports)\n"
+	"  --hop-fd NODE=FD  the uart hop above NODE is the inherited terminal FD (device '-')\n"
+	"  --version, --help\n"
+	"NODE is a wire id, as in every message: node i of docs/cluster.md is NODE i+1.\n"
+	"Runs until the cluster's quit has come through (exit 0); exit 1 on bad input or a\n"
+	"board that stopped without the quit.\n";
+
+enum { OPT_CONFIG = 256, OPT_BOARD, OPT_PIN, OPT_TIMEOUT, OPT_PORT_FD, OPT_HOP_FD, OPT_VERSION,
+       OPT_HELP };
+
+static const struct option options[] = {
+	{ "config", required_argument, NULL, OPT_CONFIG },
+	{ "board", required_argument, NULL, OPT_BOARD },
+	{ "pin", no_argument, NULL, OPT_PIN },
+	{ "timeout", required_argument, NULL, OPT_TIMEOUT },
+	{ "port-fd", required_argument, NULL, OPT_PORT_FD },
+	{ "hop-fd", required_argument, NULL, OPT_HOP_FD },
+	{ "version", no_argument, NULL, OPT_VERSION },
+	{ "help", no_argument, NULL, OPT_HELP },
+	{ NULL, 0, NULL, 0 },
+};
+
+/* --hop-fd NODE=FD */
+static int parse_hop_fd(const char *arg, struct vox_board_cli *cli, struct vox_err *err)
+{
+	char node[16];
+	const char *eq = strchr(arg, '=');
+	uint32_t id, fd;
+
+	if (!eq || eq - arg >= (long)sizeof(node) ||
+	    (snprintf(node, sizeof(node), "%.*s", (int)(eq - arg), arg),
+	     vox_arg_uint("hop-fd", node, 1, VOX_TOPO_NODES_MAX, &id, NULL)) ||
+	    vox_arg_uint("hop-fd", eq + 1, 0, INT_MAX, &fd, NULL))
+		return vox_err_set(err, -EINVAL, "--hop-fd '%s': expected NODE=FD", arg);
+	cli->hop_fd[id - 1] = (int)fd;
+	return 0;
+}
+
+static int parse_option(int opt, const char *arg, struct vox_board_cli *cli, struct vox_err *err)
+{
+	uint32_t v;
+	int rc = 0;
+
+	switch (opt) {
+	case OPT_CONFIG:
+		cli->config = arg;
+		break;
+	case OPT_BOARD:
+		rc = vox_arg_uint("board", arg, 0, VOX_CLUSTER_BOARDS_MAX - 1, &v, err);
+		cli->board = rc ? -1 : (int)v;
+		break;
+	case OPT_PIN:
+		cli->pin = true;
+		break;
+	case OPT_TIMEOUT:
+		rc = vox_arg_uint("timeout", arg, 1, INT_MAX, &v, err);
+		cli->timeout_ms = rc ? 0 : (int)v;
+		break;
+	case OPT_PORT_FD:
+		rc = vox_arg_uint("port-fd", arg, 0, INT_MAX, &v, err);
+		cli->port_fd = rc ? -1 : (int)v;
+		break;
+	case OPT_HOP_FD:
+		rc = parse_hop_fd(arg, cli, err);
+		break;
+	case OPT_VERSION:
+		cli->version = true;
+		break;
+	case 'h':
+	case OPT_HELP:
+		cli->help = true;
+		break;
+	}
+	return rc;
+}
+
+int vox_board_cli_parse(int argc, char **argv, struct vox_board_cli *cli, struct vox_err *err)
+{
+	int opt;
+
+	memset(cli, 0, sizeof(*cli));
+	cli->board = -1;
+	cli->port_fd = -1;
+	for (int i = 0; i < VOX_TOPO_NODES_MAX; i++)
+		cli->hop_fd[i] = -1;
+	opterr = 0;
+	optind = 0;
+	while ((opt = getopt_long(argc, argv, "h", options, NULL)) != -1) {
+		if (opt == '?' || opt == ':')
+			return vox_err_set(err, -EINVAL, "unknown or incomplete option '%s' (see --help)",
+					   argv[optind - 1]);
+		if (parse_option(opt, optarg, cli, err))
+			return -EINVAL;
+	}
+	if (cli->help || cli->version)
+		return 0;
+	if (optind < argc)
+		return vox_err_set(err, -EINVAL, "unexpected argument '%s'", argv[optind]);
+	if (!cli->config || cli->board < 0)
+		return vox_err_set(err, -EINVAL,
+				   "--config FILE and --board N are required (see --help)");
+	return 0;
+}
+
+/* The board's listening ports, reported once to the launcher (when there is one). */
+static void report_ports(void *arg, int count, const int *node, const uint16_t *port)
+{
+	struct vox_port_report r = { .count = count };
+	int *fd = arg;
+
+	if (*fd < 0)
+		return;
+	for (int i = 0; i < count; i++) {
+		r.node[i] = (uint16_t)(node[i] + 1);
+		r.port[i] = port[i];
+	}
+	vox_portreport_write(*fd, &r, BOARD_CLI_REPORT_MS);
+	close(*fd); /* the end of file tells the launcher that every port is bound */
+	*fd = -1;
+}
+
+static void close_fds(struct vox_board_cli *cli)
+{
+	for (int i = 0; i < VOX_TOPO_NODES_MAX; i++)
+		if (cli->hop_fd[i] >= 0) {
+			close(cli->hop_fd[i]);
+			cli->hop_fd[i] = -1;
+		}
+	if (cli->port_fd >= 0)
+		close(cli->port_fd);
+	cli->port_fd = -1;
+}
+
+int vox_board_cli_run(struct vox_board_cli *cli, struct vox_err *err)
+{
+	struct vox_board_cfg cfg;
+	struct vox_err e = { 0 };
+	struct vox_cluster *c = vox_cluster_load(cli->config, err);
+	struct vox_board *b;
+	int rc;
+
+	if (!c) {
+		close_fds(cli);
+		return err && err->code ? err->code : -EINVAL;
+	}
+	vox_board_cfg_init(&cfg, c, cli->board);
+	cfg.node_timeout_ms = cli->timeout_ms;
+	cfg.connect_timeout_ms = cli->timeout_ms > 10000 ? cli->timeout_ms : 0;
+	cfg.pin = cli->pin;
+	memcpy(cfg.hop_fd, cli->hop_fd, sizeof(cfg.hop_fd));
+	cfg.on_ports = report_ports;
+	cfg.on_ports_arg = &cli->port_fd;
+	b = vox_board_start(&cfg, &e);
+	vox_cluster_free(c);
+	close_fds(cli);
+	if (!b)
+		return vox_err_set(err, e.code ? e.code : -EIO, "board %d: %s", cli->board, e.msg);
+	rc = vox_board_join(b, NULL, &e);
+	if (rc)
+		return vox_err_set(err, rc, "board %d: %s", cli->board, e.msg);
+	return 0;
+}

@@ -1,0 +1,46 @@
+/*
+ * board_cli.h - voxnode's command line: parse it, then run one board of a
+ * cluster (board.h) in the foreground until it stops.
+ *
+ * Kept out of main() so that the program stays a thin main and tests can
+ * parse in-process.  Nothing is printed here: errors come back in @err
+ * for main() ("voxnode: " and the message).
+ */
+#ifndef VOX_BOARD_CLI_H
+#define VOX_BOARD_CLI_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "common/error.h"
+#include "common/topology.h"
+
+struct vox_board_cli {
+	const char *config;                 /* --config FILE (docs/cluster.md) */
+	int board;                          /* --board N; -1: not given */
+	bool pin;                           /* --pin */
+	int timeout_ms;                     /* --timeout MS; 0: node.h's default */
+	int port_fd;                        /* --port-fd FD; -1: none */
+	int hop_fd[VOX_TOPO_NODES_MAX];     /* --hop-fd NODE=FD, at node NODE - 1; else -1 */
+	bool help, version;
+};
+
+/* Usage text for --help. */
+extern const char vox_board_cli_usage[];
+
+/*
+ * Parse argv into @cli (defaults first).  Returns 0, or -EINVAL with a
+ * message naming the bad option or value.  Re-entrant (resets getopt).
+ */
+int vox_board_cli_parse(int argc, char **argv, struct vox_board_cli *cli, struct vox_err *err);
+
+/*
+ * Load the description, start the board (its ports reported on --port-fd,
+ * link/portreport.h), close the descriptors handed over in @cli once the
+ * board holds its own, and wait until the board stops.  Returns 0 after
+ * the cluster's quit came through, else a negative errno with a message
+ * ("board 2: ...", or naming the file).
+ */
+int vox_board_cli_run(struct vox_board_cli *cli, struct vox_err *err);
+
+#endif
