@@ -1,4 +1,7 @@
-/* Tests for the voxlink program (tools/voxlink.c, firmware/link/link_cli.c), run as $QEMU_RUN $VOX_BIN/voxlink. */
+/*
+ * Tests for the voxlink program (tools/voxlink.c over firmware/link/link_cli.c
+ * and linkspec.c), run as $QEMU_RUN $VOX_BIN/voxlink.
+ */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -19,38 +22,13 @@
 #include "link/fdio.h"
 #include "link/tcp.h"
 #include "link/uart.h"
-
-static char tmpdir[64];
-
-static int scale(void)
-{
-	const char *s = getenv("VOX_TIME_SCALE");
-	int v = s ? atoi(s) : 1;
-
-	return v < 1 ? 1 : v;
-}
-
-static int setup(void **state)
-{
-	(void)state;
-	snprintf(tmpdir, sizeof(tmpdir), "/tmp/voxlink-test-XXXXXX");
-	return mkdtemp(tmpdir) ? 0 : -1;
-}
-
-static int teardown(void **state)
-{
-	char cmd[128];
-	(void)state;
-	snprintf(cmd, sizeof(cmd), "rm -rf %s", tmpdir);
-	return system(cmd) == 0 ? 0 : -1;
-}
+#include "support/cluster.h"
+#include "support/fixture.h"
+#include "support/program.h"
 
 static void command(char *cmd, size_t len, const char *args)
 {
-	const char *bin = getenv("VOX_BIN"), *qemu = getenv("QEMU_RUN");
-
-	snprintf(cmd, len, "%s %s/voxlink %s", qemu ? qemu : "", bin ? bin : "build/host-test/bin",
-		 args);
+	program_command(cmd, len, "voxlink", args);
 }
 
 /* Run voxlink with @args; its stdout+stderr in @out; returns the exit status. */
@@ -85,11 +63,10 @@ static size_t put_frame(uint8_t *out, uint16_t type, uint8_t flags, uint32_t seq
 static void test_voxlink_decode_lists_frames_and_drops(void **state)
 {
 	static uint8_t file[1 << 20];
-	char path[128], args[256], out[8192];
+	char path[PATH_LEN], args[PATH_LEN + 32], out[8192];
 	uint8_t p[256];
 	struct vox_msg m = { .type = VOX_MSG_MESSAGE };
 	size_t n = 0;
-	(void)state;
 
 	for (int stuffed = 0; stuffed < 2; stuffed++) {
 		n = 0;
@@ -107,11 +84,8 @@ static void test_voxlink_decode_lists_frames_and_drops(void **state)
 		vox_chunk_pack(&c, p);
 		n += put_frame(file + n, VOX_MSG_MERGE_IMAGE, VOX_FLAG_CHUNK, 3, p, VOX_CHUNK_HDR + 100,
 			       stuffed);
-		snprintf(path, sizeof(path), "%s/capture.bin", tmpdir);
-		FILE *f = fopen(path, "wb");
-		assert_non_null(f);
-		assert_int_equal(fwrite(file, 1, n, f), n);
-		fclose(f);
+		fx_path(state, "capture.bin", path);
+		fx_write_file(path, file, n);
 		snprintf(args, sizeof(args), "decode %s%s", path, stuffed ? " --stuffed" : "");
 		assert_int_equal(run(args, out, sizeof(out)), 0);
 		assert_non_null(strstr(out, "seq=1 src=4 dst=0 len=20 message from=node-04 text=\"slab ready\""));
@@ -139,8 +113,8 @@ struct acceptor {
 static void *accept_main(void *arg)
 {
 	struct acceptor *a = arg;
-	struct vox_link_opts o = { .timeout_ms = 20000 * scale() };
-	struct vox_link *l = vox_tcp_accept(a->lfd, &o, 20000 * scale(), NULL);
+	struct vox_link_opts o = { .timeout_ms = 20000 * cluster_time_scale() };
+	struct vox_link *l = vox_tcp_accept(a->lfd, &o, 20000 * cluster_time_scale(), NULL);
 	struct vox_link_msg raw;
 
 	a->rc = -1;
@@ -189,9 +163,9 @@ static void test_voxlink_dump_listens_and_prints_what_arrives(void **state)
 	assert_non_null(p);
 	assert_non_null(fgets(line, sizeof(line), p));
 	assert_int_equal(sscanf(line, "listening on %u", &port), 1);
-	struct vox_link_opts o = { .node = 5, .timeout_ms = 5000 * scale() };
+	struct vox_link_opts o = { .node = 5, .timeout_ms = 5000 * cluster_time_scale() };
 	struct vox_tcp_retry r = { .attempts = 5, .base_ms = 50, .max_ms = 500 };
-	struct vox_link *l = vox_tcp_connect("127.0.0.1", (uint16_t)port, &o, &r, 2000 * scale(), &err);
+	struct vox_link *l = vox_tcp_connect("127.0.0.1", (uint16_t)port, &o, &r, 2000 * cluster_time_scale(), &err);
 	assert_non_null(l);
 	struct vox_msg m = { .type = VOX_MSG_MERGE_DONE };
 	m.u.done = (struct vox_msg_done){ 12, 0, 3 };
@@ -244,7 +218,7 @@ static void test_voxlink_dump_decodes_a_uart(void **state)
 	struct pusher p = { .fd = m };
 	pthread_create(&t, NULL, push_main, &p);
 	snprintf(args, sizeof(args), "dump --uart %s --count 2 --timeout %d", ttyname(s),
-		 10 * scale());
+		 10 * cluster_time_scale());
 	int rc = run(args, out, sizeof(out));
 	atomic_store(&p.stop, 1);
 	pthread_join(t, NULL);
@@ -257,10 +231,11 @@ static void test_voxlink_dump_decodes_a_uart(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_voxlink_decode_lists_frames_and_drops),
+		cmocka_unit_test_setup_teardown(test_voxlink_decode_lists_frames_and_drops, fx_setup,
+						fx_teardown),
 		cmocka_unit_test(test_voxlink_send_over_tcp),
 		cmocka_unit_test(test_voxlink_dump_decodes_a_uart),
 		cmocka_unit_test(test_voxlink_dump_listens_and_prints_what_arrives),
 	};
-	return cmocka_run_group_tests(tests, setup, teardown);
+	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,7 +1,7 @@
 /*
  * Tests for firmware/node/board.c (boards on threads of this process,
  * joined over TCP on 127.0.0.1 with kernel-chosen ports) and the voxnode
- * program's command line.
+ * program's command line (firmware/node/board_cli.c).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -21,33 +21,12 @@
 #include "link/frame.h"
 #include "link/tcp.h"
 #include "node/board.h"
+#include "node/board_cli.h"
 #include "root/controller.h"
+#include "support/cluster.h"
 #include "support/fixture.h"
+#include "support/program.h"
 #include "support/scene.h"
-
-static int time_scale(void)
-{
-	const char *s = getenv("VOX_TIME_SCALE");
-	int v = s ? atoi(s) : 1;
-
-	return v > 0 ? v : 1;
-}
-
-/*
- * voxnode is built only once the Makefile lists it in PROGRAMS: until then
- * the tests that start it are skipped, saying so.
- */
-static bool voxnode_missing(void)
-{
-	const char *bin = getenv("VOX_BIN");
-	char path[512];
-
-	snprintf(path, sizeof(path), "%s/voxnode", bin ? bin : "build/host-test/bin");
-	if (access(path, X_OK) == 0)
-		return false;
-	print_message("skipped: %s not built\n", path);
-	return true;
-}
 
 /* One board on its own thread; its reported ports come back through a pipe. */
 struct board_thread {
@@ -93,8 +72,8 @@ static struct board_thread *board_up(const struct vox_cluster *c, int b, bool pi
 	assert_non_null(bt);
 	bt->c = *c;
 	vox_board_cfg_init(&bt->cfg, &bt->c, b);
-	bt->cfg.node_timeout_ms = 2000 * time_scale();
-	bt->cfg.accept_timeout_ms = 10000 * time_scale();
+	bt->cfg.node_timeout_ms = 2000 * cluster_time_scale();
+	bt->cfg.accept_timeout_ms = 10000 * cluster_time_scale();
 	bt->cfg.pin = pin;
 	bt->cfg.on_ports = on_ports;
 	bt->cfg.on_ports_arg = bt;
@@ -152,7 +131,7 @@ static void test_boards_on_threads_over_tcp_give_the_single_process_image(void *
 
 	root = vox_tcp_connect("127.0.0.1", b0->port[0], &root_opts, NULL, 5000, &err);
 	assert_non_null(root);
-	ctl = vox_ctl_new(root, 2000 * time_scale(), &err);
+	ctl = vox_ctl_new(root, 2000 * cluster_time_scale(), &err);
 	if (!ctl)
 		fail_msg("controller: %s", err.msg);
 	if (vox_ctl_setup(ctl, v->dx, v->dy, v->dz, &topo, &err) || vox_ctl_load(ctl, v, &err))
@@ -218,15 +197,14 @@ static void test_a_board_refuses_links_it_cannot_make(void **state)
 /* Run $QEMU_RUN $VOX_BIN/voxnode ARGS; its exit status and stderr. */
 static int run_voxnode(void **state, const char *args, char *msg, size_t len)
 {
-	const char *bin = getenv("VOX_BIN"), *qemu = getenv("QEMU_RUN");
-	char cmd[1024], errfile[PATH_LEN];
+	char cmd[1024], errfile[PATH_LEN], words[PATH_LEN + 64];
 	size_t n;
 	uint8_t *text;
 	int st;
 
 	fx_path(state, "stderr.txt", errfile);
-	snprintf(cmd, sizeof(cmd), "%s %s/voxnode %s >/dev/null 2>%s", qemu ? qemu : "",
-		 bin ? bin : "build/host-test/bin", args, errfile);
+	snprintf(words, sizeof(words), "%s >/dev/null 2>%s", args, errfile);
+	program_command(cmd, sizeof(cmd), "voxnode", words);
 	st = system(cmd);
 	text = fx_read_file(errfile, &n);
 	snprintf(msg, len, "%.*s", (int)n, (const char *)text);
@@ -240,8 +218,6 @@ static void test_voxnode_exits_1_with_one_line_naming_the_problem(void **state)
 	static const char text[] = "board 0 cores 1 link tcp 127.0.0.1:0\n"
 				   "board 1 cores 1 link tcp 127.0.0.1:0\n";
 
-	if (voxnode_missing())
-		skip();
 	fx_path(state, "c.conf", conf);
 	fx_write_file(conf, text, sizeof(text) - 1);
 	snprintf(args, sizeof(args), "--config %s --board 2", conf);
@@ -259,12 +235,41 @@ static void test_voxnode_exits_1_with_one_line_naming_the_problem(void **state)
 	assert_int_equal(run_voxnode(state, "--help", msg, sizeof(msg)), 0);
 }
 
+static void test_voxnode_command_line_parses_into_a_board_cli(void **state)
+{
+	char *argv[] = { "voxnode", "--config", "c.conf", "--board", "3", "--pin", "--timeout",
+			 "700", "--port-fd", "5", "--hop-fd", "2=7", NULL };
+	struct vox_board_cli cli;
+	struct vox_err err = { 0 };
+	(void)state;
+
+	assert_int_equal(vox_board_cli_parse(12, argv, &cli, &err), 0);
+	assert_string_equal(cli.config, "c.conf");
+	assert_int_equal(cli.board, 3);
+	assert_true(cli.pin);
+	assert_int_equal(cli.timeout_ms, 700);
+	assert_int_equal(cli.port_fd, 5);
+	assert_int_equal(cli.hop_fd[1], 7);
+	assert_int_equal(cli.hop_fd[0], -1);
+	argv[4] = "256";
+	assert_int_equal(vox_board_cli_parse(12, argv, &cli, &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "--board '256'"));
+	argv[4] = "3";
+	argv[11] = "2=";
+	assert_int_equal(vox_board_cli_parse(12, argv, &cli, &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "--hop-fd '2='"));
+	assert_int_equal(vox_board_cli_parse(2, (char *[]){ "voxnode", "--help", NULL }, &cli,
+					     &err), 0);
+	assert_true(cli.help);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_boards_on_threads_over_tcp_give_the_single_process_image),
 		cmocka_unit_test(test_a_board_nobody_connects_to_gives_up_naming_node_and_port),
 		cmocka_unit_test(test_a_board_refuses_links_it_cannot_make),
+		cmocka_unit_test(test_voxnode_command_line_parses_into_a_board_cli),
 		cmocka_unit_test_setup_teardown(test_voxnode_exits_1_with_one_line_naming_the_problem,
 						fx_setup, fx_teardown),
 	};

@@ -25,17 +25,11 @@
 #include "common/slab.h"
 #include "root/controller.h"
 #include "root/spawn.h"
+#include "support/cluster.h"
+#include "support/program.h"
 #include "support/scene.h"
 
 #define NODE_TIMEOUT_MS 500
-
-static int time_scale(void)
-{
-	const char *s = getenv("VOX_TIME_SCALE");
-	int v = s ? atoi(s) : 1;
-
-	return v > 0 ? v : 1;
-}
 
 static int64_t now_ms(void)
 {
@@ -45,20 +39,12 @@ static int64_t now_ms(void)
 	return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
 }
 
-/*
- * voxnode is built only once the Makefile lists it in PROGRAMS: until then
- * the tests that start it are skipped, saying so.
- */
-static bool voxnode_missing(void)
+/* The board processes' program: a test fails when it is not built. */
+static void need_voxnode(void)
 {
-	const char *bin = getenv("VOX_BIN");
-	char path[512];
+	char path[PATH_LEN];
 
-	snprintf(path, sizeof(path), "%s/voxnode", bin ? bin : "build/host-test/bin");
-	if (access(path, X_OK) == 0)
-		return false;
-	print_message("skipped: %s not built\n", path);
-	return true;
+	program_path("voxnode", path);
 }
 
 struct procs {
@@ -69,8 +55,8 @@ struct procs {
 
 static void procs_up(struct procs *p, const char *spec, const struct vox_volume *v)
 {
-	struct vox_spawn_cfg cfg = { .node_timeout_ms = NODE_TIMEOUT_MS * time_scale(),
-				     .start_timeout_ms = 10000 * time_scale() };
+	struct vox_spawn_cfg cfg = { .node_timeout_ms = NODE_TIMEOUT_MS * cluster_time_scale(),
+				     .start_timeout_ms = 10000 * cluster_time_scale() };
 	struct vox_err err = { 0 };
 	struct vox_cluster *c = vox_cluster_shorthand(spec, &err);
 	struct vox_link *root;
@@ -103,7 +89,7 @@ static int procs_down(struct procs *p, bool quit_ok, int *status, struct vox_err
 		fail_msg("quit: %s", qerr.msg);
 	vox_ctl_free(p->ctl);
 	p->ctl = NULL;
-	return vox_spawn_stop(p->spawn, 2000 * time_scale(), status, err);
+	return vox_spawn_stop(p->spawn, 2000 * cluster_time_scale(), status, err);
 }
 
 static int render(struct procs *p, const struct vox_volume *v, const struct scene *s,
@@ -167,7 +153,7 @@ static bool all_threads_stopped(pid_t pid)
  */
 static void wait_stopped(pid_t pid)
 {
-	int64_t deadline = now_ms() + 5000 * time_scale();
+	int64_t deadline = now_ms() + 5000 * cluster_time_scale();
 
 	while (!all_threads_stopped(pid)) {
 		if (now_ms() > deadline)
@@ -188,8 +174,7 @@ static void test_board_processes_over_tcp_and_uart_give_the_single_process_image
 	struct vox_volume *v;
 	(void)state;
 
-	if (voxnode_missing())
-		skip();
+	need_voxnode();
 	v = scene_volume(17, 15, 12);
 	scene_fill_random(v, 21, 30);
 	for (size_t i = 0; i < sizeof(specs) / sizeof(specs[0]); i++) {
@@ -243,8 +228,7 @@ static void check_lost_middle_board(int sig)
 	int64_t t0;
 	struct procs p;
 
-	if (voxnode_missing())
-		skip();
+	need_voxnode();
 	v = scene_volume(16, 12, 12);
 	scene_fill_random(v, 22, 30);
 	procs_up(&p, "3x1,tcp", v);
@@ -254,9 +238,9 @@ static void check_lost_middle_board(int sig)
 		wait_stopped(vox_spawn_pid(p.spawn, 1));
 	t0 = now_ms();
 	rc = render(&p, v, &s, NULL, NULL, NULL, &err);
-	bound = NODE_TIMEOUT_MS * time_scale() * (p.depth + 2);
+	bound = NODE_TIMEOUT_MS * cluster_time_scale() * (p.depth + 2);
 	assert_true(rc < 0);
-	assert_true(now_ms() - t0 <= bound + 500 * time_scale());
+	assert_true(now_ms() - t0 <= bound + 500 * cluster_time_scale());
 	vox_slab_bounds(v->dz, 3, 1, &z0, &z1);
 	snprintf(want, sizeof(want), "lost node 2 (slices [%u,%u))", z0, v->dz);
 	if (!strstr(err.msg, want))
@@ -325,21 +309,20 @@ static void test_a_board_killed_mid_render_is_reported_as_its_lost_node_and_slic
 	struct procs p;
 	(void)state;
 
-	if (voxnode_missing())
-		skip();
+	need_voxnode();
 	v = scene_volume(16, 12, 12);
 	scene_fill_random(v, 23, 30);
 	procs_up(&p, "3x1,tcp", v);
 	assert_int_equal(kill(vox_spawn_pid(p.spawn, 2), SIGSTOP), 0);
 	wait_stopped(vox_spawn_pid(p.spawn, 2));
-	k = (struct delayed_kill){ vox_spawn_pid(p.spawn, 1), 100 * time_scale() };
+	k = (struct delayed_kill){ vox_spawn_pid(p.spawn, 1), 100 * cluster_time_scale() };
 	assert_int_equal(pthread_create(&killer, NULL, kill_later, &k), 0);
 	t0 = now_ms();
 	rc = render(&p, v, &s, NULL, NULL, NULL, &err);
 	pthread_join(killer, NULL);
 	assert_true(rc < 0);
 	/* well before node 2's own timeout on the stopped leaf (one node timeout) */
-	assert_true(now_ms() - t0 < NODE_TIMEOUT_MS * time_scale());
+	assert_true(now_ms() - t0 < NODE_TIMEOUT_MS * cluster_time_scale());
 	vox_slab_bounds(v->dz, 3, 1, &z0, &z1);
 	snprintf(want, sizeof(want), "lost node 2 (slices [%u,%u))", z0, v->dz);
 	if (!strstr(err.msg, want))
