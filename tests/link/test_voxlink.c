@@ -151,6 +151,38 @@ static void test_voxlink_send_over_tcp(void **state)
 	close(a.lfd);
 }
 
+/* raw TYPE HEX, TYPE in hexadecimal: the payload arrives as the message it encodes. */
+static void test_voxlink_sends_a_raw_object_with_a_hex_type(void **state)
+{
+	struct vox_msg m = { .type = VOX_MSG_MESSAGE };
+	char args[512], hex[256], out[4096];
+	uint8_t p[128];
+	uint16_t port;
+	pthread_t t;
+	long k;
+	(void)state;
+
+	memcpy(m.u.text.sender, "tester", 6);
+	m.u.text.text = "raw hi";
+	m.u.text.len = 6;
+	k = vox_msg_encode(&m, p, sizeof(p));
+	assert_true(k > 0);
+	for (long i = 0; i < k; i++)
+		snprintf(hex + 2 * i, 3, "%02x", p[i]);
+	struct acceptor a = { .lfd = vox_tcp_listen("127.0.0.1", 0, &port, NULL) };
+	assert_true(a.lfd >= 0);
+	pthread_create(&t, NULL, accept_main, &a);
+	snprintf(args, sizeof(args), "send --tcp 127.0.0.1:%u --src 0x11 --dst 2 raw 0x%04x %s",
+		 port, VOX_MSG_MESSAGE, hex);
+	assert_int_equal(run(args, out, sizeof(out)), 0);
+	pthread_join(t, NULL);
+	assert_int_equal(a.rc, 0);
+	assert_string_equal(a.text, "raw hi");
+	assert_int_equal(a.src, 17);
+	assert_int_equal(a.dst, 2);
+	close(a.lfd);
+}
+
 static void test_voxlink_dump_listens_and_prints_what_arrives(void **state)
 {
 	char cmd[512], line[512], out[4096] = "";
@@ -234,6 +266,7 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_voxlink_decode_lists_frames_and_drops, fx_setup,
 						fx_teardown),
 		cmocka_unit_test(test_voxlink_send_over_tcp),
+		cmocka_unit_test(test_voxlink_sends_a_raw_object_with_a_hex_type),
 		cmocka_unit_test(test_voxlink_dump_decodes_a_uart),
 		cmocka_unit_test(test_voxlink_dump_listens_and_prints_what_arrives),
 	};

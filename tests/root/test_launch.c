@@ -1,6 +1,7 @@
 /*
  * Tests for firmware/root/launch.c, controller.c and firmware/node/node.c
- * together: whole clusters in this process.
+ * together: whole clusters in this process (every board's vox_board on a
+ * thread).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -204,6 +205,35 @@ static void test_a_cluster_that_comes_and_goes_leaves_no_threads_or_descriptors(
 	vox_volume_free(v);
 }
 
+/*
+ * Board 1 starts and listens; board 0's uart cannot be opened.  The launch
+ * fails naming it, and board 1, released from its accept, stops: nothing
+ * is left running or open.
+ */
+static void test_a_board_that_cannot_start_is_named_and_nothing_is_left_running(void **state)
+{
+	static const char text[] = "board 0 cores 1 link uart /nonexistent/ttyA 115200 from "
+				   "/nonexistent/ttyB\n"
+				   "board 1 cores 2 link tcp 127.0.0.1:0\n";
+	unsigned fds = count_dir("/proc/self/fd"), tasks = count_dir("/proc/self/task");
+	struct vox_err err = { 0 };
+	struct vox_cluster *c = vox_cluster_parse(text, sizeof(text) - 1, "bad.conf", &err);
+	struct vox_link *root = NULL;
+	(void)state;
+
+	if (!c)
+		fail_msg("%s", err.msg);
+	assert_null(vox_launch_start(c, 2000 * cluster_time_scale(), &root, &err));
+	assert_null(root);
+	assert_non_null(strstr(err.msg, "board 0: node 1: /nonexistent/ttyA"));
+	vox_cluster_free(c);
+	for (int i = 0; i < 100 * cluster_time_scale() && (count_dir("/proc/self/fd") != fds ||
+						  count_dir("/proc/self/task") != tasks); i++)
+		usleep(10000);
+	assert_int_equal(count_dir("/proc/self/fd"), fds);
+	assert_int_equal(count_dir("/proc/self/task"), tasks);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -212,6 +242,7 @@ int main(void)
 		cmocka_unit_test(test_cluster_histogram_and_slices_match_the_volume),
 		cmocka_unit_test(test_mergers_stream_bands_and_buffer_a_bounded_number),
 		cmocka_unit_test(test_a_cluster_that_comes_and_goes_leaves_no_threads_or_descriptors),
+		cmocka_unit_test(test_a_board_that_cannot_start_is_named_and_nothing_is_left_running),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
