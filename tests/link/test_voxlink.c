@@ -130,35 +130,41 @@ static void *accept_main(void *arg)
 	return NULL;
 }
 
-static void test_voxlink_send_over_tcp(void **state)
+/* Run "voxlink send --tcp 127.0.0.1:PORT @what" to a listener here; what arrived in *@a. */
+static void send_to_acceptor(const char *what, struct acceptor *a)
 {
+	char args[512], out[4096];
 	uint16_t port;
-	char args[256], out[4096];
 	pthread_t t;
-	(void)state;
 
-	struct acceptor a = { .lfd = vox_tcp_listen("127.0.0.1", 0, &port, NULL) };
-	assert_true(a.lfd >= 0);
-	pthread_create(&t, NULL, accept_main, &a);
-	snprintf(args, sizeof(args), "send --tcp 127.0.0.1:%u --src 7 --dst 3 message 'hi there'",
-		 port);
+	a->lfd = vox_tcp_listen("127.0.0.1", 0, &port, NULL);
+	assert_true(a->lfd >= 0);
+	pthread_create(&t, NULL, accept_main, a);
+	snprintf(args, sizeof(args), "send --tcp 127.0.0.1:%u %s", port, what);
 	assert_int_equal(run(args, out, sizeof(out)), 0);
 	pthread_join(t, NULL);
-	assert_int_equal(a.rc, 0);
+	close(a->lfd);
+	assert_int_equal(a->rc, 0);
+}
+
+static void test_voxlink_send_over_tcp(void **state)
+{
+	struct acceptor a = { 0 };
+	(void)state;
+
+	send_to_acceptor("--src 7 --dst 3 message 'hi there'", &a);
 	assert_string_equal(a.text, "hi there");
 	assert_int_equal(a.src, 7);
 	assert_int_equal(a.dst, 3);
-	close(a.lfd);
 }
 
 /* raw TYPE HEX, TYPE in hexadecimal: the payload arrives as the message it encodes. */
 static void test_voxlink_sends_a_raw_object_with_a_hex_type(void **state)
 {
 	struct vox_msg m = { .type = VOX_MSG_MESSAGE };
-	char args[512], hex[256], out[4096];
+	struct acceptor a = { 0 };
+	char what[512], hex[256];
 	uint8_t p[128];
-	uint16_t port;
-	pthread_t t;
 	long k;
 	(void)state;
 
@@ -169,18 +175,11 @@ static void test_voxlink_sends_a_raw_object_with_a_hex_type(void **state)
 	assert_true(k > 0);
 	for (long i = 0; i < k; i++)
 		snprintf(hex + 2 * i, 3, "%02x", p[i]);
-	struct acceptor a = { .lfd = vox_tcp_listen("127.0.0.1", 0, &port, NULL) };
-	assert_true(a.lfd >= 0);
-	pthread_create(&t, NULL, accept_main, &a);
-	snprintf(args, sizeof(args), "send --tcp 127.0.0.1:%u --src 0x11 --dst 2 raw 0x%04x %s",
-		 port, VOX_MSG_MESSAGE, hex);
-	assert_int_equal(run(args, out, sizeof(out)), 0);
-	pthread_join(t, NULL);
-	assert_int_equal(a.rc, 0);
+	snprintf(what, sizeof(what), "--src 0x11 --dst 2 raw 0x%04x %s", VOX_MSG_MESSAGE, hex);
+	send_to_acceptor(what, &a);
 	assert_string_equal(a.text, "raw hi");
 	assert_int_equal(a.src, 17);
 	assert_int_equal(a.dst, 2);
-	close(a.lfd);
 }
 
 static void test_voxlink_dump_listens_and_prints_what_arrives(void **state)
