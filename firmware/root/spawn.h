@@ -6,12 +6,13 @@
  *
  * Boards start from the last to the first, so that each finds its children
  * listening: a board's ports are kernel-chosen when the description says
- * port 0 (voxnode reports them on a pipe, --port-fd, ending with "ready"),
+ * port 0 (voxnode reports them on a pipe, --port-fd: link/portreport.h),
  * and the next board's description carries them.  The description reaches
  * a board as an in-memory file (--config /proc/self/fd/N).  uart devices
- * written "-" are openpty pairs made here, configured raw at the hop's
- * rate: the pty's two ends are inherited by the two processes of the hop
- * (voxnode --hop-fd NODE=FD), the root keeping the master of node 0's.
+ * written "-" are openpty pairs made here (link/hop.h), configured raw at
+ * the hop's rate: the pty's two ends are inherited by the two processes of
+ * the hop (voxnode --hop-fd NODE=FD), the root keeping the master of node
+ * 0's.
  *
  * Board processes get their own process group (a Ctrl-C at the terminal
  * reaches the root only, which then quits the cluster in order) and die
