@@ -1,6 +1,7 @@
 /* args.c - command-line values, parsed strictly (args.h). */
 #include "args.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -172,4 +173,22 @@ int vox_arg_parse(int argc, char **argv, const char *shorts, const struct option
 			return 0;
 	}
 	return ret;
+}
+
+int vox_arg_uint_hex(const char *opt, const char *s, unsigned long min, unsigned long max,
+		     uint32_t *out, struct vox_err *err)
+{
+	char *end;
+	unsigned long v;
+
+	if (s[0] != '0' || (s[1] != 'x' && s[1] != 'X'))
+		return vox_arg_uint(opt, s, min, max, out, err);
+	errno = 0;
+	v = strtoul(s + 2, &end, 16);
+	if (errno || end == s + 2 || *end || !isxdigit((unsigned char)s[2]) || v < min ||
+	    v > max || v > UINT32_MAX)
+		return vox_err_set(err, -EINVAL, "--%s '%s': expected an integer %lu..%lu",
+				   opt, s, min, max);
+	*out = (uint32_t)v;
+	return 0;
 }

@@ -101,4 +101,8 @@ int vox_arg_parse(int argc, char **argv, const char *shorts, const struct option
 		  vox_arg_option_fn own, void *ctx, struct vox_arg_common *common,
 		  struct vox_err *err);
 
+/* As vox_arg_uint, or hexadecimal after "0x" (codes such as a message type or a node id). */
+int vox_arg_uint_hex(const char *opt, const char *s, unsigned long min, unsigned long max,
+		     uint32_t *out, struct vox_err *err);
+
 #endif
