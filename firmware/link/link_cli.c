@@ -41,9 +41,7 @@ static int parse_option(struct vox_link_cli *o, const char *a, const char *next,
 		return 2;
 	}
 	if (!strcmp(a, "--timeout")) {
-		char *end;
-		o->timeout_s = strtod(next, &end);
-		if (*end || o->timeout_s <= 0 || o->timeout_s > 1e6)
+		if (vox_arg_double("timeout", next, 0.001, 1e6, &o->timeout_s, NULL))
 			return vox_err_set(err, -EINVAL, "--timeout %s: not a number of seconds", next);
 		return 2;
 	}
