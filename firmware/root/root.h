@@ -1,0 +1,96 @@
+/*
+ * root.h - the root controller's state and its one command language
+ * (docs/root.md): what the menus, scripts (`voxroot -c`, `--script`) and
+ * the autopilot all speak.
+ *
+ * A root holds the current object (a volume, as loaded, on the executor:
+ * this process or a cluster), the settings every render and filter uses,
+ * and the last rendered image with the active LUT.  A command line is one
+ * or more commands separated by ';' (a '#' starts a comment; arguments
+ * with blanks are "quoted", with \" and \\ inside).  Each command is
+ * checked whole before it acts, and a failed command leaves the state as
+ * it was: the object held, the settings, the image.
+ *
+ * Messages that nodes send on their own reach the message callback.
+ * Threading: one thread at a time per root.
+ */
+#ifndef VOX_ROOT_H
+#define VOX_ROOT_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "common/error.h"
+#include "common/geometry.h"
+#include "common/lut.h"
+#include "local.h"
+
+struct vox_root;
+
+#define VOX_ROOT_SPEC_MAX 512
+
+/* The settings, for the console to show (read-only to callers). */
+struct vox_root_settings {
+	char object[VOX_ROOT_SPEC_MAX];  /* the loaded object's spec, "" if none */
+	uint32_t dx, dy, dz;             /* its size (0 if none) */
+	char cluster[64];                /* where work runs: a cluster spec, "" for this process */
+	enum vox_mode mode;
+	enum vox_method method;
+	double rot[3];                   /* degrees about x, y, z */
+	double step;                     /* degrees per arrow key in the rotate state */
+	unsigned threshold;              /* renders, histograms and equalisation */
+	uint32_t zcut, cue, size, slabs;
+	bool skip_empty;
+	bool have_voi;
+	struct vox_voi voi;
+	unsigned lut;                    /* 0..3 the seed's tables; 4 one loaded from a file */
+	bool add;                        /* edge filters add to the voxel */
+	double gamma;
+	char kernel[VOX_ROOT_SPEC_MAX];  /* conv kernel file, "" if none */
+	char table[VOX_ROOT_SPEC_MAX];   /* grey table file, "" if none */
+	double last_ms;                  /* the last render's time */
+};
+
+/* Called for each text a node sends on its own: its wire id, sender name and text. */
+typedef void (*vox_root_message_fn)(void *arg, uint16_t node, const char *sender,
+				    const char *text);
+
+/* A root with nothing loaded, everything at the batch tools' defaults; NULL with errno. */
+struct vox_root *vox_root_new(void);
+
+/* Quit the cluster (if any) and free; NULL is a no-op. */
+void vox_root_free(struct vox_root *r);
+
+void vox_root_on_message(struct vox_root *r, vox_root_message_fn fn, void *arg);
+
+/*
+ * Run one command line.  Stops at the first failing command: returns its
+ * negative errno with @err naming the command and what was wrong.  After
+ * `quit`, the rest of the line is not run and vox_root_quitting is true.
+ */
+int vox_root_run(struct vox_root *r, const char *line, struct vox_err *err);
+
+/*
+ * Run a script file: every line, stopping at the first error, which is
+ * named with its line ("demo.vox:3: render: ...").
+ */
+int vox_root_run_file(struct vox_root *r, const char *path, struct vox_err *err);
+
+bool vox_root_quitting(const struct vox_root *r);
+
+const struct vox_root_settings *vox_root_settings(const struct vox_root *r);
+
+/*
+ * The last rendered image as 8-bit pixels (w x h; NULL if none yet) and
+ * the active LUT, for previews and the display.
+ */
+const uint8_t *vox_root_image(const struct vox_root *r, uint32_t *w, uint32_t *h);
+const struct vox_lut *vox_root_lut(const struct vox_root *r);
+
+/*
+ * Quit the cluster in order and reap its boards, if one runs.  Returns 0,
+ * or a negative errno with @err saying what did not stop in order.
+ */
+int vox_root_stop(struct vox_root *r, struct vox_err *err);
+
+#endif
