@@ -44,10 +44,11 @@ LDFLAGS  += $(LDSAN)
 LDLIBS   := -lpng -lz -lm -lpthread
 
 # Programs: thin main() files; everything else under firmware/ is the library.
-PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode
+PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode voxroot
 voxnode_MAIN   := firmware/node/voxnode.c
 voxrender_MAIN := firmware/root/voxrender.c
 voxfilter_MAIN := firmware/root/voxfilter.c
+voxroot_MAIN   := firmware/root/voxroot.c
 voxphantom_MAIN := tools/voxphantom.c
 voxlink_MAIN   := tools/voxlink.c
 MAINS          := $(foreach p,$(PROGRAMS),$($(p)_MAIN))

@@ -43,12 +43,6 @@ int vox_arg_uint(const char *opt, const char *s, unsigned long min, unsigned lon
 	return arg_uint(opt, s, 10, min, max, out, err);
 }
 
-int vox_arg_uint_c(const char *opt, const char *s, unsigned long min, unsigned long max,
-		   uint32_t *out, struct vox_err *err)
-{
-	return arg_uint(opt, s, 0, min, max, out, err);
-}
-
 int vox_arg_double(const char *opt, const char *s, double min, double max, double *out,
 		   struct vox_err *err)
 {
@@ -178,17 +172,7 @@ int vox_arg_parse(int argc, char **argv, const char *shorts, const struct option
 int vox_arg_uint_hex(const char *opt, const char *s, unsigned long min, unsigned long max,
 		     uint32_t *out, struct vox_err *err)
 {
-	char *end;
-	unsigned long v;
+	bool hex = s[0] == '0' && (s[1] == 'x' || s[1] == 'X') && isxdigit((unsigned char)s[2]);
 
-	if (s[0] != '0' || (s[1] != 'x' && s[1] != 'X'))
-		return vox_arg_uint(opt, s, min, max, out, err);
-	errno = 0;
-	v = strtoul(s + 2, &end, 16);
-	if (errno || end == s + 2 || *end || !isxdigit((unsigned char)s[2]) || v < min ||
-	    v > max || v > UINT32_MAX)
-		return vox_err_set(err, -EINVAL, "--%s '%s': expected an integer %lu..%lu",
-				   opt, s, min, max);
-	*out = (uint32_t)v;
-	return 0;
+	return arg_uint(opt, s, hex ? 16 : 10, min, max, out, err);
 }

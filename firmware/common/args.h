@@ -22,9 +22,6 @@
 int vox_arg_uint(const char *opt, const char *s, unsigned long min, unsigned long max,
 		 uint32_t *out, struct vox_err *err);
 
-/* The same, also in C notation (0x hex, 0 octal), for node ids and message types. */
-int vox_arg_uint_c(const char *opt, const char *s, unsigned long min, unsigned long max,
-		   uint32_t *out, struct vox_err *err);
 
 /* A finite number in [@min, @max] ("0.7", "1e-2"; nothing after it). */
 int vox_arg_double(const char *opt, const char *s, double min, double max, double *out,

@@ -1,7 +1,10 @@
 #include "histogram.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
+
+#include "common/outfile.h"
 
 /* Check @voi and [z0, z1); the part of the VOI inside the slab is [*a, *b) (maybe empty). */
 static int voi_in_slab(const struct vox_voi *voi, uint32_t dx, uint32_t dy, uint32_t dz,
@@ -124,4 +127,30 @@ int vox_histogram_transform(struct vox_volume *v, const struct vox_voi *voi,
 	if (ret == 0)
 		vox_volume_dst_changed(v);
 	return ret;
+}
+
+int vox_histogram_save(const char *path, const struct vox_histogram *h, const struct vox_voi *voi,
+		       unsigned threshold, struct vox_err *err)
+{
+	struct vox_outfile f;
+	char line[128];
+	int ret, n;
+
+	ret = vox_outfile_open(&f, path, err);
+	if (ret)
+		return ret;
+	n = snprintf(line, sizeof(line),
+		     "# voxfilter histogram: voi %u:%u,%u:%u,%u:%u, values > %u, %llu voxels\n",
+		     voi->x0, voi->x1, voi->y0, voi->y1, voi->z0, voi->z1, threshold,
+		     (unsigned long long)vox_histogram_total(h));
+	ret = vox_outfile_write(&f, line, (size_t)n, err);
+	for (int v = 0; v < 256 && ret == 0; v++) {
+		n = snprintf(line, sizeof(line), "%d %llu\n", v, (unsigned long long)h->bin[v]);
+		ret = vox_outfile_write(&f, line, (size_t)n, err);
+	}
+	if (ret) {
+		vox_outfile_abort(&f);
+		return ret;
+	}
+	return vox_outfile_commit(&f, err);
 }

@@ -52,6 +52,14 @@ void vox_histogram_equalise(const struct vox_histogram *h, uint8_t threshold,
 			    uint8_t table[256]);
 
 /*
+ * Write @h as text to @path (atomically, outfile.h): a '#' line naming the
+ * VOI, the threshold and the total, then 256 lines "V COUNT".  Returns 0
+ * or a negative errno naming the file.
+ */
+int vox_histogram_save(const char *path, const struct vox_histogram *h, const struct vox_voi *voi,
+		       unsigned threshold, struct vox_err *err);
+
+/*
  * Gamma table: table[v] = floor(255 (v/255)^gamma + 1/2).  @gamma must be
  * finite and in [0.01, 100] (else -EINVAL with a message).
  */

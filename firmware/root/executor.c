@@ -288,3 +288,100 @@ int vox_exec_close(struct vox_exec *x, struct vox_err *err)
 	vox_free(x);
 	return ret;
 }
+
+struct vox_ctl *vox_exec_ctl(struct vox_exec *x)
+{
+	return x->ops == &cluster_ops ? vox_session_ctl(x->priv) : NULL;
+}
+
+/* ---- chains ------------------------------------------------------------ */
+
+static const char *const exec_extra_names[] = { "equalise", "gamma", "table" };
+
+const char *vox_exec_op_name(int op)
+{
+	if (op >= 0 && op < VOX_FILTER_COUNT)
+		return vox_filter_name((enum vox_filter_op)op);
+	if (op >= VOX_EXEC_EQUALISE && op < VOX_EXEC_OP_END)
+		return exec_extra_names[op - VOX_EXEC_EQUALISE];
+	return NULL;
+}
+
+static int exec_op_parse(const char *name, size_t len)
+{
+	for (int op = 0; op < VOX_EXEC_OP_END; op++) {
+		const char *n = vox_exec_op_name(op);
+
+		if (strlen(n) == len && strncmp(n, name, len) == 0)
+			return op;
+	}
+	if (len == 8 && strncmp(name, "equalize", 8) == 0)
+		return VOX_EXEC_EQUALISE;
+	return -EINVAL;
+}
+
+int vox_exec_parse_ops(const char *opt, const char *s, struct vox_exec_chain *c,
+		       struct vox_err *err)
+{
+	const char *p = s;
+
+	c->nops = 0;
+	for (;;) {
+		size_t len = strcspn(p, ",");
+		int op = exec_op_parse(p, len);
+
+		if (op < 0)
+			return vox_err_set(err, -EINVAL,
+					   "%s '%.*s': unknown operation (mean, median, min, max, laplace, sobel, roberts, conv, equalise, gamma, table)",
+					   opt, (int)len, p);
+		if (c->nops == VOX_EXEC_OPS_MAX)
+			return vox_err_set(err, -EINVAL, "%s '%s': more than %d operations", opt, s,
+					   VOX_EXEC_OPS_MAX);
+		c->ops[c->nops++] = op;
+		if (p[len] == '\0')
+			return 0;
+		p += len + 1;
+	}
+}
+
+/* One operation of a chain on the current source set. */
+static int exec_step(struct vox_exec *x, const struct vox_exec_chain *c, int op,
+		     struct vox_err *err)
+{
+	struct vox_histogram h = { { 0 } };
+	struct vox_filter_params p;
+	uint8_t t[256];
+	int ret;
+
+	switch (op) {
+	case VOX_EXEC_EQUALISE:
+		/* the destination set equals the source set at the start of a step */
+		ret = vox_exec_histogram(x, &c->voi, c->threshold, h.bin, err);
+		if (ret)
+			return ret;
+		vox_histogram_equalise(&h, c->threshold, t);
+		return vox_exec_grey(x, &c->voi, t, err);
+	case VOX_EXEC_GAMMA:
+		ret = vox_histogram_gamma(c->gamma, t, err);
+		return ret ? ret : vox_exec_grey(x, &c->voi, t, err);
+	case VOX_EXEC_TABLE:
+		return vox_exec_grey(x, &c->voi, c->table, err);
+	default:
+		p = (struct vox_filter_params){ (enum vox_filter_op)op, false, c->kernel };
+		p.add = c->add && vox_filter_is_edge(p.op);
+		return vox_exec_filter(x, &p, &c->voi, err);
+	}
+}
+
+int vox_exec_run_chain(struct vox_exec *x, const struct vox_exec_chain *c, struct vox_err *err)
+{
+	int ret = 0;
+
+	for (unsigned i = 0; i < c->nops && ret == 0; i++) {
+		if (i > 0)
+			ret = vox_exec_result_as_orig(x, err);
+		if (ret == 0)
+			ret = exec_step(x, c, c->ops[i], err);
+	}
+	return ret;
+}

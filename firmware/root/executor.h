@@ -21,14 +21,18 @@
 #ifndef VOX_EXECUTOR_H
 #define VOX_EXECUTOR_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "common/error.h"
 #include "common/filter_params.h"
 #include "common/geometry.h"
 #include "common/image.h"
+#include "common/kernel.h"
 #include "common/volume.h"
 #include "local.h"
+
+struct vox_ctl;
 
 struct vox_exec;
 
@@ -77,6 +81,48 @@ int vox_exec_send_slice(struct vox_exec *x, uint32_t z, uint8_t *out, struct vox
 
 /* Every slice of the destination set into @vol->dst (row summary rebuilt). */
 int vox_exec_fetch(struct vox_exec *x, struct vox_volume *vol, struct vox_err *err);
+
+/* Operations of a chain beyond the neighbourhood filters: grey-scale transforms. */
+enum vox_exec_op {
+	VOX_EXEC_EQUALISE = VOX_FILTER_COUNT,  /* histogram equalisation of the VOI */
+	VOX_EXEC_GAMMA,                        /* a gamma table */
+	VOX_EXEC_TABLE,                        /* a 256-entry table */
+	VOX_EXEC_OP_END
+};
+
+#define VOX_EXEC_OPS_MAX 16
+
+/*
+ * A chain (voxfilter's --op a,b,c; the root's `filter a,b,c`): each
+ * operation after the first starts with result-as-orig, so it works on the
+ * previous result, as the seed chained its operations (docs/filters.md).
+ */
+struct vox_exec_chain {
+	int ops[VOX_EXEC_OPS_MAX];     /* enum vox_filter_op or enum vox_exec_op */
+	unsigned nops;
+	bool add;                      /* edge filters add to the voxel */
+	struct vox_kernel kernel;      /* conv */
+	double gamma;                  /* VOX_EXEC_GAMMA */
+	uint8_t table[256];            /* VOX_EXEC_TABLE */
+	uint8_t threshold;             /* equalisation counts values above it */
+	struct vox_voi voi;
+};
+
+/* Name of a chain operation, NULL if out of range. */
+const char *vox_exec_op_name(int op);
+
+/*
+ * "mean,sobel" into @c's ops.  Returns 0, or -EINVAL naming the unknown or
+ * missing operation (@opt names the option or command in the message).
+ */
+int vox_exec_parse_ops(const char *opt, const char *s, struct vox_exec_chain *c,
+		       struct vox_err *err);
+
+/* Run the chain @c.  Returns 0 or a negative errno with a message. */
+int vox_exec_run_chain(struct vox_exec *x, const struct vox_exec_chain *c, struct vox_err *err);
+
+/* The cluster's controller (to set its message callback), NULL for this process. */
+struct vox_ctl *vox_exec_ctl(struct vox_exec *x);
 
 /* The backend's name ("local", "cluster"). */
 const char *vox_exec_name(const struct vox_exec *x);

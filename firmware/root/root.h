@@ -38,7 +38,7 @@ struct vox_root_settings {
 	enum vox_method method;
 	double rot[3];                   /* degrees about x, y, z */
 	double step;                     /* degrees per arrow key in the rotate state */
-	unsigned threshold;              /* renders, histograms and equalisation */
+	uint32_t threshold;              /* renders, histograms and equalisation */
 	uint32_t zcut, cue, size, slabs;
 	bool skip_empty;
 	bool have_voi;

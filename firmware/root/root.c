@@ -1,0 +1,747 @@
+/*
+ * root.c - the root controller's state and command language (root.h,
+ * docs/root.md).
+ *
+ * Every command is a row of one table: its name, how many arguments it
+ * takes and its handler.  A handler parses and checks all its arguments
+ * into locals before it changes anything, so a failed command leaves the
+ * root as it was; work that can fail after that (a load, a render) builds
+ * its result beside the current one and swaps it in only on success.
+ * Renders, filters and saves are the batch tools' own calls (executor.h,
+ * dataset.h, png.h), which is what makes `voxroot -c` write the same
+ * bytes as voxrender and voxfilter.
+ */
+#include "root.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "common/alloc.h"
+#include "common/args.h"
+#include "common/dataset.h"
+#include "common/image.h"
+#include "common/infile.h"
+#include "common/kernel.h"
+#include "common/outfile.h"
+#include "common/png.h"
+#include "common/volume.h"
+#include "controller.h"
+#include "executor.h"
+#include "node/histogram.h"
+
+#define ARGS_MAX   6
+#define LINE_MAX_  4096
+#define SCRIPT_MAX (1u << 20)   /* a script file's size limit */
+
+struct vox_root {
+	struct vox_root_settings s;
+	struct vox_volume *vol;
+	struct vox_exec *x;
+	struct vox_image *img;
+	uint8_t *pix;
+	uint32_t w, h;
+	struct vox_lut lut;
+	bool have_kernel;
+	struct vox_kernel kernel;
+	bool have_table;
+	uint8_t table[256];
+	bool quitting;
+	vox_root_message_fn on_message;
+	void *on_message_arg;
+};
+
+static void root_defaults(struct vox_root_settings *s)
+{
+	memset(s, 0, sizeof(*s));
+	s->mode = VOX_MODE_VIEW;
+	s->method = VOX_METHOD_FORWARD;
+	s->cue = 100;
+	s->slabs = 1;
+	s->step = 10;
+	s->skip_empty = true;
+}
+
+struct vox_root *vox_root_new(void)
+{
+	struct vox_root *r = vox_calloc(1, sizeof(*r));
+
+	if (!r)
+		return NULL;
+	root_defaults(&r->s);
+	r->lut = *vox_lut_builtin(0);
+	return r;
+}
+
+int vox_root_stop(struct vox_root *r, struct vox_err *err)
+{
+	int rc = vox_exec_close(r->x, err);
+
+	r->x = NULL;
+	return rc;
+}
+
+void vox_root_free(struct vox_root *r)
+{
+	if (!r)
+		return;
+	vox_root_stop(r, NULL);
+	vox_volume_free(r->vol);
+	vox_image_free(r->img);
+	vox_free(r->pix);
+	vox_free(r);
+}
+
+void vox_root_on_message(struct vox_root *r, vox_root_message_fn fn, void *arg)
+{
+	r->on_message = fn;
+	r->on_message_arg = arg;
+	if (r->x && vox_exec_ctl(r->x))
+		vox_ctl_on_message(vox_exec_ctl(r->x), fn, arg);
+}
+
+bool vox_root_quitting(const struct vox_root *r)
+{
+	return r->quitting;
+}
+
+const struct vox_root_settings *vox_root_settings(const struct vox_root *r)
+{
+	return &r->s;
+}
+
+const uint8_t *vox_root_image(const struct vox_root *r, uint32_t *w, uint32_t *h)
+{
+	*w = r->w;
+	*h = r->h;
+	return r->pix;
+}
+
+const struct vox_lut *vox_root_lut(const struct vox_root *r)
+{
+	return &r->lut;
+}
+
+/* ---- where work runs ------------------------------------------------------ */
+
+/* An executor for @vol where the settings say (a cluster, or here with method and slabs). */
+static struct vox_exec *root_exec(const struct vox_root *r, const char *cluster,
+				  struct vox_volume *vol, struct vox_err *err)
+{
+	struct vox_exec *x = cluster[0] ? vox_exec_cluster(cluster, vol, 0, err)
+					: vox_exec_local(vol, r->s.method, r->s.slabs, err);
+
+	if (x && vox_exec_ctl(x) && r->on_message)
+		vox_ctl_on_message(vox_exec_ctl(x), r->on_message, r->on_message_arg);
+	return x;
+}
+
+/* Swap in executor @x, closing the old one (its failure to stop in order is a warning). */
+static void root_use(struct vox_root *r, struct vox_exec *x, struct vox_err *err)
+{
+	struct vox_err e = { 0 };
+
+	if (vox_exec_close(r->x, &e))
+		vox_err_warn(err, "the previous cluster did not stop in order: %s", e.msg);
+	r->x = x;
+}
+
+static int need_object(const struct vox_root *r, struct vox_err *err)
+{
+	return r->vol ? 0 : vox_err_set(err, -ENOENT, "no object loaded (load SPEC first)");
+}
+
+/* Bring the destination set home from a cluster (the local backend works in place). */
+static int root_fetch(struct vox_root *r, struct vox_err *err)
+{
+	return vox_exec_ctl(r->x) ? vox_exec_fetch(r->x, r->vol, err) : 0;
+}
+
+static int cmd_load(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_volume *v = NULL;
+	struct vox_exec *x;
+	int ret = vox_dataset_load(argv[1], &v, err);
+
+	(void)argc;
+	if (ret)
+		return ret;
+	if (strlen(argv[1]) >= sizeof(r->s.object)) {
+		vox_volume_free(v);
+		return vox_err_set(err, -ENAMETOOLONG, "%s: name too long", argv[1]);
+	}
+	x = root_exec(r, r->s.cluster, v, err);
+	if (!x) {
+		vox_volume_free(v);
+		return err && err->code ? err->code : -EIO;
+	}
+	root_use(r, x, err);
+	vox_volume_free(r->vol);
+	r->vol = v;
+	snprintf(r->s.object, sizeof(r->s.object), "%s", argv[1]);
+	r->s.dx = v->dx;
+	r->s.dy = v->dy;
+	r->s.dz = v->dz;
+	return 0;
+}
+
+static int cmd_save_object(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_dataset out;
+	int ret = need_object(r, err);
+
+	(void)argc;
+	if (ret == 0)
+		ret = vox_dataset_parse(argv[1], VOX_DATASET_OUT, &out, err);
+	if (ret == 0)
+		ret = vox_dataset_check(&out, r->vol, err);
+	if (ret == 0)
+		ret = root_fetch(r, err);
+	return ret ? ret : vox_dataset_write(&out, r->vol, err);
+}
+
+/* Move the object to where @cluster says (its destination set goes with it). */
+static int root_move(struct vox_root *r, const char *cluster, enum vox_method method,
+		     uint32_t slabs, struct vox_err *err)
+{
+	struct vox_root_settings keep = r->s;
+	struct vox_exec *x;
+	int ret;
+
+	if (!r->vol)
+		return 0;
+	ret = root_fetch(r, err);
+	if (ret)
+		return ret;
+	r->s.method = method;
+	r->s.slabs = slabs;
+	x = root_exec(r, cluster, r->vol, err);
+	r->s = keep;
+	if (!x)
+		return err && err->code ? err->code : -EIO;
+	root_use(r, x, err);
+	return 0;
+}
+
+static int cmd_cluster(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	const char *spec = strcmp(argv[1], "none") ? argv[1] : "";
+	int ret;
+
+	(void)argc;
+	if (strlen(spec) >= sizeof(r->s.cluster))
+		return vox_err_set(err, -EINVAL, "'%s': too long for a cluster spec", spec);
+	if (spec[0] && r->s.method != VOX_METHOD_FORWARD)
+		return vox_err_set(err, -EINVAL, "a cluster renders forward only (method %s)",
+				   vox_method_name(r->s.method));
+	if (spec[0] && r->s.slabs != 1)
+		return vox_err_set(err, -EINVAL, "a cluster renders one slab per node (slabs %u)",
+				   r->s.slabs);
+	ret = root_move(r, spec, r->s.method, r->s.slabs, err);
+	if (ret == 0)
+		snprintf(r->s.cluster, sizeof(r->s.cluster), "%s", spec);
+	return ret;
+}
+
+/* ---- settings --------------------------------------------------------------- */
+
+static int cmd_mode(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	int m = vox_mode_parse(argv[1]);
+
+	(void)argc;
+	if (m < 0)
+		return vox_err_set(err, -EINVAL,
+				   "'%s': not a mode (view, shade, integrate, layer, mip, minip, mean, cue)",
+				   argv[1]);
+	r->s.mode = (enum vox_mode)m;
+	return 0;
+}
+
+static int cmd_method(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	int m = vox_method_parse(argv[1]);
+	int ret;
+
+	(void)argc;
+	if (m < 0)
+		return vox_err_set(err, -EINVAL,
+				   "'%s': not a method (forward, reference, reference-linear)", argv[1]);
+	if (r->s.cluster[0] && m != VOX_METHOD_FORWARD)
+		return vox_err_set(err, -EINVAL, "%s: a cluster renders forward only", argv[1]);
+	ret = r->s.cluster[0] ? 0 : root_move(r, "", (enum vox_method)m, r->s.slabs, err);
+	if (ret == 0)
+		r->s.method = (enum vox_method)m;
+	return ret;
+}
+
+static int cmd_slabs(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	uint32_t n;
+	int ret = vox_arg_uint("slabs", argv[1], 1, VOX_DIM_MAX, &n, err);
+
+	(void)argc;
+	if (ret)
+		return ret;
+	if (r->s.cluster[0] && n != 1)
+		return vox_err_set(err, -EINVAL, "%u: a cluster renders one slab per node", n);
+	if (r->vol && n > r->vol->dz)
+		return vox_err_set(err, -EINVAL, "%u: the volume has only %u slices", n, r->vol->dz);
+	ret = r->s.cluster[0] ? 0 : root_move(r, "", r->s.method, n, err);
+	if (ret == 0)
+		r->s.slabs = n;
+	return ret;
+}
+
+static int cmd_rot(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	double v[3];
+	int ret = vox_arg_triple(argv[0], argv[1], v, err);
+
+	(void)argc;
+	if (ret)
+		return ret;
+	for (int i = 0; i < 3; i++)
+		r->s.rot[i] = argv[0][0] == 't' ? r->s.rot[i] + v[i] : v[i];
+	return 0;
+}
+
+static int cmd_step(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	(void)argc;
+	return vox_arg_double("step", argv[1], 0.01, 180, &r->s.step, err);
+}
+
+/* threshold, zcut, cue, size: one unsigned setting each, in its range. */
+static int cmd_uint(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	static const struct { const char *name; unsigned long max; } rows[] = {
+		{ "threshold", 255 }, { "zcut", 2 * VOX_DIM_MAX }, { "cue", 100 },
+		{ "size", 2 * VOX_DIM_MAX },
+	};
+	uint32_t *fields[] = { &r->s.threshold, &r->s.zcut, &r->s.cue, &r->s.size };
+
+	(void)argc;
+	for (size_t i = 0; i < sizeof(rows) / sizeof(rows[0]); i++)
+		if (!strcmp(rows[i].name, argv[0]))
+			return vox_arg_uint(rows[i].name, argv[1], 0, rows[i].max, fields[i], err);
+	return -ENOENT;
+}
+
+static int yes_no(const char *what, const char *arg, bool *out, struct vox_err *err)
+{
+	if (!strcmp(arg, "yes") || !strcmp(arg, "on") || !strcmp(arg, "1"))
+		*out = true;
+	else if (!strcmp(arg, "no") || !strcmp(arg, "off") || !strcmp(arg, "0"))
+		*out = false;
+	else
+		return vox_err_set(err, -EINVAL, "%s '%s': expected yes or no", what, arg);
+	return 0;
+}
+
+static int cmd_flag(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	(void)argc;
+	return yes_no(argv[0], argv[1], argv[0][0] == 'a' ? &r->s.add : &r->s.skip_empty, err);
+}
+
+static int cmd_voi(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_voi voi;
+
+	(void)argc;
+	if (!strcmp(argv[1], "all")) {
+		r->s.have_voi = false;
+		return 0;
+	}
+	if (vox_arg_voi("voi", argv[1], &voi, err))
+		return -EINVAL;
+	r->s.voi = voi;
+	r->s.have_voi = true;
+	return 0;
+}
+
+/* The VOI of the settings on the loaded object, checked. */
+static int root_voi(const struct vox_root *r, struct vox_voi *voi, struct vox_err *err)
+{
+	const struct vox_volume *v = r->vol;
+
+	*voi = r->s.have_voi ? r->s.voi : vox_voi_all(v->dx, v->dy, v->dz);
+	return vox_voi_check(voi, v->dx, v->dy, v->dz, err);
+}
+
+/* ---- images ---------------------------------------------------------------- */
+
+static double now_ms(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+/* Render with the settings into a new image; swapped in only when it worked. */
+static int root_render(struct vox_root *r, struct vox_err *err)
+{
+	struct vox_render_params p = { 0 };
+	struct vox_image *img;
+	uint8_t *pix;
+	double t0;
+	int ret = need_object(r, err);
+
+	if (ret)
+		return ret;
+	p.mode = r->s.mode;
+	p.threshold = (uint8_t)r->s.threshold;
+	p.cue = (uint8_t)r->s.cue;
+	p.zcut = r->s.zcut;
+	p.skip_empty = r->s.skip_empty;
+	ret = root_voi(r, &p.voi, err);
+	if (ret == 0)
+		ret = vox_view_init(&p.view, r->vol->dx, r->vol->dy, r->vol->dz, r->s.rot[0],
+				    r->s.rot[1], r->s.rot[2], r->s.size, err);
+	if (ret)
+		return ret;
+	img = vox_image_new(p.view.w, p.view.h, p.mode);
+	pix = vox_malloc((size_t)p.view.w * p.view.h);
+	if (!img || !pix) {
+		vox_image_free(img);
+		vox_free(pix);
+		return vox_err_set(err, -ENOMEM, "out of memory for a %ux%u image", p.view.w,
+				   p.view.h);
+	}
+	t0 = now_ms();
+	ret = vox_exec_render(r->x, &p, r->s.rot, img, err);
+	if (ret) {
+		vox_image_free(img);
+		vox_free(pix);
+		return ret;
+	}
+	vox_image_final(img, pix);
+	r->s.last_ms = now_ms() - t0;
+	vox_image_free(r->img);
+	vox_free(r->pix);
+	r->img = img;
+	r->pix = pix;
+	r->w = p.view.w;
+	r->h = p.view.h;
+	return 0;
+}
+
+static int cmd_render(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_root_settings keep = r->s;
+	int ret = 0;
+
+	if (argc > 1)
+		ret = cmd_mode(r, 2, argv, err);
+	if (ret == 0 && argc > 2) {
+		char *rot[2] = { "rot", argv[2] };
+		ret = cmd_rot(r, 2, rot, err);
+	}
+	if (ret == 0)
+		ret = root_render(r, err);
+	if (ret)
+		r->s = keep;
+	return ret;
+}
+
+static int need_image(const struct vox_root *r, struct vox_err *err)
+{
+	return r->pix ? 0 : vox_err_set(err, -ENOENT, "no image rendered yet (render first)");
+}
+
+static int cmd_save(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_outfile f;
+	int ret = need_image(r, err);
+
+	(void)argc;
+	if (ret)
+		return ret;
+	if (strcmp(argv[0], "save-raw"))
+		return vox_png_write_lut(argv[1], r->pix, r->w, r->h, &r->lut, err);
+	ret = vox_outfile_open(&f, argv[1], err);
+	if (ret == 0)
+		ret = vox_outfile_write(&f, r->pix, (size_t)r->w * r->h, err);
+	if (ret) {
+		vox_outfile_abort(&f);
+		return ret;
+	}
+	return vox_outfile_commit(&f, err);
+}
+
+static int cmd_lut(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_lut lut;
+	int ret;
+
+	(void)argc;
+	if (!strcmp(argv[0], "save-lut"))
+		return vox_lut_save(argv[1], &r->lut, err);
+	if (argv[1][0] >= '0' && argv[1][0] <= '3' && argv[1][1] == '\0') {
+		r->lut = *vox_lut_builtin((unsigned)(argv[1][0] - '0'));
+		r->s.lut = (unsigned)(argv[1][0] - '0');
+		return 0;
+	}
+	ret = vox_lut_load(argv[1], &lut, err);
+	if (ret == 0) {
+		r->lut = lut;
+		r->s.lut = 4;
+	}
+	return ret;
+}
+
+/* ---- filters ----------------------------------------------------------------- */
+
+static int cmd_kernel(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_kernel k;
+	uint8_t t[256];
+	int ret;
+
+	(void)argc;
+	if (strlen(argv[1]) >= sizeof(r->s.kernel))
+		return vox_err_set(err, -ENAMETOOLONG, "%s: name too long", argv[1]);
+	if (argv[0][0] == 'k') {
+		ret = vox_kernel_load(argv[1], &k, err);
+		if (ret)
+			return ret;
+		r->kernel = k;
+		r->have_kernel = true;
+		snprintf(r->s.kernel, sizeof(r->s.kernel), "%s", argv[1]);
+		return 0;
+	}
+	ret = vox_table_load(argv[1], t, err);
+	if (ret)
+		return ret;
+	memcpy(r->table, t, sizeof(t));
+	r->have_table = true;
+	snprintf(r->s.table, sizeof(r->s.table), "%s", argv[1]);
+	return 0;
+}
+
+static int cmd_gamma(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	(void)argc;
+	return vox_arg_double("gamma", argv[1], 0.01, 100, &r->s.gamma, err);
+}
+
+/* Every operation of @c has what it needs. */
+static int chain_check(const struct vox_root *r, const struct vox_exec_chain *c,
+		       struct vox_err *err)
+{
+	for (unsigned i = 0; i < c->nops; i++) {
+		if (c->ops[i] == VOX_FILTER_CONV && !r->have_kernel)
+			return vox_err_set(err, -EINVAL, "conv needs a kernel (kernel FILE)");
+		if (c->ops[i] == VOX_EXEC_GAMMA && r->s.gamma == 0)
+			return vox_err_set(err, -EINVAL, "gamma needs its value (gamma G)");
+		if (c->ops[i] == VOX_EXEC_TABLE && !r->have_table)
+			return vox_err_set(err, -EINVAL, "table needs a table file (table FILE)");
+	}
+	return 0;
+}
+
+static int cmd_filter(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_exec_chain c = { .add = r->s.add, .gamma = r->s.gamma,
+				    .threshold = (uint8_t)r->s.threshold };
+	int ret = need_object(r, err);
+
+	(void)argc;
+	if (ret == 0)
+		ret = vox_exec_parse_ops("filter", argv[1], &c, err);
+	if (ret == 0)
+		ret = chain_check(r, &c, err);
+	if (ret == 0)
+		ret = root_voi(r, &c.voi, err);
+	if (ret)
+		return ret;
+	if (r->have_kernel)
+		c.kernel = r->kernel;
+	memcpy(c.table, r->table, sizeof(c.table));
+	return vox_exec_run_chain(r->x, &c, err);
+}
+
+static int cmd_histogram(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_histogram h = { { 0 } };
+	struct vox_voi voi;
+	int ret = need_object(r, err);
+
+	(void)argc;
+	if (ret == 0)
+		ret = root_voi(r, &voi, err);
+	if (ret == 0)
+		ret = vox_exec_histogram(r->x, &voi, (uint8_t)r->s.threshold, h.bin, err);
+	return ret ? ret : vox_histogram_save(argv[1], &h, &voi, r->s.threshold, err);
+}
+
+static int cmd_sets(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	int ret = need_object(r, err);
+
+	(void)argc;
+	if (ret)
+		return ret;
+	return argv[0][0] == 'r' && argv[0][2] == 'l' ? vox_exec_reload_orig(r->x, err)
+						      : vox_exec_result_as_orig(r->x, err);
+}
+
+static int cmd_quit(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	(void)argc;
+	(void)argv;
+	r->quitting = true;
+	return vox_root_stop(r, err);
+}
+
+/* ---- the language ----------------------------------------------------------- */
+
+struct root_cmd {
+	const char *name;
+	int min, max;                 /* arguments after the name */
+	int (*run)(struct vox_root *r, int argc, char **argv, struct vox_err *err);
+};
+
+static const struct root_cmd root_cmds[] = {
+	{ "load", 1, 1, cmd_load },          { "save-object", 1, 1, cmd_save_object },
+	{ "cluster", 1, 1, cmd_cluster },    { "mode", 1, 1, cmd_mode },
+	{ "method", 1, 1, cmd_method },      { "rot", 1, 1, cmd_rot },
+	{ "turn", 1, 1, cmd_rot },           { "step", 1, 1, cmd_step },
+	{ "threshold", 1, 1, cmd_uint },     { "zcut", 1, 1, cmd_uint },
+	{ "cue", 1, 1, cmd_uint },           { "size", 1, 1, cmd_uint },
+	{ "slabs", 1, 1, cmd_slabs },        { "skip", 1, 1, cmd_flag },
+	{ "voi", 1, 1, cmd_voi },            { "render", 0, 2, cmd_render },
+	{ "save", 1, 1, cmd_save },          { "save-raw", 1, 1, cmd_save },
+	{ "lut", 1, 1, cmd_lut },            { "save-lut", 1, 1, cmd_lut },
+	{ "add", 1, 1, cmd_flag },           { "kernel", 1, 1, cmd_kernel },
+	{ "gamma", 1, 1, cmd_gamma },        { "table", 1, 1, cmd_kernel },
+	{ "filter", 1, 1, cmd_filter },      { "histogram", 1, 1, cmd_histogram },
+	{ "reload", 0, 0, cmd_sets },        { "result-as-orig", 0, 0, cmd_sets },
+	{ "quit", 0, 0, cmd_quit },
+};
+
+static int root_exec_cmd(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_err e = { 0 };
+	int ret;
+
+	for (size_t i = 0; i < sizeof(root_cmds) / sizeof(root_cmds[0]); i++) {
+		const struct root_cmd *c = &root_cmds[i];
+
+		if (strcmp(c->name, argv[0]))
+			continue;
+		if ((argc - 1 < c->min || argc - 1 > c->max) && c->min == c->max)
+			return vox_err_set(err, -EINVAL, "%s: takes %d argument%s, not %d", c->name,
+					   c->max, c->max == 1 ? "" : "s", argc - 1);
+		if (argc - 1 < c->min || argc - 1 > c->max)
+			return vox_err_set(err, -EINVAL, "%s: takes %d to %d arguments, not %d",
+					   c->name, c->min, c->max, argc - 1);
+		ret = c->run(r, argc, argv, &e);
+		if (e.warn[0])
+			vox_err_warn(err, "%s: %.200s", c->name, e.warn);
+		if (ret)
+			return vox_err_set(err, ret, "%s: %.220s", c->name,
+					   e.msg[0] ? e.msg : strerror(-ret));
+		return 0;
+	}
+	return vox_err_set(err, -EINVAL, "'%s': unknown command (docs/root.md)", argv[0]);
+}
+
+/*
+ * Cut the next command off *@p into @buf as @argv words: blanks separate,
+ * "quotes" keep blanks, ';' and '#' (with \" and \\ inside), ';' ends the
+ * command, '#' the line.  Returns the word count (0 for an empty command),
+ * -1 at the end of the line, or -EINVAL.
+ */
+static int root_words(const char **p, char *buf, size_t len, char **argv, struct vox_err *err)
+{
+	const char *s = *p;
+	size_t n = 0;
+	int argc = 0;
+
+	if (!*s || *s == '#')
+		return -1;
+	while (*s && *s != ';' && *s != '#') {
+		if (*s == ' ' || *s == '\t' || *s == '\r' || *s == '\n') {
+			s++;
+			continue;
+		}
+		if (argc == ARGS_MAX)
+			return vox_err_set(err, -EINVAL, "more than %d words in one command",
+					   ARGS_MAX - 1);
+		argv[argc++] = buf + n;
+		while (*s && *s != ' ' && *s != '\t' && *s != '\r' && *s != '\n' &&
+		       *s != ';' && *s != '#') {
+			if (*s == '"') {
+				for (s++; *s && *s != '"'; s++) {
+					if (*s == '\\' && (s[1] == '"' || s[1] == '\\'))
+						s++;
+					if (n + 1 < len)
+						buf[n++] = *s;
+				}
+				if (*s != '"')
+					return vox_err_set(err, -EINVAL, "unterminated quote");
+				s++;
+			} else if (n + 1 < len) {
+				buf[n++] = *s++;
+			} else {
+				s++;
+			}
+		}
+		if (n + 1 >= len)
+			return vox_err_set(err, -E2BIG, "command longer than %zu bytes", len - 1);
+		buf[n++] = '\0';
+	}
+	*p = *s == ';' ? s + 1 : s;
+	return argc;
+}
+
+int vox_root_run(struct vox_root *r, const char *line, struct vox_err *err)
+{
+	const char *p = line;
+
+	while (!r->quitting) {
+		char buf[LINE_MAX_], *argv[ARGS_MAX];
+		int argc = root_words(&p, buf, sizeof(buf), argv, err), ret;
+
+		if (argc < 0)
+			return argc == -1 ? 0 : argc;
+		if (argc == 0)
+			continue;
+		ret = root_exec_cmd(r, argc, argv, err);
+		if (ret)
+			return ret;
+	}
+	return 0;
+}
+
+int vox_root_run_file(struct vox_root *r, const char *path, struct vox_err *err)
+{
+	char *text, *line, *next;
+	size_t len;
+	unsigned no = 0;
+	int ret = vox_infile_read(path, SCRIPT_MAX, &text, &len, err);
+
+	if (ret)
+		return ret;
+	for (line = text; line && !r->quitting; line = next) {
+		struct vox_err e = { 0 };
+
+		next = strchr(line, '\n');
+		if (next)
+			*next++ = '\0';
+		no++;
+		ret = vox_root_run(r, line, &e);
+		if (e.warn[0])
+			vox_err_warn(err, "%.100s:%u: %.140s", path, no, e.warn);
+		if (ret) {
+			vox_err_set(err, ret, "%.100s:%u: %.140s", path, no, e.msg);
+			break;
+		}
+	}
+	vox_free(text);
+	return ret;
+}

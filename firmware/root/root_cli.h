@@ -1,0 +1,39 @@
+/*
+ * root_cli.h - voxroot's command line: parse, then run the batch part
+ * (-c LINE, --script FILE) or the menu console (console.h) on this
+ * terminal or a serial device.
+ *
+ * Kept out of main() so tests can parse and run sessions in-process.
+ * Nothing is printed here: errors and warnings come back in @err.
+ */
+#ifndef VOX_ROOT_CLI_H
+#define VOX_ROOT_CLI_H
+
+#include <stdint.h>
+
+#include "common/args.h"
+#include "common/error.h"
+
+struct vox_root_cli {
+	const char *line;          /* -c: one command line */
+	const char *script;        /* --script FILE */
+	const char *tty;           /* --tty DEV: the console on a serial device */
+	uint32_t baud;             /* --baud B (0: keep the line's rate) */
+	struct vox_arg_common common;  /* --cluster/--nodes (where work runs first), --help, --version */
+};
+
+/* Usage text for --help. */
+extern const char vox_root_cli_usage[];
+
+/* Parse argv into @cli (defaults first).  Returns 0 or -EINVAL with a message. */
+int vox_root_cli_parse(int argc, char **argv, struct vox_root_cli *cli, struct vox_err *err);
+
+/*
+ * Run the session: the cluster of --cluster/--nodes first (`cluster SPEC`),
+ * then -c's line or the script, or the menu console.  Ends with `quit` (a
+ * cluster quits in order).  Returns 0 or a negative errno with a message
+ * (a script's names its file and line).
+ */
+int vox_root_cli_run(const struct vox_root_cli *cli, struct vox_err *err);
+
+#endif

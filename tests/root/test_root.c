@@ -1,0 +1,332 @@
+/*
+ * test_root.c - the root controller's command language: the same bytes as
+ * voxrender and voxfilter for every mode and filter, here and on clusters;
+ * scripts named by line; quoting; a failed command keeps the state; the
+ * voxroot program's exit status.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+
+#include "common/dataset.h"
+#include "common/volume.h"
+#include "root/filter_cli.h"
+#include "root/render_cli.h"
+#include "root/root.h"
+#include "support/fixture.h"
+#include "support/program.h"
+
+/* Split @line at blanks into argv (borrowing @buf) and parse it with @parse. */
+#define PARSE_LINE(prog, line, buf, cli, err, parse)                                   \
+	do {                                                                          \
+		char *argv_[48];                                                      \
+		int argc_ = 0;                                                        \
+		snprintf(buf, sizeof(buf), "%s %s", prog, line);                      \
+		for (char *t_ = strtok(buf, " "); t_ && argc_ < 47; t_ = strtok(NULL, " ")) \
+			argv_[argc_++] = t_;                                          \
+		argv_[argc_] = NULL;                                                  \
+		if (parse(argc_, argv_, cli, err))                                    \
+			fail_msg("%s %s: %s", prog, line, (err)->msg);                \
+	} while (0)
+
+static void voxrender(const char *line)
+{
+	static char buf[2048];
+	struct vox_render_cli cli;
+	struct vox_err err = { 0 };
+
+	PARSE_LINE("voxrender", line, buf, &cli, &err, vox_render_cli_parse);
+	if (vox_render_cli_run(&cli, stdout, &err))
+		fail_msg("voxrender %s: %s", line, err.msg);
+}
+
+static void voxfilter(const char *line)
+{
+	static char buf[2048];
+	struct vox_filter_cli cli;
+	struct vox_err err = { 0 };
+
+	PARSE_LINE("voxfilter", line, buf, &cli, &err, vox_filter_cli_parse);
+	if (vox_filter_cli_run(&cli, &err))
+		fail_msg("voxfilter %s: %s", line, err.msg);
+}
+
+static void root_line(struct vox_root *r, const char *line)
+{
+	struct vox_err err = { 0 };
+
+	if (vox_root_run(r, line, &err))
+		fail_msg("voxroot -c '%s': %s", line, err.msg);
+}
+
+static void same_files(const char *a, const char *b)
+{
+	size_t na, nb;
+	uint8_t *x = fx_read_file(a, &na), *y = fx_read_file(b, &nb);
+
+	if (na != nb || memcmp(x, y, na))
+		fail_msg("%s and %s differ (%zu and %zu bytes)", a, b, na, nb);
+	free(x);
+	free(y);
+}
+
+/* Every mode at an oblique angle, through the command language and through voxrender. */
+static void renders_equal(void **state, const char *cluster)
+{
+	static const char *const modes[] = { "view", "shade", "integrate", "layer", "mip",
+					     "minip", "mean", "cue" };
+	char a[PATH_LEN], b[PATH_LEN], line[3 * PATH_LEN];
+	struct vox_root *r = vox_root_new();
+
+	assert_non_null(r);
+	if (cluster) {
+		snprintf(line, sizeof(line), "cluster %s", cluster);
+		root_line(r, line);
+	}
+	root_line(r, "load phantom:head,noise=8; threshold 30; voi 4:120,0:128,10:118; lut 2");
+	for (size_t i = 0; i < sizeof(modes) / sizeof(modes[0]); i++) {
+		fx_path(state, "root.png", a);
+		fx_path(state, "render.png", b);
+		snprintf(line, sizeof(line), "render %s 30,45,10; save %s", modes[i], a);
+		root_line(r, line);
+		snprintf(line, sizeof(line),
+			 "phantom:head,noise=8 --mode %s --rot 30,45,10 --threshold 30 --voi 4:120,0:128,10:118 --lut 2 -o %s%s%s",
+			 modes[i], b, cluster ? " --cluster " : "", cluster ? cluster : "");
+		voxrender(line);
+		same_files(a, b);
+	}
+	root_line(r, "quit");
+	assert_true(vox_root_quitting(r));
+	vox_root_free(r);
+}
+
+static void test_root_renders_as_voxrender_does_here(void **state)
+{
+	renders_equal(state, NULL);
+}
+
+static void test_root_renders_as_voxrender_does_on_a_cluster(void **state)
+{
+	renders_equal(state, "2x2,pair,tree");
+}
+
+/* Every filter op and a chain, through the command language and through voxfilter. */
+static void filters_equal(void **state, const char *cluster)
+{
+	static const char *const ops[] = { "mean", "median", "min", "max", "laplace", "sobel",
+					   "roberts", "conv", "equalise", "gamma", "table",
+					   "median,sobel" };
+	char a[PATH_LEN], b[PATH_LEN], k[PATH_LEN], t[PATH_LEN], line[4 * PATH_LEN];
+	char table[256 * 4 + 1] = "";
+
+	fx_path(state, "k.txt", k);
+	{
+		static const char kernel[] = "1 2 1 2 4 2 1 2 1 2 4 2 4 8 4 2 4 2 1 2 1 2 4 2 1 2 1 64";
+		fx_write_file(k, kernel, sizeof(kernel) - 1);
+	}
+	for (int v = 0; v < 256; v++)
+		snprintf(table + strlen(table), sizeof(table) - strlen(table), "%d ", 255 - v);
+	fx_path(state, "t.txt", t);
+	fx_write_file(t, table, strlen(table));
+	for (size_t i = 0; i < sizeof(ops) / sizeof(ops[0]); i++) {
+		struct vox_root *r = vox_root_new();
+
+		fx_path(state, "root.nrrd", a);
+		fx_path(state, "filter.nrrd", b);
+		if (cluster) {
+			snprintf(line, sizeof(line), "cluster %s", cluster);
+			root_line(r, line);
+		}
+		snprintf(line, sizeof(line),
+			 "load phantom:pollen; threshold 10; voi 8:200,0:256,2:30; add yes; kernel %s; gamma 0.5; table %s; filter %s; save-object %s",
+			 k, t, ops[i], a);
+		root_line(r, line);
+		/* voxfilter takes only the options its operations use */
+		snprintf(line, sizeof(line),
+			 "phantom:pollen %s --op %s --threshold 10 --voi 8:200,0:256,2:30%s%s%s%s%s%s%s%s",
+			 b, ops[i], strstr(ops[i], "sobel") || strstr(ops[i], "laplace") ||
+			 strstr(ops[i], "roberts") ? " --add" : "",
+			 strcmp(ops[i], "conv") ? "" : " --kernel ", strcmp(ops[i], "conv") ? "" : k,
+			 strcmp(ops[i], "gamma") ? "" : " --gamma 0.5",
+			 strcmp(ops[i], "table") ? "" : " --table ", strcmp(ops[i], "table") ? "" : t,
+			 cluster ? " --cluster " : "", cluster ? cluster : "");
+		voxfilter(line);
+		same_files(a, b);
+		vox_root_free(r);
+	}
+}
+
+static void test_root_filters_as_voxfilter_does_here(void **state)
+{
+	filters_equal(state, NULL);
+}
+
+static void test_root_filters_as_voxfilter_does_on_a_cluster(void **state)
+{
+	filters_equal(state, "1x3,pair,pipeline");
+}
+
+static void test_root_histogram_is_voxfilters(void **state)
+{
+	char a[PATH_LEN], b[PATH_LEN], out[PATH_LEN], line[3 * PATH_LEN];
+	struct vox_root *r = vox_root_new();
+
+	fx_path(state, "root.hist", a);
+	fx_path(state, "filter.hist", b);
+	fx_path(state, "filter.nrrd", out);
+	snprintf(line, sizeof(line), "load phantom:ic; threshold 5; filter mean; histogram %s", a);
+	root_line(r, line);
+	snprintf(line, sizeof(line), "phantom:ic %s --op mean --threshold 5 --histogram %s", out, b);
+	voxfilter(line);
+	same_files(a, b);
+	vox_root_free(r);
+}
+
+static void test_root_failed_commands_keep_the_state(void **state)
+{
+	char bad[PATH_LEN], line[2 * PATH_LEN];
+	struct vox_root *r = vox_root_new();
+	struct vox_err err = { 0 };
+	const uint8_t *pix;
+	uint8_t *before;
+	uint32_t w, h;
+
+	root_line(r, "load phantom:marker; rot 10,20,30; render");
+	pix = vox_root_image(r, &w, &h);
+	assert_non_null(pix);
+	before = malloc((size_t)w * h);
+	memcpy(before, pix, (size_t)w * h);
+	/* a truncated NRRD: refused, the object held */
+	fx_path(state, "cut.nrrd", bad);
+	{
+		static const char cut[] =
+			"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16 12 8\nencoding: raw\n\nxx";
+		fx_write_file(bad, cut, sizeof(cut) - 1);
+	}
+	snprintf(line, sizeof(line), "load %s", bad);
+	assert_true(vox_root_run(r, line, &err) < 0);
+	assert_non_null(strstr(err.msg, "load: "));
+	assert_non_null(strstr(err.msg, "cut.nrrd"));
+	assert_string_equal(vox_root_settings(r)->object, "phantom:marker");
+	/* bad values: nothing changes */
+	assert_int_equal(vox_root_run(r, "threshold 256", &err), -EINVAL);
+	assert_int_equal(vox_root_settings(r)->threshold, 0);
+	assert_int_equal(vox_root_run(r, "render nosuchmode 1,2,3", &err), -EINVAL);
+	assert_true(vox_root_settings(r)->rot[0] == 10);
+	assert_int_equal(vox_root_run(r, "voi 0:99,0:1,0:1; render", &err), -EINVAL);
+	root_line(r, "voi all; render");
+	pix = vox_root_image(r, &w, &h);
+	assert_memory_equal(pix, before, (size_t)w * h);
+	/* the language's own errors */
+	assert_int_equal(vox_root_run(r, "frobnicate", &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "unknown command"));
+	assert_int_equal(vox_root_run(r, "load", &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "load: takes 1 argument, not 0"));
+	assert_int_equal(vox_root_run(r, "load \"phantom:head", &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "unterminated quote"));
+	assert_int_equal(vox_root_run(r, "filter conv", &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "kernel FILE"));
+	free(before);
+	vox_root_free(r);
+}
+
+static void test_root_quotes_comments_and_turns(void **state)
+{
+	char path[PATH_LEN], line[3 * PATH_LEN];
+	struct vox_root *r = vox_root_new();
+	const struct vox_root_settings *s = vox_root_settings(r);
+	struct vox_volume *v = NULL;
+
+	fx_path(state, "my \"odd\" name.nrrd", path);
+	assert_int_equal(vox_dataset_load("phantom:marker", &v, NULL), 0);
+	assert_int_equal(vox_dataset_save(v, path, false, NULL), 0);
+	vox_volume_free(v);
+	snprintf(line, sizeof(line), "  load \"%s/my \\\"odd\\\" name.nrrd\" ;; # a comment; quit",
+		 ((struct fx *)*state)->dir);
+	root_line(r, line);
+	assert_false(vox_root_quitting(r));
+	assert_int_equal(s->dx, 16);
+	root_line(r, "rot 0,0,0; step 15; turn 0,15,0; turn 0,15,0; turn 1,0,-2");
+	assert_true(s->rot[0] == 1 && s->rot[1] == 30 && s->rot[2] == -2);
+	root_line(r, "quit; load phantom:head");
+	assert_true(vox_root_quitting(r));
+	assert_int_equal(s->dx, 16);   /* nothing after quit ran */
+	vox_root_free(r);
+}
+
+static void test_root_scripts_stop_at_the_first_error_named_by_line(void **state)
+{
+	char script[PATH_LEN], out[PATH_LEN], text[3 * PATH_LEN];
+	struct vox_root *r = vox_root_new();
+	struct vox_err err = { 0 };
+
+	fx_path(state, "demo.vox", script);
+	fx_path(state, "first.png", out);
+	snprintf(text, sizeof(text),
+		 "# a demo\nload phantom:marker\n\nrender mip 0,30,0; save %s\nrender sideways\nsave never.png\n",
+		 out);
+	fx_write_file(script, text, strlen(text));
+	assert_int_equal(vox_root_run_file(r, script, &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "demo.vox:5: render: 'sideways'"));
+	free(fx_read_file(out, &(size_t){ 0 }));
+	assert_int_equal(fx_count_files(state), 2);   /* the script and first.png only */
+	vox_root_free(r);
+}
+
+static void test_voxroot_program_exit_status_and_words(void **state)
+{
+	char cmd[4 * PATH_LEN], a[PATH_LEN], b[PATH_LEN], args[3 * PATH_LEN];
+	int st;
+
+	fx_path(state, "a.png", a);
+	fx_path(state, "b.png", b);
+	snprintf(args, sizeof(args), "-c 'load phantom:head; render mip 30,45,0; save %s; quit'", a);
+	program_command(cmd, sizeof(cmd), "voxroot", args);
+	st = system(cmd);
+	assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+	snprintf(args, sizeof(args), "phantom:head --mode mip --rot 30,45,0 -o %s", b);
+	program_command(cmd, sizeof(cmd), "voxrender", args);
+	st = system(cmd);
+	assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+	same_files(a, b);
+	program_command(cmd, sizeof(cmd), "voxroot", "-c 'render' 2>/dev/null");
+	st = system(cmd);
+	assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 1);
+	program_command(cmd, sizeof(cmd), "voxroot", "--script /nonexistent/x.vox 2>/dev/null");
+	st = system(cmd);
+	assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 1);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test_setup_teardown(test_root_renders_as_voxrender_does_here, fx_setup,
+						fx_teardown),
+		cmocka_unit_test_setup_teardown(test_root_renders_as_voxrender_does_on_a_cluster,
+						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_root_filters_as_voxfilter_does_here, fx_setup,
+						fx_teardown),
+		cmocka_unit_test_setup_teardown(test_root_filters_as_voxfilter_does_on_a_cluster,
+						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_root_histogram_is_voxfilters, fx_setup,
+						fx_teardown),
+		cmocka_unit_test_setup_teardown(test_root_failed_commands_keep_the_state, fx_setup,
+						fx_teardown),
+		cmocka_unit_test_setup_teardown(test_root_quotes_comments_and_turns, fx_setup,
+						fx_teardown),
+		cmocka_unit_test_setup_teardown(test_root_scripts_stop_at_the_first_error_named_by_line,
+						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_voxroot_program_exit_status_and_words, fx_setup,
+						fx_teardown),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
