@@ -4,7 +4,12 @@
 #include <stdio.h>
 #include <string.h>
 
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include "common/alloc.h"
 #include "link/uart.h"
+#include "preview.h"
 #include "root.h"
 
 const char vox_root_cli_usage[] =
@@ -13,18 +18,20 @@ const char vox_root_cli_usage[] =
 	"  --script FILE         run a script file, then exit\n"
 	"  --tty DEV             the menu console on a serial device (default: this terminal)\n"
 	"  --baud B              its rate (e.g. 115200; default: keep the line's)\n"
+	"  --preview ansi|ascii  after -c or --script: the last image as text on this terminal\n"
 	"  --cluster SPEC        work on a cluster: BxC[,tcp|uart|pair][,pipeline|tree]\n"
 	"  --nodes N             the same as --cluster 1xN,pair,pipeline\n"
 	"  --version, --help\n"
 	"Commands: load SPEC, save-object SPEC, render [MODE [X,Y,Z]], save FILE.png, mode, rot,\n"
 	"threshold, zcut, voi, lut, filter OP[,OP], histogram FILE, ... quit (docs/root.md).\n";
 
-enum { OPT_SCRIPT = 1, OPT_TTY, OPT_BAUD };
+enum { OPT_SCRIPT = 1, OPT_TTY, OPT_BAUD, OPT_PREVIEW };
 
 static const struct option rootcli_options[] = {
 	{ "script", required_argument, NULL, OPT_SCRIPT },
 	{ "tty", required_argument, NULL, OPT_TTY },
 	{ "baud", required_argument, NULL, OPT_BAUD },
+	{ "preview", required_argument, NULL, OPT_PREVIEW },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -48,6 +55,12 @@ static int rootcli_option(int c, const char *arg, void *ctx, struct vox_err *err
 			return -EINVAL;
 		return vox_uart_baud_ok(cli->baud)
 			       ? 0 : vox_err_set(err, -EINVAL, "--baud %s: not a termios rate", arg);
+	case OPT_PREVIEW:
+		if (!strcmp(arg, "ansi") || !strcmp(arg, "ascii")) {
+			cli->preview = arg[1] == 'n' ? VOX_PREVIEW_ANSI256 : VOX_PREVIEW_ASCII;
+			return 0;
+		}
+		return vox_err_set(err, -EINVAL, "--preview '%s': ansi or ascii", arg);
 	default:
 		return -ENOENT;
 	}
@@ -58,6 +71,7 @@ int vox_root_cli_parse(int argc, char **argv, struct vox_root_cli *cli, struct v
 	int ret;
 
 	memset(cli, 0, sizeof(*cli));
+	cli->preview = -1;
 	ret = vox_arg_parse(argc, argv, "c:h", rootcli_options, rootcli_option, cli, &cli->common,
 			    err);
 	if (ret || cli->common.help || cli->common.version)
@@ -76,7 +90,32 @@ int vox_root_cli_parse(int argc, char **argv, struct vox_root_cli *cli, struct v
 	return 0;
 }
 
-int vox_root_cli_run(const struct vox_root_cli *cli, struct vox_err *err)
+/* The last image as text on @out, sized to its terminal. */
+static int rootcli_preview(const struct vox_root *r, int kind, FILE *out, struct vox_err *err)
+{
+	struct winsize ws;
+	unsigned cols = 80, rows = 24;
+	uint32_t w, h;
+	const uint8_t *pix = vox_root_image(r, &w, &h);
+	size_t len;
+	char *text;
+
+	if (!pix)
+		return vox_err_set(err, -ENOENT, "--preview: no image rendered");
+	if (ioctl(fileno(out), TIOCGWINSZ, &ws) == 0 && ws.ws_col && ws.ws_row) {
+		cols = ws.ws_col;
+		rows = ws.ws_row > 1 ? ws.ws_row - 1u : 1u;
+	}
+	text = vox_preview(pix, w, h, vox_root_lut(r), cols, rows, (enum vox_preview_kind)kind,
+			   &len);
+	if (!text)
+		return vox_err_set(err, -errno, "--preview: %s", strerror(errno));
+	fwrite(text, 1, len, out);
+	vox_free(text);
+	return 0;
+}
+
+int vox_root_cli_run(const struct vox_root_cli *cli, FILE *out, struct vox_err *err)
 {
 	struct vox_root *r = vox_root_new();
 	struct vox_err e = { 0 };
@@ -94,6 +133,8 @@ int vox_root_cli_run(const struct vox_root_cli *cli, struct vox_err *err)
 		ret = vox_root_run(r, cli->line, err);
 	else if (ret == 0 && cli->script)
 		ret = vox_root_run_file(r, cli->script, err);
+	if (ret == 0 && cli->preview >= 0)
+		ret = rootcli_preview(r, cli->preview, out, err);
 	rc = vox_root_stop(r, &e);
 	if (rc && ret == 0)
 		ret = vox_err_set(err, rc, "cluster: %s", e.msg);

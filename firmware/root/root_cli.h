@@ -10,6 +10,7 @@
 #define VOX_ROOT_CLI_H
 
 #include <stdint.h>
+#include <stdio.h>
 
 #include "common/args.h"
 #include "common/error.h"
@@ -19,6 +20,7 @@ struct vox_root_cli {
 	const char *script;        /* --script FILE */
 	const char *tty;           /* --tty DEV: the console on a serial device */
 	uint32_t baud;             /* --baud B (0: keep the line's rate) */
+	int preview;               /* --preview ansi|ascii: enum vox_preview_kind, -1 none */
 	struct vox_arg_common common;  /* --cluster/--nodes (where work runs first), --help, --version */
 };
 
@@ -31,9 +33,10 @@ int vox_root_cli_parse(int argc, char **argv, struct vox_root_cli *cli, struct v
 /*
  * Run the session: the cluster of --cluster/--nodes first (`cluster SPEC`),
  * then -c's line or the script, or the menu console.  Ends with `quit` (a
- * cluster quits in order).  Returns 0 or a negative errno with a message
- * (a script's names its file and line).
+ * cluster quits in order).  With --preview, the last image is drawn as
+ * text on @out (sized to @out's terminal, else 80x24).  Returns 0 or a
+ * negative errno with a message (a script's names its file and line).
  */
-int vox_root_cli_run(const struct vox_root_cli *cli, struct vox_err *err);
+int vox_root_cli_run(const struct vox_root_cli *cli, FILE *out, struct vox_err *err);
 
 #endif

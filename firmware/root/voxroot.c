@@ -21,7 +21,7 @@ int main(int argc, char **argv)
 		printf("voxroot %s\n", VOX_VERSION);
 		return 0;
 	}
-	if (vox_root_cli_run(&cli, &err)) {
+	if (vox_root_cli_run(&cli, stdout, &err)) {
 		fprintf(stderr, "voxroot: %s\n", err.msg);
 		return 1;
 	}
