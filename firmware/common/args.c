@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "topology.h"
 #include "volume.h"
@@ -122,12 +123,18 @@ int vox_arg_common(int c, const char *arg, struct vox_arg_common *a, struct vox_
 	case VOX_ARG_CLUSTER:
 		a->cluster = arg;
 		return 0;
+	case VOX_ARG_CLUSTER_FILE:
+		if (strlen(arg) + 6 > sizeof(a->spec))
+			return vox_err_set(err, -EINVAL, "--cluster-file: name too long");
+		snprintf(a->spec, sizeof(a->spec), "file:%s", arg);
+		a->cluster = a->spec;
+		return 0;
 	case VOX_ARG_NODES:
 		ret = vox_arg_uint("nodes", arg, 1, VOX_TOPO_NODES_MAX, &n, err);
 		if (ret)
 			return ret;
-		snprintf(a->nodes_spec, sizeof(a->nodes_spec), "1x%u,pair,pipeline", n);
-		a->cluster = a->nodes_spec;
+		snprintf(a->spec, sizeof(a->spec), "1x%u,pair,pipeline", n);
+		a->cluster = a->spec;
 		return 0;
 	case VOX_ARG_VERSION:
 		a->version = true;

@@ -45,6 +45,7 @@ int vox_arg_voi(const char *opt, const char *s, struct vox_voi *voi, struct vox_
 
 enum {
 	VOX_ARG_CLUSTER = 0x1000,   /* getopt codes, above any short option */
+	VOX_ARG_CLUSTER_FILE,
 	VOX_ARG_NODES,
 	VOX_ARG_VERSION,
 	VOX_ARG_HELP,
@@ -53,13 +54,15 @@ enum {
 /* Their struct option entries, for a program's table. */
 #define VOX_ARG_COMMON_OPTIONS                                            \
 	{ "cluster", required_argument, NULL, VOX_ARG_CLUSTER },          \
+	{ "cluster-file", required_argument, NULL, VOX_ARG_CLUSTER_FILE },\
 	{ "nodes", required_argument, NULL, VOX_ARG_NODES },              \
 	{ "version", no_argument, NULL, VOX_ARG_VERSION },                \
 	{ "help", no_argument, NULL, VOX_ARG_HELP }
 
 struct vox_arg_common {
-	const char *cluster;     /* --cluster SPEC, or --nodes N as "1xN,pair,pipeline"; NULL: none */
-	char nodes_spec[24];     /* --nodes N's spec, which @cluster then points to */
+	const char *cluster;     /* --cluster SPEC, --nodes N as "1xN,pair,pipeline", or
+				    --cluster-file FILE as "file:FILE" (session.h); NULL: none */
+	char spec[4100];         /* the spec of --nodes or --cluster-file, which @cluster points to */
 	bool help, version;      /* --help (or -h), --version: the parser stops there */
 };
 
@@ -69,7 +72,8 @@ bool vox_arg_is_common(int c);
 /*
  * Take shared option @c with argument @arg into @a: --cluster keeps @arg
  * (borrowed), --nodes N (1..VOX_TOPO_NODES_MAX) becomes the spec
- * "1xN,pair,pipeline".  Returns 0 or -EINVAL with a message.
+ * "1xN,pair,pipeline", --cluster-file FILE the spec "file:FILE" (the last
+ * of the three given wins).  Returns 0 or -EINVAL with a message.
  */
 int vox_arg_common(int c, const char *arg, struct vox_arg_common *a, struct vox_err *err);
 

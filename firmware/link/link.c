@@ -417,6 +417,9 @@ int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_
 	rc = vox_link_recv_msg(l, &raw, &m, vox_left_ms(deadline));
 	if (rc)
 		return vox_err_set(err, rc, "%s: no hello from the peer", l->ops->name);
+	if (m.type == VOX_MSG_MESSAGE)   /* a refusal: a serving board busy with another root */
+		return vox_err_set(err, -ECONNREFUSED, "%s: refused by %.8s: %.*s", l->ops->name,
+				   m.u.text.sender, (int)m.u.text.len, m.u.text.text);
 	if (m.type != VOX_MSG_HELLO)
 		return vox_err_set(err, -EPROTO, "%s: peer sent %s before hello", l->ops->name,
 				   vox_msg_name(m.type));

@@ -47,7 +47,48 @@ void vox_board_cfg_init(struct vox_board_cfg *cfg, const struct vox_cluster *c, 
 	cfg->board = board;
 	cfg->accept_timeout_ms = -1;
 	for (int i = 0; i < VOX_TOPO_NODES_MAX; i++)
-		cfg->hop_fd[i] = -1;
+		cfg->hop_fd[i] = cfg->listen_fd[i] = -1;
+}
+
+/* The cores of board @bd whose parent is elsewhere (or is the root): into @core, their count. */
+static int up_cores(const struct vox_cluster_board *bd, const struct vox_topo *t, int *core)
+{
+	int n = 0;
+
+	for (int k = 0; k < bd->cores; k++) {
+		int parent = t->node[bd->first + k].parent;
+		if (parent < bd->first || parent >= bd->first + bd->cores)
+			core[n++] = k;
+	}
+	return n;
+}
+
+int vox_board_listen(const struct vox_board_cfg *cfg, int *lfd, struct vox_err *err)
+{
+	const struct vox_cluster *c = cfg->cluster;
+	int core[VOX_TOPO_NODES_MAX], node[VOX_TOPO_NODES_MAX], l[VOX_TOPO_NODES_MAX], n, rc;
+	uint16_t port[VOX_TOPO_NODES_MAX];
+	struct vox_topo t;
+
+	for (int k = 0; k < VOX_TOPO_NODES_MAX; k++)
+		lfd[k] = -1;
+	if (!c || cfg->board < 0 || cfg->board >= c->boards || vox_cluster_topo(c, &t))
+		return vox_err_set(err, -EINVAL, "no such board, or a bad cluster description");
+	if (c->board[cfg->board].up.kind != VOX_HOP_TCP)
+		return vox_err_set(err, -EINVAL, "board %d's link is not tcp: nothing to listen on",
+				   cfg->board);
+	n = up_cores(&c->board[cfg->board], &t, core);
+	rc = vox_hop_listen(&c->board[cfg->board].up, c->board[cfg->board].first, core, n, l, port,
+			    err);
+	if (rc)
+		return rc;
+	for (int j = 0; j < n; j++) {
+		lfd[core[j]] = l[j];
+		node[j] = c->board[cfg->board].first + core[j];
+	}
+	if (cfg->on_ports)
+		cfg->on_ports(cfg->on_ports_arg, n, node, port);
+	return 0;
 }
 
 static bool on_board(const struct board_build *bb, int id)
@@ -85,13 +126,9 @@ static int board_uplinks(struct board_build *bb, struct vox_err *err)
 	int core[VOX_TOPO_NODES_MAX] = { 0 }, node[VOX_TOPO_NODES_MAX] = { 0 };
 	int lfd[VOX_TOPO_NODES_MAX];
 	uint16_t port[VOX_TOPO_NODES_MAX] = { 0 };
-	int n = 0, rc;
+	int n = up_cores(bb->bd, &bb->topo, core), rc;
+	bool serving = n > 0 && bb->cfg->listen_fd[core[0]] >= 0;
 
-	for (int k = 0; k < bb->bd->cores; k++) {
-		int id = bb->bd->first + k, parent = bb->topo.node[id].parent;
-		if (parent < 0 || !on_board(bb, parent))
-			core[n++] = k;
-	}
 	if (h->kind != VOX_HOP_TCP) {
 		for (int j = 0; j < n; j++) {
 			int id = bb->bd->first + core[j], fd;
@@ -110,23 +147,26 @@ static int board_uplinks(struct board_build *bb, struct vox_err *err)
 			bb->cfg->on_ports(bb->cfg->on_ports_arg, 0, node, port);
 		return 0;
 	}
-	rc = vox_hop_listen(h, bb->bd->first, core, n, lfd, port, err);
+	/* serving (vox_board_listen): the listeners are the caller's and stay open */
+	rc = serving ? 0 : vox_hop_listen(h, bb->bd->first, core, n, lfd, port, err);
 	if (rc)
 		return rc;
-	for (int j = 0; j < n; j++) {
+	for (int j = 0; j < n && !serving; j++) {
 		node[j] = bb->bd->first + core[j];
 		bb->lfd[core[j]] = lfd[j];
 		bb->port[core[j]] = port[j];
 	}
-	if (bb->cfg->on_ports)
+	if (bb->cfg->on_ports && !serving)
 		bb->cfg->on_ports(bb->cfg->on_ports_arg, n, node, port);
 	for (int j = 0; j < n; j++) {
 		int k = core[j], id = bb->bd->first + k;
 		struct vox_link_opts o = link_opts(bb, id);
 		struct vox_err e = { 0 };
 
-		bb->up[k] = vox_tcp_accept(bb->lfd[k], &o, bb->cfg->accept_timeout_ms, &e);
-		close(bb->lfd[k]);
+		bb->up[k] = vox_tcp_accept(serving ? bb->cfg->listen_fd[k] : bb->lfd[k], &o,
+					   bb->cfg->accept_timeout_ms, &e);
+		if (!serving)
+			close(bb->lfd[k]);
 		bb->lfd[k] = -1;
 		if (!bb->up[k])
 			return vox_err_set(err, e.code ? e.code : -EIO, "node %d: port %u: %s",

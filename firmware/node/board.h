@@ -53,13 +53,16 @@ struct vox_board_cfg {
 	int hop_fd[VOX_TOPO_NODES_MAX];      /* >= 0: this board's end of the launcher's hop
 						above node i (vox_hop_fds: a uart device "-" or a
 						pair); the caller keeps it (duplicated) */
+	int listen_fd[VOX_TOPO_NODES_MAX];   /* per core: >= 0 its listener from vox_board_listen
+						(borrowed, left open: serving one root after
+						another); -1: the board listens itself */
 	vox_board_ports_fn on_ports;         /* called once, before accepting; may be NULL */
 	void *on_ports_arg;
 };
 
 struct vox_board;
 
-/* Defaults: no timeouts given, no pinning, every hop_fd -1. */
+/* Defaults: no timeouts given, no pinning, every hop_fd and listen_fd -1. */
 void vox_board_cfg_init(struct vox_board_cfg *cfg, const struct vox_cluster *c, int board);
 
 /* Which end of the hop above node @id (topology id) a board holds. */
@@ -82,6 +85,16 @@ enum vox_board_end vox_board_hop_end(const struct vox_cluster *c, const struct v
  * caller's to name).
  */
 struct vox_board *vox_board_start(const struct vox_board_cfg *cfg, struct vox_err *err);
+
+/*
+ * For a board that serves one root after another (voxnode --serve): bind
+ * the listeners of its tcp upstream hop once, one per core whose parent is
+ * elsewhere, into @lfd (per core, -1 for the others; the caller closes
+ * them), and report the ports (cfg->on_ports).  Pass them as
+ * cfg->listen_fd to each vox_board_start.  Returns 0, -EINVAL (not a tcp
+ * board) or -errno, with a message.
+ */
+int vox_board_listen(const struct vox_board_cfg *cfg, int *lfd, struct vox_err *err);
 
 /* Each instance's counters so far (the board's cores entries), while it runs. */
 void vox_board_stats(struct vox_board *b, struct vox_node_stats *st);

@@ -33,7 +33,7 @@ struct vox_root;
 struct vox_root_settings {
 	char object[VOX_ROOT_SPEC_MAX];  /* the loaded object's spec, "" if none */
 	uint32_t dx, dy, dz;             /* its size (0 if none) */
-	char cluster[64];                /* where work runs: a cluster spec, "" for this process */
+	char cluster[VOX_ROOT_SPEC_MAX]; /* where work runs: a cluster spec, "" for this process */
 	enum vox_mode mode;
 	enum vox_method method;
 	double rot[3];                   /* degrees about x, y, z */

@@ -20,6 +20,7 @@ const char vox_root_cli_usage[] =
 	"  --baud B              its rate (e.g. 115200; default: keep the line's)\n"
 	"  --preview ansi|ascii  after -c or --script: the last image as text on this terminal\n"
 	"  --cluster SPEC        work on a cluster: BxC[,tcp|uart|pair][,pipeline|tree]\n"
+	"  --cluster-file FILE   work on the running boards a cluster file names (docs/cluster.md)\n"
 	"  --nodes N             the same as --cluster 1xN,pair,pipeline\n"
 	"  --version, --help\n"
 	"Commands: load SPEC, save-object SPEC, render [MODE [X,Y,Z]], save FILE.png, mode, rot,\n"
@@ -124,9 +125,17 @@ int vox_root_cli_run(const struct vox_root_cli *cli, FILE *out, struct vox_err *
 	if (!r)
 		return vox_err_set(err, -ENOMEM, "out of memory");
 	if (cli->common.cluster) {
-		char line[96];
+		char line[2 * VOX_ROOT_SPEC_MAX + 16] = "cluster \"";
+		size_t n = strlen(line);
 
-		snprintf(line, sizeof(line), "cluster \"%s\"", cli->common.cluster);
+		/* the spec as one quoted word of the command language */
+		for (const char *p = cli->common.cluster; *p && n + 4 < sizeof(line); p++) {
+			if (*p == '"' || *p == '\\')
+				line[n++] = '\\';
+			line[n++] = *p;
+		}
+		line[n++] = '"';
+		line[n] = '\0';
 		ret = vox_root_run(r, line, err);
 	}
 	if (ret == 0 && cli->line)

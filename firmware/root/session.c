@@ -1,8 +1,11 @@
 /* session.c - a cluster to work with (session.h). */
 #include "session.h"
 
+#include <string.h>
+
 #include "common/alloc.h"
 #include "common/cluster.h"
+#include "link/hop.h"
 #include "launch.h"
 #include "spawn.h"
 
@@ -12,6 +15,7 @@ struct vox_session {
 	struct vox_launch *launch;   /* pair links: in this process */
 	struct vox_spawn *spawn;     /* else: board processes */
 	struct vox_ctl *ctl;
+	struct vox_topo topo;        /* a cluster file's: the boards run elsewhere */
 	int timeout_ms;
 };
 
@@ -40,11 +44,52 @@ static bool all_pairs(const struct vox_cluster *c)
 	return true;
 }
 
+/* A cluster file's boards run already: connect to board 0's upstream hop. */
+static struct vox_link *session_connect(struct vox_session *s, const struct vox_cluster *c,
+					struct vox_err *err)
+{
+	struct vox_link_opts o = { .node = VOX_NODE_ROOT, .timeout_ms = s->timeout_ms };
+
+	if (vox_hop_is_launchers(&c->board[0].up)) {
+		vox_err_set(err, -EINVAL,
+			    "board 0's link is made by a launcher (pair or uart '-'): give it an address, or use the BxC shorthand");
+		return NULL;
+	}
+	if (vox_cluster_topo(c, &s->topo)) {
+		vox_err_set(err, -EINVAL, "the cluster file's topology is not valid");
+		return NULL;
+	}
+	return vox_hop_up(&c->board[0].up, 0, -1, &o, 2 * s->timeout_ms, err);
+}
+
+/* The cluster of @spec, started here or connected to; the root's link in *@root. */
+static int session_open(struct vox_session *s, const char *spec, struct vox_link **root,
+			struct vox_err *err)
+{
+	bool file = strncmp(spec, "file:", 5) == 0;
+	struct vox_cluster *c = file ? vox_cluster_load(spec + 5, err)
+				     : vox_cluster_shorthand(spec, err);
+
+	if (!c)
+		return err && err->code ? err->code : -EINVAL;
+	if (file) {
+		*root = session_connect(s, c, err);
+	} else if (all_pairs(c)) {
+		s->launch = vox_launch_start(c, s->timeout_ms, root, err);
+	} else {
+		struct vox_spawn_cfg cfg = { .node_timeout_ms = s->timeout_ms };
+		s->spawn = vox_spawn_start(c, &cfg, root, err);
+	}
+	vox_cluster_free(c);
+	if (file ? !*root : !s->launch && !s->spawn)
+		return err && err->code ? err->code : -EIO;
+	return 0;
+}
+
 struct vox_session *vox_session_start(const char *spec, const struct vox_volume *vol,
 				      int node_timeout_ms, struct vox_err *err)
 {
 	struct vox_session *s = vox_calloc(1, sizeof(*s));
-	struct vox_cluster *c;
 	const struct vox_topo *topo;
 	struct vox_link *root = NULL;
 
@@ -53,19 +98,10 @@ struct vox_session *vox_session_start(const char *spec, const struct vox_volume 
 		return NULL;
 	}
 	s->timeout_ms = node_timeout_ms > 0 ? node_timeout_ms : SESSION_TIMEOUT_MS;
-	c = vox_cluster_shorthand(spec, err);
-	if (!c)
+	if (session_open(s, spec, &root, err))
 		goto err_free;
-	if (all_pairs(c)) {
-		s->launch = vox_launch_start(c, s->timeout_ms, &root, err);
-	} else {
-		struct vox_spawn_cfg cfg = { .node_timeout_ms = s->timeout_ms };
-		s->spawn = vox_spawn_start(c, &cfg, &root, err);
-	}
-	vox_cluster_free(c);
-	if (!s->launch && !s->spawn)
-		goto err_free;
-	topo = s->launch ? vox_launch_topo(s->launch) : vox_spawn_topo(s->spawn);
+	topo = s->launch ? vox_launch_topo(s->launch)
+			 : s->spawn ? vox_spawn_topo(s->spawn) : &s->topo;
 	s->ctl = vox_ctl_new(root, s->timeout_ms, err);
 	if (!s->ctl)
 		goto err_join;

@@ -1,9 +1,15 @@
 /*
- * session.h - a cluster to work with, from the voxrender shorthand
- * "BxC[,tcp|uart|pair][,pipeline|tree]" (docs/cluster.md): started in this
- * process when its links are pairs (launch.h), else as one voxnode process
- * per board on this machine (spawn.h); its controller connected, set up for
+ * session.h - a cluster to work with, its controller connected, set up for
  * a volume and loaded with it.  The front ends' one way to reach a cluster.
+ * Two kinds of spec (docs/cluster.md):
+ *   "BxC[,tcp|uart|pair][,pipeline|tree]"  the shorthand: a local cluster,
+ *         started in this process when its links are pairs (launch.h), else
+ *         as one voxnode process per board on this machine (spawn.h);
+ *   "file:PATH"  a cluster file naming boards that already run (`voxnode
+ *         --serve` on real boards, or one-shot voxnode): the root connects to
+ *         board 0's upstream hop (tcp HOST:PORT, or the uart PEER device) and
+ *         starts nothing; stopping quits the nodes in order and leaves the
+ *         serving boards ready for the next root.
  *
  * Threading: one thread at a time per session.
  */

@@ -68,13 +68,13 @@ static void test_arg_double_and_c_notation_name_the_option(void **state)
 	assert_int_equal(vox_arg_double("gamma", "nan", 0.01, 100, &g, &err), -EINVAL);
 	assert_int_equal(vox_arg_double("gamma", "", 0.01, 100, &g, &err), -EINVAL);
 	assert_true(g == 0.7);
-	assert_int_equal(vox_arg_uint_c("dst", "0xfffe", 0, 65535, &u, &err), 0);
+	assert_int_equal(vox_arg_uint_hex("dst", "0xfffe", 0, 65535, &u, &err), 0);
 	assert_int_equal(u, 0xfffe);
-	assert_int_equal(vox_arg_uint_c("dst", "12", 0, 65535, &u, &err), 0);
+	assert_int_equal(vox_arg_uint_hex("dst", "12", 0, 65535, &u, &err), 0);
 	assert_int_equal(u, 12);
-	assert_int_equal(vox_arg_uint_c("dst", "0x10000", 0, 65535, &u, &err), -EINVAL);
+	assert_int_equal(vox_arg_uint_hex("dst", "0x10000", 0, 65535, &u, &err), -EINVAL);
 	assert_non_null(strstr(err.msg, "--dst"));
-	assert_int_equal(vox_arg_uint_c("dst", "-1", 0, 65535, &u, &err), -EINVAL);
+	assert_int_equal(vox_arg_uint_hex("dst", "-1", 0, 65535, &u, &err), -EINVAL);
 }
 
 static void test_arg_scan_uint_stops_at_its_delimiter_only(void **state)
@@ -102,7 +102,7 @@ static void test_arg_scan_uint_stops_at_its_delimiter_only(void **state)
 
 static void test_arg_common_options_are_one_handler(void **state)
 {
-	static const int codes[] = { VOX_ARG_CLUSTER, VOX_ARG_NODES, VOX_ARG_VERSION,
+	static const int codes[] = { VOX_ARG_CLUSTER, VOX_ARG_CLUSTER_FILE, VOX_ARG_NODES, VOX_ARG_VERSION,
 				     VOX_ARG_HELP, 'h' };
 	static const struct option table[] = { VOX_ARG_COMMON_OPTIONS, { NULL, 0, NULL, 0 } };
 	struct vox_arg_common a = { 0 };
@@ -114,12 +114,15 @@ static void test_arg_common_options_are_one_handler(void **state)
 	assert_false(vox_arg_is_common('o'));
 	assert_false(vox_arg_is_common(256));
 	assert_string_equal(table[0].name, "cluster");
-	assert_string_equal(table[3].name, "help");
+	assert_string_equal(table[1].name, "cluster-file");
+	assert_string_equal(table[4].name, "help");
+	assert_int_equal(vox_arg_common(VOX_ARG_CLUSTER_FILE, "boards.conf", &a, &err), 0);
+	assert_string_equal(a.cluster, "file:boards.conf");
 	assert_int_equal(vox_arg_common(VOX_ARG_CLUSTER, "2x2,tcp,tree", &a, &err), 0);
 	assert_string_equal(a.cluster, "2x2,tcp,tree");
 	assert_int_equal(vox_arg_common(VOX_ARG_NODES, "3", &a, &err), 0);
 	assert_string_equal(a.cluster, "1x3,pair,pipeline");
-	assert_ptr_equal(a.cluster, a.nodes_spec);
+	assert_ptr_equal(a.cluster, a.spec);
 	assert_int_equal(vox_arg_common(VOX_ARG_NODES, "0", &a, &err), -EINVAL);
 	assert_non_null(strstr(err.msg, "--nodes '0'"));
 	assert_int_equal(vox_arg_common(VOX_ARG_NODES, "257", &a, &err), -EINVAL);
