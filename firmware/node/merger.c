@@ -356,10 +356,59 @@ fail:
 	vox_node_send_done(n, j->request, status ? status : -EIO, 0);
 }
 
+/* Fold child reply @m into @acc; *@status keeps the first error. */
+typedef void merge_fold_fn(const struct vox_msg *m, void *acc, int *status);
+
+/*
+ * Each child's reply to @request, folded into @acc by @fold; a child that
+ * sent none is -ECONNRESET.  Returns @status, or the first error after it.
+ */
+static int merge_fold_children(struct vox_node *n, uint32_t request, int status,
+			       merge_fold_fn *fold, void *acc)
+{
+	struct vox_msg m;
+
+	for (unsigned k = 0; k < n->nchild; k++) {
+		if (!merge_take_child(n, k, request, &m)) {
+			status = status ? status : -ECONNRESET;
+			continue;
+		}
+		fold(&m, acc, &status);
+		merge_drop_head(n, SRC_CHILD0 + k);
+	}
+	return status;
+}
+
+static void fold_histogram(const struct vox_msg *m, void *acc, int *status)
+{
+	struct vox_msg_histogram *out = acc;
+
+	if (m->type == VOX_MSG_MERGE_HISTOGRAM) {
+		for (unsigned b = 0; b < VOX_HIST_BINS; b++)
+			out->bins[b] += m->u.histogram.bins[b];
+	} else if (!*status) {
+		*status = m->type == VOX_MSG_MERGE_DONE && m->u.done.status ? m->u.done.status
+									   : -EPROTO;
+	}
+}
+
+static void fold_done(const struct vox_msg *m, void *acc, int *status)
+{
+	uint32_t *nodes = acc;
+
+	if (m->type == VOX_MSG_MERGE_DONE) {
+		*nodes += m->u.done.nodes;
+		if (!*status)
+			*status = m->u.done.status;
+	} else if (!*status) {
+		*status = -EPROTO;
+	}
+}
+
 static void merge_histogram(struct vox_node *n, const struct job *j)
 {
 	struct item *own = merge_take_own(n, j->request);
-	struct vox_msg m, out = { .type = VOX_MSG_MERGE_HISTOGRAM };
+	struct vox_msg out = { .type = VOX_MSG_MERGE_HISTOGRAM };
 	int status = 0;
 
 	if (!own || own->kind != ITEM_HIST)
@@ -368,22 +417,7 @@ static void merge_histogram(struct vox_node *n, const struct job *j)
 		memcpy(out.u.histogram.bins, own->u.hist->bin, sizeof(out.u.histogram.bins));
 	if (own)
 		merge_drop_head(n, SRC_OWN);
-	for (unsigned k = 0; k < n->nchild; k++) {
-		struct item *it = merge_take_child(n, k, j->request, &m);
-
-		if (!it) {
-			status = status ? status : -ECONNRESET;
-			continue;
-		}
-		if (m.type == VOX_MSG_MERGE_HISTOGRAM) {
-			for (unsigned b = 0; b < VOX_HIST_BINS; b++)
-				out.u.histogram.bins[b] += m.u.histogram.bins[b];
-		} else if (!status) {
-			status = m.type == VOX_MSG_MERGE_DONE && m.u.done.status ? m.u.done.status
-										 : -EPROTO;
-		}
-		merge_drop_head(n, SRC_CHILD0 + k);
-	}
+	status = merge_fold_children(n, j->request, status, fold_histogram, &out.u.histogram);
 	if (status) {
 		vox_node_send_done(n, j->request, status, 0);
 		return;
@@ -397,26 +431,10 @@ static void merge_done(struct vox_node *n, const struct job *j)
 	struct item *own = merge_take_own(n, j->request);
 	int status = own ? item_status(own) : -EPIPE;
 	uint32_t nodes = own && !item_status(own) ? 1 : 0;
-	struct vox_msg m;
 
 	if (own)
 		merge_drop_head(n, SRC_OWN);
-	for (unsigned k = 0; k < n->nchild; k++) {
-		struct item *it = merge_take_child(n, k, j->request, &m);
-
-		if (!it) {
-			status = status ? status : -ECONNRESET;
-			continue;
-		}
-		if (m.type == VOX_MSG_MERGE_DONE) {
-			nodes += m.u.done.nodes;
-			if (!status)
-				status = m.u.done.status;
-		} else if (!status) {
-			status = -EPROTO;
-		}
-		merge_drop_head(n, SRC_CHILD0 + k);
-	}
+	status = merge_fold_children(n, j->request, status, fold_done, &nodes);
 	vox_node_send_done(n, j->request, status, nodes);
 }
 
