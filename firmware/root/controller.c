@@ -157,14 +157,19 @@ static int ctl_next(struct vox_ctl *c, struct vox_msg *m, struct vox_err *err)
 	}
 }
 
-/* Send a command with a merge.done reply and check that every node answered. */
-static int ctl_command_done(struct vox_ctl *c, struct vox_msg *m, struct vox_err *err)
+/* Send @m and take its reply into @m. */
+static int ctl_ask(struct vox_ctl *c, struct vox_msg *m, struct vox_err *err)
 {
 	int rc = ctl_send(c, m, err);
 
-	if (rc)
-		return rc;
-	rc = ctl_next(c, m, err);
+	return rc ? rc : ctl_next(c, m, err);
+}
+
+/* Send a command with a merge.done reply and check that every node answered. */
+static int ctl_command_done(struct vox_ctl *c, struct vox_msg *m, struct vox_err *err)
+{
+	int rc = ctl_ask(c, m, err);
+
 	if (rc)
 		return rc;
 	if (m->type != VOX_MSG_MERGE_DONE)
@@ -289,10 +294,7 @@ int vox_ctl_histogram(struct vox_ctl *c, const struct vox_voi *voi, uint8_t thre
 	int rc;
 
 	m.u.histreq = (struct vox_msg_histreq){ ++c->request, *voi, threshold };
-	rc = ctl_send(c, &m, err);
-	if (rc)
-		return rc;
-	rc = ctl_next(c, &m, err);
+	rc = ctl_ask(c, &m, err);
 	if (rc)
 		return rc;
 	if (m.type != VOX_MSG_MERGE_HISTOGRAM)
@@ -335,10 +337,7 @@ int vox_ctl_send_slice(struct vox_ctl *c, uint32_t z, uint8_t *out, struct vox_e
 	if (z >= c->dz)
 		return vox_err_set(err, -EINVAL, "slice %u: the volume has %u", z, c->dz);
 	m.u.request = (struct vox_msg_request){ ++c->request, z };
-	rc = ctl_send(c, &m, err);
-	if (rc)
-		return rc;
-	rc = ctl_next(c, &m, err);
+	rc = ctl_ask(c, &m, err);
 	if (rc)
 		return rc;
 	if (m.type != VOX_MSG_DATA_SLICE || m.u.slice.z != z || m.u.slice.dx != c->dx ||
