@@ -60,6 +60,18 @@ void vox_free(void *p)
 	free(p);
 }
 
+void *vox_zalloc(void *opaque, unsigned items, unsigned size)
+{
+	(void)opaque;
+	return vox_calloc(items, size);
+}
+
+void vox_zfree(void *opaque, void *p)
+{
+	(void)opaque;
+	vox_free(p);
+}
+
 void vox_alloc_fail_after(unsigned long n)
 {
 	atomic_store(&alloc_fail_at, n);

@@ -18,6 +18,14 @@ void *vox_realloc(void *p, size_t size);
 void vox_free(void *p);
 
 /*
+ * zlib's allocation hooks (z_stream.zalloc and .zfree; zlib's alloc_func
+ * and free_func, whose voidpf and uInt are void * and unsigned), so zlib's
+ * own allocations fail with the N-th one as well.  @opaque is unused.
+ */
+void *vox_zalloc(void *opaque, unsigned items, unsigned size);
+void vox_zfree(void *opaque, void *p);
+
+/*
  * Test hook: the @n-th allocation from now on (1 = the next one) and every
  * later one fail until vox_alloc_fail_after(0) disarms it.
  */

@@ -28,19 +28,6 @@
  */
 #define GZ_MAX_RATIO 1032u
 
-/* zlib allocates through us, so allocation-failure tests reach it too. */
-static voidpf vol_zalloc(voidpf opaque, uInt items, uInt size)
-{
-	(void)opaque;
-	return vox_calloc(items, size);
-}
-
-static void vol_zfree(voidpf opaque, voidpf p)
-{
-	(void)opaque;
-	vox_free(p);
-}
-
 /* ---- the reader ------------------------------------------------------- */
 
 int vox_rawvol_open(struct vox_rawvol_in *in, const char *path, struct vox_err *err)
@@ -206,8 +193,8 @@ static int read_gzip(struct vox_rawvol_in *in, uint8_t *dst, size_t n, const str
 		return rc ? rc : vox_err_set(err, -EPROTO, "%s: not gzip data (no 1f 8b magic)",
 					     in->path);
 	memset(&zs, 0, sizeof(zs));
-	zs.zalloc = vol_zalloc;
-	zs.zfree = vol_zfree;
+	zs.zalloc = vox_zalloc;
+	zs.zfree = vox_zfree;
 	zrc = inflateInit2(&zs, 16 + MAX_WBITS);
 	if (zrc != Z_OK)
 		return vox_err_set(err, zrc == Z_MEM_ERROR ? -ENOMEM : -EPROTO,
@@ -367,8 +354,8 @@ static int write_gzip(struct vox_outfile *f, const uint8_t *data, size_t n, cons
 	int zrc, rc;
 
 	memset(&zs, 0, sizeof(zs));
-	zs.zalloc = vol_zalloc;
-	zs.zfree = vol_zfree;
+	zs.zalloc = vox_zalloc;
+	zs.zfree = vox_zfree;
 	zrc = deflateInit2(&zs, Z_DEFAULT_COMPRESSION, Z_DEFLATED, 16 + MAX_WBITS, 8,
 			   Z_DEFAULT_STRATEGY);
 	if (zrc != Z_OK)

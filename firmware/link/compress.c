@@ -6,21 +6,9 @@
 #include "common/alloc.h"
 #include "frame.h"
 
-static voidpf z_alloc(voidpf opaque, uInt n, uInt size)
-{
-	(void)opaque;
-	return vox_calloc(n, size);
-}
-
-static void z_free(voidpf opaque, voidpf p)
-{
-	(void)opaque;
-	vox_free(p);
-}
-
 long vox_compress(const uint8_t *in, size_t len, int level, uint8_t **out)
 {
-	z_stream z = { .zalloc = z_alloc, .zfree = z_free };
+	z_stream z = { .zalloc = vox_zalloc, .zfree = vox_zfree };
 	uLong bound;
 	uint8_t *buf;
 	int zrc;
@@ -52,7 +40,7 @@ long vox_compress(const uint8_t *in, size_t len, int level, uint8_t **out)
 
 long vox_decompress(const uint8_t *in, size_t len, size_t max, uint8_t **out)
 {
-	z_stream z = { .zalloc = z_alloc, .zfree = z_free };
+	z_stream z = { .zalloc = vox_zalloc, .zfree = vox_zfree };
 	uint32_t raw;
 	uint8_t *buf;
 	int zrc;
