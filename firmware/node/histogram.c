@@ -22,26 +22,49 @@ static int voi_in_slab(const struct vox_voi *voi, uint32_t dx, uint32_t dy, uint
 	return 0;
 }
 
-int vox_histogram_count(struct vox_histogram *h, const uint8_t *data, uint32_t dx,
-			uint32_t dy, uint32_t dz, uint32_t z0, uint32_t z1,
-			const struct vox_voi *voi, uint8_t threshold, struct vox_err *err)
+/* What one row of a VOI is given: its offset in the slab, its first and end column. */
+typedef void voi_row_fn(void *ctx, size_t row, uint32_t x0, uint32_t x1);
+
+/* @fn for every row of @voi inside the slab of slices [z0, z1) (voi_in_slab checks). */
+static int voi_rows(const struct vox_voi *voi, uint32_t dx, uint32_t dy, uint32_t dz,
+		    uint32_t z0, uint32_t z1, voi_row_fn *fn, void *ctx, struct vox_err *err)
 {
-	uint64_t bin[256] = { 0 };
 	uint32_t za = 0, zb = 0;
 	int ret = voi_in_slab(voi, dx, dy, dz, z0, z1, &za, &zb, err);
 
 	if (ret)
 		return ret;
 	for (uint32_t z = za; z < zb; z++)
-		for (uint32_t y = voi->y0; y < voi->y1; y++) {
-			const uint8_t *row = data + ((size_t)(z - z0) * dy + y) * dx;
+		for (uint32_t y = voi->y0; y < voi->y1; y++)
+			fn(ctx, ((size_t)(z - z0) * dy + y) * dx, voi->x0, voi->x1);
+	return 0;
+}
 
-			for (uint32_t x = voi->x0; x < voi->x1; x++)
-				bin[row[x]]++;
-		}
+struct count_ctx {
+	const uint8_t *data;
+	uint64_t bin[256];
+};
+
+static void count_row(void *ctx, size_t row, uint32_t x0, uint32_t x1)
+{
+	struct count_ctx *c = ctx;
+
+	for (uint32_t x = x0; x < x1; x++)
+		c->bin[c->data[row + x]]++;
+}
+
+int vox_histogram_count(struct vox_histogram *h, const uint8_t *data, uint32_t dx,
+			uint32_t dy, uint32_t dz, uint32_t z0, uint32_t z1,
+			const struct vox_voi *voi, uint8_t threshold, struct vox_err *err)
+{
+	struct count_ctx c = { .data = data };
+	int ret = voi_rows(voi, dx, dy, dz, z0, z1, count_row, &c, err);
+
+	if (ret)
+		return ret;
 	/* count everything, then drop the bins at or below the threshold */
 	for (unsigned v = threshold + 1u; v < 256; v++)
-		h->bin[v] += bin[v];
+		h->bin[v] += c.bin[v];
 	return 0;
 }
 
@@ -94,24 +117,28 @@ int vox_histogram_gamma(double gamma, uint8_t table[256], struct vox_err *err)
 	return 0;
 }
 
+struct transform_ctx {
+	const uint8_t *src;
+	uint8_t *dst;
+	const uint8_t *table;
+};
+
+static void transform_row(void *ctx, size_t row, uint32_t x0, uint32_t x1)
+{
+	struct transform_ctx *t = ctx;
+
+	for (uint32_t x = x0; x < x1; x++)
+		t->dst[row + x] = t->table[t->src[row + x]];
+}
+
 int vox_histogram_transform_slab(const uint8_t *src, uint8_t *dst, uint32_t dx, uint32_t dy,
 				 uint32_t dz, uint32_t z0, uint32_t z1,
 				 const struct vox_voi *voi, const uint8_t table[256],
 				 struct vox_err *err)
 {
-	uint32_t za = 0, zb = 0;
-	int ret = voi_in_slab(voi, dx, dy, dz, z0, z1, &za, &zb, err);
+	struct transform_ctx t = { src, dst, table };
 
-	if (ret)
-		return ret;
-	for (uint32_t z = za; z < zb; z++)
-		for (uint32_t y = voi->y0; y < voi->y1; y++) {
-			size_t row = ((size_t)(z - z0) * dy + y) * dx;
-
-			for (uint32_t x = voi->x0; x < voi->x1; x++)
-				dst[row + x] = table[src[row + x]];
-		}
-	return 0;
+	return voi_rows(voi, dx, dy, dz, z0, z1, transform_row, &t, err);
 }
 
 int vox_histogram_transform(struct vox_volume *v, const struct vox_voi *voi,
