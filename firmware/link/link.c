@@ -58,6 +58,31 @@ const char *vox_link_kind(const struct vox_link *l)
 	return l->ops->name;
 }
 
+long vox_link_sock_read(struct vox_link *l, void *buf, size_t len, int timeout_ms)
+{
+	return vox_fd_read(l->fd, buf, len, timeout_ms, true);
+}
+
+int vox_link_sock_write(struct vox_link *l, const void *buf, size_t len, int timeout_ms)
+{
+	return vox_fd_write(l->fd, buf, len, timeout_ms, true);
+}
+
+long vox_link_tty_read(struct vox_link *l, void *buf, size_t len, int timeout_ms)
+{
+	return vox_fd_read(l->fd, buf, len, timeout_ms, false);
+}
+
+int vox_link_tty_write(struct vox_link *l, const void *buf, size_t len, int timeout_ms)
+{
+	return vox_fd_write(l->fd, buf, len, timeout_ms, false);
+}
+
+void vox_link_fd_close(struct vox_link *l)
+{
+	close(l->fd);
+}
+
 uint16_t vox_link_node(const struct vox_link *l)
 {
 	return l->opts.node;

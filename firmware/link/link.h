@@ -94,6 +94,17 @@ int vox_link_fd(const struct vox_link *l);
 void *vox_link_priv(const struct vox_link *l);
 const char *vox_link_kind(const struct vox_link *l);
 
+/*
+ * The ops functions of every descriptor transport (fdio.h on vox_link_fd):
+ * sockets (tcp, pair) written with MSG_NOSIGNAL, serial lines (uart) with
+ * write(); close closes the descriptor.
+ */
+long vox_link_sock_read(struct vox_link *l, void *buf, size_t len, int timeout_ms);
+int vox_link_sock_write(struct vox_link *l, const void *buf, size_t len, int timeout_ms);
+long vox_link_tty_read(struct vox_link *l, void *buf, size_t len, int timeout_ms);
+int vox_link_tty_write(struct vox_link *l, const void *buf, size_t len, int timeout_ms);
+void vox_link_fd_close(struct vox_link *l);
+
 /* Our node id, and the peer's frame limit (set by vox_link_hello or by hand). */
 uint16_t vox_link_node(const struct vox_link *l);
 

@@ -4,29 +4,13 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include "fdio.h"
-
-static long pair_read(struct vox_link *l, void *buf, size_t len, int timeout_ms)
-{
-	return vox_fd_read(vox_link_fd(l), buf, len, timeout_ms, true);
-}
-
-static int pair_write(struct vox_link *l, const void *buf, size_t len, int timeout_ms)
-{
-	return vox_fd_write(vox_link_fd(l), buf, len, timeout_ms, true);
-}
-
-static void pair_close(struct vox_link *l)
-{
-	close(vox_link_fd(l));
-}
 
 const struct vox_link_ops vox_pair_ops = {
 	.name = "pair",
 	.stuffed = false,
-	.read = pair_read,
-	.write = pair_write,
-	.close = pair_close,
+	.read = vox_link_sock_read,
+	.write = vox_link_sock_write,
+	.close = vox_link_fd_close,
 };
 
 int vox_pair_new(const struct vox_link_opts *a, const struct vox_link_opts *b,

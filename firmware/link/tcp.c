@@ -17,27 +17,12 @@
 #define KEEP_INTVL_S 2
 #define KEEP_CNT     3
 
-static long tcp_read(struct vox_link *l, void *buf, size_t len, int timeout_ms)
-{
-	return vox_fd_read(vox_link_fd(l), buf, len, timeout_ms, true);
-}
-
-static int tcp_write(struct vox_link *l, const void *buf, size_t len, int timeout_ms)
-{
-	return vox_fd_write(vox_link_fd(l), buf, len, timeout_ms, true);
-}
-
-static void tcp_close(struct vox_link *l)
-{
-	close(vox_link_fd(l));
-}
-
 const struct vox_link_ops vox_tcp_ops = {
 	.name = "tcp",
 	.stuffed = false,
-	.read = tcp_read,
-	.write = tcp_write,
-	.close = tcp_close,
+	.read = vox_link_sock_read,
+	.write = vox_link_sock_write,
+	.close = vox_link_fd_close,
 };
 
 static int tcp_tune(int fd, int timeout_ms)

@@ -6,7 +6,6 @@
 #include <termios.h>
 #include <unistd.h>
 
-#include "fdio.h"
 
 static const struct { uint32_t baud; speed_t code; } uart_rates[] = {
 	{ 50, B50 }, { 75, B75 }, { 110, B110 }, { 134, B134 }, { 150, B150 },
@@ -38,27 +37,12 @@ bool vox_uart_baud_ok(uint32_t baud)
 	return uart_code(baud, &c);
 }
 
-static long uart_read(struct vox_link *l, void *buf, size_t len, int timeout_ms)
-{
-	return vox_fd_read(vox_link_fd(l), buf, len, timeout_ms, false);
-}
-
-static int uart_write(struct vox_link *l, const void *buf, size_t len, int timeout_ms)
-{
-	return vox_fd_write(vox_link_fd(l), buf, len, timeout_ms, false);
-}
-
-static void uart_close(struct vox_link *l)
-{
-	close(vox_link_fd(l));
-}
-
 const struct vox_link_ops vox_uart_ops = {
 	.name = "uart",
 	.stuffed = true,
-	.read = uart_read,
-	.write = uart_write,
-	.close = uart_close,
+	.read = vox_link_tty_read,
+	.write = vox_link_tty_write,
+	.close = vox_link_fd_close,
 };
 
 int vox_uart_configure(int fd, const struct vox_uart_cfg *cfg, struct vox_err *err)
