@@ -95,28 +95,30 @@ static int build_hist(struct vox_node *n, const struct vox_msg *m, struct work *
 	return 0;
 }
 
+/* A heap copy of @size bytes at @src for the work, or NULL having said "@what: out of memory". */
+static void *dist_copy(struct vox_node *n, const void *src, size_t size, const char *what)
+{
+	void *p = vox_malloc(size);
+
+	if (p)
+		memcpy(p, src, size);
+	else
+		vox_node_say(n, "%s: out of memory", what);
+	return p;
+}
+
 static int build_filter(struct vox_node *n, const struct vox_msg *m, struct work *w)
 {
 	w->request = m->u.filter.request;
-	w->u.filter = vox_malloc(sizeof(*w->u.filter));
-	if (!w->u.filter) {
-		vox_node_say(n, "filter: out of memory");
-		return -ENOMEM;
-	}
-	*w->u.filter = m->u.filter;
-	return 0;
+	w->u.filter = dist_copy(n, &m->u.filter, sizeof(m->u.filter), "filter");
+	return w->u.filter ? 0 : -ENOMEM;
 }
 
 static int build_grey(struct vox_node *n, const struct vox_msg *m, struct work *w)
 {
 	w->request = m->u.grey.request;
-	w->u.grey = vox_malloc(sizeof(*w->u.grey));
-	if (!w->u.grey) {
-		vox_node_say(n, "grey transform: out of memory");
-		return -ENOMEM;
-	}
-	*w->u.grey = m->u.grey;
-	return 0;
+	w->u.grey = dist_copy(n, &m->u.grey, sizeof(m->u.grey), "grey transform");
+	return w->u.grey ? 0 : -ENOMEM;
 }
 
 static const struct dist_cmd dist_cmds[] = {

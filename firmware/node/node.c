@@ -64,15 +64,19 @@ void vox_node_thread_done(struct vox_node *n, unsigned t)
 
 /* ---- items and work ----------------------------------------------------- */
 
+/* A heap copy of the @size bytes at @proto (an item or work as first set), or NULL. */
+static void *node_copy(const void *proto, size_t size)
+{
+	void *p = vox_malloc(size);
+
+	if (p)
+		memcpy(p, proto, size);
+	return p;
+}
+
 struct item *vox_node_item_new(enum item_kind kind, uint32_t request)
 {
-	struct item *it = vox_calloc(1, sizeof(*it));
-
-	if (it) {
-		it->kind = kind;
-		it->request = request;
-	}
-	return it;
+	return node_copy(&(struct item){ .kind = kind, .request = request }, sizeof(struct item));
 }
 
 void vox_node_item_free(void *p)
@@ -101,13 +105,7 @@ void vox_node_item_free(void *p)
 
 struct work *vox_node_work_new(enum work_kind kind, uint32_t request)
 {
-	struct work *w = vox_calloc(1, sizeof(*w));
-
-	if (w) {
-		w->kind = kind;
-		w->request = request;
-	}
-	return w;
+	return node_copy(&(struct work){ .kind = kind, .request = request }, sizeof(struct work));
 }
 
 void vox_node_work_free(void *p)
