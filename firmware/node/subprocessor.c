@@ -49,15 +49,22 @@ static void sub_message(struct vox_node *n, const char *text)
 	sub_post_to(n, &m, 0, VOX_NODE_ROOT);
 }
 
+/* The message "@what: @why". */
+static void sub_say(struct vox_node *n, const char *what, const char *why)
+{
+	char text[VOX_ERR_LEN + 32];
+
+	snprintf(text, sizeof(text), "%s: %s", what, why);
+	sub_message(n, text);
+}
+
 /* A failed result: the error said, then an ITEM_DONE with @status in place of @it's result. */
 static void sub_fail(struct vox_node *n, struct item *it, int status, const char *what,
 		     const char *why)
 {
-	char text[VOX_ERR_LEN + 32];
 	uint32_t request = it->request;
 
-	snprintf(text, sizeof(text), "%s: %s", what, why);
-	sub_message(n, text);
+	sub_say(n, what, why);
 	vox_node_item_free(it);
 	it = vox_node_item_new(ITEM_DONE, request);
 	if (it)
@@ -112,56 +119,58 @@ static void sub_send(struct vox_node *n, uint32_t request, const struct work_sli
 	sub_post_to(n, &m, request, VOX_NODE_ROOT);
 }
 
-static void sub_render(struct vox_node *n, uint32_t request, const struct vox_render_params *p)
+/* Fill @it (its kind set) with the result of @w: 0, or negative errno with @err said. */
+typedef int sub_result_fn(struct vox_node *n, const struct work *w, struct item *it,
+			  struct vox_err *err);
+
+/* Post the result item of @kind that @make fills, or an ITEM_DONE with its error. */
+static void sub_result(struct vox_node *n, const struct work *w, enum item_kind kind,
+		       const char *what, sub_result_fn *make)
 {
-	struct item *it = vox_node_item_new(ITEM_IMAGE, request);
+	struct item *it = vox_node_item_new(kind, w->request);
 	struct vox_err err = { 0 };
-	int ret = -EINVAL;
+	int ret;
 
 	if (!it)
 		return;
-	if (n->slab && p->view.dz == n->sub_dz) {
-		if (n->spans_stale) {
-			vox_volume_dst_changed(n->slab);
-			n->spans_stale = false;
-		}
-		it->u.img = vox_image_new(p->view.w, p->view.h, p->mode);
-		ret = it->u.img ? vox_render_slab(p, n->slab, n->sub_z0, n->sub_z0,
-						  n->sub_z0 + n->slab->dz, it->u.img, &err)
-				: -ENOMEM;
-	} else {
-		vox_err_set(&err, -EINVAL, "render before setup, or for a volume of depth %u",
-			    p->view.dz);
-	}
+	ret = make(n, w, it, &err);
 	if (ret) {
-		sub_fail(n, it, ret, "render", err.msg);
+		sub_fail(n, it, ret, what, err.msg);
 		return;
 	}
 	sub_post(n, it);
 }
 
-static void sub_histogram(struct vox_node *n, uint32_t request, const struct work_hist *w)
+static int sub_render(struct vox_node *n, const struct work *w, struct item *it,
+		      struct vox_err *err)
 {
-	struct item *it = vox_node_item_new(ITEM_HIST, request);
-	struct vox_err err = { 0 };
-	int ret = -EINVAL;
+	const struct vox_render_params *p = &w->u.render;
 
-	if (!it)
-		return;
+	if (!n->slab || p->view.dz != n->sub_dz)
+		return vox_err_set(err, -EINVAL, "render before setup, or for a volume of depth %u",
+				   p->view.dz);
+	if (n->spans_stale) {
+		vox_volume_dst_changed(n->slab);
+		n->spans_stale = false;
+	}
+	it->u.img = vox_image_new(p->view.w, p->view.h, p->mode);
+	if (!it->u.img)
+		return -ENOMEM;
+	return vox_render_slab(p, n->slab, n->sub_z0, n->sub_z0, n->sub_z0 + n->slab->dz, it->u.img,
+			       err);
+}
+
+static int sub_histogram(struct vox_node *n, const struct work *w, struct item *it,
+			 struct vox_err *err)
+{
 	it->u.hist = vox_calloc(1, sizeof(*it->u.hist));
 	if (!it->u.hist)
-		vox_err_set(&err, -ENOMEM, "out of memory");
-	else if (n->slab)
-		ret = vox_histogram_count(it->u.hist, n->slab->dst, n->slab->dx, n->slab->dy,
-					  n->sub_dz, n->sub_z0, n->sub_z0 + n->slab->dz, &w->voi,
-					  w->threshold, &err);
-	else
-		vox_err_set(&err, -EINVAL, "no setup yet");
-	if (ret) {
-		sub_fail(n, it, it->u.hist ? ret : -ENOMEM, "histogram", err.msg);
-		return;
-	}
-	sub_post(n, it);
+		return vox_err_set(err, -ENOMEM, "out of memory");
+	if (!n->slab)
+		return vox_err_set(err, -EINVAL, "no setup yet");
+	return vox_histogram_count(it->u.hist, n->slab->dst, n->slab->dx, n->slab->dy, n->sub_dz,
+				   n->sub_z0, n->sub_z0 + n->slab->dz, &w->u.hist.voi,
+				   w->u.hist.threshold, err);
 }
 
 /* Send global slice @z of our source set to node @dst as a halo slice. */
@@ -238,7 +247,6 @@ static int sub_filter(struct vox_node *n, uint32_t request, const struct vox_msg
 {
 	struct vox_volume *v = n->slab;
 	struct vox_err err = { 0 };
-	char text[VOX_ERR_LEN + 32];
 	uint32_t lo, hi, z1, missing = 0;
 	bool below, above;
 	size_t sz;
@@ -246,7 +254,7 @@ static int sub_filter(struct vox_node *n, uint32_t request, const struct vox_msg
 	int ret;
 
 	if (!v) {
-		sub_message(n, "filter: no setup yet");
+		sub_say(n, "filter", "no setup yet");
 		return -EINVAL;
 	}
 	z1 = n->sub_z0 + v->dz;
@@ -274,10 +282,8 @@ static int sub_filter(struct vox_node *n, uint32_t request, const struct vox_msg
 	vox_free(buf);
 	vox_volume_dst_changed(v);
 	n->spans_stale = false;
-	if (ret) {
-		snprintf(text, sizeof(text), "filter: %s", err.msg);
-		sub_message(n, text);
-	}
+	if (ret)
+		sub_say(n, "filter", err.msg);
 	return ret;
 }
 
@@ -286,21 +292,18 @@ static int sub_grey(struct vox_node *n, const struct vox_msg_grey *g)
 {
 	struct vox_volume *v = n->slab;
 	struct vox_err err = { 0 };
-	char text[VOX_ERR_LEN + 32];
 	int ret;
 
 	if (!v) {
-		sub_message(n, "grey transform: no setup yet");
+		sub_say(n, "grey transform", "no setup yet");
 		return -EINVAL;
 	}
 	ret = vox_histogram_transform_slab(v->src, v->dst, v->dx, v->dy, n->sub_dz, n->sub_z0,
 					   n->sub_z0 + v->dz, &g->voi, g->table, &err);
 	vox_volume_dst_changed(v);
 	n->spans_stale = false;
-	if (ret) {
-		snprintf(text, sizeof(text), "grey transform: %s", err.msg);
-		sub_message(n, text);
-	}
+	if (ret)
+		sub_say(n, "grey transform", err.msg);
 	return ret;
 }
 
@@ -335,10 +338,10 @@ static bool sub_execute(struct vox_node *n, const struct work *w, int *status)
 		*status = sub_reload(n, w->kind == WORK_RELOAD);
 		return true;
 	case WORK_RENDER:
-		sub_render(n, w->request, &w->u.render);
+		sub_result(n, w, ITEM_IMAGE, "render", sub_render);
 		return false;
 	case WORK_HIST:
-		sub_histogram(n, w->request, &w->u.hist);
+		sub_result(n, w, ITEM_HIST, "histogram", sub_histogram);
 		return false;
 	case WORK_FILTER:
 		*status = sub_filter(n, w->request, w->u.filter);
