@@ -151,7 +151,8 @@ FUZZ_SAN   := -fsanitize=address,undefined -fno-sanitize-recover=undefined
 FUZZ_CFLAGS := -std=c11 -D_GNU_SOURCE -DVOX_FUZZING -Ifirmware -g -O1 $(FUZZ_SAN) -MMD -MP
 FUZZ_LIB_SRC := $(wildcard firmware/link/*.c) firmware/common/args.c \
 	firmware/common/alloc.c firmware/common/error.c firmware/common/filter_params.c \
-	firmware/common/geometry.c firmware/common/image.c firmware/common/slab.c
+	firmware/common/geometry.c firmware/common/image.c firmware/common/names.c \
+	firmware/common/slab.c
 FUZZ_OBJ   := $(FUZZ_LIB_SRC:%.c=build/fuzz/obj/%.o)
 FUZZ_KINDS := hello setup request slice render histreq filter grey image histogram done \
 	lines byte box string line lut text lost

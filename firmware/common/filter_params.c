@@ -1,7 +1,7 @@
 /* filter_params.c - filter operation names and parameter checks (filter_params.h). */
 #include "filter_params.h"
 
-#include <string.h>
+#include "names.h"
 
 static const char *const filter_names[VOX_FILTER_COUNT] = {
 	[VOX_FILTER_MEAN] = "mean",       [VOX_FILTER_MEDIAN] = "median",
@@ -12,15 +12,12 @@ static const char *const filter_names[VOX_FILTER_COUNT] = {
 
 const char *vox_filter_name(enum vox_filter_op op)
 {
-	return (unsigned)op < VOX_FILTER_COUNT ? filter_names[op] : NULL;
+	return vox_name_of(filter_names, VOX_FILTER_COUNT, (unsigned)op);
 }
 
 int vox_filter_parse(const char *name)
 {
-	for (int i = 0; i < VOX_FILTER_COUNT; i++)
-		if (strcmp(name, filter_names[i]) == 0)
-			return i;
-	return -EINVAL;
+	return vox_name_find(filter_names, VOX_FILTER_COUNT, name);
 }
 
 bool vox_filter_is_edge(enum vox_filter_op op)

@@ -11,6 +11,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "names.h"
+
 static const char *const mode_names[VOX_MODE_COUNT] = {
 	[VOX_MODE_VIEW] = "view",
 	[VOX_MODE_SHADE] = "shade",
@@ -24,17 +26,12 @@ static const char *const mode_names[VOX_MODE_COUNT] = {
 
 const char *vox_mode_name(enum vox_mode mode)
 {
-	if ((unsigned)mode >= VOX_MODE_COUNT)
-		return NULL;
-	return mode_names[mode];
+	return vox_name_of(mode_names, VOX_MODE_COUNT, (unsigned)mode);
 }
 
 int vox_mode_parse(const char *name)
 {
-	for (int m = 0; m < VOX_MODE_COUNT; m++)
-		if (strcmp(name, mode_names[m]) == 0)
-			return m;
-	return -EINVAL;
+	return vox_name_find(mode_names, VOX_MODE_COUNT, name);
 }
 
 /* sin and cos of @deg degrees, exact at multiples of 90. */

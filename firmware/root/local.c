@@ -2,6 +2,7 @@
 
 #include <string.h>
 
+#include "common/names.h"
 #include "common/slab.h"
 #include "node/reference.h"
 #include "node/render.h"
@@ -14,17 +15,12 @@ static const char *const method_names[VOX_METHOD_COUNT] = {
 
 const char *vox_method_name(enum vox_method m)
 {
-	if ((unsigned)m >= VOX_METHOD_COUNT)
-		return NULL;
-	return method_names[m];
+	return vox_name_of(method_names, VOX_METHOD_COUNT, (unsigned)m);
 }
 
 int vox_method_parse(const char *name)
 {
-	for (int m = 0; m < VOX_METHOD_COUNT; m++)
-		if (strcmp(name, method_names[m]) == 0)
-			return m;
-	return -EINVAL;
+	return vox_name_find(method_names, VOX_METHOD_COUNT, name);
 }
 
 static int local_slab(const struct vox_render_params *p, enum vox_method method,
