@@ -112,6 +112,27 @@ static int png_io_code(const struct png_io *io)
 	return -EPROTO;
 }
 
+/*
+ * libpng's write (@write) or read struct for @io and its info struct, both
+ * through our callbacks: 0, or -ENOMEM (said, for @path) with neither.
+ */
+static int png_io_start(struct png_io *io, bool write, const char *path, struct vox_err *err)
+{
+	io->png = write ? png_create_write_struct_2(PNG_LIBPNG_VER_STRING, io, png_on_error,
+						    png_on_warning, io, png_on_malloc, png_on_free)
+			: png_create_read_struct_2(PNG_LIBPNG_VER_STRING, io, png_on_error,
+						   png_on_warning, io, png_on_malloc, png_on_free);
+	if (io->png)
+		io->info = png_create_info_struct(io->png);
+	if (io->info)
+		return 0;
+	if (io->png && write)
+		png_destroy_write_struct(&io->png, NULL);
+	else if (io->png)
+		png_destroy_read_struct(&io->png, NULL, NULL);
+	return vox_err_set(err, -ENOMEM, "%s: out of memory", path);
+}
+
 /* ---- writing ---------------------------------------------------------- */
 
 static void png_io_flush(png_structp png)
@@ -200,17 +221,9 @@ static int png_write_file(const char *path, const uint8_t *pix, uint32_t w, uint
 		goto err_free_row;
 	io.out = &out;
 
-	io.png = png_create_write_struct_2(PNG_LIBPNG_VER_STRING, &io, png_on_error,
-					   png_on_warning, &io, png_on_malloc, png_on_free);
-	if (!io.png) {
-		ret = vox_err_set(err, -ENOMEM, "%s: out of memory", path);
+	ret = png_io_start(&io, true, path, err);
+	if (ret)
 		goto err_abort;
-	}
-	io.info = png_create_info_struct(io.png);
-	if (!io.info) {
-		ret = vox_err_set(err, -ENOMEM, "%s: out of memory", path);
-		goto err_destroy_png;
-	}
 	if (png_write_run(&io, pix, w, h, lut, row) < 0) {
 		ret = png_io_code(&io);
 		if (ret == -ENOMEM)
@@ -382,17 +395,9 @@ int vox_png_read(const char *path, uint8_t **pix, uint32_t *w, uint32_t *h,
 		goto err_close_fd;
 	}
 
-	io.png = png_create_read_struct_2(PNG_LIBPNG_VER_STRING, &io, png_on_error,
-					  png_on_warning, &io, png_on_malloc, png_on_free);
-	if (!io.png) {
-		ret = vox_err_set(err, -ENOMEM, "%s: out of memory", path);
+	ret = png_io_start(&io, false, path, err);
+	if (ret)
 		goto err_close_fd;
-	}
-	io.info = png_create_info_struct(io.png);
-	if (!io.info) {
-		ret = vox_err_set(err, -ENOMEM, "%s: out of memory", path);
-		goto err_destroy_png;
-	}
 	if (png_read_run(&io) < 0) {
 		ret = png_io_code(&io);
 		if (ret == -ENOMEM)
@@ -416,7 +421,6 @@ int vox_png_read(const char *path, uint8_t **pix, uint32_t *w, uint32_t *h,
 
 err_free_pix:
 	vox_free(io.pix);
-err_destroy_png:
 	png_destroy_read_struct(&io.png, &io.info, NULL);
 err_close_fd:
 	close(io.fd);
