@@ -114,7 +114,8 @@ int vox_table_parse(const char *text, size_t len, const char *name, uint8_t tabl
 	return 0;
 }
 
-int vox_kernel_load(const char *path, struct vox_kernel *k, struct vox_err *err)
+/* Read the file @path and parse it as a kernel into @k, or (@k NULL) as a table into @table. */
+static int load_file(const char *path, struct vox_kernel *k, uint8_t *table, struct vox_err *err)
 {
 	char *text;
 	size_t len;
@@ -122,20 +123,18 @@ int vox_kernel_load(const char *path, struct vox_kernel *k, struct vox_err *err)
 
 	if (ret)
 		return ret;
-	ret = vox_kernel_parse(text, len, path, k, err);
+	ret = k ? vox_kernel_parse(text, len, path, k, err)
+		: vox_table_parse(text, len, path, table, err);
 	vox_free(text);
 	return ret;
 }
 
+int vox_kernel_load(const char *path, struct vox_kernel *k, struct vox_err *err)
+{
+	return load_file(path, k, NULL, err);
+}
+
 int vox_table_load(const char *path, uint8_t table[256], struct vox_err *err)
 {
-	char *text;
-	size_t len;
-	int ret = vox_infile_read(path, VOX_KERNEL_FILE_MAX, &text, &len, err);
-
-	if (ret)
-		return ret;
-	ret = vox_table_parse(text, len, path, table, err);
-	vox_free(text);
-	return ret;
+	return load_file(path, NULL, table, err);
 }
