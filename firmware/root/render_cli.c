@@ -79,27 +79,13 @@ static void rcli_defaults(struct vox_render_cli *cli)
 	cli->skip_empty = true;
 }
 
-static int rcli_mode(const char *arg, struct vox_render_cli *cli, struct vox_err *err)
+/* --@opt's @arg as a value of @parse's names into *@v, or -EINVAL: "expected @names". */
+static int rcli_name(const char *opt, const char *arg, int (*parse)(const char *name),
+		     const char *names, int *v, struct vox_err *err)
 {
-	int m = vox_mode_parse(arg);
-
-	if (m < 0)
-		return vox_err_set(err, -EINVAL,
-				   "--mode '%s': expected view, shade, integrate, layer, mip, minip, mean or cue",
-				   arg);
-	cli->mode = (enum vox_mode)m;
-	return 0;
-}
-
-static int rcli_method(const char *arg, struct vox_render_cli *cli, struct vox_err *err)
-{
-	int m = vox_method_parse(arg);
-
-	if (m < 0)
-		return vox_err_set(err, -EINVAL,
-				   "--method '%s': expected forward, reference or reference-linear",
-				   arg);
-	cli->method = (enum vox_method)m;
+	*v = parse(arg);
+	if (*v < 0)
+		return vox_err_set(err, -EINVAL, "--%s '%s': expected %s", opt, arg, names);
 	return 0;
 }
 
@@ -108,12 +94,20 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 {
 	struct vox_render_cli *cli = ctx;
 	uint32_t u;
-	int ret;
+	int ret, v;
 
 	switch (c) {
 	case 'o': cli->output = arg; return 0;
-	case OPT_MODE: return rcli_mode(arg, cli, err);
-	case OPT_METHOD: return rcli_method(arg, cli, err);
+	case OPT_MODE:
+		ret = rcli_name("mode", arg, vox_mode_parse,
+				"view, shade, integrate, layer, mip, minip, mean or cue", &v, err);
+		cli->mode = ret ? cli->mode : (enum vox_mode)v;
+		return ret;
+	case OPT_METHOD:
+		ret = rcli_name("method", arg, vox_method_parse,
+				"forward, reference or reference-linear", &v, err);
+		cli->method = ret ? cli->method : (enum vox_method)v;
+		return ret;
 	case OPT_CUE: return vox_arg_uint("cue", arg, 0, 100, &cli->cue, err);
 	case OPT_ROT: return vox_arg_triple("rot", arg, cli->rot, err);
 	case OPT_THRESHOLD:
