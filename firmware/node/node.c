@@ -79,6 +79,11 @@ struct item *vox_node_item_new(enum item_kind kind, uint32_t request)
 	return node_copy(&(struct item){ .kind = kind, .request = request }, sizeof(struct item));
 }
 
+struct work *vox_node_work_new(enum work_kind kind, uint32_t request)
+{
+	return node_copy(&(struct work){ .kind = kind, .request = request }, sizeof(struct work));
+}
+
 void vox_node_item_free(void *p)
 {
 	struct item *it = p;
@@ -101,11 +106,6 @@ void vox_node_item_free(void *p)
 		break;
 	}
 	vox_free(it);
-}
-
-struct work *vox_node_work_new(enum work_kind kind, uint32_t request)
-{
-	return node_copy(&(struct work){ .kind = kind, .request = request }, sizeof(struct work));
 }
 
 void vox_node_work_free(void *p)
