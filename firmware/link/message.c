@@ -40,15 +40,28 @@ static bool c_room(struct cur *c, uint64_t k)
 	return true;
 }
 
+/* A @k-byte (k <= 4) little-endian integer: *@v written, or read into *@v. */
+static void c_le(struct cur *c, uint32_t *v, unsigned k)
+{
+	if (!c_room(c, k))
+		return;
+	if (c->writing) {
+		for (unsigned i = 0; i < k; i++)
+			c->w[c->n + i] = (uint8_t)(*v >> 8 * i);
+	} else {
+		*v = 0;
+		for (unsigned i = 0; i < k; i++)
+			*v |= (uint32_t)c->r[c->n + i] << 8 * i;
+	}
+	c->n += k;
+}
+
 static void c_u8(struct cur *c, uint8_t *v)
 {
-	if (!c_room(c, 1))
-		return;
-	if (c->writing)
-		c->w[c->n] = *v;
-	else
-		*v = c->r[c->n];
-	c->n += 1;
+	uint32_t u = *v;
+
+	c_le(c, &u, 1);
+	*v = (uint8_t)u;
 }
 
 static void c_pad(struct cur *c, size_t k)
@@ -61,24 +74,15 @@ static void c_pad(struct cur *c, size_t k)
 
 static void c_u16(struct cur *c, uint16_t *v)
 {
-	if (!c_room(c, 2))
-		return;
-	if (c->writing)
-		vox_put16(c->w + c->n, *v);
-	else
-		*v = vox_get16(c->r + c->n);
-	c->n += 2;
+	uint32_t u = *v;
+
+	c_le(c, &u, 2);
+	*v = (uint16_t)u;
 }
 
 static void c_u32(struct cur *c, uint32_t *v)
 {
-	if (!c_room(c, 4))
-		return;
-	if (c->writing)
-		vox_put32(c->w + c->n, *v);
-	else
-		*v = vox_get32(c->r + c->n);
-	c->n += 4;
+	c_le(c, v, 4);
 }
 
 static void c_i32(struct cur *c, int32_t *v)
