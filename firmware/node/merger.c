@@ -470,6 +470,14 @@ static void merge_quit(struct vox_node *n)
 	vox_node_send(n, &q);
 }
 
+/* The reply each job kind builds (JOB_QUIT ends the loop; JOB_NONE builds none). */
+static void (*const merge_jobs[])(struct vox_node *n, const struct job *j) = {
+	[JOB_RENDER] = merge_render,
+	[JOB_HIST] = merge_histogram,
+	[JOB_DONE] = merge_done,
+};
+#define MERGE_JOBS (sizeof(merge_jobs) / sizeof(merge_jobs[0]))
+
 void *vox_node_merger(void *arg)
 {
 	struct vox_node *n = arg;
@@ -490,22 +498,11 @@ void *vox_node_merger(void *arg)
 		if (rc < 0)
 			break;
 		vox_mailbox_pop(n->merge, SRC_JOBS);
-		switch (j->kind) {
-		case JOB_RENDER:
-			merge_render(n, j);
-			break;
-		case JOB_HIST:
-			merge_histogram(n, j);
-			break;
-		case JOB_DONE:
-			merge_done(n, j);
-			break;
-		case JOB_QUIT:
+		if (j->kind == JOB_QUIT) {
 			merge_quit(n);
 			quit = true;
-			break;
-		case JOB_NONE:
-			break;
+		} else if ((size_t)j->kind < MERGE_JOBS && merge_jobs[j->kind]) {
+			merge_jobs[j->kind](n, j);
 		}
 		vox_free(j);
 	}
