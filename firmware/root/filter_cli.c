@@ -8,7 +8,6 @@
 #include "common/args.h"
 #include "common/dataset.h"
 #include "common/kernel.h"
-#include "common/outfile.h"
 #include "common/volume.h"
 #include "executor.h"
 #include "node/histogram.h"
@@ -38,51 +37,16 @@ const char vox_filter_cli_usage[] =
 	"  --version, --help\n"
 	"Definitions of every operation: docs/filters.md.\n";
 
-static const char *const fcli_extra_names[] = { "equalise", "gamma", "table" };
-
-const char *vox_filter_cli_op_name(int op)
-{
-	if (op >= 0 && op < VOX_FILTER_COUNT)
-		return vox_filter_name((enum vox_filter_op)op);
-	if (op >= VOX_FCLI_EQUALISE && op < VOX_FCLI_OP_END)
-		return fcli_extra_names[op - VOX_FCLI_EQUALISE];
-	return NULL;
-}
-
-static int fcli_op_parse(const char *name, size_t len)
-{
-	for (int op = 0; op < VOX_FCLI_OP_END; op++) {
-		const char *n = vox_filter_cli_op_name(op);
-
-		if (strlen(n) == len && strncmp(n, name, len) == 0)
-			return op;
-	}
-	if (len == 8 && strncmp(name, "equalize", 8) == 0)
-		return VOX_FCLI_EQUALISE;
-	return -EINVAL;
-}
-
 static int fcli_ops(const char *s, struct vox_filter_cli *cli, struct vox_err *err)
 {
-	const char *p = s;
+	struct vox_exec_chain c;
+	int ret = vox_exec_parse_ops("--op", s, &c, err);
 
-	cli->nops = 0;
-	for (;;) {
-		size_t len = strcspn(p, ",");
-		int op = fcli_op_parse(p, len);
-
-		if (op < 0)
-			return vox_err_set(err, -EINVAL,
-					   "--op '%.*s': unknown operation (mean, median, min, max, laplace, sobel, roberts, conv, equalise, gamma, table)",
-					   (int)len, p);
-		if (cli->nops == VOX_FCLI_OPS_MAX)
-			return vox_err_set(err, -EINVAL, "--op '%s': more than %d operations", s,
-					   VOX_FCLI_OPS_MAX);
-		cli->ops[cli->nops++] = op;
-		if (p[len] == '\0')
-			return 0;
-		p += len + 1;
+	if (ret == 0) {
+		memcpy(cli->ops, c.ops, sizeof(cli->ops));
+		cli->nops = c.nops;
 	}
+	return ret;
 }
 
 static bool fcli_has(const struct vox_filter_cli *cli, int op)
@@ -106,10 +70,10 @@ static int fcli_check(const struct vox_filter_cli *cli, struct vox_err *err)
 	if (fcli_has(cli, VOX_FILTER_CONV) != (cli->kernel != NULL))
 		return vox_err_set(err, -EINVAL, cli->kernel ? "--kernel is only for --op conv"
 							      : "--op conv needs --kernel FILE");
-	if (fcli_has(cli, VOX_FCLI_GAMMA) != cli->have_gamma)
+	if (fcli_has(cli, VOX_EXEC_GAMMA) != cli->have_gamma)
 		return vox_err_set(err, -EINVAL, cli->have_gamma ? "--gamma is only for --op gamma"
 								 : "--op gamma needs --gamma G");
-	if (fcli_has(cli, VOX_FCLI_TABLE) != (cli->table != NULL))
+	if (fcli_has(cli, VOX_EXEC_TABLE) != (cli->table != NULL))
 		return vox_err_set(err, -EINVAL, cli->table ? "--table is only for --op table"
 							     : "--op table needs --table FILE");
 	return 0;
@@ -178,90 +142,19 @@ int vox_filter_cli_parse(int argc, char **argv, struct vox_filter_cli *cli,
 	return fcli_check(cli, err);
 }
 
-static int fcli_write_histogram(const char *path, const struct vox_histogram *h,
-				const struct vox_voi *voi, unsigned threshold,
-				struct vox_err *err)
-{
-	struct vox_outfile f;
-	char line[128];
-	int ret, n;
-
-	ret = vox_outfile_open(&f, path, err);
-	if (ret)
-		return ret;
-	n = snprintf(line, sizeof(line),
-		     "# voxfilter histogram: voi %u:%u,%u:%u,%u:%u, values > %u, %llu voxels\n",
-		     voi->x0, voi->x1, voi->y0, voi->y1, voi->z0, voi->z1, threshold,
-		     (unsigned long long)vox_histogram_total(h));
-	ret = vox_outfile_write(&f, line, (size_t)n, err);
-	for (int v = 0; v < 256 && ret == 0; v++) {
-		n = snprintf(line, sizeof(line), "%d %llu\n", v, (unsigned long long)h->bin[v]);
-		ret = vox_outfile_write(&f, line, (size_t)n, err);
-	}
-	if (ret) {
-		vox_outfile_abort(&f);
-		return ret;
-	}
-	return vox_outfile_commit(&f, err);
-}
-
-/* What every step of a chain reads: the VOI, the kernel and the table files. */
-struct fcli_inputs {
-	struct vox_voi voi;
-	struct vox_kernel kernel;
-	uint8_t table[256];
-};
-
-/* Chain step @op through @x (here or on a cluster: the same calls). */
-static int fcli_step(const struct vox_filter_cli *cli, int op, struct vox_exec *x,
-		     const struct fcli_inputs *in, struct vox_err *err)
-{
-	struct vox_histogram h = { { 0 } };
-	struct vox_filter_params p;
-	uint8_t t[256];
-	int ret;
-
-	switch (op) {
-	case VOX_FCLI_EQUALISE:
-		/* the destination set equals the source set at the start of a step */
-		ret = vox_exec_histogram(x, &in->voi, (uint8_t)cli->threshold, h.bin, err);
-		if (ret)
-			return ret;
-		vox_histogram_equalise(&h, (uint8_t)cli->threshold, t);
-		return vox_exec_grey(x, &in->voi, t, err);
-	case VOX_FCLI_GAMMA:
-		ret = vox_histogram_gamma(cli->gamma, t, err);
-		return ret ? ret : vox_exec_grey(x, &in->voi, t, err);
-	case VOX_FCLI_TABLE:
-		return vox_exec_grey(x, &in->voi, in->table, err);
-	default:
-		p = (struct vox_filter_params){ (enum vox_filter_op)op, false, in->kernel };
-		p.add = cli->add && vox_filter_is_edge(p.op);
-		return vox_exec_filter(x, &p, &in->voi, err);
-	}
-}
-
-/*
- * The chain on @v, here or on cluster @cli->common.cluster: each step
- * after the first starts with result.as.orig; the result ends in v->dst.
- */
+/* Run the chain where --cluster/--nodes says (or here), and bring the result home. */
 static int fcli_chain(const struct vox_filter_cli *cli, struct vox_volume *v,
-		      const struct fcli_inputs *in, struct vox_err *err)
+		      const struct vox_exec_chain *c, struct vox_err *err)
 {
 	const char *cluster = cli->common.cluster;
 	struct vox_exec *x = cluster ? vox_exec_cluster(cluster, v, 0, err)
 				     : vox_exec_local(v, VOX_METHOD_FORWARD, 1, err);
 	struct vox_err serr = { 0 };
-	int ret = 0, rc;
+	int ret, rc;
 
 	if (!x)
 		return err && err->code ? err->code : -EIO;
-	for (unsigned i = 0; i < cli->nops && ret == 0; i++) {
-		if (i > 0)
-			ret = vox_exec_result_as_orig(x, err);
-		if (ret == 0)
-			ret = fcli_step(cli, cli->ops[i], x, in, err);
-	}
+	ret = vox_exec_run_chain(x, c, err);
 	if (ret == 0)
 		ret = vox_exec_fetch(x, v, err);
 	rc = vox_exec_close(x, &serr);
@@ -270,48 +163,53 @@ static int fcli_chain(const struct vox_filter_cli *cli, struct vox_volume *v,
 	return ret;
 }
 
-/* The kernel and table files the chain names. */
-static int fcli_load_files(const struct vox_filter_cli *cli, struct fcli_inputs *in,
+/* The chain of @cli, with its kernel and table files read. */
+static int fcli_load_chain(const struct vox_filter_cli *cli, struct vox_exec_chain *c,
 			   struct vox_err *err)
 {
 	int ret = 0;
 
-	memset(in, 0, sizeof(*in));
+	memset(c, 0, sizeof(*c));
+	memcpy(c->ops, cli->ops, sizeof(c->ops));
+	c->nops = cli->nops;
+	c->add = cli->add;
+	c->gamma = cli->gamma;
+	c->threshold = (uint8_t)cli->threshold;
 	if (cli->kernel)
-		ret = vox_kernel_load(cli->kernel, &in->kernel, err);
+		ret = vox_kernel_load(cli->kernel, &c->kernel, err);
 	if (ret == 0 && cli->table)
-		ret = vox_table_load(cli->table, in->table, err);
+		ret = vox_table_load(cli->table, c->table, err);
 	return ret;
 }
 
 int vox_filter_cli_run(const struct vox_filter_cli *cli, struct vox_err *err)
 {
 	struct vox_volume *v = NULL;
-	struct fcli_inputs in;
+	struct vox_exec_chain c;
 	struct vox_dataset out;
-	int ret = fcli_load_files(cli, &in, err);
+	int ret = fcli_load_chain(cli, &c, err);
 
 	if (ret)
 		return ret;
 	ret = vox_dataset_load(cli->input, &v, err);
 	if (ret)
 		return ret;
-	in.voi = cli->have_voi ? cli->voi : vox_voi_all(v->dx, v->dy, v->dz);
-	ret = vox_voi_check(&in.voi, v->dx, v->dy, v->dz, err);
+	c.voi = cli->have_voi ? cli->voi : vox_voi_all(v->dx, v->dy, v->dz);
+	ret = vox_voi_check(&c.voi, v->dx, v->dy, v->dz, err);
 	/* a wrong output is refused before any work */
 	if (ret == 0)
 		ret = vox_dataset_parse(cli->output, VOX_DATASET_OUT, &out, err);
 	if (ret == 0)
 		ret = vox_dataset_check(&out, v, err);
 	if (ret == 0)
-		ret = fcli_chain(cli, v, &in, err);
+		ret = fcli_chain(cli, v, &c, err);
 	if (ret == 0 && cli->histogram) {
 		struct vox_histogram h = { { 0 } };
 
-		ret = vox_histogram_count(&h, v->dst, v->dx, v->dy, v->dz, 0, v->dz, &in.voi,
-					  (uint8_t)cli->threshold, err);
+		ret = vox_histogram_count(&h, v->dst, v->dx, v->dy, v->dz, 0, v->dz, &c.voi,
+					  c.threshold, err);
 		if (ret == 0)
-			ret = fcli_write_histogram(cli->histogram, &h, &in.voi, cli->threshold, err);
+			ret = vox_histogram_save(cli->histogram, &h, &c.voi, cli->threshold, err);
 	}
 	if (ret == 0)
 		ret = vox_dataset_write(&out, v, err);

@@ -20,21 +20,12 @@
 #include "common/error.h"
 #include "common/geometry.h"
 #include "node/filter.h"
-
-/* Operations beyond the neighbourhood filters: grey-scale transforms. */
-enum vox_filter_cli_op {
-	VOX_FCLI_EQUALISE = VOX_FILTER_COUNT,  /* histogram equalisation of the VOI */
-	VOX_FCLI_GAMMA,                        /* gamma table (--gamma) */
-	VOX_FCLI_TABLE,                        /* a 256-entry table file (--table) */
-	VOX_FCLI_OP_END
-};
-
-#define VOX_FCLI_OPS_MAX 16
+#include "root/executor.h"
 
 struct vox_filter_cli {
 	const char *input;        /* volume spec (dataset.h) */
 	const char *output;       /* output spec (dataset.h) */
-	int ops[VOX_FCLI_OPS_MAX];/* enum vox_filter_op or enum vox_filter_cli_op */
+	int ops[VOX_EXEC_OPS_MAX];/* enum vox_filter_op or enum vox_exec_op (executor.h) */
 	unsigned nops;
 	bool add;                 /* edge ops add to the voxel */
 	const char *kernel;       /* --kernel FILE (conv) */
@@ -50,9 +41,6 @@ struct vox_filter_cli {
 
 /* Usage text for --help. */
 extern const char vox_filter_cli_usage[];
-
-/* Name of a chain operation (filters and grey transforms), NULL if out of range. */
-const char *vox_filter_cli_op_name(int op);
 
 /*
  * Parse argv into @cli (defaults first).  Returns 0, or -EINVAL with a

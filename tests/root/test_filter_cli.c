@@ -86,8 +86,8 @@ static void test_filter_cli_parses_every_option(void **state)
 			       "--histogram h.txt in out"), 0);
 	assert_int_equal(cli.nops, 6);
 	assert_int_equal(cli.ops[1], VOX_FILTER_SOBEL);
-	assert_int_equal(cli.ops[3], VOX_FCLI_GAMMA);
-	assert_int_equal(cli.ops[5], VOX_FCLI_EQUALISE);
+	assert_int_equal(cli.ops[3], VOX_EXEC_GAMMA);
+	assert_int_equal(cli.ops[5], VOX_EXEC_EQUALISE);
 	assert_true(cli.add);
 	assert_string_equal(cli.kernel, "k.txt");
 	assert_true(cli.gamma == 0.5);
@@ -97,8 +97,8 @@ static void test_filter_cli_parses_every_option(void **state)
 	assert_string_equal(cli.histogram, "h.txt");
 	assert_int_equal(parse(&cli, &err, "--help"), 0);
 	assert_true(cli.common.help);
-	for (int op = 0; op < VOX_FCLI_OP_END; op++)
-		assert_non_null(strstr(vox_filter_cli_usage, vox_filter_cli_op_name(op)));
+	for (int op = 0; op < VOX_EXEC_OP_END; op++)
+		assert_non_null(strstr(vox_filter_cli_usage, vox_exec_op_name(op)));
 }
 
 static void test_filter_cli_names_the_bad_option(void **state)
