@@ -13,6 +13,7 @@
 #include "common/cluster.h"
 #include "link/portreport.h"
 #include "node/board.h"
+#include "node/serve.h"
 
 #define BOARD_CLI_REPORT_MS 5000
 
@@ -26,12 +27,16 @@ const char vox_board_cli_usage[] =
 	"  --port-fd FD      write 'port NODE PORT' for each listening node to FD, then 'ready',\n"
 	"                    and close it (how the local launcher learns kernel-chosen ports)\n"
 	"  --hop-fd NODE=FD  the uart hop above NODE is the inherited terminal FD (device '-')\n"
+	"  --serve           a long-running board: serve one root session after another (a root\n"
+	"                    that quits, disconnects or dies leaves it ready for the next; a\n"
+	"                    second root while one is active is refused); SIGTERM stops it\n"
 	"  --version, --help\n"
 	"NODE is a wire id, as in every message: node i of docs/cluster.md is NODE i+1.\n"
 	"Runs until the cluster's quit has come through (exit 0); exit 1 on bad input or a\n"
 	"board that stopped without the quit.\n";
 
-enum { OPT_CONFIG = 256, OPT_BOARD, OPT_PIN, OPT_TIMEOUT, OPT_PORT_FD, OPT_HOP_FD, OPT_VERSION,
+enum { OPT_CONFIG = 256, OPT_BOARD, OPT_PIN, OPT_TIMEOUT, OPT_PORT_FD, OPT_HOP_FD, OPT_SERVE,
+       OPT_VERSION,
        OPT_HELP };
 
 static const struct option options[] = {
@@ -41,6 +46,7 @@ static const struct option options[] = {
 	{ "timeout", required_argument, NULL, OPT_TIMEOUT },
 	{ "port-fd", required_argument, NULL, OPT_PORT_FD },
 	{ "hop-fd", required_argument, NULL, OPT_HOP_FD },
+	{ "serve", no_argument, NULL, OPT_SERVE },
 	{ "version", no_argument, NULL, OPT_VERSION },
 	{ "help", no_argument, NULL, OPT_HELP },
 	{ NULL, 0, NULL, 0 },
@@ -85,6 +91,9 @@ static int parse_option(int opt, const char *arg, struct vox_board_cli *cli, str
 	case OPT_PORT_FD:
 		rc = vox_arg_uint("port-fd", arg, 0, INT_MAX, &v, err);
 		cli->port_fd = rc ? -1 : (int)v;
+		break;
+	case OPT_SERVE:
+		cli->serve = true;
 		break;
 	case OPT_HOP_FD:
 		rc = parse_hop_fd(arg, cli, err);
@@ -176,6 +185,14 @@ int vox_board_cli_run(struct vox_board_cli *cli, struct vox_err *err)
 	memcpy(cfg.hop_fd, cli->hop_fd, sizeof(cfg.hop_fd));
 	cfg.on_ports = report_ports;
 	cfg.on_ports_arg = &cli->port_fd;
+	if (cli->serve) {
+		static const volatile sig_atomic_t never;
+
+		rc = vox_serve(&cfg, cli->stop ? cli->stop : &never, NULL, &e);
+		vox_cluster_free(c);
+		close_fds(cli);
+		return rc ? vox_err_set(err, rc, "board %d: %s", cli->board, e.msg) : 0;
+	}
 	b = vox_board_start(&cfg, &e);
 	vox_cluster_free(c);
 	close_fds(cli);

@@ -9,6 +9,7 @@
 #ifndef VOX_BOARD_CLI_H
 #define VOX_BOARD_CLI_H
 
+#include <signal.h>
 #include <stdbool.h>
 #include <stdint.h>
 
@@ -22,6 +23,9 @@ struct vox_board_cli {
 	int timeout_ms;                     /* --timeout MS; 0: node.h's default */
 	int port_fd;                        /* --port-fd FD; -1: none */
 	int hop_fd[VOX_TOPO_NODES_MAX];     /* --hop-fd NODE=FD, at node NODE - 1; else -1 */
+	bool serve;                         /* --serve: one root session after another (serve.h) */
+	/* set by main() on SIGINT/SIGTERM: with --serve, stop serving and return 0 */
+	const volatile sig_atomic_t *stop;
 	bool help, version;
 };
 
@@ -42,5 +46,6 @@ int vox_board_cli_parse(int argc, char **argv, struct vox_board_cli *cli, struct
  * ("board 2: ...", or naming the file).
  */
 int vox_board_cli_run(struct vox_board_cli *cli, struct vox_err *err);
+
 
 #endif

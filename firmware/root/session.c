@@ -2,20 +2,24 @@
 #include "session.h"
 
 #include <string.h>
+#include <unistd.h>
 
 #include "common/alloc.h"
 #include "common/cluster.h"
+#include "link/fdio.h"
 #include "link/hop.h"
 #include "launch.h"
 #include "spawn.h"
 
 #define SESSION_TIMEOUT_MS 5000
+#define SESSION_REFUSED_MS 3000   /* a serving board still closing its last session */
 
 struct vox_session {
 	struct vox_launch *launch;   /* pair links: in this process */
 	struct vox_spawn *spawn;     /* else: board processes */
 	struct vox_ctl *ctl;
 	struct vox_topo topo;        /* a cluster file's: the boards run elsewhere */
+	struct vox_cluster *file;    /* that cluster file, for connecting again */
 	int timeout_ms;
 };
 
@@ -73,17 +77,43 @@ static int session_open(struct vox_session *s, const char *spec, struct vox_link
 	if (!c)
 		return err && err->code ? err->code : -EINVAL;
 	if (file) {
+		s->file = c;
 		*root = session_connect(s, c, err);
-	} else if (all_pairs(c)) {
+		return *root ? 0 : err && err->code ? err->code : -EIO;
+	}
+	if (all_pairs(c)) {
 		s->launch = vox_launch_start(c, s->timeout_ms, root, err);
 	} else {
 		struct vox_spawn_cfg cfg = { .node_timeout_ms = s->timeout_ms };
 		s->spawn = vox_spawn_start(c, &cfg, root, err);
 	}
 	vox_cluster_free(c);
-	if (file ? !*root : !s->launch && !s->spawn)
+	if (!s->launch && !s->spawn)
 		return err && err->code ? err->code : -EIO;
 	return 0;
+}
+
+/*
+ * The controller over @root.  A serving board refuses a root while it
+ * still closes the last session (serve.h): a refusal is tried again for a
+ * few seconds before it is the answer.
+ */
+static struct vox_ctl *session_ctl(struct vox_session *s, struct vox_link *root,
+				   struct vox_err *err)
+{
+	int64_t deadline = vox_now_ms() + SESSION_REFUSED_MS;
+
+	for (;;) {
+		struct vox_ctl *ctl = vox_ctl_new(root, s->timeout_ms, err);
+
+		if (ctl || !s->file || !err || err->code != -ECONNREFUSED ||
+		    vox_now_ms() >= deadline)
+			return ctl;
+		usleep(100 * 1000);
+		root = session_connect(s, s->file, err);
+		if (!root)
+			return NULL;
+	}
 }
 
 struct vox_session *vox_session_start(const char *spec, const struct vox_volume *vol,
@@ -102,7 +132,7 @@ struct vox_session *vox_session_start(const char *spec, const struct vox_volume 
 		goto err_free;
 	topo = s->launch ? vox_launch_topo(s->launch)
 			 : s->spawn ? vox_spawn_topo(s->spawn) : &s->topo;
-	s->ctl = vox_ctl_new(root, s->timeout_ms, err);
+	s->ctl = session_ctl(s, root, err);
 	if (!s->ctl)
 		goto err_join;
 	if (vox_ctl_setup(s->ctl, vol->dx, vol->dy, vol->dz, topo, err) ||
@@ -116,6 +146,7 @@ err_quit:
 err_join:
 	session_join(s, NULL);
 err_free:
+	vox_cluster_free(s->file);
 	vox_free(s);
 	return NULL;
 }
@@ -137,6 +168,7 @@ int vox_session_stop(struct vox_session *s, struct vox_err *err)
 	rc = session_join(s, err);
 	if (qrc && !rc)
 		rc = vox_err_set(err, qrc, "quit: %s", qerr.msg);
+	vox_cluster_free(s->file);
 	vox_free(s);
 	return rc;
 }
