@@ -33,6 +33,7 @@ const char vox_filter_cli_usage[] =
 	"  --cluster BxC[,tcp|uart|pair][,pipeline|tree]\n"
 	"                        run the chain on a cluster of B boards x C cores (docs/cluster.md);\n"
 	"                        the output is the same file as without it\n"
+	"  --cluster-file FILE   on the running boards a cluster file names (voxnode --serve)\n"
 	"  --nodes N             the same as --cluster 1xN,pair,pipeline\n"
 	"  --version, --help\n"
 	"Definitions of every operation: docs/filters.md.\n";

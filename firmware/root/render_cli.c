@@ -39,6 +39,7 @@ const char vox_render_cli_usage[] =
 	"  --cluster BxC[,tcp|uart|pair][,pipeline|tree]\n"
 	"                        render on B boards of C cores: pair in this process, tcp/uart as\n"
 	"                        one voxnode process per board on this machine (default tcp, pipeline)\n"
+	"  --cluster-file FILE   on the running boards a cluster file names (voxnode --serve)\n"
 	"  --nodes N             the same as --cluster 1xN,pair,pipeline\n"
 	"  --version, --help\n";
 
