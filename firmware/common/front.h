@@ -9,6 +9,7 @@
 #ifndef VOX_FRONT_H
 #define VOX_FRONT_H
 
+#include <signal.h>
 #include <stdbool.h>
 
 #include "error.h"
@@ -24,5 +25,12 @@ bool vox_front_answered(const char *prog, bool help, bool version, const char *u
  * warning if there is one.  Returns the exit status, 0 or 1.
  */
 int vox_front_exit(const char *prog, int rc, const struct vox_err *err);
+
+/*
+ * SIGINT and SIGTERM from now on set the flag returned (and do nothing
+ * else), for a main that ends its work in order: a cluster's quit, a
+ * serving board's last session.  The flag is the process's one.
+ */
+const volatile sig_atomic_t *vox_front_stop_on_signals(void);
 
 #endif

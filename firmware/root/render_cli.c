@@ -68,7 +68,7 @@ static const struct option rcli_options[] = {
 	{ NULL, 0, NULL, 0 },
 };
 
-static void rcli_defaults(struct vox_render_cli *cli)
+void vox_render_cli_defaults(struct vox_render_cli *cli)
 {
 	memset(cli, 0, sizeof(*cli));
 	cli->mode = VOX_MODE_VIEW;
@@ -156,7 +156,7 @@ int vox_render_cli_parse(int argc, char **argv, struct vox_render_cli *cli,
 {
 	int ret;
 
-	rcli_defaults(cli);
+	vox_render_cli_defaults(cli);
 	ret = vox_arg_parse(argc, argv, "o:h", rcli_options, rcli_option, cli, &cli->common, err);
 	if (ret || cli->common.help || cli->common.version)
 		return ret;

@@ -45,6 +45,9 @@ struct vox_render_cli {
 /* Usage text for --help. */
 extern const char vox_render_cli_usage[];
 
+/* The defaults of every option (those of a command line with none). */
+void vox_render_cli_defaults(struct vox_render_cli *cli);
+
 /*
  * Parse argv into @cli (defaults first).  Returns 0, or -EINVAL with a
  * message naming the bad option or value.  Re-entrant (resets getopt).

@@ -30,6 +30,7 @@
 #include "controller.h"
 #include "executor.h"
 #include "node/histogram.h"
+#include "render_cli.h"
 
 #define ARGS_MAX   6
 #define LINE_MAX_  4096
@@ -52,15 +53,20 @@ struct vox_root {
 	void *on_message_arg;
 };
 
+/* The batch tools' defaults: voxrender's with no options (voxfilter's agree: threshold 0). */
 static void root_defaults(struct vox_root_settings *s)
 {
+	struct vox_render_cli d;
+
+	vox_render_cli_defaults(&d);
 	memset(s, 0, sizeof(*s));
-	s->mode = VOX_MODE_VIEW;
-	s->method = VOX_METHOD_FORWARD;
-	s->cue = 100;
-	s->slabs = 1;
+	s->mode = d.mode;
+	s->method = d.method;
+	s->cue = d.cue;
+	s->slabs = d.slabs;
+	s->skip_empty = d.skip_empty;
+	s->threshold = d.threshold;
 	s->step = 10;
-	s->skip_empty = true;
 }
 
 struct vox_root *vox_root_new(void)
