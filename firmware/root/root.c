@@ -17,6 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include "common/alloc.h"
 #include "common/args.h"
@@ -49,6 +51,7 @@ struct vox_root {
 	bool have_table;
 	uint8_t table[256];
 	bool quitting;
+	int record_fd;                  /* --record: the script being written, or -1 */
 	vox_root_message_fn on_message;
 	void *on_message_arg;
 };
@@ -77,6 +80,7 @@ struct vox_root *vox_root_new(void)
 		return NULL;
 	root_defaults(&r->s);
 	r->lut = *vox_lut_builtin(0);
+	r->record_fd = -1;
 	return r;
 }
 
@@ -93,6 +97,7 @@ void vox_root_free(struct vox_root *r)
 	if (!r)
 		return;
 	vox_root_stop(r, NULL);
+	vox_root_record(r, NULL, NULL);
 	vox_volume_free(r->vol);
 	vox_image_free(r->img);
 	vox_free(r->pix);
@@ -629,6 +634,47 @@ static const struct root_cmd root_cmds[] = {
 	{ "quit", 0, 0, cmd_quit },
 };
 
+int vox_root_record(struct vox_root *r, const char *path, struct vox_err *err)
+{
+	int fd = -1;
+
+	if (path) {
+		fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+		if (fd < 0)
+			return vox_err_set(err, -errno, "%s: %s", path, strerror(errno));
+	}
+	if (r->record_fd >= 0)
+		close(r->record_fd);
+	r->record_fd = fd;
+	return 0;
+}
+
+/* Append @argv as one line of the recorded script, each word quoted where it needs it. */
+static void root_note(struct vox_root *r, int argc, char **argv)
+{
+	char line[LINE_MAX_ + 64];
+	size_t n = 0;
+
+	for (int i = 0; i < argc && n + 8 < sizeof(line); i++) {
+		bool quote = !argv[i][0] || strpbrk(argv[i], " \t;#\"\\") != NULL;
+
+		if (i)
+			line[n++] = ' ';
+		if (quote)
+			line[n++] = '"';
+		for (const char *p = argv[i]; *p && n + 4 < sizeof(line); p++) {
+			if (quote && (*p == '"' || *p == '\\'))
+				line[n++] = '\\';
+			line[n++] = *p;
+		}
+		if (quote)
+			line[n++] = '"';
+	}
+	line[n++] = '\n';
+	if (write(r->record_fd, line, n) != (ssize_t)n)
+		vox_root_record(r, NULL, NULL);   /* a full disk: stop recording, keep working */
+}
+
 static int root_exec_cmd(struct vox_root *r, int argc, char **argv, struct vox_err *err)
 {
 	struct vox_err e = { 0 };
@@ -651,6 +697,8 @@ static int root_exec_cmd(struct vox_root *r, int argc, char **argv, struct vox_e
 		if (ret)
 			return vox_err_set(err, ret, "%s: %.220s", c->name,
 					   e.msg[0] ? e.msg : strerror(-ret));
+		if (r->record_fd >= 0)
+			root_note(r, argc, argv);
 		return 0;
 	}
 	return vox_err_set(err, -EINVAL, "'%s': unknown command (docs/root.md)", argv[0]);

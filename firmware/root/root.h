@@ -76,6 +76,14 @@ int vox_root_run(struct vox_root *r, const char *line, struct vox_err *err);
  */
 int vox_root_run_file(struct vox_root *r, const char *path, struct vox_err *err);
 
+/*
+ * From now on write every command that succeeds to @path (truncated), one
+ * a line, its words quoted as needed: a script that replays the session
+ * to the same files (`voxroot --script`).  NULL stops recording.  Returns
+ * 0 or a negative errno naming the file.
+ */
+int vox_root_record(struct vox_root *r, const char *path, struct vox_err *err);
+
 bool vox_root_quitting(const struct vox_root *r);
 
 const struct vox_root_settings *vox_root_settings(const struct vox_root *r);

@@ -19,6 +19,7 @@ const char vox_root_cli_usage[] =
 	"  --tty DEV             the menu console on a serial device (default: this terminal)\n"
 	"  --baud B              its rate (e.g. 115200; default: keep the line's)\n"
 	"  --preview ansi|ascii  after -c or --script: the last image as text on this terminal\n"
+	"  --record FILE         write the session's commands as a script that replays it\n"
 	"  --cluster SPEC        work on a cluster: BxC[,tcp|uart|pair][,pipeline|tree]\n"
 	"  --cluster-file FILE   work on the running boards a cluster file names (docs/cluster.md)\n"
 	"  --nodes N             the same as --cluster 1xN,pair,pipeline\n"
@@ -26,13 +27,14 @@ const char vox_root_cli_usage[] =
 	"Commands: load SPEC, save-object SPEC, render [MODE [X,Y,Z]], save FILE.png, mode, rot,\n"
 	"threshold, zcut, voi, lut, filter OP[,OP], histogram FILE, ... quit (docs/root.md).\n";
 
-enum { OPT_SCRIPT = 1, OPT_TTY, OPT_BAUD, OPT_PREVIEW };
+enum { OPT_SCRIPT = 1, OPT_TTY, OPT_BAUD, OPT_PREVIEW, OPT_RECORD };
 
 static const struct option rootcli_options[] = {
 	{ "script", required_argument, NULL, OPT_SCRIPT },
 	{ "tty", required_argument, NULL, OPT_TTY },
 	{ "baud", required_argument, NULL, OPT_BAUD },
 	{ "preview", required_argument, NULL, OPT_PREVIEW },
+	{ "record", required_argument, NULL, OPT_RECORD },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -56,6 +58,9 @@ static int rootcli_option(int c, const char *arg, void *ctx, struct vox_err *err
 			return -EINVAL;
 		return vox_uart_baud_ok(cli->baud)
 			       ? 0 : vox_err_set(err, -EINVAL, "--baud %s: not a termios rate", arg);
+	case OPT_RECORD:
+		cli->record = arg;
+		return 0;
 	case OPT_PREVIEW:
 		if (!strcmp(arg, "ansi") || !strcmp(arg, "ascii")) {
 			cli->preview = arg[1] == 'n' ? VOX_PREVIEW_ANSI256 : VOX_PREVIEW_ASCII;
@@ -124,7 +129,9 @@ int vox_root_cli_run(const struct vox_root_cli *cli, FILE *out, struct vox_err *
 
 	if (!r)
 		return vox_err_set(err, -ENOMEM, "out of memory");
-	if (cli->common.cluster) {
+	if (cli->record)
+		ret = vox_root_record(r, cli->record, err);
+	if (ret == 0 && cli->common.cluster) {
 		char line[2 * VOX_ROOT_SPEC_MAX + 16] = "cluster \"";
 		size_t n = strlen(line);
 

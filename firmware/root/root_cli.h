@@ -21,6 +21,7 @@ struct vox_root_cli {
 	const char *tty;           /* --tty DEV: the console on a serial device */
 	uint32_t baud;             /* --baud B (0: keep the line's rate) */
 	int preview;               /* --preview ansi|ascii: enum vox_preview_kind, -1 none */
+	const char *record;        /* --record FILE: the session as a script that replays it */
 	struct vox_arg_common common;  /* --cluster/--nodes (where work runs first), --help, --version */
 };
 

@@ -282,6 +282,51 @@ static void test_root_scripts_stop_at_the_first_error_named_by_line(void **state
 	vox_root_free(r);
 }
 
+static void test_root_records_a_session_that_replays_to_the_same_files(void **state)
+{
+	char script[PATH_LEN], png[PATH_LEN], nrrd[PATH_LEN], keep[PATH_LEN], line[4 * PATH_LEN];
+	struct vox_root *r = vox_root_new();
+	struct vox_err err = { 0 };
+	size_t n1, n2;
+	uint8_t *a, *b;
+
+	fx_path(state, "session.vox", script);
+	fx_path(state, "out image.png", png);
+	fx_path(state, "out.nrrd", nrrd);
+	assert_int_equal(vox_root_record(r, script, &err), 0);
+	snprintf(line, sizeof(line),
+		 "load phantom:pollen; threshold 12; turn 0,30,0; turn 10,0,0; mode shade; render;"
+		 " lut 3; save \"%s\"; bogus; filter median; save-object %s", png, nrrd);
+	assert_int_equal(vox_root_run(r, line, &err), -EINVAL);   /* stops at bogus */
+	root_line(r, "filter median");
+	snprintf(line, sizeof(line), "save-object %s", nrrd);
+	root_line(r, line);
+	vox_root_free(r);
+	a = fx_read_file(png, &n1);
+	fx_path(state, "keep.png", keep);
+	fx_write_file(keep, a, n1);
+	free(a);
+	remove(png);
+	remove(nrrd);
+	/* the replay writes the same files again (the failed command was not recorded) */
+	r = vox_root_new();
+	if (vox_root_run_file(r, script, &err))
+		fail_msg("replay: %s", err.msg);
+	vox_root_free(r);
+	same_files(png, keep);
+	a = fx_read_file(nrrd, &n1);
+	r = vox_root_new();
+	snprintf(line, sizeof(line),
+		 "load phantom:pollen; filter median; save-object %s.2", nrrd);
+	root_line(r, line);
+	vox_root_free(r);
+	snprintf(line, sizeof(line), "%s.2", nrrd);
+	b = fx_read_file(line, &n2);
+	assert_true(n1 == n2 && memcmp(a, b, n1) == 0);
+	free(a);
+	free(b);
+}
+
 static void test_voxroot_program_exit_status_and_words(void **state)
 {
 	char cmd[4 * PATH_LEN], a[PATH_LEN], b[PATH_LEN], args[3 * PATH_LEN];
@@ -324,6 +369,8 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_root_quotes_comments_and_turns, fx_setup,
 						fx_teardown),
 		cmocka_unit_test_setup_teardown(test_root_scripts_stop_at_the_first_error_named_by_line,
+						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_root_records_a_session_that_replays_to_the_same_files,
 						fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_voxroot_program_exit_status_and_words, fx_setup,
 						fx_teardown),
