@@ -222,6 +222,33 @@ void vox_term_close(struct vox_term *t)
 	vox_free(t);
 }
 
+int vox_term_suspend(struct vox_term *t)
+{
+	int fl = fcntl(t->fd, F_GETFL);
+
+	tcdrain(t->fd);
+	/* unused first, so a SIGCONT meanwhile does not set raw mode again */
+	slots[t->slot].used = 0;
+	if (tcsetattr(t->fd, TCSANOW, &slots[t->slot].saved))
+		return -errno;
+	/* an adopted descriptor may be the shell's own stdin: blocking for it */
+	if (fl >= 0 && (fl & O_NONBLOCK))
+		fcntl(t->fd, F_SETFL, fl & ~O_NONBLOCK);
+	return 0;
+}
+
+int vox_term_resume(struct vox_term *t)
+{
+	int fl = fcntl(t->fd, F_GETFL);
+
+	if (fl >= 0 && !(fl & O_NONBLOCK))
+		fcntl(t->fd, F_SETFL, fl | O_NONBLOCK);
+	if (tcsetattr(t->fd, TCSANOW, &slots[t->slot].raw))
+		return -errno;
+	slots[t->slot].used = 1;
+	return 0;
+}
+
 int vox_term_fd(const struct vox_term *t)
 {
 	return t->fd;

@@ -46,6 +46,15 @@ struct vox_term *vox_term_adopt(int fd, uint32_t baud, struct vox_err *err);
 /* Restore the settings found at open, close the device; NULL is a no-op. */
 void vox_term_close(struct vox_term *t);
 
+/*
+ * Hand the line back for a while (a shell from the menu): the settings
+ * found at open and blocking reads, as vox_term_close leaves them, but @t
+ * stays open; a signal meanwhile restores nothing more.  vox_term_resume
+ * sets raw mode again.  Both return 0 or a negative errno.
+ */
+int vox_term_suspend(struct vox_term *t);
+int vox_term_resume(struct vox_term *t);
+
 int vox_term_fd(const struct vox_term *t);
 
 /*

@@ -1,0 +1,582 @@
+/*
+ * console.c - voxroot's interactive console (console.h).
+ *
+ * Every pass of the loop draws the whole screen afresh into the screen's
+ * back grid and flushes: screen.h sends only the cells that differ, so
+ * the drawing code never has to know what changed (a moved highlight
+ * costs two menu lines, a new frame time one status line).
+ *
+ * The interactive states speak the command language too: an arrow in the
+ * rotate state is the line "turn 0,10,0; render", so what the console does
+ * is what a script or the autopilot can say.  Slice browsing renders the
+ * one slice as the VOI (the root has no display and no slice statistics
+ * to show); the VOI found on entering is set again on leaving.
+ */
+#include "console.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "common/alloc.h"
+#include "root/keys.h"
+#include "root/menu.h"
+#include "root/menus.h"
+#include "root/screen.h"
+
+#define STATUS_ROW 2
+#define STATUS_COL 38
+#define STATUS_W   42
+#define STATE_ROW  15
+#define DEBUG_ROW  18
+#define QUEUE_MAX  8          /* node messages waiting for their window */
+#define WIN_TEXT   (VOX_ERR_LEN + 64)
+#define IDLE_MS    500        /* how often an idle console looks at the window size */
+
+static const char leave_seq[] = "\033[0m\033[2J\033[H\033[?25h";
+
+struct note {
+	char title[80];
+	char text[WIN_TEXT];
+};
+
+struct console {
+	struct vox_root *r;
+	struct vox_term *t;
+	struct vox_screen *s;
+	unsigned rows, cols;
+	struct vox_menu menu;
+	struct vox_keys keys;
+	int state;                       /* enum vox_console_state */
+	uint32_t slice;                  /* VOX_STATE_SLICE: the slice shown */
+	bool had_voi;                    /* VOX_STATE_SLICE: the VOI found on entering */
+	struct vox_voi voi;
+	bool win;                        /* a window is open: notes[0] */
+	struct note notes[QUEUE_MAX];    /* the open window first, then those waiting */
+	unsigned nnotes, dropped;
+	bool debug;
+	unsigned long commands, errors, keys_in, bytes_out, messages;
+	char last[VOX_PROMPT_MAX + 64];  /* the last command line run */
+};
+
+/* ---- output ---- */
+
+static int out(struct console *c, const void *buf, size_t len)
+{
+	c->bytes_out += len;
+	return vox_term_write(c->t, buf, len);
+}
+
+static int beep(struct console *c)
+{
+	return out(c, "\a", 1);
+}
+
+/* ---- windows: errors, node messages, refusals ---- */
+
+static void note_push(struct console *c, const char *title, const char *text)
+{
+	struct note *n;
+
+	if (c->nnotes == QUEUE_MAX) {
+		c->dropped++;
+		return;
+	}
+	n = &c->notes[c->nnotes++];
+	snprintf(n->title, sizeof(n->title), "%s", title);
+	snprintf(n->text, sizeof(n->text), "%s", text);
+	c->win = true;
+}
+
+static void note_pop(struct console *c)
+{
+	if (!c->nnotes)
+		return;
+	memmove(&c->notes[0], &c->notes[1], (c->nnotes - 1) * sizeof(c->notes[0]));
+	c->nnotes--;
+	c->win = c->nnotes > 0;
+}
+
+static void on_message(void *arg, uint16_t node, const char *sender, const char *text)
+{
+	struct console *c = arg;
+	char title[80];
+
+	c->messages++;
+	snprintf(title, sizeof(title), "Message from node %u (%.40s)", node,
+		 sender && sender[0] ? sender : "?");
+	note_push(c, title, text ? text : "");
+}
+
+/* The open window, centred, its text wrapped at blanks where it can be. */
+static void draw_window(struct console *c)
+{
+	const struct note *n = &c->notes[0];
+	unsigned w = c->cols < 70 ? c->cols : 70, inner = w - 4, h = 8;
+	unsigned row = c->rows > h ? (c->rows - h) / 2 : 0, col = (c->cols - w) / 2;
+	const char *p = n->text;
+	char line[80];
+
+	vox_screen_box(c->s, row, col, h, w, 0);
+	vox_screen_put(c->s, row + 1, col + 2, n->title, VOX_ATTR_BOLD);
+	for (unsigned l = 0; l < 4 && *p; l++) {
+		size_t len = strlen(p), cut = len;
+
+		if (len > inner) {
+			cut = inner;
+			while (cut > inner / 2 && p[cut] != ' ')
+				cut--;
+			if (p[cut] != ' ')
+				cut = inner;
+		}
+		snprintf(line, sizeof(line), "%.*s", (int)cut, p);
+		vox_screen_put(c->s, row + 2 + l, col + 2, line, 0);
+		p += cut;
+		while (*p == ' ')
+			p++;
+	}
+	vox_screen_put(c->s, row + h - 2, col + 2, "any key closes", VOX_ATTR_REVERSE);
+	vox_screen_cursor(c->s, row + h - 2, col + 2, false);
+}
+
+/* ---- commands ---- */
+
+/* Run @line; a failure opens the error window.  Returns vox_root_run's code. */
+static int run(struct console *c, const char *line)
+{
+	struct vox_err err = { 0 };
+	int rc;
+
+	c->commands++;
+	snprintf(c->last, sizeof(c->last), "%s", line);
+	rc = vox_root_run(c->r, line, &err);
+	if (rc) {
+		c->errors++;
+		note_push(c, "Error", err.msg[0] ? err.msg : strerror(-rc));
+	}
+	return rc;
+}
+
+/* ---- drawing ---- */
+
+static void status_line(struct console *c, unsigned i, const char *name, const char *value)
+{
+	char line[STATUS_W + 8];
+
+	snprintf(line, sizeof(line), "%-8s%s", name, value);
+	line[STATUS_W - 2] = '\0';
+	vox_screen_put(c->s, STATUS_ROW + 1 + i, STATUS_COL + 1, line, 0);
+}
+
+static void draw_status(struct console *c)
+{
+	const struct vox_root_settings *st = vox_root_settings(c->r);
+	char v[VOX_ROOT_SPEC_MAX + 64];
+	unsigned i = 0;
+
+	vox_screen_box(c->s, STATUS_ROW, STATUS_COL, 12, STATUS_W, 0);
+	vox_screen_put(c->s, STATUS_ROW, STATUS_COL + 2, "Settings", VOX_ATTR_BOLD);
+	status_line(c, i++, "Object", st->object[0] ? st->object : "(none)");
+	snprintf(v, sizeof(v), "%ux%ux%u", st->dx, st->dy, st->dz);
+	status_line(c, i++, "Size", st->dx ? v : "-");
+	status_line(c, i++, "Cluster", st->cluster[0] ? st->cluster : "this process");
+	snprintf(v, sizeof(v), "%s  method %s", vox_mode_name(st->mode) ? vox_mode_name(st->mode) : "?",
+		 vox_method_name(st->method) ? vox_method_name(st->method) : "?");
+	status_line(c, i++, "Mode", v);
+	snprintf(v, sizeof(v), "%g,%g,%g  step %g", st->rot[0], st->rot[1], st->rot[2], st->step);
+	status_line(c, i++, "Angles", v);
+	snprintf(v, sizeof(v), "%u  zcut %u  cue %u", st->threshold, st->zcut, st->cue);
+	status_line(c, i++, "Thresh", v);
+	snprintf(v, sizeof(v), "%u  slabs %u  skip %s", st->size, st->slabs,
+		 st->skip_empty ? "yes" : "no");
+	status_line(c, i++, "Image", v);
+	if (st->have_voi)
+		snprintf(v, sizeof(v), "%u:%u,%u:%u,%u:%u", st->voi.x0, st->voi.x1, st->voi.y0,
+			 st->voi.y1, st->voi.z0, st->voi.z1);
+	status_line(c, i++, "VOI", st->have_voi ? v : "all");
+	snprintf(v, sizeof(v), "%u  add %s  gamma %g", st->lut, st->add ? "yes" : "no", st->gamma);
+	status_line(c, i++, "LUT", v);
+	snprintf(v, sizeof(v), "%.1f ms", st->last_ms);
+	status_line(c, i++, "Frame", v);
+}
+
+static void draw_state(struct console *c)
+{
+	const struct vox_root_settings *st = vox_root_settings(c->r);
+	char line[160];
+	const char *keys = NULL;
+
+	switch (c->state) {
+	case VOX_STATE_ROTATE:
+		snprintf(line, sizeof(line), "ROTATE  angles %g,%g,%g  step %g  frame %.1f ms",
+			 st->rot[0], st->rot[1], st->rot[2], st->step, st->last_ms);
+		keys = "Up/Down: x  Left/Right: y  PgUp/PgDn: z  Esc: back";
+		break;
+	case VOX_STATE_ZCUT:
+		snprintf(line, sizeof(line), "Z-CUT  zcut %u  frame %.1f ms", st->zcut, st->last_ms);
+		keys = "Up/Down: 1 deeper/nearer  PgUp/PgDn: 10  Esc: back";
+		break;
+	case VOX_STATE_SLICE:
+		snprintf(line, sizeof(line), "SLICE  %u of 0..%u  frame %.1f ms", c->slice,
+			 st->dz ? st->dz - 1 : 0, st->last_ms);
+		keys = "Up/Down: next/previous  PgUp/PgDn: 10  Home/End  Esc: back";
+		break;
+	default:
+		return;
+	}
+	vox_screen_put(c->s, STATE_ROW, 2, line, VOX_ATTR_BOLD);
+	vox_screen_put(c->s, STATE_ROW + 1, 2, keys, 0);
+}
+
+static void draw_debug(struct console *c)
+{
+	char line[VOX_PROMPT_MAX + 80];
+
+	snprintf(line, sizeof(line), "DEBUG  commands %lu  errors %lu  keys %lu  messages %lu",
+		 c->commands, c->errors, c->keys_in, c->messages);
+	vox_screen_put(c->s, DEBUG_ROW, 2, line, 0);
+	snprintf(line, sizeof(line), "bytes to the terminal %lu  screen %ux%u", c->bytes_out,
+		 c->rows, c->cols);
+	vox_screen_put(c->s, DEBUG_ROW + 1, 2, line, 0);
+	snprintf(line, sizeof(line), "last: %s", c->last);
+	vox_screen_put(c->s, DEBUG_ROW + 2, 2, line, 0);
+}
+
+static void draw(struct console *c)
+{
+	vox_screen_clear(c->s);
+	draw_status(c);
+	draw_state(c);
+	if (c->debug)
+		draw_debug(c);
+	/* after the rest: its parameter window lies on top */
+	vox_menu_draw(&c->menu, c->s);
+	vox_screen_put(c->s, c->rows - 1, 0,
+		       "F2-F7 or Esc 2-7: menus  arrows  Return  # debug  @ quit", 0);
+	if (c->win)
+		draw_window(c);
+}
+
+/* Follow the terminal's size, draw, send what changed. */
+static int refresh(struct console *c, struct vox_err *err)
+{
+	unsigned rows, cols;
+	const char *bytes;
+	size_t len;
+
+	vox_term_size(c->t, &rows, &cols);
+	rows = rows > 500 ? 500 : rows;
+	cols = cols > 500 ? 500 : cols;
+	if (!c->s || rows != c->rows || cols != c->cols) {
+		struct vox_screen *s = vox_screen_new(rows, cols);
+		if (!s)
+			return vox_err_set(err, -errno, "console: screen %ux%u: %s", rows, cols,
+					   strerror(errno));
+		vox_screen_free(c->s);
+		c->s = s;
+		c->rows = rows;
+		c->cols = cols;
+	}
+	draw(c);
+	bytes = vox_screen_flush(c->s, &len);
+	if (!bytes)
+		return vox_err_set(err, -ENOMEM, "console: out of memory");
+	if (len && out(c, bytes, len))
+		return vox_err_set(err, -EIO, "console: cannot write to the terminal");
+	return 0;
+}
+
+/* ---- the shell ---- */
+
+static void shell_child(int fd, const char *sh)
+{
+	signal(SIGINT, SIG_DFL);
+	signal(SIGQUIT, SIG_DFL);
+	for (int i = 0; i < 3; i++) {
+		if (fd == i)
+			fcntl(fd, F_SETFD, 0);
+		else
+			dup2(fd, i);
+	}
+	execl(sh, sh, (char *)NULL);
+	_exit(127);
+}
+
+/* Suspend the console, run $SHELL on its line, resume with a full redraw. */
+static int run_shell(struct console *c)
+{
+	const char *sh = getenv("SHELL");
+	struct sigaction ign = { .sa_handler = SIG_IGN }, old_int, old_quit;
+	char why[VOX_ERR_LEN];
+	int status = 0, rc;
+	pid_t pid;
+
+	if (!sh || !sh[0])
+		sh = "/bin/sh";
+	out(c, leave_seq, sizeof(leave_seq) - 1);
+	rc = vox_term_suspend(c->t);
+	if (rc) {
+		snprintf(why, sizeof(why), "shell: cannot restore the terminal: %s", strerror(-rc));
+		note_push(c, "Error", why);
+		return 0;
+	}
+	/* as system(3): the keys that stop the shell's jobs must not stop us */
+	sigemptyset(&ign.sa_mask);
+	sigaction(SIGINT, &ign, &old_int);
+	sigaction(SIGQUIT, &ign, &old_quit);
+	pid = fork();
+	if (pid == 0)
+		shell_child(vox_term_fd(c->t), sh);
+	while (pid > 0 && waitpid(pid, &status, 0) < 0 && errno == EINTR)
+		;
+	sigaction(SIGINT, &old_int, NULL);
+	sigaction(SIGQUIT, &old_quit, NULL);
+	rc = vox_term_resume(c->t);
+	vox_screen_invalidate(c->s);
+	if (pid < 0 || rc || (WIFEXITED(status) && WEXITSTATUS(status) == 127)) {
+		snprintf(why, sizeof(why), "shell: %s: %s", sh,
+			 pid < 0 || rc ? strerror(pid < 0 ? errno : -rc) : "cannot be run");
+		note_push(c, "Error", why);
+	}
+	return 0;
+}
+
+/* ---- interactive states ---- */
+
+static int slice_show(struct console *c)
+{
+	const struct vox_root_settings *st = vox_root_settings(c->r);
+	char line[128];
+
+	snprintf(line, sizeof(line), "voi 0:%u,0:%u,%u:%u; render", st->dx, st->dy, c->slice,
+		 c->slice + 1);
+	return run(c, line);
+}
+
+static void leave_state(struct console *c)
+{
+	char line[128];
+
+	if (c->state == VOX_STATE_SLICE) {
+		if (c->had_voi)
+			snprintf(line, sizeof(line), "voi %u:%u,%u:%u,%u:%u", c->voi.x0, c->voi.x1,
+				 c->voi.y0, c->voi.y1, c->voi.z0, c->voi.z1);
+		else
+			snprintf(line, sizeof(line), "voi all");
+		c->state = VOX_STATE_NONE;
+		run(c, line);
+	}
+	c->state = VOX_STATE_NONE;
+}
+
+static int enter_state(struct console *c, int state)
+{
+	const struct vox_root_settings *st = vox_root_settings(c->r);
+
+	switch (state) {
+	case VOX_STATE_SHELL:
+		return run_shell(c);
+	case VOX_STATE_SLICE:
+		if (!st->dz) {
+			note_push(c, "Error", "slices: no object loaded");
+			return 0;
+		}
+		c->had_voi = st->have_voi;
+		c->voi = st->voi;
+		c->slice = st->have_voi ? st->voi.z0 : 0;
+		c->state = state;
+		if (slice_show(c))
+			leave_state(c);
+		return 0;
+	case VOX_STATE_ROTATE:
+	case VOX_STATE_ZCUT:
+		c->state = state;
+		if (run(c, "render"))
+			leave_state(c);
+		return 0;
+	default:
+		return beep(c);
+	}
+}
+
+/* @v moved by @d within [0, @max]; false if it cannot move. */
+static bool move(uint32_t *v, int d, uint32_t max)
+{
+	int64_t n = (int64_t)*v + d;
+
+	n = n < 0 ? 0 : n > max ? max : n;
+	if (n == *v)
+		return false;
+	*v = (uint32_t)n;
+	return true;
+}
+
+static int step_of(const struct vox_key *k)
+{
+	switch (k->code) {
+	case VOX_KEY_UP: return 1;
+	case VOX_KEY_DOWN: return -1;
+	case VOX_KEY_PGUP: return 10;
+	case VOX_KEY_PGDN: return -10;
+	default: return 0;
+	}
+}
+
+static int rotate_key(struct console *c, const struct vox_key *k)
+{
+	double s = vox_root_settings(c->r)->step, d[3] = { 0, 0, 0 };
+	char line[128];
+
+	switch (k->code) {
+	case VOX_KEY_UP: d[0] = -s; break;
+	case VOX_KEY_DOWN: d[0] = s; break;
+	case VOX_KEY_LEFT: d[1] = -s; break;
+	case VOX_KEY_RIGHT: d[1] = s; break;
+	case VOX_KEY_PGUP: d[2] = -s; break;
+	case VOX_KEY_PGDN: d[2] = s; break;
+	default: return beep(c);
+	}
+	snprintf(line, sizeof(line), "turn %g,%g,%g; render", d[0], d[1], d[2]);
+	if (run(c, line))
+		leave_state(c);
+	return 0;
+}
+
+static int zcut_slice_key(struct console *c, const struct vox_key *k)
+{
+	const struct vox_root_settings *st = vox_root_settings(c->r);
+	uint32_t z = c->state == VOX_STATE_ZCUT ? st->zcut : c->slice;
+	uint32_t max = c->state == VOX_STATE_ZCUT ? VOX_IMAGE_MAX : st->dz - 1;
+	char line[64];
+	bool moved;
+
+	if (k->code == VOX_KEY_HOME || k->code == VOX_KEY_END)
+		moved = move(&z, k->code == VOX_KEY_HOME ? -(int)max : (int)max, max);
+	else
+		moved = step_of(k) && move(&z, step_of(k), max);
+	if (!moved)
+		return beep(c);
+	if (c->state == VOX_STATE_SLICE) {
+		c->slice = z;
+		if (slice_show(c))
+			leave_state(c);
+		return 0;
+	}
+	snprintf(line, sizeof(line), "zcut %u; render", z);
+	if (run(c, line))
+		leave_state(c);
+	return 0;
+}
+
+static int state_key(struct console *c, const struct vox_key *k)
+{
+	if (k->code == VOX_KEY_ESC) {
+		leave_state(c);
+		return 0;
+	}
+	if (k->code >= VOX_KEY_F1 + 1 && k->code <= VOX_KEY_F1 + 6) {
+		leave_state(c);
+		vox_menu_key(&c->menu, k);
+		return 0;
+	}
+	if (c->state == VOX_STATE_ROTATE)
+		return rotate_key(c, k);
+	return zcut_slice_key(c, k);
+}
+
+/* ---- keys ---- */
+
+static int on_key(struct console *c, const struct vox_key *k)
+{
+	struct vox_menu_event ev;
+
+	c->keys_in++;
+	if (c->win) {
+		note_pop(c);
+		return 0;
+	}
+	if (!c->menu.asking && k->code == VOX_KEY_CHAR && k->ch == '@') {
+		run(c, "quit");
+		return 0;
+	}
+	if (!c->menu.asking && k->code == VOX_KEY_CHAR && k->ch == '#') {
+		c->debug = !c->debug;
+		return 0;
+	}
+	if (c->state != VOX_STATE_NONE)
+		return state_key(c, k);
+	ev = vox_menu_key(&c->menu, k);
+	switch (ev.kind) {
+	case VOX_MENU_BEEP:
+		return beep(c);
+	case VOX_MENU_COMMAND:
+		run(c, ev.command);
+		return 0;
+	case VOX_MENU_ENTER:
+		return enter_state(c, ev.state);
+	case VOX_MENU_REFUSED:
+		note_push(c, "Not available", ev.command);
+		return 0;
+	case VOX_MENU_NOTHING:
+		return 0;
+	}
+	return 0;
+}
+
+/* Read what came (or the ESC timeout), turn it into keys, act on each. */
+static int read_keys(struct console *c, struct vox_err *err)
+{
+	int timeout = vox_keys_pending(&c->keys) ? VOX_KEYS_ESC_MS : IDLE_MS;
+	struct vox_key keys[2];
+	uint8_t buf[64];
+	long n = vox_term_read(c->t, buf, sizeof(buf), timeout);
+
+	if (n < 0)
+		return vox_err_set(err, (int)n, "console: %s",
+				   n == -ECONNRESET ? "the line hung up" : strerror((int)-n));
+	if (n == 0 && vox_keys_expire(&c->keys, &keys[0]))
+		return on_key(c, &keys[0]) ? vox_err_set(err, -EIO, "console: cannot write") : 0;
+	for (long i = 0; i < n && !vox_root_quitting(c->r); i++) {
+		unsigned nk = vox_keys_feed(&c->keys, buf[i], keys);
+		for (unsigned k = 0; k < nk && !vox_root_quitting(c->r); k++)
+			if (on_key(c, &keys[k]))
+				return vox_err_set(err, -EIO, "console: cannot write");
+	}
+	return 0;
+}
+
+int vox_console_run(struct vox_root *r, struct vox_term *t, struct vox_err *err)
+{
+	const struct vox_menu_def *top;
+	struct console *c;
+	unsigned ntop;
+	int rc;
+
+	c = vox_calloc(1, sizeof(*c));
+	if (!c)
+		return vox_err_set(err, -ENOMEM, "console: out of memory");
+	c->r = r;
+	c->t = t;
+	top = vox_menus(&ntop);
+	rc = vox_menu_init(&c->menu, top, ntop);
+	if (rc) {
+		vox_free(c);
+		return vox_err_set(err, rc, "console: the menu tables do not fit");
+	}
+	vox_keys_init(&c->keys);
+	vox_root_on_message(r, on_message, c);
+	while (!(rc = refresh(c, err)) && !vox_root_quitting(r)) {
+		rc = read_keys(c, err);
+		if (rc)
+			break;
+	}
+	vox_root_on_message(r, NULL, NULL);
+	out(c, leave_seq, sizeof(leave_seq) - 1);
+	vox_screen_free(c->s);
+	vox_free(c);
+	return rc;
+}
