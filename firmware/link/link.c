@@ -58,6 +58,31 @@ const char *vox_link_kind(const struct vox_link *l)
 	return l->ops->name;
 }
 
+long vox_link_sock_read(struct vox_link *l, void *buf, size_t len, int timeout_ms)
+{
+	return vox_fd_read(l->fd, buf, len, timeout_ms, true);
+}
+
+int vox_link_sock_write(struct vox_link *l, const void *buf, size_t len, int timeout_ms)
+{
+	return vox_fd_write(l->fd, buf, len, timeout_ms, true);
+}
+
+long vox_link_tty_read(struct vox_link *l, void *buf, size_t len, int timeout_ms)
+{
+	return vox_fd_read(l->fd, buf, len, timeout_ms, false);
+}
+
+int vox_link_tty_write(struct vox_link *l, const void *buf, size_t len, int timeout_ms)
+{
+	return vox_fd_write(l->fd, buf, len, timeout_ms, false);
+}
+
+void vox_link_fd_close(struct vox_link *l)
+{
+	close(l->fd);
+}
+
 uint16_t vox_link_node(const struct vox_link *l)
 {
 	return l->opts.node;
@@ -417,6 +442,9 @@ int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_
 	rc = vox_link_recv_msg(l, &raw, &m, vox_left_ms(deadline));
 	if (rc)
 		return vox_err_set(err, rc, "%s: no hello from the peer", l->ops->name);
+	if (m.type == VOX_MSG_MESSAGE)   /* a refusal: a serving board busy with another root */
+		return vox_err_set(err, -ECONNREFUSED, "%s: refused by %.8s: %.*s", l->ops->name,
+				   m.u.text.sender, (int)m.u.text.len, m.u.text.text);
 	if (m.type != VOX_MSG_HELLO)
 		return vox_err_set(err, -EPROTO, "%s: peer sent %s before hello", l->ops->name,
 				   vox_msg_name(m.type));

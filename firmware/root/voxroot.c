@@ -1,0 +1,17 @@
+/* voxroot - the root controller: command lines, scripts and the menu console (docs/root.md). */
+#include <stdio.h>
+
+#include "common/front.h"
+#include "root/root_cli.h"
+
+int main(int argc, char **argv)
+{
+	struct vox_root_cli cli;
+	struct vox_err err = { 0 };
+
+	if (vox_root_cli_parse(argc, argv, &cli, &err))
+		return vox_front_fail("voxroot", &err);
+	if (vox_front_answered("voxroot", cli.common.help, cli.common.version, vox_root_cli_usage))
+		return 0;
+	return vox_front_exit("voxroot", vox_root_cli_run(&cli, stdout, &err), &err);
+}
