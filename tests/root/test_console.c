@@ -1,0 +1,601 @@
+/*
+ * test_console.c - voxroot's interactive console driven through a pty
+ * with the key sequences a real terminal sends, its screen read back
+ * through an independent terminal emulator (Debian's python3-pyte, in
+ * tests/root/pty_screen.py), not the console's own screen model: menus,
+ * the highlighted entry, windows, the interactive states, the bytes an
+ * arrow key costs, and the terminal's settings after quit.
+ *
+ * The console runs in a forked child on the pty's slave side over a real
+ * root controller (root.h); the test is the terminal on the master side
+ * and keeps every byte the console wrote in a file for the emulator.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdbool.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/ioctl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <termios.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "root/console.h"
+#include "root/root.h"
+#include "root/term.h"
+#include "support/cluster.h"
+#include "support/fixture.h"
+
+#define ROWS 24
+#define COLS 80
+#define QUIET_MS 250          /* the console is done when it has sent nothing for this long */
+#define PYTHON "/usr/bin/python3"   /* Debian's, where python3-pyte lives */
+
+/* Keys as a terminal sends them. */
+#define K_UP     "\033[A"
+#define K_DOWN   "\033[B"
+#define K_RIGHT  "\033[C"
+#define K_LEFT   "\033[D"
+#define K_F3     "\033[13~"   /* VT220/xterm */
+#define K_F4     "\033OS"     /* xterm PF4 */
+#define K_F2_LNX "\033[[B"    /* Linux console */
+#define K_F6     "\033[17~"
+#define K_F7     "\033[18~"
+#define K_ESC    "\033"
+#define K_RET    "\r"
+
+struct session {
+	int master;
+	int slave;            /* the test's own view of the line: its settings */
+	pid_t pid;
+	char capture[PATH_LEN];
+	FILE *out;
+	size_t total;         /* bytes the console has written */
+	size_t last;          /* of which after the last key */
+	struct termios before;
+};
+
+struct screen {
+	char text[ROWS][COLS + 2];
+	char rev[ROWS][COLS + 2];
+	int crow, ccol, cvisible;
+};
+
+static long now_ms(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec * 1000L + ts.tv_nsec / 1000000L;
+}
+
+/* The console child of the running test, killed by the teardown if the test fails. */
+static pid_t live_child;
+
+static int console_teardown(void **state)
+{
+	if (live_child > 0) {
+		kill(live_child, SIGKILL);
+		waitpid(live_child, NULL, 0);
+		live_child = 0;
+	}
+	return fx_teardown(state);
+}
+
+/*
+ * The child: a root and the console on the slave side, as voxroot runs
+ * them, in the test directory (so file names typed stay short).
+ */
+static void console_child(const char *path, const char *dir)
+{
+	struct vox_err err = { 0 };
+	struct vox_term *t;
+	struct vox_root *r;
+	int fd, rc;
+
+	setsid();
+	if (chdir(dir))
+		_exit(89);
+	fd = open(path, O_RDWR);   /* the session's controlling terminal */
+	if (fd < 0)
+		_exit(90);
+	t = vox_term_adopt(fd, 0, &err);
+	r = vox_root_new();
+	if (!t || !r)
+		_exit(91);
+	rc = vox_console_run(r, t, &err);
+	vox_term_close(t);
+	vox_root_stop(r, &err);
+	vox_root_free(r);
+	close(fd);
+	_exit(rc ? 1 : 0);
+}
+
+/* Read what the console sends until it is quiet (bounded); returns the bytes read. */
+static size_t drain(struct session *s)
+{
+	long limit = now_ms() + 10000L * cluster_time_scale(), quiet = QUIET_MS;
+	size_t got = 0;
+	char buf[4096];
+
+	for (;;) {
+		struct pollfd p = { .fd = s->master, .events = POLLIN };
+		int n = poll(&p, 1, (int)quiet);
+		ssize_t r;
+
+		if (n == 0 || now_ms() > limit)
+			break;
+		r = read(s->master, buf, sizeof(buf));
+		if (r <= 0)
+			break;   /* EIO: the slave side is closed */
+		fwrite(buf, 1, (size_t)r, s->out);
+		got += (size_t)r;
+	}
+	fflush(s->out);
+	s->total += got;
+	return got;
+}
+
+static void session_start(void **state, struct session *s)
+{
+	struct winsize ws = { .ws_row = ROWS, .ws_col = COLS };
+	char path[64];
+
+	memset(s, 0, sizeof(*s));
+	s->master = posix_openpt(O_RDWR | O_NOCTTY);
+	assert_true(s->master >= 0);
+	assert_int_equal(grantpt(s->master), 0);
+	assert_int_equal(unlockpt(s->master), 0);
+	assert_int_equal(ptsname_r(s->master, path, sizeof(path)), 0);
+	assert_int_equal(ioctl(s->master, TIOCSWINSZ, &ws), 0);
+	s->slave = open(path, O_RDWR | O_NOCTTY);
+	assert_true(s->slave >= 0);
+	assert_int_equal(tcgetattr(s->slave, &s->before), 0);
+	fx_path(state, "console.bytes", s->capture);
+	s->out = fopen(s->capture, "wb");
+	assert_non_null(s->out);
+	fflush(NULL);
+	s->pid = fork();
+	assert_true(s->pid >= 0);
+	if (s->pid == 0)
+		console_child(path, ((struct fx *)*state)->dir);
+	live_child = s->pid;
+	drain(s);
+	assert_true(s->total > 0);
+}
+
+/* Send @keys (one key or several), then wait until the console is done. */
+static size_t press(struct session *s, const char *keys)
+{
+	size_t n = strlen(keys);
+
+	assert_int_equal(write(s->master, keys, n), (ssize_t)n);
+	s->last = drain(s);
+	return s->last;
+}
+
+/* Type @text as single keys. */
+static void type(struct session *s, const char *text)
+{
+	char one[2] = { 0, 0 };
+
+	for (const char *p = text; *p; p++) {
+		one[0] = *p;
+		press(s, one);
+	}
+}
+
+/* The child's exit status, waiting at most a few seconds (then it is killed: a failure). */
+static int session_wait(struct session *s)
+{
+	long limit = now_ms() + 10000L * cluster_time_scale();
+	int status = 0;
+	pid_t w;
+
+	while ((w = waitpid(s->pid, &status, WNOHANG)) == 0 && now_ms() < limit) {
+		drain(s);
+		usleep(20000);
+	}
+	if (w == 0) {
+		kill(s->pid, SIGKILL);
+		waitpid(s->pid, &status, 0);
+		fail_msg("the console did not end");
+	}
+	drain(s);
+	s->pid = 0;
+	live_child = 0;
+	return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+static void session_end(struct session *s)
+{
+	if (s->pid > 0) {
+		kill(s->pid, SIGKILL);
+		waitpid(s->pid, NULL, 0);
+		live_child = 0;
+	}
+	fclose(s->out);
+	close(s->slave);
+	close(s->master);
+}
+
+/* What the terminal shows now, through pyte. */
+static void screen_read(const struct session *s, struct screen *sc)
+{
+	char cmd[PATH_LEN * 2 + 64], script[PATH_LEN], line[256];
+	const char *file = __FILE__;
+	const char *slash = strrchr(file, '/');
+	FILE *p;
+
+	assert_int_equal(access(PYTHON, X_OK), 0);
+	snprintf(script, sizeof(script), "%.*s/pty_screen.py", slash ? (int)(slash - file) : 1,
+		 slash ? file : ".");
+	assert_int_equal(access(script, R_OK), 0);
+	snprintf(cmd, sizeof(cmd), "%s %s %s %d %d", PYTHON, script, s->capture, ROWS, COLS);
+	p = popen(cmd, "r");
+	assert_non_null(p);
+	memset(sc, 0, sizeof(*sc));
+	for (int r = 0; r < 2 * ROWS; r++) {
+		char *dst = r < ROWS ? sc->text[r] : sc->rev[r - ROWS];
+		assert_non_null(fgets(line, sizeof(line), p));
+		line[strcspn(line, "\n")] = '\0';
+		line[COLS + 1] = '\0';
+		memcpy(dst, line, strlen(line) + 1);
+	}
+	assert_non_null(fgets(line, sizeof(line), p));
+	assert_int_equal(sscanf(line, "cursor %d %d %d", &sc->crow, &sc->ccol, &sc->cvisible), 3);
+	assert_int_equal(pclose(p), 0);
+}
+
+static void screen_print(const struct screen *sc)
+{
+	for (int r = 0; r < ROWS; r++)
+		print_message("|%s|\n", sc->text[r]);
+}
+
+/* The row showing @text, or -1. */
+static int screen_find(const struct screen *sc, const char *text)
+{
+	for (int r = 0; r < ROWS; r++)
+		if (strstr(sc->text[r], text))
+			return r;
+	return -1;
+}
+
+static void assert_shows(const struct session *s, const char *text)
+{
+	struct screen sc;
+
+	screen_read(s, &sc);
+	if (screen_find(&sc, text) < 0) {
+		screen_print(&sc);
+		fail_msg("the screen does not show \"%s\"", text);
+	}
+}
+
+static void assert_not_shown(const struct session *s, const char *text)
+{
+	struct screen sc;
+
+	screen_read(s, &sc);
+	if (screen_find(&sc, text) >= 0) {
+		screen_print(&sc);
+		fail_msg("the screen still shows \"%s\"", text);
+	}
+}
+
+/* @text is on the screen, every one of its cells in reverse video (the highlight). */
+static void assert_highlighted(const struct session *s, const char *text)
+{
+	struct screen sc;
+	const char *at;
+	int r;
+
+	screen_read(s, &sc);
+	r = screen_find(&sc, text);
+	if (r < 0) {
+		screen_print(&sc);
+		fail_msg("the screen does not show \"%s\"", text);
+	}
+	at = strstr(sc.text[r], text);
+	for (size_t c = (size_t)(at - sc.text[r]); c < (size_t)(at - sc.text[r]) + strlen(text); c++)
+		if (sc.rev[r][c] != 'R') {
+			screen_print(&sc);
+			fail_msg("\"%s\" is not highlighted (row %d, column %zu)", text, r, c);
+		}
+}
+
+static bool captured_has(const struct session *s, const char *bytes)
+{
+	size_t n;
+	uint8_t *all = fx_read_file(s->capture, &n);
+	bool found = memmem(all, n, bytes, strlen(bytes)) != NULL;
+
+	free(all);
+	return found;
+}
+
+static void quit_and_expect_restored(struct session *s, const char *keys)
+{
+	struct termios after;
+
+	press(s, keys);
+	assert_int_equal(session_wait(s), 0);
+	assert_int_equal(tcgetattr(s->slave, &after), 0);
+	assert_int_equal(after.c_lflag, s->before.c_lflag);
+	assert_int_equal(after.c_iflag, s->before.c_iflag);
+	assert_int_equal(after.c_oflag, s->before.c_oflag);
+	assert_int_equal(after.c_cflag, s->before.c_cflag);
+	assert_memory_equal(after.c_cc, s->before.c_cc, sizeof(after.c_cc));
+}
+
+/* ---- the tests ---- */
+
+static void test_console_f_keys_of_every_terminal_jump_to_the_top_menus(void **state)
+{
+	struct session s;
+
+	session_start(state, &s);
+	assert_highlighted(&s, "F2 MAIN");
+	assert_shows(&s, "Load Object");
+	assert_highlighted(&s, "Load Object");
+	assert_shows(&s, "Settings");
+	press(&s, K_F3);
+	assert_highlighted(&s, "F3 RENDER");
+	assert_highlighted(&s, "Render");
+	press(&s, K_F4);
+	assert_highlighted(&s, "F4 OPTIONS");
+	assert_shows(&s, "Step of rotation");
+	press(&s, K_ESC "5");          /* the fallback: ESC digit */
+	assert_highlighted(&s, "F5 COLOR");
+	assert_shows(&s, "LUT 3 sixteen bands");
+	press(&s, K_F7);
+	assert_highlighted(&s, "F7 OBJECT");
+	assert_shows(&s, "Median filter");
+	press(&s, K_F2_LNX);
+	assert_highlighted(&s, "F2 MAIN");
+	press(&s, K_LEFT);             /* Left from the first menu: the last */
+	assert_highlighted(&s, "F7 OBJECT");
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
+static void test_console_arrows_move_the_highlight_for_under_256_bytes(void **state)
+{
+	static const char *const main_entries[] = { "Load Phantom", "Load Raw Object",
+						     "Save Object", "(Load Image)" };
+	struct session s;
+	size_t n;
+
+	session_start(state, &s);
+	for (unsigned i = 0; i < 4; i++) {
+		n = press(&s, K_DOWN);
+		assert_true(n > 0);
+		assert_true(n <= 256);
+		assert_highlighted(&s, main_entries[i]);
+	}
+	n = press(&s, K_UP);
+	assert_true(n > 0 && n <= 256);
+	assert_highlighted(&s, "Save Object");
+	/* a first letter selects; a key that means nothing beeps */
+	press(&s, "q");
+	assert_highlighted(&s, "Quit");
+	assert_false(captured_has(&s, "\a"));
+	press(&s, "z");
+	assert_int_equal(s.last, 1);
+	assert_true(captured_has(&s, "\a"));
+	quit_and_expect_restored(&s, K_RET);   /* Quit runs `quit` */
+	session_end(&s);
+}
+
+static void load_phantom(struct session *s)
+{
+	press(s, K_ESC "2");
+	press(s, "\033[1;5~");         /* Home (a modifier parameter is ignored) */
+	press(s, "l");                 /* from Load Object: the next "L", Load Phantom */
+	assert_highlighted(s, "Load Phantom");
+	press(s, K_RET);
+	assert_shows(s, "Phantom (head");
+	type(s, "head");
+	press(s, K_RET);
+	assert_not_shown(s, "Phantom (head");
+	assert_shows(s, "phantom:head");
+}
+
+static void test_console_file_errors_open_a_window_and_keep_the_object(void **state)
+{
+	static const char header[] = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 16 16 16\n"
+				     "encoding: raw\n\nshort";
+	char cut[PATH_LEN];
+	struct session s;
+	struct screen sc;
+
+	fx_path(state, "cut.nrrd", cut);
+	fx_write_file(cut, header, sizeof(header) - 1);
+	session_start(state, &s);
+	load_phantom(&s);
+	screen_read(&s, &sc);
+	/* a missing file: the window refuses it and stays open */
+	press(&s, K_ESC "2");
+	press(&s, K_UP);
+	assert_highlighted(&s, "Load Object");
+	press(&s, K_RET);
+	assert_shows(&s, "Object file");
+	type(&s, "missing.nrrd");
+	press(&s, K_RET);
+	assert_shows(&s, "No such file or directory");
+	assert_shows(&s, "Object file");
+	press(&s, K_ESC);
+	assert_not_shown(&s, "Object file");
+	/* a truncated NRRD: it passes the window, the load fails in an error window */
+	press(&s, K_RET);
+	type(&s, "cut.nrrd");
+	press(&s, K_RET);
+	assert_shows(&s, "Error");
+	assert_shows(&s, "any key closes");
+	press(&s, "x");                /* any key closes it, and does nothing else */
+	assert_not_shown(&s, "any key closes");
+	assert_false(captured_has(&s, "\a"));
+	assert_shows(&s, "phantom:head");
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
+static void test_console_rotate_state_turns_by_the_step_and_renders(void **state)
+{
+	struct session s;
+
+	session_start(state, &s);
+	/* without an object the state cannot render: an error window, back in the menu */
+	press(&s, K_F3);
+	press(&s, K_DOWN);
+	assert_highlighted(&s, "Rotate (arrows)");
+	press(&s, K_RET);
+	assert_shows(&s, "Error");
+	press(&s, K_RET);
+	assert_not_shown(&s, "ROTATE");
+	load_phantom(&s);
+	press(&s, K_F3);
+	press(&s, K_RET);
+	assert_shows(&s, "ROTATE  angles 0,0,0  step 10");
+	press(&s, K_RIGHT);
+	assert_shows(&s, "ROTATE  angles 0,10,0");
+	press(&s, K_UP);
+	assert_shows(&s, "ROTATE  angles -10,10,0");
+	press(&s, K_ESC);
+	assert_not_shown(&s, "ROTATE");
+	assert_shows(&s, "-10,10,0  step 10");
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
+static void test_console_zcut_and_slice_states_move_by_up_and_down(void **state)
+{
+	struct session s;
+
+	session_start(state, &s);
+	load_phantom(&s);
+	press(&s, K_F3);
+	press(&s, "z");
+	assert_highlighted(&s, "Z-cut (Up/Down)");
+	press(&s, K_RET);
+	assert_shows(&s, "Z-CUT  zcut 0");
+	press(&s, K_DOWN);             /* nearer than 0: nothing to move, a beep */
+	assert_true(captured_has(&s, "\a"));
+	press(&s, K_UP);
+	press(&s, K_UP);
+	assert_shows(&s, "Z-CUT  zcut 2");
+	press(&s, K_ESC);
+	assert_shows(&s, "zcut 2");
+	press(&s, "b");
+	assert_highlighted(&s, "Browse slices");
+	press(&s, K_RET);
+	assert_shows(&s, "SLICE  0 of");
+	press(&s, K_UP);
+	assert_shows(&s, "SLICE  1 of");
+	assert_shows(&s, ",1:2");       /* the one-slice VOI */
+	press(&s, K_ESC);
+	assert_not_shown(&s, "SLICE");
+	assert_shows(&s, "VOI     all");
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
+static void test_console_debug_pane_and_greyed_out_grabber(void **state)
+{
+	struct session s;
+
+	session_start(state, &s);
+	press(&s, "#");
+	assert_shows(&s, "DEBUG  commands 0");
+	press(&s, K_F6);
+	assert_shows(&s, "(Manual grab)");
+	press(&s, K_RET);
+	assert_shows(&s, "Not available");
+	assert_shows(&s, "no grabber yet");
+	press(&s, K_RET);
+	assert_not_shown(&s, "Not available");
+	press(&s, K_F3);
+	press(&s, K_RET);              /* Render without an object: an error */
+	assert_shows(&s, "Error");
+	press(&s, " ");
+	assert_shows(&s, "DEBUG  commands 1  errors 1");
+	assert_shows(&s, "last: render");
+	press(&s, "#");
+	assert_not_shown(&s, "DEBUG");
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
+static void test_console_shell_gets_the_terminal_restored_and_returns(void **state)
+{
+	char script[PATH_LEN], stty[PATH_LEN], text[PATH_LEN * 2 + 64];
+	struct session s;
+	uint8_t *got;
+	size_t n;
+
+	fx_path(state, "shell.sh", script);
+	fx_path(state, "stty.txt", stty);
+	snprintf(text, sizeof(text), "#!/bin/sh\nstty -a > '%s'\nread line\necho \"$line\" >> '%s'\n",
+		 stty, stty);
+	fx_write_file(script, text, strlen(text));
+	assert_int_equal(chmod(script, 0700), 0);
+	setenv("SHELL", script, 1);
+	session_start(state, &s);
+	unsetenv("SHELL");
+	press(&s, "s");
+	press(&s, "s");
+	press(&s, "s");
+	assert_highlighted(&s, "Shell");
+	press(&s, K_RET);
+	assert_not_shown(&s, "Settings");      /* the console cleared the screen for the shell */
+	press(&s, "typed line\r");
+	assert_shows(&s, "F2 MAIN");            /* back: the whole screen drawn again */
+	assert_shows(&s, "Settings");
+	got = fx_read_file(stty, &n);
+	assert_non_null(memmem(got, n, " icanon", 7));
+	assert_non_null(memmem(got, n, " echo ", 6));
+	assert_non_null(memmem(got, n, "typed line\n", 11));
+	free(got);
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test_setup_teardown(
+			test_console_f_keys_of_every_terminal_jump_to_the_top_menus, fx_setup,
+			console_teardown),
+		cmocka_unit_test_setup_teardown(
+			test_console_arrows_move_the_highlight_for_under_256_bytes, fx_setup,
+			console_teardown),
+		cmocka_unit_test_setup_teardown(
+			test_console_file_errors_open_a_window_and_keep_the_object, fx_setup,
+			console_teardown),
+		cmocka_unit_test_setup_teardown(
+			test_console_rotate_state_turns_by_the_step_and_renders, fx_setup,
+			console_teardown),
+		cmocka_unit_test_setup_teardown(
+			test_console_zcut_and_slice_states_move_by_up_and_down, fx_setup,
+			console_teardown),
+		cmocka_unit_test_setup_teardown(test_console_debug_pane_and_greyed_out_grabber,
+						fx_setup, console_teardown),
+		cmocka_unit_test_setup_teardown(
+			test_console_shell_gets_the_terminal_restored_and_returns, fx_setup,
+			console_teardown),
+	};
+
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
