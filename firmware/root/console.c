@@ -26,6 +26,7 @@
 #include "root/keys.h"
 #include "root/menu.h"
 #include "root/menus.h"
+#include "root/preview.h"
 #include "root/screen.h"
 
 #define STATUS_ROW 2
@@ -33,6 +34,10 @@
 #define STATUS_W   42
 #define STATE_ROW  15
 #define DEBUG_ROW  18
+#define IMAGE_ROW  2          /* in a state, the image where the menu was */
+#define IMAGE_COL  2
+#define IMAGE_H    12
+#define IMAGE_W    34
 #define QUEUE_MAX  8          /* node messages waiting for their window */
 #define WIN_TEXT   (VOX_ERR_LEN + 64)
 #define IDLE_MS    500        /* how often an idle console looks at the window size */
@@ -232,6 +237,33 @@ static void draw_state(struct console *c)
 	vox_screen_put(c->s, STATE_ROW + 1, 2, keys, 0);
 }
 
+/* In a state: the last image as ASCII (preview.h) where the menu's box was. */
+static void draw_image(struct console *c)
+{
+	uint32_t w, h;
+	const uint8_t *pix = vox_root_image(c->r, &w, &h);
+	const char *p, *end;
+	char *text, line[IMAGE_W];
+	size_t len;
+
+	vox_screen_box(c->s, IMAGE_ROW, IMAGE_COL, IMAGE_H, IMAGE_W, 0);
+	vox_screen_put(c->s, IMAGE_ROW, IMAGE_COL + 2, "Image", VOX_ATTR_BOLD);
+	text = pix ? vox_preview(pix, w, h, vox_root_lut(c->r), IMAGE_W - 2, IMAGE_H - 2,
+				 VOX_PREVIEW_ASCII, &len) : NULL;
+	if (!text)
+		return;
+	p = text;
+	for (unsigned row = 0; row < IMAGE_H - 2 && p < text + len; row++) {
+		end = memchr(p, '\r', (size_t)(text + len - p));
+		if (!end)
+			end = text + len;
+		snprintf(line, sizeof(line), "%.*s", (int)(end - p), p);
+		vox_screen_put(c->s, IMAGE_ROW + 1 + row, IMAGE_COL + 1, line, 0);
+		p = end + 2;
+	}
+	vox_free(text);
+}
+
 static void draw_debug(struct console *c)
 {
 	char line[VOX_PROMPT_MAX + 80];
@@ -255,6 +287,8 @@ static void draw(struct console *c)
 		draw_debug(c);
 	/* after the rest: its parameter window lies on top */
 	vox_menu_draw(&c->menu, c->s);
+	if (c->state != VOX_STATE_NONE)
+		draw_image(c);
 	vox_screen_put(c->s, c->rows - 1, 0,
 		       "F2-F7 or Esc 2-7: menus  arrows  Return  # debug  @ quit", 0);
 	if (c->win)

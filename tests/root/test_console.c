@@ -3,8 +3,9 @@
  * with the key sequences a real terminal sends, its screen read back
  * through an independent terminal emulator (Debian's python3-pyte, in
  * tests/root/pty_screen.py), not the console's own screen model: menus,
- * the highlighted entry, windows, the interactive states, the bytes an
- * arrow key costs, and the terminal's settings after quit.
+ * the highlighted entry, windows, the interactive states, the shell, the
+ * bytes an arrow key costs, a board lost mid-render, and the terminal's
+ * settings after quit.
  *
  * The console runs in a forked child on the pty's slave side over a real
  * root controller (root.h); the test is the terminal on the master side
@@ -36,10 +37,11 @@
 #include "root/term.h"
 #include "support/cluster.h"
 #include "support/fixture.h"
+#include "support/program.h"
 
 #define ROWS 24
 #define COLS 80
-#define QUIET_MS 250          /* the console is done when it has sent nothing for this long */
+#define QUIET_MS 150          /* a key is done when the console has sent nothing for this long */
 #define PYTHON "/usr/bin/python3"   /* Debian's, where python3-pyte lives */
 
 /* Keys as a terminal sends them. */
@@ -260,6 +262,8 @@ static void screen_read(const struct session *s, struct screen *sc)
 
 static void screen_print(const struct screen *sc)
 {
+	if (!sc)
+		return;
 	for (int r = 0; r < ROWS; r++)
 		print_message("|%s|\n", sc->text[r]);
 }
@@ -273,47 +277,85 @@ static int screen_find(const struct screen *sc, const char *text)
 	return -1;
 }
 
-static void assert_shows(const struct session *s, const char *text)
-{
-	struct screen sc;
+enum want { WANT_SHOWN, WANT_GONE, WANT_HIGHLIGHTED, WANT_IMAGE };
 
-	screen_read(s, &sc);
-	if (screen_find(&sc, text) < 0) {
-		screen_print(&sc);
-		fail_msg("the screen does not show \"%s\"", text);
-	}
+/* @text is on the screen with every one of its cells in reverse video (the highlight). */
+static bool highlighted(const struct screen *sc, const char *text)
+{
+	int r = screen_find(sc, text);
+	size_t c0;
+
+	if (r < 0)
+		return false;
+	c0 = (size_t)(strstr(sc->text[r], text) - sc->text[r]);
+	for (size_t c = c0; c < c0 + strlen(text); c++)
+		if (sc->rev[r][c] != 'R')
+			return false;
+	return true;
 }
 
-static void assert_not_shown(const struct session *s, const char *text)
+/* In a state the image's ASCII preview fills the menu's box: some cell of the ramp is not blank. */
+static bool image_drawn(const struct screen *sc)
 {
-	struct screen sc;
-
-	screen_read(s, &sc);
-	if (screen_find(&sc, text) >= 0) {
-		screen_print(&sc);
-		fail_msg("the screen still shows \"%s\"", text);
-	}
+	for (int r = 3; r < 13; r++)
+		for (int c = 3; c < 35; c++)
+			if (strchr(".:-=+*#%@", sc->text[r][c]))
+				return true;
+	return false;
 }
 
-/* @text is on the screen, every one of its cells in reverse video (the highlight). */
-static void assert_highlighted(const struct session *s, const char *text)
+static bool screen_has(const struct screen *sc, enum want w, const char *text)
 {
-	struct screen sc;
-	const char *at;
-	int r;
-
-	screen_read(s, &sc);
-	r = screen_find(&sc, text);
-	if (r < 0) {
-		screen_print(&sc);
-		fail_msg("the screen does not show \"%s\"", text);
+	switch (w) {
+	case WANT_SHOWN: return screen_find(sc, text) >= 0;
+	case WANT_GONE: return screen_find(sc, text) < 0;
+	case WANT_HIGHLIGHTED: return highlighted(sc, text);
+	case WANT_IMAGE: return image_drawn(sc);
 	}
-	at = strstr(sc.text[r], text);
-	for (size_t c = (size_t)(at - sc.text[r]); c < (size_t)(at - sc.text[r]) + strlen(text); c++)
-		if (sc.rev[r][c] != 'R') {
-			screen_print(&sc);
-			fail_msg("\"%s\" is not highlighted (row %d, column %zu)", text, r, c);
-		}
+	return false;
+}
+
+/*
+ * The screen comes to be as @w says (bounded; a loaded machine may be
+ * slow, work such as starting a cluster takes a while), else the test fails
+ * showing the screen.
+ */
+static void expect(struct session *s, enum want w, const char *text)
+{
+	static const char *const words[] = { "show", "stop showing", "highlight", "draw an image" };
+	long limit = now_ms() + 20000L * cluster_time_scale();
+	struct screen sc;
+
+	for (;;) {
+		screen_read(s, &sc);
+		if (screen_has(&sc, w, text))
+			return;
+		if (now_ms() > limit)
+			break;
+		drain(s);
+	}
+	screen_print(&sc);
+	fail_msg("the screen did not %s \"%s\"", words[w], text ? text : "");
+}
+
+static void assert_shows(struct session *s, const char *text)
+{
+	expect(s, WANT_SHOWN, text);
+}
+
+static void assert_not_shown(struct session *s, const char *text)
+{
+	expect(s, WANT_GONE, text);
+}
+
+static void assert_highlighted(struct session *s, const char *text)
+{
+	expect(s, WANT_HIGHLIGHTED, text);
+}
+
+static void assert_image_drawn(struct session *s)
+{
+	expect(s, WANT_IMAGE, NULL);
 }
 
 static bool captured_has(const struct session *s, const char *bytes)
@@ -443,6 +485,7 @@ static void test_console_file_errors_open_a_window_and_keep_the_object(void **st
 	type(&s, "cut.nrrd");
 	press(&s, K_RET);
 	assert_shows(&s, "Error");
+	assert_shows(&s, "cut.nrrd");
 	assert_shows(&s, "any key closes");
 	press(&s, "x");                /* any key closes it, and does nothing else */
 	assert_not_shown(&s, "any key closes");
@@ -469,6 +512,8 @@ static void test_console_rotate_state_turns_by_the_step_and_renders(void **state
 	press(&s, K_F3);
 	press(&s, K_RET);
 	assert_shows(&s, "ROTATE  angles 0,0,0  step 10");
+	assert_shows(&s, "+-Image");
+	assert_image_drawn(&s);
 	press(&s, K_RIGHT);
 	assert_shows(&s, "ROTATE  angles 0,10,0");
 	press(&s, K_UP);
@@ -540,7 +585,7 @@ static void test_console_debug_pane_and_greyed_out_grabber(void **state)
 
 static void test_console_shell_gets_the_terminal_restored_and_returns(void **state)
 {
-	char script[PATH_LEN], stty[PATH_LEN], text[PATH_LEN * 2 + 64];
+	char script[PATH_LEN], stty[PATH_LEN], text[PATH_LEN * 2 + 64], *old;
 	struct session s;
 	uint8_t *got;
 	size_t n;
@@ -551,9 +596,14 @@ static void test_console_shell_gets_the_terminal_restored_and_returns(void **sta
 		 stty, stty);
 	fx_write_file(script, text, strlen(text));
 	assert_int_equal(chmod(script, 0700), 0);
+	old = getenv("SHELL") ? strdup(getenv("SHELL")) : NULL;
 	setenv("SHELL", script, 1);
 	session_start(state, &s);
-	unsetenv("SHELL");
+	if (old)
+		setenv("SHELL", old, 1);
+	else
+		unsetenv("SHELL");
+	free(old);
 	press(&s, "s");
 	press(&s, "s");
 	press(&s, "s");
@@ -568,6 +618,61 @@ static void test_console_shell_gets_the_terminal_restored_and_returns(void **sta
 	assert_non_null(memmem(got, n, " echo ", 6));
 	assert_non_null(memmem(got, n, "typed line\n", 11));
 	free(got);
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
+/* The console child's voxnode boards (its children), their pids in @pids. */
+static unsigned board_pids(pid_t parent, pid_t *pids, unsigned max)
+{
+	char path[64];
+	unsigned n = 0;
+	FILE *f;
+	int pid;
+
+	snprintf(path, sizeof(path), "/proc/%d/task/%d/children", (int)parent, (int)parent);
+	f = fopen(path, "r");
+	assert_non_null(f);
+	while (n < max && fscanf(f, "%d", &pid) == 1)
+		pids[n++] = pid;
+	fclose(f);
+	return n;
+}
+
+static void test_console_a_node_lost_mid_render_opens_an_error_window_and_stays_usable(void **state)
+{
+	char node[PATH_LEN], dir[PATH_LEN];
+	struct session s;
+	pid_t pids[8];
+	unsigned n;
+
+	/* the boards come from VOX_BIN, which the child (in the test directory) must find */
+	program_path("voxnode", node);
+	assert_non_null(realpath(node, dir));
+	*strrchr(dir, '/') = '\0';
+	setenv("VOX_BIN", dir, 1);
+	session_start(state, &s);
+	load_phantom(&s);
+	press(&s, K_F4);
+	assert_highlighted(&s, "Cluster");
+	press(&s, K_RET);
+	type(&s, "2x1,tcp");
+	press(&s, K_RET);
+	assert_shows(&s, "Cluster 2x1,tcp");
+	n = board_pids(s.pid, pids, 8);
+	assert_int_equal(n, 2);
+	kill(pids[1], SIGKILL);
+	press(&s, K_F3);
+	press(&s, K_RET);
+	/* the controller's words for the loss, in the error window */
+	assert_shows(&s, "render: ");
+	assert_shows(&s, "any key closes");
+	press(&s, "x");
+	assert_not_shown(&s, "any key closes");
+	/* still usable: the menu moves, the object is held */
+	press(&s, K_DOWN);
+	assert_highlighted(&s, "Rotate (arrows)");
+	assert_shows(&s, "phantom:head");
 	quit_and_expect_restored(&s, "@");
 	session_end(&s);
 }
@@ -594,6 +699,9 @@ int main(void)
 						fx_setup, console_teardown),
 		cmocka_unit_test_setup_teardown(
 			test_console_shell_gets_the_terminal_restored_and_returns, fx_setup,
+			console_teardown),
+		cmocka_unit_test_setup_teardown(
+			test_console_a_node_lost_mid_render_opens_an_error_window_and_stays_usable, fx_setup,
 			console_teardown),
 	};
 
