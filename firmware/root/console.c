@@ -524,9 +524,76 @@ static int state_key(struct console *c, const struct vox_key *k)
 
 /* ---- keys ---- */
 
+/* The setting @word (a command's name) changes, as a number; false if not a number's. */
+static bool setting_number(const struct vox_root_settings *st, const char *word, uint32_t *v)
+{
+	if (!strcmp(word, "threshold"))
+		*v = st->threshold;
+	else if (!strcmp(word, "zcut"))
+		*v = st->zcut;
+	else if (!strcmp(word, "cue"))
+		*v = st->cue;
+	else if (!strcmp(word, "size"))
+		*v = st->size;
+	else if (!strcmp(word, "slabs"))
+		*v = st->slabs;
+	else if (!strcmp(word, "step"))
+		*v = (uint32_t)st->step;
+	else
+		return false;
+	return true;
+}
+
+/* The setting @word changes, as the text a parameter window edits; false if none. */
+static bool setting_text(const struct vox_root_settings *st, const char *word, char *t, size_t n)
+{
+	const char *name = NULL;
+
+	if (!strcmp(word, "mode"))
+		name = vox_mode_name(st->mode);
+	else if (!strcmp(word, "method"))
+		name = vox_method_name(st->method);
+	else if (!strcmp(word, "cluster"))
+		name = st->cluster;
+	else if (!strcmp(word, "skip") || !strcmp(word, "add"))
+		name = (word[0] == 's' ? st->skip_empty : st->add) ? "y" : "n";
+	else if (!strcmp(word, "rot"))
+		snprintf(t, n, "%g,%g,%g", st->rot[0], st->rot[1], st->rot[2]);
+	else if (!strcmp(word, "gamma"))
+		snprintf(t, n, "%g", st->gamma);
+	else
+		return false;
+	if (name)
+		snprintf(t, n, "%s", name);
+	return true;
+}
+
+/*
+ * A parameter window the menu just opened (empty, or an integer's at its
+ * minimum) holds the current value of the setting instead, so Return alone
+ * keeps it.
+ */
+static void prefill(struct console *c)
+{
+	const struct vox_menu_entry *e = c->menu.asked;
+	const struct vox_root_settings *st = vox_root_settings(c->r);
+	char word[16], text[VOX_ROOT_SPEC_MAX];
+	uint32_t v;
+
+	if (!e || sscanf(e->command, "%15[a-z-]", word) != 1)
+		return;
+	if (e->ask == VOX_PROMPT_INT) {
+		if (setting_number(st, word, &v) && v >= e->min && v <= e->max)
+			vox_prompt_open_int(&c->menu.prompt, e->question, e->min, e->max, v);
+	} else if (setting_text(st, word, text, sizeof(text))) {
+		vox_prompt_open(&c->menu.prompt, e->ask, e->question, text);
+	}
+}
+
 static int on_key(struct console *c, const struct vox_key *k)
 {
 	struct vox_menu_event ev;
+	bool asking;
 
 	c->keys_in++;
 	if (c->win) {
@@ -543,7 +610,10 @@ static int on_key(struct console *c, const struct vox_key *k)
 	}
 	if (c->state != VOX_STATE_NONE)
 		return state_key(c, k);
+	asking = c->menu.asking;
 	ev = vox_menu_key(&c->menu, k);
+	if (!asking && c->menu.asking)
+		prefill(c);
 	switch (ev.kind) {
 	case VOX_MENU_BEEP:
 		return beep(c);

@@ -35,7 +35,7 @@ static const struct vox_menu_entry main_menu[] = {
 	ASK_STRING("Load Phantom", "load phantom:%s", "Phantom (head[,noise=N][,seed=S])"),
 	ASK_STRING("Load Raw Object", "load raw:%s", "Raw object (WxHxD:FILE[.gz])"),
 	ASK_FILE_WRITE("Save Object", "save-object %s", "Object file to write (.nrrd[.gz])"),
-	GREY("Load Image", "load image: with the display issue"),
+	GREY("Load Image", "with the display issue (no command loads an image yet)"),
 	ASK_FILE_WRITE("Save Result", "save %s", "Image file to write (.png)"),
 	ASK_FILE_WRITE("Write Raw Result", "save-raw %s", "Raw image file to write"),
 	STATE("Shell", VOX_STATE_SHELL),
@@ -75,7 +75,7 @@ static const struct vox_menu_entry color_menu[] = {
 	RUN("LUT 3 sixteen bands", "lut 3"),
 	ASK_FILE_READ("Load LUT", "lut %s", "LUT file to read (768 bytes)"),
 	ASK_FILE_WRITE("Save LUT", "save-lut %s", "LUT file to write (768 bytes)"),
-	GREY("Edit LUT", "edit LUT: needs a command to set one entry"),
+	GREY("Edit LUT", "needs a command that sets one LUT entry"),
 };
 
 static const struct vox_menu_entry grabber_menu[] = {

@@ -70,6 +70,7 @@ static bool check_read(struct vox_prompt *p)
 static bool check_write(struct vox_prompt *p)
 {
 	char dir[VOX_PROMPT_MAX];
+	const char *folder;
 	struct stat st;
 
 	if (stat(p->text, &st) == 0) {
@@ -84,7 +85,9 @@ static bool check_write(struct vox_prompt *p)
 		return true;
 	}
 	snprintf(dir, sizeof(dir), "%s", p->text);
-	if (stat(dirname(dir), &st) || !S_ISDIR(st.st_mode) || access(dir, W_OK | X_OK)) {
+	/* dirname() may return "." without touching @dir (a name with no slash) */
+	folder = dirname(dir);
+	if (stat(folder, &st) || !S_ISDIR(st.st_mode) || access(folder, W_OK | X_OK)) {
 		snprintf(p->error, sizeof(p->error), "%.50s: folder %s", p->text,
 			 errno ? strerror(errno) : "missing");
 		return false;

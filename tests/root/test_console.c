@@ -495,6 +495,43 @@ static void test_console_file_errors_open_a_window_and_keep_the_object(void **st
 	session_end(&s);
 }
 
+/*
+ * MAIN's Save Result writes the last render: the same bytes as voxroot -c
+ * with the same settings (@settings: the commands that set them).
+ */
+static void save_result_equals_voxroot(void **state, struct session *s, const char *settings)
+{
+	char out[PATH_LEN], ref[PATH_LEN], args[3 * PATH_LEN], cmd[4 * PATH_LEN];
+	long limit = now_ms() + 20000L * cluster_time_scale();
+	uint8_t *a, *b;
+	size_t na, nb;
+
+	fx_path(state, "out.png", out);
+	fx_path(state, "ref.png", ref);
+	press(s, K_ESC "2");
+	press(s, "\033[1~");          /* Home */
+	press(s, "s");
+	press(s, "s");
+	assert_highlighted(s, "Save Result");
+	press(s, K_RET);
+	type(s, "out.png");
+	press(s, K_RET);
+	assert_not_shown(s, "Image file to write");
+	while (access(out, R_OK) && now_ms() < limit)
+		drain(s);
+	snprintf(args, sizeof(args), "-c 'load phantom:head; %s; render; save \"%s\"'", settings, ref);
+	program_command(cmd, sizeof(cmd), "voxroot", args);
+	assert_int_equal(system(cmd), 0);
+	a = fx_read_file(out, &na);
+	b = fx_read_file(ref, &nb);
+	assert_true(na > 8);
+	assert_memory_equal(a, "\x89PNG", 4);
+	assert_int_equal(na, nb);
+	assert_memory_equal(a, b, na);
+	free(a);
+	free(b);
+}
+
 static void test_console_rotate_state_turns_by_the_step_and_renders(void **state)
 {
 	struct session s;
@@ -509,18 +546,29 @@ static void test_console_rotate_state_turns_by_the_step_and_renders(void **state
 	press(&s, K_RET);
 	assert_not_shown(&s, "ROTATE");
 	load_phantom(&s);
+	/* the step's window opens holding the step: "10", Backspace, "5" is 15 */
+	press(&s, K_F4);
+	press(&s, "s");
+	assert_highlighted(&s, "Step of rotation");
+	press(&s, K_RET);
+	assert_shows(&s, "Degrees per arrow key (1..180)");
+	press(&s, "\177");
+	press(&s, "5");
+	press(&s, K_RET);
+	assert_shows(&s, "0,0,0  step 15");
 	press(&s, K_F3);
 	press(&s, K_RET);
-	assert_shows(&s, "ROTATE  angles 0,0,0  step 10");
+	assert_shows(&s, "ROTATE  angles 0,0,0  step 15");
 	assert_shows(&s, "+-Image");
 	assert_image_drawn(&s);
 	press(&s, K_RIGHT);
-	assert_shows(&s, "ROTATE  angles 0,10,0");
+	assert_shows(&s, "ROTATE  angles 0,15,0");
 	press(&s, K_UP);
-	assert_shows(&s, "ROTATE  angles -10,10,0");
+	assert_shows(&s, "ROTATE  angles -15,15,0");
 	press(&s, K_ESC);
 	assert_not_shown(&s, "ROTATE");
-	assert_shows(&s, "-10,10,0  step 10");
+	assert_shows(&s, "-15,15,0  step 15");
+	save_result_equals_voxroot(state, &s, "rot -15,15,0");
 	quit_and_expect_restored(&s, "@");
 	session_end(&s);
 }

@@ -12,6 +12,7 @@
 #include <cmocka.h>
 
 #include <string.h>
+#include <unistd.h>
 
 #include "root/prompt.h"
 #include "support/fixture.h"
@@ -130,7 +131,7 @@ static void test_prompt_file_to_read_must_be_a_readable_file(void **state)
 
 static void test_prompt_file_to_write_needs_a_writable_folder(void **state)
 {
-	char path[PATH_LEN];
+	char path[PATH_LEN], cwd[PATH_LEN];
 	struct vox_prompt p;
 
 	fx_path(state, "no-such-folder/out.png", path);
@@ -145,6 +146,13 @@ static void test_prompt_file_to_write_needs_a_writable_folder(void **state)
 	fx_path(state, "out.png", path);
 	vox_prompt_open(&p, VOX_PROMPT_FILE_WRITE, "Save result", path);
 	assert_true(key(&p, VOX_KEY_RETURN));
+	assert_int_equal(p.state, VOX_PROMPT_DONE);
+	/* a bare name: its folder is the current one */
+	assert_non_null(getcwd(cwd, sizeof(cwd)));
+	assert_int_equal(chdir(((struct fx *)*state)->dir), 0);
+	vox_prompt_open(&p, VOX_PROMPT_FILE_WRITE, "Save result", "out.png");
+	assert_true(key(&p, VOX_KEY_RETURN));
+	assert_int_equal(chdir(cwd), 0);
 	assert_int_equal(p.state, VOX_PROMPT_DONE);
 }
 
