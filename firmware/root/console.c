@@ -684,3 +684,15 @@ int vox_console_run(struct vox_root *r, struct vox_term *t, struct vox_err *err)
 	vox_free(c);
 	return rc;
 }
+
+int vox_console_session(struct vox_root *r, const char *tty, uint32_t baud, struct vox_err *err)
+{
+	struct vox_term *t = vox_term_open(tty, baud, err);
+	int rc;
+
+	if (!t)
+		return err && err->code ? err->code : -errno;
+	rc = vox_console_run(r, t, err);
+	vox_term_close(t);
+	return rc;
+}

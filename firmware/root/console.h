@@ -32,4 +32,12 @@
  */
 int vox_console_run(struct vox_root *r, struct vox_term *t, struct vox_err *err);
 
+/*
+ * voxroot's menu session: open @tty (NULL: the controlling terminal) at
+ * @baud (0: keep the line's rate) in raw mode (vox_term_open), run the
+ * console on it, close it (its settings restored).  Returns as
+ * vox_console_run, or vox_term_open's error.
+ */
+int vox_console_session(struct vox_root *r, const char *tty, uint32_t baud, struct vox_err *err);
+
 #endif

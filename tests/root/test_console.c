@@ -99,25 +99,24 @@ static int console_teardown(void **state)
  * The child: a root and the console on the slave side, as voxroot runs
  * them, in the test directory (so file names typed stay short).
  */
-static void console_child(const char *path, const char *dir)
+static void console_child(int master, const char *path, const char *dir)
 {
 	struct vox_err err = { 0 };
-	struct vox_term *t;
 	struct vox_root *r;
 	int fd, rc;
 
+	close(master);              /* the test's end: a hang-up is the test closing it */
 	setsid();
 	if (chdir(dir))
 		_exit(89);
 	fd = open(path, O_RDWR);   /* the session's controlling terminal */
 	if (fd < 0)
 		_exit(90);
-	t = vox_term_adopt(fd, 0, &err);
 	r = vox_root_new();
-	if (!t || !r)
+	if (!r)
 		_exit(91);
-	rc = vox_console_run(r, t, &err);
-	vox_term_close(t);
+	/* as voxroot --tty PATH: the console opens the line itself */
+	rc = vox_console_session(r, path, 0, &err);
 	vox_root_stop(r, &err);
 	vox_root_free(r);
 	close(fd);
@@ -131,7 +130,7 @@ static size_t drain(struct session *s)
 	size_t got = 0;
 	char buf[4096];
 
-	for (;;) {
+	while (s->master >= 0) {
 		struct pollfd p = { .fd = s->master, .events = POLLIN };
 		int n = poll(&p, 1, (int)quiet);
 		ssize_t r;
@@ -171,7 +170,7 @@ static void session_start(void **state, struct session *s)
 	s->pid = fork();
 	assert_true(s->pid >= 0);
 	if (s->pid == 0)
-		console_child(path, ((struct fx *)*state)->dir);
+		console_child(s->master, path, ((struct fx *)*state)->dir);
 	live_child = s->pid;
 	drain(s);
 	assert_true(s->total > 0);
@@ -229,7 +228,8 @@ static void session_end(struct session *s)
 	}
 	fclose(s->out);
 	close(s->slave);
-	close(s->master);
+	if (s->master >= 0)
+		close(s->master);
 }
 
 /* What the terminal shows now, through pyte. */
@@ -670,6 +670,24 @@ static void test_console_shell_gets_the_terminal_restored_and_returns(void **sta
 	session_end(&s);
 }
 
+static void test_console_ends_when_the_line_hangs_up(void **state)
+{
+	struct session s;
+	int status;
+
+	session_start(state, &s);
+	close(s.master);               /* the terminal goes away: the console must not spin or hang */
+	s.master = -1;
+	/*
+	 * The line is the child's controlling terminal, so the kernel's SIGHUP
+	 * ends it (term.c restores first); on a line that is not, the read's
+	 * -ECONNRESET does (status 1).
+	 */
+	status = session_wait(&s);
+	assert_true(status == 1 || status == 128 + SIGHUP);
+	session_end(&s);
+}
+
 /* The console child's voxnode boards (its children), their pids in @pids. */
 static unsigned board_pids(pid_t parent, pid_t *pids, unsigned max)
 {
@@ -748,6 +766,8 @@ int main(void)
 		cmocka_unit_test_setup_teardown(
 			test_console_shell_gets_the_terminal_restored_and_returns, fx_setup,
 			console_teardown),
+		cmocka_unit_test_setup_teardown(test_console_ends_when_the_line_hangs_up,
+						fx_setup, console_teardown),
 		cmocka_unit_test_setup_teardown(
 			test_console_a_node_lost_mid_render_opens_an_error_window_and_stays_usable, fx_setup,
 			console_teardown),
