@@ -608,6 +608,11 @@ static int on_key(struct console *c, const struct vox_key *k)
 		c->debug = !c->debug;
 		return 0;
 	}
+	if (k->code == VOX_KEY_CHAR && k->ch == 0x0c) {
+		/* Ctrl-L: draw everything again (a board's stderr may have written over us) */
+		vox_screen_invalidate(c->s);
+		return 0;
+	}
 	if (c->state != VOX_STATE_NONE)
 		return state_key(c, k);
 	asking = c->menu.asking;

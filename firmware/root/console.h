@@ -11,7 +11,8 @@
  * the sender; any key closes a window.  A status area shows the settings,
  * '#' toggles a debug pane, '@' (outside a parameter window) quits as the
  * MAIN menu's Quit does, with the `quit` command.  Only the cells that
- * changed are sent (screen.h); the screen follows the terminal's size.
+ * changed are sent (screen.h); Ctrl-L sends the whole screen again; the
+ * screen follows the terminal's size.
  *
  * The console installs its message callback on @r (vox_root_on_message)
  * for the time of the call and removes it on return.

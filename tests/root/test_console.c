@@ -387,8 +387,10 @@ static void quit_and_expect_restored(struct session *s, const char *keys)
 static void test_console_f_keys_of_every_terminal_jump_to_the_top_menus(void **state)
 {
 	struct session s;
+	size_t first, n;
 
 	session_start(state, &s);
+	first = s.total;
 	assert_highlighted(&s, "F2 MAIN");
 	assert_shows(&s, "Load Object");
 	assert_highlighted(&s, "Load Object");
@@ -409,6 +411,11 @@ static void test_console_f_keys_of_every_terminal_jump_to_the_top_menus(void **s
 	assert_highlighted(&s, "F2 MAIN");
 	press(&s, K_LEFT);             /* Left from the first menu: the last */
 	assert_highlighted(&s, "F7 OBJECT");
+	/* Ctrl-L: the whole screen again, the same screen */
+	n = press(&s, "\014");
+	assert_true(n > 256 && n > first / 2);   /* as much as the first draw, not a diff */
+	assert_highlighted(&s, "F7 OBJECT");
+	assert_shows(&s, "Settings");
 	quit_and_expect_restored(&s, "@");
 	session_end(&s);
 }
