@@ -9,11 +9,13 @@
 
 #include "common/alloc.h"
 #include "link/uart.h"
+#include "console.h"
 #include "preview.h"
 #include "root.h"
 
 const char vox_root_cli_usage[] =
-	"usage: voxroot [options]     the root controller (docs/root.md)\n"
+	"usage: voxroot [options]     the root controller (docs/root.md); without -c or --script,\n"
+	"                             the menu console on this terminal or --tty DEV\n"
 	"  -c 'CMD; CMD; ...'    run one command line, then exit\n"
 	"  --script FILE         run a script file, then exit\n"
 	"  --tty DEV             the menu console on a serial device (default: this terminal)\n"
@@ -86,13 +88,10 @@ int vox_root_cli_parse(int argc, char **argv, struct vox_root_cli *cli, struct v
 		return vox_err_set(err, -EINVAL, "unexpected argument '%s'", argv[optind]);
 	if (cli->line && cli->script)
 		return vox_err_set(err, -EINVAL, "-c and --script: one or the other");
-	if ((cli->line || cli->script) && (cli->tty || cli->baud))
+	if ((cli->line || cli->script) && cli->tty)
 		return vox_err_set(err, -EINVAL, "--tty/--baud: for the menu console, not with -c or --script");
 	if (cli->baud && !cli->tty)
 		return vox_err_set(err, -EINVAL, "--baud: needs --tty DEV");
-	if (!cli->line && !cli->script)
-		return vox_err_set(err, -EINVAL,
-				   "no -c LINE or --script FILE (the menu console comes with issue 10's console)");
 	return 0;
 }
 
@@ -149,6 +148,8 @@ int vox_root_cli_run(const struct vox_root_cli *cli, FILE *out, struct vox_err *
 		ret = vox_root_run(r, cli->line, err);
 	else if (ret == 0 && cli->script)
 		ret = vox_root_run_file(r, cli->script, err);
+	else if (ret == 0)
+		ret = vox_console_session(r, cli->tty, cli->baud, err);
 	if (ret == 0 && cli->preview >= 0)
 		ret = rootcli_preview(r, cli->preview, out, err);
 	rc = vox_root_stop(r, &e);

@@ -20,6 +20,7 @@
 #include <cmocka.h>
 
 #include <fcntl.h>
+#include <limits.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdio.h>
@@ -96,15 +97,20 @@ static int console_teardown(void **state)
 }
 
 /*
- * The child: a root and the console on the slave side, as voxroot runs
- * them, in the test directory (so file names typed stay short).
+ * The child: the voxroot program with its menu console on the slave side
+ * (`voxroot --tty PATH`), in the test directory (so file names typed stay
+ * short).
  */
 static void console_child(int master, const char *path, const char *dir)
 {
-	struct vox_err err = { 0 };
-	struct vox_root *r;
-	int fd, rc;
+	const char *qemu = getenv("QEMU_RUN");
+	char rel[PATH_LEN], prog[PATH_MAX];
+	const char *argv[6];
+	int fd, n = 0;
 
+	program_path("voxroot", rel);
+	if (!realpath(rel, prog))   /* the child changes directory before it runs it */
+		_exit(88);
 	close(master);              /* the test's end: a hang-up is the test closing it */
 	setsid();
 	if (chdir(dir))
@@ -112,15 +118,14 @@ static void console_child(int master, const char *path, const char *dir)
 	fd = open(path, O_RDWR);   /* the session's controlling terminal */
 	if (fd < 0)
 		_exit(90);
-	r = vox_root_new();
-	if (!r)
-		_exit(91);
-	/* as voxroot --tty PATH: the console opens the line itself */
-	rc = vox_console_session(r, path, 0, &err);
-	vox_root_stop(r, &err);
-	vox_root_free(r);
-	close(fd);
-	_exit(rc ? 1 : 0);
+	if (qemu && qemu[0])
+		argv[n++] = qemu;
+	argv[n++] = prog;
+	argv[n++] = "--tty";
+	argv[n++] = path;
+	argv[n] = NULL;
+	execvp(argv[0], (char **)argv);
+	_exit(127);
 }
 
 /* Read what the console sends until it is quiet (bounded); returns the bytes read. */
