@@ -2,7 +2,7 @@
  * console.h - voxroot's interactive console: the seed's menu state
  * machine (menus.h) on a VT100/ANSI terminal or serial line (term.h),
  * driving a root controller (root.h) with the same command lines scripts
- * use (docs/console.md).
+ * use (docs/root.md, "The menu console").
  *
  * The loop reads keys (keys.h, with the ESC timeout), feeds the menu, and
  * runs the command lines it produces with vox_root_run.  A key that means
