@@ -172,7 +172,8 @@ static void status_line(struct console *c, unsigned i, const char *name, const c
 {
 	char line[STATUS_W + 8];
 
-	snprintf(line, sizeof(line), "%-8s%s", name, value);
+	/* cut to the status box: a long object or cluster spec shows its start */
+	snprintf(line, sizeof(line), "%-8s%.*s", name, (int)(sizeof(line) - 9), value);
 	line[STATUS_W - 2] = '\0';
 	vox_screen_put(c->s, STATUS_ROW + 1 + i, STATUS_COL + 1, line, 0);
 }
