@@ -51,6 +51,13 @@ struct vox_root_settings {
 	double last_ms;                  /* the last render's time */
 };
 
+/*
+ * Progress of a long command (load, save-object, on a cluster slice by
+ * slice): @what names it ("load", "save-object"), @done of @total units.
+ * Called from the thread running the command.
+ */
+typedef void (*vox_root_progress_fn)(void *arg, const char *what, uint32_t done, uint32_t total);
+
 /* Called for each text a node sends on its own: its wire id, sender name and text. */
 typedef void (*vox_root_message_fn)(void *arg, uint16_t node, const char *sender,
 				    const char *text);
@@ -62,6 +69,8 @@ struct vox_root *vox_root_new(void);
 void vox_root_free(struct vox_root *r);
 
 void vox_root_on_message(struct vox_root *r, vox_root_message_fn fn, void *arg);
+
+void vox_root_on_progress(struct vox_root *r, vox_root_progress_fn fn, void *arg);
 
 /*
  * Run one command line.  Stops at the first failing command: returns its
@@ -94,6 +103,16 @@ const struct vox_root_settings *vox_root_settings(const struct vox_root *r);
  */
 const uint8_t *vox_root_image(const struct vox_root *r, uint32_t *w, uint32_t *h);
 const struct vox_lut *vox_root_lut(const struct vox_root *r);
+
+/* The last histogram (`histogram [FILE]`), 256 bins; NULL if none yet. */
+const uint64_t *vox_root_histogram(const struct vox_root *r);
+
+/*
+ * Frames and bytes on the root's link to the cluster so far (link.h's
+ * counters).  Returns 0, or -ENOENT when work runs in this process.
+ */
+struct vox_link_stats;
+int vox_root_link_stats(const struct vox_root *r, struct vox_link_stats *st);
 
 /*
  * Quit the cluster in order and reap its boards, if one runs.  Returns 0,
