@@ -72,7 +72,7 @@ static int bench_row(const struct vox_volume *vol, int nodes, int mode)
 
 	vox_cluster_free(c);
 	if (!ctl || vox_ctl_setup(ctl, vol->dx, vol->dy, vol->dz, vox_launch_topo(l), &err) ||
-	    vox_ctl_load(ctl, vol, &err)) {
+	    vox_ctl_load(ctl, vol, NULL, &err)) {
 		fprintf(stderr, "bench: %s\n", err.msg);
 		return 1;
 	}

@@ -235,7 +235,8 @@ int vox_ctl_result_as_orig(struct vox_ctl *c, struct vox_err *err)
 	return ctl_simple(c, VOX_MSG_PE_RESULT_AS_ORIG, err);
 }
 
-int vox_ctl_load(struct vox_ctl *c, const struct vox_volume *vol, struct vox_err *err)
+int vox_ctl_load(struct vox_ctl *c, const struct vox_volume *vol,
+		 const struct vox_progress *progress, struct vox_err *err)
 {
 	if (vol->dx != c->dx || vol->dy != c->dy || vol->dz != c->dz)
 		return vox_err_set(err, -EINVAL, "volume %ux%ux%u, cluster set up for %ux%ux%u",
@@ -249,6 +250,7 @@ int vox_ctl_load(struct vox_ctl *c, const struct vox_volume *vol, struct vox_err
 		rc = ctl_send(c, &m, err);
 		if (rc)
 			return rc;
+		vox_progress_say(progress, "load", z + 1, vol->dz);
 	}
 	/* slices have no reply; a command that does waits until they are all in */
 	return ctl_simple(c, VOX_MSG_PE_RELOAD_ORIG, err);
@@ -363,4 +365,9 @@ int vox_ctl_quit(struct vox_ctl *c, struct vox_err *err)
 			return 0;
 	}
 	return rc;
+}
+
+void vox_ctl_link_stats(const struct vox_ctl *c, struct vox_link_stats *st)
+{
+	vox_link_stats(c->link, st);
 }

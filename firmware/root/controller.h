@@ -21,6 +21,7 @@
 #include "common/filter_params.h"
 #include "common/geometry.h"
 #include "common/image.h"
+#include "common/progress.h"
 #include "common/topology.h"
 #include "common/volume.h"
 #include "link/link.h"
@@ -50,8 +51,15 @@ void vox_ctl_on_message(struct vox_ctl *c, vox_ctl_message_fn fn, void *arg);
 int vox_ctl_setup(struct vox_ctl *c, uint32_t dx, uint32_t dy, uint32_t dz,
 		  const struct vox_topo *topo, struct vox_err *err);
 
-/* Load every slice of @vol (its dst set), then wait until all nodes hold them. */
-int vox_ctl_load(struct vox_ctl *c, const struct vox_volume *vol, struct vox_err *err);
+/*
+ * Load every slice of @vol (its dst set), then wait until all nodes hold
+ * them; @progress (may be NULL) hears "load" slice by slice.
+ */
+int vox_ctl_load(struct vox_ctl *c, const struct vox_volume *vol,
+		 const struct vox_progress *progress, struct vox_err *err);
+
+/* The counters of the controller's link (link.h). */
+void vox_ctl_link_stats(const struct vox_ctl *c, struct vox_link_stats *st);
 
 /* Render: @out (p->view.w x h, mode p->mode) receives the composited image. */
 int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct vox_image *out,

@@ -210,9 +210,10 @@ struct vox_exec *vox_exec_local(struct vox_volume *vol, enum vox_method method, 
 }
 
 struct vox_exec *vox_exec_cluster(const char *spec, const struct vox_volume *vol,
-				  int node_timeout_ms, struct vox_err *err)
+				  int node_timeout_ms, const struct vox_progress *progress,
+				  struct vox_err *err)
 {
-	struct vox_session *s = vox_session_start(spec, vol, node_timeout_ms, err);
+	struct vox_session *s = vox_session_start(spec, vol, node_timeout_ms, progress, err);
 
 	return s ? exec_new(&cluster_ops, s, vol, err) : NULL;
 }
@@ -258,7 +259,8 @@ int vox_exec_send_slice(struct vox_exec *x, uint32_t z, uint8_t *out, struct vox
 	return x->ops->send_slice(x->priv, z, out, err);
 }
 
-int vox_exec_fetch(struct vox_exec *x, struct vox_volume *vol, struct vox_err *err)
+int vox_exec_fetch(struct vox_exec *x, struct vox_volume *vol, const struct vox_progress *progress,
+		   struct vox_err *err)
 {
 	if (vol->dx != x->dx || vol->dy != x->dy || vol->dz != x->dz)
 		return vox_err_set(err, -EINVAL, "fetch: volume %ux%ux%u, executor holds %ux%ux%u",
@@ -268,6 +270,7 @@ int vox_exec_fetch(struct vox_exec *x, struct vox_volume *vol, struct vox_err *e
 
 		if (ret)
 			return ret;
+		vox_progress_say(progress, "fetch", z + 1, vol->dz);
 	}
 	vox_volume_dst_changed(vol);
 	return 0;

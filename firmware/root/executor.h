@@ -29,6 +29,7 @@
 #include "common/geometry.h"
 #include "common/image.h"
 #include "common/kernel.h"
+#include "common/progress.h"
 #include "common/volume.h"
 #include "local.h"
 
@@ -46,12 +47,14 @@ struct vox_exec *vox_exec_local(struct vox_volume *vol, enum vox_method method, 
 
 /*
  * The cluster @spec (session.h), started and loaded with @vol (its dst
- * set).  @node_timeout_ms as vox_session_start (0: its default).  Renders
+ * set).  @node_timeout_ms and @progress (may be NULL) as
+ * vox_session_start (0: its default timeout).  Renders
  * are forward, one slab per node.  Returns NULL with a message; nothing is
  * left running then.
  */
 struct vox_exec *vox_exec_cluster(const char *spec, const struct vox_volume *vol,
-				  int node_timeout_ms, struct vox_err *err);
+				  int node_timeout_ms, const struct vox_progress *progress,
+				  struct vox_err *err);
 
 /*
  * Render: @out (p->view.w x h, mode p->mode) receives the image.  @rot are
@@ -79,8 +82,12 @@ int vox_exec_reload_orig(struct vox_exec *x, struct vox_err *err);
 /* Slice @z of the destination set into @out (dx*dy bytes). */
 int vox_exec_send_slice(struct vox_exec *x, uint32_t z, uint8_t *out, struct vox_err *err);
 
-/* Every slice of the destination set into @vol->dst (row summary rebuilt). */
-int vox_exec_fetch(struct vox_exec *x, struct vox_volume *vol, struct vox_err *err);
+/*
+ * Every slice of the destination set into @vol->dst (row summary rebuilt);
+ * @progress (may be NULL) hears "fetch" slice by slice.
+ */
+int vox_exec_fetch(struct vox_exec *x, struct vox_volume *vol, const struct vox_progress *progress,
+		   struct vox_err *err);
 
 /* Operations of a chain beyond the neighbourhood filters: grey-scale transforms. */
 enum vox_exec_op {

@@ -148,7 +148,7 @@ static int fcli_chain(const struct vox_filter_cli *cli, struct vox_volume *v,
 		      const struct vox_exec_chain *c, struct vox_err *err)
 {
 	const char *cluster = cli->common.cluster;
-	struct vox_exec *x = cluster ? vox_exec_cluster(cluster, v, 0, err)
+	struct vox_exec *x = cluster ? vox_exec_cluster(cluster, v, 0, NULL, err)
 				     : vox_exec_local(v, VOX_METHOD_FORWARD, 1, err);
 	struct vox_err serr = { 0 };
 	int ret, rc;
@@ -157,7 +157,7 @@ static int fcli_chain(const struct vox_filter_cli *cli, struct vox_volume *v,
 		return err && err->code ? err->code : -EIO;
 	ret = vox_exec_run_chain(x, c, err);
 	if (ret == 0)
-		ret = vox_exec_fetch(x, v, err);
+		ret = vox_exec_fetch(x, v, NULL, err);
 	rc = vox_exec_close(x, &serr);
 	if (rc && ret == 0)
 		ret = vox_err_set(err, rc, "cluster %s: %s", cluster, serr.msg);

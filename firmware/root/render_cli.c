@@ -279,7 +279,7 @@ static int rcli_open(struct rcli_job *j, struct vox_err *err)
 	const struct vox_render_cli *cli = j->cli;
 
 	if (cli->common.cluster)
-		j->exec = vox_exec_cluster(cli->common.cluster, j->vol, 0, err);
+		j->exec = vox_exec_cluster(cli->common.cluster, j->vol, 0, NULL, err);
 	else
 		j->exec = vox_exec_local(j->vol, cli->method, cli->slabs, err);
 	return j->exec ? 0 : err && err->code ? err->code : -EIO;

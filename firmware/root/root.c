@@ -54,6 +54,9 @@ struct vox_root {
 	int record_fd;                  /* --record: the script being written, or -1 */
 	vox_root_message_fn on_message;
 	void *on_message_arg;
+	struct vox_progress progress;
+	bool have_hist;
+	uint64_t hist[256];             /* the last `histogram` */
 };
 
 /* The batch tools' defaults: voxrender's with no options (voxfilter's agree: threshold 0). */
@@ -104,6 +107,26 @@ void vox_root_free(struct vox_root *r)
 	vox_free(r);
 }
 
+void vox_root_on_progress(struct vox_root *r, vox_root_progress_fn fn, void *arg)
+{
+	r->progress = (struct vox_progress){ fn, arg };
+}
+
+const uint64_t *vox_root_histogram(const struct vox_root *r)
+{
+	return r->have_hist ? r->hist : NULL;
+}
+
+int vox_root_link_stats(const struct vox_root *r, struct vox_link_stats *st)
+{
+	struct vox_ctl *c = r->x ? vox_exec_ctl(r->x) : NULL;
+
+	if (!c)
+		return -ENOENT;
+	vox_ctl_link_stats(c, st);
+	return 0;
+}
+
 void vox_root_on_message(struct vox_root *r, vox_root_message_fn fn, void *arg)
 {
 	r->on_message = fn;
@@ -140,7 +163,7 @@ const struct vox_lut *vox_root_lut(const struct vox_root *r)
 static struct vox_exec *root_exec(const struct vox_root *r, const char *cluster,
 				  struct vox_volume *vol, struct vox_err *err)
 {
-	struct vox_exec *x = cluster[0] ? vox_exec_cluster(cluster, vol, 0, err)
+	struct vox_exec *x = cluster[0] ? vox_exec_cluster(cluster, vol, 0, &r->progress, err)
 					: vox_exec_local(vol, r->s.method, r->s.slabs, err);
 
 	if (x && vox_exec_ctl(x) && r->on_message)
@@ -166,7 +189,7 @@ static int need_object(const struct vox_root *r, struct vox_err *err)
 /* Bring the destination set home from a cluster (the local backend works in place). */
 static int root_fetch(struct vox_root *r, struct vox_err *err)
 {
-	return vox_exec_ctl(r->x) ? vox_exec_fetch(r->x, r->vol, err) : 0;
+	return vox_exec_ctl(r->x) ? vox_exec_fetch(r->x, r->vol, &r->progress, err) : 0;
 }
 
 static int cmd_load(struct vox_root *r, int argc, char **argv, struct vox_err *err)
@@ -504,6 +527,51 @@ static int cmd_lut(struct vox_root *r, int argc, char **argv, struct vox_err *er
 	return ret;
 }
 
+static int cmd_lut_entry(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	uint32_t i, c[3];
+	const char *p = argv[2];
+	unsigned long v;
+
+	(void)argc;
+	if (vox_arg_uint("lut-entry", argv[1], 0, 255, &i, err))
+		return -EINVAL;
+	for (int k = 0; k < 3; k++) {
+		if (!vox_arg_scan_uint(&p, k < 2 ? ',' : '\0', 255, &v))
+			return vox_err_set(err, -EINVAL, "'%s': expected R,G,B, each 0..255", argv[2]);
+		c[k] = (uint32_t)v;
+	}
+	r->lut.r[i] = (uint8_t)c[0];
+	r->lut.g[i] = (uint8_t)c[1];
+	r->lut.b[i] = (uint8_t)c[2];
+	r->s.lut = 4;
+	return 0;
+}
+
+static int cmd_load_image(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	uint8_t *pix;
+	uint32_t w, h;
+	unsigned channels;
+	int ret = vox_png_read(argv[1], &pix, &w, &h, &channels, err);
+
+	(void)argc;
+	if (ret)
+		return ret;
+	if (channels != 1) {
+		vox_free(pix);
+		return vox_err_set(err, -EINVAL, "%s: an RGB PNG; the image is 8-bit grey values",
+				   argv[1]);
+	}
+	vox_image_free(r->img);
+	vox_free(r->pix);
+	r->img = NULL;
+	r->pix = pix;
+	r->w = w;
+	r->h = h;
+	return 0;
+}
+
 /* ---- filters ----------------------------------------------------------------- */
 
 static int cmd_kernel(struct vox_root *r, int argc, char **argv, struct vox_err *err)
@@ -581,12 +649,15 @@ static int cmd_histogram(struct vox_root *r, int argc, char **argv, struct vox_e
 	struct vox_voi voi;
 	int ret = need_object(r, err);
 
-	(void)argc;
 	if (ret == 0)
 		ret = root_voi(r, &voi, err);
 	if (ret == 0)
 		ret = vox_exec_histogram(r->x, &voi, (uint8_t)r->s.threshold, h.bin, err);
-	return ret ? ret : vox_histogram_save(argv[1], &h, &voi, r->s.threshold, err);
+	if (ret)
+		return ret;
+	memcpy(r->hist, h.bin, sizeof(r->hist));
+	r->have_hist = true;
+	return argc > 1 ? vox_histogram_save(argv[1], &h, &voi, r->s.threshold, err) : 0;
 }
 
 static int cmd_sets(struct vox_root *r, int argc, char **argv, struct vox_err *err)
@@ -629,7 +700,8 @@ static const struct root_cmd root_cmds[] = {
 	{ "lut", 1, 1, cmd_lut },            { "save-lut", 1, 1, cmd_lut },
 	{ "add", 1, 1, cmd_flag },           { "kernel", 1, 1, cmd_kernel },
 	{ "gamma", 1, 1, cmd_gamma },        { "table", 1, 1, cmd_kernel },
-	{ "filter", 1, 1, cmd_filter },      { "histogram", 1, 1, cmd_histogram },
+	{ "filter", 1, 1, cmd_filter },      { "histogram", 0, 1, cmd_histogram },
+	{ "lut-entry", 2, 2, cmd_lut_entry }, { "load-image", 1, 1, cmd_load_image },
 	{ "reload", 0, 0, cmd_sets },        { "result-as-orig", 0, 0, cmd_sets },
 	{ "quit", 0, 0, cmd_quit },
 };

@@ -23,6 +23,7 @@
 #include "common/error.h"
 #include "common/geometry.h"
 #include "common/lut.h"
+#include "common/progress.h"
 #include "local.h"
 
 struct vox_root;
@@ -52,11 +53,11 @@ struct vox_root_settings {
 };
 
 /*
- * Progress of a long command (load, save-object, on a cluster slice by
- * slice): @what names it ("load", "save-object"), @done of @total units.
+ * Progress of a long command on a cluster, slice by slice (common/progress.h):
+ * `load` sends the slices ("load"), `save-object` fetches them ("fetch").
  * Called from the thread running the command.
  */
-typedef void (*vox_root_progress_fn)(void *arg, const char *what, uint32_t done, uint32_t total);
+typedef vox_progress_fn vox_root_progress_fn;
 
 /* Called for each text a node sends on its own: its wire id, sender name and text. */
 typedef void (*vox_root_message_fn)(void *arg, uint16_t node, const char *sender,

@@ -117,7 +117,8 @@ static struct vox_ctl *session_ctl(struct vox_session *s, struct vox_link *root,
 }
 
 struct vox_session *vox_session_start(const char *spec, const struct vox_volume *vol,
-				      int node_timeout_ms, struct vox_err *err)
+				      int node_timeout_ms, const struct vox_progress *progress,
+				      struct vox_err *err)
 {
 	struct vox_session *s = vox_calloc(1, sizeof(*s));
 	const struct vox_topo *topo;
@@ -136,7 +137,7 @@ struct vox_session *vox_session_start(const char *spec, const struct vox_volume 
 	if (!s->ctl)
 		goto err_join;
 	if (vox_ctl_setup(s->ctl, vol->dx, vol->dy, vol->dz, topo, err) ||
-	    vox_ctl_load(s->ctl, vol, err))
+	    vox_ctl_load(s->ctl, vol, progress, err))
 		goto err_quit;
 	return s;
 

@@ -25,11 +25,13 @@ struct vox_session;
 /*
  * Start the cluster @spec and load @vol into it (its dst set; the nodes
  * copy it to src).  @node_timeout_ms: the nodes' child timeout (0: 5 s),
- * which bounds how long a lost node takes to be reported.  Returns NULL
+ * which bounds how long a lost node takes to be reported; @progress (may
+ * be NULL) hears the load slice by slice.  Returns NULL
  * with a message; nothing is left running then.
  */
 struct vox_session *vox_session_start(const char *spec, const struct vox_volume *vol,
-				      int node_timeout_ms, struct vox_err *err);
+				      int node_timeout_ms, const struct vox_progress *progress,
+				      struct vox_err *err);
 
 /* The controller, for vox_ctl_render and the other commands. */
 struct vox_ctl *vox_session_ctl(struct vox_session *s);

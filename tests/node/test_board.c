@@ -134,7 +134,7 @@ static void test_boards_on_threads_over_tcp_give_the_single_process_image(void *
 	ctl = vox_ctl_new(root, 2000 * cluster_time_scale(), &err);
 	if (!ctl)
 		fail_msg("controller: %s", err.msg);
-	if (vox_ctl_setup(ctl, v->dx, v->dy, v->dz, &topo, &err) || vox_ctl_load(ctl, v, &err))
+	if (vox_ctl_setup(ctl, v->dx, v->dy, v->dz, &topo, &err) || vox_ctl_load(ctl, v, NULL, &err))
 		fail_msg("setup: %s", err.msg);
 	want = scene_render(v, &s, 1, &w, &h);
 	p.voi = vox_voi_all(v->dx, v->dy, v->dz);

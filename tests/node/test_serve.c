@@ -144,7 +144,7 @@ static void render_matches(struct vox_session *s, const struct vox_volume *v)
 static struct vox_session *session(const char *spec, const struct vox_volume *v)
 {
 	struct vox_err err = { 0 };
-	struct vox_session *s = vox_session_start(spec, v, 3000 * cluster_time_scale(), &err);
+	struct vox_session *s = vox_session_start(spec, v, 3000 * cluster_time_scale(), NULL, &err);
 
 	if (!s)
 		fail_msg("session %s: %s", spec, err.msg);
@@ -187,7 +187,7 @@ static void test_serve_one_board_serves_root_after_root(void **state)
 	/* session 1, and a second root refused while it runs */
 	s = session(spec, v);
 	render_matches(s, v);
-	assert_null(vox_session_start(spec, v, 3000 * cluster_time_scale(), &err));
+	assert_null(vox_session_start(spec, v, 3000 * cluster_time_scale(), NULL, &err));
 	assert_int_equal(err.code, -ECONNREFUSED);
 	assert_non_null(strstr(err.msg, "serving another root"));
 	render_matches(s, v);        /* the refusal did not disturb the session */

@@ -49,7 +49,7 @@ static void run_chain(struct vox_exec *x, struct vox_volume *v, uint8_t *pix, ui
 		fail_msg("%s: render: %s", vox_exec_name(x), err.msg);
 	vox_image_final(img, pix);
 	vox_image_free(img);
-	if (vox_exec_fetch(x, v, &err))
+	if (vox_exec_fetch(x, v, NULL, &err))
 		fail_msg("%s: fetch: %s", vox_exec_name(x), err.msg);
 }
 
@@ -79,7 +79,7 @@ static void test_executor_chain_is_the_same_here_and_on_a_cluster(void **state)
 	for (size_t s = 0; s < sizeof(specs) / sizeof(specs[0]); s++) {
 		struct vox_volume *got = scene_volume(12, 10, 13);
 
-		x = vox_exec_cluster(specs[s], v, 0, &err);
+		x = vox_exec_cluster(specs[s], v, 0, NULL, &err);
 		if (!x)
 			fail_msg("%s: %s", specs[s], err.msg);
 		assert_string_equal(vox_exec_name(x), "cluster");
@@ -110,13 +110,13 @@ static void test_executor_refuses_what_its_backend_cannot_do(void **state)
 	assert_null(vox_exec_local(v, VOX_METHOD_FORWARD, 5, &err));
 	assert_non_null(strstr(err.msg, "slabs 5"));
 	assert_null(vox_exec_local(v, VOX_METHOD_COUNT, 1, &err));
-	assert_null(vox_exec_cluster("0x1,pair", v, 0, &err));
+	assert_null(vox_exec_cluster("0x1,pair", v, 0, NULL, &err));
 	x = vox_exec_local(v, VOX_METHOD_REFERENCE, 2, &err);
 	assert_non_null(x);
 	assert_int_equal(vox_exec_send_slice(x, 4, slice, &err), -EINVAL);
 	assert_int_equal(vox_exec_send_slice(x, 3, slice, &err), 0);
 	assert_memory_equal(slice, vox_volume_dst_at(v, 0, 0, 3), sizeof(slice));
-	assert_int_equal(vox_exec_fetch(x, other, &err), -EINVAL);
+	assert_int_equal(vox_exec_fetch(x, other, NULL, &err), -EINVAL);
 	assert_int_equal(vox_exec_reload_orig(x, &err), 0);
 	assert_int_equal(vox_exec_close(x, &err), 0);
 	assert_int_equal(vox_exec_close(NULL, &err), 0);

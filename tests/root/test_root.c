@@ -18,9 +18,11 @@
 #include <sys/wait.h>
 
 #include "common/dataset.h"
+#include "common/lut.h"
 #include "common/volume.h"
 #include "root/filter_cli.h"
 #include "root/render_cli.h"
+#include "link/link.h"
 #include "root/root.h"
 #include "support/fixture.h"
 #include "support/program.h"
@@ -327,6 +329,91 @@ static void test_root_records_a_session_that_replays_to_the_same_files(void **st
 	free(b);
 }
 
+struct heard {
+	unsigned calls;
+	uint32_t last_done, last_total;
+	char what[16];
+};
+
+static void hear(void *arg, const char *what, uint32_t done, uint32_t total)
+{
+	struct heard *h = arg;
+
+	assert_true(done >= 1 && done <= total);
+	assert_true(done > h->last_done || strcmp(h->what, what));
+	h->calls++;
+	h->last_done = done;
+	h->last_total = total;
+	snprintf(h->what, sizeof(h->what), "%s", what);
+}
+
+static void test_root_reports_progress_histogram_and_link_counters(void **state)
+{
+	char out[PATH_LEN], line[2 * PATH_LEN];
+	struct vox_root *r = vox_root_new();
+	struct vox_link_stats st;
+	struct heard h = { 0 };
+	const uint64_t *bins;
+	uint64_t total = 0;
+
+	fx_path(state, "o.nrrd", out);
+	vox_root_on_progress(r, hear, &h);
+	assert_null(vox_root_histogram(r));
+	root_line(r, "load phantom:marker; histogram");
+	assert_int_equal(h.calls, 0);                  /* here: nothing is sent */
+	assert_int_equal(vox_root_link_stats(r, &st), -ENOENT);
+	bins = vox_root_histogram(r);
+	assert_non_null(bins);
+	for (int v = 1; v < 256; v++)
+		total += bins[v];
+	assert_true(total > 0 && bins[0] == 0);       /* values > threshold 0 only */
+	root_line(r, "cluster 1x2,pair");
+	assert_int_equal(h.calls, 8);                  /* the 8 slices loaded, one call each */
+	assert_string_equal(h.what, "load");
+	assert_int_equal(h.last_total, 8);
+	snprintf(line, sizeof(line), "save-object %s", out);
+	root_line(r, line);
+	assert_string_equal(h.what, "fetch");
+	assert_int_equal(h.last_done, 8);
+	assert_int_equal(vox_root_link_stats(r, &st), 0);
+	assert_true(st.frames_out >= 8 && st.frames_in >= 8);
+	vox_root_free(r);
+}
+
+static void test_root_edits_the_lut_and_loads_an_image(void **state)
+{
+	char a[PATH_LEN], b[PATH_LEN], line[3 * PATH_LEN];
+	struct vox_root *r = vox_root_new();
+	struct vox_err err = { 0 };
+	const struct vox_lut *lut = vox_root_lut(r);
+
+	fx_path(state, "a.png", a);
+	fx_path(state, "b.png", b);
+	root_line(r, "lut 2; lut-entry 7 1,2,3");
+	assert_true(lut->r[7] == 1 && lut->g[7] == 2 && lut->b[7] == 3);
+	assert_int_equal(vox_root_settings(r)->lut, 4);
+	assert_true(lut->r[8] == vox_lut_builtin(2)->r[8]);
+	assert_int_equal(vox_root_run(r, "lut-entry 256 0,0,0", &err), -EINVAL);
+	assert_int_equal(vox_root_run(r, "lut-entry 7 1,2", &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "R,G,B"));
+	assert_true(lut->r[7] == 1);
+	/* an image saved grey, loaded back, saved through the edited LUT: as rendering it would */
+	snprintf(line, sizeof(line), "load phantom:ic; lut 0; render mip 10,0,0; save %s", a);
+	root_line(r, line);
+	snprintf(line, sizeof(line), "lut 3; save %s", b);
+	root_line(r, line);
+	snprintf(line, sizeof(line), "load-image %s; lut 3; save %s.2", a, b);
+	vox_root_free(r);
+	r = vox_root_new();
+	root_line(r, line);
+	snprintf(line, sizeof(line), "%s.2", b);
+	same_files(b, line);
+	snprintf(line, sizeof(line), "load-image %s", b);   /* b is RGB: refused, image kept */
+	assert_int_equal(vox_root_run(r, line, &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "RGB"));
+	vox_root_free(r);
+}
+
 static void test_voxroot_program_exit_status_and_words(void **state)
 {
 	char cmd[4 * PATH_LEN], a[PATH_LEN], b[PATH_LEN], args[3 * PATH_LEN];
@@ -372,6 +459,10 @@ int main(void)
 						fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_root_records_a_session_that_replays_to_the_same_files,
 						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_root_reports_progress_histogram_and_link_counters,
+						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_root_edits_the_lut_and_loads_an_image, fx_setup,
+						fx_teardown),
 		cmocka_unit_test_setup_teardown(test_voxroot_program_exit_status_and_words, fx_setup,
 						fx_teardown),
 	};

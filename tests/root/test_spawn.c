@@ -75,7 +75,7 @@ static void procs_up(struct procs *p, const char *spec, const struct vox_volume 
 		fail_msg("%s: controller: %s", spec, err.msg);
 	if (vox_ctl_setup(p->ctl, v->dx, v->dy, v->dz, vox_spawn_topo(p->spawn), &err))
 		fail_msg("%s: setup: %s", spec, err.msg);
-	if (vox_ctl_load(p->ctl, v, &err))
+	if (vox_ctl_load(p->ctl, v, NULL, &err))
 		fail_msg("%s: load: %s", spec, err.msg);
 }
 

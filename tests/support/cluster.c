@@ -35,7 +35,7 @@ void cluster_up(struct cluster *cl, const char *spec, const struct vox_volume *v
 		fail_msg("%s: controller: %s", spec, err.msg);
 	if (vox_ctl_setup(cl->ctl, v->dx, v->dy, v->dz, vox_launch_topo(cl->launch), &err))
 		fail_msg("%s: setup: %s", spec, err.msg);
-	if (vox_ctl_load(cl->ctl, v, &err))
+	if (vox_ctl_load(cl->ctl, v, NULL, &err))
 		fail_msg("%s: load: %s", spec, err.msg);
 }
 
