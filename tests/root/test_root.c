@@ -121,6 +121,12 @@ static void test_root_renders_as_voxrender_does_on_a_cluster(void **state)
 	renders_equal(state, "2x2,pair,tree");
 }
 
+static void test_root_renders_as_voxrender_does_on_tcp_and_uart_clusters(void **state)
+{
+	renders_equal(state, "2x2,tcp,tree");
+	renders_equal(state, "3x1,uart,pipeline");
+}
+
 /* Every filter op and a chain, through the command language and through voxfilter. */
 static void filters_equal(void **state, const char *cluster)
 {
@@ -175,6 +181,12 @@ static void test_root_filters_as_voxfilter_does_here(void **state)
 static void test_root_filters_as_voxfilter_does_on_a_cluster(void **state)
 {
 	filters_equal(state, "1x3,pair,pipeline");
+}
+
+static void test_root_filters_as_voxfilter_does_on_tcp_and_uart_clusters(void **state)
+{
+	filters_equal(state, "2x1,tcp,tree");
+	filters_equal(state, "2x1,uart,pipeline");
 }
 
 static void test_root_histogram_is_voxfilters(void **state)
@@ -445,8 +457,12 @@ int main(void)
 						fx_teardown),
 		cmocka_unit_test_setup_teardown(test_root_renders_as_voxrender_does_on_a_cluster,
 						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_root_renders_as_voxrender_does_on_tcp_and_uart_clusters,
+						fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_root_filters_as_voxfilter_does_here, fx_setup,
 						fx_teardown),
+		cmocka_unit_test_setup_teardown(test_root_filters_as_voxfilter_does_on_tcp_and_uart_clusters,
+						fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_root_filters_as_voxfilter_does_on_a_cluster,
 						fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_root_histogram_is_voxfilters, fx_setup,
