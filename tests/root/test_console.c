@@ -131,13 +131,15 @@ static void console_child(int master, const char *path, const char *dir)
 /* Read what the console sends until it is quiet (bounded); returns the bytes read. */
 static size_t drain(struct session *s)
 {
-	long limit = now_ms() + 10000L * cluster_time_scale(), quiet = QUIET_MS;
+	long limit = now_ms() + 10000L * cluster_time_scale();
+	long quiet = QUIET_MS * cluster_time_scale();  /* emulated, the console is slower */
 	size_t got = 0;
 	char buf[4096];
 
 	while (s->master >= 0) {
 		struct pollfd p = { .fd = s->master, .events = POLLIN };
-		int n = poll(&p, 1, (int)quiet);
+		/* the first bytes of a session wait for the program to start (bounded) */
+		int n = poll(&p, 1, s->total == 0 && got == 0 ? (int)(limit - now_ms()) : (int)quiet);
 		ssize_t r;
 
 		if (n == 0 || now_ms() > limit)
