@@ -15,14 +15,17 @@
 #include "console.h"
 
 #include <fcntl.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "common/alloc.h"
+#include "link/link.h"
 #include "root/keys.h"
 #include "root/menu.h"
 #include "root/menus.h"
@@ -41,6 +44,14 @@
 #define QUEUE_MAX  8          /* node messages waiting for their window */
 #define WIN_TEXT   (VOX_ERR_LEN + 64)
 #define IDLE_MS    500        /* how often an idle console looks at the window size */
+#define PILOT_MS   300        /* the autopilot's pause between steps (keys are read meanwhile) */
+#define PROGRESS_PCT 5        /* a progress line is redrawn after 5 % more ... */
+#define PROGRESS_MS  100      /* ... or 100 ms, whichever comes first, not more often */
+#define HIST_COLS  64         /* the histogram window: 256 bins summed by 4 */
+#define HIST_H     10         /* rows of bars */
+#define LUT_BAR    32         /* the LUT edit state's colour bar: entries around the one edited */
+
+static const char ramp[] = " .:-=+*#%@";   /* the ASCII preview's, by luminance */
 
 static const char leave_seq[] = "\033[0m\033[2J\033[H\033[?25h";
 
@@ -58,15 +69,34 @@ struct console {
 	struct vox_keys keys;
 	int state;                       /* enum vox_console_state */
 	uint32_t slice;                  /* VOX_STATE_SLICE: the slice shown */
+	uint32_t lut_i, lut_ch;          /* VOX_STATE_LUT: the entry and channel (0 R, 1 G, 2 B) */
 	bool had_voi;                    /* VOX_STATE_SLICE: the VOI found on entering */
 	struct vox_voi voi;
 	bool win;                        /* a window is open: notes[0] */
 	struct note notes[QUEUE_MAX];    /* the open window first, then those waiting */
 	unsigned nnotes, dropped;
 	bool debug;
+	bool hist;                       /* the histogram window is open */
+	bool pilot;                      /* the autopilot runs */
+	const char *const *demo;         /* its script (menus.h) */
+	unsigned ndemo, pilot_next, pilot_done, pilot_round;
+	long pilot_due;                  /* when its next step runs (now_ms) */
+	char progress[48];               /* a long command's progress ("load  37%"), "" if none */
+	unsigned progress_pct;
+	long progress_ms;
 	unsigned long commands, errors, keys_in, bytes_out, messages;
 	char last[VOX_PROMPT_MAX + 64];  /* the last command line run */
 };
+
+static long now_ms(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec * 1000L + ts.tv_nsec / 1000000L;
+}
+
+static void leave_state(struct console *c);
 
 /* ---- output ---- */
 
@@ -159,6 +189,7 @@ static int run(struct console *c, const char *line)
 	c->commands++;
 	snprintf(c->last, sizeof(c->last), "%s", line);
 	rc = vox_root_run(c->r, line, &err);
+	c->progress[0] = '\0';
 	if (rc) {
 		c->errors++;
 		note_push(c, "Error", err.msg[0] ? err.msg : strerror(-rc));
@@ -210,13 +241,69 @@ static void draw_status(struct console *c)
 	status_line(c, i++, "Frame", v);
 }
 
+static unsigned luminance(const struct vox_lut *l, unsigned i)
+{
+	return (299u * l->r[i] + 587u * l->g[i] + 114u * l->b[i]) / 1000u;
+}
+
+/*
+ * The LUT edit state: the entry's values, the channel being changed in
+ * brackets, and an ASCII colour bar of the entries around it (each one
+ * cell of the preview's luminance ramp; the screen has no colours), the
+ * edited entry in reverse video.
+ */
+static void draw_lut(struct console *c)
+{
+	static const char names[3] = { 'R', 'G', 'B' };
+	const struct vox_lut *l = vox_root_lut(c->r);
+	uint32_t first = c->lut_i < LUT_BAR / 2 ? 0 : c->lut_i - LUT_BAR / 2;
+	char line[160], bar[LUT_BAR + 1], one[2] = { 0, 0 };
+	unsigned v[3], n = 0;
+
+	if (!l)
+		return;
+	v[0] = l->r[c->lut_i];
+	v[1] = l->g[c->lut_i];
+	v[2] = l->b[c->lut_i];
+	n = (unsigned)snprintf(line, sizeof(line), "LUT EDIT  entry %u ", c->lut_i);
+	for (unsigned ch = 0; ch < 3; ch++)
+		n += (unsigned)snprintf(line + n, sizeof(line) - n, " %c%c %u%c",
+					ch == c->lut_ch ? '[' : ' ', names[ch], v[ch],
+					ch == c->lut_ch ? ']' : ' ');
+	vox_screen_put(c->s, STATE_ROW, 2, line, VOX_ATTR_BOLD);
+	vox_screen_put(c->s, STATE_ROW + 1, 2,
+		       "Up/Down: entry  Left/Right: R/G/B  +/-: 1  PgUp/PgDn: 16  Esc: back", 0);
+	first = first + LUT_BAR > 256 ? 256 - LUT_BAR : first;
+	for (unsigned i = 0; i < LUT_BAR; i++)
+		bar[i] = ramp[luminance(l, first + i) * (sizeof(ramp) - 2) / 255];
+	bar[LUT_BAR] = '\0';
+	snprintf(line, sizeof(line), "entries %3u..%-3u |%s|", first, first + LUT_BAR - 1, bar);
+	vox_screen_put(c->s, STATE_ROW + 2, 2, line, 0);
+	one[0] = bar[c->lut_i - first];
+	vox_screen_put(c->s, STATE_ROW + 2, 2 + 18 + (c->lut_i - first), one, VOX_ATTR_REVERSE);
+}
+
 static void draw_state(struct console *c)
 {
 	const struct vox_root_settings *st = vox_root_settings(c->r);
 	char line[160];
 	const char *keys = NULL;
 
+	if (c->progress[0]) {
+		vox_screen_put(c->s, STATE_ROW, 2, c->progress, VOX_ATTR_BOLD);
+		return;
+	}
+	if (c->pilot) {
+		snprintf(line, sizeof(line), "AUTOPILOT step %u/%u  round %u  %.100s", c->pilot_done,
+			 c->ndemo, c->pilot_round, c->pilot_done ? c->demo[c->pilot_done - 1] : "");
+		vox_screen_put(c->s, STATE_ROW, 2, line, VOX_ATTR_BOLD);
+		vox_screen_put(c->s, STATE_ROW + 1, 2, "F10: stop  @: quit  (other keys beep)", 0);
+		return;
+	}
 	switch (c->state) {
+	case VOX_STATE_LUT:
+		draw_lut(c);
+		return;
 	case VOX_STATE_ROTATE:
 		snprintf(line, sizeof(line), "ROTATE  angles %g,%g,%g  step %g  frame %.1f ms",
 			 st->rot[0], st->rot[1], st->rot[2], st->step, st->last_ms);
@@ -265,6 +352,60 @@ static void draw_image(struct console *c)
 	vox_free(text);
 }
 
+/* The debug pane's link line: the root's link to the cluster, if work runs on one. */
+static void draw_link(struct console *c)
+{
+	struct vox_link_stats ls = { 0 };
+	char line[160];
+
+	if (vox_root_link_stats(c->r, &ls))
+		snprintf(line, sizeof(line), "link: none (work runs in this process)");
+	else
+		snprintf(line, sizeof(line),
+			 "link  frames in %llu out %llu  bytes in %llu out %llu",
+			 (unsigned long long)ls.frames_in, (unsigned long long)ls.frames_out,
+			 (unsigned long long)ls.bytes_in, (unsigned long long)ls.bytes_out);
+	vox_screen_put(c->s, DEBUG_ROW + 3, 2, line, 0);
+}
+
+/*
+ * The histogram window: the last histogram's 256 bins summed by 4 into
+ * 64 columns, each a bar of '#' on a log scale (log(1 + n) of the
+ * largest column's; a phantom's background would flatten a linear one),
+ * any non-empty column at least one cell high.
+ */
+static void draw_histogram(struct console *c)
+{
+	const uint64_t *bin = vox_root_histogram(c->r);
+	unsigned w = HIST_COLS + 4, h = HIST_H + 5;
+	unsigned row = c->rows > h ? (c->rows - h) / 2 : 0, col = c->cols > w ? (c->cols - w) / 2 : 0;
+	uint64_t sum[HIST_COLS] = { 0 }, max = 0, total = 0;
+	char line[128];
+
+	if (!bin)
+		return;
+	for (unsigned i = 0; i < 256; i++) {
+		sum[i / 4] += bin[i];
+		total += bin[i];
+	}
+	for (unsigned x = 0; x < HIST_COLS; x++)
+		max = sum[x] > max ? sum[x] : max;
+	vox_screen_box(c->s, row, col, h, w, 0);
+	snprintf(line, sizeof(line), "Histogram  %llu voxels, largest column %llu (log scale)",
+		 (unsigned long long)total, (unsigned long long)max);
+	vox_screen_put(c->s, row + 1, col + 2, line, VOX_ATTR_BOLD);
+	for (unsigned x = 0; x < HIST_COLS && max; x++) {
+		unsigned bar = sum[x] ? (unsigned)ceil(HIST_H * log1p((double)sum[x]) /
+						       log1p((double)max)) : 0;
+		for (unsigned y = 0; y < bar && y < HIST_H; y++)
+			vox_screen_put(c->s, row + 1 + HIST_H - y, col + 2 + x, "#", 0);
+	}
+	snprintf(line, sizeof(line), "%-32s%-28s%s", "0", "128", "255");
+	vox_screen_put(c->s, row + 2 + HIST_H, col + 2, line, 0);
+	vox_screen_put(c->s, row + 3 + HIST_H, col + 2, "any key closes", VOX_ATTR_REVERSE);
+	vox_screen_cursor(c->s, row + 3 + HIST_H, col + 2, false);
+}
+
 static void draw_debug(struct console *c)
 {
 	char line[VOX_PROMPT_MAX + 80];
@@ -277,6 +418,7 @@ static void draw_debug(struct console *c)
 	vox_screen_put(c->s, DEBUG_ROW + 1, 2, line, 0);
 	snprintf(line, sizeof(line), "last: %s", c->last);
 	vox_screen_put(c->s, DEBUG_ROW + 2, 2, line, 0);
+	draw_link(c);
 }
 
 static void draw(struct console *c)
@@ -288,10 +430,12 @@ static void draw(struct console *c)
 		draw_debug(c);
 	/* after the rest: its parameter window lies on top */
 	vox_menu_draw(&c->menu, c->s);
-	if (c->state != VOX_STATE_NONE)
+	if (c->state != VOX_STATE_NONE || c->pilot)
 		draw_image(c);
 	vox_screen_put(c->s, c->rows - 1, 0,
-		       "F2-F7 or Esc 2-7: menus  arrows  Return  # debug  @ quit", 0);
+		       "F2-F7 or Esc 2-7: menus  arrows  Return  F9 demo  # debug  @ quit", 0);
+	if (c->hist)
+		draw_histogram(c);
 	if (c->win)
 		draw_window(c);
 }
@@ -323,6 +467,71 @@ static int refresh(struct console *c, struct vox_err *err)
 	if (len && out(c, bytes, len))
 		return vox_err_set(err, -EIO, "console: cannot write to the terminal");
 	return 0;
+}
+
+/*
+ * A long command's progress (root.h): "load  37%" on the state line, the
+ * screen flushed at once, but only after PROGRESS_PCT more or PROGRESS_MS
+ * since the last one, so a slow line is not flooded with redraws.
+ */
+static void on_progress(void *arg, const char *what, uint32_t done, uint32_t total)
+{
+	struct console *c = arg;
+	uint64_t d = done > total ? total : done;
+	unsigned pct = total ? (unsigned)(d * 100 / total) : 0;
+	long t = now_ms();
+	struct vox_err err = { 0 };
+
+	if (c->progress[0] && (pct <= c->progress_pct ||
+			       (pct < c->progress_pct + PROGRESS_PCT && t - c->progress_ms < PROGRESS_MS)))
+		return;
+	snprintf(c->progress, sizeof(c->progress), "%.20s %3u%%", what ? what : "work", pct);
+	c->progress_pct = pct;
+	c->progress_ms = t;
+	refresh(c, &err);   /* a terminal that fails fails the loop's next refresh too */
+}
+
+/* ---- the autopilot ---- */
+
+static void pilot_start(struct console *c)
+{
+	leave_state(c);
+	c->pilot = true;
+	c->pilot_next = 0;
+	c->pilot_done = 0;
+	c->pilot_round = 1;
+	c->pilot_due = now_ms();
+}
+
+/* Run the demo's next step once its pause is over; a failing step stops the autopilot. */
+static void pilot_tick(struct console *c)
+{
+	if (!c->pilot || now_ms() < c->pilot_due || vox_root_quitting(c->r))
+		return;
+	c->pilot_done = c->pilot_next + 1;
+	if (run(c, c->demo[c->pilot_next])) {
+		c->pilot = false;
+		return;
+	}
+	c->pilot_next = (c->pilot_next + 1) % c->ndemo;
+	if (!c->pilot_next)
+		c->pilot_round++;
+	c->pilot_due = now_ms() + PILOT_MS;
+}
+
+/* While the autopilot runs: F10 stops it, '@' quits, Ctrl-L redraws, anything else beeps. */
+static int pilot_key(struct console *c, const struct vox_key *k)
+{
+	if (k->code == VOX_KEY_F1 + 9) {
+		c->pilot = false;
+		return 0;
+	}
+	if (k->code == VOX_KEY_CHAR && k->ch == '@') {
+		c->pilot = false;
+		run(c, "quit");
+		return 0;
+	}
+	return beep(c);
 }
 
 /* ---- the shell ---- */
@@ -433,6 +642,13 @@ static int enter_state(struct console *c, int state)
 		if (run(c, "render"))
 			leave_state(c);
 		return 0;
+	case VOX_STATE_LUT:
+		c->state = state;
+		return 0;
+	case VOX_STATE_HISTOGRAM:
+		if (!run(c, "histogram"))
+			c->hist = vox_root_histogram(c->r) != NULL;
+		return 0;
 	default:
 		return beep(c);
 	}
@@ -507,6 +723,42 @@ static int zcut_slice_key(struct console *c, const struct vox_key *k)
 	return 0;
 }
 
+/*
+ * The LUT edit state: Up/Down (Home/End) the entry, Left/Right the
+ * channel, +/- and PgUp/PgDn change it by 1 and 16 with `lut-entry`.
+ */
+static int lut_key(struct console *c, const struct vox_key *k)
+{
+	const struct vox_lut *l = vox_root_lut(c->r);
+	uint32_t v[3];
+	char line[64];
+	int d = 0;
+
+	if (!l)
+		return beep(c);
+	v[0] = l->r[c->lut_i];
+	v[1] = l->g[c->lut_i];
+	v[2] = l->b[c->lut_i];
+	switch (k->code) {
+	case VOX_KEY_UP: return move(&c->lut_i, 1, 255) ? 0 : beep(c);
+	case VOX_KEY_DOWN: return move(&c->lut_i, -1, 255) ? 0 : beep(c);
+	case VOX_KEY_HOME: return move(&c->lut_i, -255, 255) ? 0 : beep(c);
+	case VOX_KEY_END: return move(&c->lut_i, 255, 255) ? 0 : beep(c);
+	case VOX_KEY_LEFT: return move(&c->lut_ch, -1, 2) ? 0 : beep(c);
+	case VOX_KEY_RIGHT: return move(&c->lut_ch, 1, 2) ? 0 : beep(c);
+	case VOX_KEY_PGUP: d = 16; break;
+	case VOX_KEY_PGDN: d = -16; break;
+	case VOX_KEY_CHAR: d = k->ch == '+' || k->ch == '=' ? 1 : k->ch == '-' ? -1 : 0; break;
+	default: break;
+	}
+	if (!d || !move(&v[c->lut_ch], d, 255))
+		return beep(c);
+	snprintf(line, sizeof(line), "lut-entry %u %u,%u,%u", c->lut_i, v[0], v[1], v[2]);
+	if (run(c, line))
+		leave_state(c);
+	return 0;
+}
+
 static int state_key(struct console *c, const struct vox_key *k)
 {
 	if (k->code == VOX_KEY_ESC) {
@@ -520,6 +772,8 @@ static int state_key(struct console *c, const struct vox_key *k)
 	}
 	if (c->state == VOX_STATE_ROTATE)
 		return rotate_key(c, k);
+	if (c->state == VOX_STATE_LUT)
+		return lut_key(c, k);
 	return zcut_slice_key(c, k);
 }
 
@@ -601,17 +855,27 @@ static int on_key(struct console *c, const struct vox_key *k)
 		note_pop(c);
 		return 0;
 	}
+	if (c->hist) {
+		c->hist = false;
+		return 0;
+	}
+	if (k->code == VOX_KEY_CHAR && k->ch == 0x0c) {
+		/* Ctrl-L: draw everything again (a board's stderr may have written over us) */
+		vox_screen_invalidate(c->s);
+		return 0;
+	}
+	if (c->pilot)
+		return pilot_key(c, k);
+	if (!c->menu.asking && k->code == VOX_KEY_F1 + 8) {
+		pilot_start(c);
+		return 0;
+	}
 	if (!c->menu.asking && k->code == VOX_KEY_CHAR && k->ch == '@') {
 		run(c, "quit");
 		return 0;
 	}
 	if (!c->menu.asking && k->code == VOX_KEY_CHAR && k->ch == '#') {
 		c->debug = !c->debug;
-		return 0;
-	}
-	if (k->code == VOX_KEY_CHAR && k->ch == 0x0c) {
-		/* Ctrl-L: draw everything again (a board's stderr may have written over us) */
-		vox_screen_invalidate(c->s);
 		return 0;
 	}
 	if (c->state != VOX_STATE_NONE)
@@ -641,9 +905,14 @@ static int on_key(struct console *c, const struct vox_key *k)
 static int read_keys(struct console *c, struct vox_err *err)
 {
 	int timeout = vox_keys_pending(&c->keys) ? VOX_KEYS_ESC_MS : IDLE_MS;
+	long left = c->pilot_due - now_ms();
 	struct vox_key keys[2];
 	uint8_t buf[64];
-	long n = vox_term_read(c->t, buf, sizeof(buf), timeout);
+	long n;
+
+	if (c->pilot && left < timeout)
+		timeout = left < 0 ? 0 : (int)left;
+	n = vox_term_read(c->t, buf, sizeof(buf), timeout);
 
 	if (n < 0)
 		return vox_err_set(err, (int)n, "console: %s",
@@ -678,12 +947,16 @@ int vox_console_run(struct vox_root *r, struct vox_term *t, struct vox_err *err)
 		return vox_err_set(err, rc, "console: the menu tables do not fit");
 	}
 	vox_keys_init(&c->keys);
+	c->demo = vox_autopilot(&c->ndemo);
 	vox_root_on_message(r, on_message, c);
+	vox_root_on_progress(r, on_progress, c);
 	while (!(rc = refresh(c, err)) && !vox_root_quitting(r)) {
 		rc = read_keys(c, err);
 		if (rc)
 			break;
+		pilot_tick(c);
 	}
+	vox_root_on_progress(r, NULL, NULL);
 	vox_root_on_message(r, NULL, NULL);
 	out(c, leave_seq, sizeof(leave_seq) - 1);
 	vox_screen_free(c->s);

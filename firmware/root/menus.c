@@ -35,7 +35,7 @@ static const struct vox_menu_entry main_menu[] = {
 	ASK_STRING("Load Phantom", "load phantom:%s", "Phantom (head[,noise=N][,seed=S])"),
 	ASK_STRING("Load Raw Object", "load raw:%s", "Raw object (WxHxD:FILE[.gz])"),
 	ASK_FILE_WRITE("Save Object", "save-object %s", "Object file to write (.nrrd[.gz])"),
-	GREY("Load Image", "with the display issue (no command loads an image yet)"),
+	ASK_FILE_READ("Load Image", "load-image %s", "Image file to read (8-bit grey .png)"),
 	ASK_FILE_WRITE("Save Result", "save %s", "Image file to write (.png)"),
 	ASK_FILE_WRITE("Write Raw Result", "save-raw %s", "Raw image file to write"),
 	STATE("Shell", VOX_STATE_SHELL),
@@ -75,7 +75,7 @@ static const struct vox_menu_entry color_menu[] = {
 	RUN("LUT 3 sixteen bands", "lut 3"),
 	ASK_FILE_READ("Load LUT", "lut %s", "LUT file to read (768 bytes)"),
 	ASK_FILE_WRITE("Save LUT", "save-lut %s", "LUT file to write (768 bytes)"),
-	GREY("Edit LUT", "needs a command that sets one LUT entry"),
+	STATE("Edit LUT", VOX_STATE_LUT),
 };
 
 static const struct vox_menu_entry grabber_menu[] = {
@@ -88,12 +88,12 @@ static const struct vox_menu_entry grabber_menu[] = {
 static const struct vox_menu_entry object_menu[] = {
 	RUN("Mean filter", "filter mean"),
 	RUN("Median filter", "filter median"),
-	RUN("Min filter", "filter min"),
-	RUN("Max filter", "filter max"),
+	ASK_STRING("Min / max filter", "filter %s", "Filter: min max"),
 	ASK_STRING("Edge filter", "filter %s", "Edge: laplace sobel roberts"),
 	RUN("Conv (kernel file)", "filter conv"),
 	ASK_STRING("Grey-scale transform", "filter %s", "Grey: equalise gamma table"),
-	ASK_FILE_WRITE("Histogram", "histogram %s", "Histogram file to write"),
+	STATE("Histogram (bars)", VOX_STATE_HISTOGRAM),
+	ASK_FILE_WRITE("Histogram to file", "histogram %s", "Histogram file to write"),
 	RUN("Reload original", "reload"),
 	RUN("Use result as original", "result-as-orig"),
 };
@@ -106,6 +106,34 @@ static const struct vox_menu_def menus[] = {
 	{ "GRABBER", grabber_menu, N(grabber_menu) },
 	{ "OBJECT", object_menu, N(object_menu) },
 };
+
+/*
+ * The autopilot's demo (F9): a phantom, a turntable of renders, the
+ * modes, the LUTs, a filter, and back to the original.  It starts with a
+ * load, so it can run round after round.
+ */
+static const char *const demo[] = {
+	"load phantom:head",
+	"mode view; rot 0,0,0; lut 0; render",
+	"turn 0,15,0; render",
+	"turn 0,15,0; render",
+	"turn 0,15,0; render",
+	"turn 0,15,0; render",
+	"mode mip; render",
+	"lut 2",
+	"turn 15,0,0; render",
+	"mode shade; render",
+	"lut 3",
+	"filter median; render",
+	"filter sobel; mode mip; render",
+	"reload; lut 0; mode view; rot 0,0,0; render",
+};
+
+const char *const *vox_autopilot(unsigned *n)
+{
+	*n = N(demo);
+	return demo;
+}
 
 const struct vox_menu_def *vox_menus(unsigned *n)
 {

@@ -5,7 +5,7 @@
  * answer completes one, or one of the console's interactive states.
  *
  * Entries that have no command yet are greyed out with the reason (the
- * grabber's, Load Image's).  The tables are constant; vox_menu_init
+ * grabber's).  The tables are constant; vox_menu_init
  * accepts them (at most 10 entries of 30 characters each).
  */
 #ifndef VOX_MENUS_H
@@ -20,7 +20,15 @@ enum vox_console_state {
 	VOX_STATE_ZCUT,       /* Up/Down move the z-cut and re-render */
 	VOX_STATE_SLICE,      /* Up/Down move a one-slice VOI and re-render */
 	VOX_STATE_SHELL,      /* the console suspended for $SHELL */
+	VOX_STATE_LUT,        /* LUT edit: an entry, a channel, its value */
+	VOX_STATE_HISTOGRAM,  /* not a state: `histogram`, then its bars in a window */
 };
+
+/*
+ * The autopilot's demo script (F9): command lines run one after another,
+ * their count in *@n.  Static storage.
+ */
+const char *const *vox_autopilot(unsigned *n);
 
 /* The top menus in F-key order (F2 first); their count in *@n. */
 const struct vox_menu_def *vox_menus(unsigned *n);

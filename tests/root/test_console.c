@@ -428,7 +428,7 @@ static void test_console_f_keys_of_every_terminal_jump_to_the_top_menus(void **s
 static void test_console_arrows_move_the_highlight_for_under_256_bytes(void **state)
 {
 	static const char *const main_entries[] = { "Load Phantom", "Load Raw Object",
-						     "Save Object", "(Load Image)" };
+						     "Save Object", "Load Image" };
 	struct session s;
 	size_t n;
 
