@@ -9,13 +9,17 @@
  * nothing beeps ("\a").  A failed command opens an error window (the root
  * keeps its state); a node's own message opens a message window naming
  * the sender; any key closes a window.  A status area shows the settings,
- * '#' toggles a debug pane, '@' (outside a parameter window) quits as the
- * MAIN menu's Quit does, with the `quit` command.  Only the cells that
+ * '#' toggles a debug pane (with the root's link counters), '@' (outside a
+ * parameter window) quits as the MAIN menu's Quit does, with the `quit`
+ * command.  F9 runs the autopilot's demo (menus.h) a step at a time, keys
+ * read between steps; F10 stops it.  A long command's progress
+ * (vox_root_on_progress) is drawn and flushed while it runs, throttled.  Only the cells that
  * changed are sent (screen.h); Ctrl-L sends the whole screen again; the
  * screen follows the terminal's size.
  *
- * The console installs its message callback on @r (vox_root_on_message)
- * for the time of the call and removes it on return.
+ * The console installs its message and progress callbacks on @r
+ * (vox_root_on_message, vox_root_on_progress) for the time of the call
+ * and removes them on return.
  */
 #ifndef VOX_CONSOLE_H
 #define VOX_CONSOLE_H

@@ -4,11 +4,12 @@
  * through an independent terminal emulator (Debian's python3-pyte, in
  * tests/root/pty_screen.py), not the console's own screen model: menus,
  * the highlighted entry, windows, the interactive states, the shell, the
- * bytes an arrow key costs, a board lost mid-render, and the terminal's
- * settings after quit.
+ * bytes an arrow key costs, a board lost mid-render, the autopilot, LUT
+ * edit, Load Image, the histogram's bars, load progress and the link's
+ * counters on a cluster, and the terminal's settings after quit.
  *
- * The console runs in a forked child on the pty's slave side over a real
- * root controller (root.h); the test is the terminal on the master side
+ * The console is the voxroot program (`voxroot --tty PATH`), in a forked
+ * child on the pty's slave side; the test is the terminal on the master side
  * and keeps every byte the console wrote in a file for the emulator.
  */
 #include <setjmp.h>
@@ -33,6 +34,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "common/png.h"
 #include "root/console.h"
 #include "root/root.h"
 #include "root/term.h"
@@ -55,6 +57,9 @@
 #define K_F2_LNX "\033[[B"    /* Linux console */
 #define K_F6     "\033[17~"
 #define K_F7     "\033[18~"
+#define K_F9     "\033[20~"
+#define K_F10    "\033[21~"
+#define K_PGUP   "\033[5~"
 #define K_ESC    "\033"
 #define K_RET    "\r"
 
@@ -98,14 +103,14 @@ static int console_teardown(void **state)
 
 /*
  * The child: the voxroot program with its menu console on the slave side
- * (`voxroot --tty PATH`), in the test directory (so file names typed stay
- * short).
+ * (`voxroot --tty PATH`, then @extra, NULL-ended, if not NULL), in the
+ * test directory (so file names typed stay short).
  */
-static void console_child(int master, const char *path, const char *dir)
+static void console_child(int master, const char *path, const char *dir, const char *const *extra)
 {
 	const char *qemu = getenv("QEMU_RUN");
 	char rel[PATH_LEN], prog[PATH_MAX];
-	const char *argv[6];
+	const char *argv[12];
 	int fd, n = 0;
 
 	program_path("voxroot", rel);
@@ -123,6 +128,8 @@ static void console_child(int master, const char *path, const char *dir)
 	argv[n++] = prog;
 	argv[n++] = "--tty";
 	argv[n++] = path;
+	for (unsigned i = 0; extra && extra[i] && n < 11; i++)
+		argv[n++] = extra[i];
 	argv[n] = NULL;
 	execvp(argv[0], (char **)argv);
 	_exit(127);
@@ -153,7 +160,8 @@ static size_t drain(struct session *s)
 	return got;
 }
 
-static void session_start(void **state, struct session *s)
+/* Start voxroot's console on a new pty with @extra arguments (NULL: none). */
+static void session_start_with(void **state, struct session *s, const char *const *extra)
 {
 	struct winsize ws = { .ws_row = ROWS, .ws_col = COLS };
 	char path[64];
@@ -175,10 +183,15 @@ static void session_start(void **state, struct session *s)
 	s->pid = fork();
 	assert_true(s->pid >= 0);
 	if (s->pid == 0)
-		console_child(s->master, path, ((struct fx *)*state)->dir);
+		console_child(s->master, path, ((struct fx *)*state)->dir, extra);
 	live_child = s->pid;
 	drain(s);
 	assert_true(s->total > 0);
+}
+
+static void session_start(void **state, struct session *s)
+{
+	session_start_with(state, s, NULL);
 }
 
 /* Send @keys (one key or several), then wait until the console is done. */
@@ -624,6 +637,7 @@ static void test_console_debug_pane_and_greyed_out_grabber(void **state)
 	session_start(state, &s);
 	press(&s, "#");
 	assert_shows(&s, "DEBUG  commands 0");
+	assert_shows(&s, "link: none (work runs in this process)");
 	press(&s, K_F6);
 	assert_shows(&s, "(Manual grab)");
 	press(&s, K_RET);
@@ -755,6 +769,235 @@ static void test_console_a_node_lost_mid_render_opens_an_error_window_and_stays_
 	session_end(&s);
 }
 
+/* The two files hold the same bytes. */
+static void assert_same_file(const char *a_path, const char *b_path)
+{
+	uint8_t *a, *b;
+	size_t na, nb;
+
+	a = fx_read_file(a_path, &na);
+	b = fx_read_file(b_path, &nb);
+	assert_true(na > 0);
+	assert_int_equal(na, nb);
+	assert_memory_equal(a, b, na);
+	free(a);
+	free(b);
+}
+
+/* Wait (bounded) until the console has written @path. */
+static void wait_for_file(struct session *s, const char *path)
+{
+	long limit = now_ms() + 20000L * cluster_time_scale();
+
+	while (access(path, R_OK) && now_ms() < limit)
+		drain(s);
+	assert_int_equal(access(path, R_OK), 0);
+}
+
+static void test_console_autopilot_runs_the_demo_until_f10_and_at_quits(void **state)
+{
+	struct session s;
+	size_t beeps_before;
+
+	session_start(state, &s);
+	press(&s, K_F9);
+	assert_shows(&s, "AUTOPILOT step 1/");
+	assert_shows(&s, "load phantom:head");
+	assert_shows(&s, "AUTOPILOT step 3/");   /* step by step, on its own */
+	assert_shows(&s, "turn 0,15,0; render");
+	assert_image_drawn(&s);
+	/* other keys beep and do nothing */
+	assert_false(captured_has(&s, "\a"));
+	beeps_before = s.total;
+	press(&s, K_DOWN);
+	assert_true(captured_has(&s, "\a"));
+	assert_true(s.total > beeps_before);
+	press(&s, K_F10);
+	assert_not_shown(&s, "AUTOPILOT");
+	assert_shows(&s, "phantom:head");
+	assert_shows(&s, "Load Object");   /* the menu is back */
+	/* stopped: nothing more runs, the screen stays as it is */
+	usleep(900 * 1000);
+	assert_int_equal(drain(&s), 0);
+	/* ESC 9 is F9 too; '@' quits even while the autopilot runs */
+	press(&s, K_ESC "9");
+	assert_shows(&s, "AUTOPILOT step");
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
+static void test_console_lut_edit_sets_entries_with_lut_entry(void **state)
+{
+	char got[PATH_LEN], ref[PATH_LEN], args[2 * PATH_LEN], cmd[3 * PATH_LEN];
+	struct session s;
+
+	fx_path(state, "e.lut", got);
+	fx_path(state, "ref.lut", ref);
+	session_start(state, &s);
+	load_phantom(&s);
+	press(&s, K_F3);
+	press(&s, K_RET);              /* Render: an image for the preview */
+	press(&s, K_ESC "5");
+	press(&s, "e");
+	assert_highlighted(&s, "Edit LUT");
+	press(&s, K_RET);
+	assert_shows(&s, "LUT EDIT  entry 0  [R 0]  G 0   B 0");
+	assert_shows(&s, "entries   0..31  | ");
+	assert_image_drawn(&s);        /* the preview through the active LUT */
+	press(&s, K_DOWN);             /* no entry below 0: a beep */
+	assert_true(captured_has(&s, "\a"));
+	press(&s, K_UP);
+	press(&s, K_UP);
+	assert_shows(&s, "LUT EDIT  entry 2  [R 2]  G 2   B 2");
+	press(&s, "+");
+	assert_shows(&s, "entry 2  [R 3]  G 2   B 2");
+	press(&s, K_RIGHT);
+	press(&s, K_PGUP);
+	assert_shows(&s, "entry 2   R 3  [G 18]  B 2");
+	press(&s, "-");
+	assert_shows(&s, "entry 2   R 3  [G 17]  B 2");
+	press(&s, K_ESC);
+	assert_not_shown(&s, "LUT EDIT");
+	/* Save LUT writes the edited table: the same bytes as the commands in a script */
+	press(&s, "s");
+	assert_highlighted(&s, "Save LUT");
+	press(&s, K_RET);
+	type(&s, "e.lut");
+	press(&s, K_RET);
+	wait_for_file(&s, got);
+	snprintf(args, sizeof(args), "-c 'lut-entry 2 3,2,2; lut-entry 2 3,18,2; "
+		 "lut-entry 2 3,17,2; save-lut \"%s\"'", ref);
+	program_command(cmd, sizeof(cmd), "voxroot", args);
+	assert_int_equal(system(cmd), 0);
+	assert_same_file(got, ref);
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
+static void test_console_load_image_then_save_result_writes_the_same_png(void **state)
+{
+	char in[PATH_LEN], out[PATH_LEN];
+	struct vox_err err = { 0 };
+	uint8_t pix[24 * 16];
+	struct session s;
+
+	for (unsigned i = 0; i < sizeof(pix); i++)
+		pix[i] = (uint8_t)(i * 7 + i / 24);
+	fx_path(state, "i.png", in);
+	fx_path(state, "o.png", out);
+	assert_int_equal(vox_png_write_grey(in, pix, 24, 16, &err), 0);
+	session_start(state, &s);
+	for (unsigned i = 0; i < 4; i++)
+		press(&s, K_DOWN);
+	assert_highlighted(&s, "Load Image");
+	press(&s, K_RET);
+	assert_shows(&s, "Image file to read");
+	type(&s, "i.png");
+	press(&s, K_RET);
+	assert_not_shown(&s, "Image file to read");
+	assert_not_shown(&s, "Error");
+	press(&s, K_DOWN);
+	assert_highlighted(&s, "Save Result");
+	press(&s, K_RET);
+	type(&s, "o.png");
+	press(&s, K_RET);
+	wait_for_file(&s, out);
+	assert_same_file(out, in);
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
+/* Cells of '#' (histogram bars) on the screen's rows @r0..@r1. */
+static unsigned bar_cells(const struct screen *sc, int r0, int r1)
+{
+	unsigned n = 0;
+
+	for (int r = r0; r <= r1; r++)
+		for (int c = 0; c < COLS; c++)
+			n += sc->text[r][c] == '#';
+	return n;
+}
+
+static void test_console_histogram_window_shows_bars(void **state)
+{
+	struct session s;
+	struct screen sc;
+	int top;
+
+	session_start(state, &s);
+	load_phantom(&s);
+	press(&s, K_F7);
+	press(&s, "h");
+	assert_highlighted(&s, "Histogram (bars)");
+	press(&s, K_RET);
+	assert_shows(&s, "voxels, largest column");
+	screen_read(&s, &sc);
+	top = screen_find(&sc, "voxels, largest column");
+	assert_true(top >= 0 && top + 12 < ROWS);
+	assert_true(bar_cells(&sc, top + 1, top + 10) > 10);
+	assert_non_null(strstr(sc.text[top + 11], "0"));
+	assert_non_null(strstr(sc.text[top + 11], "255"));
+	press(&s, "x");                /* any key closes it */
+	assert_not_shown(&s, "largest column");
+	assert_false(captured_has(&s, "\a"));
+	/* the file entry is still there */
+	press(&s, "h");
+	assert_highlighted(&s, "Histogram to file");
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
+/* The console wrote "WHAT" then blanks and a percentage ("load  37%") at some point. */
+static bool captured_progress(const struct session *s, const char *what)
+{
+	size_t n, w = strlen(what);
+	uint8_t *all = fx_read_file(s->capture, &n);
+	bool found = false;
+
+	for (uint8_t *p = all; !found && (p = memmem(p, n - (size_t)(p - all), what, w)); p++) {
+		size_t i = w;
+		while (p + i < all + n && p[i] == ' ')
+			i++;
+		if (i == w || p + i >= all + n || p[i] < '0' || p[i] > '9')
+			continue;
+		while (p + i < all + n && p[i] >= '0' && p[i] <= '9')
+			i++;
+		found = p + i < all + n && p[i] == '%';
+	}
+	free(all);
+	return found;
+}
+
+static void test_console_on_a_cluster_shows_load_progress_and_the_link(void **state)
+{
+	static const char *const args[] = { "--cluster", "2x2,tcp", NULL };
+	char node[PATH_LEN], dir[PATH_LEN];
+	struct session s;
+	struct screen sc;
+	unsigned long long fin, fout, bin, bout;
+	int r;
+
+	program_path("voxnode", node);
+	assert_non_null(realpath(node, dir));
+	*strrchr(dir, '/') = '\0';
+	setenv("VOX_BIN", dir, 1);
+	session_start_with(state, &s, args);
+	assert_shows(&s, "Cluster 2x2,tcp");
+	load_phantom(&s);
+	assert_true(captured_progress(&s, "load "));
+	assert_not_shown(&s, "load 100%");   /* gone once the load is done */
+	press(&s, "#");
+	assert_shows(&s, "link  frames in ");
+	screen_read(&s, &sc);
+	r = screen_find(&sc, "link  frames in ");
+	assert_int_equal(sscanf(strstr(sc.text[r], "link"), "link  frames in %llu out %llu  bytes in %llu out %llu",
+				&fin, &fout, &bin, &bout), 4);
+	assert_true(fin > 0 && fout > 0 && bin > 0);
+	assert_true(bout > 16 * 16 * 16);    /* the object went out */
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -782,6 +1025,19 @@ int main(void)
 						fx_setup, console_teardown),
 		cmocka_unit_test_setup_teardown(
 			test_console_a_node_lost_mid_render_opens_an_error_window_and_stays_usable, fx_setup,
+			console_teardown),
+		cmocka_unit_test_setup_teardown(
+			test_console_autopilot_runs_the_demo_until_f10_and_at_quits, fx_setup,
+			console_teardown),
+		cmocka_unit_test_setup_teardown(test_console_lut_edit_sets_entries_with_lut_entry,
+						fx_setup, console_teardown),
+		cmocka_unit_test_setup_teardown(
+			test_console_load_image_then_save_result_writes_the_same_png, fx_setup,
+			console_teardown),
+		cmocka_unit_test_setup_teardown(test_console_histogram_window_shows_bars, fx_setup,
+						console_teardown),
+		cmocka_unit_test_setup_teardown(
+			test_console_on_a_cluster_shows_load_progress_and_the_link, fx_setup,
 			console_teardown),
 	};
 
