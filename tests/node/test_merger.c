@@ -21,6 +21,7 @@
 #include "node/node.h"
 #include "node/render.h"
 #include "support/cluster.h"
+#include "support/noderig.h"
 #include "support/scene.h"
 
 #define DX 24u
@@ -28,78 +29,13 @@
 #define DZ 12u
 #define SIZE 256u    /* image edge: several bands of VOX_NODE_BAND_BYTES */
 
-struct rig {
-	struct vox_node *node;
-	struct vox_link *parent;                      /* our end of the node's upstream */
-	struct vox_link *child[VOX_NODE_CHILDREN_MAX];/* our ends of its downstream links */
-	bool lost[VOX_NODE_CHILDREN_MAX];             /* children the node will have given up */
-	struct vox_node_stats final;                   /* the node's statistics after its quit */
-	unsigned nchild;
-	int ms;                                       /* the longest any wait here may take */
-};
-
-/* Start node 1 with children announcing @child_ids, and say hello on every link. */
-static void rig_start(struct rig *r, unsigned nchild, const uint16_t *child_ids, int timeout_ms)
-{
-	struct vox_link_opts root = { .node = VOX_NODE_ROOT }, me = { .node = 1 };
-	struct vox_node_cfg cfg = { .id = 1, .child_timeout_ms = timeout_ms, .pin_cpu = -1 };
-	struct vox_link *ends[2];
-	struct vox_msg_hello peer;
-	struct vox_err err = { 0 };
-
-	memset(r, 0, sizeof(*r));
-	r->ms = 5000 * cluster_time_scale();
-	r->nchild = nchild;
-	assert_int_equal(vox_pair_new(&root, &me, ends), 0);
-	r->parent = ends[0];
-	cfg.up = ends[1];
-	for (unsigned k = 0; k < nchild; k++) {
-		struct vox_link_opts c = { .node = child_ids[k] };
-
-		assert_int_equal(vox_pair_new(&me, &c, ends), 0);
-		cfg.down[k] = ends[0];
-		r->child[k] = ends[1];
-	}
-	r->node = vox_node_start(&cfg, &err);
-	if (!r->node)
-		fail_msg("node start: %s", err.msg);
-	assert_int_equal(vox_link_hello(r->parent, VOX_ROLE_ROOT, r->ms, &peer, NULL), 0);
-	for (unsigned k = 0; k < nchild; k++)
-		assert_int_equal(vox_link_hello(r->child[k], VOX_ROLE_NODE, r->ms, &peer, NULL), 0);
-}
-
-static void expect(struct rig *r, struct vox_link *l, uint16_t type, struct vox_link_msg *raw,
-		   struct vox_msg *m)
-{
-	int rc = vox_link_recv_msg(l, raw, m, r->ms);
-
-	if (rc)
-		fail_msg("waiting for %s: %s", vox_msg_name(type), strerror(-rc));
-	if (m->type != type)
-		fail_msg("got %s, expected %s", vox_msg_name(m->type), vox_msg_name(type));
-}
-
-static void expect_text(struct rig *r, struct vox_link *l, const char *words, uint16_t src)
-{
-	struct vox_link_msg raw;
-	struct vox_msg m;
-	char text[VOX_TEXT_MAX + 1];
-
-	expect(r, l, VOX_MSG_MESSAGE, &raw, &m);
-	memcpy(text, m.u.text.text, m.u.text.len);
-	text[m.u.text.len] = '\0';
-	if (!strstr(text, words))
-		fail_msg("\"%s\" does not say \"%s\"", text, words);
-	assert_int_equal(raw.src, src);
-}
-
 /* A typed merge.lost (protocol v2) from node 1 naming node @node, slices [@z0, @z1) and @error. */
 static void expect_lost(struct rig *r, uint16_t node, uint32_t z0, uint32_t z1, int error)
 {
 	struct vox_link_msg raw;
 	struct vox_msg m;
 
-	expect(r, r->parent, VOX_MSG_MERGE_LOST, &raw, &m);
+	rig_expect(r, r->parent, VOX_MSG_MERGE_LOST, &raw, &m);
 	assert_int_equal(raw.src, 1);
 	assert_int_equal(m.u.lost.node, node);
 	assert_int_equal(m.u.lost.z0, z0);
@@ -107,28 +43,10 @@ static void expect_lost(struct rig *r, uint16_t node, uint32_t z0, uint32_t z1, 
 	assert_int_equal(m.u.lost.error, error);
 }
 
+/* merge.done {@request, @status, @nodes} from the node, upstream. */
 static void expect_done(struct rig *r, uint32_t request, int status, uint32_t nodes)
 {
-	struct vox_link_msg raw;
-	struct vox_msg m;
-
-	expect(r, r->parent, VOX_MSG_MERGE_DONE, &raw, &m);
-	assert_int_equal(m.u.done.request, request);
-	assert_int_equal(m.u.done.status, status);
-	assert_int_equal(m.u.done.nodes, nodes);
-}
-
-static void send_msg(struct rig *r, struct vox_link *l, uint16_t dst, const struct vox_msg *m)
-{
-	assert_int_equal(vox_link_send_msg(l, dst, m, r->ms), 0);
-}
-
-static void child_done(struct rig *r, unsigned k, uint32_t request, int status, uint32_t nodes)
-{
-	struct vox_msg m = { .type = VOX_MSG_MERGE_DONE };
-
-	m.u.done = (struct vox_msg_done){ request, status, nodes };
-	send_msg(r, r->child[k], VOX_NODE_ROOT, &m);
+	rig_expect_done(r, r->parent, request, status, nodes);
 }
 
 /* Send @type to the node; every live fake child sees it come down. */
@@ -137,10 +55,10 @@ static void command(struct rig *r, struct vox_msg *m)
 	struct vox_link_msg raw;
 	struct vox_msg got;
 
-	send_msg(r, r->parent, VOX_NODE_BROADCAST, m);
+	rig_send(r, r->parent, VOX_NODE_BROADCAST, m);
 	for (unsigned k = 0; k < r->nchild; k++)
 		if (!r->lost[k])
-			expect(r, r->child[k], m->type, &raw, &got);
+			rig_expect(r, r->child[k], m->type, &raw, &got);
 }
 
 /*
@@ -163,24 +81,7 @@ static void setup(struct rig *r, uint8_t topology, unsigned count, const uint16_
 	command(r, m);
 	free(m);
 	for (unsigned k = 0; answer && k < r->nchild; k++)
-		child_done(r, k, 1, 0, 1);
-}
-
-static void rig_quit(struct rig *r)
-{
-	struct vox_msg q = { .type = VOX_MSG_QUIT };
-	struct vox_link_msg raw;
-	struct vox_msg m;
-
-	command(r, &q);
-	for (unsigned k = 0; k < r->nchild; k++)
-		if (!r->lost[k])
-			send_msg(r, r->child[k], VOX_NODE_ROOT, &q);
-	expect(r, r->parent, VOX_MSG_QUIT, &raw, &m);
-	assert_int_equal(vox_node_join(r->node, &r->final), 0);
-	vox_link_free(r->parent);
-	for (unsigned k = 0; k < r->nchild; k++)
-		vox_link_free(r->child[k]);
+		rig_child_done(r, k, 1, 0, 1);
 }
 
 /* The node's own slices [z0, z1) of @v, loaded from upstream. */
@@ -190,7 +91,7 @@ static void load(struct rig *r, const struct vox_volume *v, uint32_t z0, uint32_
 		struct vox_msg m = { .type = VOX_MSG_PE_LOAD_SLICE };
 
 		m.u.slice = (struct vox_msg_slice){ 2, z, DX, DY, v->src + (size_t)z * DX * DY };
-		send_msg(r, r->parent, VOX_NODE_BROADCAST, &m);
+		rig_send(r, r->parent, VOX_NODE_BROADCAST, &m);
 	}
 }
 
@@ -228,7 +129,7 @@ static void child_render(struct rig *r, unsigned k, uint32_t request,
 		uint32_t n = row0 + rows <= p->view.h ? rows : p->view.h - row0;
 
 		assert_int_equal(vox_msg_image_from(&m, request, img, &p->view, row0, n), 0);
-		send_msg(r, r->child[k], VOX_NODE_ROOT, &m);
+		rig_send(r, r->child[k], VOX_NODE_ROOT, &m);
 	}
 	vox_image_free(img);
 }
@@ -251,7 +152,7 @@ static void test_merger_composites_child_bands_in_slab_order(void **state)
 	(void)state;
 	scene_fill_random(v, 11, 30);
 	params(&p);
-	rig_start(&r, 2, ids, 2000);
+	rig_start(&r, 1, 2, ids, 2000);
 	setup(&r, VOX_TOPO_TREE, 3, tree3, true);
 	expect_done(&r, 1, 0, 3);
 	load(&r, v, 4, 8);
@@ -272,7 +173,7 @@ static void test_merger_composites_child_bands_in_slab_order(void **state)
 		struct vox_link_msg raw;
 		struct vox_msg m;
 
-		expect(&r, r.parent, VOX_MSG_MERGE_IMAGE, &raw, &m);
+		rig_expect(&r, r.parent, VOX_MSG_MERGE_IMAGE, &raw, &m);
 		assert_int_equal(m.u.image.request, 20);
 		assert_int_equal(m.u.image.row0, bands * band_rows(&p));
 		assert_int_equal(vox_msg_image_apply(&m.u.image, got, NULL), 0);
@@ -309,7 +210,7 @@ static void test_merger_passes_messages_and_halo_slices_on(void **state)
 	struct rig r;
 
 	(void)state;
-	rig_start(&r, 2, ids, 2000);
+	rig_start(&r, 1, 2, ids, 2000);
 	setup(&r, VOX_TOPO_TREE, 3, tree3, true);
 	expect_done(&r, 1, 0, 3);
 	memset(data, 0x3c, sizeof(data));
@@ -318,20 +219,20 @@ static void test_merger_passes_messages_and_halo_slices_on(void **state)
 	memcpy(t.u.text.sender, "node2", 5);
 	t.u.text.text = "hello from below";
 	t.u.text.len = (uint16_t)strlen(t.u.text.text);
-	send_msg(&r, r.child[0], VOX_NODE_ROOT, &t);
-	expect_text(&r, r.parent, "hello from below", 2);
+	rig_send(&r, r.child[0], VOX_NODE_ROOT, &t);
+	rig_expect_text(&r, r.parent, "hello from below", 2);
 	/* node 2's halo for node 3: across, down node 3's link, as sent */
 	s.u.slice = (struct vox_msg_slice){ 5, 3, DX, DY, data };
-	send_msg(&r, r.child[0], 3, &s);
-	expect(&r, r.child[1], VOX_MSG_DATA_SLICE, &raw, &m);
+	rig_send(&r, r.child[0], 3, &s);
+	rig_expect(&r, r.child[1], VOX_MSG_DATA_SLICE, &raw, &m);
 	assert_int_equal(raw.src, 2);
 	assert_int_equal(raw.dst, 3);
 	assert_int_equal(m.u.slice.z, 3);
 	assert_memory_equal(m.u.slice.data, data, sizeof(data));
 	/* slice data for the root: up */
 	s.u.slice.z = 9;
-	send_msg(&r, r.child[1], VOX_NODE_ROOT, &s);
-	expect(&r, r.parent, VOX_MSG_DATA_SLICE, &raw, &m);
+	rig_send(&r, r.child[1], VOX_NODE_ROOT, &s);
+	rig_expect(&r, r.parent, VOX_MSG_DATA_SLICE, &raw, &m);
 	assert_int_equal(raw.src, 3);
 	assert_int_equal(m.u.slice.z, 9);
 	assert_memory_equal(m.u.slice.data, data, sizeof(data));
@@ -356,7 +257,7 @@ static void test_merger_reports_a_silent_child_lost_within_its_timeout(void **st
 	long ms;
 
 	(void)state;
-	rig_start(&r, 1, ids, timeout);
+	rig_start(&r, 1, 1, ids, timeout);
 	clock_gettime(CLOCK_MONOTONIC, &t0);
 	setup(&r, VOX_TOPO_PIPELINE, 2, chain, false);
 	/* node 2 is a leaf: one timeout */
@@ -388,22 +289,22 @@ static void test_merger_fails_the_job_a_child_fails(void **state)
 	(void)state;
 	scene_fill_random(v, 3, 30);
 	params(&p);
-	rig_start(&r, 2, ids, 2000);
+	rig_start(&r, 1, 2, ids, 2000);
 	setup(&r, VOX_TOPO_TREE, 3, tree3, true);
 	expect_done(&r, 1, 0, 3);
 	load(&r, v, 4, 8);
 	m.u.render = (struct vox_msg_render){ 30, p };
 	command(&r, &m);
 	/* node 2 fails the render; node 3 answers in full */
-	child_done(&r, 0, 30, -EIO, 0);
+	rig_child_done(&r, 0, 30, -EIO, 0);
 	child_render(&r, 1, 30, &p, v, 8, 12);
 	expect_done(&r, 30, -EIO, 0);
 	/* node 3's bands were drained: the next job is answered in step */
 	m.type = VOX_MSG_PE_RESULT_AS_ORIG;
 	m.u.request = (struct vox_msg_request){ 31, 0 };
 	command(&r, &m);
-	child_done(&r, 0, 31, 0, 1);
-	child_done(&r, 1, 31, -ENOSPC, 0);
+	rig_child_done(&r, 0, 31, 0, 1);
+	rig_child_done(&r, 1, 31, -ENOSPC, 0);
 	expect_done(&r, 31, -ENOSPC, 2);
 	rig_quit(&r);
 	vox_volume_free(v);

@@ -16,6 +16,7 @@
 #include "node/filter.h"
 #include "node/histogram.h"
 #include "root/filter_cli.h"
+#include "support/args.h"
 #include "support/fixture.h"
 #include "support/scene.h"
 
@@ -33,14 +34,9 @@ static int setup(void **state)
 
 static int parse(struct vox_filter_cli *cli, struct vox_err *err, const char *line)
 {
-	static char buf[1024]; /* cli keeps pointers into it */
 	char *argv[64];
-	int argc = 0;
+	int argc = args_split("voxfilter", line, argv, 64);
 
-	snprintf(buf, sizeof(buf), "voxfilter %s", line);
-	for (char *t = strtok(buf, " "); t && argc < 63; t = strtok(NULL, " "))
-		argv[argc++] = t;
-	argv[argc] = NULL;
 	return vox_filter_cli_parse(argc, argv, cli, err);
 }
 

@@ -18,6 +18,7 @@
 #include "common/dataset.h"
 #include "common/volume.h"
 #include "root/render_cli.h"
+#include "support/args.h"
 #include "support/fixture.h"
 #include "support/scene.h"
 
@@ -35,14 +36,9 @@ static int setup(void **state)
 
 static int parse(struct vox_render_cli *cli, struct vox_err *err, const char *line)
 {
-	static char buf[1024]; /* cli keeps pointers into it */
 	char *argv[64];
-	int argc = 0;
+	int argc = args_split("voxrender", line, argv, 64);
 
-	snprintf(buf, sizeof(buf), "voxrender %s", line);
-	for (char *t = strtok(buf, " "); t && argc < 63; t = strtok(NULL, " "))
-		argv[argc++] = t;
-	argv[argc] = NULL;
 	return vox_render_cli_parse(argc, argv, cli, err);
 }
 

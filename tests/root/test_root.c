@@ -24,40 +24,35 @@
 #include "root/render_cli.h"
 #include "link/link.h"
 #include "root/root.h"
+#include "support/args.h"
 #include "support/fixture.h"
 #include "support/program.h"
 
-/* Split @line at blanks into argv (borrowing @buf) and parse it with @parse. */
-#define PARSE_LINE(prog, line, buf, cli, err, parse)                                   \
+/* Parse "PROG LINE" with @parse into @cli (failing the test with its message). */
+#define PARSE_LINE(prog, line, cli, err, parse)                                      \
 	do {                                                                          \
 		char *argv_[48];                                                      \
-		int argc_ = 0;                                                        \
-		snprintf(buf, sizeof(buf), "%s %s", prog, line);                      \
-		for (char *t_ = strtok(buf, " "); t_ && argc_ < 47; t_ = strtok(NULL, " ")) \
-			argv_[argc_++] = t_;                                          \
-		argv_[argc_] = NULL;                                                  \
+		int argc_ = args_split(prog, line, argv_, 48);                        \
 		if (parse(argc_, argv_, cli, err))                                    \
 			fail_msg("%s %s: %s", prog, line, (err)->msg);                \
 	} while (0)
 
 static void voxrender(const char *line)
 {
-	static char buf[2048];
 	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 
-	PARSE_LINE("voxrender", line, buf, &cli, &err, vox_render_cli_parse);
+	PARSE_LINE("voxrender", line, &cli, &err, vox_render_cli_parse);
 	if (vox_render_cli_run(&cli, stdout, &err))
 		fail_msg("voxrender %s: %s", line, err.msg);
 }
 
 static void voxfilter(const char *line)
 {
-	static char buf[2048];
 	struct vox_filter_cli cli;
 	struct vox_err err = { 0 };
 
-	PARSE_LINE("voxfilter", line, buf, &cli, &err, vox_filter_cli_parse);
+	PARSE_LINE("voxfilter", line, &cli, &err, vox_filter_cli_parse);
 	if (vox_filter_cli_run(&cli, &err))
 		fail_msg("voxfilter %s: %s", line, err.msg);
 }
