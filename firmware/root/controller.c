@@ -144,6 +144,10 @@ static int ctl_next(struct vox_ctl *c, struct vox_msg *m, struct vox_err *err)
 		if (rc == -ETIMEDOUT)
 			return vox_err_set(err, rc, "the cluster did not answer within %d ms%s%s",
 					   ctl_reply_ms(c), c->lost[0] ? ": " : "", c->lost);
+		/* the root's own child is node 1, whose subtree holds every slice */
+		if (rc && c->dz)
+			return vox_err_set(err, rc, "lost node 1 (slices [0,%u)): the root's link: %s",
+					   c->dz, strerror(-rc));
 		if (rc)
 			return vox_err_set(err, rc, "link to the cluster failed: %s", strerror(-rc));
 		if (ctl_unasked(c, &raw, m))
