@@ -67,7 +67,7 @@ BENCH_BIN := $(BENCH_SRC:tools/%.c=$(BUILD)/bin/%)
 
 BINS     := $(PROGRAMS:%=$(BUILD)/bin/%)
 
-.PHONY: all programs test test-build bench cross qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus
+.PHONY: all programs test test-build bench cross qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus font
 .DEFAULT_GOAL := all
 
 all: programs
@@ -195,6 +195,16 @@ fuzz-corpus: $(BUILD)/bin/gencorpus
 	$(BUILD)/bin/gencorpus tests/fuzz/corpus
 
 $(BUILD)/bin/gencorpus: $(BUILD)/tools/gencorpus.o $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+
+# The display's built-in font (firmware/tfg/font_builtin.h, committed) from
+# console-setup-linux's Lat15-VGA16; see tools/genfont.c.
+font: $(BUILD)/bin/genfont
+	$(BUILD)/bin/genfont > firmware/tfg/font_builtin.h.tmp
+	mv firmware/tfg/font_builtin.h.tmp firmware/tfg/font_builtin.h
+
+$(BUILD)/bin/genfont: $(BUILD)/tools/genfont.o $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 

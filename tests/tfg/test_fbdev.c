@@ -1,0 +1,365 @@
+/*
+ * test_fbdev.c - the fbdev display backend on a fake framebuffer (plain
+ * memory with the geometry of a 16, 24 or 32 bpp device and a line length
+ * longer than the visible width), checked pixel by pixel, and the refusal of
+ * paths that are not framebuffers.
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <fcntl.h>
+#include <linux/fb.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <unistd.h>
+
+#include "common/lut.h"
+#include "support/fixture.h"
+#include "tfg/backend.h"
+#include "tfg/display.h"
+
+#define SENTINEL 0xa5
+#define PAD 12          /* bytes of each line beyond the visible width */
+
+struct fake {
+	struct fb_var_screeninfo var;
+	struct fb_fix_screeninfo fix;
+	uint8_t *mem;
+	unsigned bytes;
+};
+
+static struct fb_bitfield bf(unsigned off, unsigned len)
+{
+	return (struct fb_bitfield){ .offset = off, .length = len };
+}
+
+/* A fake device of @xres x @yres at @bpp, RGB565 / BGR888 / XRGB8888 as virtio-gpu and vc4 give. */
+static void fake_init(struct fake *f, unsigned bpp, unsigned xres, unsigned yres, unsigned yoff)
+{
+	memset(f, 0, sizeof(*f));
+	f->bytes = bpp / 8;
+	f->var.xres = xres;
+	f->var.yres = yres;
+	f->var.yoffset = yoff;
+	f->var.bits_per_pixel = bpp;
+	if (bpp == 16) {
+		f->var.red = bf(11, 5);
+		f->var.green = bf(5, 6);
+		f->var.blue = bf(0, 5);
+	} else {
+		f->var.red = bf(16, 8);
+		f->var.green = bf(8, 8);
+		f->var.blue = bf(0, 8);
+	}
+	f->fix.type = FB_TYPE_PACKED_PIXELS;
+	f->fix.visual = FB_VISUAL_TRUECOLOR;
+	f->fix.line_length = xres * f->bytes + PAD;
+	f->fix.smem_len = f->fix.line_length * (yres + yoff) + 64;  /* and a tail */
+	f->mem = malloc(f->fix.smem_len);
+	assert_non_null(f->mem);
+	memset(f->mem, SENTINEL, f->fix.smem_len);
+}
+
+/* Expected channel value, written here from the definition: round(v * (2^len - 1) / 255). */
+static uint32_t chan(uint8_t v, unsigned len)
+{
+	double max = (1u << len) - 1;
+
+	return (uint32_t)(v * max / 255.0 + 0.5);
+}
+
+static uint32_t expect_pixel(const struct fake *f, const struct vox_lut *l, uint8_t i)
+{
+	return chan(l->r[i], f->var.red.length) << f->var.red.offset |
+	       chan(l->g[i], f->var.green.length) << f->var.green.offset |
+	       chan(l->b[i], f->var.blue.length) << f->var.blue.offset;
+}
+
+static uint32_t read_pixel(const struct fake *f, unsigned x, unsigned y)
+{
+	const uint8_t *p = f->mem + (size_t)(y + f->var.yoffset) * f->fix.line_length + x * f->bytes;
+	uint32_t v = 0;
+
+	for (unsigned b = 0; b < f->bytes; b++)
+		v |= (uint32_t)p[b] << (8 * b);
+	return v;
+}
+
+/* Every visible pixel shows mem through @l; every other byte is still the sentinel. */
+static void check_screen(const struct fake *f, const uint8_t *mem, const struct vox_lut *l)
+{
+	unsigned w = f->var.xres, h = f->var.yres;
+
+	for (size_t off = 0; off < f->fix.smem_len; off++) {
+		size_t line = off / f->fix.line_length, col = off % f->fix.line_length;
+		bool visible = line >= f->var.yoffset && line < f->var.yoffset + h && col < w * f->bytes;
+
+		if (!visible)
+			assert_int_equal(f->mem[off], SENTINEL);
+	}
+	for (unsigned y = 0; y < h; y++)
+		for (unsigned x = 0; x < w; x++)
+			assert_int_equal(read_pixel(f, x, y), expect_pixel(f, l, mem[y * w + x]));
+}
+
+static struct vox_display *fake_display(struct fake *f)
+{
+	struct vox_err err = { 0 };
+	struct vox_backend *be = vox_fb_attach(f->mem, &f->var, &f->fix, &err);
+	struct vox_display *d;
+
+	assert_non_null(be);
+	d = vox_display_new(be, &err);
+	assert_non_null(d);
+	assert_int_equal(vox_display_width(d), f->var.xres);
+	assert_int_equal(vox_display_height(d), f->var.yres);
+	assert_string_equal(vox_display_backend_name(d), "fbdev");
+	return d;
+}
+
+static void pattern(struct vox_display *d)
+{
+	uint8_t *m = vox_display_mem(d);
+	uint32_t w = vox_display_width(d), h = vox_display_height(d);
+
+	for (uint32_t y = 0; y < h; y++)
+		for (uint32_t x = 0; x < w; x++)
+			m[y * w + x] = (uint8_t)(x * 7 + y * 13);
+	vox_display_damage(d, 0, 0, w, h);
+}
+
+static void run_depth(unsigned bpp, unsigned yoff)
+{
+	struct vox_err err = { 0 };
+	struct fake f;
+	struct vox_display *d;
+
+	fake_init(&f, bpp, 37, 11, yoff);
+	d = fake_display(&f);
+	check_screen(&f, vox_display_cmem(d), vox_lut_builtin(0));   /* shown once, black */
+	pattern(d);
+	assert_int_equal(vox_display_present(d, &err), 0);
+	check_screen(&f, vox_display_cmem(d), vox_lut_builtin(0));
+	for (unsigned n = 1; n < 4; n++) {
+		assert_int_equal(vox_display_select_lut(d, n, &err), 0);
+		check_screen(&f, vox_display_cmem(d), vox_lut_builtin(n));
+	}
+	assert_int_equal(vox_display_close(d, &err), 0);
+	free(f.mem);
+}
+
+static void test_fbdev_16bpp_565_shows_every_pixel_through_each_lut(void **state)
+{
+	(void)state;
+	run_depth(16, 0);
+}
+
+static void test_fbdev_24bpp_shows_every_pixel_through_each_lut(void **state)
+{
+	(void)state;
+	run_depth(24, 0);
+}
+
+static void test_fbdev_32bpp_shows_every_pixel_through_each_lut(void **state)
+{
+	(void)state;
+	run_depth(32, 0);
+}
+
+static void test_fbdev_honours_the_y_offset_of_the_visible_area(void **state)
+{
+	(void)state;
+	run_depth(32, 3);
+}
+
+static void test_fbdev_565_scales_known_values(void **state)
+{
+	struct vox_err err = { 0 };
+	struct vox_lut l = { 0 };
+	struct fake f;
+	struct vox_display *d;
+	uint8_t *m;
+
+	(void)state;
+	fake_init(&f, 16, 4, 1, 0);
+	d = fake_display(&f);
+	l.r[1] = l.g[1] = l.b[1] = 255;          /* white: 0xffff */
+	l.r[2] = l.g[2] = l.b[2] = 128;          /* 128 -> r 16, g 32, b 16: 0x8410 */
+	l.r[3] = 255;                            /* pure red: 0xf800 */
+	l.g[4] = 4;                              /* 4 * 63 / 255 = 0.99 -> 1: 0x0020 */
+	m = vox_display_mem(d);
+	for (int i = 0; i < 4; i++)
+		m[i] = (uint8_t)(i + 1);
+	vox_display_damage(d, 0, 0, 4, 1);
+	assert_int_equal(vox_display_load_lut(d, 0, &l, &err), 0);
+	assert_int_equal(read_pixel(&f, 0, 0), 0xffff);
+	assert_int_equal(read_pixel(&f, 1, 0), 0x8410);
+	assert_int_equal(read_pixel(&f, 2, 0), 0xf800);
+	assert_int_equal(read_pixel(&f, 3, 0), 0x0020);
+	vox_display_close(d, &err);
+	free(f.mem);
+}
+
+static void test_fbdev_dirty_rectangle_updates_only_that_rectangle(void **state)
+{
+	struct vox_err err = { 0 };
+	struct fake f;
+	struct vox_display *d;
+	uint8_t *m;
+
+	(void)state;
+	fake_init(&f, 32, 20, 10, 0);
+	d = fake_display(&f);
+	m = vox_display_mem(d);
+	memset(m, 200, 20 * 10);                 /* changed everywhere, damaged in one place */
+	vox_display_damage(d, 3, 4, 5, 2);
+	assert_int_equal(vox_display_present(d, &err), 0);
+	for (unsigned y = 0; y < 10; y++)
+		for (unsigned x = 0; x < 20; x++) {
+			bool in = x >= 3 && x < 8 && y >= 4 && y < 6;
+
+			assert_int_equal(read_pixel(&f, x, y), in ? 0xc8c8c8u : 0u);
+		}
+	assert_int_equal(vox_display_damaged(d).w, 0);
+	vox_display_close(d, &err);
+	free(f.mem);
+}
+
+static void expect_attach_einval(struct fake *f, const char *words)
+{
+	struct vox_err err = { 0 };
+
+	assert_null(vox_fb_attach(f->mem, &f->var, &f->fix, &err));
+	assert_int_equal(errno, EINVAL);
+	assert_non_null(strstr(err.msg, words));
+}
+
+static void test_fbdev_attach_refuses_geometry_it_cannot_drive(void **state)
+{
+	struct fake f;
+
+	(void)state;
+	fake_init(&f, 32, 8, 4, 0);
+	f.var.bits_per_pixel = 8;
+	expect_attach_einval(&f, "8 bits per pixel");
+	f.var.bits_per_pixel = 32;
+	f.fix.line_length = 8 * 4 - 1;
+	expect_attach_einval(&f, "line length 31");
+	f.fix.line_length = 8 * 4 + PAD;
+	f.fix.smem_len = 100;
+	expect_attach_einval(&f, "does not fit in 100 bytes");
+	f.fix.smem_len = (8 * 4 + PAD) * 4;
+	f.var.green = bf(8, 9);
+	expect_attach_einval(&f, "green channel of 9 bits");
+	f.var.green = bf(28, 8);
+	expect_attach_einval(&f, "green channel of 8 bits at bit 28");
+	f.var.green = bf(8, 8);
+	f.fix.visual = FB_VISUAL_PSEUDOCOLOR;
+	expect_attach_einval(&f, "true colour only");
+	f.fix.visual = FB_VISUAL_TRUECOLOR;
+	f.var.xres = 0;
+	expect_attach_einval(&f, "visible size 0x4");
+	free(f.mem);
+}
+
+static void expect_open_fails(const char *path, int code, const char *words)
+{
+	struct vox_err err = { 0 };
+
+	errno = 0;
+	assert_null(vox_fb_open(path, &err));
+	assert_int_equal(errno, code);
+	assert_non_null(strstr(err.msg, path));
+	assert_non_null(strstr(err.msg, words));
+}
+
+static void test_fbdev_open_refuses_a_regular_file_and_leaves_it_untouched(void **state)
+{
+	char path[PATH_LEN];
+	uint8_t *back;
+	size_t n;
+	struct stat st;
+
+	fx_path(state, "fb0", path);
+	fx_write_file(path, "not a framebuffer", 17);
+	expect_open_fails(path, ENOTTY, "a regular file");
+	back = fx_read_file(path, &n);
+	assert_int_equal(n, 17);
+	assert_memory_equal(back, "not a framebuffer", 17);
+	free(back);
+	assert_int_equal(stat(path, &st), 0);
+	assert_true(S_ISREG(st.st_mode));
+}
+
+static void test_fbdev_open_refuses_a_missing_path_without_creating_it(void **state)
+{
+	char path[PATH_LEN];
+
+	fx_path(state, "fb-missing", path);
+	expect_open_fails(path, ENOENT, "No such file");
+	assert_int_equal(fx_count_files(state), 0);
+}
+
+static void test_fbdev_open_refuses_a_char_device_that_is_not_a_framebuffer(void **state)
+{
+	char path[PATH_LEN];
+	struct stat st;
+
+	fx_path(state, "null", path);
+	assert_int_equal(mknod(path, S_IFCHR | 0600, makedev(1, 3)), 0);   /* as /dev/null */
+	expect_open_fails(path, ENOTTY, "char device 1:3");
+	assert_int_equal(stat(path, &st), 0);
+	assert_true(S_ISCHR(st.st_mode));
+	assert_int_equal(st.st_rdev, makedev(1, 3));
+}
+
+static void test_fbdev_open_refuses_a_directory(void **state)
+{
+	const struct fx *fx = *state;
+
+	expect_open_fails(fx->dir, ENOTTY, "a directory");
+}
+
+/* A framebuffer node with no driver behind it (none exists here): the open fails, named. */
+static void test_fbdev_open_of_a_framebuffer_node_without_a_device_fails_clearly(void **state)
+{
+	struct vox_err err = { 0 };
+	char path[PATH_LEN];
+
+	fx_path(state, "fb31", path);
+	assert_int_equal(mknod(path, S_IFCHR | 0600, makedev(29, 31)), 0);
+	errno = 0;
+	assert_null(vox_fb_open(path, &err));
+	assert_true(errno == ENXIO || errno == ENODEV || errno == ENOTTY);
+	assert_non_null(strstr(err.msg, path));
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_fbdev_16bpp_565_shows_every_pixel_through_each_lut),
+		cmocka_unit_test(test_fbdev_24bpp_shows_every_pixel_through_each_lut),
+		cmocka_unit_test(test_fbdev_32bpp_shows_every_pixel_through_each_lut),
+		cmocka_unit_test(test_fbdev_honours_the_y_offset_of_the_visible_area),
+		cmocka_unit_test(test_fbdev_565_scales_known_values),
+		cmocka_unit_test(test_fbdev_dirty_rectangle_updates_only_that_rectangle),
+		cmocka_unit_test(test_fbdev_attach_refuses_geometry_it_cannot_drive),
+		cmocka_unit_test_setup_teardown(test_fbdev_open_refuses_a_regular_file_and_leaves_it_untouched,
+						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_fbdev_open_refuses_a_missing_path_without_creating_it,
+						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_fbdev_open_refuses_a_char_device_that_is_not_a_framebuffer,
+						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_fbdev_open_refuses_a_directory, fx_setup,
+						fx_teardown),
+		cmocka_unit_test_setup_teardown(test_fbdev_open_of_a_framebuffer_node_without_a_device_fails_clearly,
+						fx_setup, fx_teardown),
+	};
+
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
