@@ -27,10 +27,8 @@ struct vox_display *vox_display_new(struct vox_backend *be, struct vox_err *err)
 	struct vox_display *d;
 	int rc;
 
-	if (!be) {
-		errno = EINVAL;
-		return NULL;
-	}
+	if (!be)
+		return NULL;     /* the failed constructor set errno and @err */
 	d = vox_calloc(1, sizeof(*d));
 	if (!d)
 		goto err_nomem;

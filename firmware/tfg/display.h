@@ -45,7 +45,10 @@ struct vox_rect {
 /*
  * A display on @be, which it owns from now on (closed here on failure too).
  * The memory starts at 0 and is shown once through table 0.  NULL with
- * errno set (ENOMEM, or the backend's error) and a message.
+ * errno set (ENOMEM, or the backend's error) and a message.  @be NULL (as a
+ * failed backend constructor returns, so calls can nest:
+ * vox_display_new(vox_fb_attach(...), err)) returns NULL and leaves errno
+ * and @err as that constructor set them.
  */
 struct vox_display *vox_display_new(struct vox_backend *be, struct vox_err *err);
 

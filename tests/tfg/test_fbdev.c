@@ -1,8 +1,9 @@
 /*
- * test_fbdev.c - the fbdev display backend on a fake framebuffer (plain
- * memory with the geometry of a 16, 24 or 32 bpp device and a line length
- * longer than the visible width), checked pixel by pixel, and the refusal of
- * paths that are not framebuffers.
+ * test_fbdev.c - the fbdev display backend on a fake framebuffer (a file in
+ * the test directory mapped shared, with the geometry of a 16, 24 or 32 bpp
+ * device and a line length longer than the visible width), checked pixel by
+ * pixel in the mapping and in the file, and the refusal of paths that are
+ * not framebuffers.
  */
 #include <stdarg.h>
 #include <stddef.h>
@@ -14,6 +15,7 @@
 #include <linux/fb.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <unistd.h>
@@ -29,8 +31,10 @@
 struct fake {
 	struct fb_var_screeninfo var;
 	struct fb_fix_screeninfo fix;
-	uint8_t *mem;
+	uint8_t *mem;             /* the file @path mapped shared */
 	unsigned bytes;
+	size_t len;               /* of the file and mapping (a test may change fix.smem_len) */
+	char path[PATH_LEN];
 };
 
 static struct fb_bitfield bf(unsigned off, unsigned len)
@@ -39,8 +43,11 @@ static struct fb_bitfield bf(unsigned off, unsigned len)
 }
 
 /* A fake device of @xres x @yres at @bpp, RGB565 / BGR888 / XRGB8888 as virtio-gpu and vc4 give. */
-static void fake_init(struct fake *f, unsigned bpp, unsigned xres, unsigned yres, unsigned yoff)
+static void fake_init(void **state, struct fake *f, unsigned bpp, unsigned xres, unsigned yres,
+		      unsigned yoff)
 {
+	int fd;
+
 	memset(f, 0, sizeof(*f));
 	f->bytes = bpp / 8;
 	f->var.xres = xres;
@@ -60,9 +67,27 @@ static void fake_init(struct fake *f, unsigned bpp, unsigned xres, unsigned yres
 	f->fix.visual = FB_VISUAL_TRUECOLOR;
 	f->fix.line_length = xres * f->bytes + PAD;
 	f->fix.smem_len = f->fix.line_length * (yres + yoff) + 64;  /* and a tail */
-	f->mem = malloc(f->fix.smem_len);
-	assert_non_null(f->mem);
+	f->len = f->fix.smem_len;
+	fx_path(state, "fb.mem", f->path);
+	fd = open(f->path, O_RDWR | O_CREAT | O_TRUNC, 0600);
+	assert_true(fd >= 0);
+	assert_int_equal(ftruncate(fd, f->fix.smem_len), 0);
+	f->mem = mmap(NULL, f->fix.smem_len, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+	assert_true(f->mem != MAP_FAILED);
+	close(fd);
 	memset(f->mem, SENTINEL, f->fix.smem_len);
+}
+
+/* The file holds what the mapping shows; unmap. */
+static void fake_free(struct fake *f)
+{
+	size_t n;
+	uint8_t *back = fx_read_file(f->path, &n);
+
+	assert_int_equal(n, f->len);
+	assert_memory_equal(back, f->mem, n);
+	free(back);
+	munmap(f->mem, f->len);
 }
 
 /* Expected channel value, written here from the definition: round(v * (2^len - 1) / 255). */
@@ -133,13 +158,13 @@ static void pattern(struct vox_display *d)
 	vox_display_damage(d, 0, 0, w, h);
 }
 
-static void run_depth(unsigned bpp, unsigned yoff)
+static void run_depth(void **state, unsigned bpp, unsigned yoff)
 {
 	struct vox_err err = { 0 };
 	struct fake f;
 	struct vox_display *d;
 
-	fake_init(&f, bpp, 37, 11, yoff);
+	fake_init(state, &f, bpp, 37, 11, yoff);
 	d = fake_display(&f);
 	check_screen(&f, vox_display_cmem(d), vox_lut_builtin(0));   /* shown once, black */
 	pattern(d);
@@ -150,31 +175,27 @@ static void run_depth(unsigned bpp, unsigned yoff)
 		check_screen(&f, vox_display_cmem(d), vox_lut_builtin(n));
 	}
 	assert_int_equal(vox_display_close(d, &err), 0);
-	free(f.mem);
+	fake_free(&f);
 }
 
 static void test_fbdev_16bpp_565_shows_every_pixel_through_each_lut(void **state)
 {
-	(void)state;
-	run_depth(16, 0);
+	run_depth(state, 16, 0);
 }
 
 static void test_fbdev_24bpp_shows_every_pixel_through_each_lut(void **state)
 {
-	(void)state;
-	run_depth(24, 0);
+	run_depth(state, 24, 0);
 }
 
 static void test_fbdev_32bpp_shows_every_pixel_through_each_lut(void **state)
 {
-	(void)state;
-	run_depth(32, 0);
+	run_depth(state, 32, 0);
 }
 
 static void test_fbdev_honours_the_y_offset_of_the_visible_area(void **state)
 {
-	(void)state;
-	run_depth(32, 3);
+	run_depth(state, 32, 3);
 }
 
 static void test_fbdev_565_scales_known_values(void **state)
@@ -185,8 +206,7 @@ static void test_fbdev_565_scales_known_values(void **state)
 	struct vox_display *d;
 	uint8_t *m;
 
-	(void)state;
-	fake_init(&f, 16, 4, 1, 0);
+	fake_init(state, &f, 16, 4, 1, 0);
 	d = fake_display(&f);
 	l.r[1] = l.g[1] = l.b[1] = 255;          /* white: 0xffff */
 	l.r[2] = l.g[2] = l.b[2] = 128;          /* 128 -> r 16, g 32, b 16: 0x8410 */
@@ -202,7 +222,7 @@ static void test_fbdev_565_scales_known_values(void **state)
 	assert_int_equal(read_pixel(&f, 2, 0), 0xf800);
 	assert_int_equal(read_pixel(&f, 3, 0), 0x0020);
 	vox_display_close(d, &err);
-	free(f.mem);
+	fake_free(&f);
 }
 
 static void test_fbdev_dirty_rectangle_updates_only_that_rectangle(void **state)
@@ -212,8 +232,7 @@ static void test_fbdev_dirty_rectangle_updates_only_that_rectangle(void **state)
 	struct vox_display *d;
 	uint8_t *m;
 
-	(void)state;
-	fake_init(&f, 32, 20, 10, 0);
+	fake_init(state, &f, 32, 20, 10, 0);
 	d = fake_display(&f);
 	m = vox_display_mem(d);
 	memset(m, 200, 20 * 10);                 /* changed everywhere, damaged in one place */
@@ -227,7 +246,7 @@ static void test_fbdev_dirty_rectangle_updates_only_that_rectangle(void **state)
 		}
 	assert_int_equal(vox_display_damaged(d).w, 0);
 	vox_display_close(d, &err);
-	free(f.mem);
+	fake_free(&f);
 }
 
 static void expect_attach_einval(struct fake *f, const char *words)
@@ -243,8 +262,7 @@ static void test_fbdev_attach_refuses_geometry_it_cannot_drive(void **state)
 {
 	struct fake f;
 
-	(void)state;
-	fake_init(&f, 32, 8, 4, 0);
+	fake_init(state, &f, 32, 8, 4, 0);
 	f.var.bits_per_pixel = 8;
 	expect_attach_einval(&f, "8 bits per pixel");
 	f.var.bits_per_pixel = 32;
@@ -264,7 +282,7 @@ static void test_fbdev_attach_refuses_geometry_it_cannot_drive(void **state)
 	f.fix.visual = FB_VISUAL_TRUECOLOR;
 	f.var.xres = 0;
 	expect_attach_einval(&f, "visible size 0x4");
-	free(f.mem);
+	fake_free(&f);
 }
 
 static void expect_open_fails(const char *path, int code, const char *words)
@@ -342,13 +360,13 @@ static void test_fbdev_open_of_a_framebuffer_node_without_a_device_fails_clearly
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_fbdev_16bpp_565_shows_every_pixel_through_each_lut),
-		cmocka_unit_test(test_fbdev_24bpp_shows_every_pixel_through_each_lut),
-		cmocka_unit_test(test_fbdev_32bpp_shows_every_pixel_through_each_lut),
-		cmocka_unit_test(test_fbdev_honours_the_y_offset_of_the_visible_area),
-		cmocka_unit_test(test_fbdev_565_scales_known_values),
-		cmocka_unit_test(test_fbdev_dirty_rectangle_updates_only_that_rectangle),
-		cmocka_unit_test(test_fbdev_attach_refuses_geometry_it_cannot_drive),
+		cmocka_unit_test_setup_teardown(test_fbdev_16bpp_565_shows_every_pixel_through_each_lut, fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_fbdev_24bpp_shows_every_pixel_through_each_lut, fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_fbdev_32bpp_shows_every_pixel_through_each_lut, fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_fbdev_honours_the_y_offset_of_the_visible_area, fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_fbdev_565_scales_known_values, fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_fbdev_dirty_rectangle_updates_only_that_rectangle, fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_fbdev_attach_refuses_geometry_it_cannot_drive, fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_fbdev_open_refuses_a_regular_file_and_leaves_it_untouched,
 						fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_fbdev_open_refuses_a_missing_path_without_creating_it,
