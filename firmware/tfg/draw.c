@@ -8,6 +8,7 @@
  */
 #include "tfg/draw.h"
 
+#include "common/alloc.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -283,6 +284,80 @@ int vox_draw_fill_polygon(struct vox_display *d, const struct vox_point *pts, un
 		}
 	}
 	canvas_done(&c);
+	return 0;
+}
+
+/* A run to look at: row y, columns [x0, x1], found from the row dy above or below. */
+struct flood_span {
+	int32_t x0, x1, y;
+};
+
+struct flood {
+	struct flood_span *s;
+	size_t n, cap;
+};
+
+static int flood_push(struct flood *f, int32_t x0, int32_t x1, int32_t y)
+{
+	if (f->n == f->cap) {
+		size_t cap = f->cap ? f->cap * 2 : 256;
+		struct flood_span *ns = vox_realloc(f->s, cap * sizeof(*ns));
+
+		if (!ns)
+			return -ENOMEM;
+		f->s = ns;
+		f->cap = cap;
+	}
+	f->s[f->n++] = (struct flood_span){ x0, x1, y };
+	return 0;
+}
+
+/*
+ * Scan-line flood fill: take a span, widen it to the whole run of old-colour
+ * pixels through it, fill that run and push the rows above and below.  Each
+ * pushed span lies on the screen; filled pixels no longer match, so every
+ * pixel is filled once and the loop ends.
+ */
+int vox_draw_flood_fill(struct vox_display *d, int32_t x, int32_t y, uint8_t colour,
+			struct vox_err *err)
+{
+	struct canvas c = canvas_of(d);
+	struct flood f = { 0 };
+	uint8_t old;
+	int rc = 0;
+
+	if (x < 0 || y < 0 || x >= c.w || y >= c.h)
+		return vox_err_set(err, -ERANGE, "flood fill at (%d,%d): outside the %lldx%lld screen",
+				   x, y, (long long)c.w, (long long)c.h);
+	old = c.mem[(int64_t)y * c.w + x];
+	if (old == colour)
+		return 0;
+	rc = flood_push(&f, x, x, y);
+	while (!rc && f.n) {
+		struct flood_span sp = f.s[--f.n];
+		uint8_t *row = c.mem + (int64_t)sp.y * c.w;
+
+		for (int64_t i = sp.x0; i <= sp.x1 && !rc; i++) {
+			int64_t a = i, b = i;
+
+			if (row[i] != old)
+				continue;
+			while (a > 0 && row[a - 1] == old)
+				a--;
+			while (b + 1 < c.w && row[b + 1] == old)
+				b++;
+			span(&c, a, b, sp.y, colour);
+			if (sp.y > 0)
+				rc = flood_push(&f, (int32_t)a, (int32_t)b, sp.y - 1);
+			if (!rc && sp.y + 1 < c.h)
+				rc = flood_push(&f, (int32_t)a, (int32_t)b, sp.y + 1);
+			i = b;
+		}
+	}
+	vox_free(f.s);
+	canvas_done(&c);
+	if (rc)
+		return vox_err_set(err, rc, "flood fill at (%d,%d): out of memory", x, y);
 	return 0;
 }
 

@@ -78,6 +78,15 @@ int vox_draw_fill_polygon(struct vox_display *d, const struct vox_point *pts, un
 			  uint8_t colour, struct vox_err *err);
 
 /*
+ * Flood fill: give every pixel 4-connected to (@x, @y) that has the seed
+ * pixel's colour the index @colour (nothing changes if they are equal).
+ * The seed must be on the screen (-ERANGE).  -ENOMEM if its span stack
+ * cannot grow: then the region may be partly filled (and damaged).
+ */
+int vox_draw_flood_fill(struct vox_display *d, int32_t x, int32_t y, uint8_t colour,
+			struct vox_err *err);
+
+/*
  * tfg.load.string: @len bytes of @text (not NUL-terminated; 0 draws nothing)
  * in cells of VOX_DRAW_CELL * @scale (1..8) pixels from (@x, @y).  The whole
  * string must fit on the screen (-ERANGE names the string's end and the edge).

@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/alloc.h"
 #include "support/fixture.h"
 #include "tfg/display.h"
 #include "tfg/draw.h"
@@ -303,6 +304,49 @@ static void test_draw_fill_polygon_samples_pixel_centres(void **state)
 	done(d);
 }
 
+static void test_draw_flood_fill_fills_the_inside_of_a_circle_only(void **state)
+{
+	struct vox_display *d = screen(state, W, H), *ref = screen(state, W, H);
+	struct vox_err err = { 0 };
+	unsigned outline, disc;
+
+	assert_int_equal(vox_draw_circle(d, 30, 24, 15, false, 9, &err), 0);
+	outline = count(d, 9);
+	assert_int_equal(vox_draw_circle(ref, 30, 24, 15, true, 9, &err), 0);
+	disc = count(ref, 9);
+	assert_int_equal(vox_draw_flood_fill(d, 30, 24, 5, &err), 0);
+	assert_int_equal(count(d, 5), disc - outline);
+	for (uint32_t y = 0; y < H; y++)
+		for (uint32_t x = 0; x < W; x++)
+			if (px(d, x, y) == 5)
+				assert_int_equal(px(ref, x, y), 9);
+	/* Outside, from a corner: everything else. */
+	assert_int_equal(vox_draw_flood_fill(d, 0, 0, 7, &err), 0);
+	assert_int_equal(count(d, 7), W * H - disc);
+	assert_int_equal(count(d, 0), 0);
+	done(d);
+	done(ref);
+}
+
+static void test_draw_flood_fill_edge_cases(void **state)
+{
+	struct vox_display *d = screen(state, W, H);
+	struct vox_err err = { 0 };
+
+	assert_int_equal(vox_draw_flood_fill(d, 5, 5, 0, &err), 0);       /* same colour: nothing */
+	assert_int_equal(count(d, 0), W * H);
+	assert_int_equal(vox_draw_flood_fill(d, W, 0, 1, &err), -ERANGE);
+	assert_non_null(strstr(err.msg, "64x48"));
+	assert_int_equal(vox_draw_flood_fill(d, 0, -1, 1, &err), -ERANGE);
+	assert_int_equal(count(d, 0), W * H);
+	vox_alloc_fail_after(1);
+	assert_int_equal(vox_draw_flood_fill(d, 3, 3, 1, &err), -ENOMEM);
+	vox_alloc_fail_after(0);
+	assert_int_equal(vox_draw_flood_fill(d, 3, 3, 1, &err), 0);
+	assert_int_equal(count(d, 1), W * H);
+	done(d);
+}
+
 /* Cell pixel (cx, cy) is bit cx / 2 of row cy of the glyph, read here from the raw bytes. */
 static void expect_glyph(const struct vox_display *d, uint32_t x0, uint32_t y0, unsigned scale,
 			 unsigned char c, uint8_t bg, uint8_t fg)
@@ -372,6 +416,8 @@ int main(void)
 		T(test_draw_box_and_fill_off_the_screen_or_empty_are_refused),
 		T(test_draw_polygon_is_its_closed_bresenham_edges),
 		T(test_draw_fill_polygon_samples_pixel_centres),
+		T(test_draw_flood_fill_fills_the_inside_of_a_circle_only),
+		T(test_draw_flood_fill_edge_cases),
 		T(test_draw_string_shows_font_bits_doubled_in_width),
 		T(test_draw_string_past_the_edge_is_refused_and_draws_nothing),
 	};
