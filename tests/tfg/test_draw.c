@@ -382,6 +382,55 @@ static void test_draw_string_shows_font_bits_doubled_in_width(void **state)
 	done(d);
 }
 
+/* A PSF2 font of 256 glyphs @fw x @fh, glyph g row r byte k = g * 7 + r * 3 + k. */
+static struct vox_font *psf2_font(unsigned fw, unsigned fh)
+{
+	unsigned rowb = (fw + 7) / 8, size = 32 + 256 * fh * rowb;
+	uint8_t *b = calloc(1, size);
+	const uint32_t hdr[8] = { 0x864ab572u, 0, 32, 0, 256, fh * rowb, fh, fw };
+	struct vox_err err = { 0 };
+	struct vox_font *f;
+
+	assert_non_null(b);
+	for (int i = 0; i < 8; i++)
+		for (int k = 0; k < 4; k++)
+			b[4 * i + k] = (uint8_t)(hdr[i] >> (8 * k));
+	for (unsigned g = 0; g < 256; g++)
+		for (unsigned r = 0; r < fh; r++)
+			for (unsigned k = 0; k < rowb; k++)
+				b[32 + (g * fh + r) * rowb + k] = (uint8_t)(g * 7 + r * 3 + k);
+	f = vox_font_parse(b, size, "mem.psfu", &err);
+	free(b);
+	assert_non_null(f);
+	return f;
+}
+
+static void test_draw_string_scales_any_font_to_the_cell(void **state)
+{
+	struct vox_display *d = screen(state, W, H);
+	struct vox_err err = { 0 };
+
+	vox_display_set_font(d, psf2_font(16, 16));          /* 1:1 */
+	assert_int_equal(vox_draw_string(d, 0, 0, 1, 0, 1, "\x05", 1, &err), 0);
+	for (uint32_t y = 0; y < 16; y++)
+		for (uint32_t x = 0; x < 16; x++) {
+			uint8_t byte = (uint8_t)(5 * 7 + y * 3 + x / 8);
+
+			assert_int_equal(px(d, x, y), (byte >> (7 - x % 8)) & 1);
+		}
+	vox_display_set_font(d, psf2_font(8, 8));            /* doubled both ways */
+	assert_int_equal(vox_draw_string(d, 16, 0, 1, 0, 1, "\x09", 1, &err), 0);
+	for (uint32_t y = 0; y < 16; y++)
+		for (uint32_t x = 0; x < 16; x++) {
+			uint8_t byte = (uint8_t)(9 * 7 + (y / 2) * 3);
+
+			assert_int_equal(px(d, 16 + x, y), (byte >> (7 - x / 2)) & 1);
+		}
+	vox_display_set_font(d, NULL);                       /* back to the built-in font */
+	assert_ptr_equal(vox_display_font(d), vox_font_builtin());
+	done(d);
+}
+
 static void test_draw_string_past_the_edge_is_refused_and_draws_nothing(void **state)
 {
 	struct vox_display *d = screen(state, W, H);
@@ -419,6 +468,7 @@ int main(void)
 		T(test_draw_flood_fill_fills_the_inside_of_a_circle_only),
 		T(test_draw_flood_fill_edge_cases),
 		T(test_draw_string_shows_font_bits_doubled_in_width),
+		T(test_draw_string_scales_any_font_to_the_cell),
 		T(test_draw_string_past_the_edge_is_refused_and_draws_nothing),
 	};
 

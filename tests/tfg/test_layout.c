@@ -111,6 +111,11 @@ static void test_layout_image_bands_land_at_the_place_and_read_back(void **state
 	assert_int_equal(h, 30);
 	assert_memory_equal(back, img, sizeof(img));
 	vox_free(back);
+	vox_alloc_fail_after(1);
+	back = NULL;
+	assert_int_equal(vox_tfg_read_image(d, &back, &w, &h, &err), -ENOMEM);
+	vox_alloc_fail_after(0);
+	assert_null(back);
 	done(d);
 }
 
