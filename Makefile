@@ -16,15 +16,36 @@
 CROSS    ?=
 QEMU_RUN ?=
 VARIANT  ?= release
-ARCH     := $(if $(CROSS),$(patsubst %-,%,$(CROSS)),host)
+# PI=3|4|5: code tuned for that Raspberry Pi's core, in its own build directory
+# (build/aarch64-linux-gnu-pi4-release/ ...): -mcpu=cortex-a53 (Pi 3), cortex-a72 (Pi 4),
+# cortex-a76 (Pi 5); for armhf also -mfpu=neon-fp-armv8 -mfloat-abi=hard (NEON, hard-float
+# ABI). Without PI: the distribution's baseline, aarch64 armv8-a, armhf armv7-a+fp (VFPv3-D16,
+# Thumb-2, hard-float), which runs on every Pi from the 2 on. docs/deploy.md.
+PI       ?=
+PI_CPU_3 := cortex-a53
+PI_CPU_4 := cortex-a72
+PI_CPU_5 := cortex-a76
+PI_CPU   := $(if $(PI),$(or $(PI_CPU_$(PI)),$(error PI=$(PI): use 3, 4 or 5)))
+PI_CFLAGS := $(if $(PI_CPU),-mcpu=$(PI_CPU) $(if $(filter arm-%,$(CROSS)),-mfpu=neon-fp-armv8 -mfloat-abi=hard))
+ARCH     := $(if $(CROSS),$(patsubst %-,%,$(CROSS)),host)$(if $(PI),-pi$(PI))
 BUILD    := build/$(ARCH)-$(VARIANT)
 
 CC       := $(CROSS)gcc
 AR       := $(CROSS)ar
 
 WARN     := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
-CFLAGS_BASE := -std=c11 -D_GNU_SOURCE $(WARN) -Ifirmware -I/usr/include/libpng16 -MMD -MP
+# 64-bit off_t, ino_t and time_t on 32-bit targets too (armhf): files over 2 GiB, large
+# inode numbers and directory offsets (readdir fails with EOVERFLOW otherwise), dates after 2038.
+LFS      := -D_FILE_OFFSET_BITS=64 -D_TIME_BITS=64
+CFLAGS_BASE := -std=c11 -D_GNU_SOURCE $(LFS) $(WARN) -Ifirmware -I/usr/include/libpng16 -MMD -MP
 SAN      := -fsanitize=address,undefined
+# armhf tests run under qemu-arm only, whose guest mappings spill into the top GiB of the
+# 4 GiB space, past the 3 GiB end of user memory that ASan's 32-bit ARM layout assumes (a
+# real ARM kernel's split): thread stacks there stop ASan. UBSan only; ASan runs natively
+# and under qemu-aarch64 (docs/deploy.md).
+ifeq ($(CROSS),arm-linux-gnueabihf-)
+  SAN    := -fsanitize=undefined
+endif
 ifeq ($(VARIANT),test)
   OPT    := -O1 -g -fno-omit-frame-pointer $(SAN) -fno-sanitize-recover=all
   LDSAN  := $(SAN)
@@ -38,7 +59,7 @@ else
   LDSAN  :=
 endif
 CFLAGS   ?=
-CFLAGS   += $(CFLAGS_BASE) $(OPT)
+CFLAGS   += $(CFLAGS_BASE) $(PI_CFLAGS) $(OPT)
 LDFLAGS  ?=
 LDFLAGS  += $(LDSAN)
 LDLIBS   := -lpng -lz -lm -lpthread
@@ -68,6 +89,7 @@ BENCH_BIN := $(BENCH_SRC:tools/%.c=$(BUILD)/bin/%)
 BINS     := $(PROGRAMS:%=$(BUILD)/bin/%)
 
 .PHONY: all programs test test-build bench cross qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus
+.PHONY: cross-armhf test-armhf deps-armhf uninstall install-check
 .DEFAULT_GOAL := all
 
 all: programs
@@ -107,7 +129,7 @@ $(BUILD)/tests/%: $(BUILD)/tests/%.o $(TEST_SUPPORT_OBJ) $(LIB)
 
 # Tests always build in the test variant (sanitizers); the programs a test
 # starts come from the same build directory.
-test: deps
+test: deps $(if $(filter arm-linux-gnueabihf-,$(CROSS)),deps-armhf)
 	$(MAKE) --no-print-directory VARIANT=test test-build
 	QEMU_RUN="$(QEMU_RUN)" VOX_BIN="build/$(ARCH)-test/bin" \
 		tests/run.sh $(patsubst $(BUILD)/%,build/$(ARCH)-test/%,$(TEST_BIN))
@@ -121,15 +143,73 @@ bench:
 cross:
 	$(MAKE) --no-print-directory CROSS=aarch64-linux-gnu- VARIANT=release programs
 
+# 32-bit Raspberry Pi OS (armhf): the release programs, and the tests under qemu-arm
+# (UBSan only there, see SAN above). tools/deps.sh armhf installs the toolchain and the
+# armhf libraries.
+cross-armhf: deps-armhf
+	$(MAKE) --no-print-directory CROSS=arm-linux-gnueabihf- VARIANT=release programs
+
+test-armhf: deps-armhf
+	$(MAKE) --no-print-directory test CROSS=arm-linux-gnueabihf- QEMU_RUN=qemu-arm
+
+deps-armhf:
+	@tools/deps.sh armhf
+
 # The same tests cross-built for the Pi and run under qemu-user.
 qemu-test:
 	$(MAKE) --no-print-directory test CROSS=aarch64-linux-gnu- QEMU_RUN=qemu-aarch64
 
-# Install the programs (PREFIX=/usr/local; DESTDIR for staging a board image).
-PREFIX  ?= /usr/local
+# Install (docs/deploy.md): stripped programs ($(CROSS)strip), man pages, systemd
+# units and the example cluster file. DESTDIR stages a board image. The units are
+# written with the installed paths. $(SYSCONFDIR)/voxproc/cluster.conf is the example
+# only where none exists; uninstall removes it only while it is still the example, and
+# removes nothing else install did not put there.
+PREFIX     ?= /usr/local
+BINDIR     ?= $(PREFIX)/bin
+SYSCONFDIR ?= /etc
+MANDIR     ?= $(PREFIX)/share/man
+UNITDIR    ?= $(PREFIX)/lib/systemd/system
+UDEVDIR    ?= $(SYSCONFDIR)/udev/rules.d
+STRIP      := $(CROSS)strip
+HAVE_TFG   := $(filter voxtfg,$(PROGRAMS))
+MAN1       := voxrender.1 voxfilter.1 voxroot.1
+MAN5       := voxproc-cluster.5
+MAN8       := voxnode.8 $(if $(HAVE_TFG),voxtfg.8)
+UNITS      := voxnode.service voxroot@.service $(if $(HAVE_TFG),voxtfg.service)
+ETC        := $(DESTDIR)$(SYSCONFDIR)/voxproc
+UNIT_SED   := -e 's|@BINDIR@|$(BINDIR)|g' -e 's|@SYSCONFDIR@|$(SYSCONFDIR)|g'
+
 install: programs
-	install -d $(DESTDIR)$(PREFIX)/bin
-	install -m 755 $(BINS) $(DESTDIR)$(PREFIX)/bin/
+	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR)/man1 $(DESTDIR)$(MANDIR)/man5 \
+		$(DESTDIR)$(MANDIR)/man8 $(DESTDIR)$(UNITDIR) $(DESTDIR)$(UDEVDIR) $(ETC)
+	install -m 755 -s --strip-program=$(STRIP) $(BINS) $(DESTDIR)$(BINDIR)/
+	install -m 755 board/rpi/voxproc-uarts $(DESTDIR)$(BINDIR)/
+	install -m 644 $(MAN1:%=man/%) $(DESTDIR)$(MANDIR)/man1/
+	install -m 644 $(MAN5:%=man/%) $(DESTDIR)$(MANDIR)/man5/
+	install -m 644 $(MAN8:%=man/%) $(DESTDIR)$(MANDIR)/man8/
+	for u in $(UNITS); do \
+		sed $(UNIT_SED) board/rpi/$$u.in >$(DESTDIR)$(UNITDIR)/$$u.tmp && \
+		chmod 644 $(DESTDIR)$(UNITDIR)/$$u.tmp && \
+		mv $(DESTDIR)$(UNITDIR)/$$u.tmp $(DESTDIR)$(UNITDIR)/$$u || exit 1; \
+	done
+	install -m 644 board/rpi/60-voxproc-uart.rules $(DESTDIR)$(UDEVDIR)/
+	install -m 644 board/rpi/cluster.conf $(ETC)/cluster.conf.example
+	[ -e $(ETC)/cluster.conf ] || install -m 644 board/rpi/cluster.conf $(ETC)/cluster.conf
+
+uninstall:
+	rm -f $(PROGRAMS:%=$(DESTDIR)$(BINDIR)/%) $(DESTDIR)$(BINDIR)/voxproc-uarts
+	rm -f $(MAN1:%=$(DESTDIR)$(MANDIR)/man1/%) $(MAN5:%=$(DESTDIR)$(MANDIR)/man5/%) \
+		$(MAN8:%=$(DESTDIR)$(MANDIR)/man8/%)
+	rm -f $(UNITS:%=$(DESTDIR)$(UNITDIR)/%) $(DESTDIR)$(UDEVDIR)/60-voxproc-uart.rules
+	if cmp -s board/rpi/cluster.conf $(ETC)/cluster.conf; then rm -f $(ETC)/cluster.conf; \
+	elif [ -e $(ETC)/cluster.conf ]; then echo "uninstall: kept $(ETC)/cluster.conf (edited)"; fi
+	rm -f $(ETC)/cluster.conf.example
+	[ ! -d $(ETC) ] || rmdir --ignore-fail-on-non-empty $(ETC)
+
+# make install and uninstall into a temporary DESTDIR, checked file by file
+# (tools/check_install.sh; CROSS=... checks a cross build's install).
+install-check:
+	tools/check_install.sh $(if $(CROSS),CROSS=$(CROSS))
 
 demo: deps programs
 	tools/demo.sh $(BUILD)/bin out

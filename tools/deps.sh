@@ -3,6 +3,8 @@
 # Debian's packages.  Idempotent: it only calls apt-get for what is missing.
 #   tools/deps.sh        build, test, cross and emulation packages (make deps)
 #   tools/deps.sh fuzz   clang and libFuzzer's runtime (make fuzz)
+#   tools/deps.sh armhf  the 32-bit Pi OS cross build and its tests under qemu-arm
+#                        (make cross-armhf, make test-armhf)
 set -eu
 
 HOST_PKGS="make gcc libc6-dev pkg-config zlib1g-dev libpng-dev libcmocka-dev python3-numpy python3-scipy python3-pyte"
@@ -11,8 +13,16 @@ ARM64_PKGS="libc6:arm64 zlib1g-dev:arm64 libpng-dev:arm64 libcmocka-dev:arm64 li
 
 FUZZ_PKGS="clang libclang-rt-14-dev"
 
+# armhf: the cross compiler, qemu-arm, and armhf multiarch libraries (link and run time).
+ARMHF_PKGS="gcc-arm-linux-gnueabihf qemu-user libc6:armhf zlib1g-dev:armhf libpng-dev:armhf libcmocka-dev:armhf libubsan1:armhf libcmocka0:armhf"
+
 want="$HOST_PKGS $CROSS_PKGS $ARM64_PKGS"
 [ "${1:-}" = fuzz ] && want="$FUZZ_PKGS"
+foreign=arm64
+if [ "${1:-}" = armhf ]; then
+	want="$ARMHF_PKGS"
+	foreign=armhf
+fi
 
 missing=""
 for p in $want; do
@@ -28,8 +38,8 @@ if [ "$(id -u)" != 0 ]; then
 	exit 1
 fi
 echo "deps: installing$missing"
-if ! dpkg --print-foreign-architectures | grep -qx arm64; then
-	dpkg --add-architecture arm64
+if ! dpkg --print-foreign-architectures | grep -qx "$foreign"; then
+	dpkg --add-architecture "$foreign"
 fi
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -q
