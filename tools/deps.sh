@@ -16,7 +16,10 @@ FUZZ_PKGS="clang libclang-rt-14-dev"
 # armhf: the cross compiler, qemu-arm, and armhf multiarch libraries (link and run time).
 ARMHF_PKGS="gcc-arm-linux-gnueabihf qemu-user libc6:armhf zlib1g-dev:armhf libpng-dev:armhf libcmocka-dev:armhf libubsan1:armhf libcmocka0:armhf"
 
-want="$HOST_PKGS $CROSS_PKGS $ARM64_PKGS"
+# tools/check_install.sh formats the man pages with groff
+INSTALL_PKGS="groff-base"
+
+want="$HOST_PKGS $CROSS_PKGS $ARM64_PKGS $INSTALL_PKGS"
 [ "${1:-}" = fuzz ] && want="$FUZZ_PKGS"
 foreign=arm64
 if [ "${1:-}" = armhf ]; then
