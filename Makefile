@@ -5,6 +5,10 @@
 #   make bench      release benchmarks (printed)
 #   make cross      aarch64 release build           -> build/aarch64-linux-gnu-release/bin/
 #   make test CROSS=aarch64-linux-gnu- QEMU_RUN=qemu-aarch64   the same tests, emulated
+#   make cross-armhf   armhf (32-bit Pi OS) release  -> build/arm-linux-gnueabihf-release/bin/
+#   make test-armhf    the tests cross-built for armhf, run under qemu-arm (UBSan)
+#   make install       PREFIX DESTDIR SYSCONFDIR UNITDIR MANDIR; make uninstall; make install-check
+#   PI=3|4|5           any build tuned for that Raspberry Pi (docs/deploy.md)
 #   make demo       the main job on the built-in datasets -> out/
 #   make deps       install build and test dependencies (idempotent apt-get)
 #   make VARIANT=tsan test-build   ThreadSanitizer build -> build/host-tsan/ (docs/tsan.md)

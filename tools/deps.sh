@@ -27,6 +27,13 @@ if [ "${1:-}" = armhf ]; then
 	foreign=armhf
 fi
 
+# On a Pi itself (Raspberry Pi OS arm64 or armhf): a native build; the cross tools and
+# multiarch libraries are for the PC (docs/deploy.md).
+if [ "$(dpkg --print-architecture)" != amd64 ] && [ "${1:-}" != fuzz ]; then
+	want="$HOST_PKGS $INSTALL_PKGS"
+	foreign=
+fi
+
 missing=""
 for p in $want; do
 	if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed"; then
@@ -41,7 +48,7 @@ if [ "$(id -u)" != 0 ]; then
 	exit 1
 fi
 echo "deps: installing$missing"
-if ! dpkg --print-foreign-architectures | grep -qx "$foreign"; then
+if [ -n "$foreign" ] && ! dpkg --print-foreign-architectures | grep -qx "$foreign"; then
 	dpkg --add-architecture "$foreign"
 fi
 export DEBIAN_FRONTEND=noninteractive
