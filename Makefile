@@ -205,7 +205,7 @@ uninstall:
 	rm -f $(MAN1:%=$(DESTDIR)$(MANDIR)/man1/%) $(MAN5:%=$(DESTDIR)$(MANDIR)/man5/%) \
 		$(MAN8:%=$(DESTDIR)$(MANDIR)/man8/%)
 	rm -f $(UNITS:%=$(DESTDIR)$(UNITDIR)/%) $(DESTDIR)$(UDEVDIR)/60-voxproc-uart.rules
-	if cmp -s board/rpi/cluster.conf $(ETC)/cluster.conf; then rm -f $(ETC)/cluster.conf; \
+	if cmp -s $(ETC)/cluster.conf.example $(ETC)/cluster.conf; then rm -f $(ETC)/cluster.conf; \
 	elif [ -e $(ETC)/cluster.conf ]; then echo "uninstall: kept $(ETC)/cluster.conf (edited)"; fi
 	rm -f $(ETC)/cluster.conf.example
 	[ ! -d $(ETC) ] || rmdir --ignore-fail-on-non-empty $(ETC)
