@@ -6,6 +6,7 @@
 
 #include <inttypes.h>
 #include <stdio.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -84,75 +85,118 @@ static int in_line(struct vox_rawvol_in *in, char *line, size_t cap, unsigned li
 /* ---- the header -------------------------------------------------------- */
 
 #define NRRD_MAX_AXES 16
+#define NRRD_PATH_MAX 4096
 
 struct nrrd_hdr {
-	bool have_type, have_dim, have_sizes, have_enc;
-	bool gzip;
-	bool odd_spacing;
+	bool have_type, have_dim, have_sizes, have_enc, have_endian;
+	bool gzip, big_endian;
+	enum vox_sample type;
 	uint64_t dim;
 	unsigned nsizes;
 	uint64_t sizes[3];
+	int64_t byte_skip;             /* -1: the data is the file's last bytes */
+	bool have_spacing[3];
+	double spacing[3];
+	char unit[VOX_UNIT_LEN];
+	char space[48];
+	char axis_dir[3][8];           /* dominant direction of each axis in 'space' */
+	char data_file[NRRD_PATH_MAX]; /* "" when the data is attached */
 };
 
-static bool nrrd_type_is_uchar(const char *t)
-{
-	static const char *const names[] = { "uchar", "unsigned char", "uint8", "uint8_t" };
+static const struct {
+	const char *name;
+	enum vox_sample type;
+} nrrd_types[] = {
+	{ "uchar", VOX_SAMPLE_U8 }, { "unsigned char", VOX_SAMPLE_U8 },
+	{ "uint8", VOX_SAMPLE_U8 }, { "uint8_t", VOX_SAMPLE_U8 },
+	{ "signed char", VOX_SAMPLE_I8 }, { "int8", VOX_SAMPLE_I8 }, { "int8_t", VOX_SAMPLE_I8 },
+	{ "short", VOX_SAMPLE_I16 }, { "short int", VOX_SAMPLE_I16 },
+	{ "signed short", VOX_SAMPLE_I16 }, { "signed short int", VOX_SAMPLE_I16 },
+	{ "int16", VOX_SAMPLE_I16 }, { "int16_t", VOX_SAMPLE_I16 },
+	{ "ushort", VOX_SAMPLE_U16 }, { "unsigned short", VOX_SAMPLE_U16 },
+	{ "unsigned short int", VOX_SAMPLE_U16 }, { "uint16", VOX_SAMPLE_U16 },
+	{ "uint16_t", VOX_SAMPLE_U16 },
+	{ "int", VOX_SAMPLE_I32 }, { "signed int", VOX_SAMPLE_I32 }, { "int32", VOX_SAMPLE_I32 },
+	{ "int32_t", VOX_SAMPLE_I32 },
+	{ "uint", VOX_SAMPLE_U32 }, { "unsigned int", VOX_SAMPLE_U32 },
+	{ "uint32", VOX_SAMPLE_U32 }, { "uint32_t", VOX_SAMPLE_U32 },
+	{ "float", VOX_SAMPLE_F32 }, { "double", VOX_SAMPLE_F64 },
+};
 
-	for (size_t i = 0; i < sizeof(names) / sizeof(names[0]); i++)
-		if (strcmp(t, names[i]) == 0)
+static bool nrrd_type(const char *t, enum vox_sample *type)
+{
+	for (size_t i = 0; i < sizeof(nrrd_types) / sizeof(nrrd_types[0]); i++)
+		if (strcmp(t, nrrd_types[i].name) == 0) {
+			*type = nrrd_types[i].type;
 			return true;
+		}
 	return false;
 }
 
-static bool near_one(double x)
+/* "spacings: 1 1 2.5" ("nan": unknown). Returns false for a malformed list. */
+static bool nrrd_spacings(const char *s, struct nrrd_hdr *h)
 {
-	return x > 1.0 - 1e-6 && x < 1.0 + 1e-6;
-}
-
-/* "spacings: 1 1 2": any number other than 1 ("nan" means unknown, fine). */
-static bool nrrd_spacings_odd(const char *s)
-{
-	for (;;) {
+	for (unsigned i = 0;; i++) {
 		char *end;
 		double x;
 
 		s = skip_blanks(s);
 		if (!*s)
-			return false;
+			return true;
 		if (strncmp(s, "nan", 3) == 0 || strncmp(s, "NaN", 3) == 0) {
 			s += 3;
 			continue;
 		}
 		x = strtod(s, &end);
-		if (end == s)
-			return false; /* not numbers: nothing we would use anyway */
-		if (!near_one(x))
-			return true;
+		if (end == s || !(x > 0) || x > 1e9)
+			return false;
+		if (i < 3) {
+			h->spacing[i] = x;
+			h->have_spacing[i] = true;
+		}
 		s = end;
 	}
 }
 
-/* "space directions: (1,0,0) (0,1,0) (0,0,2)": any vector not of length 1. */
-static bool nrrd_directions_odd(const char *s)
+/* The name of the axis of 'space' that @v points along most (RAS/LPS letters). */
+static void nrrd_axis_dir(const struct nrrd_hdr *h, const double v[3], char out[8])
 {
-	for (;;) {
-		double len2 = 0;
+	static const char *const lps[3][2] = { { "R", "L" }, { "A", "P" }, { "I", "S" } };
+	static const char *const ras[3][2] = { { "L", "R" }, { "P", "A" }, { "I", "S" } };
+	const char *const (*t)[2] = strstr(h->space, "right-anterior") || !strcmp(h->space, "RAS")
+				    ? ras : lps;
+	int best = 0;
+
+	for (int i = 1; i < 3; i++)
+		if (fabs(v[i]) > fabs(v[best]))
+			best = i;
+	snprintf(out, 8, "%s", t[best][v[best] > 0]);
+}
+
+/* "space directions: (1,0,0) (0,1,0) (0,0,2)": each vector's length is the spacing. */
+static bool nrrd_directions(const char *s, struct nrrd_hdr *h)
+{
+	for (unsigned axis = 0;; axis++) {
+		double v[3] = { 0, 0, 0 }, len2 = 0;
+		unsigned k = 0;
 
 		s = skip_blanks(s);
 		if (!*s)
-			return false;
+			return true;
 		if (strncmp(s, "none", 4) == 0) {
 			s += 4;
 			continue;
 		}
 		if (*s++ != '(')
 			return false;
-		for (;;) {
+		for (;; k++) {
 			char *end;
 			double x = strtod(s, &end);
 
-			if (end == s)
+			if (end == s || !isfinite(x))
 				return false;
+			if (k < 3)
+				v[k] = x;
 			len2 += x * x;
 			s = skip_blanks(end);
 			if (*s == ')')
@@ -161,9 +205,41 @@ static bool nrrd_directions_odd(const char *s)
 				return false;
 		}
 		s++;
-		if (!near_one(len2))
-			return true;
+		if (axis < 3 && len2 > 0 && len2 < 1e18) {
+			h->spacing[axis] = sqrt(len2);
+			h->have_spacing[axis] = true;
+			if (h->space[0] && k == 2)
+				nrrd_axis_dir(h, v, h->axis_dir[axis]);
+		}
 	}
+}
+
+/* "space units: "mm" "mm" "mm"": the first unit. */
+static void nrrd_units(const char *s, struct nrrd_hdr *h)
+{
+	const char *q;
+
+	s = strchr(s, '"');
+	if (!s || !(q = strchr(s + 1, '"')) || q - s - 1 >= VOX_UNIT_LEN)
+		return;
+	snprintf(h->unit, sizeof(h->unit), "%.*s", (int)(q - s - 1), s + 1);
+}
+
+/* "byte skip: N" (N >= 0, or -1: the data is the last bytes of the file). */
+static bool nrrd_skip(const char *value, int64_t *skip)
+{
+	uint64_t n;
+	const char *p;
+
+	if (strcmp(value, "-1") == 0) {
+		*skip = -1;
+		return true;
+	}
+	p = parse_uint(value, &n);
+	if (!p || *p || n > (uint64_t)INT64_MAX)
+		return false;
+	*skip = (int64_t)n;
+	return true;
 }
 
 /* One "field: value" line; @value has no leading or trailing blanks. */
@@ -176,10 +252,10 @@ static int nrrd_field(const char *path, unsigned lineno, const char *field, cons
 	if (strcmp(field, "type") == 0) {
 		if (h->have_type)
 			goto err_duplicate;
-		if (!nrrd_type_is_uchar(value))
+		if (!nrrd_type(value, &h->type))
 			return vox_err_set(err, -EINVAL,
-					   "%s: NRRD type '%.64s' not supported (only uchar)",
-					   path, value);
+					   "%s: NRRD type '%.64s' not supported (uchar, signed char, "
+					   "short, ushort, int, uint, float, double)", path, value);
 		h->have_type = true;
 	} else if (strcmp(field, "dimension") == 0) {
 		if (h->have_dim)
@@ -219,20 +295,43 @@ static int nrrd_field(const char *path, unsigned lineno, const char *field, cons
 					   path, value);
 		h->have_enc = true;
 	} else if (strcmp(field, "data file") == 0 || strcmp(field, "datafile") == 0) {
-		return vox_err_set(err, -EINVAL,
-				   "%s: detached NRRD data ('%s: %.64s') not supported; "
-				   "the data must follow the header", path, field, value);
-	} else if (strcmp(field, "line skip") == 0 || strcmp(field, "lineskip") == 0 ||
-		   strcmp(field, "byte skip") == 0 || strcmp(field, "byteskip") == 0) {
+		if (h->data_file[0])
+			goto err_duplicate;
+		if (!*value || strncmp(value, "LIST", 4) == 0 || strchr(value, '%') ||
+		    strlen(value) >= sizeof(h->data_file))
+			return vox_err_set(err, -EINVAL,
+					   "%s: NRRD '%s: %.64s' not supported (one data file only)",
+					   path, field, value);
+		snprintf(h->data_file, sizeof(h->data_file), "%s", value);
+	} else if (strcmp(field, "line skip") == 0 || strcmp(field, "lineskip") == 0) {
 		if (strcmp(value, "0") != 0)
 			return vox_err_set(err, -EINVAL, "%s: NRRD '%s: %.64s' not supported",
 					   path, field, value);
+	} else if (strcmp(field, "byte skip") == 0 || strcmp(field, "byteskip") == 0) {
+		if (!nrrd_skip(value, &h->byte_skip))
+			return vox_err_set(err, -EINVAL, "%s: NRRD line %u: bad byte skip '%.64s'",
+					   path, lineno, value);
+	} else if (strcmp(field, "endian") == 0) {
+		if (strcmp(value, "little") && strcmp(value, "big"))
+			return vox_err_set(err, -EINVAL, "%s: NRRD endian '%.64s' (little or big)",
+					   path, value);
+		h->big_endian = strcmp(value, "big") == 0;
+		h->have_endian = true;
 	} else if (strcmp(field, "spacings") == 0) {
-		h->odd_spacing |= nrrd_spacings_odd(value);
+		if (!nrrd_spacings(value, h))
+			return vox_err_set(err, -EINVAL, "%s: NRRD line %u: bad spacings '%.64s'",
+					   path, lineno, value);
+	} else if (strcmp(field, "space") == 0) {
+		snprintf(h->space, sizeof(h->space), "%.47s", value);
 	} else if (strcmp(field, "space directions") == 0) {
-		h->odd_spacing |= nrrd_directions_odd(value);
+		if (!nrrd_directions(value, h))
+			return vox_err_set(err, -EINVAL,
+					   "%s: NRRD line %u: bad space directions '%.64s'",
+					   path, lineno, value);
+	} else if (strcmp(field, "space units") == 0 || strcmp(field, "units") == 0) {
+		nrrd_units(value, h);
 	}
-	/* Anything else (endian, kinds, space, labels, ...) does not change uchar data. */
+	/* Anything else (kinds, labels, space origin, ...) does not change the samples. */
 	return 0;
 
 err_duplicate:
@@ -308,11 +407,115 @@ static int nrrd_header(struct vox_rawvol_in *in, struct nrrd_hdr *h, struct vox_
 	}
 }
 
-int vox_nrrd_load(const char *path, struct vox_volume **out, struct vox_err *err)
+/* Required fields present and sizes that make a grid. */
+static int nrrd_check(const char *path, const struct nrrd_hdr *h, struct vox_err *err)
+{
+	const char *missing = !h->have_type ? "type" : !h->have_dim ? "dimension" :
+			      !h->have_sizes ? "sizes" : !h->have_enc ? "encoding" : NULL;
+
+	if (missing)
+		return vox_err_set(err, -EINVAL, "%s: NRRD header lacks the required field '%s'",
+				   path, missing);
+	if (h->nsizes != 3)
+		return vox_err_set(err, -EINVAL, "%s: NRRD sizes has %u values, dimension is 3",
+				   path, h->nsizes);
+	if (!h->have_endian && vox_sample_size(h->type) > 1)
+		return vox_err_set(err, -EINVAL, "%s: NRRD header lacks 'endian' for %s data",
+				   path, vox_sample_name(h->type));
+	if (h->byte_skip != 0 && h->gzip)
+		return vox_err_set(err, -EINVAL, "%s: NRRD byte skip with gzip data not supported",
+				   path);
+	return vox_grid_check(h->sizes[0], h->sizes[1], h->sizes[2], h->type, path, err);
+}
+
+/* The detached data file's path: as written if absolute, else beside the header. */
+static int nrrd_data_path(const char *path, const char *file, char *buf, size_t len,
+			  struct vox_err *err)
+{
+	const char *slash = strrchr(path, '/');
+	int n;
+
+	if (file[0] == '/' || !slash)
+		n = snprintf(buf, len, "%s", file);
+	else
+		n = snprintf(buf, len, "%.*s/%s", (int)(slash - path), path, file);
+	if (n < 0 || (size_t)n >= len)
+		return vox_err_set(err, -ENAMETOOLONG, "%s: NRRD data file name too long", path);
+	return 0;
+}
+
+/* Skip to the data: @skip bytes, or (-1) to the last @n bytes of the file. */
+static int nrrd_byte_skip(struct vox_rawvol_in *in, int64_t skip, size_t n, struct vox_err *err)
+{
+	if (skip < 0) {
+		if (in->size < 0 || (uint64_t)in->size < in->offset + n)
+			return vox_err_set(err, -EPROTO, "%s: byte skip -1: the file is shorter "
+					   "than the %zu bytes of data", in->path, n);
+		skip = in->size - (int64_t)in->offset - (int64_t)n;
+	}
+	while (skip > 0) {
+		ssize_t avail = vox_rawvol_fill(in, 1, err);
+		size_t k;
+
+		if (avail < 0)
+			return (int)avail;
+		if (avail == 0)
+			return vox_err_set(err, -EPROTO, "%s: the file ends inside the byte skip",
+					   in->path);
+		k = (uint64_t)avail < (uint64_t)skip ? (size_t)avail : (size_t)skip;
+		vox_rawvol_consume(in, k);
+		skip -= (int64_t)k;
+	}
+	return 0;
+}
+
+/* The samples from @in (at the data) into @g, after the size checks. */
+static int nrrd_data(struct vox_rawvol_in *in, const struct nrrd_hdr *h, bool attached,
+		     struct vox_grid *g, struct vox_err *err)
+{
+	size_t n = (size_t)(h->sizes[0] * h->sizes[1] * h->sizes[2]) * vox_sample_size(h->type);
+	const char *what = attached ? "data after the header is" : "data file size";
+	char shape[80];
+	int rc;
+
+	snprintf(shape, sizeof(shape), "%" PRIu64 "x%" PRIu64 "x%" PRIu64 " %s", h->sizes[0],
+		 h->sizes[1], h->sizes[2], vox_sample_name(h->type));
+	rc = nrrd_byte_skip(in, h->byte_skip, n, err);
+	if (rc == 0)
+		rc = vox_rawvol_check_size(in, n, h->gzip, what, shape, err);
+	if (rc == 0)
+		rc = vox_grid_alloc(g, h->sizes[0], h->sizes[1], h->sizes[2], h->type, in->path, err);
+	if (rc)
+		return rc;
+	rc = vox_rawvol_read_data(in, g->data, n, h->gzip, what, shape, err);
+	if (rc) {
+		vox_grid_release(g);
+		return rc;
+	}
+	if (h->big_endian != (__BYTE_ORDER__ == __ORDER_BIG_ENDIAN__))
+		vox_grid_swap(g);
+	return 0;
+}
+
+/* Spacing, unit and orientation of @h into @g. */
+static void nrrd_geometry(const struct nrrd_hdr *h, struct vox_grid *g)
+{
+	for (int i = 0; i < 3; i++) {
+		g->have_spacing[i] = h->have_spacing[i];
+		g->spacing[i] = h->have_spacing[i] ? h->spacing[i] : 1.0;
+	}
+	snprintf(g->unit, sizeof(g->unit), "%s", h->unit);
+	if (h->space[0] && h->axis_dir[0][0] && h->axis_dir[1][0] && h->axis_dir[2][0])
+		snprintf(g->orient, sizeof(g->orient), "x->%s y->%s z->%s (NRRD space %s)",
+			 h->axis_dir[0], h->axis_dir[1], h->axis_dir[2], h->space);
+	snprintf(g->format, sizeof(g->format), "NRRD");
+}
+
+int vox_nrrd_read(const char *path, struct vox_grid *g, struct vox_err *err)
 {
 	struct vox_rawvol_in in;
 	struct nrrd_hdr h;
-	const char *missing;
+	char dpath[NRRD_PATH_MAX];
 	int rc;
 
 	memset(&h, 0, sizeof(h));
@@ -320,32 +523,22 @@ int vox_nrrd_load(const char *path, struct vox_volume **out, struct vox_err *err
 	if (rc)
 		return rc;
 	rc = nrrd_header(&in, &h, err);
-	if (rc)
-		goto out_close;
-
-	missing = !h.have_type ? "type" : !h.have_dim ? "dimension" :
-		  !h.have_sizes ? "sizes" : !h.have_enc ? "encoding" : NULL;
-	if (missing) {
-		rc = vox_err_set(err, -EINVAL, "%s: NRRD header lacks the required field '%s'",
-				 path, missing);
-		goto out_close;
-	}
-	if (h.nsizes != 3) {
-		rc = vox_err_set(err, -EINVAL, "%s: NRRD sizes has %u values, dimension is 3",
-				 path, h.nsizes);
-		goto out_close;
-	}
-	rc = vox_volume_check_dims(h.sizes[0], h.sizes[1], h.sizes[2], path, err);
-	if (rc)
-		goto out_close;
-
-	rc = vox_rawvol_read(&in, (uint32_t)h.sizes[0], (uint32_t)h.sizes[1], (uint32_t)h.sizes[2],
-			     h.gzip, true, out, err);
-	if (!rc && h.odd_spacing)
-		vox_err_warn(err, "%s: NRRD voxel spacing other than 1 ignored; voxels are "
-			     "treated as cubic", path);
-out_close:
+	if (rc == 0)
+		rc = nrrd_check(path, &h, err);
+	if (rc == 0 && !h.data_file[0])
+		rc = nrrd_data(&in, &h, true, g, err);
 	vox_rawvol_close(&in);
+	if (rc == 0 && h.data_file[0]) {
+		rc = nrrd_data_path(path, h.data_file, dpath, sizeof(dpath), err);
+		if (rc == 0)
+			rc = vox_rawvol_open(&in, dpath, err);
+		if (rc == 0) {
+			rc = nrrd_data(&in, &h, false, g, err);
+			vox_rawvol_close(&in);
+		}
+	}
+	if (rc == 0)
+		nrrd_geometry(&h, g);
 	return rc;
 }
 
@@ -353,32 +546,37 @@ out_close:
 
 int vox_nrrd_save(const struct vox_volume *v, const char *path, bool gzip, struct vox_err *err)
 {
-	struct vox_outfile f;
-	char hdr[256];
+	struct vox_sink f;
+	char hdr[512], units[64] = "";
 	int len, rc;
 
 	if (!vox_volume_count(v->dx, v->dy, v->dz))
 		return vox_err_set(err, -EINVAL, "%s: volume has bad dimensions %ux%ux%u",
 				   path, v->dx, v->dy, v->dz);
+	if (v->unit[0] && !strchr(v->unit, '"'))
+		snprintf(units, sizeof(units), "units: \"%s\" \"%s\" \"%s\"\n", v->unit, v->unit,
+			 v->unit);
 	len = snprintf(hdr, sizeof(hdr),
 		       "NRRD0004\n"
 		       "# written by voxproc\n"
 		       "type: uchar\n"
 		       "dimension: 3\n"
 		       "sizes: %" PRIu32 " %" PRIu32 " %" PRIu32 "\n"
-		       "spacings: 1 1 1\n"
+		       "spacings: %.9g %.9g %.9g\n"
+		       "%s"
 		       "endian: little\n"
 		       "encoding: %s\n"
-		       "\n", v->dx, v->dy, v->dz, gzip ? "gzip" : "raw");
-	rc = vox_outfile_open(&f, path, err);
+		       "\n", v->dx, v->dy, v->dz, v->spacing[0], v->spacing[1], v->spacing[2],
+		       units, gzip ? "gzip" : "raw");
+	rc = vox_sink_open(&f, path, err);
 	if (rc)
 		return rc;
-	rc = vox_outfile_write(&f, hdr, (size_t)len, err);
+	rc = vox_sink_write(&f, hdr, (size_t)len, err);
 	if (rc == 0)
 		rc = vox_rawvol_write(&f, v, gzip, err);
 	if (rc) {
-		vox_outfile_abort(&f);
+		vox_sink_abort(&f);
 		return rc;
 	}
-	return vox_outfile_commit(&f, err);
+	return vox_sink_commit(&f, err);
 }

@@ -1,13 +1,21 @@
 /*
- * nrrd.h - NRRD volume files with attached data (the self-describing
- * default format; dataset.h picks it for any spec without a "raw:" or
- * "phantom:" prefix).
+ * nrrd.h - NRRD volume files (https://teem.sourceforge.net/nrrd/format.html),
+ * the self-describing default format.
  *
- * Read: type uchar (or "unsigned char", "uint8", "uint8_t"), dimension 3,
- * encoding raw or gzip ("gz"); endian, kinds, space fields and comments are
- * accepted and ignored.  Header lines are at most 1024 bytes, the header at
- * most 64 KiB.  Written: NRRD0004, the header plain, the data raw or
- * gzip-encoded.
+ * Read: dimension 3; types uchar, signed char, short, ushort, int, uint,
+ * float, double (every spelling the format allows); encoding raw or gzip
+ * ("gz"); endian little or big (required for types wider than a byte); the
+ * data attached after the blank line or detached ("data file: NAME", a
+ * .nhdr header: NAME beside the header unless absolute); "byte skip" N or
+ * -1 for raw data; "line skip: 0".  Voxel size from "spacings" or the
+ * lengths of "space directions", its unit from "units"/"space units"; with
+ * "space" and "space directions" the direction each of our axes points to
+ * is stated in the grid's orient.  Header lines are at most 1024 bytes, the
+ * header at most 64 KiB.  Kinds, labels, comments and key:=value pairs are
+ * accepted and ignored.
+ *
+ * Written: NRRD0004, type uchar, "spacings" and "units" from the volume,
+ * the data raw or gzip-encoded, attached.
  *
  * Threading: reentrant.
  */
@@ -17,33 +25,32 @@
 #include <stdbool.h>
 
 #include "error.h"
+#include "grid.h"
 #include "volume.h"
 
 /*
- * Load @path into a new volume (src = dst, row summary built); *@out
- * receives it (caller frees with vox_volume_free).  On failure *@out is
- * untouched, nothing stays allocated, and a negative errno is returned with
- * a message naming the file:
- *   -ENOENT/-EACCES/-EISDIR/... the file cannot be opened or read
+ * Read @path into the empty grid *@g (vox_grid_init; caller releases it with
+ * vox_grid_release).  On failure @g holds no samples, and a negative errno
+ * is returned with a message naming the file:
+ *   -ENOENT/-EACCES/-EISDIR/... the header or data file cannot be opened or read
  *   -EINVAL   impossible dimensions, not an NRRD file, an unsupported NRRD
- *             version (above 5), type, dimension, encoding, detached data or
- *             non-zero byte/line skip, a field given twice, a missing
- *             required field (type, dimension, sizes, encoding)
- *   -EOVERFLOW dimension product above VOX_VOXELS_MAX
+ *             version (above 5), type, dimension, encoding, data file list or
+ *             line skip, a field given twice, a missing required field (type,
+ *             dimension, sizes, encoding; endian for wide types), bad spacings
+ *   -EOVERFLOW more samples than VOX_VOXELS_MAX or bytes than VOX_GRID_BYTES_MAX
  *   -EPROTO   malformed or truncated header, data of the wrong size, bad
  *             gzip data (see rawvol.h)
  *   -ENOMEM
- * Sizes are checked against the file before allocating.  A warning (spacings
- * or space directions other than unit length, ignored since voxels are
- * treated as cubic) is left in @err->warn.
+ * Sizes are checked against the file before allocating.
  */
-int vox_nrrd_load(const char *path, struct vox_volume **out, struct vox_err *err);
+int vox_nrrd_read(const char *path, struct vox_grid *g, struct vox_err *err);
 
 /*
- * Write .dst of @v to @path as NRRD0004, the data raw or @gzip-encoded,
- * through an outfile (outfile.h: the file appears whole or not at all).
- * Returns 0 or a negative errno (-EINVAL for a volume with bad dimensions,
- * -ENOMEM, or that of the failing system call) with a message naming the file.
+ * Write .dst of @v to @path as NRRD0004 with its spacing and unit, the data
+ * raw or @gzip-encoded, through a sink (sink.h: a file appears whole or not
+ * at all; "-" is standard output).  Returns 0 or a negative errno (-EINVAL
+ * for a volume with bad dimensions, -ENOMEM, or that of the failing system
+ * call) with a message naming the file.
  */
 int vox_nrrd_save(const struct vox_volume *v, const char *path, bool gzip, struct vox_err *err);
 

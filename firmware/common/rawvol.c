@@ -12,6 +12,7 @@
 
 #include <fcntl.h>
 #include <inttypes.h>
+#include <stdio.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -149,12 +150,8 @@ static bool in_gzip_magic(struct vox_rawvol_in *in, struct vox_err *err, int *rc
 
 /* ---- data readers ----------------------------------------------------- */
 
-struct vol_dims {
-	uint32_t d[3];
-};
-
 /* Exactly @n bytes of data up to end of file. */
-static int read_plain(struct vox_rawvol_in *in, uint8_t *dst, size_t n, const struct vol_dims *dm,
+static int read_plain(struct vox_rawvol_in *in, uint8_t *dst, size_t n, const char *shape,
 		      const char *what, struct vox_err *err)
 {
 	size_t got = 0;
@@ -165,14 +162,14 @@ static int read_plain(struct vox_rawvol_in *in, uint8_t *dst, size_t n, const st
 	if (rc)
 		return rc;
 	if (got < n)
-		return vox_err_set(err, -EPROTO, "%s: %s %zu bytes, expected %zu for %ux%ux%u",
-				   in->path, what, got, n, dm->d[0], dm->d[1], dm->d[2]);
+		return vox_err_set(err, -EPROTO, "%s: %s %zu bytes, expected %zu for %s",
+				   in->path, what, got, n, shape);
 	more = vox_rawvol_fill(in, 1, err);
 	if (more < 0)
 		return (int)more;
 	if (more > 0)
-		return vox_err_set(err, -EPROTO, "%s: %s more than %zu bytes, expected %zu for %ux%ux%u",
-				   in->path, what, n, n, dm->d[0], dm->d[1], dm->d[2]);
+		return vox_err_set(err, -EPROTO, "%s: %s more than %zu bytes, expected %zu for %s",
+				   in->path, what, n, n, shape);
 	return 0;
 }
 
@@ -181,7 +178,7 @@ static int read_plain(struct vox_rawvol_in *in, uint8_t *dst, size_t n, const st
  * file.  Once @n bytes are out, inflate gets a one-byte spare buffer: any
  * byte landing there means the stream is too long.
  */
-static int read_gzip(struct vox_rawvol_in *in, uint8_t *dst, size_t n, const struct vol_dims *dm,
+static int read_gzip(struct vox_rawvol_in *in, uint8_t *dst, size_t n, const char *shape,
 		     struct vox_err *err)
 {
 	z_stream zs;
@@ -211,8 +208,8 @@ static int read_gzip(struct vox_rawvol_in *in, uint8_t *dst, size_t n, const str
 		}
 		if (avail == 0 && done < n) {
 			rc = vox_err_set(err, -EPROTO,
-					 "%s: gzip data truncated after %zu of %zu bytes (%ux%ux%u)",
-					 in->path, done, n, dm->d[0], dm->d[1], dm->d[2]);
+					 "%s: gzip data truncated after %zu of %zu bytes (%s)",
+					 in->path, done, n, shape);
 			goto out_end;
 		}
 		if (avail == 0) {
@@ -237,8 +234,8 @@ static int read_gzip(struct vox_rawvol_in *in, uint8_t *dst, size_t n, const str
 		produced = out_before - zs.avail_out;
 		if (done == n && produced) {
 			rc = vox_err_set(err, -EPROTO,
-					 "%s: gzip data decompresses to more than %zu bytes (%ux%ux%u)",
-					 in->path, n, dm->d[0], dm->d[1], dm->d[2]);
+					 "%s: gzip data decompresses to more than %zu bytes (%s)",
+					 in->path, n, shape);
 			goto out_end;
 		}
 		done += produced;
@@ -290,36 +287,52 @@ out_done:
 	rc = 0;
 	if (done < n)
 		rc = vox_err_set(err, -EPROTO,
-				 "%s: gzip data decompresses to %zu bytes, expected %zu for %ux%ux%u",
-				 in->path, done, n, dm->d[0], dm->d[1], dm->d[2]);
+				 "%s: gzip data decompresses to %zu bytes, expected %zu for %s",
+				 in->path, done, n, shape);
 out_end:
 	inflateEnd(&zs);
 	return rc;
+}
+
+int vox_rawvol_check_size(const struct vox_rawvol_in *in, size_t n, bool gz, const char *what,
+			  const char *shape, struct vox_err *err)
+{
+	int64_t have = in_remaining(in);
+
+	if (have >= 0 && !gz && (uint64_t)have != n)
+		return vox_err_set(err, -EPROTO, "%s: %s %" PRId64 " bytes, expected %zu for %s",
+				   in->path, what, have, n, shape);
+	if (have >= 0 && gz && (uint64_t)have < n / GZ_MAX_RATIO)
+		return vox_err_set(err, -EPROTO,
+				   "%s: %" PRId64 " bytes of gzip data cannot hold %zu bytes (%s)",
+				   in->path, have, n, shape);
+	return 0;
+}
+
+int vox_rawvol_read_data(struct vox_rawvol_in *in, void *dst, size_t n, bool gz,
+			 const char *what, const char *shape, struct vox_err *err)
+{
+	return gz ? read_gzip(in, dst, n, shape, err) : read_plain(in, dst, n, shape, what, err);
 }
 
 int vox_rawvol_read(struct vox_rawvol_in *in, uint32_t dx, uint32_t dy, uint32_t dz, bool gz,
 		    bool after_header, struct vox_volume **out, struct vox_err *err)
 {
 	const char *what = after_header ? "data after the header is" : "size";
-	const struct vol_dims dims = { { dx, dy, dz } }, *dm = &dims;
 	size_t n = vox_volume_count(dx, dy, dz);
-	int64_t have = in_remaining(in);
 	struct vox_volume *v;
+	char shape[48];
 	int rc;
 
-	if (have >= 0 && !gz && (uint64_t)have != n)
-		return vox_err_set(err, -EPROTO, "%s: %s %" PRId64 " bytes, expected %zu for %ux%ux%u",
-				   in->path, what, have, n, dx, dy, dz);
-	if (have >= 0 && gz && (uint64_t)have < n / GZ_MAX_RATIO)
-		return vox_err_set(err, -EPROTO,
-				   "%s: %" PRId64 " bytes of gzip data cannot hold %zu voxels (%ux%ux%u)",
-				   in->path, have, n, dx, dy, dz);
-
+	snprintf(shape, sizeof(shape), "%ux%ux%u", dx, dy, dz);
+	rc = vox_rawvol_check_size(in, n, gz, what, shape, err);
+	if (rc)
+		return rc;
 	v = vox_volume_new(dx, dy, dz);
 	if (!v)
 		return vox_err_set(err, -ENOMEM, "%s: out of memory for %ux%ux%u voxels",
 				   in->path, dx, dy, dz);
-	rc = gz ? read_gzip(in, v->src, n, dm, err) : read_plain(in, v->src, n, dm, what, err);
+	rc = vox_rawvol_read_data(in, v->src, n, gz, what, shape, err);
 	if (rc) {
 		vox_volume_free(v);
 		return rc;
@@ -345,7 +358,7 @@ int vox_rawvol_load(const char *path, uint32_t dx, uint32_t dy, uint32_t dz, boo
 
 /* ---- writing ---------------------------------------------------------- */
 
-static int write_gzip(struct vox_outfile *f, const uint8_t *data, size_t n, const char *path,
+static int write_gzip(struct vox_sink *f, const uint8_t *data, size_t n, const char *path,
 		      struct vox_err *err)
 {
 	unsigned char out[VOX_RAWVOL_BUF];
@@ -377,7 +390,7 @@ static int write_gzip(struct vox_outfile *f, const uint8_t *data, size_t n, cons
 			rc = vox_err_set(err, -EIO, "%s: gzip encoder: %s", path, zError(zrc));
 			goto out_end;
 		}
-		rc = vox_outfile_write(f, out, sizeof(out) - zs.avail_out, err);
+		rc = vox_sink_write(f, out, sizeof(out) - zs.avail_out, err);
 		if (rc)
 			goto out_end;
 	} while (zrc != Z_STREAM_END);
@@ -392,30 +405,34 @@ out_end:
 }
 
 
-int vox_rawvol_write(struct vox_outfile *f, const struct vox_volume *v, bool gzip,
+int vox_rawvol_write_bytes(struct vox_sink *f, const void *data, size_t n, bool gzip,
+			   struct vox_err *err)
+{
+	return gzip ? write_gzip(f, data, n, f->path, err) : vox_sink_write(f, data, n, err);
+}
+
+int vox_rawvol_write(struct vox_sink *f, const struct vox_volume *v, bool gzip,
 		     struct vox_err *err)
 {
-	size_t n = vox_volume_count(v->dx, v->dy, v->dz);
-
-	return gzip ? write_gzip(f, v->dst, n, f->path, err) : vox_outfile_write(f, v->dst, n, err);
+	return vox_rawvol_write_bytes(f, v->dst, vox_volume_count(v->dx, v->dy, v->dz), gzip, err);
 }
 
 int vox_rawvol_save(const struct vox_volume *v, const char *path, bool gzip,
 		    struct vox_err *err)
 {
-	struct vox_outfile f;
+	struct vox_sink f;
 	int rc;
 
 	if (!vox_volume_count(v->dx, v->dy, v->dz))
 		return vox_err_set(err, -EINVAL, "%s: volume has bad dimensions %ux%ux%u",
 				   path, v->dx, v->dy, v->dz);
-	rc = vox_outfile_open(&f, path, err);
+	rc = vox_sink_open(&f, path, err);
 	if (rc)
 		return rc;
 	rc = vox_rawvol_write(&f, v, gzip, err);
 	if (rc) {
-		vox_outfile_abort(&f);
+		vox_sink_abort(&f);
 		return rc;
 	}
-	return vox_outfile_commit(&f, err);
+	return vox_sink_commit(&f, err);
 }

@@ -26,7 +26,7 @@
 #include <sys/types.h>
 
 #include "error.h"
-#include "outfile.h"
+#include "sink.h"
 #include "volume.h"
 
 #define VOX_RAWVOL_BUF 16384
@@ -60,6 +60,23 @@ ssize_t vox_rawvol_fill(struct vox_rawvol_in *in, size_t want, struct vox_err *e
 void vox_rawvol_consume(struct vox_rawvol_in *in, size_t n);
 
 /*
+ * Check that the rest of @in can hold @n bytes of data, plain (exactly @n)
+ * or @gz (at least @n / 1032 bytes), for a regular file; anything passes for
+ * a pipe.  Run before allocating.  Returns 0 or -EPROTO with a message using
+ * @what ("data after the header is") and @shape ("4x4x3") for the words.
+ */
+int vox_rawvol_check_size(const struct vox_rawvol_in *in, size_t n, bool gz, const char *what,
+			  const char *shape, struct vox_err *err);
+
+/*
+ * Read exactly @n bytes of data that runs to end of file into @dst, plain or
+ * @gz.  Returns 0 or a negative errno as vox_rawvol_read(); @dst may be
+ * partly written on failure.
+ */
+int vox_rawvol_read_data(struct vox_rawvol_in *in, void *dst, size_t n, bool gz,
+			 const char *what, const char *shape, struct vox_err *err);
+
+/*
  * Read the rest of @in as the voxels of a @dx x @dy x @dz volume (valid
  * dimensions, see vox_volume_check_dims), plain or @gzip, into a new volume
  * with src = dst and the row summary built; *@out receives it (caller frees
@@ -77,16 +94,20 @@ int vox_rawvol_load(const char *path, uint32_t dx, uint32_t dy, uint32_t dz, boo
 		    struct vox_volume **out, struct vox_err *err);
 
 /*
- * Append .dst of @v to @f, plain or @gzip (one gzip member).  Returns 0 or a
- * negative errno with a message (-ENOMEM, -EIO, or that of write()); @f is
- * left open for the caller to commit or abort.
+ * Append @n bytes of @data to @f, plain or @gzip (one gzip member).  Returns
+ * 0 or a negative errno with a message (-ENOMEM, -EIO, or that of write());
+ * @f is left open for the caller to commit or abort.
  */
-int vox_rawvol_write(struct vox_outfile *f, const struct vox_volume *v, bool gzip,
+int vox_rawvol_write_bytes(struct vox_sink *f, const void *data, size_t n, bool gzip,
+			   struct vox_err *err);
+
+/* Append .dst of @v to @f, as vox_rawvol_write_bytes(). */
+int vox_rawvol_write(struct vox_sink *f, const struct vox_volume *v, bool gzip,
 		     struct vox_err *err);
 
 /*
- * Write .dst of @v as the whole file @path, plain or @gzip, through an
- * outfile (outfile.h: the file appears whole or not at all).  Returns 0 or
+ * Write .dst of @v as the whole file @path, plain or @gzip, through a sink
+ * (sink.h: the file appears whole or not at all; "-" is standard output).  Returns 0 or
  * a negative errno (-EINVAL for a volume with bad dimensions) with a message
  * naming the file.
  */

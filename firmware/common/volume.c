@@ -68,6 +68,8 @@ struct vox_volume *vox_volume_new(uint32_t dx, uint32_t dy, uint32_t dz)
 	v->dx = dx;
 	v->dy = dy;
 	v->dz = dz;
+	for (int i = 0; i < 3; i++)
+		v->spacing[i] = 1.0;
 	v->src = vox_calloc(n, 1);
 	if (!v->src)
 		goto err_free_v;
@@ -88,6 +90,12 @@ err_free_v:
 err_nomem:
 	errno = ENOMEM;
 	return NULL;
+}
+
+void vox_volume_copy_spacing(struct vox_volume *to, const struct vox_volume *from)
+{
+	memcpy(to->spacing, from->spacing, sizeof(to->spacing));
+	memcpy(to->unit, from->unit, sizeof(to->unit));
 }
 
 void vox_volume_free(struct vox_volume *v)

@@ -42,8 +42,18 @@ struct vox_rowspan {
 	uint8_t max;
 };
 
+/* Length of a unit name ("mm", "micron"), with its NUL. */
+#define VOX_UNIT_LEN 16
+
 struct vox_volume {
 	uint32_t dx, dy, dz;
+	/*
+	 * Voxel size along x, y, z in .unit ("" = unknown unit); 1,1,1 from
+	 * vox_volume_new.  Loading resamples to cubic voxels (dataset.h), so a
+	 * loaded volume has three equal spacings; writers store them.
+	 */
+	double spacing[3];
+	char unit[VOX_UNIT_LEN];
 	uint8_t *src;               /* dx*dy*dz voxels as loaded */
 	uint8_t *dst;               /* dx*dy*dz voxels, processed; rendered */
 	struct vox_rowspan *span;   /* dy*dz entries, row (y, z) at [z*dy + y] */
@@ -61,11 +71,15 @@ int vox_volume_check_dims(uint64_t dx, uint64_t dy, uint64_t dz, const char *wha
 			  struct vox_err *err);
 
 /*
- * New zero-filled volume (src, dst and span allocated).  Returns NULL with
+ * New zero-filled volume (src, dst and span allocated; spacing 1,1,1, no
+ * unit).  Returns NULL with
  * errno EINVAL/EOVERFLOW for bad dimensions or ENOMEM.  Caller frees with
  * vox_volume_free().
  */
 struct vox_volume *vox_volume_new(uint32_t dx, uint32_t dy, uint32_t dz);
+
+/* Copy the spacing and unit of @from to @to. */
+void vox_volume_copy_spacing(struct vox_volume *to, const struct vox_volume *from);
 
 /* Free @v and its sets; NULL is a no-op. */
 void vox_volume_free(struct vox_volume *v);

@@ -16,6 +16,8 @@ const char vox_filter_cli_usage[] =
 	"usage: voxfilter INPUT OUTPUT --op OP[,OP...] [options]\n"
 	"  INPUT                 volume: " VOX_DATASET_INPUT_HELP "\n"
 	"  OUTPUT                " VOX_DATASET_OUTPUT_HELP "\n"
+	"  --spacing X,Y,Z       voxel size, overriding the file's (anisotropic: resampled to cubic)\n"
+	"  --window LO:HI        values LO..HI to voxels 0..255 (default: 0.5/99.5 percentiles)\n"
 	"  --op OP[,OP...]       one operation or a chain (each works on the previous result):\n"
 	"                        mean median min max       3x3x3 smoothing / rank filters\n"
 	"                        laplace sobel roberts     3x3x3 edge detectors (see --add)\n"
@@ -82,7 +84,7 @@ static int fcli_check(const struct vox_filter_cli *cli, struct vox_err *err)
 
 enum {
 	OPT_OP = 256, OPT_ADD, OPT_KERNEL, OPT_GAMMA, OPT_TABLE, OPT_VOI, OPT_THRESHOLD,
-	OPT_HISTOGRAM,
+	OPT_HISTOGRAM, OPT_SPACING, OPT_WINDOW,
 };
 
 static const struct option fcli_options[] = {
@@ -94,6 +96,8 @@ static const struct option fcli_options[] = {
 	{ "voi", required_argument, NULL, OPT_VOI },
 	{ "threshold", required_argument, NULL, OPT_THRESHOLD },
 	{ "histogram", required_argument, NULL, OPT_HISTOGRAM },
+	{ "spacing", required_argument, NULL, OPT_SPACING },
+	{ "window", required_argument, NULL, OPT_WINDOW },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -121,6 +125,10 @@ static int fcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 		cli->threshold = t;
 		return ret;
 	case OPT_HISTOGRAM: cli->histogram = arg; return 0;
+	case OPT_SPACING: return vox_dataset_parse_spacing("spacing", arg, &cli->load, err);
+	case OPT_WINDOW:
+		cli->load.have_window = true;
+		return vox_window_parse("window", arg, &cli->load.window, err);
 	default: return -ENOENT;
 	}
 }
@@ -183,6 +191,19 @@ static int fcli_load_chain(const struct vox_filter_cli *cli, struct vox_exec_cha
 	return ret;
 }
 
+/* Load the input as --spacing/--window say; what was done goes to cli->note. */
+static int fcli_load(const struct vox_filter_cli *cli, struct vox_volume **v, struct vox_err *err)
+{
+	struct vox_dataset_info info;
+	char line[512];
+	int ret = vox_dataset_load_opts(cli->input, &cli->load, v, &info, err);
+
+	if (ret == 0 && cli->note && (info.windowed || info.resampled || info.orient[0]))
+		fprintf(cli->note, "%s\n", vox_dataset_describe(cli->input, &info, *v, line,
+								 sizeof(line)));
+	return ret;
+}
+
 int vox_filter_cli_run(const struct vox_filter_cli *cli, struct vox_err *err)
 {
 	struct vox_volume *v = NULL;
@@ -192,14 +213,15 @@ int vox_filter_cli_run(const struct vox_filter_cli *cli, struct vox_err *err)
 
 	if (ret)
 		return ret;
-	ret = vox_dataset_load(cli->input, &v, err);
+	/* a name no writer takes is refused before the input is read */
+	ret = vox_dataset_parse(cli->output, VOX_DATASET_OUT, &out, err);
+	if (ret == 0)
+		ret = fcli_load(cli, &v, err);
 	if (ret)
 		return ret;
 	c.voi = cli->have_voi ? cli->voi : vox_voi_all(v->dx, v->dy, v->dz);
 	ret = vox_voi_check(&c.voi, v->dx, v->dy, v->dz, err);
 	/* a wrong output is refused before any work */
-	if (ret == 0)
-		ret = vox_dataset_parse(cli->output, VOX_DATASET_OUT, &out, err);
 	if (ret == 0)
 		ret = vox_dataset_check(&out, v, err);
 	if (ret == 0)

@@ -15,8 +15,10 @@
 
 #include <stdbool.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "common/args.h"
+#include "common/dataset.h"
 #include "common/error.h"
 #include "common/geometry.h"
 #include "node/filter.h"
@@ -24,6 +26,8 @@
 
 struct vox_filter_cli {
 	const char *input;        /* volume spec (dataset.h) */
+	struct vox_dataset_opts load;  /* --spacing, --window */
+	FILE *note;               /* where the load's one-line account goes (NULL: nowhere) */
 	const char *output;       /* output spec (dataset.h) */
 	int ops[VOX_EXEC_OPS_MAX];/* enum vox_filter_op or enum vox_exec_op (executor.h) */
 	unsigned nops;

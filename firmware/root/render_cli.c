@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "common/alloc.h"
 #include "common/args.h"
@@ -13,6 +14,7 @@
 #include "common/lut.h"
 #include "common/outfile.h"
 #include "common/png.h"
+#include "common/sink.h"
 #include "common/volume.h"
 #include "executor.h"
 
@@ -20,7 +22,9 @@ const char vox_render_cli_usage[] =
 	"usage: voxrender INPUT -o OUT.png [options]\n"
 	"  INPUT                 volume: " VOX_DATASET_INPUT_HELP "\n"
 	"                        (phantoms: " VOX_DATASET_PHANTOMS_HELP ")\n"
-	"  -o, --output OUT      output PNG (or raw bytes with --raw)\n"
+	"  -o, --output OUT      output PNG, OUT.png (or raw bytes with --raw; - is stdout)\n"
+	"  --spacing X,Y,Z       voxel size, overriding the file's (anisotropic: resampled to cubic)\n"
+	"  --window LO:HI        values LO..HI to voxels 0..255 (default: 0.5/99.5 percentiles)\n"
 	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue (default view)\n"
 	"  --method M            forward|reference|reference-linear (default forward; the\n"
 	"                        reference ray caster is exact and slow)\n"
@@ -45,7 +49,7 @@ const char vox_render_cli_usage[] =
 
 enum {
 	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
-	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP,
+	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_SPACING, OPT_WINDOW,
 };
 
 static const struct option rcli_options[] = {
@@ -64,6 +68,8 @@ static const struct option rcli_options[] = {
 	{ "frames", required_argument, NULL, OPT_FRAMES },
 	{ "step", required_argument, NULL, OPT_STEP },
 	{ "no-skip", no_argument, NULL, OPT_NOSKIP },
+	{ "spacing", required_argument, NULL, OPT_SPACING },
+	{ "window", required_argument, NULL, OPT_WINDOW },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -126,6 +132,10 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 	case OPT_FRAMES: return vox_arg_uint("frames", arg, 1, 100000, &cli->frames, err);
 	case OPT_STEP: return vox_arg_triple("step", arg, cli->step, err);
 	case OPT_NOSKIP: cli->skip_empty = false; return 0;
+	case OPT_SPACING: return vox_dataset_parse_spacing("spacing", arg, &cli->load, err);
+	case OPT_WINDOW:
+		cli->load.have_window = true;
+		return vox_window_parse("window", arg, &cli->load.window, err);
 	default: return -ENOENT;
 	}
 }
@@ -195,17 +205,53 @@ static int rcli_lut(const char *name, struct vox_lut *lut, struct vox_err *err)
 static int rcli_write_raw(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
 			  struct vox_err *err)
 {
-	struct vox_outfile f;
-	int ret = vox_outfile_open(&f, path, err);
+	struct vox_sink f;
+	int ret = vox_sink_open(&f, path, err);
 
 	if (ret)
 		return ret;
-	ret = vox_outfile_write(&f, pix, (size_t)w * h, err);
+	ret = vox_sink_write(&f, pix, (size_t)w * h, err);
 	if (ret) {
-		vox_outfile_abort(&f);
+		vox_sink_abort(&f);
 		return ret;
 	}
-	return vox_outfile_commit(&f, err);
+	return vox_sink_commit(&f, err);
+}
+
+/*
+ * The output format follows the name: PNG for OUT.png; --raw writes bare
+ * pixels under any name ("-": standard output, one frame).  Anything else is
+ * refused before the work, never written in another format.
+ */
+static int rcli_check_output(const struct vox_render_cli *cli, struct vox_err *err)
+{
+	const char *o = cli->output;
+	size_t n = strlen(o);
+
+	if (cli->raw)
+		return vox_sink_is_stdout(o) && cli->frames > 1
+		       ? vox_err_set(err, -EINVAL, "-o -: one frame only on standard output") : 0;
+	if (vox_sink_is_stdout(o))
+		return vox_err_set(err, -EINVAL, "-o -: standard output takes --raw pixels; "
+				   "PNG images go to OUT.png");
+	if (n > 4 && strcasecmp(o + n - 4, ".png") == 0)
+		return 0;
+	return vox_err_set(err, -EINVAL, "%s: cannot write an image under this name: voxrender "
+			   "writes PNG (OUT.png), or bare pixels with --raw", o);
+}
+
+/* Load the input as --spacing/--window say; what was done goes to cli->note. */
+static int rcli_load(const struct vox_render_cli *cli, struct vox_volume **vol,
+		     struct vox_err *err)
+{
+	struct vox_dataset_info info;
+	char line[512];
+	int ret = vox_dataset_load_opts(cli->input, &cli->load, vol, &info, err);
+
+	if (ret == 0 && cli->note && (info.windowed || info.resampled || info.orient[0]))
+		fprintf(cli->note, "%s\n", vox_dataset_describe(cli->input, &info, *vol, line,
+								 sizeof(line)));
+	return ret;
 }
 
 /* A job underway: the volume, where it renders, and the frame buffers. */
@@ -303,9 +349,11 @@ int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_e
 	struct rcli_job j = { .cli = cli };
 	int ret = rcli_lut(cli->lut, &j.lut, err);
 
+	if (ret == 0)
+		ret = rcli_check_output(cli, err);
 	if (ret)
 		return ret;
-	ret = vox_dataset_load(cli->input, &j.vol, err);
+	ret = rcli_load(cli, &j.vol, err);
 	if (ret)
 		return ret;
 	ret = rcli_params(&j, err);

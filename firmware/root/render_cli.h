@@ -15,12 +15,15 @@
 #include <stdio.h>
 
 #include "common/args.h"
+#include "common/dataset.h"
 #include "common/error.h"
 #include "common/geometry.h"
 #include "local.h"
 
 struct vox_render_cli {
 	const char *input;       /* volume spec (dataset.h) */
+	struct vox_dataset_opts load;  /* --spacing, --window */
+	FILE *note;              /* where the load's one-line account goes (NULL: nowhere) */
 	const char *output;      /* -o */
 	enum vox_mode mode;
 	enum vox_method method;  /* --method, default forward */

@@ -1,4 +1,6 @@
 /* voxfilter - 3D image processing of a volume (see --help, README.md, docs/filters.md). */
+#include <stdio.h>
+
 #include "common/front.h"
 #include "root/filter_cli.h"
 
@@ -12,5 +14,6 @@ int main(int argc, char **argv)
 	if (vox_front_answered("voxfilter", cli.common.help, cli.common.version,
 			       vox_filter_cli_usage))
 		return 0;
+	cli.note = stderr;  /* the load's account: window, resampling, orientation */
 	return vox_front_exit("voxfilter", vox_filter_cli_run(&cli, &err), &err);
 }

@@ -14,6 +14,7 @@ int main(int argc, char **argv)
 	if (vox_front_answered("voxrender", cli.common.help, cli.common.version,
 			       vox_render_cli_usage))
 		return 0;
+	cli.note = stderr;  /* the load's account: window, resampling, orientation */
 	/* SIGINT/SIGTERM during a cluster run: finish the frame, quit the cluster, reap its boards */
 	if (cli.common.cluster)
 		cli.interrupted = vox_front_stop_on_signals();

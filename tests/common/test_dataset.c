@@ -390,14 +390,17 @@ static void test_dataset_parse_reads_every_input_spec(void **state)
 	struct vox_err err = { 0 };
 
 	(void)state;
+	/* a file load goes by its content, not by its name */
 	assert_int_equal(vox_dataset_parse("a/vol.nrrd", VOX_DATASET_IN, &ds, &err), 0);
-	assert_int_equal(ds.kind, VOX_DATASET_NRRD);
+	assert_int_equal(ds.kind, VOX_DATASET_FILE);
 	assert_string_equal(ds.path, "a/vol.nrrd");
 	assert_false(ds.gzip);
-	/* an NRRD load goes by its header, not by its name */
 	assert_int_equal(vox_dataset_parse("vol.nrrd.gz", VOX_DATASET_IN, &ds, &err), 0);
-	assert_int_equal(ds.kind, VOX_DATASET_NRRD);
+	assert_int_equal(ds.kind, VOX_DATASET_FILE);
 	assert_false(ds.gzip);
+	assert_int_equal(vox_dataset_parse("slices:a/s*.png", VOX_DATASET_IN, &ds, &err), 0);
+	assert_int_equal(ds.kind, VOX_DATASET_SLICES);
+	assert_string_equal(ds.path, "a/s*.png");
 
 	assert_int_equal(vox_dataset_parse("raw:16x12x8:a.raw", VOX_DATASET_IN, &ds, &err), 0);
 	assert_int_equal(ds.kind, VOX_DATASET_RAW);
@@ -434,7 +437,12 @@ static void test_dataset_parse_reads_every_output_spec(void **state)
 	} cases[] = {
 		{ "out.nrrd", VOX_DATASET_NRRD, "out.nrrd", false, false },
 		{ "out.nrrd.gz", VOX_DATASET_NRRD, "out.nrrd.gz", true, false },
-		{ "out.gz", VOX_DATASET_NRRD, "out.gz", false, false },
+		{ "OUT.NRRD", VOX_DATASET_NRRD, "OUT.NRRD", false, false },
+		{ "-", VOX_DATASET_NRRD, "-", false, false },
+		{ "a/out.tif", VOX_DATASET_TIFF, "a/out.tif", false, false },
+		{ "out.tiff", VOX_DATASET_TIFF, "out.tiff", false, false },
+		{ "out.nii", VOX_DATASET_NIFTI, "out.nii", false, false },
+		{ "out.nii.gz", VOX_DATASET_NIFTI, "out.nii.gz", true, false },
 		{ "raw:out.raw", VOX_DATASET_RAW, "out.raw", false, false },
 		{ "raw:out.raw.gz", VOX_DATASET_RAW, "out.raw.gz", true, false },
 		{ "raw:16x12x8:out.raw", VOX_DATASET_RAW, "out.raw", false, true },
@@ -480,6 +488,13 @@ static void test_dataset_parse_names_every_bad_spec(void **state)
 		{ "raw:1x2x3:", VOX_DATASET_OUT, -EINVAL, "raw:1x2x3:: no PATH to save to" },
 		{ "phantom:head", VOX_DATASET_OUT, -EINVAL, "phantom:head: a phantom is an input only" },
 		{ "phantom:", VOX_DATASET_IN, -EINVAL, "phantom:: bad spec" },
+		{ "out.gz", VOX_DATASET_OUT, -EINVAL, "out.gz: cannot write a volume under this name" },
+		{ "out.jpg", VOX_DATASET_OUT, -EINVAL, "out.jpg: cannot write a volume" },
+		{ "out.png", VOX_DATASET_OUT, -EINVAL, "(.nrrd, .nrrd.gz, .tif, .tiff, .nii, .nii.gz" },
+		{ "out", VOX_DATASET_OUT, -EINVAL, "out: cannot write" },
+		{ "a.nrrd/.nrrd", VOX_DATASET_OUT, -EINVAL, "cannot write" },
+		{ "slices:d", VOX_DATASET_OUT, -EINVAL, "slices:d: slices are an input only" },
+		{ "slices:", VOX_DATASET_IN, -EINVAL, "slices:: bad spec" },
 		{ "phantom:head,noise=300", VOX_DATASET_IN, -EINVAL, "noise must be 0..255" },
 		{ "phantom:head,seed=-1", VOX_DATASET_IN, -EINVAL, "seed must be 0..4294967295" },
 		{ "phantom:head,size=3", VOX_DATASET_IN, -EINVAL, "unknown phantom option 'size=3'" },

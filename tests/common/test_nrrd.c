@@ -63,21 +63,27 @@ static void nrrd_expect(void **state, const char *header, const void *data, size
 	vf_expect_load_error(path, code, path, no_alloc);
 }
 
-static void test_nrrd_load_rejects_nrrd_type_short(void **state)
+static void test_nrrd_load_rejects_nrrd_types_we_do_not_read(void **state)
 {
-	uint8_t data[96] = { 0 };
+	uint8_t data[384] = { 0 };
 	struct vox_err err;
 	struct vox_volume *v = NULL;
 	char path[PATH_LEN];
 
-	nrrd_expect(state, "NRRD0004\ntype: short\ndimension: 3\nsizes: 4 4 3\nencoding: raw\n",
-		    data, 96, -EINVAL, true);
+	nrrd_expect(state, "NRRD0004\ntype: long long\ndimension: 3\nsizes: 4 4 3\n"
+		    "endian: little\nencoding: raw\n", data, 384, -EINVAL, true);
 	fx_path(state, "vol.nrrd", path);
 	vox_err_clear(&err);
 	assert_int_equal(vox_dataset_load(path, &v, &err), -EINVAL);
-	vf_assert_msg_names(&err, "'short'");
-	nrrd_expect(state, "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 4 3\nencoding: raw\n",
+	vf_assert_msg_names(&err, "'long long'");
+	nrrd_expect(state, "NRRD0004\ntype: block\ndimension: 3\nsizes: 4 4 3\nencoding: raw\n",
+		    data, 48, -EINVAL, true);
+	/* a type wider than a byte needs its byte order */
+	nrrd_expect(state, "NRRD0004\ntype: short\ndimension: 3\nsizes: 4 4 3\nencoding: raw\n",
 		    data, 96, -EINVAL, true);
+	vox_err_clear(&err);
+	assert_int_equal(vox_dataset_load(path, &v, &err), -EINVAL);
+	vf_assert_msg_names(&err, "endian");
 }
 
 static void test_nrrd_load_rejects_nrrd_dimension_2(void **state)
@@ -90,10 +96,29 @@ static void test_nrrd_load_rejects_nrrd_dimension_2(void **state)
 		    data, 16, -EINVAL, true);
 }
 
-static void test_nrrd_load_rejects_nrrd_detached_data_file(void **state)
+static void test_nrrd_load_reads_detached_data_and_names_a_missing_file(void **state)
 {
-	nrrd_expect(state, VF_HDR_443 "encoding: raw\ndata file: vol.raw\n", NULL, 0, -EINVAL, true);
-	nrrd_expect(state, VF_HDR_443 "encoding: raw\ndatafile: vol.raw\n", NULL, 0, -EINVAL, true);
+	uint8_t data[48];
+	char path[PATH_LEN], raw[PATH_LEN];
+	struct vox_volume *v;
+	struct vox_err err;
+
+	vf_fill_pattern(data, 4, 4, 3, 4);
+	fx_path(state, "vol.nhdr", path);
+	vf_write_nrrd(path, VF_HDR_443 "encoding: raw\ndata file: missing.raw\n", NULL, 0);
+	vf_expect_load_error(path, -ENOENT, "missing.raw", true);
+	fx_path(state, "vol.raw", raw);
+	vf_write_file(raw, data, sizeof(data), NULL, 0);
+	vf_write_nrrd(path, VF_HDR_443 "encoding: raw\ndatafile: vol.raw\n", NULL, 0);
+	v = vf_load_ok(path, &err);
+	assert_memory_equal(v->src, data, sizeof(data));
+	vox_volume_free(v);
+	/* the data file must hold the data exactly */
+	vf_write_file(raw, data, 40, NULL, 0);
+	vf_expect_load_error(path, -EPROTO, raw, true);
+	/* data after a detached header is not read, and lists of files are refused */
+	vf_write_nrrd(path, VF_HDR_443 "encoding: raw\ndata file: LIST\n", NULL, 0);
+	vf_expect_load_error(path, -EINVAL, path, true);
 }
 
 static void test_nrrd_load_rejects_nrrd_unknown_encodings(void **state)
@@ -256,7 +281,11 @@ static void test_nrrd_load_rejects_nrrd_bad_or_duplicate_fields(void **state)
 		VF_HDR_443 "sizes: 4 4 3\nencoding: raw\n",
 		VF_HDR_443 "encoding: raw\nencoding: raw\n",
 		VF_HDR_443 "type: uchar\nencoding: raw\n",
-		VF_HDR_443 "encoding: raw\nbyte skip: 16\n",
+		VF_HDR_443 "encoding: raw\nbyte skip: -2\n",
+		VF_HDR_443 "encoding: gzip\nbyte skip: 4\n",
+		VF_HDR_443 "encoding: raw\nendian: middle\n",
+		VF_HDR_443 "encoding: raw\nspacings: 1 0 1\n",
+		VF_HDR_443 "encoding: raw\nspace directions: (1,0,0) (0,1 (0,0,1)\n",
 		VF_HDR_443 "encoding: raw\nline skip: 1\n",
 		"NRRD0006\ntype: uchar\ndimension: 3\nsizes: 4 4 3\nencoding: raw\n",
 	};
@@ -293,7 +322,7 @@ static void test_nrrd_load_rejects_nrrd_bad_gzip_data(void **state)
 	free(gz);
 }
 
-static void test_nrrd_load_warns_on_nrrd_spacing_2(void **state)
+static void test_nrrd_load_resamples_anisotropic_spacing_to_cubic_voxels(void **state)
 {
 	uint8_t data[48];
 	char path[PATH_LEN];
@@ -302,19 +331,28 @@ static void test_nrrd_load_warns_on_nrrd_spacing_2(void **state)
 
 	vf_fill_pattern(data, 4, 4, 3, 1);
 	fx_path(state, "vol.nrrd", path);
-	vf_write_nrrd(path, VF_HDR_443 "encoding: raw\nspacings: 1 1 2\n", data, sizeof(data));
+	vf_write_nrrd(path, VF_HDR_443 "encoding: raw\nspacings: 0.5 0.5 1\n", data, sizeof(data));
 	v = vf_load_ok(path, &err);
-	assert_int_equal(err.code, 0);
-	assert_string_equal(err.msg, "");
-	if (!strstr(err.warn, path))
-		fail_msg("warning '%s' does not name %s", err.warn, path);
-	assert_memory_equal(v->dst, data, sizeof(data));
+	assert_string_equal(err.warn, "");
+	assert_int_equal(v->dx, 4);
+	assert_int_equal(v->dy, 4);
+	assert_int_equal(v->dz, 6);
+	for (int i = 0; i < 3; i++)
+		assert_true(v->spacing[i] == 0.5);
+	/* the new slices 0 and 5 hold the old edge slices 0 and 2 */
+	assert_memory_equal(v->src, data, 16);
+	assert_memory_equal(v->src + 5 * 16, data + 2 * 16, 16);
+	vf_assert_spans(v);
 	vox_volume_free(v);
 
-	vf_write_nrrd(path, VF_HDR_443 "encoding: raw\nspace dimension: 3\n"
-		   "space directions: (1,0,0) (0,1,0) (0,0,2.5)\n", data, sizeof(data));
+	vf_write_nrrd(path, VF_HDR_443 "encoding: raw\nspace: left-posterior-superior\n"
+		   "space directions: (2,0,0) (0,2,0) (0,0,2)\nspace units: \"mm\" \"mm\" \"mm\"\n",
+		   data, sizeof(data));
 	v = vf_load_ok(path, &err);
-	assert_non_null(strstr(err.warn, path));
+	assert_int_equal(v->dz, 3);
+	assert_true(v->spacing[2] == 2.0);
+	assert_string_equal(v->unit, "mm");
+	assert_memory_equal(v->src, data, sizeof(data));
 	vox_volume_free(v);
 }
 
@@ -362,9 +400,9 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		T(test_nrrd_save_writes_expected_nrrd_header),
-		T(test_nrrd_load_rejects_nrrd_type_short),
+		T(test_nrrd_load_rejects_nrrd_types_we_do_not_read),
 		T(test_nrrd_load_rejects_nrrd_dimension_2),
-		T(test_nrrd_load_rejects_nrrd_detached_data_file),
+		T(test_nrrd_load_reads_detached_data_and_names_a_missing_file),
 		T(test_nrrd_load_rejects_nrrd_unknown_encodings),
 		T(test_nrrd_load_rejects_nrrd_missing_required_fields),
 		T(test_nrrd_load_rejects_nrrd_huge_sizes_without_allocating),
@@ -379,7 +417,7 @@ int main(void)
 		T(test_nrrd_load_rejects_nrrd_bad_or_duplicate_fields),
 		T(test_nrrd_load_rejects_nrrd_raw_data_short_and_long),
 		T(test_nrrd_load_rejects_nrrd_bad_gzip_data),
-		T(test_nrrd_load_warns_on_nrrd_spacing_2),
+		T(test_nrrd_load_resamples_anisotropic_spacing_to_cubic_voxels),
 		T(test_nrrd_load_accepts_nrrd_variants),
 	};
 

@@ -326,10 +326,10 @@ static void test_root_records_a_session_that_replays_to_the_same_files(void **st
 	a = fx_read_file(nrrd, &n1);
 	r = vox_root_new();
 	snprintf(line, sizeof(line),
-		 "load phantom:pollen; filter median; save-object %s.2", nrrd);
+		 "load phantom:pollen; filter median; save-object %s.2.nrrd", nrrd);
 	root_line(r, line);
 	vox_root_free(r);
-	snprintf(line, sizeof(line), "%s.2", nrrd);
+	snprintf(line, sizeof(line), "%s.2.nrrd", nrrd);
 	b = fx_read_file(line, &n2);
 	assert_true(n1 == n2 && memcmp(a, b, n1) == 0);
 	free(a);
