@@ -262,6 +262,10 @@ static int sniff(const struct vox_dataset *ds, enum vox_dataset_kind *kind, stru
 	else if (ends_with(ds->path, ".nrrd") || ends_with(ds->path, ".nhdr") ||
 		 ends_with(ds->path, ".nrrd.gz"))
 		*kind = VOX_DATASET_NRRD; /* its reader names what is wrong */
+	else if (ends_with(ds->path, ".nii") || ends_with(ds->path, ".nii.gz"))
+		*kind = VOX_DATASET_NIFTI;
+	else if (ends_with(ds->path, ".tif") || ends_with(ds->path, ".tiff"))
+		*kind = VOX_DATASET_TIFF;
 	else
 		return vox_err_set(err, -EINVAL, "%s: not a volume file we read (no NRRD, TIFF or "
 				   "NIfTI-1 magic%s)", ds->path, gz ? " inside the gzip data" : "");

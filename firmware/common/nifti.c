@@ -256,6 +256,8 @@ int vox_nifti_read(const char *path, struct vox_grid *g, struct vox_err *err)
 	rc = nii_parse(&h, g, &offset, path, err);
 	if (rc == 0)
 		rc = nii_data(z, g, offset, (uint64_t)st.st_size, gz, path, err);
+	if (rc == 0 && h.swap)
+		vox_grid_swap(g);
 	if (rc)
 		memset(g->dim, 0, sizeof(g->dim));
 out_close:
