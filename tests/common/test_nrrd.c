@@ -20,6 +20,8 @@
 #include "common/alloc.h"
 #include "common/dataset.h"
 #include "common/error.h"
+#include "common/grid.h"
+#include "common/nrrd.h"
 #include "common/volume.h"
 #include "support/fixture.h"
 #include "support/volfile.h"
@@ -394,6 +396,78 @@ static void test_nrrd_load_accepts_nrrd_variants(void **state)
 	free(gz);
 }
 
+/* Every sample type, both byte orders, raw and gzip, attached and detached. */
+static void test_nrrd_reads_every_type_and_byte_order(void **state)
+{
+	static const struct {
+		const char *type;
+		enum vox_sample t;
+	} types[] = {
+		{ "short", VOX_SAMPLE_I16 }, { "ushort", VOX_SAMPLE_U16 }, { "int", VOX_SAMPLE_I32 },
+		{ "float", VOX_SAMPLE_F32 }, { "signed char", VOX_SAMPLE_I8 },
+		{ "uint", VOX_SAMPLE_U32 }, { "double", VOX_SAMPLE_F64 },
+	};
+	uint8_t native[48 * 8], swapped[48 * 8], *gz;
+	char path[PATH_LEN], hdr[256];
+	struct vox_err err;
+	struct vox_grid g;
+	size_t len;
+
+	fx_path(state, "typed.nrrd", path);
+	for (size_t i = 0; i < sizeof(types) / sizeof(types[0]); i++) {
+		size_t k = vox_sample_size(types[i].t), n = 48 * k;
+
+		vf_random_bytes(native, n, (uint32_t)i + 1);
+		for (size_t j = 0; j < 48; j++)  /* keep floats finite: clear the top exponent bit */
+			if (types[i].t == VOX_SAMPLE_F32 || types[i].t == VOX_SAMPLE_F64)
+				native[j * k + k - 1] &= 0x3f;
+		for (size_t j = 0; j < n; j++)
+			swapped[j] = native[(j / k) * k + (k - 1 - j % k)];
+		for (int big = 0; big < 2; big++)
+			for (int z = 0; z < 2; z++) {
+				snprintf(hdr, sizeof(hdr), "NRRD0004\ntype: %s\ndimension: 3\n"
+					 "sizes: 4 4 3\nendian: %s\nencoding: %s\n", types[i].type,
+					 big ? "big" : "little", z ? "gzip" : "raw");
+				gz = vf_gzip_bytes(big ? swapped : native, n, &len);
+				vf_write_nrrd(path, hdr, z ? gz : big ? swapped : native, z ? len : n);
+				free(gz);
+				vox_grid_init(&g);
+				vox_err_clear(&err);
+				if (vox_nrrd_read(path, &g, &err))
+					fail_msg("%s: %s", types[i].type, err.msg);
+				assert_int_equal(g.type, types[i].t);
+				assert_memory_equal(g.data, native, n);
+				vox_grid_release(&g);
+			}
+	}
+}
+
+static void test_nrrd_save_keeps_the_spacing_and_unit(void **state)
+{
+	struct vox_volume *v = vf_pattern_volume(5, 4, 3, 2), *back;
+	char path[PATH_LEN];
+	struct vox_err err;
+	uint8_t *buf;
+	size_t len;
+
+	for (int i = 0; i < 3; i++)
+		v->spacing[i] = 0.3125;
+	snprintf(v->unit, sizeof(v->unit), "um");
+	fx_path(state, "s.nrrd", path);
+	vox_err_clear(&err);
+	assert_int_equal(vox_dataset_save(v, path, false, &err), 0);
+	buf = fx_read_file(path, &len);
+	buf[len] = '\0';
+	assert_non_null(strstr((char *)buf, "spacings: 0.3125 0.3125 0.3125\nunits: \"um\" \"um\" \"um\"\n"));
+	free(buf);
+	back = vf_load_ok(path, &err);
+	assert_memory_equal(back->dst, v->dst, 60);
+	assert_true(back->spacing[0] == 0.3125 && back->spacing[2] == 0.3125);
+	assert_string_equal(back->unit, "um");
+	vox_volume_free(back);
+	vox_volume_free(v);
+}
+
 #define T(name) cmocka_unit_test_setup_teardown(name, fx_setup, fx_teardown)
 
 int main(void)
@@ -419,6 +493,8 @@ int main(void)
 		T(test_nrrd_load_rejects_nrrd_bad_gzip_data),
 		T(test_nrrd_load_resamples_anisotropic_spacing_to_cubic_voxels),
 		T(test_nrrd_load_accepts_nrrd_variants),
+		T(test_nrrd_reads_every_type_and_byte_order),
+		T(test_nrrd_save_keeps_the_spacing_and_unit),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
