@@ -181,6 +181,25 @@ $(FUZZ_OTHER_BIN): build/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJ) -lz -lm
 
+# The volume file readers (docs/data.md): fuzz_reader.c built per reader,
+# linked with the readers' own small set (they live in firmware/common).
+FUZZ_READERS := tiff nifti pgm
+FUZZ_READER_SRC := firmware/common/tiff.c firmware/common/nifti.c firmware/common/pgm.c \
+	firmware/common/grid.c firmware/common/rawvol.c firmware/common/sink.c \
+	firmware/common/outfile.c firmware/common/volume.c firmware/common/alloc.c \
+	firmware/common/error.c
+FUZZ_READER_OBJ := $(FUZZ_READER_SRC:%.c=build/fuzz/obj/%.o)
+FUZZ_READER_BIN := $(FUZZ_READERS:%=build/fuzz/fuzz_reader_%)
+FUZZ_TARGETS += $(FUZZ_READERS:%=reader_%)
+FUZZ_BIN += $(FUZZ_READER_BIN)
+
+.SECONDARY: $(FUZZ_READER_OBJ)
+
+$(FUZZ_READER_BIN): build/fuzz/fuzz_reader_%: tests/fuzz/fuzz_reader.c $(FUZZ_READER_OBJ)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -DFUZZ_READER='"$*"' -o $@ $< \
+		$(FUZZ_READER_OBJ) -ltiff -lz -lm
+
 fuzz-deps:
 	@tools/deps.sh fuzz
 
