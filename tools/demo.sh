@@ -33,5 +33,15 @@ cmp "$out/head-cluster.png" "$out/head-local.png" && echo "demo: the 8-node clus
 	render view 20,30,0; save $out/root-head.png; filter median; lut 2; render mip 20,30,0;
 	save $out/root-head-median-mip.png; save-object $out/root-head-median.nrrd; quit"
 cmp "$out/root-head.png" "$out/head-local.png" && echo "demo: voxroot's image on the cluster equals voxrender's"
+# real MRI volumes no one here wrote: python3-nibabel's test data (docs/data.md); 16-bit
+# samples through the automatic window, 2.2 mm slices resampled to 2 mm cubic voxels
+nib=/usr/lib/python3/dist-packages/nibabel/tests/data
+"$vr" "$nib/example4d.nii.gz" -o "$out/mri-example4d-mip.png" --mode mip --lut 2
+"$vr" "$nib/example4d.nii.gz" -o "$out/mri-example4d-side.png" --mode mip --rot 0,90,0
+"$vr" "$nib/anatomical.nii" -o "$out/mri-anatomical-mip.png" --mode mip --rot 60,0,20
+# filtered and written as a TIFF stack that Fiji opens with its 2 mm voxels, and as NIfTI
+"$bin/voxfilter" "$nib/anatomical.nii" "$out/mri-anatomical-median.tif" --op median
+"$bin/voxfilter" "$nib/anatomical.nii" "$out/mri-anatomical-median.nii.gz" --op median
+"$vr" "$out/mri-anatomical-median.tif" -o "$out/mri-anatomical-median-mip.png" --mode mip
 echo "demo: wrote $(ls "$out" | wc -l) images to $out/:"
 ls "$out"

@@ -247,7 +247,7 @@ static int sniff(const struct vox_dataset *ds, enum vox_dataset_kind *kind, stru
 {
 	unsigned char head[352];
 	size_t n = 0;
-	bool gz;
+	bool gz = false;
 	int rc = sniff_head(ds->path, head, sizeof(head), &n, &gz, err);
 
 	if (rc)
@@ -359,7 +359,7 @@ static int read_file(const struct vox_dataset *ds, const struct vox_dataset_opts
 		     struct vox_volume **out, struct vox_dataset_info *info, struct vox_err *err)
 {
 	struct vox_grid g;
-	const uint8_t *bytes;
+	const uint8_t *bytes = NULL;
 	uint8_t *own = NULL;
 	int rc;
 

@@ -225,7 +225,7 @@ int vox_nifti_read(const char *path, struct vox_grid *g, struct vox_err *err)
 	uint8_t b[VOX_NIFTI_HDR];
 	struct nii_hdr h = { b, false };
 	struct stat st;
-	uint64_t offset;
+	uint64_t offset = 0;
 	uint32_t size;
 	gzFile z;
 	bool gz;
