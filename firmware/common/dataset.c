@@ -415,6 +415,15 @@ static int read_bytes(const struct vox_dataset *ds, const struct vox_dataset_opt
 		vox_window_apply(&g, &o->window, v->dst);
 		memcpy(v->src, v->dst, n);
 	}
+	if (vox_resample_is_cubic(info->spacing)) {
+		/* the loaded volume as it is: no second copy of a large phantom */
+		if (info->windowed)
+			vox_volume_reload_orig(v);
+		for (int i = 0; i < 3; i++)
+			v->spacing[i] = info->spacing[i];
+		*out = v;
+		return 0;
+	}
 	rc = make_volume(v->src, info->file_dim, info, out, ds->spec, err);
 	vox_volume_free(v);
 	return rc;

@@ -201,7 +201,11 @@ static int tif_read_page(TIFF *tif, const struct tif_page *p, uint8_t *dst, uint
 				   k + 1);
 	for (uint32_t y = 0; y < p->h; y += th)
 		for (uint32_t x = 0; x < p->w; x += tw) {
-			tmsize_t r = TIFFIsTiled(tif)
+			bool tiled = TIFFIsTiled(tif);
+			uint32_t rows = y + th > p->h ? p->h - y : th;
+			/* a strip's last rows may be missing at the image's end, a tile is whole */
+			tmsize_t need = (tmsize_t)((uint64_t)tw * (tiled ? th : rows) * ss);
+			tmsize_t r = tiled
 				? TIFFReadEncodedTile(tif, TIFFComputeTile(tif, x, y, 0, 0), buf,
 						      (tmsize_t)bufsize)
 				: TIFFReadEncodedStrip(tif, TIFFComputeStrip(tif, y, 0), buf,
@@ -210,6 +214,10 @@ static int tif_read_page(TIFF *tif, const struct tif_page *p, uint8_t *dst, uint
 			if (r < 0)
 				return vox_err_set(err, -EPROTO, "%s: TIFF page %u: %s", path, k + 1,
 						   c->msg[0] ? c->msg : "cannot decode");
+			if (r < need)
+				return vox_err_set(err, -EPROTO, "%s: TIFF page %u: a strip or tile of "
+						   "%lld bytes, expected %lld (truncated?)", path, k + 1,
+						   (long long)r, (long long)need);
 			tif_put(dst, buf, tw, th, x, y, p, ss);
 		}
 	return 0;
@@ -299,10 +307,11 @@ static int tif_read_pages(TIFF *tif, const struct tif_page *p, uint32_t pages, s
 		return vox_err_set(err, bs > 0 ? -ENOMEM : -EPROTO, "%s: TIFF strip or tile buffer "
 				   "of %lld bytes", path, (long long)bs);
 	}
+	/* the pages in order, one directory after the other (no seek from the first each time) */
 	for (uint32_t k = 0; k < pages && rc == 0; k++) {
 		uint16_t photo = PHOTOMETRIC_MINISBLACK;
 
-		if (!TIFFSetDirectory(tif, (tdir_t)k)) {
+		if (k ? !TIFFReadDirectory(tif) : !TIFFSetDirectory(tif, 0)) {
 			rc = vox_err_set(err, -EPROTO, "%s: TIFF page %u: %s", path, k + 1,
 					 c->msg[0] ? c->msg : "cannot read");
 			break;
