@@ -192,6 +192,92 @@ static void test_dataset_save_survives_allocation_failures_keeping_previous_file
 	vox_volume_free(old);
 }
 
+/*
+ * Every load path of the new formats (typed NRRD with window and
+ * resampling, TIFF, NIfTI, slices) and the saves to TIFF and NIfTI, with
+ * the N-th allocation failing for every N until the call succeeds: each
+ * failure is -ENOMEM, leaks nothing (ASan) and leaves the caller's volume.
+ */
+static void test_dataset_new_formats_survive_every_allocation_failure(void **state)
+{
+	static const char *const files[] = { "w.tif", "w.nii", "w.nii.gz", "w.nrrd" };
+	struct vox_volume *v = vf_pattern_volume(6, 5, 4, 3);
+	struct vox_err err = { 0 };
+	char path[PATH_LEN], spec[PATH_LEN + 32], dir[PATH_LEN];
+	uint16_t typed[6 * 5 * 2];
+
+	for (int i = 0; i < 3; i++)
+		v->spacing[i] = 0.5;
+	for (size_t k = 0; k < sizeof(files) / sizeof(files[0]); k++) {
+		fx_path(state, files[k], path);
+		assert_int_equal(vox_dataset_save(v, path, false, &err), 0);
+	}
+	for (size_t i = 0; i < 60; i++)
+		typed[i] = (uint16_t)(i * 1000);
+	fx_path(state, "t.nrrd", path);
+	vf_write_nrrd(path, "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 6 5 2\n"
+		      "spacings: 1 1 2.5\nendian: little\nencoding: raw\n", typed, sizeof(typed));
+	fx_path(state, "sl", dir);
+	assert_int_equal(mkdir(dir, 0755), 0);
+	for (int k = 0; k < 2; k++) {
+		snprintf(spec, sizeof(spec), "%s/s%d.tif", dir, k);
+		assert_int_equal(vox_dataset_save(v, spec, false, &err), 0);
+	}
+	/* the slices are 4-page stacks: make them one page each */
+	for (int k = 0; k < 2; k++) {
+		struct vox_volume *one = vf_pattern_volume(6, 5, 1, (unsigned)k);
+
+		snprintf(spec, sizeof(spec), "%s/s%d.tif", dir, k);
+		assert_int_equal(vox_dataset_save(one, spec, false, &err), 0);
+		vox_volume_free(one);
+	}
+	const char *loads[] = { "w.tif", "w.nii", "w.nii.gz", "w.nrrd", "t.nrrd", NULL };
+	for (size_t k = 0; k < sizeof(loads) / sizeof(loads[0]); k++) {
+		unsigned long n;
+
+		if (loads[k])
+			fx_path(state, loads[k], path);
+		snprintf(spec, sizeof(spec), "%s%s", loads[k] ? "" : "slices:", loads[k] ? path : dir);
+		for (n = 1; n < 200; n++) {
+			struct vox_volume *keep = v, *got = v;
+			int rc;
+
+			vox_err_clear(&err);
+			vox_alloc_fail_after(n);
+			rc = vox_dataset_load(spec, &got, &err);
+			vox_alloc_fail_after(0);
+			if (rc == 0) {
+				assert_ptr_not_equal(got, keep);
+				vox_volume_free(got);
+				break;
+			}
+			if (rc != -ENOMEM)
+				fail_msg("%s, allocation %lu failing: %d %s", spec, n, rc, err.msg);
+			assert_ptr_equal(got, keep);
+		}
+		assert_true(n > 1 && n < 200);
+	}
+	/* saves: a failed one leaves no file behind */
+	for (size_t k = 0; k < 3; k++) {
+		for (unsigned long n = 1; n < 50; n++) {
+			int rc;
+
+			snprintf(path, sizeof(path), "%s/x%s", ((struct fx *)*state)->dir,
+				 strchr(files[k], '.'));
+			vox_alloc_fail_after(n);
+			rc = vox_dataset_save(v, path, false, &err);
+			vox_alloc_fail_after(0);
+			if (rc == 0) {
+				remove(path);
+				break;
+			}
+			assert_int_equal(rc, -ENOMEM);
+			assert_int_equal(access(path, F_OK), -1);
+		}
+	}
+	vox_volume_free(v);
+}
+
 static void test_dataset_load_rejects_malformed_raw_spec(void **state)
 {
 	static const char *const specs[] = {
@@ -611,6 +697,7 @@ int main(void)
 		T(test_dataset_save_rejects_missing_directory),
 		T(test_dataset_save_rejects_bad_specs),
 		T(test_dataset_save_survives_allocation_failures_keeping_previous_file),
+		T(test_dataset_new_formats_survive_every_allocation_failure),
 		T(test_dataset_load_rejects_malformed_raw_spec),
 		T(test_dataset_load_rejects_empty_spec),
 		T(test_dataset_load_rejects_bad_phantom_options),
