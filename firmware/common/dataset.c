@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -205,7 +206,11 @@ static bool nifti_magic(const unsigned char *h, size_t n)
 	return n >= 348 && (memcmp(h + 344, "n+1", 4) == 0 || memcmp(h + 344, "ni1", 4) == 0);
 }
 
-/* The first bytes of @path (inflated when gzip) into @head; *@n how many. */
+/*
+ * The first bytes of @path (inflated when gzip) into @head; *@n how many.
+ * Anything but a regular file (a pipe, a device) reads as "NRRD": the
+ * bytes looked at would be gone for the reader.
+ */
 static int sniff_head(const char *path, unsigned char *head, size_t cap, size_t *n,
 		      bool *gz, struct vox_err *err)
 {
@@ -213,9 +218,20 @@ static int sniff_head(const char *path, unsigned char *head, size_t cap, size_t 
 	ssize_t r;
 	gzFile z;
 
+	struct stat st;
+
 	if (fd < 0) {
 		e = errno;
 		return vox_err_set(err, -e, "%s: cannot open: %s", path, strerror(e));
+	}
+	/* a pipe cannot be read twice: it can only be the streaming format, NRRD */
+	if (fstat(fd, &st) == 0 && !S_ISREG(st.st_mode)) {
+		close(fd);
+		*n = 0;
+		*gz = false;
+		memcpy(head, "NRRD", 4);
+		*n = 4;
+		return 0;
 	}
 	do
 		r = read(fd, head, cap);

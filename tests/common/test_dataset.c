@@ -278,6 +278,29 @@ static void test_dataset_new_formats_survive_every_allocation_failure(void **sta
 	vox_volume_free(v);
 }
 
+/* A pipe is read once: it is taken as NRRD, the streaming format, without a look first. */
+static void test_dataset_loads_nrrd_from_a_pipe(void **state)
+{
+	static const char hdr[] = VF_HDR_443 "encoding: raw\n\n";
+	uint8_t data[48];
+	char path[64];
+	struct vox_volume *v;
+	struct vox_err err;
+	int fd[2];
+
+	(void)state;
+	vf_fill_pattern(data, 4, 4, 3, 8);
+	assert_int_equal(pipe(fd), 0);
+	assert_int_equal(write(fd[1], hdr, sizeof(hdr) - 1), (ssize_t)(sizeof(hdr) - 1));
+	assert_int_equal(write(fd[1], data, sizeof(data)), (ssize_t)sizeof(data));
+	close(fd[1]);
+	snprintf(path, sizeof(path), "/proc/self/fd/%d", fd[0]);
+	v = vf_load_ok(path, &err);
+	assert_memory_equal(v->src, data, sizeof(data));
+	vox_volume_free(v);
+	close(fd[0]);
+}
+
 static void test_dataset_load_rejects_malformed_raw_spec(void **state)
 {
 	static const char *const specs[] = {
@@ -698,6 +721,7 @@ int main(void)
 		T(test_dataset_save_rejects_bad_specs),
 		T(test_dataset_save_survives_allocation_failures_keeping_previous_file),
 		T(test_dataset_new_formats_survive_every_allocation_failure),
+		T(test_dataset_loads_nrrd_from_a_pipe),
 		T(test_dataset_load_rejects_malformed_raw_spec),
 		T(test_dataset_load_rejects_empty_spec),
 		T(test_dataset_load_rejects_bad_phantom_options),
