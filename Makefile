@@ -187,7 +187,7 @@ FUZZ_READERS := tiff nifti pgm
 FUZZ_READER_SRC := firmware/common/tiff.c firmware/common/nifti.c firmware/common/pgm.c \
 	firmware/common/grid.c firmware/common/rawvol.c firmware/common/sink.c \
 	firmware/common/outfile.c firmware/common/volume.c firmware/common/alloc.c \
-	firmware/common/error.c
+	firmware/common/error.c firmware/common/lut.c firmware/common/infile.c
 FUZZ_READER_OBJ := $(FUZZ_READER_SRC:%.c=build/fuzz/obj/%.o)
 FUZZ_READER_BIN := $(FUZZ_READERS:%=build/fuzz/fuzz_reader_%)
 FUZZ_TARGETS += $(FUZZ_READERS:%=reader_%)

@@ -480,36 +480,139 @@ static int tif_write_pages(TIFF *tif, const struct vox_volume *v)
 	return 0;
 }
 
+/* The whole memory file to @path through a sink. */
+static int tif_emit(const struct tif_mem *m, const char *path, struct vox_err *err)
+{
+	struct vox_sink s;
+	int rc = vox_sink_open(&s, path, err);
+
+	if (rc == 0)
+		rc = vox_sink_write(&s, m->buf, m->len, err);
+	if (rc == 0)
+		rc = vox_sink_commit(&s, err);
+	else
+		vox_sink_abort(&s);
+	return rc;
+}
+
+static TIFF *tif_mem_open(struct tif_mem *m, const char *path, struct tif_ctx *c)
+{
+	c->path = path;
+	return tif_open(path, "w", c, (thandle_t)m, mem_read, mem_write, mem_seek, mem_close,
+			mem_size, mem_map, mem_unmap);
+}
+
 int vox_tiff_save(const struct vox_volume *v, const char *path, struct vox_err *err)
 {
 	struct tif_ctx c = { .path = path };
 	struct tif_mem m = { 0 };
-	struct vox_sink s;
 	TIFF *tif;
 	int rc;
 
 	if (!vox_volume_count(v->dx, v->dy, v->dz))
 		return vox_err_set(err, -EINVAL, "%s: volume has bad dimensions %ux%ux%u",
 				   path, v->dx, v->dy, v->dz);
-	tif = tif_open(path, "w", &c, (thandle_t)&m, mem_read, mem_write, mem_seek, mem_close,
-		       mem_size, mem_map, mem_unmap);
+	tif = tif_mem_open(&m, path, &c);
 	if (!tif)
 		return vox_err_set(err, -ENOMEM, "%s: cannot start a TIFF: %s", path,
 				   c.msg[0] ? c.msg : "out of memory");
 	rc = tif_write_pages(tif, v);
 	TIFFClose(tif);
-	if (rc || m.nomem) {
-		vox_free(m.buf);
-		return vox_err_set(err, m.nomem ? -ENOMEM : -EIO, "%s: TIFF: %s", path,
-				   m.nomem ? "out of memory" : c.msg[0] ? c.msg : "write failed");
-	}
-	rc = vox_sink_open(&s, path, err);
-	if (rc == 0)
-		rc = vox_sink_write(&s, m.buf, m.len, err);
-	if (rc == 0)
-		rc = vox_sink_commit(&s, err);
+	if (rc || m.nomem)
+		rc = vox_err_set(err, m.nomem ? -ENOMEM : -EIO, "%s: TIFF: %s", path,
+				 m.nomem ? "out of memory" : c.msg[0] ? c.msg : "write failed");
 	else
-		vox_sink_abort(&s);
+		rc = tif_emit(&m, path, err);
 	vox_free(m.buf);
 	return rc;
+}
+
+/* ---- page lists (turntables) ------------------------------------------- */
+
+struct vox_tiff_pages {
+	struct tif_mem m;
+	struct tif_ctx c;
+	TIFF *tif;
+	unsigned n;
+};
+
+struct vox_tiff_pages *vox_tiff_pages_new(void)
+{
+	struct vox_tiff_pages *t = vox_calloc(1, sizeof(*t));
+
+	if (!t)
+		return NULL;
+	t->tif = tif_mem_open(&t->m, "turntable", &t->c);
+	if (!t->tif) {
+		vox_free(t->m.buf);
+		vox_free(t);
+		errno = ENOMEM;
+		return NULL;
+	}
+	return t;
+}
+
+int vox_tiff_pages_add(struct vox_tiff_pages *t, const uint8_t *pix, uint32_t w, uint32_t h,
+		       const struct vox_lut *lut, struct vox_err *err)
+{
+	bool rgb = lut && !vox_lut_is_grey(lut);
+	size_t n = (size_t)w * h, k = rgb ? 3 : 1;
+	uint8_t *row = NULL;
+	int rc = 0;
+
+	if (!w || !h || w > VOX_DIM_MAX * 4 || h > VOX_DIM_MAX * 4)
+		return vox_err_set(err, -EINVAL, "TIFF page: bad size %ux%u", w, h);
+	if (rgb) {
+		row = vox_malloc(n * 3);
+		if (!row)
+			return vox_err_set(err, -ENOMEM, "TIFF page: out of memory");
+		for (size_t i = 0; i < n; i++) {
+			row[3 * i] = lut->r[pix[i]];
+			row[3 * i + 1] = lut->g[pix[i]];
+			row[3 * i + 2] = lut->b[pix[i]];
+		}
+	}
+	TIFFSetField(t->tif, TIFFTAG_IMAGEWIDTH, w);
+	TIFFSetField(t->tif, TIFFTAG_IMAGELENGTH, h);
+	TIFFSetField(t->tif, TIFFTAG_BITSPERSAMPLE, 8);
+	TIFFSetField(t->tif, TIFFTAG_SAMPLESPERPIXEL, (uint16_t)k);
+	TIFFSetField(t->tif, TIFFTAG_PHOTOMETRIC, rgb ? PHOTOMETRIC_RGB : PHOTOMETRIC_MINISBLACK);
+	TIFFSetField(t->tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
+	TIFFSetField(t->tif, TIFFTAG_COMPRESSION, COMPRESSION_ADOBE_DEFLATE);
+	TIFFSetField(t->tif, TIFFTAG_ROWSPERSTRIP, h);
+	TIFFSetField(t->tif, TIFFTAG_SUBFILETYPE, FILETYPE_PAGE);
+	if (TIFFWriteEncodedStrip(t->tif, 0, rgb ? row : (uint8_t *)pix, (tmsize_t)(n * k)) < 0 ||
+	    !TIFFWriteDirectory(t->tif) || t->m.nomem)
+		rc = vox_err_set(err, t->m.nomem ? -ENOMEM : -EIO, "TIFF page %u: %s", t->n + 1,
+				 t->m.nomem ? "out of memory" : t->c.msg[0] ? t->c.msg : "write failed");
+	else
+		t->n++;
+	vox_free(row);
+	return rc;
+}
+
+int vox_tiff_pages_save(struct vox_tiff_pages *t, const char *path, struct vox_err *err)
+{
+	int rc;
+
+	TIFFClose(t->tif);
+	t->tif = NULL;
+	if (!t->n)
+		rc = vox_err_set(err, -EINVAL, "%s: no TIFF page to write", path);
+	else if (t->m.nomem)
+		rc = vox_err_set(err, -ENOMEM, "%s: TIFF: out of memory", path);
+	else
+		rc = tif_emit(&t->m, path, err);
+	vox_tiff_pages_free(t);
+	return rc;
+}
+
+void vox_tiff_pages_free(struct vox_tiff_pages *t)
+{
+	if (!t)
+		return;
+	if (t->tif)
+		TIFFClose(t->tif);
+	vox_free(t->m.buf);
+	vox_free(t);
 }

@@ -21,8 +21,11 @@
 #ifndef VOX_TIFF_H
 #define VOX_TIFF_H
 
+#include <stdint.h>
+
 #include "error.h"
 #include "grid.h"
+#include "lut.h"
 #include "volume.h"
 
 /*
@@ -46,5 +49,32 @@ int vox_tiff_read(const char *path, struct vox_grid *g, struct vox_err *err);
  * libtiff, or that of the failing system call) with a message naming it.
  */
 int vox_tiff_save(const struct vox_volume *v, const char *path, struct vox_err *err);
+
+/*
+ * A multi-page TIFF of rendered images (a voxrender --frames turntable as
+ * one file), built in memory page by page and written whole.
+ */
+struct vox_tiff_pages;
+
+/* An empty page list; NULL with errno ENOMEM.  Free with vox_tiff_pages_free. */
+struct vox_tiff_pages *vox_tiff_pages_new(void);
+
+/*
+ * Append the @w x @h 8-bit image @pix shown through @lut: an 8-bit grey page
+ * if @lut is NULL or the identity grey, else an RGB page.  Returns 0 or
+ * -EINVAL (bad size), -ENOMEM, -EIO (libtiff) with a message.
+ */
+int vox_tiff_pages_add(struct vox_tiff_pages *t, const uint8_t *pix, uint32_t w, uint32_t h,
+		       const struct vox_lut *lut, struct vox_err *err);
+
+/*
+ * Write the pages to @path (whole or not at all; "-": standard output).
+ * Returns 0 or a negative errno with a message naming @path; -EINVAL if no
+ * page was added.  @t is freed either way.
+ */
+int vox_tiff_pages_save(struct vox_tiff_pages *t, const char *path, struct vox_err *err);
+
+/* Free @t without writing; NULL is a no-op. */
+void vox_tiff_pages_free(struct vox_tiff_pages *t);
 
 #endif

@@ -15,6 +15,7 @@
 #include "common/outfile.h"
 #include "common/png.h"
 #include "common/sink.h"
+#include "common/tiff.h"
 #include "common/volume.h"
 #include "executor.h"
 
@@ -22,7 +23,8 @@ const char vox_render_cli_usage[] =
 	"usage: voxrender INPUT -o OUT.png [options]\n"
 	"  INPUT                 volume: " VOX_DATASET_INPUT_HELP "\n"
 	"                        (phantoms: " VOX_DATASET_PHANTOMS_HELP ")\n"
-	"  -o, --output OUT      output PNG, OUT.png (or raw bytes with --raw; - is stdout)\n"
+	"  -o, --output OUT      output PNG, OUT.png, or OUT.tif (with --frames: every frame a page\n"
+	"                        of one TIFF); bare pixels with --raw (- is stdout)\n"
 	"  --spacing X,Y,Z       voxel size, overriding the file's (anisotropic: resampled to cubic)\n"
 	"  --window LO:HI        values LO..HI to voxels 0..255 (default: 0.5/99.5 percentiles)\n"
 	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue (default view)\n"
@@ -218,8 +220,18 @@ static int rcli_write_raw(const char *path, const uint8_t *pix, uint32_t w, uint
 	return vox_sink_commit(&f, err);
 }
 
+/* OUT.tif or OUT.tiff: every frame a page of one TIFF. */
+static bool rcli_is_tiff(const char *o)
+{
+	size_t n = strlen(o);
+
+	return (n > 4 && strcasecmp(o + n - 4, ".tif") == 0) ||
+	       (n > 5 && strcasecmp(o + n - 5, ".tiff") == 0);
+}
+
 /*
- * The output format follows the name: PNG for OUT.png; --raw writes bare
+ * The output format follows the name: PNG for OUT.png, one multi-page TIFF
+ * for OUT.tif; --raw writes bare
  * pixels under any name ("-": standard output, one frame).  Anything else is
  * refused before the work, never written in another format.
  */
@@ -234,10 +246,11 @@ static int rcli_check_output(const struct vox_render_cli *cli, struct vox_err *e
 	if (vox_sink_is_stdout(o))
 		return vox_err_set(err, -EINVAL, "-o -: standard output takes --raw pixels; "
 				   "PNG images go to OUT.png");
-	if (n > 4 && strcasecmp(o + n - 4, ".png") == 0)
+	if ((n > 4 && strcasecmp(o + n - 4, ".png") == 0) || rcli_is_tiff(o))
 		return 0;
 	return vox_err_set(err, -EINVAL, "%s: cannot write an image under this name: voxrender "
-			   "writes PNG (OUT.png), or bare pixels with --raw", o);
+			   "writes PNG (OUT.png), TIFF (OUT.tif: all frames in one file), or bare "
+			   "pixels with --raw", o);
 }
 
 /* Load the input as --spacing/--window say; what was done goes to cli->note. */
@@ -263,6 +276,7 @@ struct rcli_job {
 	struct vox_lut lut;
 	struct vox_image *img;
 	uint8_t *pix;
+	struct vox_tiff_pages *pages;  /* OUT.tif: the frames so far */
 };
 
 /* The render parameters every frame shares, checked against the volume. */
@@ -309,6 +323,8 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 	if (ret)
 		return ret;
 	vox_image_final(j->img, j->pix);
+	if (j->pages)
+		return vox_tiff_pages_add(j->pages, j->pix, j->img->w, j->img->h, &j->lut, err);
 	if (vox_render_cli_frame_path(cli, k, path, sizeof(path)))
 		return vox_err_set(err, -ENAMETOOLONG, "%s: output name too long", cli->output);
 	if (!cli->raw)
@@ -357,6 +373,8 @@ int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_e
 	if (ret)
 		return ret;
 	ret = rcli_params(&j, err);
+	if (ret == 0 && !cli->raw && rcli_is_tiff(cli->output) && !(j.pages = vox_tiff_pages_new()))
+		ret = vox_err_set(err, -ENOMEM, "%s: out of memory", cli->output);
 	if (ret == 0)
 		ret = rcli_open(&j, err);
 	if (ret)
@@ -367,10 +385,15 @@ int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_e
 		else
 			ret = rcli_frame(&j, k, out, err);
 	}
+	if (ret == 0 && j.pages) {
+		ret = vox_tiff_pages_save(j.pages, cli->output, err);
+		j.pages = NULL;
+	}
 	vox_free(j.pix);
 	vox_image_free(j.img);
 	ret = rcli_close(&j, ret, err);
 out_free_vol:
+	vox_tiff_pages_free(j.pages);
 	vox_volume_free(j.vol);
 	return ret;
 }

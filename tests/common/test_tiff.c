@@ -13,10 +13,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "common/alloc.h"
 #include "common/dataset.h"
 #include "common/grid.h"
+#include "common/lut.h"
 #include "common/tiff.h"
 #include "support/fixture.h"
 #include "support/python.h"
@@ -233,6 +235,51 @@ static void test_tiff_rejects_bad_files_and_leaves_the_volume_untouched(void **s
 	assert_int_equal(vox_alloc_count(), before);
 }
 
+static void test_tiff_pages_write_frames_and_survive_allocation_failures(void **state)
+{
+	uint8_t pix[6 * 4];
+	char path[PATH_LEN];
+	struct vox_err err = { 0 };
+	struct vox_tiff_pages *t;
+	struct vox_grid g;
+	unsigned long n;
+
+	for (size_t i = 0; i < sizeof(pix); i++)
+		pix[i] = (uint8_t)(i * 9);
+	fx_path(state, "pages.tif", path);
+	t = vox_tiff_pages_new();
+	assert_non_null(t);
+	assert_int_equal(vox_tiff_pages_save(t, path, &err), -EINVAL);   /* no page */
+	assert_int_equal(access(path, F_OK), -1);
+	for (n = 1; n < 100; n++) {
+		int rc = -ENOMEM;
+
+		vox_alloc_fail_after(n);
+		t = vox_tiff_pages_new();
+		if (t) {
+			rc = vox_tiff_pages_add(t, pix, 6, 4, NULL, &err);
+			if (rc == 0)
+				rc = vox_tiff_pages_add(t, pix, 6, 4, vox_lut_builtin(0), &err);
+			if (rc == 0)
+				rc = vox_tiff_pages_save(t, path, &err);
+			else
+				vox_tiff_pages_free(t);
+		}
+		vox_alloc_fail_after(0);
+		if (rc == 0)
+			break;
+		assert_int_equal(rc, -ENOMEM);
+		assert_int_equal(access(path, F_OK), -1);
+	}
+	assert_true(n > 1 && n < 100);
+	/* two grey pages of the image, read back by our reader */
+	vox_grid_init(&g);
+	assert_int_equal(vox_tiff_read(path, &g, &err), 0);
+	assert_int_equal(g.dim[2], 2);
+	assert_memory_equal((uint8_t *)g.data + 24, pix, 24);
+	vox_grid_release(&g);
+}
+
 #define T(name) cmocka_unit_test_setup_teardown(name, fx_setup, fx_teardown)
 
 int main(void)
@@ -242,6 +289,7 @@ int main(void)
 		T(test_tiff_stack_loads_with_its_voxel_size_as_cubic_voxels),
 		T(test_tiff_written_stack_is_read_back_by_tifffile_with_imagej_spacing),
 		T(test_tiff_rejects_bad_files_and_leaves_the_volume_untouched),
+		T(test_tiff_pages_write_frames_and_survive_allocation_failures),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);

@@ -20,6 +20,7 @@
 #include "common/volume.h"
 #include "support/fixture.h"
 #include "support/program.h"
+#include "support/python.h"
 #include "support/volfile.h"
 
 /* Run @prog @args with stdout to @out and stderr to @errf (test dir names); returns the exit status. */
@@ -149,6 +150,34 @@ static void test_a_windowed_or_resampled_load_is_told_on_stderr(void **state)
 	free(msg);
 }
 
+/* --frames N -o OUT.tif: one multi-page TIFF, page k the frame k that --raw writes. */
+static void test_voxrender_turntable_as_one_multi_page_tiff(void **state)
+{
+	static const char check[] =
+		"import tifffile\n"
+		"import numpy as np\n"
+		"t = tifffile.TiffFile('turn.tif')\n"
+		"assert len(t.pages) == 4, len(t.pages)\n"
+		"for k in range(4):\n"
+		"    raw = np.fromfile('f-%04d.raw' % k, dtype=np.uint8)\n"
+		"    page = t.pages[k].asarray()\n"
+		"    assert page.size == raw.size and (page.ravel() == raw).all(), k\n"
+		"c = tifffile.TiffFile('colour.tif')\n"
+		"assert len(c.pages) == 2 and c.pages[0].shape[2] == 3, c.pages[0].shape\n";
+	char args[3 * PATH_LEN], path[PATH_LEN];
+
+	fx_path(state, "turn.tif", path);
+	snprintf(args, sizeof(args), "phantom:marker -o %s --frames 4 --step 0,40,0", path);
+	assert_int_equal(run(state, "voxrender", args, "out.txt", "err.txt"), 0);
+	fx_path(state, "f.raw", path);
+	snprintf(args, sizeof(args), "phantom:marker -o %s --frames 4 --step 0,40,0 --raw", path);
+	assert_int_equal(run(state, "voxrender", args, "out.txt", "err.txt"), 0);
+	fx_path(state, "colour.tif", path);
+	snprintf(args, sizeof(args), "phantom:marker -o %s --frames 2 --lut 2", path);
+	assert_int_equal(run(state, "voxrender", args, "out.txt", "err.txt"), 0);
+	py_run(state, check, "python3-tifffile");
+}
+
 #define T(name) cmocka_unit_test_setup_teardown(name, fx_setup, fx_teardown)
 
 int main(void)
@@ -157,6 +186,7 @@ int main(void)
 		T(test_voxfilter_writes_the_format_its_output_name_says),
 		T(test_programs_refuse_names_they_cannot_write_and_write_nothing),
 		T(test_a_windowed_or_resampled_load_is_told_on_stderr),
+		T(test_voxrender_turntable_as_one_multi_page_tiff),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
