@@ -41,7 +41,7 @@ CFLAGS   ?=
 CFLAGS   += $(CFLAGS_BASE) $(OPT)
 LDFLAGS  ?=
 LDFLAGS  += $(LDSAN)
-LDLIBS   := -ltiff -lpng -lz -lm -lpthread
+LDLIBS   := -lgif -ltiff -lpng -lz -lm -lpthread
 
 # Programs: thin main() files; everything else under firmware/ is the library.
 PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode voxroot

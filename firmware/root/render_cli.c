@@ -15,6 +15,7 @@
 #include "common/outfile.h"
 #include "common/png.h"
 #include "common/sink.h"
+#include "common/gif.h"
 #include "common/tiff.h"
 #include "common/volume.h"
 #include "executor.h"
@@ -23,8 +24,9 @@ const char vox_render_cli_usage[] =
 	"usage: voxrender INPUT -o OUT.png [options]\n"
 	"  INPUT                 volume: " VOX_DATASET_INPUT_HELP "\n"
 	"                        (phantoms: " VOX_DATASET_PHANTOMS_HELP ")\n"
-	"  -o, --output OUT      output PNG, OUT.png, or OUT.tif (with --frames: every frame a page\n"
-	"                        of one TIFF); bare pixels with --raw (- is stdout)\n"
+	"  -o, --output OUT      output PNG, OUT.png, or OUT.tif / OUT.gif (with --frames: every\n"
+	"                        frame a page of one TIFF, a frame of one looping GIF);\n"
+	"                        bare pixels with --raw (- is stdout)\n"
 	"  --spacing X,Y,Z       voxel size, overriding the file's (anisotropic: resampled to cubic)\n"
 	"  --window LO:HI        values LO..HI to voxels 0..255 (default: 0.5/99.5 percentiles)\n"
 	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue (default view)\n"
@@ -220,13 +222,17 @@ static int rcli_write_raw(const char *path, const uint8_t *pix, uint32_t w, uint
 	return vox_sink_commit(&f, err);
 }
 
+static bool rcli_ends(const char *o, const char *suffix)
+{
+	size_t n = strlen(o), k = strlen(suffix);
+
+	return n > k && strcasecmp(o + n - k, suffix) == 0;
+}
+
 /* OUT.tif or OUT.tiff: every frame a page of one TIFF. */
 static bool rcli_is_tiff(const char *o)
 {
-	size_t n = strlen(o);
-
-	return (n > 4 && strcasecmp(o + n - 4, ".tif") == 0) ||
-	       (n > 5 && strcasecmp(o + n - 5, ".tiff") == 0);
+	return rcli_ends(o, ".tif") || rcli_ends(o, ".tiff");
 }
 
 /*
@@ -238,7 +244,6 @@ static bool rcli_is_tiff(const char *o)
 static int rcli_check_output(const struct vox_render_cli *cli, struct vox_err *err)
 {
 	const char *o = cli->output;
-	size_t n = strlen(o);
 
 	if (cli->raw)
 		return vox_sink_is_stdout(o) && cli->frames > 1
@@ -246,11 +251,11 @@ static int rcli_check_output(const struct vox_render_cli *cli, struct vox_err *e
 	if (vox_sink_is_stdout(o))
 		return vox_err_set(err, -EINVAL, "-o -: standard output takes --raw pixels; "
 				   "PNG images go to OUT.png");
-	if ((n > 4 && strcasecmp(o + n - 4, ".png") == 0) || rcli_is_tiff(o))
+	if (rcli_ends(o, ".png") || rcli_is_tiff(o) || rcli_ends(o, ".gif"))
 		return 0;
 	return vox_err_set(err, -EINVAL, "%s: cannot write an image under this name: voxrender "
-			   "writes PNG (OUT.png), TIFF (OUT.tif: all frames in one file), or bare "
-			   "pixels with --raw", o);
+			   "writes PNG (OUT.png), TIFF or GIF (OUT.tif, OUT.gif: all frames in one "
+			   "file), or bare pixels with --raw", o);
 }
 
 /* Load the input as --spacing/--window say; what was done goes to cli->note. */
@@ -277,7 +282,38 @@ struct rcli_job {
 	struct vox_image *img;
 	uint8_t *pix;
 	struct vox_tiff_pages *pages;  /* OUT.tif: the frames so far */
+	struct vox_gif *gif;           /* OUT.gif: the frames so far */
 };
+
+/* OUT.tif / OUT.gif: the one file every frame goes to, opened before the first. */
+static int rcli_stack_open(struct rcli_job *j, struct vox_err *err)
+{
+	const char *o = j->cli->output;
+
+	if (j->cli->raw)
+		return 0;
+	if (rcli_is_tiff(o) && !(j->pages = vox_tiff_pages_new()))
+		return vox_err_set(err, -ENOMEM, "%s: out of memory", o);
+	if (rcli_ends(o, ".gif") && !(j->gif = vox_gif_new(&j->lut, VOX_RENDER_GIF_DELAY)))
+		return vox_err_set(err, -ENOMEM, "%s: out of memory", o);
+	return 0;
+}
+
+/* After the last frame: write the file (@ret 0), or drop it. */
+static int rcli_stack_close(struct rcli_job *j, int ret, struct vox_err *err)
+{
+	if (ret == 0 && j->pages)
+		ret = vox_tiff_pages_save(j->pages, j->cli->output, err);
+	else if (ret == 0 && j->gif)
+		ret = vox_gif_save(j->gif, j->cli->output, err);
+	else {
+		vox_tiff_pages_free(j->pages);
+		vox_gif_free(j->gif);
+	}
+	j->pages = NULL;
+	j->gif = NULL;
+	return ret;
+}
 
 /* The render parameters every frame shares, checked against the volume. */
 static int rcli_params(struct rcli_job *j, struct vox_err *err)
@@ -325,6 +361,8 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 	vox_image_final(j->img, j->pix);
 	if (j->pages)
 		return vox_tiff_pages_add(j->pages, j->pix, j->img->w, j->img->h, &j->lut, err);
+	if (j->gif)
+		return vox_gif_add(j->gif, j->pix, j->img->w, j->img->h, err);
 	if (vox_render_cli_frame_path(cli, k, path, sizeof(path)))
 		return vox_err_set(err, -ENAMETOOLONG, "%s: output name too long", cli->output);
 	if (!cli->raw)
@@ -373,8 +411,8 @@ int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_e
 	if (ret)
 		return ret;
 	ret = rcli_params(&j, err);
-	if (ret == 0 && !cli->raw && rcli_is_tiff(cli->output) && !(j.pages = vox_tiff_pages_new()))
-		ret = vox_err_set(err, -ENOMEM, "%s: out of memory", cli->output);
+	if (ret == 0)
+		ret = rcli_stack_open(&j, err);
 	if (ret == 0)
 		ret = rcli_open(&j, err);
 	if (ret)
@@ -385,15 +423,12 @@ int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_e
 		else
 			ret = rcli_frame(&j, k, out, err);
 	}
-	if (ret == 0 && j.pages) {
-		ret = vox_tiff_pages_save(j.pages, cli->output, err);
-		j.pages = NULL;
-	}
+	ret = rcli_stack_close(&j, ret, err);
 	vox_free(j.pix);
 	vox_image_free(j.img);
 	ret = rcli_close(&j, ret, err);
 out_free_vol:
-	vox_tiff_pages_free(j.pages);
+	rcli_stack_close(&j, -1, err);
 	vox_volume_free(j.vol);
 	return ret;
 }

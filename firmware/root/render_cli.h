@@ -45,6 +45,9 @@ struct vox_render_cli {
 	const volatile sig_atomic_t *interrupted;
 };
 
+/* Frame delay of an OUT.gif turntable, hundredths of a second. */
+#define VOX_RENDER_GIF_DELAY 10
+
 /* Usage text for --help. */
 extern const char vox_render_cli_usage[];
 

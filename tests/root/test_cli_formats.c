@@ -10,6 +10,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <gif_lib.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,6 +18,7 @@
 #include <unistd.h>
 
 #include "common/dataset.h"
+#include "common/lut.h"
 #include "common/volume.h"
 #include "support/fixture.h"
 #include "support/program.h"
@@ -178,6 +180,37 @@ static void test_voxrender_turntable_as_one_multi_page_tiff(void **state)
 	py_run(state, check, "python3-tifffile");
 }
 
+/* --frames N -o OUT.gif: one looping GIF, frame k the pixels --raw writes for frame k. */
+static void test_voxrender_turntable_as_one_animated_gif(void **state)
+{
+	char args[3 * PATH_LEN], path[PATH_LEN], raw[PATH_LEN];
+	GifFileType *gf;
+	int e = 0;
+
+	fx_path(state, "turn.gif", path);
+	snprintf(args, sizeof(args), "phantom:marker -o %s --frames 3 --step 0,40,0 --lut 3", path);
+	assert_int_equal(run(state, "voxrender", args, "out.txt", "err.txt"), 0);
+	fx_path(state, "f.raw", raw);
+	snprintf(args, sizeof(args), "phantom:marker -o %s --frames 3 --step 0,40,0 --raw", raw);
+	assert_int_equal(run(state, "voxrender", args, "out.txt", "err.txt"), 0);
+	gf = DGifOpenFileName(path, &e);
+	assert_non_null(gf);
+	assert_int_equal(DGifSlurp(gf), GIF_OK);
+	assert_int_equal(gf->ImageCount, 3);
+	for (int k = 0; k < 3; k++) {
+		uint8_t *want;
+		size_t n;
+
+		snprintf(raw, sizeof(raw), "%s/f-%04d.raw", ((struct fx *)*state)->dir, k);
+		want = fx_read_file(raw, &n);
+		assert_int_equal(n, (size_t)gf->SWidth * gf->SHeight);
+		assert_memory_equal(gf->SavedImages[k].RasterBits, want, n);
+		free(want);
+	}
+	assert_int_equal(gf->SColorMap->Colors[255].Red, vox_lut_builtin(3)->r[255]);
+	DGifCloseFile(gf, &e);
+}
+
 #define T(name) cmocka_unit_test_setup_teardown(name, fx_setup, fx_teardown)
 
 int main(void)
@@ -187,6 +220,7 @@ int main(void)
 		T(test_programs_refuse_names_they_cannot_write_and_write_nothing),
 		T(test_a_windowed_or_resampled_load_is_told_on_stderr),
 		T(test_voxrender_turntable_as_one_multi_page_tiff),
+		T(test_voxrender_turntable_as_one_animated_gif),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
