@@ -68,6 +68,33 @@ static void rs_axis(struct rs_tap *t, uint32_t n_out, uint32_t n_in, double rati
 	}
 }
 
+/*
+ * Only z resampled (the usual stack: fine pixels, coarse slices): each new
+ * slice is two old ones blended, in 8.8 fixed point (the weight to 1/256,
+ * well inside the half grey level the rounding allows).
+ */
+static void rs_fill_z(uint8_t *o, const uint8_t *in, size_t plane, uint32_t nz,
+		      const struct rs_tap *tz)
+{
+	for (uint32_t z = 0; z < nz; z++, o += plane) {
+		const uint8_t *p0 = in + tz[z].i0 * plane, *p1 = in + tz[z].i1 * plane;
+		unsigned w1 = (unsigned)lrintf(tz[z].w1 * 256), w0 = 256 - w1;
+
+		for (size_t i = 0; i < plane; i++)
+			o[i] = (uint8_t)((p0[i] * w0 + p1[i] * w1 + 128) >> 8);
+	}
+}
+
+static bool rs_identity(const struct rs_tap *t, uint32_t n_out, uint32_t n_in)
+{
+	if (n_out != n_in)
+		return false;
+	for (uint32_t i = 0; i < n_out; i++)
+		if (t[i].i0 != i || t[i].w1 != 0)
+			return false;
+	return true;
+}
+
 /* The interpolation loop over the whole output. */
 static void rs_fill(uint8_t *o, const uint8_t *in, const uint32_t dim[3], const uint32_t nd[3],
 		    const struct rs_tap *tx, const struct rs_tap *ty, const struct rs_tap *tz)
@@ -121,7 +148,10 @@ int vox_resample_cubic(const uint8_t *in, const uint32_t dim[3], const double sp
 		vox_volume_free(v);
 		goto out_free;
 	}
-	rs_fill(v->src, in, dim, nd, tap[0], tap[1], tap[2]);
+	if (rs_identity(tap[0], nd[0], dim[0]) && rs_identity(tap[1], nd[1], dim[1]))
+		rs_fill_z(v->src, in, (size_t)nd[0] * nd[1], nd[2], tap[2]);
+	else
+		rs_fill(v->src, in, dim, nd, tap[0], tap[1], tap[2]);
 	for (int i = 0; i < 3; i++)
 		v->spacing[i] = s;
 	vox_volume_reload_orig(v);

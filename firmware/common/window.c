@@ -76,28 +76,56 @@ static double win_edge(const struct win_bins *b, size_t k)
 	return b->base + (double)k / b->scale;
 }
 
-int vox_window_auto(const struct vox_grid *g, struct vox_window *w, struct vox_err *err)
+/* 8/16-bit samples: a bin per value, counted straight from the samples. */
+static void win_count_exact(const struct vox_grid *g, uint64_t *count)
 {
-	struct win_bins b = { 0 };
-	size_t n = vox_grid_count(g), finite, rank_lo, rank_hi, acc = 0, klo = 0, khi = 0;
-	double min, max, lo, hi;
-	uint64_t *count;
+	size_t n = vox_grid_count(g);
 
-	if (!win_range(g, &min, &max, &finite))
-		return vox_err_set(err, -EINVAL, "window: no finite value in the volume");
-	b.exact = win_exact(g->type, &b.base);
-	b.scale = b.exact ? 1.0 : max > min ? (WIN_BINS - 1) / (max - min) : 1.0;
-	if (!b.exact)
-		b.base = min;
-	count = vox_calloc(WIN_BINS, sizeof(*count));
-	if (!count)
-		return vox_err_set(err, -ENOMEM, "window: out of memory");
+	switch (g->type) {
+	case VOX_SAMPLE_U8: for (size_t i = 0; i < n; i++) count[((const uint8_t *)g->data)[i]]++; break;
+	case VOX_SAMPLE_I8: for (size_t i = 0; i < n; i++) count[((const int8_t *)g->data)[i] + 128]++; break;
+	case VOX_SAMPLE_U16: for (size_t i = 0; i < n; i++) count[((const uint16_t *)g->data)[i]]++; break;
+	default: for (size_t i = 0; i < n; i++) count[((const int16_t *)g->data)[i] + 32768]++; break;
+	}
+}
+
+/* Wider and float samples: bins over [min, max] of the finite values. */
+static void win_count_scaled(const struct vox_grid *g, const struct win_bins *b, uint64_t *count)
+{
+	size_t n = vox_grid_count(g);
+
 	for (size_t i = 0; i < n; i++) {
 		double s = vox_grid_sample(g, i);
 
 		if (isfinite(s))
-			count[win_bin(&b, s)]++;
+			count[win_bin(b, s)]++;
 	}
+}
+
+int vox_window_auto(const struct vox_grid *g, struct vox_window *w, struct vox_err *err)
+{
+	struct win_bins b = { 0 };
+	size_t finite = vox_grid_count(g), rank_lo, rank_hi, acc = 0, klo = 0, khi = 0;
+	double min = 0, max = 0, lo, hi;
+	uint64_t *count;
+
+	b.exact = win_exact(g->type, &b.base);
+	b.scale = 1.0;
+	if (!b.exact) {
+		if (!win_range(g, &min, &max, &finite))
+			return vox_err_set(err, -EINVAL, "window: no finite value in the volume");
+		b.base = min;
+		b.scale = max > min ? (WIN_BINS - 1) / (max - min) : 1.0;
+	}
+	if (finite == 0)
+		return vox_err_set(err, -EINVAL, "window: an empty volume");
+	count = vox_calloc(WIN_BINS, sizeof(*count));
+	if (!count)
+		return vox_err_set(err, -ENOMEM, "window: out of memory");
+	if (b.exact)
+		win_count_exact(g, count);
+	else
+		win_count_scaled(g, &b, count);
 	rank_lo = (size_t)floor(WIN_LO_FRAC * (double)(finite - 1));
 	rank_hi = (size_t)ceil(WIN_HI_FRAC * (double)(finite - 1));
 	for (size_t k = 0; k < WIN_BINS; k++) {
@@ -120,16 +148,50 @@ int vox_window_auto(const struct vox_grid *g, struct vox_window *w, struct vox_e
 	return 0;
 }
 
+static uint8_t win_map(double v, double lo, double k)
+{
+	v = (v - lo) * k;
+	return !(v > 0) ? 0 : v >= 255 ? 255 : (uint8_t)lround(v);
+}
+
+/*
+ * 8- and 16-bit samples go through a table of every sample value (at most
+ * 65536 entries, built once), the rest value by value.
+ */
+static bool win_apply_table(const struct vox_grid *g, const struct vox_window *w, uint8_t *out)
+{
+	double base, k = 255.0 / (w->hi - w->lo);
+	size_t n = vox_grid_count(g), bins;
+	uint8_t *t;
+
+	if (!win_exact(g->type, &base))
+		return false;
+	bins = vox_sample_size(g->type) == 1 ? 256 : 65536;
+	t = vox_malloc(bins);
+	if (!t)
+		return false;
+	for (size_t i = 0; i < bins; i++)
+		t[i] = win_map(g->slope * (base + (double)i) + g->inter, w->lo, k);
+	switch (g->type) {
+	case VOX_SAMPLE_U8: for (size_t i = 0; i < n; i++) out[i] = t[((const uint8_t *)g->data)[i]]; break;
+	case VOX_SAMPLE_I8: for (size_t i = 0; i < n; i++) out[i] = t[((const int8_t *)g->data)[i] + 128]; break;
+	case VOX_SAMPLE_U16: for (size_t i = 0; i < n; i++) out[i] = t[((const uint16_t *)g->data)[i]]; break;
+	default: for (size_t i = 0; i < n; i++) out[i] = t[((const int16_t *)g->data)[i] + 32768]; break;
+	}
+	vox_free(t);
+	return true;
+}
+
 void vox_window_apply(const struct vox_grid *g, const struct vox_window *w, uint8_t *out)
 {
 	size_t n = vox_grid_count(g);
 	double k = 255.0 / (w->hi - w->lo);
 
-	for (size_t i = 0; i < n; i++) {
-		double v = (g->slope * vox_grid_sample(g, i) + g->inter - w->lo) * k;
-
-		out[i] = !(v > 0) ? 0 : v >= 255 ? 255 : (uint8_t)lround(v);
-	}
+	if (win_apply_table(g, w, out))
+		return;
+	/* wider samples, or no memory for the table: value by value, the same result */
+	for (size_t i = 0; i < n; i++)
+		out[i] = win_map(g->slope * vox_grid_sample(g, i) + g->inter, w->lo, k);
 }
 
 int vox_window_parse(const char *opt, const char *s, struct vox_window *w, struct vox_err *err)

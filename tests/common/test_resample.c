@@ -78,6 +78,27 @@ static void test_resample_interpolates_between_slices(void **state)
 	assert_int_equal(v->dst[7], 60);
 	vf_assert_spans(v);
 	vox_volume_free(v);
+
+	/* the same along x (the general trilinear loop), and both ways at once */
+	{
+		const uint32_t dx[3] = { 2, 1, 1 }, dxz[3] = { 2, 1, 2 };
+		const double sx[3] = { 2, 1, 1 }, sxz[3] = { 2, 1, 2 };
+
+		assert_int_equal(vox_resample_cubic(in, dx, sx, &v, "v", &err), 0);
+		assert_int_equal(v->dx, 4);
+		assert_int_equal(v->dst[0], 0);
+		assert_int_equal(v->dst[1], 25);
+		assert_int_equal(v->dst[2], 75);
+		assert_int_equal(v->dst[3], 100);
+		vox_volume_free(v);
+		assert_int_equal(vox_resample_cubic(in, dxz, sxz, &v, "v", &err), 0);
+		assert_int_equal(v->dx, 4);
+		assert_int_equal(v->dz, 4);
+		/* x = 1 lies a quarter of the way from x 0 to 1 (25 in slice 0, 165 in
+		   slice 1), z = 2 three quarters of the way from slice 0 to slice 1 */
+		assert_int_equal(v->dst[2 * 4 + 1], (int)lround(0.25 * 25 + 0.75 * 165));
+		vox_volume_free(v);
+	}
 }
 
 #define BALL_R 12.0
