@@ -15,12 +15,15 @@
 #include <stdio.h>
 
 #include "common/args.h"
+#include "common/dataset.h"
 #include "common/error.h"
 #include "common/geometry.h"
 #include "local.h"
 
 struct vox_render_cli {
 	const char *input;       /* volume spec (dataset.h) */
+	struct vox_dataset_opts load;  /* --spacing, --window */
+	FILE *note;              /* where the load's one-line account goes (NULL: nowhere) */
 	const char *output;      /* -o */
 	enum vox_mode mode;
 	enum vox_method method;  /* --method, default forward */
@@ -41,6 +44,9 @@ struct vox_render_cli {
 	/* set by main() on SIGINT/SIGTERM: stop after the current frame, quit the cluster */
 	const volatile sig_atomic_t *interrupted;
 };
+
+/* Frame delay of an OUT.gif turntable, hundredths of a second. */
+#define VOX_RENDER_GIF_DELAY 10
 
 /* Usage text for --help. */
 extern const char vox_render_cli_usage[];

@@ -192,6 +192,115 @@ static void test_dataset_save_survives_allocation_failures_keeping_previous_file
 	vox_volume_free(old);
 }
 
+/*
+ * Every load path of the new formats (typed NRRD with window and
+ * resampling, TIFF, NIfTI, slices) and the saves to TIFF and NIfTI, with
+ * the N-th allocation failing for every N until the call succeeds: each
+ * failure is -ENOMEM, leaks nothing (ASan) and leaves the caller's volume.
+ */
+static void test_dataset_new_formats_survive_every_allocation_failure(void **state)
+{
+	static const char *const files[] = { "w.tif", "w.nii", "w.nii.gz", "w.nrrd" };
+	struct vox_volume *v = vf_pattern_volume(6, 5, 4, 3);
+	struct vox_err err = { 0 };
+	char path[PATH_LEN], spec[PATH_LEN + 32], dir[PATH_LEN];
+	uint16_t typed[6 * 5 * 2];
+
+	for (int i = 0; i < 3; i++)
+		v->spacing[i] = 0.5;
+	for (size_t k = 0; k < sizeof(files) / sizeof(files[0]); k++) {
+		fx_path(state, files[k], path);
+		assert_int_equal(vox_dataset_save(v, path, false, &err), 0);
+	}
+	for (size_t i = 0; i < 60; i++)
+		typed[i] = (uint16_t)(i * 1000);
+	fx_path(state, "t.nrrd", path);
+	vf_write_nrrd(path, "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 6 5 2\n"
+		      "spacings: 1 1 2.5\nendian: little\nencoding: raw\n", typed, sizeof(typed));
+	fx_path(state, "sl", dir);
+	assert_int_equal(mkdir(dir, 0755), 0);
+	for (int k = 0; k < 2; k++) {
+		snprintf(spec, sizeof(spec), "%s/s%d.tif", dir, k);
+		assert_int_equal(vox_dataset_save(v, spec, false, &err), 0);
+	}
+	/* the slices are 4-page stacks: make them one page each */
+	for (int k = 0; k < 2; k++) {
+		struct vox_volume *one = vf_pattern_volume(6, 5, 1, (unsigned)k);
+
+		snprintf(spec, sizeof(spec), "%s/s%d.tif", dir, k);
+		assert_int_equal(vox_dataset_save(one, spec, false, &err), 0);
+		vox_volume_free(one);
+	}
+	const char *loads[] = { "w.tif", "w.nii", "w.nii.gz", "w.nrrd", "t.nrrd", NULL };
+	for (size_t k = 0; k < sizeof(loads) / sizeof(loads[0]); k++) {
+		unsigned long n;
+
+		if (loads[k])
+			fx_path(state, loads[k], path);
+		snprintf(spec, sizeof(spec), "%s%s", loads[k] ? "" : "slices:", loads[k] ? path : dir);
+		for (n = 1; n < 200; n++) {
+			struct vox_volume *keep = v, *got = v;
+			int rc;
+
+			vox_err_clear(&err);
+			vox_alloc_fail_after(n);
+			rc = vox_dataset_load(spec, &got, &err);
+			vox_alloc_fail_after(0);
+			if (rc == 0) {
+				assert_ptr_not_equal(got, keep);
+				vox_volume_free(got);
+				break;
+			}
+			if (rc != -ENOMEM)
+				fail_msg("%s, allocation %lu failing: %d %s", spec, n, rc, err.msg);
+			assert_ptr_equal(got, keep);
+		}
+		assert_true(n > 1 && n < 200);
+	}
+	/* saves: a failed one leaves no file behind */
+	for (size_t k = 0; k < 3; k++) {
+		for (unsigned long n = 1; n < 50; n++) {
+			int rc;
+
+			snprintf(path, sizeof(path), "%s/x%s", ((struct fx *)*state)->dir,
+				 strchr(files[k], '.'));
+			vox_alloc_fail_after(n);
+			rc = vox_dataset_save(v, path, false, &err);
+			vox_alloc_fail_after(0);
+			if (rc == 0) {
+				remove(path);
+				break;
+			}
+			assert_int_equal(rc, -ENOMEM);
+			assert_int_equal(access(path, F_OK), -1);
+		}
+	}
+	vox_volume_free(v);
+}
+
+/* A pipe is read once: it is taken as NRRD, the streaming format, without a look first. */
+static void test_dataset_loads_nrrd_from_a_pipe(void **state)
+{
+	static const char hdr[] = VF_HDR_443 "encoding: raw\n\n";
+	uint8_t data[48];
+	char path[64];
+	struct vox_volume *v;
+	struct vox_err err;
+	int fd[2];
+
+	(void)state;
+	vf_fill_pattern(data, 4, 4, 3, 8);
+	assert_int_equal(pipe(fd), 0);
+	assert_int_equal(write(fd[1], hdr, sizeof(hdr) - 1), (ssize_t)(sizeof(hdr) - 1));
+	assert_int_equal(write(fd[1], data, sizeof(data)), (ssize_t)sizeof(data));
+	close(fd[1]);
+	snprintf(path, sizeof(path), "/proc/self/fd/%d", fd[0]);
+	v = vf_load_ok(path, &err);
+	assert_memory_equal(v->src, data, sizeof(data));
+	vox_volume_free(v);
+	close(fd[0]);
+}
+
 static void test_dataset_load_rejects_malformed_raw_spec(void **state)
 {
 	static const char *const specs[] = {
@@ -390,14 +499,17 @@ static void test_dataset_parse_reads_every_input_spec(void **state)
 	struct vox_err err = { 0 };
 
 	(void)state;
+	/* a file load goes by its content, not by its name */
 	assert_int_equal(vox_dataset_parse("a/vol.nrrd", VOX_DATASET_IN, &ds, &err), 0);
-	assert_int_equal(ds.kind, VOX_DATASET_NRRD);
+	assert_int_equal(ds.kind, VOX_DATASET_FILE);
 	assert_string_equal(ds.path, "a/vol.nrrd");
 	assert_false(ds.gzip);
-	/* an NRRD load goes by its header, not by its name */
 	assert_int_equal(vox_dataset_parse("vol.nrrd.gz", VOX_DATASET_IN, &ds, &err), 0);
-	assert_int_equal(ds.kind, VOX_DATASET_NRRD);
+	assert_int_equal(ds.kind, VOX_DATASET_FILE);
 	assert_false(ds.gzip);
+	assert_int_equal(vox_dataset_parse("slices:a/s*.png", VOX_DATASET_IN, &ds, &err), 0);
+	assert_int_equal(ds.kind, VOX_DATASET_SLICES);
+	assert_string_equal(ds.path, "a/s*.png");
 
 	assert_int_equal(vox_dataset_parse("raw:16x12x8:a.raw", VOX_DATASET_IN, &ds, &err), 0);
 	assert_int_equal(ds.kind, VOX_DATASET_RAW);
@@ -434,7 +546,12 @@ static void test_dataset_parse_reads_every_output_spec(void **state)
 	} cases[] = {
 		{ "out.nrrd", VOX_DATASET_NRRD, "out.nrrd", false, false },
 		{ "out.nrrd.gz", VOX_DATASET_NRRD, "out.nrrd.gz", true, false },
-		{ "out.gz", VOX_DATASET_NRRD, "out.gz", false, false },
+		{ "OUT.NRRD", VOX_DATASET_NRRD, "OUT.NRRD", false, false },
+		{ "-", VOX_DATASET_NRRD, "-", false, false },
+		{ "a/out.tif", VOX_DATASET_TIFF, "a/out.tif", false, false },
+		{ "out.tiff", VOX_DATASET_TIFF, "out.tiff", false, false },
+		{ "out.nii", VOX_DATASET_NIFTI, "out.nii", false, false },
+		{ "out.nii.gz", VOX_DATASET_NIFTI, "out.nii.gz", true, false },
 		{ "raw:out.raw", VOX_DATASET_RAW, "out.raw", false, false },
 		{ "raw:out.raw.gz", VOX_DATASET_RAW, "out.raw.gz", true, false },
 		{ "raw:16x12x8:out.raw", VOX_DATASET_RAW, "out.raw", false, true },
@@ -480,6 +597,13 @@ static void test_dataset_parse_names_every_bad_spec(void **state)
 		{ "raw:1x2x3:", VOX_DATASET_OUT, -EINVAL, "raw:1x2x3:: no PATH to save to" },
 		{ "phantom:head", VOX_DATASET_OUT, -EINVAL, "phantom:head: a phantom is an input only" },
 		{ "phantom:", VOX_DATASET_IN, -EINVAL, "phantom:: bad spec" },
+		{ "out.gz", VOX_DATASET_OUT, -EINVAL, "out.gz: cannot write a volume under this name" },
+		{ "out.jpg", VOX_DATASET_OUT, -EINVAL, "out.jpg: cannot write a volume" },
+		{ "out.png", VOX_DATASET_OUT, -EINVAL, "(.nrrd, .nrrd.gz, .tif, .tiff, .nii, .nii.gz" },
+		{ "out", VOX_DATASET_OUT, -EINVAL, "out: cannot write" },
+		{ "a.nrrd/.nrrd", VOX_DATASET_OUT, -EINVAL, "cannot write" },
+		{ "slices:d", VOX_DATASET_OUT, -EINVAL, "slices:d: slices are an input only" },
+		{ "slices:", VOX_DATASET_IN, -EINVAL, "slices:: bad spec" },
 		{ "phantom:head,noise=300", VOX_DATASET_IN, -EINVAL, "noise must be 0..255" },
 		{ "phantom:head,seed=-1", VOX_DATASET_IN, -EINVAL, "seed must be 0..4294967295" },
 		{ "phantom:head,size=3", VOX_DATASET_IN, -EINVAL, "unknown phantom option 'size=3'" },
@@ -596,6 +720,8 @@ int main(void)
 		T(test_dataset_save_rejects_missing_directory),
 		T(test_dataset_save_rejects_bad_specs),
 		T(test_dataset_save_survives_allocation_failures_keeping_previous_file),
+		T(test_dataset_new_formats_survive_every_allocation_failure),
+		T(test_dataset_loads_nrrd_from_a_pipe),
 		T(test_dataset_load_rejects_malformed_raw_spec),
 		T(test_dataset_load_rejects_empty_spec),
 		T(test_dataset_load_rejects_bad_phantom_options),
