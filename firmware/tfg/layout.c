@@ -220,8 +220,18 @@ int vox_tfg_draw_histogram(struct vox_display *d, const uint64_t bins[256], stru
 		max = bins[i] > max ? bins[i] : max;
 	if (max == 0)
 		return 0;
+	/*
+	 * bins[i] * 255 must fit 64 bits (no __int128 on 32-bit ARM): exact up to
+	 * UINT64_MAX / 255 (7.2e16) per bin, far above any volume's 4096^3 = 2^36
+	 * voxels; a larger sum (many frames added up) drops low bits of every
+	 * bin and of max alike, which moves a bar by at most one pixel.
+	 */
+	unsigned shift = 0;
+
+	while ((max >> shift) > UINT64_MAX / 255)
+		shift++;
 	for (unsigned i = 0; i < 256; i++) {
-		uint32_t hgt = (uint32_t)((unsigned __int128)bins[i] * 255 / max);
+		uint32_t hgt = (uint32_t)((bins[i] >> shift) * 255 / (max >> shift));
 
 		if (hgt)
 			vox_draw_fill(d, (int32_t)(VOX_TFG_HIST_X + i),
