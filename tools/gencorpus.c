@@ -31,7 +31,7 @@ static const char *const kind_names[VOX_KIND_COUNT] = {
 	[VOX_KIND_HISTOGRAM] = "histogram", [VOX_KIND_DONE] = "done", [VOX_KIND_LINES] = "lines",
 	[VOX_KIND_BYTE] = "byte", [VOX_KIND_BOX] = "box", [VOX_KIND_STRING] = "string",
 	[VOX_KIND_LINE] = "line", [VOX_KIND_LUT] = "lut", [VOX_KIND_TEXT] = "text",
-	[VOX_KIND_LOST] = "lost",
+	[VOX_KIND_LOST] = "lost", [VOX_KIND_PARAMS] = "params",
 };
 
 static uint8_t bulk[1024];
@@ -115,6 +115,11 @@ static void sample(uint16_t type, struct vox_msg *m)
 		break;
 	case VOX_KIND_LOST:
 		m->u.lost = (struct vox_msg_lost){ 2, 4, 8, -ETIMEDOUT };
+		break;
+	case VOX_KIND_PARAMS:
+		m->u.params = (struct vox_msg_params){ { 3000, 4500, 0 }, VOX_MODE_VIEW, 10, 2, 0,
+						       { { 11585, 0, -11585 }, { 0, 16384, 0 },
+							 { 11585, 0, 11585 } }, "phantom:head" };
 		break;
 	}
 }

@@ -466,6 +466,50 @@ static void k_lost(struct cur *c, struct vox_msg_lost *m)
 	c_check(c, m->error < 0, "lost error");
 }
 
+/*
+ * The descriptor travels as 64 bytes, NUL-padded: the text, then zeros to
+ * the end, so that a parsed message encodes to the same bytes.
+ */
+static void k_params(struct cur *c, struct vox_msg_params *m)
+{
+	uint8_t desc[VOX_PARAMS_DESC_MAX] = { 0 };
+	size_t n = c->writing ? strnlen(m->desc, sizeof(m->desc)) : 0;
+	bool unit = true, padded = true;
+
+	for (int a = 0; a < 3; a++)
+		c_i32(c, &m->angle_cdeg[a]);
+	c_u8(c, &m->mode);
+	c_u8(c, &m->threshold);
+	c_u8(c, &m->lut);
+	c_pad(c, 1);
+	c_u32(c, &m->zcut);
+	for (int a = 0; a < 3; a++)
+		for (int k = 0; k < 3; k++) {
+			c_i16(c, &m->axis[a][k]);
+			unit = unit && m->axis[a][k] >= -VOX_PARAMS_UNIT &&
+			       m->axis[a][k] <= VOX_PARAMS_UNIT;
+		}
+	c_pad(c, 2);
+	if (c->writing && c_check(c, n <= VOX_PARAMS_DESC_MAX, "params descriptor length"))
+		memcpy(desc, m->desc, n);
+	c_array(c, desc, sizeof(desc));
+	if (!c->writing) {
+		n = strnlen((const char *)desc, sizeof(desc));
+		for (size_t i = n; i < sizeof(desc); i++)
+			padded = padded && desc[i] == 0;
+		memcpy(m->desc, desc, n);
+		m->desc[n] = '\0';
+	}
+	for (int a = 0; a < 3; a++)
+		c_check(c, m->angle_cdeg[a] >= -VOX_PARAMS_ANGLE_MAX &&
+			   m->angle_cdeg[a] <= VOX_PARAMS_ANGLE_MAX, "params angle");
+	c_check(c, m->mode < VOX_MODE_COUNT, "params mode");
+	c_check(c, m->lut < 4, "params lut number");
+	c_check(c, m->zcut <= 2 * VOX_DIM_MAX, "params zcut");
+	c_check(c, unit, "params axis (beyond unit length)");
+	c_check(c, padded, "params descriptor (bytes after its NUL)");
+}
+
 struct msg_info {
 	uint16_t type;
 	uint8_t kind;
@@ -503,6 +547,7 @@ static const struct msg_info msg_table[] = {
 	{ VOX_MSG_TFG_SNAPSHOT_GRAB, VOX_KIND_REQUEST, "tfg.snapshot.grab" },
 	{ VOX_MSG_TFG_SELECT_LUT, VOX_KIND_BYTE, "tfg.select.lut" },
 	{ VOX_MSG_TFG_LOAD_LUT, VOX_KIND_LUT, "tfg.load.lut" },
+	{ VOX_MSG_TFG_LOAD_PARAMS, VOX_KIND_PARAMS, "tfg.load.params" },
 	{ VOX_MSG_MESSAGE, VOX_KIND_TEXT, "message" },
 	{ VOX_MSG_DATA_SLICE, VOX_KIND_SLICE, "data.slice" },
 	{ VOX_MSG_DATA_IMAGE, VOX_KIND_LINES, "data.image" },
@@ -571,6 +616,7 @@ static int msg_walk(struct cur *c, int kind, struct vox_msg *m)
 	case VOX_KIND_LUT: k_lut(c, &m->u.lut); break;
 	case VOX_KIND_TEXT: k_text(c, &m->u.text); break;
 	case VOX_KIND_LOST: k_lost(c, &m->u.lost); break;
+	case VOX_KIND_PARAMS: k_params(c, &m->u.params); break;
 	default: return -ENOMSG;
 	}
 	return c->rc;
@@ -777,6 +823,13 @@ static int fmt_small(const struct vox_msg *m, char *b, size_t l)
 	case VOX_KIND_LOST:
 		return snprintf(b, l, " node=%u z=[%u,%u) error=%d", m->u.lost.node,
 				m->u.lost.z0, m->u.lost.z1, m->u.lost.error);
+	case VOX_KIND_PARAMS: {
+		const struct vox_msg_params *p = &m->u.params;
+		const char *mode = vox_mode_name((enum vox_mode)p->mode);
+		return snprintf(b, l, " rot=%d,%d,%d cdeg mode=%s threshold=%u lut=%u zcut=%u desc=\"%s\"",
+				p->angle_cdeg[0], p->angle_cdeg[1], p->angle_cdeg[2],
+				mode ? mode : "?", p->threshold, p->lut, p->zcut, p->desc);
+	}
 	default:
 		return 0;
 	}

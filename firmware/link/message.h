@@ -71,6 +71,7 @@ enum vox_msg_type {
 	VOX_MSG_TFG_SNAPSHOT_GRAB  = VOX_MSG(VOX_TAG_COMMAND, 0x5d),
 	VOX_MSG_TFG_SELECT_LUT     = VOX_MSG(VOX_TAG_COMMAND, 0x5e),
 	VOX_MSG_TFG_LOAD_LUT       = VOX_MSG(VOX_TAG_COMMAND, 0x5f),
+	VOX_MSG_TFG_LOAD_PARAMS    = VOX_MSG(VOX_TAG_COMMAND, 0x60),   /* v2 */
 	VOX_MSG_MESSAGE            = VOX_MSG(VOX_TAG_MESSAGE, 0x01),
 	VOX_MSG_DATA_SLICE         = VOX_MSG(VOX_TAG_DATA, 0x01),
 	VOX_MSG_DATA_IMAGE         = VOX_MSG(VOX_TAG_DATA, 0x02),
@@ -98,6 +99,7 @@ enum vox_msg_kind {
 	VOX_KIND_LUT,
 	VOX_KIND_TEXT,
 	VOX_KIND_LOST,        /* v2 */
+	VOX_KIND_PARAMS,      /* v2 */
 	VOX_KIND_COUNT
 };
 
@@ -289,6 +291,26 @@ struct vox_msg_lost {
 				      its link's failure (-ECONNRESET, ...) */
 };
 
+/*
+ * tfg.load.params (v2): the seed's parameter lines and the axis cross of
+ * the render on the display.  The display converts it to its own struct
+ * vox_tfg_params (tfg/layout.h); link/ does not depend on tfg/.
+ */
+#define VOX_PARAMS_ANGLE_MAX 36000   /* |angle_cdeg|: one turn, in hundredths of a degree */
+#define VOX_PARAMS_UNIT      16384   /* axis components: unit length, |component| <= it */
+#define VOX_PARAMS_DESC_MAX  64      /* descriptor bytes on the wire, NUL-padded */
+
+struct vox_msg_params {
+	int32_t angle_cdeg[3];     /* rotation about x, y, z, -36000..36000 */
+	uint8_t mode;              /* enum vox_mode */
+	uint8_t threshold;
+	uint8_t lut;               /* the LUT in use, 0..3 */
+	uint32_t zcut;             /* 0..2 * VOX_DIM_MAX */
+	int16_t axis[3][3];        /* object axis a in view space: [a][0] right, [a][1] down,
+				      [a][2] towards the viewer; unit VOX_PARAMS_UNIT */
+	char desc[VOX_PARAMS_DESC_MAX + 1];  /* the descriptor, NUL-terminated; no NUL inside */
+};
+
 struct vox_msg {
 	uint16_t type;             /* enum vox_msg_type */
 	union {
@@ -311,6 +333,7 @@ struct vox_msg {
 		struct vox_msg_lut lut;
 		struct vox_msg_text text;
 		struct vox_msg_lost lost;
+		struct vox_msg_params params;
 	} u;
 };
 

@@ -26,7 +26,7 @@ static const char *const kind_names[VOX_KIND_COUNT] = {
 	[VOX_KIND_HISTOGRAM] = "histogram", [VOX_KIND_DONE] = "done", [VOX_KIND_LINES] = "lines",
 	[VOX_KIND_BYTE] = "byte", [VOX_KIND_BOX] = "box", [VOX_KIND_STRING] = "string",
 	[VOX_KIND_LINE] = "line", [VOX_KIND_LUT] = "lut", [VOX_KIND_TEXT] = "text",
-	[VOX_KIND_LOST] = "lost",
+	[VOX_KIND_LOST] = "lost", [VOX_KIND_PARAMS] = "params",
 };
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

@@ -126,6 +126,12 @@ static void sample(uint16_t type, struct vox_msg *m)
 	case VOX_KIND_LOST:
 		m->u.lost = (struct vox_msg_lost){ 3, 12, 19, -ECONNRESET };
 		break;
+	case VOX_KIND_PARAMS:
+		m->u.params = (struct vox_msg_params){ { -36000, 4500, 36000 }, VOX_MODE_CUE, 200, 3,
+						       8192, { { 16384, 0, 0 }, { 0, -16384, 5 },
+							       { 1, 2, 3 } }, "" };
+		memset(m->u.params.desc, 'd', VOX_PARAMS_DESC_MAX);
+		break;
 	default:
 		fail_msg("no sample for type 0x%04x", type);
 	}
@@ -490,6 +496,77 @@ static void test_message_merge_lost_carries_node_slices_and_errno(void **state)
 	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_LOST, buf, 16, &back, NULL), -EBADMSG);
 }
 
+/*
+ * tfg.load.params (v2, 104 bytes): i32 angle[3] (cdeg), u8 mode, threshold,
+ * lut, 1 reserved, u32 zcut, i16 axis[3][3], 2 reserved, u8 desc[64].
+ */
+static void test_message_params_carry_angles_axes_and_descriptor(void **state)
+{
+	struct vox_msg m = { .type = VOX_MSG_TFG_LOAD_PARAMS }, back;
+	uint8_t buf[128], good[104];
+	char line[256];
+	(void)state;
+
+	assert_int_equal(vox_msg_lookup("tfg.load.params"), 0x0260);
+	m.u.params = (struct vox_msg_params){ { 3000, -4500, 100 }, VOX_MODE_MIP, 20, 2, 7,
+					      { { 16384, 0, -1 }, { 0, 16384, 0 }, { 2, -3, 4 } },
+					      "phantom:head" };
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), 104);
+	memcpy(good, buf, sizeof(good));
+	/* byte for byte as docs/protocol.md draws it */
+	assert_int_equal(buf[0] | buf[1] << 8, 3000);
+	assert_int_equal((int32_t)(buf[4] | buf[5] << 8 | buf[6] << 16 | (uint32_t)buf[7] << 24), -4500);
+	assert_int_equal(buf[12], VOX_MODE_MIP);
+	assert_int_equal(buf[13], 20);
+	assert_int_equal(buf[14], 2);
+	assert_int_equal(buf[15], 0);
+	assert_int_equal(buf[16], 7);
+	assert_int_equal(buf[20] | buf[21] << 8, 16384);
+	assert_int_equal((int16_t)(buf[24] | buf[25] << 8), -1);
+	assert_int_equal((int16_t)(buf[34] | buf[35] << 8), -3);
+	assert_memory_equal(buf + 40, "phantom:head", 12);
+	for (int i = 52; i < 104; i++)
+		assert_int_equal(buf[i], 0);
+	assert_int_equal(vox_msg_parse(VOX_MSG_TFG_LOAD_PARAMS, buf, 104, &back, NULL), 0);
+	assert_memory_equal(back.u.params.angle_cdeg, m.u.params.angle_cdeg, sizeof(m.u.params.angle_cdeg));
+	assert_memory_equal(back.u.params.axis, m.u.params.axis, sizeof(m.u.params.axis));
+	assert_string_equal(back.u.params.desc, "phantom:head");
+	assert_int_equal(back.u.params.zcut, 7);
+	vox_msg_format(&back, line, sizeof(line));
+	assert_non_null(strstr(line, "tfg.load.params rot=3000,-4500,100 cdeg mode=mip"));
+	assert_non_null(strstr(line, "desc=\"phantom:head\""));
+	/* a full 64-byte descriptor travels without its NUL and comes back with one */
+	memset(m.u.params.desc, 'x', VOX_PARAMS_DESC_MAX);
+	m.u.params.desc[VOX_PARAMS_DESC_MAX] = '\0';
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), 104);
+	assert_int_equal(vox_msg_parse(VOX_MSG_TFG_LOAD_PARAMS, buf, 104, &back, NULL), 0);
+	assert_int_equal(strlen(back.u.params.desc), VOX_PARAMS_DESC_MAX);
+
+	/* out of range both ways: encode -EINVAL, parse -EBADMSG naming the field */
+	struct { int off; uint8_t v; const char *what; } bad[] = {
+		{ 12, VOX_MODE_COUNT, "params mode" }, { 14, 4, "params lut" },
+		{ 3, 0x7f, "params angle" }, { 21, 0x41, "params axis" }, { 19, 1, "params zcut" },
+		{ 60, 'x', "params descriptor" },
+	};
+	for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
+		struct vox_err err = { 0 };
+
+		memcpy(buf, good, sizeof(good));
+		buf[bad[i].off] = bad[i].v;
+		assert_int_equal(vox_msg_parse(VOX_MSG_TFG_LOAD_PARAMS, buf, 104, &back, &err),
+				 -EBADMSG);
+		assert_non_null(strstr(err.msg, bad[i].what));
+	}
+	m.u.params.angle_cdeg[1] = 36001;
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
+	m.u.params.angle_cdeg[1] = 0;
+	m.u.params.axis[2][2] = -16385;
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
+	m.u.params.axis[2][2] = 0;
+	m.u.params.lut = 4;
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -503,6 +580,7 @@ int main(void)
 		cmocka_unit_test(test_message_setup_carries_the_slab_table),
 		cmocka_unit_test(test_message_filter_maps_its_parameters_to_the_v1_layout),
 		cmocka_unit_test(test_message_merge_lost_carries_node_slices_and_errno),
+		cmocka_unit_test(test_message_params_carry_angles_axes_and_descriptor),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
