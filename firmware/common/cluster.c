@@ -30,6 +30,7 @@ struct parse {
 	int line;                               /* current line, 1-based */
 	int board_line[VOX_CLUSTER_BOARDS_MAX]; /* where each board was described, 0: not yet */
 	int topology_line;
+	int display_line;
 	struct vox_err *err;
 };
 
@@ -199,6 +200,36 @@ static int parse_board(struct parse *p, struct vox_cluster *c, char **w, int nw)
 	return 0;
 }
 
+/* display link tcp HOST:PORT | display link uart DEVICE BAUD from PEER [rtscts] */
+static int parse_display(struct parse *p, struct vox_cluster *c, char **w, int nw)
+{
+	struct vox_cluster_hop *hop = &c->display;
+	int ret;
+
+	if (p->display_line)
+		return perr(p, "display already described on line %d", p->display_line);
+	if (nw < 3 || strcmp(w[1], "link") != 0)
+		return perr(p, "display: expected 'link tcp|uart ...'");
+	if (strcmp(w[2], "tcp") == 0) {
+		hop->kind = VOX_HOP_TCP;
+		ret = nw == 4 ? parse_tcp(p, w[3], hop) : perr(p, "display link tcp takes HOST:PORT");
+		if (!ret && hop->port == 0)
+			ret = perr(p, "display: tcp port 0 (no launcher starts a display: name its port)");
+	} else if (strcmp(w[2], "uart") == 0) {
+		hop->kind = VOX_HOP_UART;
+		ret = parse_uart(p, w + 3, nw - 3, hop);
+		if (!ret && (!hop->device[0] || !hop->peer[0]))
+			ret = perr(p, "display: uart device '-' (no launcher starts a display: name both devices)");
+	} else {
+		ret = perr(p, "display: unknown link '%.40s' (tcp or uart)", w[2]);
+	}
+	if (ret)
+		return ret;
+	c->has_display = true;
+	p->display_line = p->line;
+	return 0;
+}
+
 static int parse_line(struct parse *p, struct vox_cluster *c, char *line)
 {
 	char *w[WORDS_MAX];
@@ -224,7 +255,9 @@ static int parse_line(struct parse *p, struct vox_cluster *c, char *line)
 	}
 	if (strcmp(w[0], "board") == 0)
 		return parse_board(p, c, w, nw);
-	return perr(p, "unknown keyword '%.40s' (topology or board)", w[0]);
+	if (strcmp(w[0], "display") == 0)
+		return parse_display(p, c, w, nw);
+	return perr(p, "unknown keyword '%.40s' (topology, board or display)", w[0]);
 }
 
 /* Board-major node ids.  Returns the index of the first board not described, or -1. */
@@ -261,6 +294,19 @@ static int uart_claim(struct parse *p, struct uart_use *use, int *n, int slot, c
 	}
 	use[*n].slot = slot;
 	use[(*n)++].dev = dev;
+	return 0;
+}
+
+/* The display's PEER is a device on the root: not one that board 0's cable uses. */
+static int display_uart_check(struct parse *p, const struct vox_cluster *c)
+{
+	const struct vox_cluster_hop *b0 = &c->board[0].up;
+
+	if (b0->kind == VOX_HOP_UART && strcmp(b0->peer, c->display.peer) == 0) {
+		p->line = p->display_line;
+		return perr(p, "display: uart device %s used twice on the root (board 0's link)",
+			    c->display.peer);
+	}
 	return 0;
 }
 
@@ -301,6 +347,8 @@ static int check_uarts(struct parse *p, const struct vox_cluster *c, const struc
 			ret = uart_claim(p, use, &nuse, from + 1, bd->up.peer, b);
 	}
 	vox_free(use);
+	if (!ret && c->has_display && c->display.kind == VOX_HOP_UART)
+		ret = display_uart_check(p, c);
 	return ret;
 }
 
@@ -528,6 +576,26 @@ static void out(char *buf, size_t size, size_t *len, const char *fmt, ...)
 		*len += (size_t)n;
 }
 
+/* A hop's words after "link", and the newline. */
+static void format_hop(const struct vox_cluster_hop *h, char *buf, size_t size, size_t *len)
+{
+	switch (h->kind) {
+	case VOX_HOP_TCP:
+		if (strchr(h->host, ':'))
+			out(buf, size, len, "tcp [%s]:%u\n", h->host, h->port);
+		else
+			out(buf, size, len, "tcp %s:%u\n", h->host, h->port);
+		break;
+	case VOX_HOP_UART:
+		out(buf, size, len, "uart %s %u from %s%s\n", h->device[0] ? h->device : "-",
+		    h->baud, h->peer[0] ? h->peer : "-", h->rtscts ? " rtscts" : "");
+		break;
+	case VOX_HOP_PAIR:
+		out(buf, size, len, "pair\n");
+		break;
+	}
+}
+
 size_t vox_cluster_format(const struct vox_cluster *c, char *buf, size_t size)
 {
 	size_t len = 0;
@@ -538,24 +606,12 @@ size_t vox_cluster_format(const struct vox_cluster *c, char *buf, size_t size)
 	    c->nodes, c->boards);
 	out(buf, size, &len, "topology %s\n", vox_topo_kind_name(c->topology));
 	for (int b = 0; b < c->boards; b++) {
-		const struct vox_cluster_hop *h = &c->board[b].up;
-
 		out(buf, size, &len, "board %d cores %d link ", b, c->board[b].cores);
-		switch (h->kind) {
-		case VOX_HOP_TCP:
-			if (strchr(h->host, ':'))
-				out(buf, size, &len, "tcp [%s]:%u\n", h->host, h->port);
-			else
-				out(buf, size, &len, "tcp %s:%u\n", h->host, h->port);
-			break;
-		case VOX_HOP_UART:
-			out(buf, size, &len, "uart %s %u from %s%s\n", h->device[0] ? h->device : "-",
-			    h->baud, h->peer[0] ? h->peer : "-", h->rtscts ? " rtscts" : "");
-			break;
-		case VOX_HOP_PAIR:
-			out(buf, size, &len, "pair\n");
-			break;
-		}
+		format_hop(&c->board[b].up, buf, size, &len);
+	}
+	if (c->has_display) {
+		out(buf, size, &len, "display link ");
+		format_hop(&c->display, buf, size, &len);
 	}
 	return len;
 }
@@ -614,7 +670,10 @@ static bool hop_equal(const struct vox_cluster_hop *a, const struct vox_cluster_
 
 bool vox_cluster_equal(const struct vox_cluster *a, const struct vox_cluster *b)
 {
-	if (a->topology != b->topology || a->boards != b->boards || a->nodes != b->nodes)
+	if (a->topology != b->topology || a->boards != b->boards || a->nodes != b->nodes ||
+	    a->has_display != b->has_display)
+		return false;
+	if (a->has_display && !hop_equal(&a->display, &b->display))
 		return false;
 	for (int i = 0; i < a->boards; i++)
 		if (a->board[i].cores != b->board[i].cores || a->board[i].first != b->board[i].first ||

@@ -15,13 +15,18 @@
  *     board B cores C link tcp HOST:PORT           ([v6addr]:PORT too)
  *     board B cores C link uart DEVICE BAUD from PEER_DEVICE [rtscts]
  *     board B cores C link pair
+ *     display link tcp HOST:PORT                   (optional, at most once)
+ *     display link uart DEVICE BAUD from PEER_DEVICE [rtscts]
  * Boards 0..B-1 each exactly once, in any order.  A board's link says how
  * its nodes whose parent is off the board (or is the root controller) are
  * reached: tcp, core k listens on HOST:PORT+k and the upstream end
  * connects; uart, one cable from PEER_DEVICE upstream to DEVICE here (so
  * exactly one such node); pair, a socketpair (the upstream runs in the same
  * process).  A uart device written "-" is chosen by the local launcher (a
- * pty), as is a tcp port 0.
+ * pty), as is a tcp port 0.  The display (voxtfg) is reached like a board
+ * from the root controller: tcp, it listens on HOST:PORT and the root
+ * connects; uart, DEVICE at the display, PEER_DEVICE at the root.  No
+ * launcher starts a display, so its port and devices must be named.
  *
  * Constructors return NULL and set errno (EINVAL, ENOMEM, or the errno of
  * a failed open/read); with @err they also say why, naming the file and
@@ -70,6 +75,8 @@ struct vox_cluster_board {
 
 struct vox_cluster {
 	enum vox_topo_kind topology;
+	bool has_display;           /* a display statement was given */
+	struct vox_cluster_hop display;  /* how the root reaches the display (tcp or uart) */
 	int boards;                 /* 1..VOX_CLUSTER_BOARDS_MAX */
 	int nodes;                  /* sum of cores, 1..VOX_TOPO_NODES_MAX */
 	struct vox_cluster_board board[VOX_CLUSTER_BOARDS_MAX];

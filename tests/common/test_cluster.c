@@ -496,6 +496,77 @@ static void test_cluster_equal_sees_every_difference(void **state)
 	vox_cluster_free(NULL);
 }
 
+/* The display statement: parsed, formatted back, compared, and its errors named. */
+static void test_cluster_display_statement_parses_and_round_trips(void **state)
+{
+	static const char tcp[] = "board 0 cores 2 link tcp 10.0.0.10:7000\n"
+				  "display link tcp 10.0.0.20:7100\n";
+	static const char uart[] = "display link uart /dev/ttyAMA0 3000000 from /dev/ttyUSB1 rtscts\n"
+				   "board 0 cores 1 link uart /dev/ttyAMA1 115200 from /dev/ttyUSB0\n";
+	const struct bad_case cases[] = {
+		{ "display link tcp h:1\ndisplay link tcp h:2\nboard 0 cores 1 link pair\n", 2,
+		  "display already described on line 1" },
+		{ "board 0 cores 1 link pair\ndisplay tcp h:1\n", 2, "display: expected 'link" },
+		{ "board 0 cores 1 link pair\ndisplay link pair\n", 2, "display: unknown link 'pair'" },
+		{ "board 0 cores 1 link pair\ndisplay link tcp h:0\n", 2, "display: tcp port 0" },
+		{ "board 0 cores 1 link pair\ndisplay link tcp h:1 x\n", 2,
+		  "display link tcp takes HOST:PORT" },
+		{ "board 0 cores 1 link pair\ndisplay link uart - 9600 from /dev/ttyS1\n", 2,
+		  "display: uart device '-'" },
+		{ "board 0 cores 1 link pair\ndisplay link uart /dev/ttyS1 9600 to /dev/ttyS2\n", 2,
+		  "link uart takes" },
+		{ "board 0 cores 1 link uart /dev/ttyS0 9600 from /dev/ttyUSB0\n"
+		  "display link uart /dev/ttyS0 9600 from /dev/ttyUSB0\n", 2,
+		  "display: uart device /dev/ttyUSB0 used twice on the root" },
+		{ "display link tcp h:1\n", 1, "no boards" },
+	};
+	struct vox_cluster *c = parse_ok(tcp), *d;
+	char *text;
+
+	(void)state;
+	assert_true(c->has_display);
+	assert_int_equal(c->display.kind, VOX_HOP_TCP);
+	assert_string_equal(c->display.host, "10.0.0.20");
+	assert_int_equal(c->display.port, 7100);
+	text = format(c);
+	assert_non_null(strstr(text, "\ndisplay link tcp 10.0.0.20:7100\n"));
+	free(text);
+	assert_round_trips(c);
+	d = parse_ok(uart);
+	assert_true(d->has_display);
+	assert_int_equal(d->display.kind, VOX_HOP_UART);
+	assert_string_equal(d->display.device, "/dev/ttyAMA0");
+	assert_string_equal(d->display.peer, "/dev/ttyUSB1");
+	assert_int_equal(d->display.baud, 3000000);
+	assert_true(d->display.rtscts);
+	assert_round_trips(d);
+	/* equal sees the display: present or not, and each field */
+	vox_cluster_free(d);
+	d = parse_ok(tcp);
+	d->display.port = 7101;
+	assert_false(vox_cluster_equal(c, d));
+	d->display.port = 7100;
+	d->has_display = false;
+	assert_false(vox_cluster_equal(c, d));
+	vox_cluster_free(d);
+	d = parse_ok(rich);
+	assert_false(d->has_display);
+	vox_cluster_free(d);
+	vox_cluster_free(c);
+	for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
+		struct vox_err err = { 0 };
+		char where[64];
+
+		c = vox_cluster_parse(cases[i].text, strlen(cases[i].text), "my.cluster", &err);
+		if (c)
+			fail_msg("case %zu parsed: %s", i, cases[i].text);
+		snprintf(where, sizeof(where), "my.cluster:%d: ", cases[i].line);
+		if (strncmp(err.msg, where, strlen(where)) != 0 || !strstr(err.msg, cases[i].says))
+			fail_msg("case %zu: got \"%s\", want \"%s...%s...\"", i, err.msg, where,
+				 cases[i].says);
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -513,6 +584,7 @@ int main(void)
 		cmocka_unit_test(test_cluster_shorthand_rejects_bad_specs_naming_them),
 		cmocka_unit_test(test_cluster_numbers_nodes_board_major_and_picks_each_uplink),
 		cmocka_unit_test(test_cluster_equal_sees_every_difference),
+		cmocka_unit_test(test_cluster_display_statement_parses_and_round_trips),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
