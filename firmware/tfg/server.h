@@ -1,0 +1,47 @@
+/*
+ * server.h - the display node's server loop: every tfg.* message of
+ * docs/protocol.md answered on a display (display.h) over any link (tcp,
+ * uart, in-board pair).
+ *
+ * A session starts with hello (role display) and ends with quit, which
+ * is echoed back after the screen has been flushed (the png backend
+ * writes its file), or when the peer goes away.  Within a session every
+ * message gets what the protocol promises: tfg.send.slice a data.slice,
+ * tfg.send.image a data.image, the drawing commands their effect on the
+ * screen.  Input the display cannot carry out - an image line or a string
+ * beyond the screen, an unknown LUT number, a payload that does not parse,
+ * a type it does not know, a grab (no grab backend yet) - gets a
+ * `message` back naming the command and what was wrong (sender "tfg"),
+ * and the loop goes on with the next message.
+ *
+ * Threading: runs in the caller's thread; the display and the link are
+ * the loop's while it runs.
+ */
+#ifndef VOX_TFG_SERVER_H
+#define VOX_TFG_SERVER_H
+
+#include <signal.h>
+#include <stdint.h>
+
+#include "common/error.h"
+#include "link/link.h"
+#include "tfg/display.h"
+
+
+/* What a session did, for the program and the tests. */
+struct vox_tfg_stats {
+	uint32_t commands;   /* messages carried out */
+	uint32_t refused;    /* messages answered with a `message` */
+};
+
+/*
+ * Serve one session on @l: hello, then messages until quit (returns 0)
+ * or until the peer goes (-ECONNRESET), the hello fails (-EPROTO,
+ * -ETIMEDOUT), or *@stop is set (looked at least every second; NULL:
+ * never; returns -EINTR).  The screen is flushed at quit and at every
+ * end.  @st (may be NULL) counts what was done.  @l stays the caller's.
+ */
+int vox_tfg_serve(struct vox_display *d, struct vox_link *l, const volatile sig_atomic_t *stop,
+		  struct vox_tfg_stats *st, struct vox_err *err);
+
+#endif

@@ -1,0 +1,58 @@
+/*
+ * tfg_cli.h - voxtfg's command line: a display (display.h) on a backend,
+ * served to one root after another (server.h) over TCP or a serial line.
+ *
+ *   voxtfg --listen [HOST:]PORT | --tty DEV [--baud B] [--rtscts] | --config FILE
+ *          --backend fbdev:PATH|png:FILE[,WxH] [--once] [--port-fd FD]
+ *
+ * --listen accepts roots on HOST:PORT (PORT 0: the kernel's, reported on
+ * --port-fd as "port 65534 PORT" then "ready", link/portreport.h); --tty
+ * opens the device again for each session; --config takes the cluster
+ * file's display statement (docs/cluster.md) instead.  A session ends
+ * with the root's quit (echoed, the screen flushed: the png written) or
+ * when the root goes away; then the next root may come, while the screen
+ * keeps what it showed.  A root that connects while another is served is
+ * told so in a `message` and closed.  --once ends after the first
+ * session; SIGINT/SIGTERM end the service after at most a second.
+ *
+ * Kept out of main() so tests can parse and run it in-process.  Nothing
+ * is printed here: errors come back in @err for main().
+ */
+#ifndef VOX_TFG_CLI_H
+#define VOX_TFG_CLI_H
+
+#include <signal.h>
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "common/error.h"
+
+struct vox_tfg_cli {
+	const char *listen;         /* --listen [HOST:]PORT */
+	const char *tty;            /* --tty DEV */
+	uint32_t baud;              /* --baud B (default 115200) */
+	bool rtscts;                /* --rtscts */
+	const char *config;         /* --config FILE: its display statement */
+	const char *backend;        /* --backend SPEC (backend.h) */
+	bool once;                  /* --once: one session, then exit */
+	int port_fd;                /* --port-fd FD; -1: none */
+	/* set by main() on SIGINT/SIGTERM: end the service */
+	const volatile sig_atomic_t *stop;
+	bool help, version;
+};
+
+/* Usage text for --help. */
+extern const char vox_tfg_cli_usage[];
+
+/* Parse argv into @cli (defaults first).  Returns 0 or -EINVAL with a message. */
+int vox_tfg_cli_parse(int argc, char **argv, struct vox_tfg_cli *cli, struct vox_err *err);
+
+/*
+ * Open the display, then serve sessions until stopped (or one, --once).
+ * @sessions, if not NULL, counts the sessions served.  Returns 0, or a
+ * negative errno with a message (the backend, the address or device, a
+ * --once session that ended without quit).
+ */
+int vox_tfg_cli_run(struct vox_tfg_cli *cli, unsigned *sessions, struct vox_err *err);
+
+#endif
