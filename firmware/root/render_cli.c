@@ -14,6 +14,7 @@
 #include "common/outfile.h"
 #include "common/png.h"
 #include "common/volume.h"
+#include "display.h"
 #include "executor.h"
 
 const char vox_render_cli_usage[] =
@@ -36,6 +37,8 @@ const char vox_render_cli_usage[] =
 	"  --frames N            turntable series OUT-0000.png ... (default 1)\n"
 	"  --step DX,DY,DZ       degrees added per frame (default 0,10,0)\n"
 	"  --no-skip             turn off the empty-space skip (same pixels, slower)\n"
+	"  --display SPEC        show every frame on a display too (then -o is optional):\n"
+	"                        tcp:HOST:PORT | uart:DEV[,BAUD] | png:FILE[,WxH] | fbdev:PATH\n"
 	"  --cluster BxC[,tcp|uart|pair][,pipeline|tree]\n"
 	"                        render on B boards of C cores: pair in this process, tcp/uart as\n"
 	"                        one voxnode process per board on this machine (default tcp, pipeline)\n"
@@ -45,7 +48,7 @@ const char vox_render_cli_usage[] =
 
 enum {
 	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
-	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP,
+	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_DISPLAY,
 };
 
 static const struct option rcli_options[] = {
@@ -64,6 +67,7 @@ static const struct option rcli_options[] = {
 	{ "frames", required_argument, NULL, OPT_FRAMES },
 	{ "step", required_argument, NULL, OPT_STEP },
 	{ "no-skip", no_argument, NULL, OPT_NOSKIP },
+	{ "display", required_argument, NULL, OPT_DISPLAY },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -126,6 +130,7 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 	case OPT_FRAMES: return vox_arg_uint("frames", arg, 1, 100000, &cli->frames, err);
 	case OPT_STEP: return vox_arg_triple("step", arg, cli->step, err);
 	case OPT_NOSKIP: cli->skip_empty = false; return 0;
+	case OPT_DISPLAY: cli->display = arg; return 0;
 	default: return -ENOENT;
 	}
 }
@@ -139,8 +144,10 @@ static int rcli_check(int argc, char **argv, struct vox_render_cli *cli, struct 
 		return vox_err_set(err, -EINVAL, "unexpected argument '%s' (one INPUT only)",
 				   argv[optind + 1]);
 	cli->input = argv[optind];
-	if (!cli->output)
-		return vox_err_set(err, -EINVAL, "no output given: use -o OUT.png");
+	if (!cli->output && !cli->display)
+		return vox_err_set(err, -EINVAL, "no output given: use -o OUT.png (or --display SPEC)");
+	if (!cli->output && cli->raw)
+		return vox_err_set(err, -EINVAL, "--raw needs -o OUT");
 	if (cli->common.cluster && cli->slabs != 1)
 		return vox_err_set(err, -EINVAL,
 				   "--slabs and --cluster/--nodes: a cluster renders one slab per node");
@@ -217,6 +224,7 @@ struct rcli_job {
 	struct vox_lut lut;
 	struct vox_image *img;
 	uint8_t *pix;
+	struct vox_disp *disp;   /* --display, or NULL */
 };
 
 /* The render parameters every frame shares, checked against the volume. */
@@ -238,6 +246,31 @@ static int rcli_params(struct rcli_job *j, struct vox_err *err)
 		ret = vox_err_set(err, -EINVAL, "--slabs %u: the volume has only %u slices",
 				  cli->slabs, vol->dz);
 	return ret;
+}
+
+/* The frame just rendered on the display, with its parameter lines and axis cross. */
+static int rcli_show(struct rcli_job *j, const double rot[3], struct vox_err *err)
+{
+	struct vox_disp_params p = { .mode = j->p.mode, .threshold = j->p.threshold,
+				     .zcut = j->p.zcut, .desc = j->cli->input };
+	int ret = vox_disp_image(j->disp, j->pix, j->img->w, j->img->h, err);
+
+	memcpy(p.rot, rot, sizeof(p.rot));
+	return ret ? ret : vox_disp_params(j->disp, &p, err);
+}
+
+/* The display of --display, showing the job's LUT. */
+static int rcli_display(struct rcli_job *j, struct vox_err *err)
+{
+	const char *lut = j->cli->lut;
+	int builtin = !lut ? 0 : lut[0] >= '0' && lut[0] <= '3' && !lut[1] ? lut[0] - '0' : -1;
+
+	if (!j->cli->display)
+		return 0;
+	j->disp = vox_disp_open(j->cli->display, err);
+	if (!j->disp)
+		return err && err->code ? err->code : -EIO;
+	return vox_disp_lut(j->disp, &j->lut, builtin, err);
 }
 
 /* Frame @k: render it where the job runs and write its file. */
@@ -263,6 +296,10 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 	if (ret)
 		return ret;
 	vox_image_final(j->img, j->pix);
+	if (j->disp && (ret = rcli_show(j, rot, err)) != 0)
+		return ret;
+	if (!cli->output)
+		return 0;
 	if (vox_render_cli_frame_path(cli, k, path, sizeof(path)))
 		return vox_err_set(err, -ENAMETOOLONG, "%s: output name too long", cli->output);
 	if (!cli->raw)
@@ -310,9 +347,11 @@ int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_e
 		return ret;
 	ret = rcli_params(&j, err);
 	if (ret == 0)
+		ret = rcli_display(&j, err);
+	if (ret == 0)
 		ret = rcli_open(&j, err);
 	if (ret)
-		goto out_free_vol;
+		goto out_close_display;
 	for (uint32_t k = 0; k < cli->frames && ret == 0; k++) {
 		if (cli->interrupted && *cli->interrupted)
 			ret = vox_err_set(err, -EINTR, "interrupted");
@@ -322,7 +361,16 @@ int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_e
 	vox_free(j.pix);
 	vox_image_free(j.img);
 	ret = rcli_close(&j, ret, err);
-out_free_vol:
+out_close_display:
+	if (j.disp) {
+		struct vox_err derr = { 0 };
+		int rc = vox_disp_close(j.disp, &derr);
+
+		if (rc && !ret)
+			ret = vox_err_set(err, rc, "%s", derr.msg);
+		else if (rc || derr.warn[0])
+			vox_err_warn(err, "%s", rc ? derr.msg : derr.warn);
+	}
 	vox_volume_free(j.vol);
 	return ret;
 }

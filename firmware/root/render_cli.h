@@ -37,6 +37,7 @@ struct vox_render_cli {
 	uint32_t frames;         /* 1 = a single image */
 	double step[3];          /* degrees added per frame */
 	bool skip_empty;         /* false with --no-skip */
+	const char *display;     /* --display SPEC (display.h): every frame shown there too */
 	struct vox_arg_common common;  /* --cluster/--nodes (NULL cluster: here), --help, --version */
 	/* set by main() on SIGINT/SIGTERM: stop after the current frame, quit the cluster */
 	const volatile sig_atomic_t *interrupted;

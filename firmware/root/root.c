@@ -29,7 +29,9 @@
 #include "common/outfile.h"
 #include "common/png.h"
 #include "common/volume.h"
+#include "common/cluster.h"
 #include "controller.h"
+#include "display.h"
 #include "executor.h"
 #include "node/histogram.h"
 #include "render_cli.h"
@@ -57,6 +59,9 @@ struct vox_root {
 	struct vox_progress progress;
 	bool have_hist;
 	uint64_t hist[256];             /* the last `histogram` */
+	struct vox_disp *disp;          /* the display results are shown on, or NULL */
+	struct vox_disp_params shown;   /* the last render's parameters, for its lines */
+	char shown_desc[VOX_ROOT_SPEC_MAX];
 };
 
 /* The batch tools' defaults: voxrender's with no options (voxfilter's agree: threshold 0). */
@@ -87,11 +92,25 @@ struct vox_root *vox_root_new(void)
 	return r;
 }
 
+/* Close the display (its quit answered: everything shown); a failure is a warning. */
+static void root_detach(struct vox_root *r, struct vox_err *err)
+{
+	struct vox_err e = { 0 };
+
+	if (vox_disp_close(r->disp, &e))
+		vox_err_warn(err, "%.300s", e.msg);
+	else if (e.warn[0])
+		vox_err_warn(err, "%.300s", e.warn);
+	r->disp = NULL;
+	r->s.display[0] = '\0';
+}
+
 int vox_root_stop(struct vox_root *r, struct vox_err *err)
 {
 	int rc = vox_exec_close(r->x, err);
 
 	r->x = NULL;
+	root_detach(r, err);
 	return rc;
 }
 
@@ -186,6 +205,115 @@ static int need_object(const struct vox_root *r, struct vox_err *err)
 	return r->vol ? 0 : vox_err_set(err, -ENOENT, "no object loaded (load SPEC first)");
 }
 
+/* ---- the display ------------------------------------------------------------ */
+
+/*
+ * After a display call: its complaints are warnings; a display that
+ * failed is detached with a warning, and the root goes on without it.
+ */
+static void root_shown(struct vox_root *r, int rc, struct vox_err *e, struct vox_err *err)
+{
+	if (e->warn[0])
+		vox_err_warn(err, "%.300s", e->warn);
+	if (rc) {
+		vox_err_warn(err, "%.300s (display detached)", e->msg);
+		root_detach(r, NULL);
+	}
+}
+
+/* The parameter lines and axis cross of the last render (they name the LUT in use). */
+static int root_show_params(struct vox_root *r, struct vox_err *e)
+{
+	r->shown.desc = r->shown_desc;
+	return vox_disp_params(r->disp, &r->shown, e);
+}
+
+/* The last image, and with a render its parameter lines and axis cross. */
+static void root_show_image(struct vox_root *r, bool rendered, struct vox_err *err)
+{
+	struct vox_err e = { 0 };
+	int rc;
+
+	if (!r->disp || !r->pix)
+		return;
+	rc = vox_disp_image(r->disp, r->pix, r->w, r->h, &e);
+	if (rc == 0 && rendered)
+		rc = root_show_params(r, &e);
+	root_shown(r, rc, &e, err);
+}
+
+/* The LUT in use: a built-in one selected, the root's own loaded; the lines name it. */
+static void root_show_lut(struct vox_root *r, struct vox_err *err)
+{
+	struct vox_err e = { 0 };
+	int rc;
+
+	if (!r->disp)
+		return;
+	rc = vox_disp_lut(r->disp, &r->lut, r->s.lut < 4 ? (int)r->s.lut : -1, &e);
+	if (rc == 0 && r->img)
+		rc = root_show_params(r, &e);
+	root_shown(r, rc, &e, err);
+}
+
+/* Each slice of the object just loaded, as the seed showed a load. */
+static void root_show_slices(struct vox_root *r, struct vox_err *err)
+{
+	const struct vox_volume *v = r->vol;
+	struct vox_err e = { 0 };
+	int rc = 0;
+
+	for (uint32_t z = 0; r->disp && z < v->dz && rc == 0; z++)
+		rc = vox_disp_slice(r->disp, z, v->dst + (size_t)z * v->dx * v->dy, v->dx, v->dy, &e);
+	if (r->disp)
+		root_shown(r, rc, &e, err);
+}
+
+static int root_attach(struct vox_root *r, struct vox_disp *d, struct vox_err *err)
+{
+	root_detach(r, err);
+	r->disp = d;
+	snprintf(r->s.display, sizeof(r->s.display), "%s", vox_disp_spec(d));
+	root_show_lut(r, err);
+	root_show_image(r, r->img != NULL, err);
+	return 0;
+}
+
+static int cmd_display(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_disp *d;
+
+	(void)argc;
+	if (!strcmp(argv[1], "none")) {
+		root_detach(r, err);
+		return 0;
+	}
+	if (strlen(argv[1]) >= sizeof(r->s.display))
+		return vox_err_set(err, -EINVAL, "'%.40s...': too long for a display spec", argv[1]);
+	d = vox_disp_open(argv[1], err);
+	return d ? root_attach(r, d, err) : err && err->code ? err->code : -EIO;
+}
+
+/* A cluster file's display statement, when no display is attached yet. */
+static void root_file_display(struct vox_root *r, const char *spec, struct vox_err *err)
+{
+	struct vox_cluster *c;
+	struct vox_disp *d;
+	struct vox_err e = { 0 };
+
+	if (r->disp || strncmp(spec, "file:", 5))
+		return;
+	c = vox_cluster_load(spec + 5, &e);
+	if (c && c->has_display) {
+		d = vox_disp_hop(&c->display, &e);
+		if (d)
+			root_attach(r, d, err);
+		else
+			vox_err_warn(err, "%.300s (no display)", e.msg);
+	}
+	vox_cluster_free(c);
+}
+
 /* Bring the destination set home from a cluster (the local backend works in place). */
 static int root_fetch(struct vox_root *r, struct vox_err *err)
 {
@@ -217,6 +345,7 @@ static int cmd_load(struct vox_root *r, int argc, char **argv, struct vox_err *e
 	r->s.dx = v->dx;
 	r->s.dy = v->dy;
 	r->s.dz = v->dz;
+	root_show_slices(r, err);
 	return 0;
 }
 
@@ -273,8 +402,10 @@ static int cmd_cluster(struct vox_root *r, int argc, char **argv, struct vox_err
 		return vox_err_set(err, -EINVAL, "a cluster renders one slab per node (slabs %u)",
 				   r->s.slabs);
 	ret = root_move(r, spec, r->s.method, r->s.slabs, err);
-	if (ret == 0)
+	if (ret == 0) {
 		snprintf(r->s.cluster, sizeof(r->s.cluster), "%s", spec);
+		root_file_display(r, spec, err);
+	}
 	return ret;
 }
 
@@ -454,6 +585,10 @@ static int root_render(struct vox_root *r, struct vox_err *err)
 	}
 	vox_image_final(img, pix);
 	r->s.last_ms = now_ms() - t0;
+	r->shown = (struct vox_disp_params){ .mode = p.mode, .threshold = p.threshold,
+					     .zcut = p.zcut };
+	memcpy(r->shown.rot, r->s.rot, sizeof(r->shown.rot));
+	snprintf(r->shown_desc, sizeof(r->shown_desc), "%s", r->s.object);
 	vox_image_free(r->img);
 	vox_free(r->pix);
 	r->img = img;
@@ -478,6 +613,8 @@ static int cmd_render(struct vox_root *r, int argc, char **argv, struct vox_err 
 		ret = root_render(r, err);
 	if (ret)
 		r->s = keep;
+	else
+		root_show_image(r, true, err);
 	return ret;
 }
 
@@ -517,12 +654,14 @@ static int cmd_lut(struct vox_root *r, int argc, char **argv, struct vox_err *er
 	if (argv[1][0] >= '0' && argv[1][0] <= '3' && argv[1][1] == '\0') {
 		r->lut = *vox_lut_builtin((unsigned)(argv[1][0] - '0'));
 		r->s.lut = (unsigned)(argv[1][0] - '0');
+		root_show_lut(r, err);
 		return 0;
 	}
 	ret = vox_lut_load(argv[1], &lut, err);
 	if (ret == 0) {
 		r->lut = lut;
 		r->s.lut = 4;
+		root_show_lut(r, err);
 	}
 	return ret;
 }
@@ -545,6 +684,7 @@ static int cmd_lut_entry(struct vox_root *r, int argc, char **argv, struct vox_e
 	r->lut.g[i] = (uint8_t)c[1];
 	r->lut.b[i] = (uint8_t)c[2];
 	r->s.lut = 4;
+	root_show_lut(r, err);
 	return 0;
 }
 
@@ -569,6 +709,7 @@ static int cmd_load_image(struct vox_root *r, int argc, char **argv, struct vox_
 	r->pix = pix;
 	r->w = w;
 	r->h = h;
+	root_show_image(r, false, err);
 	return 0;
 }
 
@@ -657,6 +798,10 @@ static int cmd_histogram(struct vox_root *r, int argc, char **argv, struct vox_e
 		return ret;
 	memcpy(r->hist, h.bin, sizeof(r->hist));
 	r->have_hist = true;
+	if (r->disp) {
+		struct vox_err e = { 0 };
+		root_shown(r, vox_disp_histogram(r->disp, r->hist, &e), &e, err);
+	}
 	return argc > 1 ? vox_histogram_save(argv[1], &h, &voi, r->s.threshold, err) : 0;
 }
 
@@ -703,7 +848,7 @@ static const struct root_cmd root_cmds[] = {
 	{ "filter", 1, 1, cmd_filter },      { "histogram", 0, 1, cmd_histogram },
 	{ "lut-entry", 2, 2, cmd_lut_entry }, { "load-image", 1, 1, cmd_load_image },
 	{ "reload", 0, 0, cmd_sets },        { "result-as-orig", 0, 0, cmd_sets },
-	{ "quit", 0, 0, cmd_quit },
+	{ "display", 1, 1, cmd_display },    { "quit", 0, 0, cmd_quit },
 };
 
 int vox_root_record(struct vox_root *r, const char *path, struct vox_err *err)

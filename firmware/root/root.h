@@ -35,6 +35,7 @@ struct vox_root_settings {
 	char object[VOX_ROOT_SPEC_MAX];  /* the loaded object's spec, "" if none */
 	uint32_t dx, dy, dz;             /* its size (0 if none) */
 	char cluster[VOX_ROOT_SPEC_MAX]; /* where work runs: a cluster spec, "" for this process */
+	char display[VOX_ROOT_SPEC_MAX]; /* where results are shown (display.h), "" for nowhere */
 	enum vox_mode mode;
 	enum vox_method method;
 	double rot[3];                   /* degrees about x, y, z */
@@ -116,8 +117,9 @@ struct vox_link_stats;
 int vox_root_link_stats(const struct vox_root *r, struct vox_link_stats *st);
 
 /*
- * Quit the cluster in order and reap its boards, if one runs.  Returns 0,
- * or a negative errno with @err saying what did not stop in order.
+ * Quit the cluster in order and reap its boards, if one runs, and close
+ * the display, if one is attached.  Returns 0, or a negative errno with
+ * @err saying what did not stop in order.
  */
 int vox_root_stop(struct vox_root *r, struct vox_err *err);
 

@@ -22,6 +22,9 @@ const char vox_root_cli_usage[] =
 	"  --baud B              its rate (e.g. 115200; default: keep the line's)\n"
 	"  --preview ansi|ascii  after -c or --script: the last image as text on this terminal\n"
 	"  --record FILE         write the session's commands as a script that replays it\n"
+	"  --display SPEC        show every render, slice, histogram and LUT on a display:\n"
+	"                        tcp:HOST:PORT | uart:DEV[,BAUD] (a voxtfg), or png:FILE[,WxH] |\n"
+	"                        fbdev:/dev/fb0 (a display in this process; docs/display.md)\n"
 	"  --cluster SPEC        work on a cluster: BxC[,tcp|uart|pair][,pipeline|tree]\n"
 	"  --cluster-file FILE   work on the running boards a cluster file names (docs/cluster.md)\n"
 	"  --nodes N             the same as --cluster 1xN,pair,pipeline\n"
@@ -29,7 +32,7 @@ const char vox_root_cli_usage[] =
 	"Commands: load SPEC, save-object SPEC, render [MODE [X,Y,Z]], save FILE.png, mode, rot,\n"
 	"threshold, zcut, voi, lut, filter OP[,OP], histogram FILE, ... quit (docs/root.md).\n";
 
-enum { OPT_SCRIPT = 1, OPT_TTY, OPT_BAUD, OPT_PREVIEW, OPT_RECORD };
+enum { OPT_SCRIPT = 1, OPT_TTY, OPT_BAUD, OPT_PREVIEW, OPT_RECORD, OPT_DISPLAY };
 
 static const struct option rootcli_options[] = {
 	{ "script", required_argument, NULL, OPT_SCRIPT },
@@ -37,6 +40,7 @@ static const struct option rootcli_options[] = {
 	{ "baud", required_argument, NULL, OPT_BAUD },
 	{ "preview", required_argument, NULL, OPT_PREVIEW },
 	{ "record", required_argument, NULL, OPT_RECORD },
+	{ "display", required_argument, NULL, OPT_DISPLAY },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -62,6 +66,9 @@ static int rootcli_option(int c, const char *arg, void *ctx, struct vox_err *err
 			       ? 0 : vox_err_set(err, -EINVAL, "--baud %s: not a termios rate", arg);
 	case OPT_RECORD:
 		cli->record = arg;
+		return 0;
+	case OPT_DISPLAY:
+		cli->display = arg;
 		return 0;
 	case OPT_PREVIEW:
 		if (!strcmp(arg, "ansi") || !strcmp(arg, "ascii")) {
@@ -120,6 +127,23 @@ static int rootcli_preview(const struct vox_root *r, int kind, FILE *out, struct
 	return 0;
 }
 
+/* Run the command @cmd with @spec as its one argument, quoted as a word of the language. */
+static int rootcli_command(struct vox_root *r, const char *cmd, const char *spec,
+			   struct vox_err *err)
+{
+	char line[2 * VOX_ROOT_SPEC_MAX + 16];
+	size_t n = (size_t)snprintf(line, sizeof(line), "%s \"", cmd);
+
+	for (const char *p = spec; *p && n + 4 < sizeof(line); p++) {
+		if (*p == '"' || *p == '\\')
+			line[n++] = '\\';
+		line[n++] = *p;
+	}
+	line[n++] = '"';
+	line[n] = '\0';
+	return vox_root_run(r, line, err);
+}
+
 int vox_root_cli_run(const struct vox_root_cli *cli, FILE *out, struct vox_err *err)
 {
 	struct vox_root *r = vox_root_new();
@@ -130,20 +154,10 @@ int vox_root_cli_run(const struct vox_root_cli *cli, FILE *out, struct vox_err *
 		return vox_err_set(err, -ENOMEM, "out of memory");
 	if (cli->record)
 		ret = vox_root_record(r, cli->record, err);
-	if (ret == 0 && cli->common.cluster) {
-		char line[2 * VOX_ROOT_SPEC_MAX + 16] = "cluster \"";
-		size_t n = strlen(line);
-
-		/* the spec as one quoted word of the command language */
-		for (const char *p = cli->common.cluster; *p && n + 4 < sizeof(line); p++) {
-			if (*p == '"' || *p == '\\')
-				line[n++] = '\\';
-			line[n++] = *p;
-		}
-		line[n++] = '"';
-		line[n] = '\0';
-		ret = vox_root_run(r, line, err);
-	}
+	if (ret == 0 && cli->display)
+		ret = rootcli_command(r, "display", cli->display, err);
+	if (ret == 0 && cli->common.cluster)
+		ret = rootcli_command(r, "cluster", cli->common.cluster, err);
 	if (ret == 0 && cli->line)
 		ret = vox_root_run(r, cli->line, err);
 	else if (ret == 0 && cli->script)
@@ -155,6 +169,8 @@ int vox_root_cli_run(const struct vox_root_cli *cli, FILE *out, struct vox_err *
 	rc = vox_root_stop(r, &e);
 	if (rc && ret == 0)
 		ret = vox_err_set(err, rc, "cluster: %s", e.msg);
+	if (e.warn[0])
+		vox_err_warn(err, "%.400s", e.warn);
 	vox_root_free(r);
 	return ret;
 }

@@ -22,6 +22,7 @@ struct vox_root_cli {
 	uint32_t baud;             /* --baud B (0: keep the line's rate) */
 	int preview;               /* --preview ansi|ascii: enum vox_preview_kind, -1 none */
 	const char *record;        /* --record FILE: the session as a script that replays it */
+	const char *display;       /* --display SPEC: where results are shown (display.h) */
 	struct vox_arg_common common;  /* --cluster/--nodes (where work runs first), --help, --version */
 };
 
@@ -32,8 +33,9 @@ extern const char vox_root_cli_usage[];
 int vox_root_cli_parse(int argc, char **argv, struct vox_root_cli *cli, struct vox_err *err);
 
 /*
- * Run the session: the cluster of --cluster/--nodes first (`cluster SPEC`),
- * then -c's line or the script, or the menu console.  Ends with `quit` (a
+ * Run the session: the display of --display first (`display SPEC`), the
+ * cluster of --cluster/--nodes (`cluster SPEC`), then -c's line or the
+ * script, or the menu console.  Ends with `quit` (a
  * cluster quits in order).  With --preview, the last image is drawn as
  * text on @out (sized to @out's terminal, else 80x24).  Returns 0 or a
  * negative errno with a message (a script's names its file and line).

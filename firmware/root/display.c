@@ -1,0 +1,389 @@
+/*
+ * display.c - the root's end of a display (display.h).
+ *
+ * The display answers commands only when something is wrong, so the root
+ * never waits on one: before each command it takes whatever the display
+ * said meanwhile without waiting (a poll of the link), and quit's echo at
+ * the end is the one answer it waits for - it proves every command before
+ * it was carried out, in order.
+ *
+ * An in-process display (png:, fbdev:) is tfg's display with its server
+ * loop on a thread at the far end of a pair link, so the root drives it
+ * through exactly the messages a voxtfg on the network gets.
+ */
+#include "display.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "common/alloc.h"
+#include "common/args.h"
+#include "link/fdio.h"
+#include "link/link.h"
+#include "link/pair.h"
+#include "link/tcp.h"
+#include "link/uart.h"
+#include "tfg/display.h"
+#include "tfg/server.h"
+
+#define DISP_TIMEOUT_MS   5000
+#define DISP_REFUSED_MS   3000   /* a voxtfg still closing the last root's session */
+#define DISP_SPEC_MAX     512
+#define DISP_SENDER       "root"
+
+struct vox_disp {
+	char spec[DISP_SPEC_MAX];
+	struct vox_link *link;
+	bool broken;                 /* a send failed: the link is unusable */
+	unsigned slot;               /* the LUT slot in use */
+	bool dirty[4];               /* slot n holds a table other than built-in n */
+	/* in-process: the display and its server thread */
+	struct vox_display *local;
+	struct vox_link *far;        /* the server's end of the pair */
+	pthread_t thread;
+	bool running;
+	int served;                  /* the server loop's return */
+	struct vox_err serr;
+};
+
+static void *disp_serve(void *arg)
+{
+	struct vox_disp *d = arg;
+
+	d->served = vox_tfg_serve(d->local, d->far, NULL, NULL, &d->serr);
+	return NULL;
+}
+
+/* An in-process display on the backend @spec: a pair link, the far end served on a thread. */
+static int disp_local(struct vox_disp *d, const char *spec, const struct vox_link_opts *o,
+		      struct vox_err *err)
+{
+	struct vox_link_opts fo = *o;
+	struct vox_link *ends[2];
+	int rc;
+
+	d->local = vox_display_open(spec, err);
+	if (!d->local)
+		return err && err->code ? err->code : -EIO;
+	fo.node = VOX_NODE_DISPLAY;
+	rc = vox_pair_new(o, &fo, ends);
+	if (rc)
+		return vox_err_set(err, rc, "display %s: %s", spec, strerror(-rc));
+	d->link = ends[0];
+	d->far = ends[1];
+	if (pthread_create(&d->thread, NULL, disp_serve, d) != 0)
+		return vox_err_set(err, -EAGAIN, "display %s: no thread for the display", spec);
+	d->running = true;
+	return 0;
+}
+
+/* "uart:DEV[,BAUD]" */
+static struct vox_link *disp_uart(const char *spec, const struct vox_link_opts *o,
+				  struct vox_err *err)
+{
+	struct vox_uart_cfg cfg = { .baud = VOX_DISP_BAUD_DEFAULT };
+	char dev[DISP_SPEC_MAX];
+	const char *comma = strrchr(spec, ',');
+
+	snprintf(dev, sizeof(dev), "%.*s", comma ? (int)(comma - spec) : (int)strlen(spec), spec);
+	if (comma && (vox_arg_uint("baud", comma + 1, 50, 4000000, &cfg.baud, NULL) ||
+		      !vox_uart_baud_ok(cfg.baud))) {
+		vox_err_set(err, -EINVAL, "display 'uart:%s': %s is not a termios rate", spec,
+			    comma + 1);
+		errno = EINVAL;
+		return NULL;
+	}
+	return vox_uart_open(dev, &cfg, o, err);
+}
+
+/* "tcp:HOST:PORT" */
+static struct vox_link *disp_tcp(const char *spec, const struct vox_link_opts *o,
+				 struct vox_err *err)
+{
+	struct vox_tcp_retry r = { .attempts = 5, .base_ms = 100, .max_ms = 1000 };
+	const char *colon = strrchr(spec, ':');
+	char host[256];
+	uint32_t port;
+
+	if (!colon || colon == spec || colon - spec >= (long)sizeof(host) ||
+	    vox_arg_uint("port", colon + 1, 1, 65535, &port, NULL)) {
+		vox_err_set(err, -EINVAL, "display 'tcp:%s': not tcp:HOST:PORT", spec);
+		errno = EINVAL;
+		return NULL;
+	}
+	snprintf(host, sizeof(host), "%.*s", (int)(colon - spec), spec);
+	return vox_tcp_connect(host, (uint16_t)port, o, &r, o->timeout_ms, err);
+}
+
+/* The link (and the in-process display) of @spec. */
+static int disp_connect(struct vox_disp *d, const char *spec, struct vox_err *err)
+{
+	struct vox_link_opts o = { .node = VOX_NODE_ROOT, .compress = true,
+				   .timeout_ms = DISP_TIMEOUT_MS };
+
+	if (!strncmp(spec, "png:", 4) || !strncmp(spec, "fbdev:", 6))
+		return disp_local(d, spec, &o, err);
+	if (!strncmp(spec, "tcp:", 4))
+		d->link = disp_tcp(spec + 4, &o, err);
+	else if (!strncmp(spec, "uart:", 5))
+		d->link = disp_uart(spec + 5, &o, err);
+	else
+		return vox_err_set(err, -EINVAL,
+				   "display '%.200s': not tcp:HOST:PORT, uart:DEV[,BAUD], png:FILE[,WxH] or fbdev:PATH",
+				   spec);
+	return d->link ? 0 : err && err->code ? err->code : -EIO;
+}
+
+/*
+ * Hello; a display that refuses because it still closes the last root's
+ * session (tfg_cli.h) is tried again for a few seconds before that is the
+ * answer.
+ */
+static int disp_hello(struct vox_disp *d, const char *spec, struct vox_err *err)
+{
+	int64_t deadline = vox_now_ms() + DISP_REFUSED_MS;
+
+	for (;;) {
+		int rc = vox_link_hello(d->link, VOX_ROLE_ROOT, DISP_TIMEOUT_MS, NULL, err);
+
+		if (rc != -ECONNREFUSED || vox_now_ms() >= deadline)
+			return rc;
+		usleep(100 * 1000);
+		vox_link_free(d->link);
+		d->link = NULL;
+		memset(err, 0, sizeof(*err));
+		rc = disp_connect(d, spec, err);
+		if (rc)
+			return rc;
+	}
+}
+
+static struct vox_disp *disp_start(const char *spec, struct vox_err *err)
+{
+	struct vox_disp *d = vox_calloc(1, sizeof(*d));
+	struct vox_err e = { 0 };
+	int rc;
+
+	if (!d) {
+		vox_err_set(err, -ENOMEM, "display: out of memory");
+		errno = ENOMEM;
+		return NULL;
+	}
+	snprintf(d->spec, sizeof(d->spec), "%s", spec);
+	rc = disp_connect(d, spec, &e);
+	if (rc == 0)
+		rc = disp_hello(d, spec, &e);
+	if (rc) {
+		vox_err_set(err, rc, "display %.200s: %.300s", spec, e.msg);
+		vox_disp_close(d, NULL);
+		errno = -rc;
+		return NULL;
+	}
+	return d;
+}
+
+struct vox_disp *vox_disp_open(const char *spec, struct vox_err *err)
+{
+	if (strlen(spec) >= DISP_SPEC_MAX) {
+		vox_err_set(err, -EINVAL, "display '%.40s...': spec too long", spec);
+		errno = EINVAL;
+		return NULL;
+	}
+	return disp_start(spec, err);
+}
+
+struct vox_disp *vox_disp_hop(const struct vox_cluster_hop *hop, struct vox_err *err)
+{
+	char spec[DISP_SPEC_MAX];
+
+	if (hop->kind == VOX_HOP_TCP && hop->port)
+		snprintf(spec, sizeof(spec), strchr(hop->host, ':') ? "tcp:[%s]:%u" : "tcp:%s:%u",
+			 hop->host, hop->port);
+	else if (hop->kind == VOX_HOP_UART && hop->peer[0])
+		snprintf(spec, sizeof(spec), "uart:%s,%u", hop->peer, hop->baud);
+	else {
+		vox_err_set(err, -EINVAL, "display: the cluster file's link is neither tcp nor uart");
+		errno = EINVAL;
+		return NULL;
+	}
+	return disp_start(spec, err);
+}
+
+const char *vox_disp_spec(const struct vox_disp *d)
+{
+	return d->spec;
+}
+
+unsigned vox_disp_slot(const struct vox_disp *d)
+{
+	return d->slot;
+}
+
+/* What the display said meanwhile (its `message`s) as warnings; nothing is waited for. */
+static void disp_drain(struct vox_disp *d, int timeout_ms, uint16_t until, bool *seen,
+		       struct vox_err *err)
+{
+	for (int n = 0; n < 1000; n++) {
+		struct vox_link_msg raw;
+		struct vox_msg m;
+
+		if (vox_link_recv(d->link, &raw, timeout_ms))
+			return;
+		if (vox_msg_parse(raw.type, raw.payload, raw.len, &m, NULL))
+			continue;
+		if (m.type == VOX_MSG_MESSAGE)
+			vox_err_warn(err, "display %.100s: %.*s", d->spec,
+				     (int)(m.u.text.len > 300 ? 300 : m.u.text.len), m.u.text.text);
+		if (until && m.type == until) {
+			*seen = true;
+			return;
+		}
+	}
+}
+
+static int disp_send(struct vox_disp *d, const struct vox_msg *m, struct vox_err *err)
+{
+	int rc;
+
+	if (d->broken)
+		return vox_err_set(err, -ECONNRESET, "display %.200s: its link failed before",
+				   d->spec);
+	disp_drain(d, 0, 0, NULL, err);
+	rc = vox_link_send_msg(d->link, VOX_NODE_DISPLAY, m, -1);
+	if (rc) {
+		d->broken = true;
+		return vox_err_set(err, rc, "display %.200s: %s: %s", d->spec,
+				   vox_msg_name(m->type), strerror(-rc));
+	}
+	return 0;
+}
+
+int vox_disp_image(struct vox_disp *d, const uint8_t *pix, uint32_t w, uint32_t h,
+		   struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_TFG_LOAD_IMAGE };
+
+	m.u.lines = (struct vox_msg_lines){ 0, w, h, 0, h, pix };
+	return disp_send(d, &m, err);
+}
+
+static int32_t disp_cdeg(double deg)
+{
+	double r = fmod(deg, 360.0);
+
+	return (int32_t)lround(r * 100);
+}
+
+int vox_disp_params(struct vox_disp *d, const struct vox_disp_params *p, struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_TFG_LOAD_PARAMS };
+	struct vox_msg_params *q = &m.u.params;
+	double r[3][3];
+
+	vox_rotation(p->rot[0], p->rot[1], p->rot[2], r);
+	for (int a = 0; a < 3; a++) {
+		q->angle_cdeg[a] = disp_cdeg(p->rot[a]);
+		/* object axis a is column a of R; view z points away from the viewer */
+		q->axis[a][0] = (int16_t)lround(r[0][a] * VOX_PARAMS_UNIT);
+		q->axis[a][1] = (int16_t)lround(r[1][a] * VOX_PARAMS_UNIT);
+		q->axis[a][2] = (int16_t)lround(-r[2][a] * VOX_PARAMS_UNIT);
+	}
+	q->mode = (uint8_t)p->mode;
+	q->threshold = p->threshold;
+	q->lut = (uint8_t)d->slot;
+	q->zcut = p->zcut;
+	snprintf(q->desc, sizeof(q->desc), "%s", p->desc ? p->desc : "");
+	return disp_send(d, &m, err);
+}
+
+int vox_disp_slice(struct vox_disp *d, uint32_t z, const uint8_t *data, uint32_t dx, uint32_t dy,
+		   struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_TFG_LOAD_SLICE };
+
+	m.u.slice = (struct vox_msg_slice){ 0, z, dx, dy, data };
+	return disp_send(d, &m, err);
+}
+
+int vox_disp_histogram(struct vox_disp *d, const uint64_t bins[256], struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_TFG_LOAD_HISTOGRAM };
+
+	memcpy(m.u.histogram.bins, bins, sizeof(m.u.histogram.bins));
+	return disp_send(d, &m, err);
+}
+
+static int disp_load_lut(struct vox_disp *d, unsigned slot, const struct vox_lut *lut,
+			 struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_TFG_LOAD_LUT };
+
+	m.u.lut.lut = (uint8_t)slot;
+	memcpy(m.u.lut.r, lut->r, 256);
+	memcpy(m.u.lut.g, lut->g, 256);
+	memcpy(m.u.lut.b, lut->b, 256);
+	return disp_send(d, &m, err);
+}
+
+int vox_disp_lut(struct vox_disp *d, const struct vox_lut *lut, int builtin, struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_TFG_SELECT_LUT };
+	unsigned slot = builtin >= 0 ? (unsigned)builtin : d->slot;
+	int rc = 0;
+
+	if (builtin > 3)
+		return vox_err_set(err, -EINVAL, "display: LUT %d: the built-in tables are 0..3",
+				   builtin);
+	if (builtin < 0 || d->dirty[slot])
+		rc = disp_load_lut(d, slot, builtin < 0 ? lut : vox_lut_builtin(slot), err);
+	if (rc)
+		return rc;
+	d->dirty[slot] = builtin < 0;
+	m.u.byte.value = (uint8_t)slot;
+	rc = disp_send(d, &m, err);
+	if (rc == 0)
+		d->slot = slot;
+	return rc;
+}
+
+/* Quit and its echo: everything sent before has been carried out. */
+static int disp_quit(struct vox_disp *d, struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_QUIT };
+	bool seen = false;
+	int rc = disp_send(d, &m, err);
+
+	if (rc)
+		return rc;
+	disp_drain(d, DISP_TIMEOUT_MS, VOX_MSG_QUIT, &seen, err);
+	if (!seen)
+		return vox_err_set(err, -ETIMEDOUT, "display %.200s: quit was not answered",
+				   d->spec);
+	return 0;
+}
+
+int vox_disp_close(struct vox_disp *d, struct vox_err *err)
+{
+	int rc = 0, lrc;
+
+	if (!d)
+		return 0;
+	if (d->link && (!d->local || d->running))
+		rc = disp_quit(d, err);
+	vox_link_free(d->link);   /* the server's loop ends, if it has not */
+	if (d->running) {
+		pthread_join(d->thread, NULL);
+		if (d->served && d->served != -ECONNRESET && !rc)
+			rc = vox_err_set(err, d->served, "display %.200s: %.300s", d->spec,
+					 d->serr.msg);
+	}
+	vox_link_free(d->far);
+	lrc = vox_display_close(d->local, err);
+	if (lrc && !rc)
+		rc = lrc;
+	vox_free(d);
+	return rc;
+}
