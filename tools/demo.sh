@@ -28,8 +28,12 @@ done
 "$vr" phantom:head -o "$out/head-local.png" --rot 20,30,0 --threshold 40
 cmp "$out/head-cluster.png" "$out/head-local.png" && echo "demo: the 8-node cluster's image equals the single-process one"
 # a scripted root session on a local cluster (2 boards x 2 cores over TCP): the command
-# language of the menus (docs/root.md), a preview of the result on this console
-"$bin/voxroot" --cluster 2x2,tcp,tree --preview ascii -c "load phantom:head; threshold 40;
+# language of the menus (docs/root.md), a preview of the result on this console, and the
+# display (docs/display.md) in this process, its screen written to root-screen.png at quit:
+# each slice as it loads, the histogram plot, the renders with their parameter lines and
+# axis cross, through the LUT selected last
+"$bin/voxroot" --cluster 2x2,tcp,tree --display "png:$out/root-screen.png" --preview ascii \
+	-c "load phantom:head; threshold 40; histogram;
 	render view 20,30,0; save $out/root-head.png; filter median; lut 2; render mip 20,30,0;
 	save $out/root-head-median-mip.png; save-object $out/root-head-median.nrrd; quit"
 cmp "$out/root-head.png" "$out/head-local.png" && echo "demo: voxroot's image on the cluster equals voxrender's"

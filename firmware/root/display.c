@@ -161,6 +161,17 @@ static int disp_hello(struct vox_disp *d, const char *spec, struct vox_err *err)
 	}
 }
 
+/* The layout's fixed items, as the seed's display showed them from the start. */
+static int disp_greet(struct vox_disp *d, struct vox_err *err)
+{
+	struct vox_msg logo = { .type = VOX_MSG_TFG_LOGO }, bar = { .type = VOX_MSG_TFG_GREY_REF_BAR };
+	int rc = vox_link_send_msg(d->link, VOX_NODE_DISPLAY, &logo, -1);
+
+	if (rc == 0)
+		rc = vox_link_send_msg(d->link, VOX_NODE_DISPLAY, &bar, -1);   /* 0 x 0: the layout's */
+	return rc ? vox_err_set(err, rc, "%s", strerror(-rc)) : 0;
+}
+
 static struct vox_disp *disp_start(const char *spec, struct vox_err *err)
 {
 	struct vox_disp *d = vox_calloc(1, sizeof(*d));
@@ -176,6 +187,8 @@ static struct vox_disp *disp_start(const char *spec, struct vox_err *err)
 	rc = disp_connect(d, spec, &e);
 	if (rc == 0)
 		rc = disp_hello(d, spec, &e);
+	if (rc == 0)
+		rc = disp_greet(d, &e);
 	if (rc) {
 		vox_err_set(err, rc, "display %.200s: %.300s", spec, e.msg);
 		vox_disp_close(d, NULL);

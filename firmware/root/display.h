@@ -11,6 +11,7 @@
  *                        running the display's server loop (tfg/server.h)
  * or a cluster file's display statement (vox_disp_hop).
  *
+ * A display opened shows the layout's logo and grey reference bar at once.
  * Commands are sent without waiting for an answer (the display answers
  * only tfg.send.* and bad input); a `message` the display sent back is
  * collected before the next command and at close and returned as a

@@ -76,6 +76,7 @@ static const struct vox_menu_entry color_menu[] = {
 	ASK_FILE_READ("Load LUT", "lut %s", "LUT file to read (768 bytes)"),
 	ASK_FILE_WRITE("Save LUT", "save-lut %s", "LUT file to write (768 bytes)"),
 	STATE("Edit LUT", VOX_STATE_LUT),
+	ASK_STRING("Display", "display %s", "Display: tcp:HOST:PORT png:FILE fbdev:DEV or none"),
 };
 
 static const struct vox_menu_entry grabber_menu[] = {

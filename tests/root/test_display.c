@@ -37,7 +37,7 @@
 #include "support/fixture.h"
 #include "support/program.h"
 
-static pid_t started;
+static pid_t started, board;
 
 static int teardown(void **state)
 {
@@ -45,6 +45,11 @@ static int teardown(void **state)
 		kill(started, SIGKILL);
 		waitpid(started, NULL, 0);
 		started = 0;
+	}
+	if (board > 0) {
+		kill(board, SIGKILL);
+		waitpid(board, NULL, 0);
+		board = 0;
 	}
 	return fx_teardown(state);
 }
@@ -157,8 +162,9 @@ static void same_png(const char *a, const char *b)
 
 /*
  * What the root sends for a session, made as direct calls on a display
- * of our own: each slice of the load, the histogram, the render with its
- * lines, then LUT 3 with the lines again.
+ * of our own: the logo and grey bar of a display opened, each slice of
+ * the load, the histogram, the render with its lines, then LUT 3 with the
+ * lines again.
  */
 static void direct_session(const char *spec, const struct vox_root *r)
 {
@@ -172,6 +178,8 @@ static void direct_session(const char *spec, const struct vox_root *r)
 
 	assert_non_null(d);
 	assert_int_equal(vox_dataset_load("phantom:head", &v, NULL), 0);
+	assert_int_equal(vox_tfg_draw_logo(d, NULL), 0);
+	assert_int_equal(vox_tfg_grey_bar(d, 0, 0, 0, 0, NULL), 0);
 	assert_int_equal(vox_display_select_lut(d, 0, NULL), 0);
 	for (uint32_t z = 0; z < v->dz; z++)
 		assert_int_equal(vox_tfg_load_slice(d, v->dx, v->dy,
@@ -400,6 +408,93 @@ static void test_display_bad_specs_are_named(void **state)
 	vox_root_free(r);
 }
 
+/* `voxnode --config @conf --board 0 --port-fd`: a one-shot board; its port. */
+static uint16_t voxnode(const char *conf)
+{
+	char path[PATH_LEN], fdarg[16];
+	struct vox_port_report rep = { 0 };
+	struct vox_err err = { 0 };
+	int p[2];
+
+	program_path("voxnode", path);
+	assert_int_equal(pipe(p), 0);
+	snprintf(fdarg, sizeof(fdarg), "%d", p[1]);
+	board = fork();
+	assert_true(board >= 0);
+	if (board == 0) {
+		const char *qemu = getenv("QEMU_RUN");
+		const char *argv[12];
+		int n = 0;
+
+		close(p[0]);
+		if (qemu && qemu[0])
+			argv[n++] = qemu;
+		argv[n++] = path;
+		argv[n++] = "--config";
+		argv[n++] = conf;
+		argv[n++] = "--board";
+		argv[n++] = "0";
+		argv[n++] = "--port-fd";
+		argv[n++] = fdarg;
+		argv[n] = NULL;
+		execvp(argv[0], (char **)argv);
+		_exit(127);
+	}
+	close(p[1]);
+	if (vox_portreport_read(p[0], 10000 * cluster_time_scale(), &rep, &err))
+		fail_msg("voxnode: %s", err.msg);
+	close(p[0]);
+	return rep.port[0];
+}
+
+/* `cluster file:F` whose file has a display statement: the root shows its work there. */
+static void test_display_cluster_files_display_statement_is_used(void **state)
+{
+	char bconf[PATH_LEN], rconf[PATH_LEN], png[PATH_LEN], spec[PATH_LEN + 8], text[256];
+	char line[PATH_LEN + 64];
+	struct vox_root *r = vox_root_new();
+	struct vox_err err = { 0 };
+	uint16_t tport, nport;
+	uint32_t w, h;
+	struct vox_rect at;
+	struct png s;
+	int st;
+
+	fx_path(state, "board.conf", bconf);
+	fx_path(state, "root.conf", rconf);
+	fx_path(state, "c.png", png);
+	fx_write_file(bconf, "board 0 cores 2 link tcp 127.0.0.1:0\n", strlen("board 0 cores 2 link tcp 127.0.0.1:0\n"));
+	nport = voxnode(bconf);
+	snprintf(spec, sizeof(spec), "png:%s", png);
+	tport = voxtfg(spec);
+	snprintf(text, sizeof(text),
+		 "board 0 cores 2 link tcp 127.0.0.1:%u\ndisplay link tcp 127.0.0.1:%u\n", nport, tport);
+	fx_write_file(rconf, text, strlen(text));
+	snprintf(line, sizeof(line), "cluster file:%s", rconf);
+	root_line(r, line, &err);
+	snprintf(text, sizeof(text), "tcp:127.0.0.1:%u", tport);
+	assert_string_equal(vox_root_settings(r)->display, text);
+	root_line(r, "load phantom:head; render view 0,0,0; quit", &err);
+	assert_int_equal(reap(), 0);
+	assert_int_equal(waitpid(board, &st, 0), board);
+	board = 0;
+	assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+	/* the cluster's render on the display's screen, at its place */
+	s = png_read(png);
+	{
+		const uint8_t *pix = vox_root_image(r, &w, &h);
+
+		assert_int_equal(vox_tfg_place(w, h, &at, NULL), 0);
+		for (uint32_t y = 0; y < h; y++)
+			for (uint32_t x = 0; x < w; x++)
+				assert_int_equal(s.pix[(size_t)(at.y + y) * s.w + at.x + x],
+						 pix[(size_t)y * w + x]);
+	}
+	assert_int_equal(s.ch, 1);   /* LUT 0, grey */
+	vox_free(s.pix);
+	vox_root_free(r);
+}
+
 /* voxrender --display: every frame on the screen, with or without -o. */
 static void test_display_voxrender_shows_its_frame(void **state)
 {
@@ -444,6 +539,8 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_display_complaints_are_warnings_and_a_lost_display_is_detached,
 						fx_setup, teardown),
 		cmocka_unit_test_setup_teardown(test_display_bad_specs_are_named, fx_setup, teardown),
+		cmocka_unit_test_setup_teardown(test_display_cluster_files_display_statement_is_used,
+						fx_setup, teardown),
 		cmocka_unit_test_setup_teardown(test_display_voxrender_shows_its_frame, fx_setup,
 						teardown),
 	};
