@@ -445,6 +445,48 @@ static void test_voxroot_program_exit_status_and_words(void **state)
 	assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 1);
 }
 
+/*
+ * The display is part of the session: `display png:F` is recorded with the
+ * rest, the replay leaves the same screen, and a display that cannot be
+ * opened fails its command and changes nothing.
+ */
+static void test_root_display_is_recorded_and_replays_to_the_same_screen(void **state)
+{
+	char script[PATH_LEN], screen[PATH_LEN], keep[PATH_LEN], line[2 * PATH_LEN];
+	struct vox_root *r = vox_root_new();
+	struct vox_err err = { 0 };
+	size_t n;
+	uint8_t *a;
+
+	fx_path(state, "s.vox", script);
+	fx_path(state, "screen.png", screen);
+	fx_path(state, "keep.png", keep);
+	assert_int_equal(vox_root_record(r, script, &err), 0);
+	assert_int_equal(vox_root_run(r, "display udp:nowhere", &err), -EINVAL);
+	assert_string_equal(vox_root_settings(r)->display, "");
+	snprintf(line, sizeof(line),
+		 "display png:%s; load phantom:head; threshold 30; histogram; render mip 0,40,0; "
+		 "lut 1; lut-entry 255 0,255,0; quit", screen);
+	root_line(r, line);
+	assert_true(vox_root_quitting(r));
+	vox_root_free(r);
+	a = fx_read_file(screen, &n);
+	fx_write_file(keep, a, n);
+	free(a);
+	remove(screen);
+	r = vox_root_new();
+	if (vox_root_run_file(r, script, &err))
+		fail_msg("replay: %s", err.msg);
+	vox_root_free(r);
+	same_files(screen, keep);
+	a = fx_read_file(script, &n);
+	a = realloc(a, n + 1);
+	a[n] = '\0';
+	assert_non_null(strstr((char *)a, "display png:"));
+	assert_null(strstr((char *)a, "udp:"));
+	free(a);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -467,6 +509,8 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_root_quotes_comments_and_turns, fx_setup,
 						fx_teardown),
 		cmocka_unit_test_setup_teardown(test_root_scripts_stop_at_the_first_error_named_by_line,
+						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_root_display_is_recorded_and_replays_to_the_same_screen,
 						fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_root_records_a_session_that_replays_to_the_same_files,
 						fx_setup, fx_teardown),
