@@ -31,6 +31,7 @@
 
 #define DISP_TIMEOUT_MS   5000
 #define DISP_REFUSED_MS   3000   /* a voxtfg still closing the last root's session */
+#define DISP_UART_TIMEOUT_MS 60000
 #define DISP_SPEC_MAX     512
 #define DISP_SENDER       "root"
 
@@ -80,23 +81,37 @@ static int disp_local(struct vox_disp *d, const char *spec, const struct vox_lin
 	return 0;
 }
 
-/* "uart:DEV[,BAUD]" */
+/*
+ * "uart:DEV[,BAUD][,rtscts]".  A serial line is slow (a 256x256 slice
+ * takes 5.7 s at 115200 baud), so its calls get a longer timeout.
+ */
 static struct vox_link *disp_uart(const char *spec, const struct vox_link_opts *o,
 				  struct vox_err *err)
 {
+	struct vox_link_opts uo = *o;
 	struct vox_uart_cfg cfg = { .baud = VOX_DISP_BAUD_DEFAULT };
-	char dev[DISP_SPEC_MAX];
-	const char *comma = strrchr(spec, ',');
+	char dev[DISP_SPEC_MAX], *c;
+	const char *rate = NULL;
 
-	snprintf(dev, sizeof(dev), "%.*s", comma ? (int)(comma - spec) : (int)strlen(spec), spec);
-	if (comma && (vox_arg_uint("baud", comma + 1, 50, 4000000, &cfg.baud, NULL) ||
-		      !vox_uart_baud_ok(cfg.baud))) {
-		vox_err_set(err, -EINVAL, "display 'uart:%s': %s is not a termios rate", spec,
-			    comma + 1);
+	snprintf(dev, sizeof(dev), "%s", spec);
+	c = strrchr(dev, ',');
+	if (c && !strcmp(c + 1, "rtscts")) {
+		cfg.rtscts = true;
+		*c = '\0';
+		c = strrchr(dev, ',');
+	}
+	if (c) {
+		*c = '\0';
+		rate = c + 1;
+	}
+	if (rate && (vox_arg_uint("baud", rate, 50, 4000000, &cfg.baud, NULL) ||
+		     !vox_uart_baud_ok(cfg.baud))) {
+		vox_err_set(err, -EINVAL, "display 'uart:%s': %s is not a termios rate", spec, rate);
 		errno = EINVAL;
 		return NULL;
 	}
-	return vox_uart_open(dev, &cfg, o, err);
+	uo.timeout_ms = DISP_UART_TIMEOUT_MS;
+	return vox_uart_open(dev, &cfg, &uo, err);
 }
 
 /* "tcp:HOST:PORT" */
@@ -124,15 +139,17 @@ static int disp_connect(struct vox_disp *d, const char *spec, struct vox_err *er
 	struct vox_link_opts o = { .node = VOX_NODE_ROOT, .compress = true,
 				   .timeout_ms = DISP_TIMEOUT_MS };
 
-	if (!strncmp(spec, "png:", 4) || !strncmp(spec, "fbdev:", 6))
+	if (!strncmp(spec, "png:", 4) || !strncmp(spec, "fbdev:", 6)) {
+		o.compress = false;   /* a socketpair: nothing to save */
 		return disp_local(d, spec, &o, err);
+	}
 	if (!strncmp(spec, "tcp:", 4))
 		d->link = disp_tcp(spec + 4, &o, err);
 	else if (!strncmp(spec, "uart:", 5))
 		d->link = disp_uart(spec + 5, &o, err);
 	else
 		return vox_err_set(err, -EINVAL,
-				   "display '%.200s': not tcp:HOST:PORT, uart:DEV[,BAUD], png:FILE[,WxH] or fbdev:PATH",
+				   "display '%.200s': not tcp:HOST:PORT, uart:DEV[,BAUD][,rtscts], png:FILE[,WxH] or fbdev:PATH",
 				   spec);
 	return d->link ? 0 : err && err->code ? err->code : -EIO;
 }
@@ -216,7 +233,8 @@ struct vox_disp *vox_disp_hop(const struct vox_cluster_hop *hop, struct vox_err 
 		snprintf(spec, sizeof(spec), strchr(hop->host, ':') ? "tcp:[%s]:%u" : "tcp:%s:%u",
 			 hop->host, hop->port);
 	else if (hop->kind == VOX_HOP_UART && hop->peer[0])
-		snprintf(spec, sizeof(spec), "uart:%s,%u", hop->peer, hop->baud);
+		snprintf(spec, sizeof(spec), "uart:%s,%u%s", hop->peer, hop->baud,
+			 hop->rtscts ? ",rtscts" : "");
 	else {
 		vox_err_set(err, -EINVAL, "display: the cluster file's link is neither tcp nor uart");
 		errno = EINVAL;

@@ -5,7 +5,7 @@
  *
  * Specs (voxroot --display, voxrender --display, the root's `display`):
  *   tcp:HOST:PORT        a voxtfg listening there (voxtfg --listen)
- *   uart:DEV[,BAUD]      a voxtfg on a serial cable (default 115200 baud)
+ *   uart:DEV[,BAUD][,rtscts]  a voxtfg on a serial cable (default 115200 baud)
  *   png:FILE[,WxH]       a display in this process, written to FILE at the
  *   fbdev:PATH           end / on a framebuffer: a pair link and a thread
  *                        running the display's server loop (tfg/server.h)
@@ -47,8 +47,8 @@ struct vox_disp;
 
 /*
  * Open the display @spec (above) and say hello.  Returns NULL with errno
- * and a message naming the spec ("--display 'udp:x': not tcp:HOST:PORT,
- * uart:DEV[,BAUD], png:FILE[,WxH] or fbdev:PATH").  Free with
+ * and a message naming the spec ("display 'udp:x': not tcp:HOST:PORT,
+ * uart:DEV[,BAUD][,rtscts], png:FILE[,WxH] or fbdev:PATH").  Free with
  * vox_disp_close.
  */
 struct vox_disp *vox_disp_open(const char *spec, struct vox_err *err);

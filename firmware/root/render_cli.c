@@ -38,7 +38,7 @@ const char vox_render_cli_usage[] =
 	"  --step DX,DY,DZ       degrees added per frame (default 0,10,0)\n"
 	"  --no-skip             turn off the empty-space skip (same pixels, slower)\n"
 	"  --display SPEC        show every frame on a display too (then -o is optional):\n"
-	"                        tcp:HOST:PORT | uart:DEV[,BAUD] | png:FILE[,WxH] | fbdev:PATH\n"
+	"                        tcp:HOST:PORT | uart:DEV[,BAUD][,rtscts] | png:FILE[,WxH] | fbdev:PATH\n"
 	"  --cluster BxC[,tcp|uart|pair][,pipeline|tree]\n"
 	"                        render on B boards of C cores: pair in this process, tcp/uart as\n"
 	"                        one voxnode process per board on this machine (default tcp, pipeline)\n"

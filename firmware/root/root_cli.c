@@ -23,7 +23,7 @@ const char vox_root_cli_usage[] =
 	"  --preview ansi|ascii  after -c or --script: the last image as text on this terminal\n"
 	"  --record FILE         write the session's commands as a script that replays it\n"
 	"  --display SPEC        show every render, slice, histogram and LUT on a display:\n"
-	"                        tcp:HOST:PORT | uart:DEV[,BAUD] (a voxtfg), or png:FILE[,WxH] |\n"
+	"                        tcp:HOST:PORT | uart:DEV[,BAUD][,rtscts] (a voxtfg), or png:FILE[,WxH] |\n"
 	"                        fbdev:/dev/fb0 (a display in this process; docs/display.md)\n"
 	"  --cluster SPEC        work on a cluster: BxC[,tcp|uart|pair][,pipeline|tree]\n"
 	"  --cluster-file FILE   work on the running boards a cluster file names (docs/cluster.md)\n"

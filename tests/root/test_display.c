@@ -16,6 +16,7 @@
 
 #include <cmocka.h>
 
+#include <pthread.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,7 +29,10 @@
 #include "common/lut.h"
 #include "common/png.h"
 #include "common/volume.h"
+#include "link/hop.h"
 #include "link/portreport.h"
+#include "link/uart.h"
+#include "tfg/server.h"
 #include "root/display.h"
 #include "root/root.h"
 #include "tfg/display.h"
@@ -381,7 +385,7 @@ static void test_display_complaints_are_warnings_and_a_lost_display_is_detached(
 static void test_display_bad_specs_are_named(void **state)
 {
 	static const struct { const char *spec, *says; } cases[] = {
-		{ "udp:1.2.3.4:5", "not tcp:HOST:PORT, uart:DEV[,BAUD], png:FILE[,WxH] or fbdev:PATH" },
+		{ "udp:1.2.3.4:5", "not tcp:HOST:PORT, uart:DEV[,BAUD][,rtscts], png:FILE[,WxH] or fbdev:PATH" },
 		{ "tcp:nohost", "not tcp:HOST:PORT" },
 		{ "tcp:127.0.0.1:0", "not tcp:HOST:PORT" },
 		{ "uart:/dev/null,12345", "12345 is not a termios rate" },
@@ -495,6 +499,75 @@ static void test_display_cluster_files_display_statement_is_used(void **state)
 	vox_root_free(r);
 }
 
+struct uart_server {
+	struct vox_display *d;
+	struct vox_link *l;
+	int rc;
+	struct vox_err err;
+};
+
+static void *uart_serve(void *arg)
+{
+	struct uart_server *u = arg;
+
+	u->rc = vox_tfg_serve(u->d, u->l, NULL, NULL, &u->err);
+	return NULL;
+}
+
+/*
+ * uart:DEV: the display's server loop on one end of a pty pair (COBS
+ * framing, the hello answered), the root's client opening the other by
+ * its name, as it opens a serial device.
+ */
+static void test_display_over_a_serial_line(void **state)
+{
+	struct vox_cluster_hop hop = { .kind = VOX_HOP_UART, .baud = 115200 };
+	struct vox_link_opts o = { .node = VOX_NODE_DISPLAY, .timeout_ms = 5000 };
+	char png[PATH_LEN], spec[PATH_LEN + 8], dev[PATH_LEN], udev[PATH_LEN + 16];
+	struct uart_server u = { 0 };
+	struct vox_err err = { 0 };
+	struct vox_disp *d;
+	uint8_t img[64 * 40];
+	struct vox_rect at;
+	pthread_t t;
+	struct png p;
+	int fd[2];
+
+	fx_path(state, "u.png", png);
+	snprintf(spec, sizeof(spec), "png:%s", png);
+	u.d = vox_display_open(spec, &err);
+	assert_non_null(u.d);
+	assert_int_equal(vox_hop_fds(&hop, fd, &err), 0);
+	assert_int_equal(ptsname_r(fd[0], dev, sizeof(dev)), 0);
+	u.l = vox_uart_link(fd[0], &o);
+	assert_non_null(u.l);
+	assert_int_equal(pthread_create(&t, NULL, uart_serve, &u), 0);
+	snprintf(udev, sizeof(udev), "uart:%s,115200", dev);
+	d = vox_disp_open(udev, &err);
+	if (!d)
+		fail_msg("%s", err.msg);
+	for (size_t i = 0; i < sizeof(img); i++)
+		img[i] = (uint8_t)(i * 3);
+	assert_int_equal(vox_disp_image(d, img, 64, 40, &err), 0);
+	assert_int_equal(vox_disp_lut(d, NULL, 1, &err), 0);
+	assert_int_equal(vox_disp_close(d, &err), 0);
+	pthread_join(t, NULL);
+	assert_int_equal(u.rc, 0);   /* ended with quit */
+	vox_link_free(u.l);
+	close(fd[1]);
+	assert_int_equal(vox_display_close(u.d, NULL), 0);
+	p = png_read(png);
+	assert_int_equal(vox_tfg_place(64, 40, &at, NULL), 0);
+	for (uint32_t y = 0; y < 40; y++)
+		for (uint32_t x = 0; x < 64; x++) {
+			uint8_t c[3];
+
+			rgb(&p, at.x + x, at.y + y, c);
+			assert_int_equal(c[0], 255 - img[y * 64 + x]);   /* LUT 1: inverse grey */
+		}
+	vox_free(p.pix);
+}
+
 /* voxrender --display: every frame on the screen, with or without -o. */
 static void test_display_voxrender_shows_its_frame(void **state)
 {
@@ -539,6 +612,7 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_display_complaints_are_warnings_and_a_lost_display_is_detached,
 						fx_setup, teardown),
 		cmocka_unit_test_setup_teardown(test_display_bad_specs_are_named, fx_setup, teardown),
+		cmocka_unit_test_setup_teardown(test_display_over_a_serial_line, fx_setup, teardown),
 		cmocka_unit_test_setup_teardown(test_display_cluster_files_display_statement_is_used,
 						fx_setup, teardown),
 		cmocka_unit_test_setup_teardown(test_display_voxrender_shows_its_frame, fx_setup,
