@@ -28,7 +28,9 @@
 #include "common/geometry.h"
 #include "common/png.h"
 #include "link/link.h"
+#include "link/hop.h"
 #include "link/portreport.h"
+#include "link/uart.h"
 #include "link/tcp.h"
 #include "tfg/layout.h"
 #include "support/cluster.h"
@@ -402,6 +404,66 @@ static void test_voxtfg_serves_root_after_root_and_refuses_a_second(void **state
 	vox_free(pix);
 }
 
+/*
+ * --tty: voxtfg opens one end of a pty pair by its name, as it opens a
+ * serial device; the test is the root on the other end.  Until voxtfg has
+ * opened its end, a hello may go unanswered: the root says it again.
+ */
+static void test_voxtfg_serves_over_a_serial_line(void **state)
+{
+	struct vox_cluster_hop hop = { .kind = VOX_HOP_UART, .baud = 115200 };
+	struct vox_link_opts o = { .node = VOX_NODE_ROOT, .timeout_ms = 5000 * cluster_time_scale() };
+	char png[PATH_LEN], spec[PATH_LEN + 16], dev[PATH_LEN], path[PATH_LEN];
+	struct vox_msg m = { .type = VOX_MSG_TFG_MEM_PRESET, .u.byte.value = 200 };
+	struct vox_err err = { 0 };
+	struct vox_link *l;
+	uint8_t *pix;
+	uint32_t w, h;
+	unsigned ch;
+	int fd[2], rc = -1;
+
+	fx_path(state, "tty.png", png);
+	snprintf(spec, sizeof(spec), "png:%s,64x64", png);
+	assert_int_equal(vox_hop_fds(&hop, fd, &err), 0);
+	assert_int_equal(ptsname_r(fd[0], dev, sizeof(dev)), 0);
+	program_path("voxtfg", path);
+	started = fork();
+	assert_true(started >= 0);
+	if (started == 0) {
+		const char *qemu = getenv("QEMU_RUN");
+		const char *argv[12];
+		int n = 0;
+
+		if (qemu && qemu[0])
+			argv[n++] = qemu;
+		argv[n++] = path;
+		argv[n++] = "--tty";
+		argv[n++] = dev;
+		argv[n++] = "--baud";
+		argv[n++] = "115200";
+		argv[n++] = "--backend";
+		argv[n++] = spec;
+		argv[n++] = "--once";
+		argv[n] = NULL;
+		execvp(argv[0], (char **)argv);
+		_exit(127);
+	}
+	l = vox_uart_link(fd[0], &o);
+	assert_non_null(l);
+	for (int i = 0; i < 40 * cluster_time_scale() && rc; i++)
+		rc = vox_link_hello(l, VOX_ROLE_ROOT, 250, NULL, &err);
+	if (rc)
+		fail_msg("no hello over the pty: %s", err.msg);
+	send_msg(l, &m);
+	quit(l);   /* frees the link and its end */
+	assert_int_equal(reap(), 0);
+	close(fd[1]);
+	assert_int_equal(vox_png_read(png, &pix, &w, &h, &ch, NULL), 0);
+	assert_int_equal(w, 64);
+	assert_int_equal(pix[64 * 64 - 1], 200);
+	vox_free(pix);
+}
+
 /* --config: the cluster file's display statement says where to listen. */
 static void test_voxtfg_listens_where_the_cluster_files_display_statement_says(void **state)
 {
@@ -481,6 +543,7 @@ int main(void)
 						fx_setup, teardown),
 		cmocka_unit_test_setup_teardown(test_voxtfg_serves_root_after_root_and_refuses_a_second,
 						fx_setup, teardown),
+		cmocka_unit_test_setup_teardown(test_voxtfg_serves_over_a_serial_line, fx_setup, teardown),
 		cmocka_unit_test_setup_teardown(test_voxtfg_listens_where_the_cluster_files_display_statement_says,
 						fx_setup, teardown),
 		cmocka_unit_test_setup_teardown(test_voxtfg_bad_command_lines_fail_naming_the_problem,
