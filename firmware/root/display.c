@@ -32,6 +32,7 @@
 #define DISP_TIMEOUT_MS   5000
 #define DISP_REFUSED_MS   3000   /* a voxtfg still closing the last root's session */
 #define DISP_UART_TIMEOUT_MS 60000
+#define DISP_QUIT_MS      30000  /* quit's echo: the display flushes first (a png written) */
 #define DISP_SPEC_MAX     512
 #define DISP_SENDER       "root"
 
@@ -253,15 +254,21 @@ unsigned vox_disp_slot(const struct vox_disp *d)
 	return d->slot;
 }
 
-/* What the display said meanwhile (its `message`s) as warnings; nothing is waited for. */
+/*
+ * What the display said meanwhile (its `message`s) as warnings, until
+ * nothing more is there (@timeout_ms 0) or, with @until, until that
+ * message came (*@seen) or @timeout_ms passed.
+ */
 static void disp_drain(struct vox_disp *d, int timeout_ms, uint16_t until, bool *seen,
 		       struct vox_err *err)
 {
+	int64_t deadline = vox_now_ms() + timeout_ms;
+
 	for (int n = 0; n < 1000; n++) {
 		struct vox_link_msg raw;
 		struct vox_msg m;
 
-		if (vox_link_recv(d->link, &raw, timeout_ms))
+		if (vox_link_recv(d->link, &raw, vox_left_ms(deadline)))
 			return;
 		if (vox_msg_parse(raw.type, raw.payload, raw.len, &m, NULL))
 			continue;
@@ -389,7 +396,7 @@ static int disp_quit(struct vox_disp *d, struct vox_err *err)
 
 	if (rc)
 		return rc;
-	disp_drain(d, DISP_TIMEOUT_MS, VOX_MSG_QUIT, &seen, err);
+	disp_drain(d, DISP_QUIT_MS, VOX_MSG_QUIT, &seen, err);
 	if (!seen)
 		return vox_err_set(err, -ETIMEDOUT, "display %.200s: quit was not answered",
 				   d->spec);

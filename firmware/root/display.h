@@ -93,7 +93,7 @@ int vox_disp_lut(struct vox_disp *d, const struct vox_lut *lut, int builtin, str
 unsigned vox_disp_slot(const struct vox_disp *d);
 
 /*
- * Send quit, wait for its echo (at most the link's timeout), stop an
+ * Send quit, wait for its echo (at most 30 s per message), stop an
  * in-process display (its png is written) and free @d.  Returns 0, or a
  * negative errno with a message when the display did not end in order;
  * messages it sent are warnings in @err.  NULL: returns 0.
