@@ -8,6 +8,7 @@
 
 #include "common/alloc.h"
 #include "common/args.h"
+#include "common/cluster.h"
 #include "common/dataset.h"
 #include "common/image.h"
 #include "common/lut.h"
@@ -37,7 +38,8 @@ const char vox_render_cli_usage[] =
 	"  --frames N            turntable series OUT-0000.png ... (default 1)\n"
 	"  --step DX,DY,DZ       degrees added per frame (default 0,10,0)\n"
 	"  --no-skip             turn off the empty-space skip (same pixels, slower)\n"
-	"  --display SPEC        show every frame on a display too (then -o is optional):\n"
+	"  --display SPEC        show every frame on a display too (then -o is optional; default:\n"
+	"                        the --cluster-file's display statement, if it has one):\n"
 	"                        tcp:HOST:PORT | uart:DEV[,BAUD][,rtscts] | png:FILE[,WxH] | fbdev:PATH\n"
 	"  --cluster BxC[,tcp|uart|pair][,pipeline|tree]\n"
 	"                        render on B boards of C cores: pair in this process, tcp/uart as\n"
@@ -259,17 +261,33 @@ static int rcli_show(struct rcli_job *j, const double rot[3], struct vox_err *er
 	return ret ? ret : vox_disp_params(j->disp, &p, err);
 }
 
-/* The display of --display, showing the job's LUT. */
+/* The display statement of --cluster-file's file, if it has one (else NULL, no error). */
+static struct vox_disp *rcli_file_display(const char *cluster, struct vox_err *err)
+{
+	struct vox_cluster *c;
+	struct vox_disp *d = NULL;
+
+	if (!cluster || strncmp(cluster, "file:", 5))
+		return NULL;
+	c = vox_cluster_load(cluster + 5, err);
+	if (c && c->has_display)
+		d = vox_disp_hop(&c->display, err);
+	vox_cluster_free(c);
+	return d;
+}
+
+/* The display of --display (or of the cluster file), showing the job's LUT. */
 static int rcli_display(struct rcli_job *j, struct vox_err *err)
 {
 	const char *lut = j->cli->lut;
 	int builtin = !lut ? 0 : lut[0] >= '0' && lut[0] <= '3' && !lut[1] ? lut[0] - '0' : -1;
 
-	if (!j->cli->display)
-		return 0;
-	j->disp = vox_disp_open(j->cli->display, err);
+	if (j->cli->display)
+		j->disp = vox_disp_open(j->cli->display, err);
+	else
+		j->disp = rcli_file_display(j->cli->common.cluster, err);
 	if (!j->disp)
-		return err && err->code ? err->code : -EIO;
+		return err && err->code ? err->code : 0;
 	return vox_disp_lut(j->disp, &j->lut, builtin, err);
 }
 

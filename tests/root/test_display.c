@@ -454,7 +454,7 @@ static uint16_t voxnode(const char *conf)
 /* `cluster file:F` whose file has a display statement: the root shows its work there. */
 static void test_display_cluster_files_display_statement_is_used(void **state)
 {
-	char bconf[PATH_LEN], rconf[PATH_LEN], png[PATH_LEN], spec[PATH_LEN + 8], text[256];
+	char bconf[PATH_LEN], rconf[PATH_LEN], png[PATH_LEN], spec[PATH_LEN + 8], text[3 * PATH_LEN];
 	char line[PATH_LEN + 64];
 	struct vox_root *r = vox_root_new();
 	struct vox_err err = { 0 };
@@ -497,6 +497,31 @@ static void test_display_cluster_files_display_statement_is_used(void **state)
 	assert_int_equal(s.ch, 1);   /* LUT 0, grey */
 	vox_free(s.pix);
 	vox_root_free(r);
+
+	/* voxrender --cluster-file takes the statement too */
+	remove(png);
+	nport = voxnode(bconf);
+	tport = voxtfg(spec);
+	snprintf(text, sizeof(text),
+		 "board 0 cores 2 link tcp 127.0.0.1:%u\ndisplay link tcp 127.0.0.1:%u\n", nport, tport);
+	fx_write_file(rconf, text, strlen(text));
+	fx_path(state, "vr.png", line);
+	snprintf(text, sizeof(text), "phantom:head --cluster-file %s -o %s", rconf, line);
+	run("voxrender", text);
+	assert_int_equal(reap(), 0);
+	assert_int_equal(waitpid(board, &st, 0), board);
+	board = 0;
+	s = png_read(png);
+	{
+		struct png f = png_read(line);
+
+		assert_int_equal(vox_tfg_place(f.w, f.h, &at, NULL), 0);
+		for (uint32_t y = 0; y < f.h; y++)
+			assert_memory_equal(s.pix + (size_t)(at.y + y) * s.w + at.x, f.pix + (size_t)y * f.w,
+					    f.w);
+		vox_free(f.pix);
+	}
+	vox_free(s.pix);
 }
 
 struct uart_server {
