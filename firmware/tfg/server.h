@@ -3,9 +3,11 @@
  * docs/protocol.md answered on a display (display.h) over any link (tcp,
  * uart, in-board pair).
  *
- * A session starts with hello (role display) and ends with quit, which
- * is echoed back after the screen has been flushed (the png backend
- * writes its file), or when the peer goes away.  Within a session every
+ * A session starts with the root's hello, answered with the display's
+ * (role display, node VOX_NODE_DISPLAY; a hello later on is answered
+ * again), and ends with quit, which is echoed back after the screen has
+ * been flushed (the png backend writes its file), or when the peer goes
+ * away.  Within a session every
  * message gets what the protocol promises: tfg.send.slice a data.slice,
  * tfg.send.image a data.image, the drawing commands their effect on the
  * screen.  Input the display cannot carry out - an image line or a string
@@ -35,11 +37,12 @@ struct vox_tfg_stats {
 };
 
 /*
- * Serve one session on @l: hello, then messages until quit (returns 0)
- * or until the peer goes (-ECONNRESET), the hello fails (-EPROTO,
- * -ETIMEDOUT), or *@stop is set (looked at least every second; NULL:
- * never; returns -EINTR).  The screen is flushed at quit and at every
- * end.  @st (may be NULL) counts what was done.  @l stays the caller's.
+ * Serve one session on @l: messages until quit (returns 0), until the
+ * peer goes (-ECONNRESET or the link's error), a root of another protocol
+ * version says hello (told so in a `message`; -EPROTO), or *@stop is set
+ * (looked at at least every second; NULL: never; -EINTR).  The screen is
+ * flushed at quit and at every end.  @st (may be NULL) counts what was
+ * done.  @l stays the caller's.
  */
 int vox_tfg_serve(struct vox_display *d, struct vox_link *l, const volatile sig_atomic_t *stop,
 		  struct vox_tfg_stats *st, struct vox_err *err);
