@@ -22,6 +22,7 @@
 
 #include "common/alloc.h"
 #include "common/args.h"
+#include "common/cluster.h"
 #include "common/dataset.h"
 #include "common/image.h"
 #include "common/infile.h"
@@ -29,7 +30,6 @@
 #include "common/outfile.h"
 #include "common/png.h"
 #include "common/volume.h"
-#include "common/cluster.h"
 #include "controller.h"
 #include "display.h"
 #include "executor.h"
