@@ -180,9 +180,10 @@ const struct vox_lut *vox_root_lut(const struct vox_root *r)
 
 /* An executor for @vol where the settings say (a cluster, or here with method and slabs). */
 static struct vox_exec *root_exec(const struct vox_root *r, const char *cluster,
-				  struct vox_volume *vol, struct vox_err *err)
+				  struct vox_volume *vol, const struct vox_progress *progress,
+				  struct vox_err *err)
 {
-	struct vox_exec *x = cluster[0] ? vox_exec_cluster(cluster, vol, 0, &r->progress, err)
+	struct vox_exec *x = cluster[0] ? vox_exec_cluster(cluster, vol, 0, progress, err)
 					: vox_exec_local(vol, r->s.method, r->s.slabs, err);
 
 	if (x && vox_exec_ctl(x) && r->on_message)
@@ -256,17 +257,36 @@ static void root_show_lut(struct vox_root *r, struct vox_err *err)
 	root_shown(r, rc, &e, err);
 }
 
-/* Each slice of the object just loaded, as the seed showed a load. */
-static void root_show_slices(struct vox_root *r, struct vox_err *err)
-{
-	const struct vox_volume *v = r->vol;
-	struct vox_err e = { 0 };
-	int rc = 0;
+/*
+ * A load under way: each slice goes to the display as the cluster takes
+ * it, as the seed showed a load (here, where nothing is sent, all of them
+ * once the object is in).
+ */
+struct root_loading {
+	struct vox_root *r;
+	const struct vox_volume *v;
+	uint32_t shown;              /* slices shown so far */
+	int rc;                      /* the display's failure */
+	struct vox_err e;
+};
 
-	for (uint32_t z = 0; r->disp && z < v->dz && rc == 0; z++)
-		rc = vox_disp_slice(r->disp, z, v->dst + (size_t)z * v->dx * v->dy, v->dx, v->dy, &e);
-	if (r->disp)
-		root_shown(r, rc, &e, err);
+static void root_show_slices(struct root_loading *ld, uint32_t upto)
+{
+	const struct vox_volume *v = ld->v;
+
+	for (; ld->r->disp && ld->rc == 0 && ld->shown < upto; ld->shown++)
+		ld->rc = vox_disp_slice(ld->r->disp, ld->shown,
+					v->dst + (size_t)ld->shown * v->dx * v->dy, v->dx, v->dy,
+					&ld->e);
+}
+
+static void root_loading_progress(void *arg, const char *what, uint32_t done, uint32_t total)
+{
+	struct root_loading *ld = arg;
+
+	if (!strcmp(what, "load"))
+		root_show_slices(ld, done);
+	vox_progress_say(&ld->r->progress, what, done, total);
 }
 
 static int root_attach(struct vox_root *r, struct vox_disp *d, struct vox_err *err)
@@ -323,6 +343,8 @@ static int root_fetch(struct vox_root *r, struct vox_err *err)
 static int cmd_load(struct vox_root *r, int argc, char **argv, struct vox_err *err)
 {
 	struct vox_volume *v = NULL;
+	struct root_loading ld = { .r = r };
+	struct vox_progress shown = { root_loading_progress, &ld };
 	struct vox_exec *x;
 	int ret = vox_dataset_load(argv[1], &v, err);
 
@@ -333,7 +355,11 @@ static int cmd_load(struct vox_root *r, int argc, char **argv, struct vox_err *e
 		vox_volume_free(v);
 		return vox_err_set(err, -ENAMETOOLONG, "%s: name too long", argv[1]);
 	}
-	x = root_exec(r, r->s.cluster, v, err);
+	ld.v = v;
+	x = root_exec(r, r->s.cluster, v, &shown, err);
+	root_show_slices(&ld, x ? v->dz : 0);
+	if (r->disp)
+		root_shown(r, ld.rc, &ld.e, err);
 	if (!x) {
 		vox_volume_free(v);
 		return err && err->code ? err->code : -EIO;
@@ -345,7 +371,6 @@ static int cmd_load(struct vox_root *r, int argc, char **argv, struct vox_err *e
 	r->s.dx = v->dx;
 	r->s.dy = v->dy;
 	r->s.dz = v->dz;
-	root_show_slices(r, err);
 	return 0;
 }
 
@@ -379,7 +404,7 @@ static int root_move(struct vox_root *r, const char *cluster, enum vox_method me
 		return ret;
 	r->s.method = method;
 	r->s.slabs = slabs;
-	x = root_exec(r, cluster, r->vol, err);
+	x = root_exec(r, cluster, r->vol, &r->progress, err);
 	r->s = keep;
 	if (!x)
 		return err && err->code ? err->code : -EIO;
