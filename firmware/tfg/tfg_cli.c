@@ -42,7 +42,8 @@ const char vox_tfg_cli_usage[] =
 	"  --once                serve one session, then exit (0 if it ended with quit)\n"
 	"  --port-fd FD          write 'port 65534 PORT' and 'ready' to FD once listening\n"
 	"  --version, --help\n"
-	"Serves one root after another; a second root while one is served is refused.\n"
+	"Prints 'listening on PORT' once listening.  Serves one root after another; a second\n"
+	"root while one is served is refused.\n"
 	"SIGINT/SIGTERM end the service (exit 0).\n";
 
 enum { OPT_LISTEN = 256, OPT_TTY, OPT_BAUD, OPT_RTSCTS, OPT_CONFIG, OPT_BACKEND, OPT_ONCE,
@@ -176,8 +177,8 @@ static int where_init(struct where *w, const struct vox_tfg_cli *cli, struct vox
 	return 0;
 }
 
-/* Bind the listener and tell --port-fd where. */
-static int where_bind(struct where *w, int *port_fd, struct vox_err *err)
+/* Bind the listener and tell --port-fd and @out where. */
+static int where_bind(struct where *w, int *port_fd, FILE *out, struct vox_err *err)
 {
 	struct vox_port_report r = { .count = 1, .node = { VOX_NODE_DISPLAY } };
 	uint16_t bound;
@@ -186,6 +187,10 @@ static int where_bind(struct where *w, int *port_fd, struct vox_err *err)
 	if (w->lfd < 0)
 		return w->lfd;
 	r.port[0] = bound;
+	if (out) {
+		fprintf(out, "listening on %u\n", bound);
+		fflush(out);
+	}
 	if (*port_fd >= 0) {
 		vox_portreport_write(*port_fd, &r, CLI_REPORT_MS);
 		close(*port_fd);
@@ -287,7 +292,7 @@ static int serve_all(struct vox_display *d, struct where *w, const struct vox_tf
 	return 0;
 }
 
-int vox_tfg_cli_run(struct vox_tfg_cli *cli, unsigned *sessions, struct vox_err *err)
+int vox_tfg_cli_run(struct vox_tfg_cli *cli, FILE *out, unsigned *sessions, struct vox_err *err)
 {
 	struct vox_display *d = NULL;
 	struct vox_err e = { 0 };
@@ -300,7 +305,7 @@ int vox_tfg_cli_run(struct vox_tfg_cli *cli, unsigned *sessions, struct vox_err 
 	}
 	/* bound only once the screen is there: a root that connects is served at once */
 	if (rc == 0 && !w.device[0])
-		rc = where_bind(&w, &cli->port_fd, err);
+		rc = where_bind(&w, &cli->port_fd, out, err);
 	if (cli->port_fd >= 0)
 		close(cli->port_fd);
 	cli->port_fd = -1;

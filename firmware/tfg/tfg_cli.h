@@ -15,8 +15,8 @@
  * told so in a `message` and closed.  --once ends after the first
  * session; SIGINT/SIGTERM end the service after at most a second.
  *
- * Kept out of main() so tests can parse and run it in-process.  Nothing
- * is printed here: errors come back in @err for main().
+ * Kept out of main() so tests can parse and run it in-process.  Errors
+ * come back in @err for main(); the one line written is where it listens.
  */
 #ifndef VOX_TFG_CLI_H
 #define VOX_TFG_CLI_H
@@ -24,6 +24,7 @@
 #include <signal.h>
 #include <stdbool.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "common/error.h"
 
@@ -49,10 +50,11 @@ int vox_tfg_cli_parse(int argc, char **argv, struct vox_tfg_cli *cli, struct vox
 
 /*
  * Open the display, then serve sessions until stopped (or one, --once).
- * @sessions, if not NULL, counts the sessions served.  Returns 0, or a
- * negative errno with a message (the backend, the address or device, a
- * --once session that ended without quit).
+ * Listening, it writes "listening on PORT" to @out (may be NULL), as
+ * voxlink does.  @sessions, if not NULL, counts the sessions served.
+ * Returns 0, or a negative errno with a message (the backend, the address
+ * or device, a --once session that ended without quit).
  */
-int vox_tfg_cli_run(struct vox_tfg_cli *cli, unsigned *sessions, struct vox_err *err);
+int vox_tfg_cli_run(struct vox_tfg_cli *cli, FILE *out, unsigned *sessions, struct vox_err *err);
 
 #endif

@@ -1,4 +1,6 @@
 /* voxtfg - the display node: a screen served to the root (see --help and docs/display.md). */
+#include <stdio.h>
+
 #include "common/front.h"
 #include "tfg/tfg_cli.h"
 
@@ -12,5 +14,5 @@ int main(int argc, char **argv)
 	if (vox_front_answered("voxtfg", cli.help, cli.version, vox_tfg_cli_usage))
 		return 0;
 	cli.stop = vox_front_stop_on_signals();
-	return vox_front_exit("voxtfg", vox_tfg_cli_run(&cli, NULL, &err), &err);
+	return vox_front_exit("voxtfg", vox_tfg_cli_run(&cli, stdout, NULL, &err), &err);
 }
