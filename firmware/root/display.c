@@ -34,6 +34,7 @@
 #define DISP_UART_TIMEOUT_MS 60000
 #define DISP_QUIT_MS      30000  /* quit's echo: the display flushes first (a png written) */
 #define DISP_SPEC_MAX     512
+#define DISP_BAND_BYTES   (1u << 20)
 #define DISP_SENDER       "root"
 
 struct vox_disp {
@@ -299,13 +300,26 @@ static int disp_send(struct vox_disp *d, const struct vox_msg *m, struct vox_err
 	return 0;
 }
 
+/*
+ * In bands of at most DISP_BAND_BYTES, as nodes stream rows: any image
+ * the root can render stays far below every object limit on the way.
+ */
 int vox_disp_image(struct vox_disp *d, const uint8_t *pix, uint32_t w, uint32_t h,
 		   struct vox_err *err)
 {
 	struct vox_msg m = { .type = VOX_MSG_TFG_LOAD_IMAGE };
+	uint32_t band = w ? DISP_BAND_BYTES / w : 1;
+	int rc = 0;
 
-	m.u.lines = (struct vox_msg_lines){ 0, w, h, 0, h, pix };
-	return disp_send(d, &m, err);
+	if (band == 0)
+		band = 1;
+	for (uint32_t r = 0; r < h && rc == 0; r += band) {
+		uint32_t n = h - r < band ? h - r : band;
+
+		m.u.lines = (struct vox_msg_lines){ 0, w, h, r, n, pix + (size_t)r * w };
+		rc = disp_send(d, &m, err);
+	}
+	return rc;
 }
 
 static int32_t disp_cdeg(double deg)
