@@ -215,7 +215,7 @@ static void draw_status(struct console *c)
 	char v[VOX_ROOT_SPEC_MAX + 64];
 	unsigned i = 0;
 
-	vox_screen_box(c->s, STATUS_ROW, STATUS_COL, 12, STATUS_W, 0);
+	vox_screen_box(c->s, STATUS_ROW, STATUS_COL, 13, STATUS_W, 0);
 	vox_screen_put(c->s, STATUS_ROW, STATUS_COL + 2, "Settings", VOX_ATTR_BOLD);
 	status_line(c, i++, "Object", st->object[0] ? st->object : "(none)");
 	snprintf(v, sizeof(v), "%ux%ux%u", st->dx, st->dy, st->dz);
@@ -239,6 +239,7 @@ static void draw_status(struct console *c)
 	status_line(c, i++, "LUT", v);
 	snprintf(v, sizeof(v), "%.1f ms", st->last_ms);
 	status_line(c, i++, "Frame", v);
+	status_line(c, i++, "Display", st->display[0] ? st->display : "none");
 }
 
 static unsigned luminance(const struct vox_lut *l, unsigned i)

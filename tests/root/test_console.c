@@ -415,6 +415,7 @@ static void test_console_f_keys_of_every_terminal_jump_to_the_top_menus(void **s
 	assert_shows(&s, "Load Object");
 	assert_highlighted(&s, "Load Object");
 	assert_shows(&s, "Settings");
+	assert_shows(&s, "Display none");      /* where results are shown: nowhere yet */
 	press(&s, K_F3);
 	assert_highlighted(&s, "F3 RENDER");
 	assert_highlighted(&s, "Render");
