@@ -108,7 +108,7 @@ static struct vox_link *disp_uart(const char *spec, const struct vox_link_opts *
 	}
 	if (rate && (vox_arg_uint("baud", rate, 50, 4000000, &cfg.baud, NULL) ||
 		     !vox_uart_baud_ok(cfg.baud))) {
-		vox_err_set(err, -EINVAL, "display 'uart:%s': %s is not a termios rate", spec, rate);
+		vox_err_set(err, -EINVAL, "%s is not a termios rate", rate);
 		errno = EINVAL;
 		return NULL;
 	}
@@ -127,7 +127,7 @@ static struct vox_link *disp_tcp(const char *spec, const struct vox_link_opts *o
 
 	if (!colon || colon == spec || colon - spec >= (long)sizeof(host) ||
 	    vox_arg_uint("port", colon + 1, 1, 65535, &port, NULL)) {
-		vox_err_set(err, -EINVAL, "display 'tcp:%s': not tcp:HOST:PORT", spec);
+		vox_err_set(err, -EINVAL, "not tcp:HOST:PORT");
 		errno = EINVAL;
 		return NULL;
 	}
@@ -151,8 +151,7 @@ static int disp_connect(struct vox_disp *d, const char *spec, struct vox_err *er
 		d->link = disp_uart(spec + 5, &o, err);
 	else
 		return vox_err_set(err, -EINVAL,
-				   "display '%.200s': not tcp:HOST:PORT, uart:DEV[,BAUD][,rtscts], png:FILE[,WxH] or fbdev:PATH",
-				   spec);
+				   "not tcp:HOST:PORT, uart:DEV[,BAUD][,rtscts], png:FILE[,WxH] or fbdev:PATH");
 	return d->link ? 0 : err && err->code ? err->code : -EIO;
 }
 

@@ -47,7 +47,7 @@ struct vox_disp;
 
 /*
  * Open the display @spec (above) and say hello.  Returns NULL with errno
- * and a message naming the spec ("display 'udp:x': not tcp:HOST:PORT,
+ * and a message naming the spec ("display udp:x: not tcp:HOST:PORT,
  * uart:DEV[,BAUD][,rtscts], png:FILE[,WxH] or fbdev:PATH").  Free with
  * vox_disp_close.
  */
