@@ -14,6 +14,7 @@
 #include <cmocka.h>
 
 #include <pthread.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -415,6 +416,50 @@ static void test_server_refuses_another_protocol_version(void **state)
 	vox_display_close(d, NULL);
 }
 
+static volatile sig_atomic_t stop_flag;
+
+static void *serve_stoppable(void *arg)
+{
+	struct rig *g = arg;
+
+	g->rc = vox_tfg_serve(g->d, g->far, &stop_flag, &g->st, &g->err);
+	return NULL;
+}
+
+/* The stop flag ends a waiting loop within about a second (-EINTR), the screen flushed. */
+static void test_server_stop_flag_ends_a_waiting_session(void **state)
+{
+	char path[PATH_LEN];
+	struct vox_display *d = screen(state, "stop.png");
+	struct vox_link_opts o = { .node = VOX_NODE_ROOT, .timeout_ms = 5000 };
+	struct vox_msg m = { .type = VOX_MSG_TFG_MEM_PRESET, .u.byte.value = 9 };
+	struct vox_link *ends[2];
+	struct rig g = { .d = d };
+	uint8_t *pix;
+	uint32_t w, h;
+	unsigned ch;
+
+	stop_flag = 0;
+	assert_int_equal(vox_pair_new(&o, &o, ends), 0);
+	g.root = ends[0];
+	g.far = ends[1];
+	assert_int_equal(pthread_create(&g.thread, NULL, serve_stoppable, &g), 0);
+	send_msg(&g, &m);
+	/* the hello's answer comes after the preset was carried out */
+	assert_int_equal(vox_link_hello(g.root, VOX_ROLE_ROOT, 5000, NULL, NULL), 0);
+	stop_flag = 1;
+	pthread_join(g.thread, NULL);
+	assert_int_equal(g.rc, -EINTR);
+	assert_int_equal(g.st.commands, 1);
+	fx_path(state, "stop.png", path);
+	assert_int_equal(vox_png_read(path, &pix, &w, &h, &ch, NULL), 0);
+	assert_int_equal(pix[0], 9);
+	vox_free(pix);
+	vox_link_free(g.root);
+	vox_link_free(g.far);
+	vox_display_close(d, NULL);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -427,6 +472,8 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_server_quit_flushes_and_a_vanished_root_ends_the_session,
 						fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_server_refuses_another_protocol_version,
+						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_server_stop_flag_ends_a_waiting_session,
 						fx_setup, fx_teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
