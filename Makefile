@@ -69,11 +69,12 @@ LDFLAGS  += $(LDSAN)
 LDLIBS   := -lgif -ltiff -lpng -lz -lm -lpthread
 
 # Programs: thin main() files; everything else under firmware/ is the library.
-PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode voxroot
+PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode voxroot voxtfg
 voxnode_MAIN   := firmware/node/voxnode.c
 voxrender_MAIN := firmware/root/voxrender.c
 voxfilter_MAIN := firmware/root/voxfilter.c
 voxroot_MAIN   := firmware/root/voxroot.c
+voxtfg_MAIN    := firmware/tfg/voxtfg.c
 voxphantom_MAIN := tools/voxphantom.c
 voxlink_MAIN   := tools/voxlink.c
 MAINS          := $(foreach p,$(PROGRAMS),$($(p)_MAIN))
@@ -240,7 +241,7 @@ FUZZ_LIB_SRC := $(wildcard firmware/link/*.c) firmware/common/args.c \
 	firmware/common/slab.c
 FUZZ_OBJ   := $(FUZZ_LIB_SRC:%.c=build/fuzz/obj/%.o)
 FUZZ_KINDS := hello setup request slice render histreq filter grey image histogram done \
-	lines byte box string line lut text lost
+	lines byte box string line lut text lost params
 FUZZ_TARGETS := frame chunk cobs $(FUZZ_KINDS:%=msg_%)
 FUZZ_BIN   := $(FUZZ_TARGETS:%=build/fuzz/fuzz_%)
 FUZZ_RUNS  ?= 60000
