@@ -42,7 +42,7 @@ static void sample(uint16_t type, struct vox_msg *m)
 	m->type = type;
 	switch (vox_msg_kind(type)) {
 	case VOX_KIND_HELLO:
-		m->u.hello = (struct vox_msg_hello){ 1, 2, VOX_ROLE_NODE, 65536, VOX_FEATURE_ZLIB };
+		m->u.hello = (struct vox_msg_hello){ 1, 2, VOX_ROLE_NODE, 65536, VOX_FEATURE_ZLIB, 0 };
 		break;
 	case VOX_KIND_SETUP:
 		m->u.setup = (struct vox_msg_setup){ .request = 1, .dx = 16, .dy = 12, .dz = 8,

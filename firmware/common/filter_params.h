@@ -37,6 +37,8 @@ struct vox_filter_params {
 	struct vox_kernel kernel;    /* VOX_FILTER_CONV only (ignored otherwise) */
 };
 
+#define VOX_FILTER_DIVISOR_MAX (INT32_C(1) << 30)
+
 /* Name of @op ("mean", "median", ...), NULL if out of range. */
 const char *vox_filter_name(enum vox_filter_op op);
 
@@ -47,8 +49,9 @@ int vox_filter_parse(const char *name);
 bool vox_filter_is_edge(enum vox_filter_op op);
 
 /*
- * Check @p: op in range, a non-zero kernel divisor for conv, @add only
- * with an edge op.  Returns 0 or -EINVAL with a message.
+ * Check @p: op in range; for conv a non-zero divisor within
+ * +-VOX_FILTER_DIVISOR_MAX and no weight INT32_MIN (the bounds under which
+ * the filter's arithmetic cannot overflow); @add only with an edge op.  Returns 0 or -EINVAL with a message.
  */
 int vox_filter_check(const struct vox_filter_params *p, struct vox_err *err);
 

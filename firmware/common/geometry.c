@@ -158,3 +158,27 @@ int vox_voi_check(const struct vox_voi *voi, uint32_t dx, uint32_t dy, uint32_t 
 					   axis[a], lo[a], hi[a], d[a]);
 	return 0;
 }
+
+int vox_view_check(const struct vox_view *v, struct vox_err *err)
+{
+	if (v->w < 1 || v->w > VOX_IMAGE_MAX || v->h < 1 || v->h > VOX_IMAGE_MAX)
+		return vox_err_set(err, -EINVAL, "view: image %ux%u outside 1..%u", v->w, v->h,
+				   VOX_IMAGE_MAX);
+	/*
+	 * A rotation's entries lie in [-1, 1], so vox_view_init never makes a
+	 * step above VOX_FIX_ONE.  With that bound, for any origin an i32 can
+	 * hold and dimensions <= 2^12: a position origin + x sx + y sy + z sz
+	 * stays below 2^31 + 3 * 2^28 in the renderer's 64-bit row set-up; a
+	 * position clipped into the image (< 2^14 * 2^16 = 2^30) plus one more
+	 * step (<= 2^16) stays below 2^31 in its 32-bit walk; and -step never
+	 * overflows (INT32_MIN steps did).
+	 */
+	for (int a = 0; a < 3; a++)
+		for (int k = 0; k < 3; k++)
+			if (v->step[a][k] < -VOX_FIX_ONE || v->step[a][k] > VOX_FIX_ONE)
+				return vox_err_set(err, -EINVAL,
+						   "view: step[%d][%d] = %ld outside -%d..%d (16.16)",
+						   a, k, (long)v->step[a][k], VOX_FIX_ONE,
+						   VOX_FIX_ONE);
+	return 0;
+}

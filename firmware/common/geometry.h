@@ -83,6 +83,14 @@ int vox_view_init(struct vox_view *view, uint32_t dx, uint32_t dy, uint32_t dz,
 		  double ax, double ay, double az, uint32_t size, struct vox_err *err);
 
 /*
+ * Check a view that came from elsewhere (a wire's pe.render): image edges
+ * 1..VOX_IMAGE_MAX and every step within -VOX_FIX_ONE..VOX_FIX_ONE (all
+ * vox_view_init makes), the bound under which the renderer's arithmetic
+ * cannot overflow for any origin.  Returns 0 or -EINVAL with a message.
+ */
+int vox_view_check(const struct vox_view *view, struct vox_err *err);
+
+/*
  * Back-to-front traversal direction along object axis @axis: true if the
  * renderer walks it from 0 upwards (depth does not increase along +axis).
  * Slab compositing uses the same rule for z: of two slabs, the one walked

@@ -435,6 +435,7 @@ int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_
 		.version = VOX_HELLO_VERSION, .node = l->opts.node, .role = role,
 		.max_payload = l->opts.max_payload,
 		.features = VOX_FEATURES,
+		.mem_mib = l->opts.mem_mib > 0xffffffu ? 0xffffffu : l->opts.mem_mib,
 	};
 	rc = vox_link_send_msg(l, VOX_NODE_BROADCAST, &m, vox_left_ms(deadline));
 	if (rc)

@@ -54,6 +54,8 @@ struct vox_link_opts {
 	size_t max_object;      /* largest object received; 0: VOX_LINK_OBJECT_DEFAULT */
 	bool compress;          /* compress payloads where it pays */
 	int timeout_ms;         /* default for calls given a negative timeout; 0: 5000 */
+	uint32_t mem_mib;       /* announced in hello: our memory budget (0: none stated;
+				   above 2^24-1 said as 2^24-1) */
 };
 
 #define VOX_LINK_OBJECT_DEFAULT (64u << 20)

@@ -175,10 +175,11 @@ static void k_hello(struct cur *c, struct vox_msg_hello *m)
 	c_u16(c, &m->version);
 	c_u16(c, &m->node);
 	c_u8(c, &m->role);
-	c_pad(c, 3);
+	c_le(c, &m->mem_mib, 3);   /* v2: these bytes were reserved (sent 0: no limit stated) */
 	c_u32(c, &m->max_payload);
 	c_u32(c, &m->features);
 	c_check(c, m->version >= 1, "hello version");
+	c_check(c, m->mem_mib <= 0xffffffu, "hello memory limit");
 }
 
 static void k_setup(struct cur *c, struct vox_msg_setup *m)

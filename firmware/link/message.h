@@ -135,6 +135,7 @@ struct vox_msg_hello {
 	uint8_t role;          /* enum vox_role */
 	uint32_t max_payload;  /* largest frame payload the sender accepts */
 	uint32_t features;     /* VOX_FEATURE_* */
+	uint32_t mem_mib;      /* v2: the sender's memory budget in MiB, 0..2^24-1 (0: none stated) */
 };
 
 enum vox_topology { VOX_TOPO_PIPELINE = 0, VOX_TOPO_TREE = 1 };

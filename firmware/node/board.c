@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "common/alloc.h"
+#include "common/budget.h"
 #include "link/hop.h"
 #include "link/pair.h"
 #include "link/tcp.h"
@@ -38,6 +39,7 @@ struct board_build {
 	uint16_t port[VOX_TOPO_NODES_MAX];
 	int fd[VOX_TOPO_NODES_MAX];                       /* per node: hop_fd not yet used */
 	int link_ms;
+	uint64_t mem_limit;                               /* per instance, bytes */
 };
 
 void vox_board_cfg_init(struct vox_board_cfg *cfg, const struct vox_cluster *c, int board)
@@ -98,7 +100,11 @@ static bool on_board(const struct board_build *bb, int id)
 
 static struct vox_link_opts link_opts(const struct board_build *bb, int id)
 {
-	return (struct vox_link_opts){ .node = vox_topo_wire_id(id), .timeout_ms = bb->link_ms };
+	return (struct vox_link_opts){ .node = vox_topo_wire_id(id), .timeout_ms = bb->link_ms,
+				       .mem_mib = (uint32_t)(bb->mem_limit / VOX_BUDGET_MIB >
+							     VOX_BUDGET_MIB_MAX ?
+							     VOX_BUDGET_MIB_MAX :
+							     bb->mem_limit / VOX_BUDGET_MIB) };
 }
 
 /*
@@ -290,6 +296,7 @@ struct vox_board *vox_board_start(const struct vox_board_cfg *cfg, struct vox_er
 	bb->c = c;
 	bb->bd = &c->board[cfg->board];
 	bb->link_ms = cfg->node_timeout_ms > 5000 ? cfg->node_timeout_ms : 0;
+	bb->mem_limit = cfg->mem_limit ? cfg->mem_limit : vox_budget_default(bb->bd->cores);
 	for (k = 0; k < VOX_TOPO_NODES_MAX; k++)
 		bb->lfd[k] = bb->fd[k] = -1;
 	if (vox_cluster_topo(c, &bb->topo)) {
@@ -306,6 +313,7 @@ struct vox_board *vox_board_start(const struct vox_board_cfg *cfg, struct vox_er
 	for (k = 0; k < b->cores; k++) {
 		struct vox_node_cfg nc = { .id = vox_topo_wire_id(b->first + k), .up = bb->up[k],
 					   .child_timeout_ms = cfg->node_timeout_ms,
+					   .mem_limit = bb->mem_limit,
 					   .pin_cpu = cfg->pin ? (int)(k % (ncpu > 0 ? ncpu : 1)) : -1 };
 
 		for (int j = 0; j < VOX_NODE_CHILDREN_MAX; j++) {

@@ -50,6 +50,8 @@ struct vox_board_cfg {
 	int connect_timeout_ms;              /* connecting to a child board, retries included;
 						0: 10 s */
 	bool pin;                            /* pin core k's instance to CPU k (mod online CPUs) */
+	uint64_t mem_limit;                  /* each instance's memory budget in bytes (node.h);
+						0: vox_budget_default(cores) */
 	int hop_fd[VOX_TOPO_NODES_MAX];      /* >= 0: this board's end of the launcher's hop
 						above node i (vox_hop_fds: a uart device "-" or a
 						pair); the caller keeps it (duplicated) */

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "common/args.h"
+#include "common/budget.h"
 #include "common/cluster.h"
 #include "link/portreport.h"
 #include "node/board.h"
@@ -24,6 +25,9 @@ const char vox_board_cli_usage[] =
 	"  --board N         which of its boards this process runs\n"
 	"  --pin             pin core k's node to CPU k\n"
 	"  --timeout MS      a child node silent this long is lost (default 10000)\n"
+	"  --mem-limit MIB   each node's memory budget: a setup, render or filter that would\n"
+	"                    need more is refused, naming it (default: half the board's RAM\n"
+	"                    shared by its cores)\n"
 	"  --port-fd FD      write 'port NODE PORT' for each listening node to FD, then 'ready',\n"
 	"                    and close it (how the local launcher learns kernel-chosen ports)\n"
 	"  --hop-fd NODE=FD  the uart hop above NODE is the inherited terminal FD (device '-')\n"
@@ -36,7 +40,7 @@ const char vox_board_cli_usage[] =
 	"board that stopped without the quit.\n";
 
 enum { OPT_CONFIG = 256, OPT_BOARD, OPT_PIN, OPT_TIMEOUT, OPT_PORT_FD, OPT_HOP_FD, OPT_SERVE,
-       OPT_VERSION,
+       OPT_MEM_LIMIT, OPT_VERSION,
        OPT_HELP };
 
 static const struct option options[] = {
@@ -47,6 +51,7 @@ static const struct option options[] = {
 	{ "port-fd", required_argument, NULL, OPT_PORT_FD },
 	{ "hop-fd", required_argument, NULL, OPT_HOP_FD },
 	{ "serve", no_argument, NULL, OPT_SERVE },
+	{ "mem-limit", required_argument, NULL, OPT_MEM_LIMIT },
 	{ "version", no_argument, NULL, OPT_VERSION },
 	{ "help", no_argument, NULL, OPT_HELP },
 	{ NULL, 0, NULL, 0 },
@@ -94,6 +99,10 @@ static int parse_option(int opt, const char *arg, struct vox_board_cli *cli, str
 		break;
 	case OPT_SERVE:
 		cli->serve = true;
+		break;
+	case OPT_MEM_LIMIT:
+		rc = vox_arg_uint("mem-limit", arg, 1, VOX_BUDGET_MIB_MAX, &v, err);
+		cli->mem_mib = rc ? 0 : v;
 		break;
 	case OPT_HOP_FD:
 		rc = parse_hop_fd(arg, cli, err);
@@ -182,6 +191,7 @@ int vox_board_cli_run(struct vox_board_cli *cli, struct vox_err *err)
 	cfg.node_timeout_ms = cli->timeout_ms;
 	cfg.connect_timeout_ms = cli->timeout_ms > 10000 ? cli->timeout_ms : 0;
 	cfg.pin = cli->pin;
+	cfg.mem_limit = (uint64_t)cli->mem_mib * VOX_BUDGET_MIB;
 	memcpy(cfg.hop_fd, cli->hop_fd, sizeof(cfg.hop_fd));
 	cfg.on_ports = report_ports;
 	cfg.on_ports_arg = &cli->port_fd;

@@ -21,6 +21,7 @@ struct vox_board_cli {
 	int board;                          /* --board N; -1: not given */
 	bool pin;                           /* --pin */
 	int timeout_ms;                     /* --timeout MS; 0: node.h's default */
+	uint32_t mem_mib;                   /* --mem-limit MIB; 0: the board's default share */
 	int port_fd;                        /* --port-fd FD; -1: none */
 	int hop_fd[VOX_TOPO_NODES_MAX];     /* --hop-fd NODE=FD, at node NODE - 1; else -1 */
 	bool serve;                         /* --serve: one root session after another (serve.h) */

@@ -540,7 +540,8 @@ static void row_conv(struct work *wk, uint8_t *out)
 				if (c)
 					row_mac(acc, s, c, wk->len);
 			}
-		/* 2 sum + d < 2^32 here: a 32-bit division, much cheaper than 64 */
+		/* 2 sum + d < 2^31 + 2^30 and 2 d <= 2^31 here (d <= VOX_FILTER_DIVISOR_MAX,
+		 * vox_filter_check): a 32-bit division, much cheaper than 64 */
 		for (uint32_t x = 0; x < wk->dx; x++) {
 			int64_t n = 2 * (int64_t)acc[x] + d;
 			uint32_t q = n < 0 ? 0 : (uint32_t)n / (uint32_t)(2 * d);

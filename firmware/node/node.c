@@ -444,6 +444,7 @@ struct vox_node *vox_node_start(const struct vox_node_cfg *cfg, struct vox_err *
 	n->id = cfg->id;
 	n->up = cfg->up;
 	n->pin_cpu = cfg->pin_cpu;
+	n->mem_limit = cfg->mem_limit;
 	n->child_timeout_ms = cfg->child_timeout_ms > 0 ? cfg->child_timeout_ms : 10000;
 	pthread_mutex_init(&n->route_lock, NULL);
 	for (unsigned k = 0; k < VOX_NODE_CHILDREN_MAX; k++) {

@@ -52,6 +52,8 @@ struct vox_node_cfg {
 	struct vox_link *down[VOX_NODE_CHILDREN_MAX];  /* children, NULL if none (owned) */
 	int child_timeout_ms;                       /* a child silent this long is lost; 0: 10 s */
 	int pin_cpu;                                /* >= 0: pin the instance's threads to this CPU */
+	uint64_t mem_limit;                         /* bytes a setup, render or filter may need
+						       (common/budget.h); 0: no limit */
 };
 
 /* Counters; safe to read while the node runs (vox_node_stats). */

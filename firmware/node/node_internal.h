@@ -142,6 +142,7 @@ struct vox_node {
 	uint16_t id;
 	int child_timeout_ms;
 	int pin_cpu;
+	uint64_t mem_limit;           /* common/budget.h; 0: none */
 	struct vox_link *up;
 	struct child child[VOX_NODE_CHILDREN_MAX];
 	unsigned nchild;

@@ -324,6 +324,10 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 	uint32_t ylo, yhi, zlo, zhi;
 	bool fx = vox_view_forward(v, 0), fy = vox_view_forward(v, 1), fz = vox_view_forward(v, 2);
 
+	int rc = vox_view_check(v, err);
+
+	if (rc)
+		return rc;
 	if (vol->dx != v->dx || vol->dy != v->dy)
 		return vox_err_set(err, -EINVAL, "render: volume %ux%u slices, view expects %ux%u",
 				   vol->dx, vol->dy, v->dx, v->dy);

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "common/alloc.h"
+#include "common/budget.h"
 #include "common/image.h"
 #include "filter.h"
 #include "render.h"
@@ -74,6 +75,19 @@ static void sub_fail(struct vox_node *n, struct item *it, int status, const char
 
 static int sub_setup(struct vox_node *n, const struct work_setup *w)
 {
+	struct vox_err err = { 0 };
+	char what[64];
+
+	/* z1 <= dz <= VOX_DIM_MAX (the codec's setup check), so z1 - z0 cannot wrap */
+	snprintf(what, sizeof(what), "setup: a %ux%ux%u slab", w->dx, w->dy,
+		 w->z1 > w->z0 ? w->z1 - w->z0 : 0);
+	if (vox_budget_check(n->mem_limit, vox_budget_slab(w->dx, w->dy, w->z1 > w->z0 ?
+							   w->z1 - w->z0 : 0), what, &err)) {
+		vox_volume_free(n->slab);
+		n->slab = NULL;
+		sub_say(n, "setup", err.msg);
+		return err.code;
+	}
 	vox_volume_free(n->slab);
 	n->slab = w->z1 > w->z0 ? vox_volume_new(w->dx, w->dy, w->z1 - w->z0) : NULL;
 	if (!n->slab)
@@ -145,10 +159,20 @@ static int sub_render(struct vox_node *n, const struct work *w, struct item *it,
 		      struct vox_err *err)
 {
 	const struct vox_render_params *p = &w->u.render;
+	char what[64];
+	int rc;
 
 	if (!n->slab || p->view.dz != n->sub_dz)
 		return vox_err_set(err, -EINVAL, "render before setup, or for a volume of depth %u",
 				   p->view.dz);
+	snprintf(what, sizeof(what), "a %ux%u %s image", p->view.w, p->view.h,
+		 vox_mode_name(p->mode) ? vox_mode_name(p->mode) : "?");
+	rc = vox_budget_check(n->mem_limit, vox_budget_slab(n->slab->dx, n->slab->dy, n->slab->dz) +
+					    vox_budget_image(p->view.w, p->view.h, p->mode,
+							     1 + n->nchild),
+			      what, err);
+	if (rc)
+		return rc;
 	if (n->spans_stale) {
 		vox_volume_dst_changed(n->slab);
 		n->spans_stale = false;
@@ -267,6 +291,13 @@ static int sub_filter(struct vox_node *n, uint32_t request, const struct vox_msg
 	lo = n->sub_z0 - (below ? VOX_FILTER_HALO : 0);
 	hi = z1 + (above ? VOX_FILTER_HALO : 0);
 	sz = (size_t)v->dx * v->dy;
+	ret = vox_budget_check(n->mem_limit, vox_budget_slab(v->dx, v->dy, v->dz) +
+					     vox_budget_filter(v->dx, v->dy, v->dz),
+			       "filter: the slab's source copy with halos", &err);
+	if (ret) {
+		sub_say(n, "filter", err.msg);
+		return ret;
+	}
 	buf = vox_malloc((hi - lo) * sz);
 	if (!buf) {
 		sub_message(n, "filter: out of memory");

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "common/alloc.h"
+#include "common/budget.h"
 #include "common/slab.h"
 #include "link/frame.h"
 
@@ -25,6 +26,9 @@ struct vox_ctl {
 	vox_ctl_message_fn on_message;
 	void *on_message_arg;
 	char lost[VOX_ERR_LEN];     /* the last "lost node" report */
+	uint64_t mem_limit;         /* node 1's budget from its hello (bytes; 0: none stated) */
+	uint64_t slab_bytes;        /* the setup's largest slab (common/budget.h) */
+	unsigned copies;            /* images a render holds at a node: 1 + most children */
 };
 
 struct vox_ctl *vox_ctl_new(struct vox_link *link, int node_timeout_ms, struct vox_err *err)
@@ -48,6 +52,7 @@ struct vox_ctl *vox_ctl_new(struct vox_link *link, int node_timeout_ms, struct v
 		vox_ctl_free(c);
 		return NULL;
 	}
+	c->mem_limit = (uint64_t)peer.mem_mib * VOX_BUDGET_MIB;
 	return c;
 }
 
@@ -203,13 +208,26 @@ int vox_ctl_setup(struct vox_ctl *c, uint32_t dx, uint32_t dy, uint32_t dz,
 	m->u.setup.dz = dz;
 	m->u.setup.topology = topo->kind == VOX_TOPO_KIND_TREE ? VOX_TOPO_TREE : VOX_TOPO_PIPELINE;
 	m->u.setup.count = (uint16_t)topo->count;
+	c->slab_bytes = 0;
+	c->copies = 1;
 	for (int i = 0; i < topo->count; i++) {
 		const struct vox_topo_node *t = &topo->node[i];
 		struct vox_msg_node *e = &m->u.setup.nodes[i];
+		uint64_t b;
 
 		e->node = vox_topo_wire_id(i);
 		e->parent = vox_topo_wire_id(t->parent);
 		vox_slab_bounds(dz, (uint32_t)topo->count, t->slab, &e->z0, &e->z1);
+		b = vox_budget_slab(dx, dy, e->z1 - e->z0);
+		c->slab_bytes = b > c->slab_bytes ? b : c->slab_bytes;
+		if (1u + (unsigned)t->nchild > c->copies)
+			c->copies = 1u + (unsigned)t->nchild;
+	}
+	/* the nodes refuse it too: saying so here keeps a bad setup off the wire */
+	rc = vox_budget_check(c->mem_limit, c->slab_bytes, "setup: the largest slab", err);
+	if (rc) {
+		vox_free(m);
+		return rc;
 	}
 	c->nodes = (uint32_t)topo->count;
 	c->dx = dx;
@@ -265,10 +283,18 @@ int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct 
 {
 	struct vox_msg m = { .type = VOX_MSG_PE_RENDER };
 	uint32_t rows = 0;
+	char what[64];
 	int rc;
 
 	if (out->w != p->view.w || out->h != p->view.h || out->mode != p->mode)
 		return vox_err_set(err, -EINVAL, "render: image does not match the request");
+	snprintf(what, sizeof(what), "render: a %ux%u %s image", p->view.w, p->view.h,
+		 vox_mode_name(p->mode) ? vox_mode_name(p->mode) : "?");
+	rc = vox_budget_check(c->mem_limit, c->slab_bytes +
+				      vox_budget_image(p->view.w, p->view.h, p->mode, c->copies),
+			      what, err);
+	if (rc)
+		return rc;
 	m.u.render.request = ++c->request;
 	m.u.render.p = *p;
 	rc = ctl_send(c, &m, err);

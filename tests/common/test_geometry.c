@@ -224,6 +224,26 @@ static void test_slabs_are_contiguous_and_balanced_for_any_depth(void **state)
 	}
 }
 
+static void test_view_check_takes_every_view_init_makes_and_refuses_wild_steps(void **state)
+{
+	struct vox_view v;
+	struct vox_err err = { 0 };
+
+	(void)state;
+	for (int a = 0; a < 360; a += 7) {
+		assert_int_equal(vox_view_init(&v, 64, 48, 32, a, 2 * a, 3 * a, 0, NULL), 0);
+		assert_int_equal(vox_view_check(&v, NULL), 0);
+	}
+	v.step[2][1] = VOX_FIX_ONE + 1;
+	assert_int_equal(vox_view_check(&v, &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "step[2][1] = 65537 outside -65536..65536"));
+	v.step[2][1] = INT32_MIN;
+	assert_int_equal(vox_view_check(&v, NULL), -EINVAL);
+	v.step[2][1] = 0;
+	v.w = VOX_IMAGE_MAX + 1;
+	assert_int_equal(vox_view_check(&v, NULL), -EINVAL);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -238,6 +258,7 @@ int main(void)
 		cmocka_unit_test(test_mode_names_round_trip),
 		cmocka_unit_test(test_voi_check_names_the_bad_axis),
 		cmocka_unit_test(test_slabs_are_contiguous_and_balanced_for_any_depth),
+		cmocka_unit_test(test_view_check_takes_every_view_init_makes_and_refuses_wild_steps),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

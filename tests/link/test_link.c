@@ -574,7 +574,7 @@ static void test_link_never_compresses_towards_a_peer_without_zlib(void **state)
 
 	pair(e, true);
 	/* the peer's hello, sent by hand, announces no features */
-	h.u.hello = (struct vox_msg_hello){ VOX_HELLO_VERSION, 1, VOX_ROLE_NODE, 65536, 0 };
+	h.u.hello = (struct vox_msg_hello){ VOX_HELLO_VERSION, 1, VOX_ROLE_NODE, 65536, 0, 0 };
 	assert_int_equal(vox_link_send_msg(e[1], 0, &h, -1), 0);
 	assert_int_equal(vox_link_hello(e[0], VOX_ROLE_ROOT, -1, NULL, NULL), 0);
 	assert_int_equal(vox_link_recv(e[1], &got, -1), 0);   /* e[0]'s hello */
@@ -602,7 +602,7 @@ static void test_link_hello_refuses_a_peer_of_another_version_naming_both(void *
 	/* a v1 peer: its hello parses, and is refused with both versions named */
 	pair(e, false);
 	assert_int_equal(vox_link_features(e[0]), 0);
-	h.u.hello = (struct vox_msg_hello){ 1, 1, VOX_ROLE_NODE, 65536, VOX_FEATURE_ZLIB };
+	h.u.hello = (struct vox_msg_hello){ 1, 1, VOX_ROLE_NODE, 65536, VOX_FEATURE_ZLIB, 0 };
 	assert_int_equal(vox_link_send_msg(e[1], 0, &h, -1), 0);
 	assert_int_equal(vox_link_hello(e[0], VOX_ROLE_ROOT, -1, NULL, &err), -EPROTO);
 	snprintf(want, sizeof(want), "protocol version 1, this end version %d", VOX_HELLO_VERSION);
@@ -619,7 +619,7 @@ static void test_link_hello_refuses_a_peer_of_another_version_naming_both(void *
 	assert_int_equal(vox_link_recv(e[1], &got, -1), 0);
 	/* the same version: the features both announce are kept, unknown bits dropped */
 	h.u.hello = (struct vox_msg_hello){ VOX_HELLO_VERSION, 1, VOX_ROLE_NODE, 65536,
-					    VOX_FEATURE_ZLIB | 0x80000000u };
+					    VOX_FEATURE_ZLIB | 0x80000000u, 0 };
 	assert_int_equal(vox_link_send_msg(e[1], 0, &h, -1), 0);
 	assert_int_equal(vox_link_hello(e[0], VOX_ROLE_ROOT, -1, NULL, &err), 0);
 	assert_int_equal(vox_link_features(e[0]), VOX_FEATURE_ZLIB);

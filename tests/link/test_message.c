@@ -28,7 +28,8 @@ static void sample(uint16_t type, struct vox_msg *m)
 		text[i] = (char)('a' + i % 26);
 	switch (vox_msg_kind(type)) {
 	case VOX_KIND_HELLO:
-		m->u.hello = (struct vox_msg_hello){ 1, 42, VOX_ROLE_NODE, 65536, VOX_FEATURE_ZLIB };
+		m->u.hello = (struct vox_msg_hello){ 1, 42, VOX_ROLE_NODE, 65536, VOX_FEATURE_ZLIB,
+						     512 };
 		break;
 	case VOX_KIND_SETUP:
 		m->u.setup.request = 9;

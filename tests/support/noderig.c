@@ -13,8 +13,15 @@
 void rig_start(struct rig *r, uint16_t id, unsigned nchild, const uint16_t *child_ids,
 	       int timeout_ms)
 {
+	rig_start_limited(r, id, nchild, child_ids, timeout_ms, 0);
+}
+
+void rig_start_limited(struct rig *r, uint16_t id, unsigned nchild, const uint16_t *child_ids,
+		       int timeout_ms, uint64_t mem_limit)
+{
 	struct vox_link_opts root = { .node = VOX_NODE_ROOT }, me = { .node = id };
-	struct vox_node_cfg cfg = { .id = id, .child_timeout_ms = timeout_ms, .pin_cpu = -1 };
+	struct vox_node_cfg cfg = { .id = id, .child_timeout_ms = timeout_ms, .pin_cpu = -1,
+				    .mem_limit = mem_limit };
 	struct vox_link *ends[2];
 	struct vox_msg_hello peer;
 	struct vox_err err = { 0 };

@@ -32,6 +32,10 @@ struct rig {
 void rig_start(struct rig *r, uint16_t id, unsigned nchild, const uint16_t *child_ids,
 	       int timeout_ms);
 
+/* rig_start with the node's memory budget @mem_limit bytes (node.h; 0: none). */
+void rig_start_limited(struct rig *r, uint16_t id, unsigned nchild, const uint16_t *child_ids,
+		       int timeout_ms, uint64_t mem_limit);
+
 /* The next message on @l, which must be of @type. */
 void rig_expect(struct rig *r, struct vox_link *l, uint16_t type, struct vox_link_msg *raw,
 		struct vox_msg *m);
