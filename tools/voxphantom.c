@@ -6,6 +6,7 @@
 
 #include "common/args.h"
 #include "common/dataset.h"
+#include "common/front.h"
 
 static void usage(FILE *f)
 {
@@ -71,6 +72,7 @@ int main(int argc, char **argv)
 		return 1;
 	}
 
+	vox_front_clean_on_signals();
 	if (vox_phantom_new(argv[optind], &po, &v, &err)) {
 		fprintf(stderr, "voxphantom: %s\n", err.msg);
 		return 1;

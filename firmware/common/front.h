@@ -27,9 +27,19 @@ bool vox_front_answered(const char *prog, bool help, bool version, const char *u
 int vox_front_exit(const char *prog, int rc, const struct vox_err *err);
 
 /*
- * SIGINT and SIGTERM from now on set the flag returned (and do nothing
- * else), for a main that ends its work in order: a cluster's quit, a
- * serving board's last session.  The flag is the process's one.
+ * SIGINT, SIGTERM and SIGHUP from now on end the program as their default
+ * action does, after removing every output's temporary (outfile.h): a
+ * Ctrl-C, a kill or a closed terminal leave no *.tmp.* behind.  Every main
+ * that writes files calls it first.
+ */
+void vox_front_clean_on_signals(void);
+
+/*
+ * SIGINT, SIGTERM and SIGHUP from now on set the flag returned (and do
+ * nothing else), for a main that ends its work in order: a cluster's quit,
+ * a serving board's last session.  A second one while the flag is set ends
+ * the program as vox_front_clean_on_signals does.  The flag is the
+ * process's one.
  */
 const volatile sig_atomic_t *vox_front_stop_on_signals(void);
 

@@ -8,6 +8,7 @@
 #include "common/args.h"
 #include "common/dataset.h"
 #include "common/kernel.h"
+#include "common/outfile.h"
 #include "common/volume.h"
 #include "executor.h"
 #include "node/histogram.h"
@@ -156,6 +157,9 @@ static int fcli_chain(const struct vox_filter_cli *cli, struct vox_volume *v,
 	if (!x)
 		return err && err->code ? err->code : -EIO;
 	ret = vox_exec_run_chain(x, c, err);
+	/* a signal: the chain's operation has finished; quit the cluster in order, write nothing */
+	if (ret == 0 && cli->interrupted && *cli->interrupted)
+		ret = vox_err_set(err, -EINTR, "interrupted");
 	if (ret == 0)
 		ret = vox_exec_fetch(x, v, NULL, err);
 	rc = vox_exec_close(x, &serr);
@@ -183,13 +187,31 @@ static int fcli_load_chain(const struct vox_filter_cli *cli, struct vox_exec_cha
 	return ret;
 }
 
+/* The output and the histogram file may not be the input (refused before any work). */
+static int fcli_not_input(const struct vox_filter_cli *cli, struct vox_err *err)
+{
+	struct vox_dataset in, out;
+	int ret = vox_dataset_parse(cli->input, VOX_DATASET_IN, &in, err);
+
+	if (ret == 0)
+		ret = vox_dataset_parse(cli->output, VOX_DATASET_OUT, &out, err);
+	if (ret || in.kind == VOX_DATASET_PHANTOM)
+		return ret;
+	ret = vox_outfile_check_not_input(out.path, in.path, err);
+	if (ret == 0)
+		ret = vox_outfile_check_not_input(cli->histogram, in.path, err);
+	return ret;
+}
+
 int vox_filter_cli_run(const struct vox_filter_cli *cli, struct vox_err *err)
 {
 	struct vox_volume *v = NULL;
 	struct vox_exec_chain c;
 	struct vox_dataset out;
-	int ret = fcli_load_chain(cli, &c, err);
+	int ret = fcli_not_input(cli, err);
 
+	if (ret == 0)
+		ret = fcli_load_chain(cli, &c, err);
 	if (ret)
 		return ret;
 	ret = vox_dataset_load(cli->input, &v, err);
@@ -212,6 +234,8 @@ int vox_filter_cli_run(const struct vox_filter_cli *cli, struct vox_err *err)
 		if (ret == 0)
 			ret = vox_histogram_save(cli->histogram, &h, &c.voi, cli->threshold, err);
 	}
+	if (ret == 0 && cli->interrupted && *cli->interrupted)
+		ret = vox_err_set(err, -EINTR, "interrupted");
 	if (ret == 0)
 		ret = vox_dataset_write(&out, v, err);
 	vox_volume_free(v);

@@ -13,6 +13,7 @@
 #ifndef VOX_FILTER_CLI_H
 #define VOX_FILTER_CLI_H
 
+#include <signal.h>
 #include <stdbool.h>
 #include <stdint.h>
 
@@ -37,6 +38,9 @@ struct vox_filter_cli {
 	unsigned threshold;       /* histogram and equalisation count values above it */
 	const char *histogram;    /* --histogram FILE: of the result's VOI */
 	struct vox_arg_common common;  /* --cluster/--nodes (NULL cluster: here), --help, --version */
+	/* set by main() on SIGINT/SIGTERM/SIGHUP: stop after the current operation, quit the
+	   cluster in order, write nothing */
+	const volatile sig_atomic_t *interrupted;
 };
 
 /* Usage text for --help. */

@@ -298,10 +298,28 @@ static int rcli_close(struct rcli_job *j, int ret, struct vox_err *err)
 	return ret;
 }
 
+/* No frame may overwrite the input volume (refused before any work). */
+static int rcli_not_input(const struct vox_render_cli *cli, struct vox_err *err)
+{
+	struct vox_dataset in;
+	char path[4096];
+	int ret = vox_dataset_parse(cli->input, VOX_DATASET_IN, &in, err);
+
+	if (ret || in.kind == VOX_DATASET_PHANTOM)
+		return ret;
+	for (uint32_t k = 0; k < cli->frames && ret == 0; k++)
+		if (vox_render_cli_frame_path(cli, k, path, sizeof(path)) == 0)
+			ret = vox_outfile_check_not_input(path, in.path, err);
+	return ret;
+}
+
 int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_err *err)
 {
 	struct rcli_job j = { .cli = cli };
-	int ret = rcli_lut(cli->lut, &j.lut, err);
+	int ret = rcli_not_input(cli, err);
+
+	if (ret == 0)
+		ret = rcli_lut(cli->lut, &j.lut, err);
 
 	if (ret)
 		return ret;

@@ -12,5 +12,9 @@ int main(int argc, char **argv)
 	if (vox_front_answered("voxfilter", cli.common.help, cli.common.version,
 			       vox_filter_cli_usage))
 		return 0;
+	vox_front_clean_on_signals();
+	/* SIGINT/SIGTERM/SIGHUP during a cluster run: finish the operation, quit the cluster */
+	if (cli.common.cluster)
+		cli.interrupted = vox_front_stop_on_signals();
 	return vox_front_exit("voxfilter", vox_filter_cli_run(&cli, &err), &err);
 }

@@ -14,7 +14,8 @@ int main(int argc, char **argv)
 	if (vox_front_answered("voxrender", cli.common.help, cli.common.version,
 			       vox_render_cli_usage))
 		return 0;
-	/* SIGINT/SIGTERM during a cluster run: finish the frame, quit the cluster, reap its boards */
+	vox_front_clean_on_signals();
+	/* SIGINT/SIGTERM/SIGHUP during a cluster run: finish the frame, quit the cluster, reap its boards */
 	if (cli.common.cluster)
 		cli.interrupted = vox_front_stop_on_signals();
 	return vox_front_exit("voxrender", vox_render_cli_run(&cli, stdout, &err), &err);

@@ -13,5 +13,6 @@ int main(int argc, char **argv)
 		return vox_front_fail("voxroot", &err);
 	if (vox_front_answered("voxroot", cli.common.help, cli.common.version, vox_root_cli_usage))
 		return 0;
+	vox_front_clean_on_signals();
 	return vox_front_exit("voxroot", vox_root_cli_run(&cli, stdout, &err), &err);
 }

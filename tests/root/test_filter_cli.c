@@ -5,9 +5,12 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <dirent.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -367,6 +370,86 @@ static void test_filter_cli_on_a_cluster_writes_the_same_file(void **state)
 	vox_volume_free(v);
 }
 
+/* The pids of @pid's children (its boards), up to @cap; their count. */
+static int children_of(pid_t pid, pid_t *kids, int cap)
+{
+	char path[64];
+	FILE *f;
+	int n = 0;
+	long k;
+
+	snprintf(path, sizeof(path), "/proc/%d/task/%d/children", (int)pid, (int)pid);
+	f = fopen(path, "r");
+	if (!f)
+		return 0;
+	while (n < cap && fscanf(f, "%ld", &k) == 1)
+		kids[n++] = (pid_t)k;
+	fclose(f);
+	return n;
+}
+
+static void test_voxfilter_on_a_cluster_quits_in_order_on_sigint(void **state)
+{
+	const char *bin = getenv("VOX_BIN"), *qemu = getenv("QEMU_RUN");
+	const char *scale_s = getenv("VOX_TIME_SCALE");
+	int scale = scale_s && atoi(scale_s) > 0 ? atoi(scale_s) : 1;
+	char prog[256], out[160], errfile[160], msg[1024];
+	char *argv[] = { qemu && *qemu ? (char *)qemu : prog, prog, "phantom:head", out,
+			 "--op", "median,mean,median,mean,median,mean,median,mean",
+			 "--cluster", "2x2,tcp", NULL };
+	pid_t pid, kids[16];
+	int status = 0, waited = 0, nkids = 0;
+	struct stat st;
+	DIR *d;
+	struct dirent *de;
+	FILE *f;
+	(void)state;
+
+	snprintf(prog, sizeof(prog), "%s/voxfilter", bin ? bin : "build/host-test/bin");
+	snprintf(out, sizeof(out), "%s/sigint.nrrd", tmpdir);
+	snprintf(errfile, sizeof(errfile), "%s/sigint.txt", tmpdir);
+	pid = fork();
+	assert_true(pid >= 0);
+	if (pid == 0) {
+		FILE *e = freopen(errfile, "w", stderr);
+		(void)e;
+		execvp(argv[0], qemu && *qemu ? argv : argv + 1);
+		_exit(127);
+	}
+	/* its boards exist: the signal handlers were set before they were started */
+	while ((nkids = children_of(pid, kids, 16)) < 2 && waited < 20000 * scale) {
+		usleep(10000);
+		waited += 10;
+	}
+	assert_true(nkids >= 2);
+	assert_int_equal(kill(pid, SIGINT), 0);
+	for (waited = 0; waitpid(pid, &status, WNOHANG) == 0; waited += 10) {
+		if (waited > 60000 * scale) {
+			kill(pid, SIGKILL);
+			waitpid(pid, &status, 0);
+			fail_msg("voxfilter did not stop within %d ms of SIGINT", 60000 * scale);
+		}
+		usleep(10000);
+	}
+	assert_true(WIFEXITED(status));
+	assert_int_equal(WEXITSTATUS(status), 1);
+	f = fopen(errfile, "r");
+	assert_non_null(f);
+	size_t n = fread(msg, 1, sizeof(msg) - 1, f);
+	msg[n] = '\0';
+	fclose(f);
+	assert_string_equal(msg, "voxfilter: interrupted\n");
+	/* nothing written, no temporary left, and the boards were reaped by voxfilter */
+	assert_int_not_equal(stat(out, &st), 0);
+	d = opendir(tmpdir);
+	assert_non_null(d);
+	while ((de = readdir(d)))
+		assert_null(strstr(de->d_name, ".tmp."));
+	closedir(d);
+	for (int i = 0; i < nkids; i++)
+		assert_int_not_equal(kill(kids[i], 0), 0);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -378,6 +461,7 @@ int main(void)
 		cmocka_unit_test(test_filter_cli_writes_the_histogram_of_the_result),
 		cmocka_unit_test(test_voxfilter_exits_1_with_one_line_naming_the_problem),
 		cmocka_unit_test(test_filter_cli_on_a_cluster_writes_the_same_file),
+		cmocka_unit_test(test_voxfilter_on_a_cluster_quits_in_order_on_sigint),
 	};
 	return cmocka_run_group_tests(tests, setup, fx_teardown);
 }

@@ -16,6 +16,7 @@
 #include "common/alloc.h"
 #include "common/png.h"
 #include "common/dataset.h"
+#include "common/nrrd.h"
 #include "common/volume.h"
 #include "root/render_cli.h"
 #include "support/args.h"
@@ -302,6 +303,40 @@ static void test_cli_run_reports_bad_input_by_name(void **state)
 	assert_non_null(strstr(err.msg, "short.raw"));
 }
 
+static void test_cli_refuses_an_output_that_is_the_input_before_any_work(void **state)
+{
+	struct vox_render_cli cli;
+	char in[512], link[512], line[1200];
+	struct vox_err err = { 0 };
+	struct vox_volume *v = NULL;
+	uint8_t *before, *after;
+	size_t nb, na;
+	(void)state;
+
+	snprintf(in, sizeof(in), "%s/in.nrrd", tmpdir);
+	snprintf(link, sizeof(link), "%s/alias.png", tmpdir);
+	assert_int_equal(vox_dataset_load("phantom:marker", &v, &err), 0);
+	assert_int_equal(vox_nrrd_save(v, in, false, &err), 0);
+	vox_volume_free(v);
+	before = fx_read_file(in, &nb);
+	snprintf(line, sizeof(line), "%s -o %s", in, in);
+	assert_int_equal(parse(&cli, &err, line), 0);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "the output is the input"));
+	/* a symlink to the input is the input, and so is one frame of several */
+	assert_int_equal(symlink(in, link), 0);
+	snprintf(line, sizeof(line), "%s -o %s", in, link);
+	assert_int_equal(parse(&cli, &err, line), 0);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), -EINVAL);
+	after = fx_read_file(in, &na);
+	assert_int_equal(na, nb);
+	assert_memory_equal(after, before, nb);
+	free(before);
+	free(after);
+	unlink(link);
+	unlink(in);
+}
+
 static void test_cli_parses_cluster_and_nodes(void **state)
 {
 	struct vox_render_cli cli;
@@ -491,6 +526,7 @@ int main(void)
 		cmocka_unit_test(test_cli_parses_cluster_and_nodes),
 		cmocka_unit_test(test_cli_run_on_a_cluster_writes_the_single_process_pixels),
 		cmocka_unit_test(test_cli_run_on_a_cluster_names_the_missing_voxnode),
+		cmocka_unit_test(test_cli_refuses_an_output_that_is_the_input_before_any_work),
 		cmocka_unit_test(test_voxrender_exits_1_with_one_line_naming_the_problem),
 		cmocka_unit_test(test_voxrender_on_a_cluster_stops_in_order_on_sigint),
 	};
