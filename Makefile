@@ -41,7 +41,7 @@ CFLAGS   ?=
 CFLAGS   += $(CFLAGS_BASE) $(OPT)
 LDFLAGS  ?=
 LDFLAGS  += $(LDSAN)
-LDLIBS   := -lpng -lz -lm -lpthread
+LDLIBS   := -lsodium -lpng -lz -lm -lpthread
 
 # Programs: thin main() files; everything else under firmware/ is the library.
 PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode voxroot
@@ -175,11 +175,11 @@ FUZZ_OTHER_BIN := $(filter-out $(FUZZ_MSG_BIN),$(FUZZ_BIN))
 
 $(FUZZ_MSG_BIN): build/fuzz/fuzz_msg_%: tests/fuzz/fuzz_msg.c $(FUZZ_OBJ)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -DFUZZ_KIND='"$*"' -o $@ $< $(FUZZ_OBJ) -lz -lm
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -DFUZZ_KIND='"$*"' -o $@ $< $(FUZZ_OBJ) -lsodium -lz -lm
 
 $(FUZZ_OTHER_BIN): build/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJ) -lz -lm
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJ) -lsodium -lz -lm
 
 fuzz-deps:
 	@tools/deps.sh fuzz

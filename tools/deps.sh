@@ -5,9 +5,9 @@
 #   tools/deps.sh fuzz   clang and libFuzzer's runtime (make fuzz)
 set -eu
 
-HOST_PKGS="make gcc libc6-dev pkg-config zlib1g-dev libpng-dev libcmocka-dev python3-numpy python3-scipy python3-pyte"
+HOST_PKGS="make gcc libc6-dev pkg-config zlib1g-dev libpng-dev libsodium-dev libcmocka-dev python3-numpy python3-scipy python3-pyte"
 CROSS_PKGS="gcc-aarch64-linux-gnu qemu-user"
-ARM64_PKGS="libc6:arm64 zlib1g-dev:arm64 libpng-dev:arm64 libcmocka-dev:arm64 libasan8:arm64 libubsan1:arm64 libcmocka0:arm64"
+ARM64_PKGS="libc6:arm64 zlib1g-dev:arm64 libpng-dev:arm64 libsodium-dev:arm64 libcmocka-dev:arm64 libasan8:arm64 libubsan1:arm64 libcmocka0:arm64"
 
 FUZZ_PKGS="clang libclang-rt-14-dev"
 

@@ -21,11 +21,14 @@ struct vox_frame_decoder {
 	bool discard;          /* stuffed: skip to the next delimiter */
 	bool hdr_ok;           /* header checked */
 	uint32_t max_payload;
+	size_t trailer;        /* VOX_FRAME_CRC, or VOX_FRAME_MAC once sealed */
+	vox_frame_open_fn *open;
+	void *open_ctx;
 	size_t n;              /* bytes in buf */
 	size_t need;           /* plain: total bytes of the current frame once the header is known */
 	struct vox_cobs cobs;
 	struct vox_frame_stats stats;
-	uint8_t *buf;          /* VOX_FRAME_HDR + max_payload + VOX_FRAME_CRC */
+	uint8_t *buf;          /* VOX_FRAME_HDR + max_payload + VOX_FRAME_MAC */
 };
 
 void vox_frame_hdr_pack(const struct vox_frame_hdr *hdr, uint8_t *b)
@@ -64,27 +67,56 @@ size_t vox_frame_encoded_size(size_t len, bool stuffed)
 	return stuffed ? vox_cobs_max(raw) + 2 : raw;
 }
 
-long vox_frame_encode(const struct vox_frame_hdr *hdr, const void *payload, size_t len,
-		      bool stuffed, uint8_t *scratch, uint8_t *out, size_t cap)
+size_t vox_frame_sealed_size(size_t len, bool stuffed)
+{
+	size_t raw = VOX_FRAME_HDR + len + VOX_FRAME_MAC;
+
+	return stuffed ? vox_cobs_max(raw) + 2 : raw;
+}
+
+static long frame_encode(const struct vox_frame_hdr *hdr, const void *payload, size_t len,
+			 bool stuffed, uint8_t *scratch, uint8_t *out, size_t cap,
+			 vox_frame_seal_fn *seal, void *ctx)
 {
 	uint8_t *raw = stuffed ? scratch : out;
 	size_t n = VOX_FRAME_HDR + len;
+	size_t need = seal ? vox_frame_sealed_size(len, stuffed) : vox_frame_encoded_size(len, stuffed);
 
 	if (!hdr || (len && !payload) || hdr->len != len || (stuffed && !scratch))
 		return -EINVAL;
-	if (len > VOX_FRAME_PAYLOAD_MAX || cap < vox_frame_encoded_size(len, stuffed))
+	if (len > VOX_FRAME_PAYLOAD_MAX || cap < need)
 		return -EMSGSIZE;
 	vox_frame_hdr_pack(hdr, raw);
 	if (len)
 		memcpy(raw + VOX_FRAME_HDR, payload, len);
-	vox_put32(raw + n, (uint32_t)crc32(0, raw, (uInt)n));
-	n += VOX_FRAME_CRC;
+	if (seal) {
+		seal(ctx, raw, n, raw + n);
+		n += VOX_FRAME_MAC;
+	} else {
+		vox_put32(raw + n, (uint32_t)crc32(0, raw, (uInt)n));
+		n += VOX_FRAME_CRC;
+	}
 	if (!stuffed)
 		return (long)n;
 	out[0] = VOX_COBS_DELIM;
 	n = vox_cobs_encode(raw, n, out + 1) + 1;
 	out[n++] = VOX_COBS_DELIM;
 	return (long)n;
+}
+
+long vox_frame_encode(const struct vox_frame_hdr *hdr, const void *payload, size_t len,
+		      bool stuffed, uint8_t *scratch, uint8_t *out, size_t cap)
+{
+	return frame_encode(hdr, payload, len, stuffed, scratch, out, cap, NULL, NULL);
+}
+
+long vox_frame_encode_sealed(const struct vox_frame_hdr *hdr, const void *payload, size_t len,
+			     bool stuffed, uint8_t *scratch, uint8_t *out, size_t cap,
+			     vox_frame_seal_fn *seal, void *ctx)
+{
+	if (!seal)
+		return -EINVAL;
+	return frame_encode(hdr, payload, len, stuffed, scratch, out, cap, seal, ctx);
 }
 
 struct vox_frame_decoder *vox_frame_decoder_new(uint32_t max_payload, bool stuffed)
@@ -100,7 +132,7 @@ struct vox_frame_decoder *vox_frame_decoder_new(uint32_t max_payload, bool stuff
 	d = vox_calloc(1, sizeof(*d));
 	if (!d)
 		return NULL;
-	d->buf = vox_malloc(VOX_FRAME_HDR + (size_t)max_payload + VOX_FRAME_CRC);
+	d->buf = vox_malloc(VOX_FRAME_HDR + (size_t)max_payload + VOX_FRAME_MAC);
 	if (!d->buf) {
 		vox_free(d);
 		errno = ENOMEM;
@@ -108,6 +140,7 @@ struct vox_frame_decoder *vox_frame_decoder_new(uint32_t max_payload, bool stuff
 	}
 	d->stuffed = stuffed;
 	d->max_payload = max_payload;
+	d->trailer = VOX_FRAME_CRC;
 	return d;
 }
 
@@ -133,6 +166,13 @@ void vox_frame_decoder_reset(struct vox_frame_decoder *d)
 	d->discard = false;
 }
 
+void vox_frame_decoder_seal(struct vox_frame_decoder *d, vox_frame_open_fn *open, void *ctx)
+{
+	d->open = open;
+	d->open_ctx = ctx;
+	d->trailer = VOX_FRAME_MAC;
+}
+
 const struct vox_frame_stats *vox_frame_decoder_stats(const struct vox_frame_decoder *d)
 {
 	return &d->stats;
@@ -152,7 +192,7 @@ static int dec_check_header(struct vox_frame_decoder *d)
 		d->stats.bad_header++;
 		return -EMSGSIZE;
 	}
-	d->need = VOX_FRAME_HDR + (size_t)h.len + VOX_FRAME_CRC;
+	d->need = VOX_FRAME_HDR + (size_t)h.len + d->trailer;
 	d->hdr_ok = true;
 	return 0;
 }
@@ -160,9 +200,17 @@ static int dec_check_header(struct vox_frame_decoder *d)
 /* A whole frame of d->n bytes is in buf: 1 with *out filled, or the error. */
 static int dec_finish(struct vox_frame_decoder *d, struct vox_frame *out)
 {
-	size_t body = d->n - VOX_FRAME_CRC;
+	size_t body = d->n - d->trailer;
 	uint32_t crc = vox_get32(d->buf + body);
 
+	/* sealed: the MAC first, so nothing an unauthenticated sender wrote is looked at */
+	if (d->open) {
+		if (!d->open(d->open_ctx, d->buf, body, d->buf + body)) {
+			d->stats.bad_mac++;
+			return -EACCES;
+		}
+		goto opened;
+	}
 #ifndef VOX_FUZZING
 	if (crc != (uint32_t)crc32(0, d->buf, (uInt)body)) {
 		d->stats.bad_crc++;
@@ -171,6 +219,7 @@ static int dec_finish(struct vox_frame_decoder *d, struct vox_frame *out)
 #else
 	(void)crc;
 #endif
+opened:
 	vox_frame_hdr_unpack(d->buf, &out->hdr);
 	if (out->hdr.flags & VOX_FLAG_MUST_MASK & ~VOX_FLAG_KNOWN_MUST) {
 		d->stats.bad_flags++;
@@ -258,7 +307,7 @@ static int dec_feed_plain(struct vox_frame_decoder *d, const uint8_t *in, size_t
 static int dec_feed_stuffed(struct vox_frame_decoder *d, const uint8_t *in, size_t len,
 			    size_t *used, struct vox_frame *out)
 {
-	size_t cap = VOX_FRAME_HDR + (size_t)d->max_payload + VOX_FRAME_CRC;
+	size_t cap = VOX_FRAME_HDR + (size_t)d->max_payload + d->trailer;
 	uint8_t dec[2];
 	int rc;
 

@@ -20,6 +20,11 @@
  *    20  len payload
  *   20+len 4 CRC-32 (zlib's crc32) over bytes [0, 20+len)
  *
+ * On an authenticated link (auth.h) the trailer is a 32-byte MAC over the
+ * same bytes instead (a sealed frame): the encoder takes a sealer, the
+ * decoder an opener that checks it before anything of the frame is looked
+ * at beyond its length.
+ *
  * Stream transports (TCP, in-board pair) send frames back to back.  Serial
  * lines stuff each frame with COBS (cobs.h) between 0x00 delimiters
  * (0x00 COBS(frame) 0x00), so the decoder resynchronises at the next
@@ -45,6 +50,8 @@
 #define VOX_FRAME_CRC         4u
 #define VOX_FRAME_PAYLOAD_MAX 65536u  /* largest payload of one frame */
 #define VOX_FRAME_MAX         (VOX_FRAME_HDR + VOX_FRAME_PAYLOAD_MAX + VOX_FRAME_CRC)
+#define VOX_FRAME_MAC         32u     /* a sealed frame's trailer (auth.h) */
+#define VOX_FRAME_SEALED_MAX  (VOX_FRAME_HDR + VOX_FRAME_PAYLOAD_MAX + VOX_FRAME_MAC)
 
 /* Flags.  Low nibble: advisory.  High nibble: must-understand. */
 #define VOX_FLAG_ADVISORY_MASK 0x0fu
@@ -79,6 +86,18 @@ struct vox_frame {
 /* Most bytes vox_frame_encode writes for a payload of @len (exact for plain streams). */
 size_t vox_frame_encoded_size(size_t len, bool stuffed);
 
+/* The same for a sealed frame (a VOX_FRAME_MAC trailer). */
+size_t vox_frame_sealed_size(size_t len, bool stuffed);
+
+/*
+ * A sealed frame's MAC: the sealer writes @tag for the @n bytes of header
+ * and payload at @frame; the opener returns true if @tag is theirs (and
+ * may refuse a frame for its header alone, e.g. its seq).  @ctx is the
+ * caller's.
+ */
+typedef void vox_frame_seal_fn(void *ctx, const uint8_t *frame, size_t n, uint8_t *tag);
+typedef bool vox_frame_open_fn(void *ctx, const uint8_t *frame, size_t n, const uint8_t *tag);
+
 /*
  * Encode one frame into @out (room for @cap bytes).  @hdr->len must equal
  * @len; the version is written as VOX_PROTO_VERSION whatever @hdr says.
@@ -88,6 +107,15 @@ size_t vox_frame_encoded_size(size_t len, bool stuffed);
  */
 long vox_frame_encode(const struct vox_frame_hdr *hdr, const void *payload, size_t len,
 		      bool stuffed, uint8_t *scratch, uint8_t *out, size_t cap);
+
+/*
+ * As vox_frame_encode, with the MAC of @seal (called with @ctx) as the
+ * trailer in place of the CRC; @scratch (stuffed) needs VOX_FRAME_HDR +
+ * len + VOX_FRAME_MAC bytes, @cap vox_frame_sealed_size(len, stuffed).
+ */
+long vox_frame_encode_sealed(const struct vox_frame_hdr *hdr, const void *payload, size_t len,
+			     bool stuffed, uint8_t *scratch, uint8_t *out, size_t cap,
+			     vox_frame_seal_fn *seal, void *ctx);
 
 /* Header @b (VOX_FRAME_HDR bytes) to a struct, and back. */
 void vox_frame_hdr_pack(const struct vox_frame_hdr *hdr, uint8_t *b);
@@ -99,6 +127,7 @@ struct vox_frame_decoder;
 struct vox_frame_stats {
 	uint64_t frames;      /* good frames delivered */
 	uint64_t bad_crc;     /* frames whose CRC did not match */
+	uint64_t bad_mac;     /* sealed frames the opener refused (MAC, or seq: a replay) */
 	uint64_t bad_header;  /* bad magic, version, length above limit, or COBS size mismatch */
 	uint64_t bad_flags;   /* unknown must-understand flag */
 	uint64_t garbage;     /* bytes skipped while hunting for a frame */
@@ -117,12 +146,21 @@ void vox_frame_decoder_free(struct vox_frame_decoder *d);
 void vox_frame_decoder_reset(struct vox_frame_decoder *d);
 
 /*
+ * From the next frame on, every frame is sealed: its trailer is a
+ * VOX_FRAME_MAC checked by @open (with @ctx) before the frame is
+ * delivered; one refused is dropped and reported as -EACCES.  Call it
+ * between frames (after a feed that returned 1).  Never undone.
+ */
+void vox_frame_decoder_seal(struct vox_frame_decoder *d, vox_frame_open_fn *open, void *ctx);
+
+/*
  * Feed @len bytes (any chunk of the stream).  Consumes input up to the end
  * of the first complete or rejected frame and stores the count in *@used.
  * Returns
  *   1          a frame is complete in *@out (payload valid until the next call)
  *   0          all input consumed, no frame complete yet
  *   -EBADMSG   a frame failed its CRC (dropped)
+ *   -EACCES    a sealed frame failed its opener (dropped unparsed)
  *   -EMSGSIZE  a header announced a payload above the limit (dropped unread)
  *   -EPROTO    bad magic or version, or an unknown must-understand flag (dropped)
  * After a negative return the decoder has resynchronised: call it again

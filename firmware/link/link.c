@@ -12,6 +12,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include "auth.h"
 #include "chunk.h"
 #include "common/alloc.h"
 #include "compress.h"
@@ -33,6 +34,10 @@ struct vox_link {
 	uint8_t *tx;                /* one encoded frame */
 	uint8_t *scratch;           /* stuffed: the frame before stuffing */
 	uint8_t *piece;             /* one chunk payload */
+
+	bool sealed;                /* vox_link_seal: MACs in place of CRCs */
+	uint8_t ktx[32], krx[32];
+	uint32_t rx_seq;            /* the seq the next sealed frame must carry */
 
 	struct vox_frame_decoder *dec;
 	struct vox_reasm *reasm;
@@ -129,12 +134,12 @@ struct vox_link *vox_link_new(const struct vox_link_ops *ops, int fd, void *priv
 	l->peer_max = l->opts.max_payload;
 	if (vox_fd_nonblock(fd))
 		goto err_free_link;
-	frame = vox_frame_encoded_size(VOX_FRAME_PAYLOAD_MAX, ops->stuffed);
+	frame = vox_frame_sealed_size(VOX_FRAME_PAYLOAD_MAX, ops->stuffed);
 	l->tx = vox_malloc(frame);
 	if (!l->tx)
 		goto err_nomem;
 	if (ops->stuffed) {
-		l->scratch = vox_malloc(VOX_FRAME_MAX);
+		l->scratch = vox_malloc(VOX_FRAME_SEALED_MAX);
 		if (!l->scratch)
 			goto err_free_tx;
 	}
@@ -186,6 +191,8 @@ void vox_link_free(struct vox_link *l)
 {
 	if (!l)
 		return;
+	memset(l->ktx, 0, sizeof(l->ktx));
+	memset(l->krx, 0, sizeof(l->krx));
 	l->ops->close(l);
 	pthread_mutex_destroy(&l->tx_lock);
 	vox_reasm_free(l->reasm);
@@ -202,17 +209,68 @@ static int link_timeout(const struct vox_link *l, int timeout_ms)
 	return timeout_ms < 0 ? l->opts.timeout_ms : timeout_ms;
 }
 
+static void link_seal_frame(void *ctx, const uint8_t *frame, size_t n, uint8_t *tag)
+{
+	struct vox_link *l = ctx;
+
+	vox_auth_mac(l->ktx, frame, n, tag);
+}
+
+/*
+ * A sealed frame is taken if its MAC is right and its seq the next one
+ * (streams) or a later one (serial lines lose frames); a replayed or
+ * reordered frame has an earlier seq.  seq never wraps on a sealed link
+ * (link_frame stops at UINT32_MAX), so "later" is a plain comparison.
+ */
+static bool link_open_frame(void *ctx, const uint8_t *frame, size_t n, const uint8_t *tag)
+{
+	struct vox_link *l = ctx;
+	uint32_t seq = vox_get32(frame + 12);
+
+	if (l->ops->stuffed ? seq < l->rx_seq : seq != l->rx_seq)
+		return false;
+	if (!vox_auth_mac_ok(l->krx, frame, n, tag))
+		return false;
+	l->rx_seq = seq + 1;
+	return true;
+}
+
+void vox_link_seal(struct vox_link *l, const uint8_t tx_key[32], const uint8_t rx_key[32])
+{
+	pthread_mutex_lock(&l->tx_lock);
+	memcpy(l->ktx, tx_key, sizeof(l->ktx));
+	memcpy(l->krx, rx_key, sizeof(l->krx));
+	l->seq = 0;
+	l->rx_seq = 0;
+	l->sealed = true;
+	vox_frame_decoder_seal(l->dec, link_open_frame, l);
+	pthread_mutex_unlock(&l->tx_lock);
+}
+
+bool vox_link_sealed(const struct vox_link *l)
+{
+	return l->sealed;
+}
+
 /* Encode and write one frame; the writer lock is held. */
 static int link_frame(struct vox_link *l, struct vox_frame_hdr *h, const uint8_t *payload,
 		      size_t len, int64_t deadline)
 {
+	size_t cap = vox_frame_sealed_size(VOX_FRAME_PAYLOAD_MAX, l->ops->stuffed);
 	long n;
 	int rc;
 
+	if (l->sealed && l->seq == UINT32_MAX) {
+		l->broken = true;   /* a wrapped seq would let old frames be replayed */
+		return -ECONNRESET;
+	}
 	h->len = (uint32_t)len;
 	h->seq = l->seq++;
-	n = vox_frame_encode(h, payload, len, l->ops->stuffed, l->scratch, l->tx,
-			     vox_frame_encoded_size(VOX_FRAME_PAYLOAD_MAX, l->ops->stuffed));
+	if (l->sealed)
+		n = vox_frame_encode_sealed(h, payload, len, l->ops->stuffed, l->scratch, l->tx, cap,
+					    link_seal_frame, l);
+	else
+		n = vox_frame_encode(h, payload, len, l->ops->stuffed, l->scratch, l->tx, cap);
 	if (n < 0)
 		return (int)n;
 	rc = l->ops->write(l, l->tx, (size_t)n, vox_left_ms(deadline));
@@ -386,6 +444,11 @@ int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms)
 			l->rx_pos += used;
 			if (rc == 0)
 				break;
+			if (rc == -EACCES && !l->ops->stuffed) {
+				l->rx_pos = l->rx_len;   /* unread: the stream is not the peer's */
+				l->broken = true;
+				return -ECONNRESET;
+			}
 			if (rc < 0)
 				continue;   /* counted by the decoder */
 			l->st.frames_in++;
@@ -398,6 +461,43 @@ int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms)
 				l->st.objects_in++;
 				return 0;
 			}
+		}
+		long n = l->ops->read(l, l->rx, sizeof(l->rx), vox_left_ms(deadline));
+		if (n < 0)
+			return (int)n;
+		l->rx_pos = 0;
+		l->rx_len = (size_t)n;
+		l->st.bytes_in += (uint64_t)n;
+	}
+}
+
+int vox_link_recv_plain(struct vox_link *l, struct vox_link_msg *out, size_t max_len,
+			int timeout_ms)
+{
+	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
+
+	vox_free(l->obj);
+	l->obj = NULL;
+	for (;;) {
+		while (l->rx_pos < l->rx_len) {
+			struct vox_frame f;
+			size_t used;
+			int rc = vox_frame_decoder_feed(l->dec, l->rx + l->rx_pos,
+							l->rx_len - l->rx_pos, &used, &f);
+			l->rx_pos += used;
+			if (rc == 0)
+				break;
+			if (rc < 0)
+				return -EACCES;
+			l->st.frames_in++;
+			if (f.hdr.flags || f.hdr.len > max_len)
+				return -EACCES;
+			*out = (struct vox_link_msg){ .type = (uint16_t)(f.hdr.tag << 8 | f.hdr.type),
+						      .src = f.hdr.src, .dst = f.hdr.dst,
+						      .ttl = f.hdr.ttl, .seq = f.hdr.seq,
+						      .payload = f.payload, .len = f.hdr.len };
+			l->st.objects_in++;
+			return 0;
 		}
 		long n = l->ops->read(l, l->rx, sizeof(l->rx), vox_left_ms(deadline));
 		if (n < 0)

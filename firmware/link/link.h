@@ -160,6 +160,31 @@ int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_
 		   struct vox_err *err);
 
 /*
+ * Seal @l (auth.h does, after its handshake): from now on every frame sent
+ * carries a MAC under @tx_key and every frame received must carry one
+ * under @rx_key, checked before anything else of it is read, with seq
+ * counting from 0 in each direction.  A received frame whose MAC fails, or
+ * whose seq is not the next (a replay, or reordered), is dropped unparsed;
+ * on a stream (tcp, pair) that ends the link: recv returns -ECONNRESET, the
+ * peer hears nothing more (silence).  A serial line drops it and goes on
+ * (a gap in seq is a frame lost on the line, not a replay).  Call it with
+ * no frame half read, before anyone else uses the link.
+ */
+void vox_link_seal(struct vox_link *l, const uint8_t tx_key[32], const uint8_t rx_key[32]);
+
+/* True once vox_link_seal was called. */
+bool vox_link_sealed(const struct vox_link *l);
+
+/*
+ * The next single frame, as it came: plain (no chunk, no compression
+ * flag) and at most @max_len bytes of payload, else -EACCES (the frame is
+ * dropped unparsed).  For the handshake (auth.c), before a peer has proved
+ * anything.  Returns 0, -EACCES, -ETIMEDOUT or -ECONNRESET.
+ */
+int vox_link_recv_plain(struct vox_link *l, struct vox_link_msg *out, size_t max_len,
+			int timeout_ms);
+
+/*
  * Copy the counters.  Call it from the reader's thread; the writer-side
  * counters may lag by a frame while another thread sends.
  */
