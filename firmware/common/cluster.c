@@ -30,6 +30,8 @@ struct parse {
 	int line;                               /* current line, 1-based */
 	int board_line[VOX_CLUSTER_BOARDS_MAX]; /* where each board was described, 0: not yet */
 	int topology_line;
+	int key_line, insecure_line, memory_line;
+	int bind_line[VOX_CLUSTER_BOARDS_MAX];
 	struct vox_err *err;
 };
 
@@ -199,6 +201,58 @@ static int parse_board(struct parse *p, struct vox_cluster *c, char **w, int nw)
 	return 0;
 }
 
+/* key PATH, insecure, bind B ADDR, memory MIB: who may connect, what a node may use. */
+static int parse_access(struct parse *p, struct vox_cluster *c, char **w, int nw)
+{
+	uint32_t v;
+	int ret;
+
+	if (strcmp(w[0], "key") == 0) {
+		if (p->key_line)
+			return perr(p, "key already given on line %d", p->key_line);
+		if (nw != 2)
+			return perr(p, "key takes one PATH (the cluster key file)");
+		if (strlen(w[1]) >= VOX_CLUSTER_PATH_MAX)
+			return perr(p, "key: path longer than %d bytes", VOX_CLUSTER_PATH_MAX - 1);
+		snprintf(c->key, sizeof(c->key), "%s", w[1]);
+		p->key_line = p->line;
+	} else if (strcmp(w[0], "insecure") == 0) {
+		if (p->insecure_line)
+			return perr(p, "insecure already given on line %d", p->insecure_line);
+		if (nw != 1)
+			return perr(p, "insecure takes nothing more");
+		c->insecure = true;
+		p->insecure_line = p->line;
+	} else if (strcmp(w[0], "memory") == 0) {
+		if (p->memory_line)
+			return perr(p, "memory already given on line %d", p->memory_line);
+		if (nw != 2)
+			return perr(p, "memory takes MIB (each node's budget)");
+		ret = parse_number(p, w[1], "memory", VOX_CLUSTER_MEMORY_MAX, &v);
+		if (ret)
+			return ret;
+		if (v == 0)
+			return perr(p, "memory 0 (at least 1 MiB)");
+		c->memory_mib = v;
+		p->memory_line = p->line;
+	} else {
+		if (nw != 3)
+			return perr(p, "bind takes B ADDR (board B's listeners bind ADDR)");
+		ret = parse_number(p, w[1], "bind", VOX_CLUSTER_BOARDS_MAX - 1, &v);
+		if (ret)
+			return ret;
+		if (p->bind_line[v])
+			return perr(p, "bind %u already given on line %d", v, p->bind_line[v]);
+		ret = parse_name(p, w[2], "bind address", c->board[v].bind);
+		if (ret)
+			return ret;
+		p->bind_line[v] = p->line;
+	}
+	if (c->key[0] && c->insecure)
+		return perr(p, "key and insecure both given: choose one");
+	return 0;
+}
+
 static int parse_line(struct parse *p, struct vox_cluster *c, char *line)
 {
 	char *w[WORDS_MAX];
@@ -224,7 +278,11 @@ static int parse_line(struct parse *p, struct vox_cluster *c, char *line)
 	}
 	if (strcmp(w[0], "board") == 0)
 		return parse_board(p, c, w, nw);
-	return perr(p, "unknown keyword '%.40s' (topology or board)", w[0]);
+	if (strcmp(w[0], "key") == 0 || strcmp(w[0], "insecure") == 0 ||
+	    strcmp(w[0], "bind") == 0 || strcmp(w[0], "memory") == 0)
+		return parse_access(p, c, w, nw);
+	return perr(p, "unknown keyword '%.40s' (topology, board, key, insecure, bind or memory)",
+		    w[0]);
 }
 
 /* Board-major node ids.  Returns the index of the first board not described, or -1. */
@@ -337,6 +395,12 @@ static int parse_text(struct parse *p, struct vox_cluster *c, const char *text, 
 	missing = number_nodes(c);
 	if (missing >= 0)
 		return perr(p, "board %d missing (boards go up to %d)", missing, c->boards - 1);
+	for (int b = c->boards; b < VOX_CLUSTER_BOARDS_MAX; b++)
+		if (p->bind_line[b]) {
+			p->line = p->bind_line[b];
+			return perr(p, "bind %d: no such board (boards go up to %d)", b,
+				    c->boards - 1);
+		}
 	t = vox_malloc(sizeof(*t));
 	if (!t)
 		return vox_err_set(p->err, -ENOMEM, "%s: out of memory", p->name);
@@ -528,6 +592,21 @@ static void out(char *buf, size_t size, size_t *len, const char *fmt, ...)
 		*len += (size_t)n;
 }
 
+/* The key, insecure, memory and bind statements of @c. */
+static void format_access(const struct vox_cluster *c, char *buf, size_t size,
+				      size_t *len)
+{
+	if (c->key[0])
+		out(buf, size, len, "key %s\n", c->key);
+	if (c->insecure)
+		out(buf, size, len, "insecure\n");
+	if (c->memory_mib)
+		out(buf, size, len, "memory %u\n", c->memory_mib);
+	for (int b = 0; b < c->boards; b++)
+		if (c->board[b].bind[0])
+			out(buf, size, len, "bind %d %s\n", b, c->board[b].bind);
+}
+
 size_t vox_cluster_format(const struct vox_cluster *c, char *buf, size_t size)
 {
 	size_t len = 0;
@@ -557,6 +636,7 @@ size_t vox_cluster_format(const struct vox_cluster *c, char *buf, size_t size)
 			break;
 		}
 	}
+	format_access(c, buf, size, &len);
 	return len;
 }
 
@@ -618,7 +698,9 @@ bool vox_cluster_equal(const struct vox_cluster *a, const struct vox_cluster *b)
 		return false;
 	for (int i = 0; i < a->boards; i++)
 		if (a->board[i].cores != b->board[i].cores || a->board[i].first != b->board[i].first ||
-		    !hop_equal(&a->board[i].up, &b->board[i].up))
+		    !hop_equal(&a->board[i].up, &b->board[i].up) ||
+		    strcmp(a->board[i].bind, b->board[i].bind) != 0)
 			return false;
-	return true;
+	return strcmp(a->key, b->key) == 0 && a->insecure == b->insecure &&
+	       a->memory_mib == b->memory_mib;
 }

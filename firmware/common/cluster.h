@@ -23,6 +23,12 @@
  * process).  A uart device written "-" is chosen by the local launcher (a
  * pty), as is a tcp port 0.
  *
+ * Who may connect, and what a node may use (docs/cluster.md, docs/reliability.md):
+ *     key PATH          the cluster key file (link/auth.h: 64 hex digits, mode 0600)
+ *     insecure          no authentication: a lab cluster (every program warns)
+ *     bind B ADDR       board B's listeners bind ADDR, not its link's HOST
+ *     memory MIB        each node's memory budget (voxnode --mem-limit wins)
+ * each at most once (bind once per board).
  * Constructors return NULL and set errno (EINVAL, ENOMEM, or the errno of
  * a failed open/read); with @err they also say why, naming the file and
  * line ("cluster.conf:3: ...").  The caller frees the result with
@@ -42,6 +48,8 @@
 #define VOX_CLUSTER_LINE_MAX   256          /* bytes of a line, newline excluded */
 #define VOX_CLUSTER_FILE_MAX   (64u << 10)  /* bytes of a whole file */
 #define VOX_CLUSTER_NAME_MAX   64           /* host name or device path, NUL included */
+#define VOX_CLUSTER_PATH_MAX   200          /* the key file's path, NUL included */
+#define VOX_CLUSTER_MEMORY_MAX 0xffffffu    /* memory MIB (what hello can say) */
 #define VOX_CLUSTER_BAUD_MAX   4000000u
 #define VOX_CLUSTER_BAUD_DEFAULT 3000000u  /* the shorthand's uart rate (a Pi's PL011) */
 
@@ -66,6 +74,7 @@ struct vox_cluster_board {
 	int cores;                  /* nodes on this board, >= 1 */
 	int first;                  /* id of its core 0 */
 	struct vox_cluster_hop up;  /* its upstream hop(s) */
+	char bind[VOX_CLUSTER_NAME_MAX];  /* bind B ADDR: where its tcp listeners bind; "" HOST */
 };
 
 struct vox_cluster {
@@ -73,6 +82,9 @@ struct vox_cluster {
 	int boards;                 /* 1..VOX_CLUSTER_BOARDS_MAX */
 	int nodes;                  /* sum of cores, 1..VOX_TOPO_NODES_MAX */
 	struct vox_cluster_board board[VOX_CLUSTER_BOARDS_MAX];
+	char key[VOX_CLUSTER_PATH_MAX];   /* key PATH; "" none */
+	bool insecure;                    /* insecure: links not authenticated */
+	uint32_t memory_mib;              /* memory MIB; 0: the board's default */
 };
 
 /*

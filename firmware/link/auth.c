@@ -247,9 +247,18 @@ static int hs_run(struct vox_link *l, struct hs *h, const struct vox_auth_key *k
 	h->mine[0] = VOX_AUTH_VERSION;
 	h->mine[1] = (uint8_t)h->side;
 	randombytes_buf(h->mine + 4, AUTH_NONCE);
-	rc = hs_send(l, VOX_AUTH_MSG_HELLO, h->mine, sizeof(h->mine), dl);
-	if (rc == 0)
+	/* the downstream end speaks second: a port scan or a stranger hears nothing at all */
+	if (h->side == VOX_AUTH_UP) {
+		rc = hs_send(l, VOX_AUTH_MSG_HELLO, h->mine, sizeof(h->mine), dl);
+		if (rc == 0)
+			rc = hs_recv(l, VOX_AUTH_MSG_HELLO, h->theirs, sizeof(h->theirs), dl);
+	} else {
 		rc = hs_recv(l, VOX_AUTH_MSG_HELLO, h->theirs, sizeof(h->theirs), dl);
+		if (rc == 0 && h->theirs[1] != (uint8_t)peer)
+			rc = -EACCES;
+		if (rc == 0)
+			rc = hs_send(l, VOX_AUTH_MSG_HELLO, h->mine, sizeof(h->mine), dl);
+	}
 	if (rc)
 		return rc;
 	/* another version, the wrong side, or our own hello reflected back */

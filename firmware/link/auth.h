@@ -10,7 +10,9 @@
  * The handshake runs on a fresh link, before hello, between the upstream
  * end (the parent board or the root, which connected) and the downstream
  * end (the node's board, which accepted):
- *   1. both send auth.hello: a version and 32 random bytes (a nonce);
+ *   1. both send auth.hello: a version and 32 random bytes (a nonce); the
+ *      downstream end sends its own only after a well-formed one came, so
+ *      a port scan or a stranger speaking anything else hears nothing;
  *   2. both derive the session: S = BLAKE2b keyed with the cluster key over
  *      nonce_up || nonce_down, then one key per direction from S with
  *      crypto_kdf (ids 1 up->down, 2 down->up, context "voxlink");

@@ -9,6 +9,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include "auth.h"
 #include "pair.h"
 #include "tcp.h"
 #include "uart.h"
@@ -137,8 +138,9 @@ struct vox_link *vox_hop_down(const struct vox_cluster_hop *hop, int fd,
 	return hop_fd_link(hop, fd, o, err);
 }
 
-struct vox_link *vox_hop_up(const struct vox_cluster_hop *hop, int core, int fd,
-			    const struct vox_link_opts *o, int timeout_ms, struct vox_err *err)
+static struct vox_link *hop_connect(const struct vox_cluster_hop *hop, int core, int fd,
+				    const struct vox_link_opts *o, int timeout_ms,
+				    struct vox_err *err)
 {
 	struct vox_uart_cfg u = { .baud = hop->baud, .rtscts = hop->rtscts };
 
@@ -164,4 +166,25 @@ struct vox_link *vox_hop_up(const struct vox_cluster_hop *hop, int core, int fd,
 		return vox_uart_open(hop->peer, &u, o, err);
 	}
 	return hop_fd_link(hop, fd, o, err);
+}
+
+struct vox_link *vox_hop_up(const struct vox_cluster_hop *hop, int core, int fd,
+			    const struct vox_link_opts *o, int timeout_ms, struct vox_err *err)
+{
+	struct vox_link *l = hop_connect(hop, core, fd, o, timeout_ms, err);
+	struct vox_err e = { 0 };
+	int rc;
+
+	if (!l || !o || !o->key || hop->kind == VOX_HOP_PAIR)
+		return l;
+	/* the peer answers at once: it waits in accept or on its line (board.c) */
+	rc = vox_auth_handshake(l, o->key, VOX_AUTH_UP, o->timeout_ms > 0 ? o->timeout_ms : 5000,
+				&e);
+	if (rc) {
+		vox_link_free(l);
+		vox_err_set(err, rc, "%s", e.msg);
+		errno = -rc;
+		return NULL;
+	}
+	return l;
 }

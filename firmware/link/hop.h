@@ -67,7 +67,11 @@ struct vox_link *vox_hop_down(const struct vox_cluster_hop *hop, int fd,
  * The upstream end of the hop to the board's core @core: tcp, a connection
  * to HOST:PORT+core, retried with a jittered back-off (a board that is
  * still starting) for about @timeout_ms (<= 0: 10 s); uart, the PEER
- * device opened, or @fd; pair, @fd.  @fd as for vox_hop_down.
+ * device opened, or @fd; pair, @fd.  @fd as for vox_hop_down.  With a key
+ * in @o (tcp and uart; a pair is one process) the link is authenticated
+ * as the upstream end (auth.h) before it is returned, within
+ * @o->timeout_ms; a failure is the error.  The downstream end
+ * authenticates itself (node/board.c), after it reported its ports.
  */
 struct vox_link *vox_hop_up(const struct vox_cluster_hop *hop, int core, int fd,
 			    const struct vox_link_opts *o, int timeout_ms, struct vox_err *err);

@@ -36,6 +36,7 @@
 #include "message.h"
 
 struct vox_link;
+struct vox_auth_key;
 
 struct vox_link_ops {
 	const char *name;      /* "tcp", "uart", "pair" */
@@ -56,6 +57,8 @@ struct vox_link_opts {
 	int timeout_ms;         /* default for calls given a negative timeout; 0: 5000 */
 	uint32_t mem_mib;       /* announced in hello: our memory budget (0: none stated;
 				   above 2^24-1 said as 2^24-1) */
+	const struct vox_auth_key *key;  /* link/hop.h: authenticate with it (NULL: not);
+					    borrowed, read only while a hop is made */
 };
 
 #define VOX_LINK_OBJECT_DEFAULT (64u << 20)

@@ -13,11 +13,14 @@
 #include "board.h"
 
 #include <fcntl.h>
+#include <stdio.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "common/alloc.h"
 #include "common/budget.h"
+#include "link/fdio.h"
 #include "link/hop.h"
 #include "link/pair.h"
 #include "link/tcp.h"
@@ -52,6 +55,16 @@ void vox_board_cfg_init(struct vox_board_cfg *cfg, const struct vox_cluster *c, 
 		cfg->hop_fd[i] = cfg->listen_fd[i] = -1;
 }
 
+/* The board's upstream hop as its listeners bind it: at `bind B ADDR` if the cluster says. */
+static struct vox_cluster_hop board_bound_hop(const struct vox_cluster_board *bd)
+{
+	struct vox_cluster_hop h = bd->up;
+
+	if (bd->bind[0])
+		snprintf(h.host, sizeof(h.host), "%s", bd->bind);
+	return h;
+}
+
 /* The cores of board @bd whose parent is elsewhere (or is the root): into @core, their count. */
 static int up_cores(const struct vox_cluster_board *bd, const struct vox_topo *t, int *core)
 {
@@ -80,8 +93,8 @@ int vox_board_listen(const struct vox_board_cfg *cfg, int *lfd, struct vox_err *
 		return vox_err_set(err, -EINVAL, "board %d's link is not tcp: nothing to listen on",
 				   cfg->board);
 	n = up_cores(&c->board[cfg->board], &t, core);
-	rc = vox_hop_listen(&c->board[cfg->board].up, c->board[cfg->board].first, core, n, l, port,
-			    err);
+	struct vox_cluster_hop h = board_bound_hop(&c->board[cfg->board]);
+	rc = vox_hop_listen(&h, c->board[cfg->board].first, core, n, l, port, err);
 	if (rc)
 		return rc;
 	for (int j = 0; j < n; j++) {
@@ -101,6 +114,7 @@ static bool on_board(const struct board_build *bb, int id)
 static struct vox_link_opts link_opts(const struct board_build *bb, int id)
 {
 	return (struct vox_link_opts){ .node = vox_topo_wire_id(id), .timeout_ms = bb->link_ms,
+				       .key = bb->cfg->key,
 				       .mem_mib = (uint32_t)(bb->mem_limit / VOX_BUDGET_MIB >
 							     VOX_BUDGET_MIB_MAX ?
 							     VOX_BUDGET_MIB_MAX :
@@ -122,6 +136,58 @@ static int board_fd(struct board_build *bb, int id, int *fd, struct vox_err *err
 	if (*fd < 0)
 		return vox_err_set(err, -errno, "node %d: hop descriptor: %s",
 				   vox_topo_wire_id(id), strerror(errno));
+	return 0;
+}
+
+static void board_sleep_ms(int ms)
+{
+	struct timespec ts = { ms / 1000, (long)(ms % 1000) * 1000000 };
+
+	while (nanosleep(&ts, &ts) < 0 && errno == EINTR)
+		;
+}
+
+/*
+ * Accept on @lfd until a connection proves it holds the key (without a
+ * key: the first one).  The others are closed unanswered, each failure
+ * delaying the next handshake a little (vox_auth_limit).  NULL with @e
+ * set when @timeout_ms (< 0: for ever) passes or accept fails.
+ */
+static struct vox_link *board_accept(const struct board_build *bb, int lfd,
+				     const struct vox_link_opts *o, int timeout_ms,
+				     struct vox_err *e)
+{
+	int64_t deadline = vox_now_ms() + timeout_ms;
+	struct vox_auth_limit lim = { 0 };
+
+	for (;;) {
+		int left = timeout_ms < 0 ? -1 : vox_left_ms(deadline);
+		struct vox_link *l = vox_tcp_accept(lfd, o, left, e);
+
+		if (!l || !bb->cfg->key ||
+		    vox_auth_handshake(l, bb->cfg->key, VOX_AUTH_DOWN, VOX_AUTH_ACCEPT_MS, NULL) == 0)
+			return l;
+		vox_link_free(l);   /* silence: the peer hears nothing */
+		int wait = vox_auth_limit_note(&lim, true);
+		if (timeout_ms >= 0 && wait > vox_left_ms(deadline))
+			wait = vox_left_ms(deadline);
+		board_sleep_ms(wait);
+	}
+}
+
+/* A uart line from upstream, once the ports are reported: its handshake (the parent may start later). */
+static int board_line_auth(struct board_build *bb, int k, struct vox_err *err)
+{
+	int ms = bb->cfg->accept_timeout_ms >= 0 ? bb->cfg->accept_timeout_ms : 24 * 3600 * 1000;
+	struct vox_err e = { 0 };
+	int rc;
+
+	if (!bb->cfg->key || bb->bd->up.kind != VOX_HOP_UART)
+		return 0;
+	rc = vox_auth_handshake(bb->up[k], bb->cfg->key, VOX_AUTH_DOWN, ms, &e);
+	if (rc)
+		return vox_err_set(err, rc, "node %d: %s", vox_topo_wire_id(bb->bd->first + k),
+				   e.msg);
 	return 0;
 }
 
@@ -151,10 +217,16 @@ static int board_uplinks(struct board_build *bb, struct vox_err *err)
 		}
 		if (bb->cfg->on_ports)
 			bb->cfg->on_ports(bb->cfg->on_ports_arg, 0, node, port);
+		for (int j = 0; j < n; j++) {
+			rc = board_line_auth(bb, core[j], err);
+			if (rc)
+				return rc;
+		}
 		return 0;
 	}
 	/* serving (vox_board_listen): the listeners are the caller's and stay open */
-	rc = serving ? 0 : vox_hop_listen(h, bb->bd->first, core, n, lfd, port, err);
+	struct vox_cluster_hop bound = board_bound_hop(bb->bd);
+	rc = serving ? 0 : vox_hop_listen(&bound, bb->bd->first, core, n, lfd, port, err);
 	if (rc)
 		return rc;
 	for (int j = 0; j < n && !serving; j++) {
@@ -169,8 +241,8 @@ static int board_uplinks(struct board_build *bb, struct vox_err *err)
 		struct vox_link_opts o = link_opts(bb, id);
 		struct vox_err e = { 0 };
 
-		bb->up[k] = vox_tcp_accept(serving ? bb->cfg->listen_fd[k] : bb->lfd[k], &o,
-					   bb->cfg->accept_timeout_ms, &e);
+		bb->up[k] = board_accept(bb, serving ? bb->cfg->listen_fd[k] : bb->lfd[k], &o,
+					 bb->cfg->accept_timeout_ms, &e);
 		if (!serving)
 			close(bb->lfd[k]);
 		bb->lfd[k] = -1;

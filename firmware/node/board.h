@@ -20,6 +20,13 @@
  * board that is still starting); uart, the PEER device (or @hop_fd[child]);
  * pair, @hop_fd[child].  link/hop.h makes every one of them.
  *
+ * With a key, each hop from upstream is authenticated before it is taken
+ * (link/auth.h): a tcp listener keeps accepting until a connection proves
+ * it holds the key, and drops every other one without a word (a port
+ * scan, a stranger, a wrong key, a replayed handshake), a little slower
+ * after each (vox_auth_limit); a uart line is authenticated once.  Hops to
+ * children are authenticated as their upstream end.
+ *
  * The order is the one that lets boards started leaf-first come up without
  * a timeout: bind and report, accept the hop(s) from upstream, connect to
  * the children, then start the instances (whose hellos are answered at
@@ -37,6 +44,7 @@
 #include "common/cluster.h"
 #include "common/error.h"
 #include "common/topology.h"
+#include "link/auth.h"
 #include "node/node.h"
 
 /* The listening ports chosen, one per listening node (topology ids, 0-based). */
@@ -52,6 +60,9 @@ struct vox_board_cfg {
 	bool pin;                            /* pin core k's instance to CPU k (mod online CPUs) */
 	uint64_t mem_limit;                  /* each instance's memory budget in bytes (node.h);
 						0: vox_budget_default(cores) */
+	const struct vox_auth_key *key;      /* the cluster key (link/auth.h): every hop but
+						in-board pairs is authenticated; NULL: none
+						(insecure).  Borrowed for vox_board_start */
 	int hop_fd[VOX_TOPO_NODES_MAX];      /* >= 0: this board's end of the launcher's hop
 						above node i (vox_hop_fds: a uart device "-" or a
 						pair); the caller keeps it (duplicated) */

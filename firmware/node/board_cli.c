@@ -12,6 +12,7 @@
 #include "common/args.h"
 #include "common/budget.h"
 #include "common/cluster.h"
+#include "link/auth.h"
 #include "link/portreport.h"
 #include "node/board.h"
 #include "node/serve.h"
@@ -25,6 +26,9 @@ const char vox_board_cli_usage[] =
 	"  --board N         which of its boards this process runs\n"
 	"  --pin             pin core k's node to CPU k\n"
 	"  --timeout MS      a child node silent this long is lost (default 10000)\n"
+	"  --insecure        a lab cluster: links are not authenticated (anyone who reaches\n"
+	"                    its ports can command it); warned on every start.  Without it\n"
+	"                    the cluster file must name the key: key FILE (docs/cluster.md)\n"
 	"  --mem-limit MIB   each node's memory budget: a setup, render or filter that would\n"
 	"                    need more is refused, naming it (default: half the board's RAM\n"
 	"                    shared by its cores)\n"
@@ -40,7 +44,7 @@ const char vox_board_cli_usage[] =
 	"board that stopped without the quit.\n";
 
 enum { OPT_CONFIG = 256, OPT_BOARD, OPT_PIN, OPT_TIMEOUT, OPT_PORT_FD, OPT_HOP_FD, OPT_SERVE,
-       OPT_MEM_LIMIT, OPT_VERSION,
+       OPT_MEM_LIMIT, OPT_INSECURE, OPT_VERSION,
        OPT_HELP };
 
 static const struct option options[] = {
@@ -52,6 +56,7 @@ static const struct option options[] = {
 	{ "hop-fd", required_argument, NULL, OPT_HOP_FD },
 	{ "serve", no_argument, NULL, OPT_SERVE },
 	{ "mem-limit", required_argument, NULL, OPT_MEM_LIMIT },
+	{ "insecure", no_argument, NULL, OPT_INSECURE },
 	{ "version", no_argument, NULL, OPT_VERSION },
 	{ "help", no_argument, NULL, OPT_HELP },
 	{ NULL, 0, NULL, 0 },
@@ -99,6 +104,9 @@ static int parse_option(int opt, const char *arg, struct vox_board_cli *cli, str
 		break;
 	case OPT_SERVE:
 		cli->serve = true;
+		break;
+	case OPT_INSECURE:
+		cli->insecure = true;
 		break;
 	case OPT_MEM_LIMIT:
 		rc = vox_arg_uint("mem-limit", arg, 1, VOX_BUDGET_MIB_MAX, &v, err);
@@ -175,8 +183,39 @@ static void close_fds(struct vox_board_cli *cli)
 	cli->port_fd = -1;
 }
 
+/*
+ * The key the board's links are authenticated with, into *@use: the
+ * cluster file's, or none in a lab cluster (--insecure or the file's
+ * insecure), said at once.  No key and no insecure: refused.
+ */
+static int bcli_key(const struct vox_board_cli *cli, const struct vox_cluster *c,
+		    struct vox_auth_key *key, const struct vox_auth_key **use, struct vox_err *err)
+{
+	char text[160];
+	int rc;
+
+	*use = NULL;
+	if (cli->insecure || c->insecure) {
+		snprintf(text, sizeof(text), "board %d: insecure (%s): its links are not "
+			 "authenticated; anyone who reaches its ports can command it", cli->board,
+			 cli->insecure ? "--insecure" : "the cluster file says so");
+		if (cli->warn)
+			cli->warn(cli->warn_arg, text);
+		return 0;
+	}
+	if (!c->key[0])
+		return vox_err_set(err, -EACCES, "%s: no cluster key: add 'key FILE' to it "
+				   "(docs/cluster.md), or run a lab cluster with --insecure",
+				   cli->config);
+	rc = vox_auth_key_load(c->key, key, err);
+	if (rc == 0)
+		*use = key;
+	return rc;
+}
+
 int vox_board_cli_run(struct vox_board_cli *cli, struct vox_err *err)
 {
+	struct vox_auth_key key;
 	struct vox_board_cfg cfg;
 	struct vox_err e = { 0 };
 	struct vox_cluster *c = vox_cluster_load(cli->config, err);
@@ -188,10 +227,19 @@ int vox_board_cli_run(struct vox_board_cli *cli, struct vox_err *err)
 		return err && err->code ? err->code : -EINVAL;
 	}
 	vox_board_cfg_init(&cfg, c, cli->board);
+	rc = cli->board >= c->boards ? vox_err_set(err, -EINVAL, "board %d: no such board (the "
+						 "cluster has boards 0..%d)", cli->board,
+						 c->boards - 1)
+				     : bcli_key(cli, c, &key, &cfg.key, err);
+	if (rc) {
+		vox_cluster_free(c);
+		close_fds(cli);
+		return rc;
+	}
 	cfg.node_timeout_ms = cli->timeout_ms;
 	cfg.connect_timeout_ms = cli->timeout_ms > 10000 ? cli->timeout_ms : 0;
 	cfg.pin = cli->pin;
-	cfg.mem_limit = (uint64_t)cli->mem_mib * VOX_BUDGET_MIB;
+	cfg.mem_limit = (uint64_t)(cli->mem_mib ? cli->mem_mib : c->memory_mib) * VOX_BUDGET_MIB;
 	memcpy(cfg.hop_fd, cli->hop_fd, sizeof(cfg.hop_fd));
 	cfg.on_ports = report_ports;
 	cfg.on_ports_arg = &cli->port_fd;

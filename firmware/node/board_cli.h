@@ -21,7 +21,12 @@ struct vox_board_cli {
 	int board;                          /* --board N; -1: not given */
 	bool pin;                           /* --pin */
 	int timeout_ms;                     /* --timeout MS; 0: node.h's default */
-	uint32_t mem_mib;                   /* --mem-limit MIB; 0: the board's default share */
+	uint32_t mem_mib;                   /* --mem-limit MIB; 0: the cluster file's memory, else
+					       the board's default share */
+	bool insecure;                      /* --insecure: no authentication (a lab cluster) */
+	/* set by main(): how a warning reaches the user at once (NULL: not at all) */
+	void (*warn)(void *arg, const char *text);
+	void *warn_arg;
 	int port_fd;                        /* --port-fd FD; -1: none */
 	int hop_fd[VOX_TOPO_NODES_MAX];     /* --hop-fd NODE=FD, at node NODE - 1; else -1 */
 	bool serve;                         /* --serve: one root session after another (serve.h) */

@@ -16,6 +16,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "link/auth.h"
 #include "link/message.h"
 #include "link/tcp.h"
 
@@ -25,6 +26,7 @@
 
 struct refuser {
 	const int *lfd;
+	const struct vox_auth_key *key;
 	int board, node;
 	atomic_bool done;
 	pthread_t thread;
@@ -40,6 +42,11 @@ static void refuse(const struct refuser *r, int lfd)
 
 	if (!l)
 		return;
+	/* only a peer that holds the key learns that the board is busy: strangers hear nothing */
+	if (r->key && vox_auth_handshake(l, r->key, VOX_AUTH_DOWN, 1000, NULL)) {
+		vox_link_free(l);
+		return;
+	}
 	snprintf(text, sizeof(text), "board %d: serving another root; try again later", r->board);
 	/* the seed's 8-byte sender id, NUL-padded */
 	snprintf(sender, sizeof(sender), "board%d", r->board);
@@ -73,7 +80,7 @@ static void *refuser_main(void *arg)
 static int serve_session(struct vox_board_cfg *cfg, const int *lfd, bool tcp, struct vox_err *err)
 {
 	const struct vox_cluster *c = cfg->cluster;
-	struct refuser r = { .lfd = lfd, .board = cfg->board,
+	struct refuser r = { .lfd = lfd, .key = cfg->key, .board = cfg->board,
 			     .node = vox_topo_wire_id(c->board[cfg->board].first) };
 	struct vox_board *b = vox_board_start(cfg, err);
 	bool refusing;

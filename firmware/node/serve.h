@@ -9,8 +9,9 @@
  * root's hello reports it (link.h).  Boards whose upstream is a uart open
  * it again for each session (one cable: nothing to refuse).
  *
- * Authentication of who may connect is the reliability issue's: it slots
- * in where a connection is accepted (board.c) and refused (here).
+ * With a cluster key (cfg->key) a connection is authenticated where it is
+ * accepted (board.c) and before it is refused (serve.c): a stranger, a
+ * port scan or `voxlink send quit` get silence and change nothing.
  *
  * Threading: vox_serve runs in the caller's thread and starts one helper
  * thread per session (the refusals).

@@ -1,6 +1,14 @@
 /* voxnode - run one board of a cluster in the foreground (see --help and README.md). */
+#include <stdio.h>
+
 #include "common/front.h"
 #include "node/board_cli.h"
+
+static void voxnode_warn(void *arg, const char *text)
+{
+	(void)arg;
+	fprintf(stderr, "voxnode: warning: %s\n", text);
+}
 
 int main(int argc, char **argv)
 {
@@ -11,6 +19,7 @@ int main(int argc, char **argv)
 		return vox_front_fail("voxnode", &err);
 	if (vox_front_answered("voxnode", cli.help, cli.version, vox_board_cli_usage))
 		return 0;
+	cli.warn = voxnode_warn;
 	/* --serve: SIGINT/SIGTERM end the service in order (after at most a second) */
 	if (cli.serve)
 		cli.stop = vox_front_stop_on_signals();

@@ -11,8 +11,12 @@
  *
  * If a board cannot start, the boards already started may wait in accept
  * for a parent that never comes: the launcher connects to every port they
- * reported and hangs up at once, which lets them finish starting; their
- * nodes then stop as their hellos fail.
+ * reported, authenticates and hangs up at once, which lets them finish
+ * starting; their nodes then stop as their hellos fail.
+ *
+ * The boards' hops are authenticated as a real cluster's are (tcp and
+ * uart; pairs are this process): with the description's key file, or else
+ * a random key made here that never leaves this process's memory.
  */
 #include "launch.h"
 
@@ -21,6 +25,7 @@
 #include <unistd.h>
 
 #include "common/alloc.h"
+#include "link/auth.h"
 #include "link/hop.h"
 #include "link/tcp.h"
 #include "node/board.h"
@@ -49,6 +54,8 @@ struct vox_launch {
 	pthread_cond_t cond;
 	int fd[VOX_TOPO_NODES_MAX][2];  /* launcher's descriptors of the hop above node i */
 	struct launch_board *board;  /* c.boards entries */
+	struct vox_auth_key key;     /* the cluster's key */
+	const struct vox_auth_key *use;  /* &key, or NULL (insecure) */
 };
 
 static void launch_on_ports(void *arg, int count, const int *node, const uint16_t *port)
@@ -94,6 +101,23 @@ static int launch_fds(struct vox_launch *l, struct vox_err *err)
 	return 0;
 }
 
+/* The key: the description's file, a random one, or none for an insecure description. */
+static int launch_key(struct vox_launch *l, struct vox_err *err)
+{
+	l->use = NULL;
+	if (l->c.insecure)
+		return 0;
+	if (l->c.key[0]) {
+		int rc = vox_auth_key_load(l->c.key, &l->key, err);
+		if (rc)
+			return rc;
+	} else if (vox_auth_key_random(&l->key)) {
+		return vox_err_set(err, -EIO, "cluster key: libsodium could not start");
+	}
+	l->use = &l->key;
+	return 0;
+}
+
 /* Start board @b on its thread; wait until it has reported its ports. */
 static int launch_board(struct vox_launch *l, int b, int node_timeout_ms, struct vox_err *err)
 {
@@ -109,6 +133,7 @@ static int launch_board(struct vox_launch *l, int b, int node_timeout_ms, struct
 	lb->cfg.connect_timeout_ms = LAUNCH_CONNECT_MS;
 	lb->cfg.on_ports = launch_on_ports;
 	lb->cfg.on_ports_arg = lb;
+	lb->cfg.key = l->use;
 	for (int id = 0; id < l->topo.count; id++) {
 		enum vox_board_end end = vox_board_hop_end(&l->c, &l->topo, b, id);
 		if (end != VOX_BOARD_END_NONE)
@@ -139,8 +164,12 @@ static void launch_release(struct vox_launch *l)
 	for (int b = 0; b < l->c.boards; b++)
 		for (int j = 0; j < l->board[b].nports; j++) {
 			struct vox_link_opts o = { .node = VOX_NODE_ROOT };
-			vox_link_free(vox_tcp_connect(l->c.board[b].up.host, l->board[b].port[j], &o,
-						      NULL, 1000, NULL));
+			struct vox_link *k = vox_tcp_connect(l->c.board[b].up.host, l->board[b].port[j],
+							     &o, NULL, 1000, NULL);
+			/* a board takes only a parent that holds the key */
+			if (k && l->use)
+				vox_auth_handshake(k, l->use, VOX_AUTH_UP, 1000, NULL);
+			vox_link_free(k);
 		}
 }
 
@@ -197,8 +226,9 @@ struct vox_launch *vox_launch_start(const struct vox_cluster *c, int node_timeou
 		vox_err_set(err, -EINVAL, "bad cluster description");
 		goto err_free;
 	}
-	if (launch_fds(l, err))
+	if (launch_key(l, err) || launch_fds(l, err))
 		goto err_boards;
+	o.key = l->use;
 	for (b = c->boards - 1; b >= 0; b--)
 		if (launch_board(l, b, node_timeout_ms, err))
 			goto err_boards;

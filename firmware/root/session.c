@@ -6,6 +6,7 @@
 
 #include "common/alloc.h"
 #include "common/cluster.h"
+#include "link/auth.h"
 #include "link/fdio.h"
 #include "link/hop.h"
 #include "launch.h"
@@ -20,6 +21,7 @@ struct vox_session {
 	struct vox_ctl *ctl;
 	struct vox_topo topo;        /* a cluster file's: the boards run elsewhere */
 	struct vox_cluster *file;    /* that cluster file, for connecting again */
+	struct vox_auth_key key;     /* its key (unless it says insecure) */
 	int timeout_ms;
 };
 
@@ -62,6 +64,18 @@ static struct vox_link *session_connect(struct vox_session *s, const struct vox_
 	if (vox_cluster_topo(c, &s->topo)) {
 		vox_err_set(err, -EINVAL, "the cluster file's topology is not valid");
 		return NULL;
+	}
+	if (!c->insecure) {
+		if (!c->key[0]) {
+			vox_err_set(err, -EACCES, "the cluster file names no key: add 'key FILE' "
+				    "(docs/cluster.md), or 'insecure' for a lab cluster");
+			return NULL;
+		}
+		if (vox_auth_key_load(c->key, &s->key, err))
+			return NULL;
+		o.key = &s->key;
+	} else {
+		vox_err_warn(err, "the cluster file says insecure: its links are not authenticated");
 	}
 	return vox_hop_up(&c->board[0].up, 0, -1, &o, 2 * s->timeout_ms, err);
 }

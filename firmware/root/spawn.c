@@ -22,6 +22,7 @@
 #include <unistd.h>
 
 #include "common/alloc.h"
+#include "link/auth.h"
 #include "link/fdio.h"
 #include "link/frame.h"
 #include "link/hop.h"
@@ -37,6 +38,8 @@ struct vox_spawn {
 	pid_t pid[VOX_CLUSTER_BOARDS_MAX];
 	int fd[VOX_TOPO_NODES_MAX][2];  /* launcher pty of the hop above node i: [0] upstream end,
 					   [1] the node's (vox_hop_fds) */
+	struct vox_auth_key key;        /* the cluster's key (spawn_key); unused if insecure */
+	int key_fd;                     /* the ephemeral key's memfd, inherited by every board */
 };
 
 /* Arguments of one board's voxnode, built before the fork. */
@@ -137,6 +140,9 @@ static void spawn_close_ptys(struct vox_spawn *s, bool keep_root)
 static void spawn_free(struct vox_spawn *s)
 {
 	spawn_close_ptys(s, false);
+	if (s->key_fd >= 0)
+		close(s->key_fd);
+	memset(&s->key, 0, sizeof(s->key));
 	vox_cluster_free(s->c);
 	vox_free(s);
 }
@@ -241,6 +247,8 @@ static int spawn_args(const struct vox_spawn *s, const struct vox_spawn_cfg *cfg
 		rc = rc ? rc : args_add(a, "--pin");
 	a->keep[a->nkeep++] = conf_fd;
 	a->keep[a->nkeep++] = port_fd;
+	if (s->key_fd >= 0)
+		a->keep[a->nkeep++] = s->key_fd;
 	for (int id = 0; id < s->topo.count && !rc; id++) {
 		enum vox_board_end end = vox_board_hop_end(s->c, &s->topo, b, id);
 		int fd = end == VOX_BOARD_END_NONE ? -1 : s->fd[id][end == VOX_BOARD_END_UP ? 0 : 1];
@@ -328,11 +336,37 @@ out:
 	return rc < 0 ? rc : 0;
 }
 
+/*
+ * The key the boards and the root share: the description's key file if it
+ * names one, else an ephemeral random key in an in-memory file (mode 0600)
+ * that every board inherits and the description names as
+ * /proc/self/fd/N: nothing on disk, nothing for the user to set up, a new
+ * key for every cluster.  An insecure description has none.
+ */
+static int spawn_key(struct vox_spawn *s, struct vox_err *err)
+{
+	int fd;
+
+	s->key_fd = -1;
+	if (s->c->insecure)
+		return 0;
+	if (s->c->key[0])
+		return vox_auth_key_load(s->c->key, &s->key, err);
+	if (vox_auth_key_random(&s->key))
+		return vox_err_set(err, -EIO, "cluster key: libsodium could not start");
+	fd = vox_auth_key_memfd(&s->key, err);
+	if (fd < 0)
+		return fd;
+	s->key_fd = fd;
+	snprintf(s->c->key, sizeof(s->c->key), "/proc/self/fd/%d", fd);
+	return 0;
+}
+
 /* The root's end of the hop to node 0. */
 static struct vox_link *spawn_root_link(struct vox_spawn *s, const struct vox_spawn_cfg *cfg,
 					struct vox_err *err)
 {
-	struct vox_link_opts o = { .node = VOX_NODE_ROOT };
+	struct vox_link_opts o = { .node = VOX_NODE_ROOT, .key = s->c->insecure ? NULL : &s->key };
 	struct vox_link *l = vox_hop_up(&s->c->board[0].up, 0, s->fd[0][0], &o,
 					cfg->start_timeout_ms > 0 ? cfg->start_timeout_ms : 10000,
 					err);
@@ -354,6 +388,7 @@ struct vox_spawn *vox_spawn_start(const struct vox_cluster *c, const struct vox_
 		return NULL;
 	}
 	memset(s->fd, -1, sizeof(s->fd));
+	s->key_fd = -1;
 	s->c = vox_malloc(sizeof(*s->c));
 	if (!s->c) {
 		vox_free(s);
@@ -365,7 +400,7 @@ struct vox_spawn *vox_spawn_start(const struct vox_cluster *c, const struct vox_
 		vox_err_set(err, -EINVAL, "bad cluster description");
 		goto err_free;
 	}
-	if (spawn_ptys(s, err))
+	if (spawn_ptys(s, err) || spawn_key(s, err))
 		goto err_free;
 	if (cfg->program)
 		snprintf(program, sizeof(program), "%s", cfg->program);

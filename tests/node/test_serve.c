@@ -13,8 +13,12 @@
 
 #include <cmocka.h>
 
+#include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
+#include <poll.h>
+#include <pthread.h>
+#include <zlib.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -26,6 +30,10 @@
 #include "common/dataset.h"
 #include "common/image.h"
 #include "common/volume.h"
+#include "link/auth.h"
+#include "link/fdio.h"
+#include "link/frame.h"
+#include "link/pair.h"
 #include "link/portreport.h"
 #include "link/tcp.h"
 #include "root/controller.h"
@@ -161,7 +169,8 @@ static void session_end(struct vox_session *s)
 
 static void test_serve_one_board_serves_root_after_root(void **state)
 {
-	char conf[PATH_LEN], rootconf[PATH_LEN], spec[PATH_LEN + 8], text[256];
+	char conf[PATH_LEN], rootconf[PATH_LEN], spec[PATH_LEN + 8], text[768], key[PATH_LEN];
+	struct vox_auth_key k;
 	struct vox_port_report r = { 0 };
 	struct vox_volume *v = NULL;
 	struct vox_err err = { 0 };
@@ -169,8 +178,10 @@ static void test_serve_one_board_serves_root_after_root(void **state)
 	int fd;
 	pid_t pid;
 
+	fx_path(state, "cluster.key", key);
+	cluster_write_key(key, &k);
 	fx_path(state, "serve.conf", conf);
-	snprintf(text, sizeof(text), "board 0 cores 2 link tcp 127.0.0.1:0\n");
+	snprintf(text, sizeof(text), "key %s\nboard 0 cores 2 link tcp 127.0.0.1:0\n", key);
 	fx_write_file(conf, text, strlen(text));
 	pid = serve_board(conf, 0, &fd);
 	assert_int_equal(vox_portreport_read(fd, 10000 * cluster_time_scale(), &r, &err), 0);
@@ -179,7 +190,8 @@ static void test_serve_one_board_serves_root_after_root(void **state)
 	assert_int_equal(r.count, 1);
 	/* the root's file names the port the board chose */
 	fx_path(state, "root.conf", rootconf);
-	snprintf(text, sizeof(text), "board 0 cores 2 link tcp 127.0.0.1:%u\n", r.port[0]);
+	snprintf(text, sizeof(text), "key %s\nboard 0 cores 2 link tcp 127.0.0.1:%u\n", key,
+		 r.port[0]);
 	fx_write_file(rootconf, text, strlen(text));
 	snprintf(spec, sizeof(spec), "file:%s", rootconf);
 	assert_int_equal(vox_dataset_load("phantom:head", &v, NULL), 0);
@@ -210,7 +222,9 @@ static void test_serve_one_board_serves_root_after_root(void **state)
 							     &err);
 
 			assert_non_null(l);
-			rc = vox_link_hello(l, VOX_ROLE_ROOT, 3000, &peer, &err);
+			rc = vox_auth_handshake(l, &k, VOX_AUTH_UP, 3000, &err);
+			if (rc == 0)
+				rc = vox_link_hello(l, VOX_ROLE_ROOT, 3000, &peer, &err);
 			vox_link_free(l);
 			if (rc == -ECONNREFUSED)
 				usleep(100 * 1000);
@@ -222,6 +236,210 @@ static void test_serve_one_board_serves_root_after_root(void **state)
 	session_end(s);
 	stop_board(pid);
 	vox_volume_free(v);
+}
+
+
+/* A raw connection to 127.0.0.1:@port. */
+static int raw_connect(uint16_t port)
+{
+	struct sockaddr_in a = { .sin_family = AF_INET, .sin_port = htons(port),
+				 .sin_addr.s_addr = htonl(0x7f000001) };
+	int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+
+	assert_true(fd >= 0);
+	assert_int_equal(connect(fd, (struct sockaddr *)&a, sizeof(a)), 0);
+	return fd;
+}
+
+/* Bytes the board sends on @fd before it closes it or @ms pass. */
+static size_t heard(int fd, int ms)
+{
+	uint8_t buf[1024];
+	size_t n = 0;
+	int64_t dl = vox_now_ms() + ms;
+
+	for (;;) {
+		struct pollfd p = { fd, POLLIN, 0 };
+		if (poll(&p, 1, vox_left_ms(dl)) <= 0)
+			return n;
+		ssize_t k = read(fd, buf, sizeof(buf));
+		if (k <= 0)
+			return n;
+		n += (size_t)k;
+	}
+}
+
+/*
+ * A root's side of the handshake through a relay the test holds: what it
+ * writes towards the board is recorded into @cap (*@ncap bytes), and with
+ * @flip the proof's first MAC byte is changed (its frame's CRC made good
+ * again, so only the MAC is wrong).  Returns the handshake's result.
+ */
+struct relay {
+	int a, b;              /* the root link's far end; the board's connection */
+	bool flip;
+	uint8_t cap[512];
+	size_t ncap;
+};
+
+#define HELLO_FRAME (VOX_FRAME_HDR + 36 + VOX_FRAME_CRC)
+#define PROOF_FRAME (VOX_FRAME_HDR + 32 + VOX_FRAME_CRC)
+
+static void *relay_main(void *arg)
+{
+	struct relay *r = arg;
+	size_t sent = 0;
+	int64_t dl = vox_now_ms() + 10000 * cluster_time_scale();
+
+	while (vox_now_ms() < dl) {
+		struct pollfd p[2] = { { r->a, POLLIN, 0 }, { r->b, POLLIN, 0 } };
+		uint8_t buf[512];
+
+		if (poll(p, 2, 50) <= 0)
+			continue;
+		if (p[1].revents) {
+			ssize_t k = read(r->b, buf, sizeof(buf));
+			if (k <= 0 || vox_fd_write(r->a, buf, (size_t)k, 1000, true))
+				break;
+		}
+		if (p[0].revents) {
+			ssize_t k = read(r->a, r->cap + r->ncap, sizeof(r->cap) - r->ncap);
+			if (k <= 0)
+				break;
+			r->ncap += (size_t)k;
+		}
+		size_t upto = r->ncap;
+		if (r->flip && upto < HELLO_FRAME + PROOF_FRAME)
+			upto = upto < HELLO_FRAME ? upto : HELLO_FRAME;
+		if (r->flip && r->ncap >= HELLO_FRAME + PROOF_FRAME && sent <= HELLO_FRAME) {
+			uint8_t *f = r->cap + HELLO_FRAME;
+			f[VOX_FRAME_HDR] ^= 0x01;
+			vox_put32(f + VOX_FRAME_HDR + 32,
+				  (uint32_t)crc32(0, f, VOX_FRAME_HDR + 32));
+		}
+		if (upto > sent && vox_fd_write(r->b, r->cap + sent, upto - sent, 1000, true))
+			break;
+		sent = upto > sent ? upto : sent;
+	}
+	shutdown(r->b, SHUT_RDWR);
+	shutdown(r->a, SHUT_RDWR);
+	return NULL;
+}
+
+static int relayed_handshake(uint16_t port, const struct vox_auth_key *k, struct relay *r)
+{
+	struct vox_link_opts o = { .node = 0, .timeout_ms = 3000 * cluster_time_scale() };
+	struct vox_link *l;
+	pthread_t t;
+	int sp[2], rc;
+
+	assert_int_equal(socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sp), 0);
+	l = vox_link_new(&vox_pair_ops, sp[0], NULL, &o);
+	assert_non_null(l);
+	r->a = sp[1];
+	r->b = raw_connect(port);
+	assert_int_equal(pthread_create(&t, NULL, relay_main, r), 0);
+	rc = vox_auth_handshake(l, k, VOX_AUTH_UP, 3000 * cluster_time_scale(), NULL);
+	vox_link_free(l);   /* the relay sees the end and hangs up on the board */
+	pthread_join(t, NULL);
+	close(r->a);
+	close(r->b);
+	return rc;
+}
+
+/*
+ * Wrong key, no MAC (a plain hello, `voxlink send quit`), one flipped MAC
+ * bit, a replayed capture, a port scan, a stranger that connects first:
+ * none gets a word or changes anything, and the board keeps waiting for
+ * its root, which then gets a whole session.
+ */
+static void test_serve_board_drops_hostile_peers_and_keeps_waiting(void **state)
+{
+	char conf[PATH_LEN], spec[PATH_LEN + 8], text[768], key[PATH_LEN], cmd[1024];
+	int quiet = 500 * cluster_time_scale();
+	struct vox_auth_key k, wrong;
+	struct vox_port_report r = { 0 };
+	struct vox_volume *v = NULL;
+	struct vox_err err = { 0 };
+	struct relay *rl = calloc(1, sizeof(*rl));
+	struct vox_session *s;
+	int fd;
+	pid_t pid;
+
+	assert_non_null(rl);
+	fx_path(state, "cluster.key", key);
+	cluster_write_key(key, &k);
+	assert_int_equal(vox_auth_key_random(&wrong), 0);
+	fx_path(state, "serve.conf", conf);
+	snprintf(text, sizeof(text), "key %s\nboard 0 cores 1 link tcp 127.0.0.1:0\n", key);
+	fx_write_file(conf, text, strlen(text));
+	pid = serve_board(conf, 0, &fd);
+	assert_int_equal(vox_portreport_read(fd, 10000 * cluster_time_scale(), &r, &err), 0);
+	close(fd);
+	assert_true(r.ready);
+
+	/* a port scan: connect, close, many times */
+	for (int i = 0; i < 20; i++)
+		close(raw_connect(r.port[0]));
+	/* a stranger that connects first and sits there while others come */
+	int stranger = raw_connect(r.port[0]);
+	/* no MAC: a plain hello, as a root without the key would say it */
+	{
+		struct vox_link_opts o = { .node = 0, .timeout_ms = 1000 };
+		struct vox_link *l = vox_tcp_connect("127.0.0.1", r.port[0], &o, NULL, 1000, NULL);
+		struct vox_msg m = { .type = VOX_MSG_HELLO };
+
+		assert_non_null(l);
+		m.u.hello = (struct vox_msg_hello){ VOX_HELLO_VERSION, 0, VOX_ROLE_ROOT, 65536,
+						    VOX_FEATURES, 0 };
+		assert_int_equal(vox_link_send_msg(l, VOX_NODE_BROADCAST, &m, 1000), 0);
+		assert_int_equal(heard(vox_link_fd(l), quiet), 0);
+		vox_link_free(l);
+	}
+	/* voxlink send quit: once enough to stop a board */
+	snprintf(text, sizeof(text), "send --tcp 127.0.0.1:%u quit", r.port[0]);
+	program_command(cmd, sizeof(cmd), "voxlink", text);
+	assert_true(system(cmd) != -1);
+	assert_int_equal(waitpid(pid, NULL, WNOHANG), 0);   /* still running */
+	/* the wrong key: the board's nonce, and no proof */
+	memset(rl, 0, sizeof(*rl));
+	assert_int_not_equal(relayed_handshake(r.port[0], &wrong, rl), 0);
+	/* one flipped MAC bit in the proof */
+	memset(rl, 0, sizeof(*rl));
+	rl->flip = true;
+	assert_int_not_equal(relayed_handshake(r.port[0], &k, rl), 0);
+	/* a replayed capture of a good handshake (its session ended with it) */
+	memset(rl, 0, sizeof(*rl));
+	assert_int_equal(relayed_handshake(r.port[0], &k, rl), 0);
+	assert_true(rl->ncap >= HELLO_FRAME + PROOF_FRAME);
+	{
+		int64_t dl = vox_now_ms() + 5000 * cluster_time_scale();
+		size_t got = 0;
+
+		/* the board may still be closing that session: try until it answers the hello */
+		while (got == 0 && vox_now_ms() < dl) {
+			int c = raw_connect(r.port[0]);
+			assert_int_equal(vox_fd_write(c, rl->cap, rl->ncap, 1000, true), 0);
+			got = heard(c, quiet);
+			close(c);
+		}
+		assert_int_equal(got, HELLO_FRAME);   /* its fresh nonce, then silence: no proof */
+	}
+	close(stranger);
+	assert_int_equal(waitpid(pid, NULL, WNOHANG), 0);
+
+	/* the root with the key is served as if nothing had happened */
+	snprintf(text, sizeof(text), "key %s\nboard 0 cores 1 link tcp 127.0.0.1:%u\n", key,
+		 r.port[0]);
+	fx_write_file(conf, text, strlen(text));
+	snprintf(spec, sizeof(spec), "file:%s", conf);
+	assert_int_equal(vox_dataset_load("phantom:head", &v, NULL), 0);
+	s = session(spec, v);
+	render_matches(s, v);
+	session_end(s);
+	stop_board(pid);
+	vox_volume_free(v);
+	free(rl);
 }
 
 /* Two consecutive free ports on 127.0.0.1, the first returned (a small race, bounded tries). */
@@ -255,16 +473,18 @@ static uint16_t free_ports(int n)
 
 static void test_serve_a_tree_of_two_boards_serves_twice(void **state)
 {
-	char conf[PATH_LEN], spec[PATH_LEN + 8], text[256];
+	char conf[PATH_LEN], spec[PATH_LEN + 8], text[768], key[PATH_LEN];
 	struct vox_volume *v = NULL;
 	struct vox_session *s;
 	uint16_t p0 = free_ports(2), p1 = free_ports(2);
 	pid_t b0, b1;
 
+	fx_path(state, "cluster.key", key);
+	cluster_write_key(key, NULL);
 	fx_path(state, "tree.conf", conf);
 	snprintf(text, sizeof(text),
-		 "topology tree\nboard 0 cores 2 link tcp 127.0.0.1:%u\nboard 1 cores 2 link tcp 127.0.0.1:%u\n",
-		 p0, p1);
+		 "topology tree\nkey %s\nboard 0 cores 2 link tcp 127.0.0.1:%u\nboard 1 cores 2 link tcp 127.0.0.1:%u\n",
+		 key, p0, p1);
 	fx_write_file(conf, text, strlen(text));
 	b1 = serve_board(conf, 1, NULL);
 	b0 = serve_board(conf, 0, NULL);
@@ -286,6 +506,8 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_serve_one_board_serves_root_after_root,
 						fx_setup, teardown),
 		cmocka_unit_test_setup_teardown(test_serve_a_tree_of_two_boards_serves_twice,
+						fx_setup, teardown),
+		cmocka_unit_test_setup_teardown(test_serve_board_drops_hostile_peers_and_keeps_waiting,
 						fx_setup, teardown),
 	};
 	signal(SIGPIPE, SIG_IGN);

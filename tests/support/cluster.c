@@ -5,9 +5,13 @@
 #include <stddef.h>
 #include <cmocka.h>
 
+#include <fcntl.h>
 #include <stdlib.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "common/cluster.h"
+#include "link/auth.h"
 
 int cluster_time_scale(void)
 {
@@ -47,4 +51,21 @@ void cluster_down(struct cluster *cl, const char *spec)
 		fail_msg("%s: quit: %s", spec, err.msg);
 	vox_ctl_free(cl->ctl);
 	assert_int_equal(vox_launch_join(cl->launch, NULL), 0);
+}
+
+void cluster_write_key(const char *path, struct vox_auth_key *key)
+{
+	struct vox_auth_key k;
+	char text[66];
+	int fd;
+
+	assert_int_equal(vox_auth_key_random(&k), 0);
+	vox_auth_key_format(&k, text);
+	fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+	assert_true(fd >= 0);
+	assert_int_equal(fchmod(fd, 0600), 0);
+	assert_int_equal(write(fd, text, 65), 65);
+	close(fd);
+	if (key)
+		*key = k;
 }

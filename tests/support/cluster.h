@@ -19,6 +19,10 @@ struct cluster {
 /* VOX_TIME_SCALE (tests/run.sh), at least 1. */
 int cluster_time_scale(void);
 
+/* A new random cluster key in the key file @path (mode 0600; link/auth.h), also into *@key if not NULL. */
+struct vox_auth_key;
+void cluster_write_key(const char *path, struct vox_auth_key *key);
+
 /* Start the cluster @spec ("BxC[,tcp|uart|pair][,pipeline|tree]"), set it up for @v and load it. */
 void cluster_up(struct cluster *cl, const char *spec, const struct vox_volume *v);
 
