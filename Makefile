@@ -143,7 +143,8 @@ clean:
 # Fuzzing: clang + libFuzzer, ASan and UBSan, with -DVOX_FUZZING (no CRC
 # checks, so inputs reach the parsers).  One target for the whole receive
 # path, one per payload layout (fuzz_msg.c built per layout), the chunk
-# reassembler and COBS.  Seeds: tests/fuzz/corpus/<target>/ (committed;
+# reassembler, COBS, the NRRD reader and the cluster-file parser.
+# Seeds: tests/fuzz/corpus/<target>/ (committed;
 # `make fuzz-corpus` regenerates them with tools/gencorpus.c).
 # `make fuzz FUZZ_RUNS=N` runs each target N times (FUZZ_TIME s at most);
 # FUZZ_MIN fails the run if fewer executions were done in total.
@@ -153,11 +154,13 @@ FUZZ_CFLAGS := -std=c11 -D_GNU_SOURCE -DVOX_FUZZING -Ifirmware -g -O1 $(FUZZ_SAN
 FUZZ_LIB_SRC := $(wildcard firmware/link/*.c) firmware/common/args.c \
 	firmware/common/alloc.c firmware/common/error.c firmware/common/filter_params.c \
 	firmware/common/geometry.c firmware/common/image.c firmware/common/names.c \
-	firmware/common/slab.c
+	firmware/common/slab.c firmware/common/nrrd.c firmware/common/rawvol.c \
+	firmware/common/volume.c firmware/common/infile.c firmware/common/outfile.c \
+	firmware/common/cluster.c firmware/common/topology.c
 FUZZ_OBJ   := $(FUZZ_LIB_SRC:%.c=build/fuzz/obj/%.o)
 FUZZ_KINDS := hello setup request slice render histreq filter grey image histogram done \
 	lines byte box string line lut text lost
-FUZZ_TARGETS := frame chunk cobs $(FUZZ_KINDS:%=msg_%)
+FUZZ_TARGETS := frame chunk cobs nrrd cluster $(FUZZ_KINDS:%=msg_%)
 FUZZ_BIN   := $(FUZZ_TARGETS:%=build/fuzz/fuzz_%)
 FUZZ_RUNS  ?= 60000
 FUZZ_TIME  ?= 120

@@ -12,6 +12,14 @@
  *                that data.slice over a 3 Mbaud UART (8N1: 10 bits a byte;
  *                COBS, frame and chunk overhead counted exactly), with and
  *                without compression
+ *   MAC          the sealed frame's trailer (link/auth.h): HMAC-SHA512-256 of
+ *                64 KiB frames, ms per MB to seal and to open, against
+ *                zlib's CRC-32; the same data.image messages over TCP
+ *                loopback on sealed links; and the model's Pi 4 figure
+ *                (docs/bench.md: cores 2.5x slower; the Pi 4's A72 has no
+ *                crypto extensions, and libsodium's SHA-512 is its portable
+ *                C code here too, so the factor applies as it does to the
+ *                renderer)
  * Every figure is the median of REPS runs.
  */
 #include <pthread.h>
@@ -20,9 +28,11 @@
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include "common/alloc.h"
 #include "common/dataset.h"
+#include "link/auth.h"
 #include "link/chunk.h"
 #include "link/compress.h"
 #include "link/fdio.h"
@@ -103,7 +113,14 @@ static void *rx_main(void *arg)
 	return NULL;
 }
 
+static double tcp_mbs_sealed(const struct vox_msg *msg, int count, bool sealed);
+
 static double tcp_mbs(const struct vox_msg *msg, int count)
+{
+	return tcp_mbs_sealed(msg, count, false);
+}
+
+static double tcp_mbs_sealed(const struct vox_msg *msg, int count, bool sealed)
 {
 	uint16_t port;
 	struct vox_link_opts o = { .timeout_ms = 10000 };
@@ -116,6 +133,14 @@ static double tcp_mbs(const struct vox_msg *msg, int count)
 	if (!cli || !srv) {
 		fprintf(stderr, "bench_link: no loopback connection\n");
 		exit(1);
+	}
+	if (sealed) {
+		uint8_t k1[32], k2[32];
+
+		memset(k1, 1, sizeof(k1));
+		memset(k2, 2, sizeof(k2));
+		vox_link_seal(cli, k1, k2);
+		vox_link_seal(srv, k2, k1);
 	}
 	for (int r = 0; r < REPS; r++) {
 		struct rx rx = { srv, count, 0 };
@@ -212,9 +237,47 @@ static void bench_slice(const char *name)
 	vox_volume_free(v);
 }
 
+/* ms per MB of 64 KiB frames: HMAC-SHA512-256 seal (*@seal), verify (*@open), CRC-32 (returned). */
+static double mac_ms_per_mb(double *seal, double *open)
+{
+	static uint8_t frame[VOX_FRAME_HDR + VOX_FRAME_PAYLOAD_MAX];
+	uint8_t key[32], mac[32];
+	double ts[REPS], to[REPS], tc[REPS];
+	const int frames = 200;
+	const double mb = (double)frames * VOX_FRAME_PAYLOAD_MAX / 1e6;
+	volatile uLong sink = 0;
+
+	memset(key, 3, sizeof(key));
+	for (size_t i = 0; i < sizeof(frame); i++)
+		frame[i] = (uint8_t)(i * 37 % 251);
+	for (int r = 0; r < REPS; r++) {
+		double t0 = now_s();
+		for (int f = 0; f < frames; f++)
+			vox_auth_mac(key, frame, sizeof(frame), mac);
+		double t1 = now_s();
+		for (int f = 0; f < frames; f++)
+			if (!vox_auth_mac_ok(key, frame, sizeof(frame), mac)) {
+				fprintf(stderr, "bench_link: MAC check failed\n");
+				exit(1);
+			}
+		double t2 = now_s();
+		for (int f = 0; f < frames; f++)
+			sink += crc32(0, frame, (uInt)sizeof(frame));
+		double t3 = now_s();
+		ts[r] = (t1 - t0) * 1e3 / mb;
+		to[r] = (t2 - t1) * 1e3 / mb;
+		tc[r] = (t3 - t2) * 1e3 / mb;
+	}
+	(void)sink;
+	*seal = median(ts, REPS);
+	*open = median(to, REPS);
+	return median(tc, REPS);
+}
+
 int main(void)
 {
 	static uint8_t image[256 * 256], mask[256 * 256];
+	double seal, open, crc;
 
 	printf("frame codec, 64 KiB payloads: plain %.2f GB/s, COBS-stuffed %.2f GB/s\n",
 	       codec_gbs(false), codec_gbs(true));
@@ -233,6 +296,14 @@ int main(void)
 	merge.u.image.planes[1] = (struct vox_msg_plane){ VOX_PLANE_VALUE, 1, image };
 	printf("tcp loopback: data.image 64 KiB %.0f MB/s; merge.image 256x256 view (128 KiB) %.0f MB/s\n",
 	       tcp_mbs(&lines, 2000), tcp_mbs(&merge, 1000));
+
+	crc = mac_ms_per_mb(&seal, &open);
+	printf("frame MAC (HMAC-SHA512-256), 64 KiB frames: seal %.2f ms/MB, open %.2f ms/MB "
+	       "(CRC-32 %.2f ms/MB); model Pi 4 (x2.5): seal %.1f + open %.1f ms/MB, %.0f MB/s "
+	       "a core, against GbE's 110 MB/s\n", seal, open, crc, 2.5 * seal, 2.5 * open,
+	       1e3 / (2.5 * (seal > open ? seal : open)));
+	printf("tcp loopback, sealed links: data.image 64 KiB %.0f MB/s (plain %.0f MB/s)\n",
+	       tcp_mbs_sealed(&lines, 2000, true), tcp_mbs(&lines, 2000));
 
 	bench_slice("pollen");
 	bench_slice("ic");

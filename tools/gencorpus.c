@@ -18,8 +18,11 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <zlib.h>
+#include <unistd.h>
 
 #include "common/alloc.h"
+#include "common/nrrd.h"
+#include "common/volume.h"
 #include "link/chunk.h"
 #include "link/compress.h"
 #include "link/message.h"
@@ -147,6 +150,47 @@ static size_t put_frame(uint8_t *out, uint16_t type, uint8_t flags, const uint8_
 	return n > 0 ? (size_t)n : 0;
 }
 
+/* Seeds for the file parsers: small NRRD files (raw and gzip) and cluster files. */
+static int file_seeds(const char *dir)
+{
+	static const char *const clusters[] = {
+		"board 0 cores 2 link tcp 127.0.0.1:7000\n",
+		"topology tree\nkey /etc/voxproc/cluster.key\nmemory 512\n"
+		"board 0 cores 4 link tcp 10.0.0.2:7000\nboard 1 cores 4 link tcp [fe80::2]:7000\n"
+		"bind 1 0.0.0.0\n",
+		"insecure\nboard 0 cores 1 link uart /dev/ttyAMA0 3000000 from /dev/ttyUSB0 rtscts\n"
+		"board 1 cores 1 link uart - 115200 from -\n",
+		"# a comment\nboard 0 cores 2 link pair\nboard 1 cores 2 link pair\n",
+	};
+	char path[512], tmpl[] = "/tmp/gencorpus.XXXXXX";
+	struct vox_volume *v = vox_volume_new(5, 4, 3);
+	uint8_t buf[4096];
+	int rc = 0, n = 0;
+
+	for (size_t i = 0; i < sizeof(clusters) / sizeof(clusters[0]); i++)
+		rc |= write_file(dir, "cluster", (int)i, (const uint8_t *)clusters[i],
+				 strlen(clusters[i]));
+	if (!v || !mkdtemp(tmpl))
+		return 1;
+	for (size_t i = 0; i < 5 * 4 * 3; i++)
+		v->src[i] = v->dst[i] = (uint8_t)(i * 7);
+	for (int gz = 0; gz < 2; gz++) {
+		FILE *f;
+		size_t len;
+
+		snprintf(path, sizeof(path), "%s/seed.nrrd", tmpl);
+		if (vox_nrrd_save(v, path, gz, NULL) || !(f = fopen(path, "rb")))
+			return 1;
+		len = fread(buf, 1, sizeof(buf), f);
+		fclose(f);
+		unlink(path);
+		rc |= write_file(dir, "nrrd", n++, buf, len);
+	}
+	rmdir(tmpl);
+	vox_volume_free(v);
+	return rc;
+}
+
 int main(int argc, char **argv)
 {
 	static uint8_t buf[1 << 16], pl[8192];
@@ -257,5 +301,6 @@ int main(int argc, char **argv)
 		rc |= write_file(argv[1], "cobs", 0, buf, 600);
 		rc |= write_file(argv[1], "cobs", 1, (const uint8_t *)"\0", 1);
 	}
+	rc |= file_seeds(argv[1]);
 	return rc;
 }
