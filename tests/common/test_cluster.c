@@ -111,6 +111,42 @@ static void test_cluster_format_then_parse_round_trips(void **state)
 	vox_cluster_free(c);
 }
 
+static void test_cluster_key_insecure_bind_memory_parse_and_round_trip(void **state)
+{
+	static const char text[] = "key /etc/voxproc/cluster.key\nmemory 512\n"
+				   "board 0 cores 2 link tcp 10.0.0.2:7000\n"
+				   "board 1 cores 2 link tcp 192.168.1.9:7000\nbind 1 10.0.0.3\n";
+	struct vox_err err = { 0 };
+	struct vox_cluster *c = vox_cluster_parse(text, sizeof(text) - 1, "a.conf", &err), *back;
+	char buf[1024];
+
+	(void)state;
+	if (!c)
+		fail_msg("%s", err.msg);
+	assert_string_equal(c->key, "/etc/voxproc/cluster.key");
+	assert_false(c->insecure);
+	assert_int_equal(c->memory_mib, 512);
+	assert_string_equal(c->board[0].bind, "");
+	assert_string_equal(c->board[1].bind, "10.0.0.3");
+	assert_true(vox_cluster_format(c, buf, sizeof(buf)) < sizeof(buf));
+	assert_non_null(strstr(buf, "key /etc/voxproc/cluster.key\n"));
+	assert_non_null(strstr(buf, "bind 1 10.0.0.3\n"));
+	back = vox_cluster_parse(buf, strlen(buf), "formatted", &err);
+	assert_non_null(back);
+	assert_true(vox_cluster_equal(c, back));
+	back->board[1].bind[0] = '\0';
+	assert_false(vox_cluster_equal(c, back));
+	vox_cluster_free(back);
+	vox_cluster_free(c);
+
+	c = vox_cluster_parse("insecure\nboard 0 cores 1 link pair\n",
+			      strlen("insecure\nboard 0 cores 1 link pair\n"), "b.conf", &err);
+	assert_non_null(c);
+	assert_true(c->insecure);
+	assert_string_equal(c->key, "");
+	vox_cluster_free(c);
+}
+
 static void test_cluster_format_is_snprintf_like_on_a_short_buffer(void **state)
 {
 	struct vox_cluster *c = parse_ok(rich);
@@ -187,6 +223,16 @@ static void test_cluster_parse_errors_name_file_and_line(void **state)
 		{ "board 0 cores 1 link uart /dev/ttyS0 9600 from /dev/ttyUSB0\n"
 		  "board 1 cores 1 link uart /dev/ttyS0 9600 from /dev/ttyS0\n", 2,
 		  "uart device /dev/ttyS0 used twice on board 0" },
+		{ "key a\nkey b\nboard 0 cores 1 link pair\n", 2, "key already given on line 1" },
+		{ "key\nboard 0 cores 1 link pair\n", 1, "key takes one PATH" },
+		{ "key a\ninsecure\nboard 0 cores 1 link pair\n", 2, "key and insecure both given" },
+		{ "insecure now\nboard 0 cores 1 link pair\n", 1, "insecure takes nothing more" },
+		{ "memory 0\nboard 0 cores 1 link pair\n", 1, "memory 0" },
+		{ "memory 16777216\nboard 0 cores 1 link pair\n", 1, "memory" },
+		{ "memory 64\nmemory 64\nboard 0 cores 1 link pair\n", 2, "memory already given" },
+		{ "bind 0\nboard 0 cores 1 link pair\n", 1, "bind takes B ADDR" },
+		{ "bind 0 a\nbind 0 b\nboard 0 cores 1 link pair\n", 2, "bind 0 already given" },
+		{ "board 0 cores 1 link pair\nbind 3 10.0.0.1\n", 2, "bind 3: no such board" },
 	};
 	size_t nlong = 17;
 
@@ -501,6 +547,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_cluster_parse_reads_every_field),
 		cmocka_unit_test(test_cluster_format_then_parse_round_trips),
+		cmocka_unit_test(test_cluster_key_insecure_bind_memory_parse_and_round_trip),
 		cmocka_unit_test(test_cluster_format_is_snprintf_like_on_a_short_buffer),
 		cmocka_unit_test(test_cluster_parse_errors_name_file_and_line),
 		cmocka_unit_test(test_cluster_uart_is_fine_along_a_pipeline),

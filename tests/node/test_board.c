@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -235,6 +236,34 @@ static void test_voxnode_exits_1_with_one_line_naming_the_problem(void **state)
 	assert_int_equal(run_voxnode(state, "--help", msg, sizeof(msg)), 0);
 }
 
+static void test_voxnode_refuses_a_cluster_without_a_private_key(void **state)
+{
+	char conf[PATH_LEN], key[PATH_LEN], args[PATH_LEN + 64], msg[1024], text[PATH_LEN + 128];
+
+	fx_path(state, "c.conf", conf);
+	fx_write_file(conf, "board 0 cores 1 link tcp 127.0.0.1:0\n", 37);
+	snprintf(args, sizeof(args), "--config %s --board 0", conf);
+	assert_int_equal(run_voxnode(state, args, msg, sizeof(msg)), 1);
+	assert_non_null(strstr(msg, "no cluster key: add 'key FILE'"));
+	assert_non_null(strstr(msg, "--insecure"));
+
+	fx_path(state, "cluster.key", key);
+	cluster_write_key(key, NULL);
+	assert_int_equal(chmod(key, 0644), 0);
+	snprintf(text, sizeof(text), "key %s\nboard 0 cores 1 link tcp 127.0.0.1:0\n", key);
+	fx_write_file(conf, text, strlen(text));
+	assert_int_equal(run_voxnode(state, args, msg, sizeof(msg)), 1);
+	assert_non_null(strstr(msg, "cluster.key: group or others may read it (mode 0644)"));
+
+	/* --insecure: warned at once, before anything else goes wrong (here: no such device) */
+	fx_write_file(conf, "board 0 cores 1 link uart /nonexistent/tty 115200 from /x\n", 58);
+	snprintf(args, sizeof(args), "--config %s --board 0 --insecure", conf);
+	assert_int_equal(run_voxnode(state, args, msg, sizeof(msg)), 1);
+	assert_true(strncmp(msg, "voxnode: warning: board 0: insecure (--insecure): its links are "
+			    "not authenticated", 80) == 0);
+	assert_non_null(strstr(msg, "/nonexistent/tty"));
+}
+
 static void test_voxnode_command_line_parses_into_a_board_cli(void **state)
 {
 	char *argv[] = { "voxnode", "--config", "c.conf", "--board", "3", "--pin", "--timeout",
@@ -270,6 +299,8 @@ int main(void)
 		cmocka_unit_test(test_a_board_nobody_connects_to_gives_up_naming_node_and_port),
 		cmocka_unit_test(test_a_board_refuses_links_it_cannot_make),
 		cmocka_unit_test(test_voxnode_command_line_parses_into_a_board_cli),
+		cmocka_unit_test_setup_teardown(test_voxnode_refuses_a_cluster_without_a_private_key,
+						fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_voxnode_exits_1_with_one_line_naming_the_problem,
 						fx_setup, fx_teardown),
 	};
