@@ -143,7 +143,8 @@ clean:
 # Fuzzing: clang + libFuzzer, ASan and UBSan, with -DVOX_FUZZING (no CRC
 # checks, so inputs reach the parsers).  One target for the whole receive
 # path, one per payload layout (fuzz_msg.c built per layout), the chunk
-# reassembler, COBS, the NRRD reader and the cluster-file parser.
+# reassembler, COBS, the NRRD reader, the cluster-file parser and the node
+# state machine (fuzz_node: message sequences from its parent over a pair link).
 # Seeds: tests/fuzz/corpus/<target>/ (committed;
 # `make fuzz-corpus` regenerates them with tools/gencorpus.c).
 # `make fuzz FUZZ_RUNS=N` runs each target N times (FUZZ_TIME s at most);
@@ -158,15 +159,19 @@ FUZZ_LIB_SRC := $(wildcard firmware/link/*.c) firmware/common/args.c \
 	firmware/common/volume.c firmware/common/infile.c firmware/common/outfile.c \
 	firmware/common/cluster.c firmware/common/topology.c
 FUZZ_OBJ   := $(FUZZ_LIB_SRC:%.c=build/fuzz/obj/%.o)
+# the node state machine (fuzz_node) links the whole node library
+FUZZ_NODE_SRC := $(sort $(FUZZ_LIB_SRC) $(wildcard firmware/common/*.c) \
+	$(filter-out firmware/node/voxnode.c,$(wildcard firmware/node/*.c)))
+FUZZ_NODE_OBJ := $(FUZZ_NODE_SRC:%.c=build/fuzz/obj/%.o)
 FUZZ_KINDS := hello setup request slice render histreq filter grey image histogram done \
 	lines byte box string line lut text lost
-FUZZ_TARGETS := frame chunk cobs nrrd cluster $(FUZZ_KINDS:%=msg_%)
+FUZZ_TARGETS := frame chunk cobs nrrd cluster node $(FUZZ_KINDS:%=msg_%)
 FUZZ_BIN   := $(FUZZ_TARGETS:%=build/fuzz/fuzz_%)
 FUZZ_RUNS  ?= 60000
 FUZZ_TIME  ?= 120
 FUZZ_MIN   ?= 0
 
-.SECONDARY: $(FUZZ_OBJ)
+.SECONDARY: $(FUZZ_NODE_OBJ)
 
 build/fuzz/obj/%.o: %.c
 	@mkdir -p $(@D)
@@ -174,7 +179,7 @@ build/fuzz/obj/%.o: %.c
 
 # Static pattern rules, so that make never takes an included .d file for a target.
 FUZZ_MSG_BIN := $(FUZZ_KINDS:%=build/fuzz/fuzz_msg_%)
-FUZZ_OTHER_BIN := $(filter-out $(FUZZ_MSG_BIN),$(FUZZ_BIN))
+FUZZ_OTHER_BIN := $(filter-out $(FUZZ_MSG_BIN) build/fuzz/fuzz_node,$(FUZZ_BIN))
 
 $(FUZZ_MSG_BIN): build/fuzz/fuzz_msg_%: tests/fuzz/fuzz_msg.c $(FUZZ_OBJ)
 	@mkdir -p $(@D)
@@ -183,6 +188,10 @@ $(FUZZ_MSG_BIN): build/fuzz/fuzz_msg_%: tests/fuzz/fuzz_msg.c $(FUZZ_OBJ)
 $(FUZZ_OTHER_BIN): build/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJ) -lsodium -lz -lm
+
+build/fuzz/fuzz_node: tests/fuzz/fuzz_node.c $(FUZZ_NODE_OBJ)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_NODE_OBJ) -lsodium -lpng -lz -lm -lpthread
 
 fuzz-deps:
 	@tools/deps.sh fuzz

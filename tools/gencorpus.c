@@ -17,8 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <zlib.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include "common/alloc.h"
 #include "common/nrrd.h"
@@ -148,6 +148,66 @@ static size_t put_frame(uint8_t *out, uint16_t type, uint8_t flags, const uint8_
 	long n = vox_frame_encode(&h, p, len, stuffed, scratch, out, 1 << 16);
 
 	return n > 0 ? (size_t)n : 0;
+}
+
+/* Append one fuzz_node record (u16 type, u16 length, payload) for @m to @out at *@n. */
+static void node_record(uint8_t *out, size_t cap, size_t *n, const struct vox_msg *m)
+{
+	long len = vox_msg_encode(m, out + *n + 4, cap - *n - 4);
+
+	if (len < 0 || len > 0xffff)
+		return;
+	vox_put16(out + *n, m->type);
+	vox_put16(out + *n + 2, (uint16_t)len);
+	*n += 4 + (size_t)len;
+}
+
+/* Seeds for fuzz_node: a setup of one node, its slices, then each kind of work (and bad values). */
+static int node_seeds(const char *dir)
+{
+	static uint8_t out[1 << 16], slice[8 * 8];
+	static struct vox_msg m;
+	size_t n = 0;
+	int rc = 0, seed = 0;
+
+	for (size_t i = 0; i < sizeof(slice); i++)
+		slice[i] = (uint8_t)(i * 11);
+	m.type = VOX_MSG_SETUP;
+	m.u.setup = (struct vox_msg_setup){ .request = 1, .dx = 8, .dy = 8, .dz = 8, .count = 1 };
+	m.u.setup.nodes[0] = (struct vox_msg_node){ 1, 0, 0, 8 };
+	node_record(out, sizeof(out), &n, &m);
+	for (uint32_t z = 0; z < 8; z++) {
+		m.type = VOX_MSG_PE_LOAD_SLICE;
+		m.u.slice = (struct vox_msg_slice){ 0, z, 8, 8, slice };
+		node_record(out, sizeof(out), &n, &m);
+	}
+	size_t base = n;
+	for (int v = 0; v < 2; v++) {   /* a good render, then one with INT32_MIN steps */
+		n = base;
+		m.type = VOX_MSG_PE_RENDER;
+		m.u.render = (struct vox_msg_render){ .request = 2 };
+		m.u.render.p.mode = VOX_MODE_MIP;
+		m.u.render.p.voi = vox_voi_all(8, 8, 8);
+		vox_view_init(&m.u.render.p.view, 8, 8, 8, 10, 20, 30, 0, NULL);
+		if (v)
+			m.u.render.p.view.step[0][0] = INT32_MIN;
+		node_record(out, sizeof(out), &n, &m);
+		rc |= write_file(dir, "node", seed++, out, n);
+	}
+	for (int v = 0; v < 2; v++) {   /* a conv filter, then one with divisor INT32_MIN */
+		n = base;
+		m.type = VOX_MSG_PE_FILTER;
+		m.u.filter = (struct vox_msg_filter){ .request = 3, .voi = vox_voi_all(8, 8, 8) };
+		m.u.filter.p.op = VOX_FILTER_CONV;
+		m.u.filter.p.kernel.w[13] = 2;
+		m.u.filter.p.kernel.divisor = v ? INT32_MIN : 2;
+		node_record(out, sizeof(out), &n, &m);
+		m.type = VOX_MSG_PE_HISTOGRAM;
+		m.u.histreq = (struct vox_msg_histreq){ 4, vox_voi_all(8, 8, 8), 10 };
+		node_record(out, sizeof(out), &n, &m);
+		rc |= write_file(dir, "node", seed++, out, n);
+	}
+	return rc;
 }
 
 /* Seeds for the file parsers: small NRRD files (raw and gzip) and cluster files. */
@@ -302,5 +362,6 @@ int main(int argc, char **argv)
 		rc |= write_file(argv[1], "cobs", 1, (const uint8_t *)"\0", 1);
 	}
 	rc |= file_seeds(argv[1]);
+	rc |= node_seeds(argv[1]);
 	return rc;
 }
