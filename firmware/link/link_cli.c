@@ -16,6 +16,8 @@ const char vox_link_cli_usage[] =
 	"       voxlink dump   LINK [--count N] [--timeout S]\n"
 	"       voxlink decode FILE [--stuffed]\n"
 	"LINK: --tcp HOST:PORT | --listen [HOST:]PORT | --uart DEV [--baud N] [--rtscts]\n"
+	"      [--key FILE]  authenticate with the cluster key first (a keyed board answers\n"
+	"                    nothing else; docs/reliability.md)\n"
 	"MESSAGE: hello | quit | message TEXT | raw TYPE HEX\n";
 
 /* One option of the command's own (not the link's); returns as vox_linkspec_option. */

@@ -7,6 +7,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "auth.h"
 #include "common/args.h"
 #include "tcp.h"
 
@@ -45,10 +46,16 @@ int vox_linkspec_option(struct vox_linkspec *s, const char *opt, const char *val
 		return 1;
 	}
 	if (strcmp(opt, "--tcp") && strcmp(opt, "--listen") && strcmp(opt, "--uart") &&
-	    strcmp(opt, "--baud"))
+	    strcmp(opt, "--baud") && strcmp(opt, "--key"))
 		return 0;
 	if (!val)
 		return vox_err_set(err, -EINVAL, "%s needs a value", opt);
+	if (!strcmp(opt, "--key")) {
+		if (strlen(val) >= sizeof(s->key))
+			return vox_err_set(err, -EINVAL, "--key %s: name too long", val);
+		snprintf(s->key, sizeof(s->key), "%s", val);
+		return 2;
+	}
 	if (!strcmp(opt, "--baud")) {
 		if (vox_arg_uint("baud", val, 1, 4000000, &baud, NULL) || !vox_uart_baud_ok(baud))
 			return vox_err_set(err, -EINVAL, "--baud %s: not a termios rate", val);
@@ -75,9 +82,41 @@ int vox_linkspec_check(const struct vox_linkspec *s, struct vox_err *err)
 	return 0;
 }
 
+static struct vox_link *linkspec_make(const struct vox_linkspec *s,
+				      const struct vox_link_opts *o,
+				      vox_linkspec_listening_fn on_listen, void *arg,
+				      struct vox_err *err);
+
 struct vox_link *vox_linkspec_open(const struct vox_linkspec *s, const struct vox_link_opts *o,
 				   vox_linkspec_listening_fn on_listen, void *arg,
 				   struct vox_err *err)
+{
+	struct vox_auth_key key;
+	struct vox_link *l;
+	int rc;
+
+	if (s->key[0] && vox_auth_key_load(s->key, &key, err)) {
+		errno = err && err->code ? -err->code : EACCES;
+		return NULL;
+	}
+	l = linkspec_make(s, o, on_listen, arg, err);
+	if (!l || !s->key[0])
+		return l;
+	rc = vox_auth_handshake(l, &key, s->kind == VOX_LINKSPEC_LISTEN ? VOX_AUTH_DOWN : VOX_AUTH_UP,
+				o->timeout_ms, err);
+	memset(&key, 0, sizeof(key));
+	if (rc) {
+		vox_link_free(l);
+		errno = -rc;
+		return NULL;
+	}
+	return l;
+}
+
+static struct vox_link *linkspec_make(const struct vox_linkspec *s,
+				      const struct vox_link_opts *o,
+				      vox_linkspec_listening_fn on_listen, void *arg,
+				      struct vox_err *err)
 {
 	struct vox_tcp_retry r = { .attempts = 5, .base_ms = 100, .max_ms = 1000 };
 	struct vox_link *l;

@@ -3,6 +3,9 @@
  *     --tcp HOST:PORT                    connect (HOST defaults to 127.0.0.1)
  *     --listen [HOST:]PORT               accept one connection (PORT 0: the kernel's)
  *     --uart DEV [--baud N] [--rtscts]   default 115200 baud
+ *     --key FILE                         authenticate with the cluster key (auth.h): as
+ *                                        the upstream end (--tcp, --uart) or the downstream
+ *                                        end (--listen), as a root or a board would
  * exactly one of the first three.  A plain value type: nothing is opened
  * until vox_linkspec_open().
  */
@@ -31,6 +34,7 @@ struct vox_linkspec {
 	uint16_t port;
 	char device[VOX_LINKSPEC_NAME_MAX]; /* uart */
 	struct vox_uart_cfg uart;
+	char key[VOX_LINKSPEC_NAME_MAX];    /* --key FILE; "" none */
 };
 
 /* No link yet; the uart at 115200 baud without flow control. */

@@ -18,6 +18,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "link/auth.h"
 #include "link/chunk.h"
 #include "link/fdio.h"
 #include "link/tcp.h"
@@ -104,6 +105,8 @@ static void test_voxlink_decode_lists_frames_and_drops(void **state)
 
 struct acceptor {
 	int lfd;
+	const struct vox_auth_key *key;   /* authenticate as the downstream end first */
+	int auth;                         /* its result */
 	int rc;
 	struct vox_msg msg;
 	char text[64];
@@ -120,6 +123,14 @@ static void *accept_main(void *arg)
 	a->rc = -1;
 	if (!l)
 		return NULL;
+	if (a->key) {
+		a->auth = vox_auth_handshake(l, a->key, VOX_AUTH_DOWN, 20000 * cluster_time_scale(),
+					     NULL);
+		if (a->auth) {
+			vox_link_free(l);
+			return NULL;
+		}
+	}
 	a->rc = vox_link_recv_msg(l, &raw, &a->msg, -1);
 	if (!a->rc && a->msg.type == VOX_MSG_MESSAGE)
 		snprintf(a->text, sizeof(a->text), "%.*s", (int)a->msg.u.text.len,
@@ -145,6 +156,21 @@ static void send_to_acceptor(const char *what, struct acceptor *a)
 	pthread_join(t, NULL);
 	close(a->lfd);
 	assert_int_equal(a->rc, 0);
+}
+
+/* With --key FILE voxlink authenticates as a root would; a keyed board hears nothing else. */
+static void test_voxlink_send_with_the_cluster_key(void **state)
+{
+	struct vox_auth_key k;
+	struct acceptor a = { .key = &k };
+	char key[PATH_LEN], what[PATH_LEN + 64];
+
+	fx_path(state, "cluster.key", key);
+	cluster_write_key(key, &k);
+	snprintf(what, sizeof(what), "--key %s message 'signed'", key);
+	send_to_acceptor(what, &a);
+	assert_int_equal(a.auth, 0);
+	assert_string_equal(a.text, "signed");
 }
 
 static void test_voxlink_send_over_tcp(void **state)
@@ -265,6 +291,8 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_voxlink_decode_lists_frames_and_drops, fx_setup,
 						fx_teardown),
 		cmocka_unit_test(test_voxlink_send_over_tcp),
+		cmocka_unit_test_setup_teardown(test_voxlink_send_with_the_cluster_key, fx_setup,
+						fx_teardown),
 		cmocka_unit_test(test_voxlink_sends_a_raw_object_with_a_hex_type),
 		cmocka_unit_test(test_voxlink_dump_decodes_a_uart),
 		cmocka_unit_test(test_voxlink_dump_listens_and_prints_what_arrives),
