@@ -286,8 +286,7 @@ int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct 
 	char what[64];
 	int rc;
 
-	if (out->w != p->view.w || out->h != p->view.h || out->mode != p->mode)
-		return vox_err_set(err, -EINVAL, "render: image does not match the request");
+	/* before anything else: the caller may not have made (or be able to make) the image */
 	snprintf(what, sizeof(what), "render: a %ux%u %s image", p->view.w, p->view.h,
 		 vox_mode_name(p->mode) ? vox_mode_name(p->mode) : "?");
 	rc = vox_budget_check(c->mem_limit, c->slab_bytes +
@@ -295,6 +294,8 @@ int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct 
 			      what, err);
 	if (rc)
 		return rc;
+	if (out->w != p->view.w || out->h != p->view.h || out->mode != p->mode)
+		return vox_err_set(err, -EINVAL, "render: image does not match the request");
 	m.u.render.request = ++c->request;
 	m.u.render.p = *p;
 	rc = ctl_send(c, &m, err);

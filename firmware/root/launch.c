@@ -134,6 +134,7 @@ static int launch_board(struct vox_launch *l, int b, int node_timeout_ms, struct
 	lb->cfg.on_ports = launch_on_ports;
 	lb->cfg.on_ports_arg = lb;
 	lb->cfg.key = l->use;
+	lb->cfg.mem_limit = (uint64_t)l->c.memory_mib << 20;   /* 0: the board's default share */
 	for (int id = 0; id < l->topo.count; id++) {
 		enum vox_board_end end = vox_board_hop_end(&l->c, &l->topo, b, id);
 		if (end != VOX_BOARD_END_NONE)

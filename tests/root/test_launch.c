@@ -170,6 +170,52 @@ static void test_mergers_stream_bands_and_buffer_a_bounded_number(void **state)
 	vox_volume_free(v);
 }
 
+/*
+ * A cluster whose nodes have 64 MiB each (`memory 64`): the root refuses a
+ * render above it before sending anything (its link sent no object), and
+ * the cluster goes on.
+ */
+static void test_the_root_refuses_a_render_above_the_node_budget_before_sending(void **state)
+{
+	static const char text[] = "memory 64\nboard 0 cores 2 link pair\n";
+	struct vox_volume *v = scene_volume(16, 12, 8);
+	struct vox_render_params p = { .mode = VOX_MODE_MEAN, .skip_empty = true };
+	struct vox_link_stats before, after;
+	struct vox_err err = { 0 };
+	struct vox_cluster *c = vox_cluster_parse(text, sizeof(text) - 1, "m.conf", &err);
+	struct vox_image *img;
+	struct cluster cl;
+	struct vox_link *root;
+	(void)state;
+
+	assert_non_null(c);
+	cl.launch = vox_launch_start(c, 2000 * cluster_time_scale(), &root, &err);
+	vox_cluster_free(c);
+	if (!cl.launch)
+		fail_msg("launch: %s", err.msg);
+	cl.ctl = vox_ctl_new(root, 2000 * cluster_time_scale(), &err);
+	assert_non_null(cl.ctl);
+	assert_int_equal(vox_ctl_setup(cl.ctl, v->dx, v->dy, v->dz, vox_launch_topo(cl.launch),
+				       &err), 0);
+	assert_int_equal(vox_ctl_load(cl.ctl, v, NULL, &err), 0);
+	p.voi = vox_voi_all(v->dx, v->dy, v->dz);
+	assert_int_equal(vox_view_init(&p.view, v->dx, v->dy, v->dz, 0, 0, 0, VOX_IMAGE_MAX, NULL),
+			 0);
+	img = vox_image_new(4, 4, p.mode);   /* not the 2.3 GB one: the budget is checked first */
+	vox_ctl_link_stats(cl.ctl, &before);
+	assert_int_equal(vox_ctl_render(cl.ctl, &p, img, &err), -ENOMEM);
+	assert_non_null(strstr(err.msg, "render: a 16384x16384 mean image needs"));
+	assert_non_null(strstr(err.msg, "above the node memory limit of 64 MiB"));
+	vox_ctl_link_stats(cl.ctl, &after);
+	assert_int_equal(after.objects_out, before.objects_out);
+	vox_image_free(img);
+	/* the cluster is as it was: a render that fits comes back whole */
+	struct scene s = { .mode = VOX_MODE_MIP, .rot = { 10, 20, 30 } };
+	check_render(&cl, v, &s, "memory 64");
+	cluster_down(&cl, "memory 64");
+	vox_volume_free(v);
+}
+
 static unsigned count_dir(const char *path)
 {
 	DIR *d = opendir(path);
@@ -240,6 +286,7 @@ int main(void)
 		cmocka_unit_test(test_pipeline_and_tree_of_pairs_equal_the_single_process_image),
 		cmocka_unit_test(test_boards_over_tcp_and_uart_equal_the_single_process_image),
 		cmocka_unit_test(test_cluster_histogram_and_slices_match_the_volume),
+		cmocka_unit_test(test_the_root_refuses_a_render_above_the_node_budget_before_sending),
 		cmocka_unit_test(test_mergers_stream_bands_and_buffer_a_bounded_number),
 		cmocka_unit_test(test_a_cluster_that_comes_and_goes_leaves_no_threads_or_descriptors),
 		cmocka_unit_test(test_a_board_that_cannot_start_is_named_and_nothing_is_left_running),
