@@ -113,12 +113,12 @@ static bool on_board(const struct board_build *bb, int id)
 
 static struct vox_link_opts link_opts(const struct board_build *bb, int id)
 {
+	uint64_t mib = bb->mem_limit / VOX_BUDGET_MIB;
+
 	return (struct vox_link_opts){ .node = vox_topo_wire_id(id), .timeout_ms = bb->link_ms,
 				       .key = bb->cfg->key,
-				       .mem_mib = (uint32_t)(bb->mem_limit / VOX_BUDGET_MIB >
-							     VOX_BUDGET_MIB_MAX ?
-							     VOX_BUDGET_MIB_MAX :
-							     bb->mem_limit / VOX_BUDGET_MIB) };
+				       .mem_mib = mib > VOX_BUDGET_MIB_MAX ? VOX_BUDGET_MIB_MAX
+									   : (uint32_t)mib };
 }
 
 /*
@@ -175,7 +175,10 @@ static struct vox_link *board_accept(const struct board_build *bb, int lfd,
 	}
 }
 
-/* A uart line from upstream, once the ports are reported: its handshake (the parent may start later). */
+/*
+ * The handshake of a uart line from upstream, once the ports are reported
+ * (the parent's board may start after this one: it waits as accept does).
+ */
 static int board_line_auth(struct board_build *bb, int k, struct vox_err *err)
 {
 	int ms = bb->cfg->accept_timeout_ms >= 0 ? bb->cfg->accept_timeout_ms : 24 * 3600 * 1000;
