@@ -9,10 +9,13 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -172,6 +175,41 @@ static void test_a_board_nobody_connects_to_gives_up_naming_node_and_port(void *
 	vox_cluster_free(c);
 }
 
+/* The address board 0's listener of @text is bound to, as dotted IPv4. */
+static void bound_address(const char *text, char *addr, size_t len)
+{
+	struct vox_err err = { 0 };
+	struct vox_cluster *c = vox_cluster_parse(text, strlen(text), "b.conf", &err);
+	struct sockaddr_in a;
+	socklen_t al = sizeof(a);
+	struct vox_board_cfg cfg;
+	int lfd[VOX_TOPO_NODES_MAX];
+
+	if (!c)
+		fail_msg("%s", err.msg);
+	vox_board_cfg_init(&cfg, c, 0);
+	assert_int_equal(vox_board_listen(&cfg, lfd, &err), 0);
+	assert_int_equal(getsockname(lfd[0], (struct sockaddr *)&a, &al), 0);
+	assert_non_null(inet_ntop(AF_INET, &a.sin_addr, addr, (socklen_t)len));
+	for (int k = 0; k < VOX_TOPO_NODES_MAX; k++)
+		if (lfd[k] >= 0)
+			close(lfd[k]);
+	vox_cluster_free(c);
+}
+
+/* Nodes bind only to the configured address: the link's HOST, or `bind B ADDR`; never every one. */
+static void test_a_board_binds_only_its_configured_address(void **state)
+{
+	char addr[32];
+
+	(void)state;
+	bound_address("board 0 cores 1 link tcp 127.0.0.2:0\n", addr, sizeof(addr));
+	assert_string_equal(addr, "127.0.0.2");
+	bound_address("board 0 cores 1 link tcp 127.0.0.2:0\nbind 0 127.0.0.3\n", addr,
+		      sizeof(addr));
+	assert_string_equal(addr, "127.0.0.3");
+}
+
 static void test_a_board_refuses_links_it_cannot_make(void **state)
 {
 	struct vox_cluster *c = vox_cluster_shorthand("2x1,pair", NULL);
@@ -298,6 +336,7 @@ int main(void)
 		cmocka_unit_test(test_boards_on_threads_over_tcp_give_the_single_process_image),
 		cmocka_unit_test(test_a_board_nobody_connects_to_gives_up_naming_node_and_port),
 		cmocka_unit_test(test_a_board_refuses_links_it_cannot_make),
+		cmocka_unit_test(test_a_board_binds_only_its_configured_address),
 		cmocka_unit_test(test_voxnode_command_line_parses_into_a_board_cli),
 		cmocka_unit_test_setup_teardown(test_voxnode_refuses_a_cluster_without_a_private_key,
 						fx_setup, fx_teardown),
