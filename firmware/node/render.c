@@ -324,6 +324,10 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 	uint32_t ylo, yhi, zlo, zhi;
 	bool fx = vox_view_forward(v, 0), fy = vox_view_forward(v, 1), fz = vox_view_forward(v, 2);
 
+	/*
+	 * A wire's view: |step| <= VOX_FIX_ONE (vox_view_check, which proves
+	 * the bounds) keeps every position below in range for any origin.
+	 */
 	int rc = vox_view_check(v, err);
 
 	if (rc)
