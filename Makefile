@@ -66,7 +66,7 @@ CFLAGS   ?=
 CFLAGS   += $(CFLAGS_BASE) $(PI_CFLAGS) $(OPT)
 LDFLAGS  ?=
 LDFLAGS  += $(LDSAN)
-LDLIBS   := -lgif -ltiff -lpng -lz -lm -lpthread
+LDLIBS   := -lsodium -lgif -ltiff -lpng -lz -lm -lpthread
 
 # Programs: thin main() files; everything else under firmware/ is the library.
 PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode voxroot voxtfg
@@ -228,7 +228,9 @@ clean:
 # Fuzzing: clang + libFuzzer, ASan and UBSan, with -DVOX_FUZZING (no CRC
 # checks, so inputs reach the parsers).  One target for the whole receive
 # path, one per payload layout (fuzz_msg.c built per layout), the chunk
-# reassembler and COBS.  Seeds: tests/fuzz/corpus/<target>/ (committed;
+# reassembler, COBS, the NRRD reader, the cluster-file parser and the node
+# state machine (fuzz_node: message sequences from its parent over a pair link).
+# Seeds: tests/fuzz/corpus/<target>/ (committed;
 # `make fuzz-corpus` regenerates them with tools/gencorpus.c).
 # `make fuzz FUZZ_RUNS=N` runs each target N times (FUZZ_TIME s at most);
 # FUZZ_MIN fails the run if fewer executions were done in total.
@@ -238,17 +240,23 @@ FUZZ_CFLAGS := -std=c11 -D_GNU_SOURCE -DVOX_FUZZING -Ifirmware -g -O1 $(FUZZ_SAN
 FUZZ_LIB_SRC := $(wildcard firmware/link/*.c) firmware/common/args.c \
 	firmware/common/alloc.c firmware/common/error.c firmware/common/filter_params.c \
 	firmware/common/geometry.c firmware/common/image.c firmware/common/names.c \
-	firmware/common/slab.c
+	firmware/common/slab.c firmware/common/nrrd.c firmware/common/rawvol.c \
+	firmware/common/volume.c firmware/common/infile.c firmware/common/outfile.c \
+	firmware/common/cluster.c firmware/common/topology.c
 FUZZ_OBJ   := $(FUZZ_LIB_SRC:%.c=build/fuzz/obj/%.o)
+# the node state machine (fuzz_node) links the whole node library
+FUZZ_NODE_SRC := $(sort $(FUZZ_LIB_SRC) $(wildcard firmware/common/*.c) \
+	$(filter-out firmware/node/voxnode.c,$(wildcard firmware/node/*.c)))
+FUZZ_NODE_OBJ := $(FUZZ_NODE_SRC:%.c=build/fuzz/obj/%.o)
 FUZZ_KINDS := hello setup request slice render histreq filter grey image histogram done \
 	lines byte box string line lut text lost params
-FUZZ_TARGETS := frame chunk cobs $(FUZZ_KINDS:%=msg_%)
+FUZZ_TARGETS := frame chunk cobs nrrd cluster node $(FUZZ_KINDS:%=msg_%)
 FUZZ_BIN   := $(FUZZ_TARGETS:%=build/fuzz/fuzz_%)
 FUZZ_RUNS  ?= 60000
 FUZZ_TIME  ?= 120
 FUZZ_MIN   ?= 0
 
-.SECONDARY: $(FUZZ_OBJ)
+.SECONDARY: $(FUZZ_NODE_OBJ)
 
 build/fuzz/obj/%.o: %.c
 	@mkdir -p $(@D)
@@ -256,15 +264,19 @@ build/fuzz/obj/%.o: %.c
 
 # Static pattern rules, so that make never takes an included .d file for a target.
 FUZZ_MSG_BIN := $(FUZZ_KINDS:%=build/fuzz/fuzz_msg_%)
-FUZZ_OTHER_BIN := $(filter-out $(FUZZ_MSG_BIN),$(FUZZ_BIN))
+FUZZ_OTHER_BIN := $(filter-out $(FUZZ_MSG_BIN) build/fuzz/fuzz_node,$(FUZZ_BIN))
 
 $(FUZZ_MSG_BIN): build/fuzz/fuzz_msg_%: tests/fuzz/fuzz_msg.c $(FUZZ_OBJ)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -DFUZZ_KIND='"$*"' -o $@ $< $(FUZZ_OBJ) -lz -lm
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -DFUZZ_KIND='"$*"' -o $@ $< $(FUZZ_OBJ) -lsodium -lz -lm
 
 $(FUZZ_OTHER_BIN): build/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJ) -lz -lm
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJ) -lsodium -lz -lm
+
+build/fuzz/fuzz_node: tests/fuzz/fuzz_node.c $(FUZZ_NODE_OBJ)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_NODE_OBJ) -lsodium -lpng -lz -lm -lpthread
 
 # The volume file readers (docs/data.md): fuzz_reader.c built per reader,
 # linked with the readers' own small set (they live in firmware/common).

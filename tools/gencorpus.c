@@ -17,9 +17,12 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include "common/alloc.h"
+#include "common/nrrd.h"
+#include "common/volume.h"
 #include "link/chunk.h"
 #include "link/compress.h"
 #include "link/message.h"
@@ -42,7 +45,7 @@ static void sample(uint16_t type, struct vox_msg *m)
 	m->type = type;
 	switch (vox_msg_kind(type)) {
 	case VOX_KIND_HELLO:
-		m->u.hello = (struct vox_msg_hello){ 1, 2, VOX_ROLE_NODE, 65536, VOX_FEATURE_ZLIB };
+		m->u.hello = (struct vox_msg_hello){ 1, 2, VOX_ROLE_NODE, 65536, VOX_FEATURE_ZLIB, 0 };
 		break;
 	case VOX_KIND_SETUP:
 		m->u.setup = (struct vox_msg_setup){ .request = 1, .dx = 16, .dy = 12, .dz = 8,
@@ -150,6 +153,107 @@ static size_t put_frame(uint8_t *out, uint16_t type, uint8_t flags, const uint8_
 	long n = vox_frame_encode(&h, p, len, stuffed, scratch, out, 1 << 16);
 
 	return n > 0 ? (size_t)n : 0;
+}
+
+/* Append one fuzz_node record (u16 type, u16 length, payload) for @m to @out at *@n. */
+static void node_record(uint8_t *out, size_t cap, size_t *n, const struct vox_msg *m)
+{
+	long len = vox_msg_encode(m, out + *n + 4, cap - *n - 4);
+
+	if (len < 0 || len > 0xffff)
+		return;
+	vox_put16(out + *n, m->type);
+	vox_put16(out + *n + 2, (uint16_t)len);
+	*n += 4 + (size_t)len;
+}
+
+/* Seeds for fuzz_node: a setup of one node, its slices, then each kind of work (and bad values). */
+static int node_seeds(const char *dir)
+{
+	static uint8_t out[1 << 16], slice[8 * 8];
+	static struct vox_msg m;
+	size_t n = 0;
+	int rc = 0, seed = 0;
+
+	for (size_t i = 0; i < sizeof(slice); i++)
+		slice[i] = (uint8_t)(i * 11);
+	m.type = VOX_MSG_SETUP;
+	m.u.setup = (struct vox_msg_setup){ .request = 1, .dx = 8, .dy = 8, .dz = 8, .count = 1 };
+	m.u.setup.nodes[0] = (struct vox_msg_node){ 1, 0, 0, 8 };
+	node_record(out, sizeof(out), &n, &m);
+	for (uint32_t z = 0; z < 8; z++) {
+		m.type = VOX_MSG_PE_LOAD_SLICE;
+		m.u.slice = (struct vox_msg_slice){ 0, z, 8, 8, slice };
+		node_record(out, sizeof(out), &n, &m);
+	}
+	size_t base = n;
+	for (int v = 0; v < 2; v++) {   /* a good render, then one with INT32_MIN steps */
+		n = base;
+		m.type = VOX_MSG_PE_RENDER;
+		m.u.render = (struct vox_msg_render){ .request = 2 };
+		m.u.render.p.mode = VOX_MODE_MIP;
+		m.u.render.p.voi = vox_voi_all(8, 8, 8);
+		vox_view_init(&m.u.render.p.view, 8, 8, 8, 10, 20, 30, 0, NULL);
+		if (v)
+			m.u.render.p.view.step[0][0] = INT32_MIN;
+		node_record(out, sizeof(out), &n, &m);
+		rc |= write_file(dir, "node", seed++, out, n);
+	}
+	for (int v = 0; v < 2; v++) {   /* a conv filter, then one with divisor INT32_MIN */
+		n = base;
+		m.type = VOX_MSG_PE_FILTER;
+		m.u.filter = (struct vox_msg_filter){ .request = 3, .voi = vox_voi_all(8, 8, 8) };
+		m.u.filter.p.op = VOX_FILTER_CONV;
+		m.u.filter.p.kernel.w[13] = 2;
+		m.u.filter.p.kernel.divisor = v ? INT32_MIN : 2;
+		node_record(out, sizeof(out), &n, &m);
+		m.type = VOX_MSG_PE_HISTOGRAM;
+		m.u.histreq = (struct vox_msg_histreq){ 4, vox_voi_all(8, 8, 8), 10 };
+		node_record(out, sizeof(out), &n, &m);
+		rc |= write_file(dir, "node", seed++, out, n);
+	}
+	return rc;
+}
+
+/* Seeds for the file parsers: small NRRD files (raw and gzip) and cluster files. */
+static int file_seeds(const char *dir)
+{
+	static const char *const clusters[] = {
+		"board 0 cores 2 link tcp 127.0.0.1:7000\n",
+		"topology tree\nkey /etc/voxproc/cluster.key\nmemory 512\n"
+		"board 0 cores 4 link tcp 10.0.0.2:7000\nboard 1 cores 4 link tcp [fe80::2]:7000\n"
+		"bind 1 0.0.0.0\n",
+		"insecure\nboard 0 cores 1 link uart /dev/ttyAMA0 3000000 from /dev/ttyUSB0 rtscts\n"
+		"board 1 cores 1 link uart - 115200 from -\n",
+		"# a comment\nboard 0 cores 2 link pair\nboard 1 cores 2 link pair\n",
+	};
+	char path[512], tmpl[] = "/tmp/gencorpus.XXXXXX";
+	struct vox_volume *v = vox_volume_new(5, 4, 3);
+	uint8_t buf[4096];
+	int rc = 0, n = 0;
+
+	for (size_t i = 0; i < sizeof(clusters) / sizeof(clusters[0]); i++)
+		rc |= write_file(dir, "cluster", (int)i, (const uint8_t *)clusters[i],
+				 strlen(clusters[i]));
+	if (!v || !mkdtemp(tmpl))
+		return 1;
+	for (size_t i = 0; i < 5 * 4 * 3; i++)
+		v->src[i] = v->dst[i] = (uint8_t)(i * 7);
+	for (int gz = 0; gz < 2; gz++) {
+		FILE *f;
+		size_t len;
+
+		snprintf(path, sizeof(path), "%s/seed.nrrd", tmpl);
+		if (vox_nrrd_save(v, path, gz, NULL) || !(f = fopen(path, "rb")))
+			return 1;
+		len = fread(buf, 1, sizeof(buf), f);
+		fclose(f);
+		unlink(path);
+		rc |= write_file(dir, "nrrd", n++, buf, len);
+	}
+	rmdir(tmpl);
+	vox_volume_free(v);
+	return rc;
 }
 
 int main(int argc, char **argv)
@@ -262,5 +366,7 @@ int main(int argc, char **argv)
 		rc |= write_file(argv[1], "cobs", 0, buf, 600);
 		rc |= write_file(argv[1], "cobs", 1, (const uint8_t *)"\0", 1);
 	}
+	rc |= file_seeds(argv[1]);
+	rc |= node_seeds(argv[1]);
 	return rc;
 }
