@@ -175,6 +175,7 @@ SYSCONFDIR ?= /etc
 MANDIR     ?= $(PREFIX)/share/man
 UNITDIR    ?= $(PREFIX)/lib/systemd/system
 UDEVDIR    ?= $(SYSCONFDIR)/udev/rules.d
+SYSUSERSDIR ?= $(PREFIX)/lib/sysusers.d
 STRIP      := $(CROSS)strip
 HAVE_TFG   := $(filter voxtfg,$(PROGRAMS))
 MAN1       := voxrender.1 voxfilter.1 voxroot.1
@@ -186,7 +187,8 @@ UNIT_SED   := -e 's|@BINDIR@|$(BINDIR)|g' -e 's|@SYSCONFDIR@|$(SYSCONFDIR)|g'
 
 install: programs
 	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR)/man1 $(DESTDIR)$(MANDIR)/man5 \
-		$(DESTDIR)$(MANDIR)/man8 $(DESTDIR)$(UNITDIR) $(DESTDIR)$(UDEVDIR) $(ETC)
+		$(DESTDIR)$(MANDIR)/man8 $(DESTDIR)$(UNITDIR) $(DESTDIR)$(UDEVDIR) $(ETC) \
+		$(DESTDIR)$(SYSUSERSDIR)
 	install -m 755 -s --strip-program=$(STRIP) $(BINS) $(DESTDIR)$(BINDIR)/
 	install -m 755 board/rpi/voxproc-uarts $(DESTDIR)$(BINDIR)/
 	install -m 644 $(MAN1:%=man/%) $(DESTDIR)$(MANDIR)/man1/
@@ -198,6 +200,7 @@ install: programs
 		mv $(DESTDIR)$(UNITDIR)/$$u.tmp $(DESTDIR)$(UNITDIR)/$$u || exit 1; \
 	done
 	install -m 644 board/rpi/60-voxproc-uart.rules $(DESTDIR)$(UDEVDIR)/
+	install -m 644 board/rpi/voxproc.sysusers $(DESTDIR)$(SYSUSERSDIR)/voxproc.conf
 	install -m 644 board/rpi/cluster.conf $(ETC)/cluster.conf.example
 	[ -e $(ETC)/cluster.conf ] || install -m 644 board/rpi/cluster.conf $(ETC)/cluster.conf
 
@@ -206,6 +209,7 @@ uninstall:
 	rm -f $(MAN1:%=$(DESTDIR)$(MANDIR)/man1/%) $(MAN5:%=$(DESTDIR)$(MANDIR)/man5/%) \
 		$(MAN8:%=$(DESTDIR)$(MANDIR)/man8/%)
 	rm -f $(UNITS:%=$(DESTDIR)$(UNITDIR)/%) $(DESTDIR)$(UDEVDIR)/60-voxproc-uart.rules
+	rm -f $(DESTDIR)$(SYSUSERSDIR)/voxproc.conf
 	if cmp -s $(ETC)/cluster.conf.example $(ETC)/cluster.conf; then rm -f $(ETC)/cluster.conf; \
 	elif [ -e $(ETC)/cluster.conf ]; then echo "uninstall: kept $(ETC)/cluster.conf (edited)"; fi
 	rm -f $(ETC)/cluster.conf.example

@@ -39,6 +39,7 @@ expected() { # the files install must put under DESTDIR, sorted
 		for m in $MAN; do echo "$PREFIX/share/man/$m"; done
 		for u in $UNITS; do echo "$PREFIX/lib/systemd/system/$u"; done
 		echo /etc/udev/rules.d/60-voxproc-uart.rules
+		echo "$PREFIX/lib/sysusers.d/voxproc.conf"
 		echo /etc/voxproc/cluster.conf
 		echo /etc/voxproc/cluster.conf.example
 	} | sort

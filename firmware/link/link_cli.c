@@ -3,18 +3,26 @@
  */
 #include "link_cli.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
+
+#include <sodium.h>
 
 #include "common/alloc.h"
 #include "common/args.h"
+#include "auth.h"
 #include "chunk.h"
+#include "fdio.h"
 #include "link.h"
 
 const char vox_link_cli_usage[] =
 	"usage: voxlink send   LINK [--src N] [--dst N] [--compress] MESSAGE [ARGS]\n"
 	"       voxlink dump   LINK [--count N] [--timeout S]\n"
 	"       voxlink decode FILE [--stuffed]\n"
+	"       voxlink keygen FILE   a new cluster key (mode 0600; an existing FILE is kept)\n"
 	"LINK: --tcp HOST:PORT | --listen [HOST:]PORT | --uart DEV [--baud N] [--rtscts]\n"
 	"      [--key FILE]  authenticate with the cluster key first (a keyed board answers\n"
 	"                    nothing else; docs/reliability.md)\n"
@@ -294,6 +302,37 @@ static struct vox_link *open_link(const struct vox_link_cli *o, FILE *out, struc
 	return vox_linkspec_open(&o->link, &lo, say_listening, out, err);
 }
 
+/* A new random cluster key in FILE, created 0600; never over an existing file. */
+static int cmd_keygen(const struct vox_link_cli *o, FILE *out, struct vox_err *err)
+{
+	struct vox_auth_key key;
+	char text[66];
+	int fd, ret;
+
+	if (o->nargs != 1)
+		return vox_err_set(err, -EINVAL, "keygen: give one FILE");
+	if (vox_auth_key_random(&key))
+		return vox_err_set(err, -EIO, "keygen: libsodium could not start");
+	vox_auth_key_format(&key, text);
+	fd = open(o->args[0], O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+	if (fd < 0)
+		return vox_err_set(err, -errno, "%s: %s%s", o->args[0], strerror(errno),
+				   errno == EEXIST ? " (a key is never overwritten)" : "");
+	ret = vox_fd_write(fd, text, strlen(text), 5000, false);
+	if (ret == 0 && fsync(fd) != 0)
+		ret = -errno;
+	if (close(fd) != 0 && ret == 0)
+		ret = -errno;
+	sodium_memzero(&key, sizeof(key));
+	sodium_memzero(text, sizeof(text));
+	if (ret) {
+		unlink(o->args[0]);
+		return vox_err_set(err, ret, "%s: %s", o->args[0], strerror(-ret));
+	}
+	fprintf(out, "wrote a new cluster key to %s (mode 0600)\n", o->args[0]);
+	return 0;
+}
+
 int vox_link_cli_run(const struct vox_link_cli *o, FILE *out, struct vox_err *err)
 {
 	if (!strcmp(o->cmd, "send"))
@@ -302,5 +341,8 @@ int vox_link_cli_run(const struct vox_link_cli *o, FILE *out, struct vox_err *er
 		return cmd_dump(o, out, err);
 	if (!strcmp(o->cmd, "decode"))
 		return cmd_decode(o, out, err);
-	return vox_err_set(err, -EINVAL, "%s: unknown command (send, dump, decode)", o->cmd);
+	if (!strcmp(o->cmd, "keygen"))
+		return cmd_keygen(o, out, err);
+	return vox_err_set(err, -EINVAL, "%s: unknown command (send, dump, decode, keygen)",
+			   o->cmd);
 }

@@ -24,7 +24,7 @@
 #include "linkspec.h"
 
 struct vox_link_cli {
-	const char *cmd;            /* send, dump, decode */
+	const char *cmd;            /* send, dump, decode, keygen */
 	struct vox_linkspec link;
 	uint32_t src, dst;          /* --src (default the root), --dst (default broadcast) */
 	bool compress, stuffed;

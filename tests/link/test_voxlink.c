@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -173,6 +174,33 @@ static void test_voxlink_send_with_the_cluster_key(void **state)
 	assert_string_equal(a.text, "signed");
 }
 
+/* keygen: a 0600 key that the boards load, new each time, never over an existing file. */
+static void test_voxlink_keygen_makes_a_private_key(void **state)
+{
+	struct vox_auth_key k1, k2;
+	struct vox_err err = { 0 };
+	char a[PATH_LEN], b[PATH_LEN], args[2 * PATH_LEN], out[512];
+	struct stat st;
+
+	fx_path(state, "a.key", a);
+	fx_path(state, "b.key", b);
+	snprintf(args, sizeof(args), "keygen %s", a);
+	assert_int_equal(run(args, out, sizeof(out)), 0);
+	snprintf(args, sizeof(args), "keygen %s", b);
+	assert_int_equal(run(args, out, sizeof(out)), 0);
+	assert_int_equal(stat(a, &st), 0);
+	assert_int_equal(st.st_mode & 0777, 0600);
+	assert_int_equal(vox_auth_key_load(a, &k1, &err), 0);
+	assert_int_equal(vox_auth_key_load(b, &k2, &err), 0);
+	assert_memory_not_equal(k1.k, k2.k, sizeof(k1.k));
+	/* an existing key is kept byte for byte */
+	snprintf(args, sizeof(args), "keygen %s", a);
+	assert_int_equal(run(args, out, sizeof(out)), 1);
+	assert_non_null(strstr(out, "never overwritten"));
+	assert_int_equal(vox_auth_key_load(a, &k2, &err), 0);
+	assert_memory_equal(k1.k, k2.k, sizeof(k1.k));
+}
+
 static void test_voxlink_send_over_tcp(void **state)
 {
 	struct acceptor a = { 0 };
@@ -291,6 +319,8 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_voxlink_decode_lists_frames_and_drops, fx_setup,
 						fx_teardown),
 		cmocka_unit_test(test_voxlink_send_over_tcp),
+		cmocka_unit_test_setup_teardown(test_voxlink_keygen_makes_a_private_key, fx_setup,
+						fx_teardown),
 		cmocka_unit_test_setup_teardown(test_voxlink_send_with_the_cluster_key, fx_setup,
 						fx_teardown),
 		cmocka_unit_test(test_voxlink_sends_a_raw_object_with_a_hex_type),

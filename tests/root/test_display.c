@@ -29,6 +29,7 @@
 #include "common/lut.h"
 #include "common/png.h"
 #include "common/volume.h"
+#include "link/auth.h"
 #include "link/hop.h"
 #include "link/portreport.h"
 #include "link/uart.h"
@@ -455,7 +456,8 @@ static uint16_t voxnode(const char *conf)
 static void test_display_cluster_files_display_statement_is_used(void **state)
 {
 	char bconf[PATH_LEN], rconf[PATH_LEN], png[PATH_LEN], spec[PATH_LEN + 8], text[3 * PATH_LEN];
-	char line[PATH_LEN + 64];
+	char line[PATH_LEN + 64], key[PATH_LEN];
+	struct vox_auth_key k;
 	struct vox_root *r = vox_root_new();
 	struct vox_err err = { 0 };
 	uint16_t tport, nport;
@@ -467,12 +469,16 @@ static void test_display_cluster_files_display_statement_is_used(void **state)
 	fx_path(state, "board.conf", bconf);
 	fx_path(state, "root.conf", rconf);
 	fx_path(state, "c.png", png);
-	fx_write_file(bconf, "board 0 cores 2 link tcp 127.0.0.1:0\n", strlen("board 0 cores 2 link tcp 127.0.0.1:0\n"));
+	fx_path(state, "cluster.key", key);
+	cluster_write_key(key, &k);
+	snprintf(text, sizeof(text), "key %s\nboard 0 cores 2 link tcp 127.0.0.1:0\n", key);
+	fx_write_file(bconf, text, strlen(text));
 	nport = voxnode(bconf);
 	snprintf(spec, sizeof(spec), "png:%s", png);
 	tport = voxtfg(spec);
 	snprintf(text, sizeof(text),
-		 "board 0 cores 2 link tcp 127.0.0.1:%u\ndisplay link tcp 127.0.0.1:%u\n", nport, tport);
+		 "key %s\nboard 0 cores 2 link tcp 127.0.0.1:%u\ndisplay link tcp 127.0.0.1:%u\n",
+		 key, nport, tport);
 	fx_write_file(rconf, text, strlen(text));
 	snprintf(line, sizeof(line), "cluster file:%s", rconf);
 	root_line(r, line, &err);
@@ -503,7 +509,8 @@ static void test_display_cluster_files_display_statement_is_used(void **state)
 	nport = voxnode(bconf);
 	tport = voxtfg(spec);
 	snprintf(text, sizeof(text),
-		 "board 0 cores 2 link tcp 127.0.0.1:%u\ndisplay link tcp 127.0.0.1:%u\n", nport, tport);
+		 "key %s\nboard 0 cores 2 link tcp 127.0.0.1:%u\ndisplay link tcp 127.0.0.1:%u\n",
+		 key, nport, tport);
 	fx_write_file(rconf, text, strlen(text));
 	fx_path(state, "vr.png", line);
 	snprintf(text, sizeof(text), "phantom:head --cluster-file %s -o %s", rconf, line);
