@@ -246,7 +246,8 @@ FUZZ_LIB_SRC := $(wildcard firmware/link/*.c) firmware/common/args.c \
 	firmware/common/geometry.c firmware/common/image.c firmware/common/names.c \
 	firmware/common/slab.c firmware/common/nrrd.c firmware/common/rawvol.c \
 	firmware/common/volume.c firmware/common/infile.c firmware/common/outfile.c \
-	firmware/common/cluster.c firmware/common/topology.c
+	firmware/common/cluster.c firmware/common/topology.c firmware/common/grid.c \
+	firmware/common/sink.c
 FUZZ_OBJ   := $(FUZZ_LIB_SRC:%.c=build/fuzz/obj/%.o)
 # the node state machine (fuzz_node) links the whole node library
 FUZZ_NODE_SRC := $(sort $(FUZZ_LIB_SRC) $(wildcard firmware/common/*.c) \
@@ -280,7 +281,7 @@ $(FUZZ_OTHER_BIN): build/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 
 build/fuzz/fuzz_node: tests/fuzz/fuzz_node.c $(FUZZ_NODE_OBJ)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_NODE_OBJ) -lsodium -lpng -lz -lm -lpthread
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_NODE_OBJ) -lsodium -lgif -ltiff -lpng -lz -lm -lpthread
 
 # The volume file readers (docs/data.md): fuzz_reader.c built per reader,
 # linked with the readers' own small set (they live in firmware/common).

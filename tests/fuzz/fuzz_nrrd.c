@@ -1,7 +1,8 @@
 /*
  * fuzz_nrrd - the NRRD reader (common/nrrd.c) on arbitrary files: any
- * header, any attached data, raw or gzip.  A volume it returns must be as
- * its dimensions say; anything else must be a clean error.  The input goes
+ * header, any attached data, raw or gzip, any sample type.  A grid it
+ * returns must be as its dimensions and type say; anything else must be a
+ * clean error.  The input goes
  * through an in-memory file, since the reader takes a path.
  */
 #include <stddef.h>
@@ -11,8 +12,8 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include "common/grid.h"
 #include "common/nrrd.h"
-#include "common/volume.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -20,7 +21,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
 	static int fd = -1;
 	static char path[64];
-	struct vox_volume *v = NULL;
+	struct vox_grid g;
 	struct vox_err err = { 0 };
 
 	if (fd < 0) {
@@ -31,15 +32,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	}
 	if (ftruncate(fd, 0) || (size && pwrite(fd, data, size, 0) != (ssize_t)size))
 		abort();
-	if (vox_nrrd_load(path, &v, &err) == 0) {
-		if (!v || vox_volume_count(v->dx, v->dy, v->dz) == 0 || !v->src || !v->dst)
+	vox_grid_init(&g);
+	if (vox_nrrd_read(path, &g, &err) == 0) {
+		size_t n = vox_grid_count(&g), bytes = n * vox_sample_size(g.type);
+
+		if (n == 0 || !g.data)
 			abort();
-		/* every voxel is readable: ASan catches a short buffer */
+		/* every byte is readable: ASan catches a short buffer */
 		volatile uint8_t sum = 0;
-		for (size_t i = 0, n = vox_volume_count(v->dx, v->dy, v->dz); i < n; i += 4093)
-			sum = (uint8_t)(sum + v->src[i]);
+		for (size_t i = 0; i < bytes; i += 4093)
+			sum = (uint8_t)(sum + ((const uint8_t *)g.data)[i]);
+		sum = (uint8_t)(sum + ((const uint8_t *)g.data)[bytes - 1]);
 		(void)sum;
-		vox_volume_free(v);
+		vox_grid_release(&g);
 	} else if (!err.msg[0]) {
 		abort();   /* an error always says what was wrong */
 	}
