@@ -2,9 +2,9 @@
 
 #include <errno.h>
 #include <string.h>
-#include <zlib.h>
 
 #include "common/alloc.h"
+#include "crc.h"
 
 struct slot {
 	bool used;
@@ -189,7 +189,7 @@ int vox_reasm_add(struct vox_reasm *r, const struct vox_frame_hdr *hdr, const st
 	if (s->next < s->total)
 		return 0;
 #ifndef VOX_FUZZING
-	if ((uint32_t)crc32(0, s->buf, (uInt)s->len) != s->crc) {
+	if (vox_crc32(0, s->buf, s->len) != s->crc) {
 		slot_drop(r, s);
 		return -EBADMSG;
 	}

@@ -11,10 +11,10 @@
 
 #include <errno.h>
 #include <string.h>
-#include <zlib.h>
 
 #include "cobs.h"
 #include "common/alloc.h"
+#include "crc.h"
 
 struct vox_frame_decoder {
 	bool stuffed;
@@ -77,7 +77,7 @@ long vox_frame_encode(const struct vox_frame_hdr *hdr, const void *payload, size
 	vox_frame_hdr_pack(hdr, raw);
 	if (len)
 		memcpy(raw + VOX_FRAME_HDR, payload, len);
-	vox_put32(raw + n, (uint32_t)crc32(0, raw, (uInt)n));
+	vox_put32(raw + n, vox_crc32(0, raw, n));
 	n += VOX_FRAME_CRC;
 	if (!stuffed)
 		return (long)n;
@@ -164,7 +164,7 @@ static int dec_finish(struct vox_frame_decoder *d, struct vox_frame *out)
 	uint32_t crc = vox_get32(d->buf + body);
 
 #ifndef VOX_FUZZING
-	if (crc != (uint32_t)crc32(0, d->buf, (uInt)body)) {
+	if (crc != vox_crc32(0, d->buf, body)) {
 		d->stats.bad_crc++;
 		return -EBADMSG;
 	}

@@ -10,11 +10,11 @@
 #include <pthread.h>
 #include <string.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include "chunk.h"
 #include "common/alloc.h"
 #include "compress.h"
+#include "crc.h"
 #include "fdio.h"
 
 #define RX_BUF 4096
@@ -255,7 +255,7 @@ static int link_send_locked(struct vox_link *l, const struct vox_link_msg *m, in
 	piece = l->peer_max - VOX_CHUNK_HDR;
 	struct vox_chunk c = {
 		.transfer = ++l->transfer, .total = vox_chunk_count(len, piece),
-		.len = (uint32_t)len, .crc = (uint32_t)crc32(0, obj, (uInt)len),
+		.len = (uint32_t)len, .crc = vox_crc32(0, obj, len),
 	};
 	h.flags |= VOX_FLAG_CHUNK;
 	for (size_t off = 0; c.index < c.total; c.index++, off += piece) {
