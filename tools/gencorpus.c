@@ -31,7 +31,7 @@ static const char *const kind_names[VOX_KIND_COUNT] = {
 	[VOX_KIND_HISTOGRAM] = "histogram", [VOX_KIND_DONE] = "done", [VOX_KIND_LINES] = "lines",
 	[VOX_KIND_BYTE] = "byte", [VOX_KIND_BOX] = "box", [VOX_KIND_STRING] = "string",
 	[VOX_KIND_LINE] = "line", [VOX_KIND_LUT] = "lut", [VOX_KIND_TEXT] = "text",
-	[VOX_KIND_LOST] = "lost",
+	[VOX_KIND_LOST] = "lost", [VOX_KIND_SPANS] = "spans",
 };
 
 static uint8_t bulk[1024];
@@ -116,6 +116,17 @@ static void sample(uint16_t type, struct vox_msg *m)
 	case VOX_KIND_LOST:
 		m->u.lost = (struct vox_msg_lost){ 2, 4, 8, -ETIMEDOUT };
 		break;
+	case VOX_KIND_SPANS: {
+		/* a 4x4 mean image, band [1,4): row 2 columns [1,3), row 3 [0,4) */
+		static const uint8_t spans[8] = { 1, 0, 3, 0, 0, 0, 4, 0 };
+		m->u.spans = (struct vox_msg_spans){ .request = 3, .w = 4, .h = 4,
+						     .mode = VOX_MODE_MEAN, .count_bytes = 1,
+						     .sum_bytes = 2, .z0 = 0, .z1 = 4, .row0 = 1,
+						     .nrows = 3, .y0 = 2, .ny = 2, .npix = 6,
+						     .spans = spans, .mask = bulk, .count = bulk,
+						     .sum = bulk + 16 };
+		break;
+	}
 	}
 }
 

@@ -147,12 +147,65 @@ int vox_image_combine(struct vox_image *acc, const struct vox_image *other,
 	return vox_image_combine_rows(acc, other, view, 0, acc->h, err);
 }
 
+/*
+ * Whether @other's slices [z0, z1) lie behind-to-front after @acc's
+ * (*@after: @other is nearer, it wins where it covers), or -EINVAL if the
+ * ranges are not adjacent.  An empty @acc takes @other whole.
+ */
+static int image_order(const struct vox_image *acc, uint32_t z0, uint32_t z1,
+		       const struct vox_view *view, bool *after, struct vox_err *err)
+{
+	if (acc->z0 == acc->z1)
+		*after = true;
+	else if (acc->z1 == z0)
+		*after = vox_view_forward(view, 2); /* other has higher z */
+	else if (z1 == acc->z0)
+		*after = !vox_view_forward(view, 2);
+	else
+		return vox_err_set(err, -EINVAL,
+				   "partial images cover slices [%u,%u) and [%u,%u): not adjacent",
+				   acc->z0, acc->z1, z0, z1);
+	return 0;
+}
+
+static void image_extend(struct vox_image *acc, uint32_t z0, uint32_t z1)
+{
+	if (acc->z0 == acc->z1) {
+		acc->z0 = z0;
+		acc->z1 = z1;
+	} else {
+		acc->z0 = acc->z0 < z0 ? acc->z0 : z0;
+		acc->z1 = acc->z1 > z1 ? acc->z1 : z1;
+	}
+}
+
+static void image_or_mask(uint8_t *restrict mask, const uint8_t *restrict omask, size_t n)
+{
+	for (size_t i = 0; i < n; i++)
+		mask[i] = (uint8_t)((mask[i] != 0) | (omask[i] != 0));
+}
+
+/* The 8-bit planes of @n pixels combined by @mode; @after: the other side is nearer. */
+static void image_combine_u8(enum vox_mode mode, bool after, uint8_t *val, uint8_t *mask,
+			     const uint8_t *oval, const uint8_t *omask, size_t n)
+{
+	if (mode == VOX_MODE_MIP)
+		image_max(val, mask, oval, omask, n);
+	else if (mode == VOX_MODE_MINIP)
+		image_min(val, mask, oval, omask, n);
+	else if (after)
+		image_overwrite(val, mask, oval, omask, n);
+	else
+		image_underlay(val, mask, oval, omask, n); /* acc is nearer */
+}
+
 int vox_image_combine_rows(struct vox_image *acc, const struct vox_image *other,
 			   const struct vox_view *view, uint32_t row0, uint32_t nrows,
 			   struct vox_err *err)
 {
 	size_t n, off;
-	bool other_after, other_empty = other->z0 == other->z1;
+	bool other_after = true;
+	int rc;
 
 	if (acc->w != other->w || acc->h != other->h || acc->mode != other->mode)
 		return vox_err_set(err, -EINVAL,
@@ -162,61 +215,190 @@ int vox_image_combine_rows(struct vox_image *acc, const struct vox_image *other,
 	if (row0 > acc->h || nrows > acc->h - row0)
 		return vox_err_set(err, -EINVAL, "rows [%u,%u+%u) outside a %u-row image",
 				   row0, row0, nrows, acc->h);
-	if (other_empty)
+	if (other->z0 == other->z1)
 		return 0;
+	rc = image_order(acc, other->z0, other->z1, view, &other_after, err);
+	if (rc)
+		return rc;
 	off = (size_t)row0 * acc->w;
 	n = (size_t)nrows * acc->w;
-	if (acc->z0 == acc->z1) {
-		other_after = true; /* acc holds nothing: take other whole */
-	} else if (acc->z1 == other->z0) {
-		other_after = vox_view_forward(view, 2); /* other has higher z */
-	} else if (other->z1 == acc->z0) {
-		other_after = !vox_view_forward(view, 2);
-	} else {
-		return vox_err_set(err, -EINVAL,
-				   "partial images cover slices [%u,%u) and [%u,%u): not adjacent",
-				   acc->z0, acc->z1, other->z0, other->z1);
-	}
-
 	switch (acc->mode) {
 	case VOX_MODE_INTEGRATE:
-		for (size_t i = off; i < off + n; i++) {
+		for (size_t i = off; i < off + n; i++)
 			acc->count[i] += other->count[i];
-			acc->mask[i] = (uint8_t)((acc->mask[i] != 0) | (other->mask[i] != 0));
-		}
+		image_or_mask(acc->mask + off, other->mask + off, n);
 		break;
 	case VOX_MODE_MEAN:
 		for (size_t i = off; i < off + n; i++) {
 			acc->sum[i] += other->sum[i];
 			acc->count[i] += other->count[i];
-			acc->mask[i] = (uint8_t)((acc->mask[i] != 0) | (other->mask[i] != 0));
 		}
-		break;
-	case VOX_MODE_MIP:
-		image_max(acc->val + off, acc->mask + off, other->val + off, other->mask + off, n);
-		break;
-	case VOX_MODE_MINIP:
-		image_min(acc->val + off, acc->mask + off, other->val + off, other->mask + off, n);
+		image_or_mask(acc->mask + off, other->mask + off, n);
 		break;
 	default:
-		if (other_after) {
-			image_overwrite(acc->val + off, acc->mask + off, other->val + off,
-					other->mask + off, n);
-		} else {
-			/* acc is nearer: other shows only where acc has nothing */
-			image_underlay(acc->val + off, acc->mask + off, other->val + off,
-				       other->mask + off, n);
-		}
+		image_combine_u8(acc->mode, other_after, acc->val + off, acc->mask + off,
+				 other->val + off, other->mask + off, n);
 		break;
 	}
-	if (acc->z0 == acc->z1) {
-		acc->z0 = other->z0;
-		acc->z1 = other->z1;
-	} else {
-		acc->z0 = acc->z0 < other->z0 ? acc->z0 : other->z0;
-		acc->z1 = acc->z1 > other->z1 ? acc->z1 : other->z1;
-	}
+	image_extend(acc, other->z0, other->z1);
 	return 0;
+}
+
+/*
+ * Patches: the count and sum samples come in 1, 2 or 4 little-endian
+ * bytes, so each width has its own loop (byte loads the compiler can
+ * widen in vector registers; the wire gives no alignment).
+ */
+static void patch_add(uint32_t *restrict acc, const uint8_t *restrict p, unsigned bytes,
+		      size_t n)
+{
+	if (bytes == 1) {
+		for (size_t i = 0; i < n; i++)
+			acc[i] += p[i];
+	} else if (bytes == 2) {
+		for (size_t i = 0; i < n; i++)
+			acc[i] += (uint32_t)p[2 * i] | (uint32_t)p[2 * i + 1] << 8;
+	} else {
+		for (size_t i = 0; i < n; i++)
+			acc[i] += (uint32_t)p[4 * i] | (uint32_t)p[4 * i + 1] << 8 |
+				  (uint32_t)p[4 * i + 2] << 16 | (uint32_t)p[4 * i + 3] << 24;
+	}
+}
+
+static uint32_t patch_u16(const uint8_t *p)
+{
+	return (uint32_t)p[0] | (uint32_t)p[1] << 8;
+}
+
+static bool patch_bytes_ok(unsigned b, bool needed)
+{
+	return needed ? b == 1 || b == 2 || b == 4 : true;
+}
+
+static int patch_check(const struct vox_image *img, const struct vox_image_patch *p,
+		       struct vox_err *err)
+{
+	bool counts = img->count != NULL, sums = img->sum != NULL;
+
+	if (p->w != img->w || p->h != img->h || p->mode != img->mode)
+		return vox_err_set(err, -EINVAL, "patch %ux%u %s does not fit %ux%u %s",
+				   p->w, p->h, vox_mode_name(p->mode), img->w, img->h,
+				   vox_mode_name(img->mode));
+	if (p->row0 > img->h || p->nrows > img->h - p->row0 || p->y0 < p->row0 ||
+	    p->y0 > p->row0 + p->nrows || p->ny > p->row0 + p->nrows - p->y0)
+		return vox_err_set(err, -EINVAL, "patch rows [%u,%u) outside its band [%u,%u)",
+				   p->y0, p->y0 + p->ny, p->row0, p->row0 + p->nrows);
+	if (!p->mask || (img->val && !p->val) || (counts && !p->count) || (sums && !p->sum) ||
+	    !patch_bytes_ok(p->count_bytes, counts) || !patch_bytes_ok(p->sum_bytes, sums))
+		return vox_err_set(err, -EINVAL, "patch lacks a plane of %s",
+				   vox_mode_name(img->mode));
+	return 0;
+}
+
+static void patch_row(const struct vox_image_patch *p, uint32_t r, uint32_t *x0, uint32_t *x1)
+{
+	*x0 = patch_u16(p->spans + 4 * (size_t)r);
+	*x1 = patch_u16(p->spans + 4 * (size_t)r + 2);
+}
+
+/* Every span inside its row, and npix samples in all: checked before anything is written. */
+static int patch_spans_check(const struct vox_image_patch *p, struct vox_err *err)
+{
+	uint64_t k = 0;
+
+	for (uint32_t r = 0; r < p->ny; r++) {
+		uint32_t x0, x1;
+
+		patch_row(p, r, &x0, &x1);
+		if (x0 > x1 || x1 > p->w)
+			return vox_err_set(err, -EINVAL, "patch row %u: span [%u,%u) outside the row",
+					   p->y0 + r, x0, x1);
+		k += x1 - x0;
+	}
+	if (k != p->npix)
+		return vox_err_set(err, -EINVAL, "patch spans hold %llu pixels, not %u",
+				   (unsigned long long)k, p->npix);
+	return 0;
+}
+
+int vox_image_combine_patch(struct vox_image *acc, const struct vox_image_patch *p,
+			    const struct vox_view *view, struct vox_err *err)
+{
+	bool after = true;
+	size_t k = 0;
+	int rc = patch_check(acc, p, err);
+
+	if (!rc)
+		rc = patch_spans_check(p, err);
+	if (rc || p->z0 == p->z1)
+		return rc;
+	rc = image_order(acc, p->z0, p->z1, view, &after, err);
+	if (rc)
+		return rc;
+	for (uint32_t r = 0; r < p->ny; r++) {
+		uint32_t x0, x1;
+		size_t i, n;
+
+		patch_row(p, r, &x0, &x1);
+		i = (size_t)(p->y0 + r) * acc->w + x0;
+		n = x1 - x0;
+		if (acc->count) {
+			patch_add(acc->count + i, p->count + k * p->count_bytes, p->count_bytes, n);
+			if (acc->sum)
+				patch_add(acc->sum + i, p->sum + k * p->sum_bytes, p->sum_bytes, n);
+			image_or_mask(acc->mask + i, p->mask + k, n);
+		} else {
+			image_combine_u8(acc->mode, after, acc->val + i, acc->mask + i, p->val + k,
+					 p->mask + k, n);
+		}
+		k += n;
+	}
+	image_extend(acc, p->z0, p->z1);
+	return 0;
+}
+
+/* Clear rows [row0, row0 + nrows) of @img. */
+static void image_clear_rows(struct vox_image *img, uint32_t row0, uint32_t nrows)
+{
+	size_t off = (size_t)row0 * img->w, n = (size_t)nrows * img->w;
+
+	memset(img->mask + off, 0, n);
+	if (img->val)
+		memset(img->val + off, 0, n);
+	if (img->count)
+		memset(img->count + off, 0, n * sizeof(*img->count));
+	if (img->sum)
+		memset(img->sum + off, 0, n * sizeof(*img->sum));
+}
+
+int vox_image_patch_apply(struct vox_image *img, const struct vox_image_patch *p,
+			  struct vox_err *err)
+{
+	int rc = patch_check(img, p, err);
+
+	if (!rc)
+		rc = patch_spans_check(p, err);
+	if (rc)
+		return rc;
+	image_clear_rows(img, p->row0, p->nrows);
+	/* into a band with nothing covered, a patch's pixels land as they are */
+	img->z0 = img->z1 = 0;
+	rc = vox_image_combine_patch(img, p, NULL, err);
+	img->z0 = p->z0;
+	img->z1 = p->z1;
+	return rc;
+}
+
+void vox_image_row_cover(const struct vox_image *img, uint32_t y, uint32_t *x0, uint32_t *x1)
+{
+	const uint8_t *row = img->mask + (size_t)y * img->w;
+	const uint8_t *first = memchr(row, 1, img->w);
+
+	*x0 = *x1 = 0;
+	if (!first)
+		return;
+	*x0 = (uint32_t)(first - row);
+	*x1 = (uint32_t)((const uint8_t *)memrchr(row, 1, img->w) - row) + 1;
 }
 
 void vox_image_final(const struct vox_image *img, uint8_t *out)

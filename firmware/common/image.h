@@ -77,6 +77,56 @@ int vox_image_combine_rows(struct vox_image *acc, const struct vox_image *other,
 			   struct vox_err *err);
 
 /*
+ * One band of a partial image as spans of covered pixels (what merge.spans
+ * carries, docs/protocol.md): for each row y of [y0, y0 + ny), inside the
+ * band [row0, row0 + nrows), the column interval [x0, x1) from the first
+ * to the last covered pixel (x0 == x1: none), as ny pairs of 16-bit
+ * little-endian x0, x1.  The samples of those intervals follow packed row
+ * after row, npix of each plane: the mask (0 or 1), the value (modes with
+ * one) or the count and sum (integrate, mean) of count_bytes/sum_bytes
+ * (1, 2 or 4) little-endian bytes each.  Rows of the band outside the
+ * spans and pixels outside a row's interval are uncovered.  Every pointer
+ * points into someone else's buffer (a received payload): a patch owns
+ * nothing.
+ */
+struct vox_image_patch {
+	uint32_t w, h;
+	enum vox_mode mode;
+	uint32_t z0, z1;
+	uint32_t row0, nrows;          /* the band */
+	uint32_t y0, ny;               /* rows with an interval */
+	uint32_t npix;                 /* samples per plane: the sum of x1 - x0 */
+	const uint8_t *spans;          /* ny x (x0, x1), u16 little-endian */
+	const uint8_t *mask, *val;     /* val NULL for integrate and mean */
+	const uint8_t *count, *sum;    /* NULL where the mode has none */
+	unsigned count_bytes, sum_bytes;
+};
+
+/*
+ * Row @y's covered columns [*@x0, *@x1) of @img: from its first to its
+ * last covered pixel; both 0 when the row has none.
+ */
+void vox_image_row_cover(const struct vox_image *img, uint32_t y, uint32_t *x0, uint32_t *x1);
+
+/*
+ * Composite @p into @acc as vox_image_combine_rows does for the band
+ * [p->row0, p->row0 + p->nrows), reading the samples straight from the
+ * patch (no copy first).  Returns 0, or -EINVAL with a message if the
+ * patch does not fit @acc or its spans are inconsistent (outside the row,
+ * more samples than npix).
+ */
+int vox_image_combine_patch(struct vox_image *acc, const struct vox_image_patch *p,
+			    const struct vox_view *view, struct vox_err *err);
+
+/*
+ * Set the band of @img to @p (uncovered outside the spans) and img->z0/z1
+ * to the patch's, as vox_msg_image_apply does for a whole band.  Returns
+ * 0 or -EINVAL as vox_image_combine_patch.
+ */
+int vox_image_patch_apply(struct vox_image *img, const struct vox_image_patch *p,
+			  struct vox_err *err);
+
+/*
  * The final 8-bit picture: uncovered pixels 0, integrate counts clipped to
  * 255, mean the sum over the count rounded to nearest (halves up).  @out
  * holds w*h bytes.

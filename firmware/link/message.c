@@ -362,6 +362,120 @@ static void k_image(struct cur *c, struct vox_msg_image *m)
 		c_bytes(c, &m->planes[i].data, (uint64_t)m->w * m->nrows * m->planes[i].bytes);
 }
 
+/*
+ * merge.spans planes, written straight from the image rows the spans
+ * select (@src holds w*h elements of @esize bytes: 1, or 4 for counts and
+ * sums), @wire bytes per sample, little-endian, so nothing is copied
+ * twice on the way out.
+ */
+static void c_gather(struct cur *c, const struct vox_msg_spans *m, const void *src,
+		     unsigned esize, unsigned wire)
+{
+	uint64_t k = (uint64_t)m->npix * wire;
+	uint8_t *o;
+
+	if (!c_room(c, k))
+		return;
+	o = c->w + c->n;
+	for (uint32_t r = 0; r < m->ny; r++) {
+		const uint8_t *sp = m->spans + 4 * (size_t)r;
+		uint32_t x0 = sp[0] | (uint32_t)sp[1] << 8, x1 = sp[2] | (uint32_t)sp[3] << 8;
+		size_t at = (size_t)(m->y0 + r) * m->w + x0, n = x1 - x0;
+
+		if (esize == 1 || wire == 4) {
+			memcpy(o, (const uint8_t *)src + at * esize, n * esize);
+		} else if (wire == 1) {
+			const uint32_t *v = (const uint32_t *)src + at;
+			for (size_t i = 0; i < n; i++)
+				o[i] = (uint8_t)v[i];
+		} else {
+			const uint32_t *v = (const uint32_t *)src + at;
+			for (size_t i = 0; i < n; i++) {
+				o[2 * i] = (uint8_t)v[i];
+				o[2 * i + 1] = (uint8_t)(v[i] >> 8);
+			}
+		}
+		o += n * wire;
+	}
+	c->n += (size_t)k;
+}
+
+/* One plane of merge.spans: gathered from @src when encoding from an image, else packed. */
+static void c_plane(struct cur *c, const struct vox_msg_spans *m, const uint8_t **packed,
+		    const void *src, unsigned esize, unsigned wire)
+{
+	if (c->writing && m->src)
+		c_gather(c, m, src, esize, wire);
+	else
+		c_bytes(c, packed, (uint64_t)m->npix * wire);
+}
+
+/* The spans stay inside the image and the band, and add up to npix. */
+static bool spans_ok(const struct vox_msg_spans *m)
+{
+	uint64_t total = 0;
+
+	for (uint32_t r = 0; r < m->ny; r++) {
+		const uint8_t *sp = m->spans + 4 * (size_t)r;
+		uint32_t x0 = sp[0] | (uint32_t)sp[1] << 8, x1 = sp[2] | (uint32_t)sp[3] << 8;
+
+		if (x0 > x1 || x1 > m->w)
+			return false;
+		total += x1 - x0;
+	}
+	return total == m->npix;
+}
+
+static void k_spans(struct cur *c, struct vox_msg_spans *m)
+{
+	const struct vox_image *src = m->src;
+	bool counts, sums;
+
+	c_u32(c, &m->request);
+	c_u32(c, &m->w);
+	c_u32(c, &m->h);
+	c_u8(c, &m->mode);
+	c_u8(c, &m->flags);
+	c_u8(c, &m->count_bytes);
+	c_u8(c, &m->sum_bytes);
+	c_u32(c, &m->z0);
+	c_u32(c, &m->z1);
+	c_u32(c, &m->row0);
+	c_u32(c, &m->nrows);
+	c_u32(c, &m->y0);
+	c_u32(c, &m->ny);
+	c_u32(c, &m->npix);
+	counts = m->mode == VOX_MODE_INTEGRATE || m->mode == VOX_MODE_MEAN;
+	sums = m->mode == VOX_MODE_MEAN;
+	c_check(c, edge_ok(m->w) && edge_ok(m->h) && m->mode < VOX_MODE_COUNT, "spans image");
+	c_check(c, m->z0 <= m->z1 && m->z1 <= VOX_DIM_MAX, "spans slice range");
+	c_check(c, m->row0 <= m->h && m->nrows <= m->h - m->row0 && m->y0 >= m->row0 &&
+		   m->y0 <= m->row0 + m->nrows && m->ny <= m->row0 + m->nrows - m->y0,
+		"spans band");
+	c_check(c, counts ? plane_bytes_ok(m->count_bytes) : m->count_bytes == 0, "count bytes");
+	c_check(c, sums ? plane_bytes_ok(m->sum_bytes) : m->sum_bytes == 0, "sum bytes");
+	if (!c_check(c, (uint64_t)m->npix <= (uint64_t)m->w * m->ny, "spans pixel count"))
+		return;
+	if (c->writing) {
+		bool planes = m->mask && (counts ? m->count != NULL : m->val != NULL) &&
+			      (!sums || m->sum);
+
+		c_check(c, m->spans || !m->ny, "spans list");
+		c_check(c, src ? src->w == m->w && src->h == m->h && (uint8_t)src->mode == m->mode
+			       : planes || !m->npix, "spans planes");
+	}
+	c_bytes(c, &m->spans, 4 * (uint64_t)m->ny);
+	if (c->rc || !c_check(c, spans_ok(m), "spans"))
+		return;
+	c_plane(c, m, &m->mask, src ? src->mask : NULL, 1, 1);
+	if (!counts)
+		c_plane(c, m, &m->val, src ? src->val : NULL, 1, 1);
+	if (counts)
+		c_plane(c, m, &m->count, src ? src->count : NULL, 4, m->count_bytes);
+	if (sums)
+		c_plane(c, m, &m->sum, src ? src->sum : NULL, 4, m->sum_bytes);
+}
+
 static void k_histogram(struct cur *c, struct vox_msg_histogram *m)
 {
 	uint32_t nbins = VOX_HIST_BINS;
@@ -487,6 +601,7 @@ static const struct msg_info msg_table[] = {
 	{ VOX_MSG_MERGE_HISTOGRAM, VOX_KIND_HISTOGRAM, "merge.histogram" },
 	{ VOX_MSG_MERGE_DONE, VOX_KIND_DONE, "merge.done" },
 	{ VOX_MSG_MERGE_LOST, VOX_KIND_LOST, "merge.lost" },
+	{ VOX_MSG_MERGE_SPANS, VOX_KIND_SPANS, "merge.spans" },
 	{ VOX_MSG_TFG_LOAD_SLICE, VOX_KIND_SLICE, "tfg.load.slice" },
 	{ VOX_MSG_TFG_SEND_SLICE, VOX_KIND_REQUEST, "tfg.send.slice" },
 	{ VOX_MSG_TFG_SEND_IMAGE, VOX_KIND_REQUEST, "tfg.send.image" },
@@ -571,6 +686,7 @@ static int msg_walk(struct cur *c, int kind, struct vox_msg *m)
 	case VOX_KIND_LUT: k_lut(c, &m->u.lut); break;
 	case VOX_KIND_TEXT: k_text(c, &m->u.text); break;
 	case VOX_KIND_LOST: k_lost(c, &m->u.lost); break;
+	case VOX_KIND_SPANS: k_spans(c, &m->u.spans); break;
 	default: return -ENOMSG;
 	}
 	return c->rc;
@@ -730,6 +846,81 @@ int vox_msg_image_apply(const struct vox_msg_image *m, struct vox_image *img,
 	return 0;
 }
 
+/* Bytes a sample of the band's largest value @max needs. */
+static uint8_t spans_width(uint32_t max)
+{
+	return max <= 0xffu ? 1 : max <= 0xffffu ? 2 : 4;
+}
+
+/* Largest of @v over the pixels the spans select. */
+static uint32_t spans_max(const struct vox_msg_spans *m, const uint32_t *v)
+{
+	uint32_t max = 0;
+
+	for (uint32_t r = 0; r < m->ny; r++) {
+		const uint8_t *sp = m->spans + 4 * (size_t)r;
+		size_t at = (size_t)(m->y0 + r) * m->w;
+		uint32_t x0 = sp[0] | (uint32_t)sp[1] << 8, x1 = sp[2] | (uint32_t)sp[3] << 8;
+
+		for (uint32_t x = x0; x < x1; x++)
+			max = v[at + x] > max ? v[at + x] : max;
+	}
+	return max;
+}
+
+int vox_msg_spans_from(struct vox_msg *m, uint32_t request, const struct vox_image *img,
+		       const struct vox_view *view, uint32_t row0, uint32_t nrows,
+		       uint8_t *spans)
+{
+	struct vox_msg_spans *sp = &m->u.spans;
+	uint32_t first = nrows, last = 0;
+
+	if (row0 > img->h || nrows > img->h - row0 || img->w > 0xffffu)
+		return -EINVAL;
+	memset(m, 0, sizeof(*m));
+	m->type = VOX_MSG_MERGE_SPANS;
+	*sp = (struct vox_msg_spans){ .request = request, .w = img->w, .h = img->h,
+				      .mode = (uint8_t)img->mode, .z0 = img->z0, .z1 = img->z1,
+				      .row0 = row0, .nrows = nrows, .src = img, .spans = spans };
+	sp->flags = view && vox_view_forward(view, 2) ? VOX_IMAGE_NEAR_HIGH : 0;
+	for (uint32_t r = 0; r < nrows; r++) {
+		uint32_t x0, x1;
+
+		vox_image_row_cover(img, row0 + r, &x0, &x1);
+		if (x1 > x0) {
+			first = first < r ? first : r;
+			last = r + 1;
+		}
+	}
+	sp->y0 = row0 + (first < nrows ? first : 0);
+	sp->ny = first < nrows ? last - first : 0;
+	for (uint32_t r = 0; r < sp->ny; r++) {
+		uint32_t x0, x1;
+
+		vox_image_row_cover(img, sp->y0 + r, &x0, &x1);
+		spans[4 * r] = (uint8_t)x0;
+		spans[4 * r + 1] = (uint8_t)(x0 >> 8);
+		spans[4 * r + 2] = (uint8_t)x1;
+		spans[4 * r + 3] = (uint8_t)(x1 >> 8);
+		sp->npix += x1 - x0;
+	}
+	if (img->count)
+		sp->count_bytes = spans_width(spans_max(sp, img->count));
+	if (img->sum)
+		sp->sum_bytes = spans_width(spans_max(sp, img->sum));
+	return 0;
+}
+
+void vox_msg_spans_patch(const struct vox_msg_spans *m, struct vox_image_patch *p)
+{
+	*p = (struct vox_image_patch){
+		.w = m->w, .h = m->h, .mode = (enum vox_mode)m->mode, .z0 = m->z0, .z1 = m->z1,
+		.row0 = m->row0, .nrows = m->nrows, .y0 = m->y0, .ny = m->ny, .npix = m->npix,
+		.spans = m->spans, .mask = m->mask, .val = m->val, .count = m->count,
+		.sum = m->sum, .count_bytes = m->count_bytes, .sum_bytes = m->sum_bytes,
+	};
+}
+
 static int fmt_text(char *buf, size_t len, const char *what, const char *t, unsigned n)
 {
 	return snprintf(buf, len, "%s\"%.*s\"", what, (int)n, t);
@@ -740,6 +931,9 @@ bool vox_msg_reply_request(const struct vox_msg *m, uint32_t *request)
 	switch (m->type) {
 	case VOX_MSG_MERGE_IMAGE:
 		*request = m->u.image.request;
+		return true;
+	case VOX_MSG_MERGE_SPANS:
+		*request = m->u.spans.request;
 		return true;
 	case VOX_MSG_MERGE_HISTOGRAM:
 		*request = m->u.histogram.request;
@@ -830,6 +1024,13 @@ int vox_msg_format(const struct vox_msg *m, char *buf, size_t len)
 		return n + snprintf(b, l, " request=%u %ux%u mode=%u z=[%u,%u) rows=[%u,%u) planes=%u",
 				    im->request, im->w, im->h, im->mode, im->z0, im->z1, im->row0,
 				    im->row0 + im->nrows, im->nplanes);
+	}
+	case VOX_KIND_SPANS: {
+		const struct vox_msg_spans *sp = &m->u.spans;
+		return n + snprintf(b, l, " request=%u %ux%u mode=%u z=[%u,%u) rows=[%u,%u) "
+				    "spans=[%u,%u) pixels=%u count=%u sum=%u", sp->request, sp->w,
+				    sp->h, sp->mode, sp->z0, sp->z1, sp->row0, sp->row0 + sp->nrows,
+				    sp->y0, sp->y0 + sp->ny, sp->npix, sp->count_bytes, sp->sum_bytes);
 	}
 	case VOX_KIND_HISTOGRAM: {
 		uint64_t total = 0;

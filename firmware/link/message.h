@@ -55,6 +55,7 @@ enum vox_msg_type {
 	VOX_MSG_MERGE_HISTOGRAM    = VOX_MSG(VOX_TAG_COMMAND, 0x31),
 	VOX_MSG_MERGE_DONE         = VOX_MSG(VOX_TAG_COMMAND, 0x32),
 	VOX_MSG_MERGE_LOST         = VOX_MSG(VOX_TAG_COMMAND, 0x33),   /* v2 */
+	VOX_MSG_MERGE_SPANS        = VOX_MSG(VOX_TAG_COMMAND, 0x34),   /* v2 */
 	VOX_MSG_TFG_LOAD_SLICE     = VOX_MSG(VOX_TAG_COMMAND, 0x50),
 	VOX_MSG_TFG_SEND_SLICE     = VOX_MSG(VOX_TAG_COMMAND, 0x51),
 	VOX_MSG_TFG_SEND_IMAGE     = VOX_MSG(VOX_TAG_COMMAND, 0x52),
@@ -98,6 +99,7 @@ enum vox_msg_kind {
 	VOX_KIND_LUT,
 	VOX_KIND_TEXT,
 	VOX_KIND_LOST,        /* v2 */
+	VOX_KIND_SPANS,       /* v2 */
 	VOX_KIND_COUNT
 };
 
@@ -289,6 +291,30 @@ struct vox_msg_lost {
 				      its link's failure (-ECONNRESET, ...) */
 };
 
+/*
+ * merge.spans (v2): one band of a partial image, only the covered pixels
+ * (struct vox_image_patch says what the fields mean; docs/protocol.md
+ * gives the layout).  Parsed, the pointers point into the payload; to
+ * encode, vox_msg_spans_from sets @src and the samples are gathered from
+ * its rows while the payload is written (with @src NULL they are taken
+ * from the packed pointers, so a parsed message re-encodes as it came).
+ */
+struct vox_msg_spans {
+	uint32_t request;
+	uint32_t w, h;             /* whole image */
+	uint8_t mode;              /* enum vox_mode */
+	uint8_t flags;             /* VOX_IMAGE_NEAR_HIGH, informative */
+	uint8_t count_bytes;       /* 1, 2 or 4 (integrate, mean), else 0 */
+	uint8_t sum_bytes;         /* 1, 2 or 4 (mean), else 0 */
+	uint32_t z0, z1;           /* slices covered, half-open */
+	uint32_t row0, nrows;      /* the band: rows [row0, row0 + nrows) */
+	uint32_t y0, ny;           /* rows [y0, y0 + ny) of the band have a span */
+	uint32_t npix;             /* covered-interval pixels, the sum of x1 - x0 */
+	const uint8_t *spans;      /* ny x (u16 x0, u16 x1) */
+	const uint8_t *mask, *val, *count, *sum;   /* npix samples each (parsed) */
+	const struct vox_image *src;               /* encoding: the image the samples are in */
+};
+
 struct vox_msg {
 	uint16_t type;             /* enum vox_msg_type */
 	union {
@@ -311,6 +337,7 @@ struct vox_msg {
 		struct vox_msg_lut lut;
 		struct vox_msg_text text;
 		struct vox_msg_lost lost;
+		struct vox_msg_spans spans;
 	} u;
 };
 
@@ -371,7 +398,22 @@ int vox_msg_image_apply(const struct vox_msg_image *m, struct vox_image *img,
 			struct vox_err *err);
 
 /*
- * The request id a reply carries back (merge.image, merge.histogram,
+ * Describe rows [row0, row0 + nrows) of @img as a merge.spans in @m: each
+ * row's covered interval, the rows without one at either end of the band
+ * left out, count and sum samples as narrow as the band's largest value
+ * allows.  @spans (4 * nrows bytes, the caller's) receives the intervals
+ * and must live as long as @m; the samples stay in @img until encoding.
+ * Returns 0 or -EINVAL (band outside the image).
+ */
+int vox_msg_spans_from(struct vox_msg *m, uint32_t request, const struct vox_image *img,
+		       const struct vox_view *view, uint32_t row0, uint32_t nrows,
+		       uint8_t *spans);
+
+/* The patch a parsed merge.spans carries (pointers into its payload). */
+void vox_msg_spans_patch(const struct vox_msg_spans *m, struct vox_image_patch *p);
+
+/*
+ * The request id a reply carries back (merge.image, merge.spans, merge.histogram,
  * merge.done, data.slice); false for messages that are not replies.
  */
 bool vox_msg_reply_request(const struct vox_msg *m, uint32_t *request);

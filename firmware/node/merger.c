@@ -18,7 +18,10 @@
  * waits for the next one.  A child's reader blocks when its FIFO holds
  * VOX_NODE_BANDS_QUEUED items, so no merger ever holds more than that many
  * bands of a child, and a deeper pipeline adds one band of latency per
- * level, not one image.
+ * level, not one image.  A band travels as a merge.spans (v2): only each
+ * row's covered interval, composited straight from the received payload
+ * into the running image, so a merger's work and bytes follow what its
+ * subtree covers, not the image size (a v1 merge.image is still taken).
  *
  * Messages and slice data pass on untouched whenever they reach the head
  * of a FIFO: upstream, or, for a halo slice addressed to a node (pe.filter,
@@ -216,6 +219,11 @@ static uint32_t band_rows(uint32_t w, uint32_t h, enum vox_mode mode)
 	return rows > h ? h : (uint32_t)rows;
 }
 
+static bool is_band(const struct vox_msg *m)
+{
+	return m->type == VOX_MSG_MERGE_SPANS || m->type == VOX_MSG_MERGE_IMAGE;
+}
+
 /*
  * After a failed render, take what child @k still sends for @request:
  * @left bands, or one merge.done if it failed too.
@@ -226,28 +234,49 @@ static void merge_drain(struct vox_node *n, unsigned k, uint32_t request, uint32
 
 	while (left > 0 && merge_take_child(n, k, request, &m)) {
 		merge_drop_head(n, SRC_CHILD0 + k);
-		if (m.type != VOX_MSG_MERGE_IMAGE)
+		if (!is_band(&m))
 			break;
 		left--;
 	}
 }
 
-/* Each child's band image, sized and moded like ours.  0 or -ENOMEM. */
-static int merge_child_images(struct vox_node *n, uint32_t w, uint32_t h, enum vox_mode mode)
+/* Child @c's band image for a v1 merge.image, sized and moded like @img.  0 or -ENOMEM. */
+static int merge_child_image(struct child *c, const struct vox_image *img)
 {
-	for (unsigned k = 0; k < n->nchild; k++) {
-		struct child *c = &n->child[k];
-
-		if (c->img && (c->img->w != w || c->img->h != h || c->img->mode != mode)) {
-			vox_image_free(c->img);
-			c->img = NULL;
-		}
-		if (!c->img)
-			c->img = vox_image_new(w, h, mode);
-		if (!c->img)
-			return -ENOMEM;
+	if (c->img && (c->img->w != img->w || c->img->h != img->h || c->img->mode != img->mode)) {
+		vox_image_free(c->img);
+		c->img = NULL;
 	}
-	return 0;
+	if (!c->img)
+		c->img = vox_image_new(img->w, img->h, img->mode);
+	return c->img ? 0 : -ENOMEM;
+}
+
+/*
+ * Band message @m composited into @img: a merge.spans straight from the
+ * received payload; a v1 merge.image (whole planes) through the child's
+ * band image.
+ */
+static int merge_band_msg(struct child *c, const struct vox_msg *m, const struct job *j,
+			  struct vox_image *img, uint32_t row0, uint32_t nrows)
+{
+	struct vox_image_patch patch;
+	int rc;
+
+	if (m->type == VOX_MSG_MERGE_SPANS) {
+		if (m->u.spans.row0 != row0 || m->u.spans.nrows != nrows)
+			return -EPROTO;
+		vox_msg_spans_patch(&m->u.spans, &patch);
+		return vox_image_combine_patch(img, &patch, &j->view, NULL);
+	}
+	if (m->u.image.row0 != row0 || m->u.image.nrows != nrows)
+		return -EPROTO;
+	rc = merge_child_image(c, img);
+	if (!rc)
+		rc = vox_msg_image_apply(&m->u.image, c->img, NULL);
+	if (!rc)
+		rc = vox_image_combine_rows(img, c->img, &j->view, row0, nrows, NULL);
+	return rc;
 }
 
 /*
@@ -267,16 +296,13 @@ static int merge_band(struct vox_node *n, const struct job *j, unsigned k, struc
 	if (!it)
 		return -ECONNRESET;
 	(*taken)++;
-	if (m.type != VOX_MSG_MERGE_IMAGE) {
+	if (!is_band(&m)) {
 		rc = m.type == VOX_MSG_MERGE_DONE && m.u.done.status ? m.u.done.status : -EPROTO;
 		merge_drop_head(n, SRC_CHILD0 + k);
 		*taken = UINT32_MAX;
 		return rc;
 	}
-	rc = m.u.image.row0 == row0 && m.u.image.nrows == nrows
-		     ? vox_msg_image_apply(&m.u.image, c->img, NULL) : -EPROTO;
-	if (!rc)
-		rc = vox_image_combine_rows(img, c->img, &j->view, row0, nrows, NULL);
+	rc = merge_band_msg(c, &m, j, img, row0, nrows);
 	merge_drop_head(n, SRC_CHILD0 + k);
 	if (rc)
 		vox_node_say(n, "band %u..%u from node %u does not fit", row0, row0 + nrows, c->id);
@@ -301,7 +327,7 @@ static void merge_high_water(struct vox_node *n)
  * (UINT32_MAX: its answer is over).
  */
 static int merge_bands(struct vox_node *n, const struct job *j, struct vox_image *img,
-		       uint32_t taken[VOX_NODE_CHILDREN_MAX])
+		       uint8_t *spans, uint32_t taken[VOX_NODE_CHILDREN_MAX])
 {
 	const uint32_t h = j->view.h, own_z0 = img->z0, own_z1 = img->z1;
 	const uint32_t rows = band_rows(j->view.w, h, img->mode);
@@ -320,7 +346,7 @@ static int merge_bands(struct vox_node *n, const struct job *j, struct vox_image
 				return rc;
 		}
 		merge_high_water(n);
-		vox_msg_image_from(&m, j->request, img, &j->view, row0, nrows);
+		vox_msg_spans_from(&m, j->request, img, &j->view, row0, nrows, spans);
 		if (vox_node_send(n, &m) == 0)
 			atomic_fetch_add(&n->st.bands_sent, 1);
 	}
@@ -332,6 +358,7 @@ static void merge_render(struct vox_node *n, const struct job *j)
 	struct item *own = merge_take_own(n, j->request);
 	const uint32_t w = j->view.w, h = j->view.h;
 	uint32_t nbands, taken[VOX_NODE_CHILDREN_MAX] = { 0 };
+	uint8_t *spans;
 	enum vox_mode mode = own && own->kind == ITEM_IMAGE ? own->u.img->mode : VOX_MODE_VIEW;
 	int status;
 
@@ -339,9 +366,9 @@ static void merge_render(struct vox_node *n, const struct job *j)
 		status = own && item_status(own) ? item_status(own) : -EPIPE;
 		goto fail;
 	}
-	status = merge_child_images(n, w, h, mode);
-	if (!status)
-		status = merge_bands(n, j, own->u.img, taken);
+	spans = vox_malloc(4 * (size_t)h);
+	status = spans ? merge_bands(n, j, own->u.img, spans, taken) : -ENOMEM;
+	vox_free(spans);
 	if (!status) {
 		merge_drop_head(n, SRC_OWN);
 		return;

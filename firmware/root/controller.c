@@ -260,6 +260,27 @@ int vox_ctl_load(struct vox_ctl *c, const struct vox_volume *vol,
 	return ctl_simple(c, VOX_MSG_PE_RELOAD_ORIG, err);
 }
 
+/* One band of a render's answer (merge.spans, or v1's merge.image) into @out; *@rows counts them. */
+static int ctl_band(const struct vox_msg *m, struct vox_image *out, uint32_t *rows,
+		    struct vox_err *err)
+{
+	struct vox_image_patch patch;
+	int rc;
+
+	if (m->type == VOX_MSG_MERGE_SPANS) {
+		vox_msg_spans_patch(&m->u.spans, &patch);
+		rc = vox_image_patch_apply(out, &patch, err);
+		*rows += rc ? 0 : m->u.spans.nrows;
+		return rc ? -EPROTO : 0;
+	}
+	if (m->type != VOX_MSG_MERGE_IMAGE)
+		return vox_err_set(err, -EPROTO, "render: expected merge.spans, got %s",
+				   vox_msg_name(m->type));
+	rc = vox_msg_image_apply(&m->u.image, out, err);
+	*rows += rc ? 0 : m->u.image.nrows;
+	return rc;
+}
+
 int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct vox_image *out,
 		   struct vox_err *err)
 {
@@ -279,13 +300,9 @@ int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct 
 		rc = ctl_next(c, &m, err);
 		if (rc)
 			return rc;
-		if (m.type != VOX_MSG_MERGE_IMAGE)
-			return vox_err_set(err, -EPROTO, "render: expected merge.image, got %s",
-					   vox_msg_name(m.type));
-		rc = vox_msg_image_apply(&m.u.image, out, err);
+		rc = ctl_band(&m, out, &rows, err);
 		if (rc)
 			return rc;
-		rows += m.u.image.nrows;
 	}
 	if (out->z0 != 0 || out->z1 != c->dz)
 		return vox_err_set(err, -EPROTO, "render: the image covers slices [%u,%u) of %u",

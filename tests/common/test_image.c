@@ -265,6 +265,180 @@ static void test_combining_band_by_band_equals_combining_whole(void **state)
 		}
 }
 
+/*
+ * Rows [row0, row0 + nrows) of @img packed by hand as a patch (each row's
+ * covered interval, samples of @cb/@sb bytes), in @buf (room for the band
+ * at 4 bytes per sample and plane, plus the spans).
+ */
+static void pack_patch(const struct vox_image *img, uint32_t row0, uint32_t nrows, unsigned cb,
+		       unsigned sb, uint8_t *buf, struct vox_image_patch *p)
+{
+	size_t band = (size_t)img->w * nrows, k = 0;
+	uint8_t *spans = buf, *mask = buf + 4 * nrows, *val = mask + band, *cnt = val + band;
+	uint8_t *sum = cnt + 4 * band;
+
+	*p = (struct vox_image_patch){ .w = img->w, .h = img->h, .mode = img->mode, .z0 = img->z0,
+				       .z1 = img->z1, .row0 = row0, .nrows = nrows, .y0 = row0,
+				       .ny = nrows, .spans = spans, .mask = mask };
+	for (uint32_t r = 0; r < nrows; r++) {
+		uint32_t x0, x1;
+
+		vox_image_row_cover(img, row0 + r, &x0, &x1);
+		spans[4 * r] = (uint8_t)x0, spans[4 * r + 1] = (uint8_t)(x0 >> 8);
+		spans[4 * r + 2] = (uint8_t)x1, spans[4 * r + 3] = (uint8_t)(x1 >> 8);
+		for (uint32_t x = x0; x < x1; x++, k++) {
+			size_t i = (size_t)(row0 + r) * img->w + x;
+
+			mask[k] = img->mask[i];
+			if (img->val)
+				val[k] = img->val[i];
+			for (unsigned b = 0; img->count && b < cb; b++)
+				cnt[k * cb + b] = (uint8_t)(img->count[i] >> 8 * b);
+			for (unsigned b = 0; img->sum && b < sb; b++)
+				sum[k * sb + b] = (uint8_t)(img->sum[i] >> 8 * b);
+		}
+	}
+	p->npix = (uint32_t)k;
+	p->val = img->val ? val : NULL;
+	p->count = img->count ? cnt : NULL;
+	p->sum = img->sum ? sum : NULL;
+	p->count_bytes = img->count ? cb : 0;
+	p->sum_bytes = img->sum ? sb : 0;
+}
+
+/* Pixels [i, i + n) of @img uncovered, as a renderer leaves them (no count, no sum). */
+static void uncover(struct vox_image *img, size_t i, size_t n)
+{
+	memset(img->mask + i, 0, n);
+	if (img->count)
+		memset(img->count + i, 0, n * 4);
+	if (img->sum)
+		memset(img->sum + i, 0, n * 4);
+}
+
+static void assert_same_image(const struct vox_image *a, const struct vox_image *b)
+{
+	size_t n = (size_t)a->w * a->h;
+
+	assert_int_equal(a->z0, b->z0);
+	assert_int_equal(a->z1, b->z1);
+	assert_memory_equal(a->mask, b->mask, n);
+	if (a->val)
+		assert_memory_equal(a->val, b->val, n);
+	if (a->count)
+		assert_memory_equal(a->count, b->count, n * 4);
+	if (a->sum)
+		assert_memory_equal(a->sum, b->sum, n * 4);
+}
+
+static void test_combining_from_patches_equals_combining_rows(void **state)
+{
+	static uint8_t buf[7 * 9 * 20 + 64];
+	(void)state;
+
+	for (int m = 0; m < VOX_MODE_COUNT; m++)
+		for (int near0 = 0; near0 < 2; near0++) {
+			struct vox_view v = view_z(near0);
+			struct vox_image *rows = random_part((enum vox_mode)m, 2, 3, 1);
+			struct vox_image *patched = random_part((enum vox_mode)m, 2, 3, 1);
+			struct vox_image *lo = random_part((enum vox_mode)m, 0, 2, 2);
+			struct vox_image *hi = random_part((enum vox_mode)m, 3, 4, 3);
+
+			/* a row of lo with nothing covered, one of hi covered only at its ends */
+			uncover(lo, 7, 7);
+			uncover(hi, 15, 5);
+			hi->mask[14] = hi->mask[20] = 1;
+			/* bands [0,4), [4,8) and the partial band [8,9) at the image edge */
+			for (uint32_t row0 = 0; row0 < 9; row0 += 4) {
+				uint32_t n = row0 + 4 <= 9 ? 4 : 9 - row0;
+				struct vox_image_patch p;
+
+				rows->z0 = patched->z0 = 2;
+				rows->z1 = patched->z1 = 3;
+				assert_int_equal(vox_image_combine_rows(rows, hi, &v, row0, n, NULL), 0);
+				assert_int_equal(vox_image_combine_rows(rows, lo, &v, row0, n, NULL), 0);
+				/* counts in 2 bytes fit (< 501), sums need 4 */
+				pack_patch(hi, row0, n, 2, 4, buf, &p);
+				assert_int_equal(vox_image_combine_patch(patched, &p, &v, NULL), 0);
+				pack_patch(lo, row0, n, 4, 4, buf, &p);
+				assert_int_equal(vox_image_combine_patch(patched, &p, &v, NULL), 0);
+			}
+			assert_same_image(rows, patched);
+			vox_image_free(rows);
+			vox_image_free(patched);
+			vox_image_free(lo);
+			vox_image_free(hi);
+		}
+}
+
+static void test_patch_apply_rebuilds_bands_empty_partial_and_full(void **state)
+{
+	static uint8_t buf[7 * 9 * 20 + 64];
+	(void)state;
+
+	for (int m = 0; m < VOX_MODE_COUNT; m++)
+		for (int fill = 0; fill < 3; fill++) {
+			struct vox_image *a = random_part((enum vox_mode)m, 1, 5, 9);
+			struct vox_image *b = random_part((enum vox_mode)m, 0, 0, 4);
+			struct vox_image_patch p;
+
+			if (fill != 1) {    /* 0: nothing covered, 2: everything */
+				vox_image_clear(a, 1, 5);
+				memset(a->mask, fill ? 1 : 0, 63);
+			}
+			for (uint32_t row0 = 0; row0 < 9; row0 += 4) {
+				uint32_t n = row0 + 4 <= 9 ? 4 : 9 - row0;
+
+				pack_patch(a, row0, n, 4, 4, buf, &p);
+				assert_int_equal(p.npix, fill == 0 ? 0 : fill == 2 ? 7 * n : p.npix);
+				assert_int_equal(vox_image_patch_apply(b, &p, NULL), 0);
+			}
+			assert_same_image(a, b);
+			vox_image_free(a);
+			vox_image_free(b);
+		}
+}
+
+static void test_patches_that_do_not_fit_are_refused(void **state)
+{
+	static uint8_t buf[7 * 9 * 20 + 64];
+	struct vox_image *a = random_part(VOX_MODE_INTEGRATE, 0, 2, 5);
+	struct vox_image *b = random_part(VOX_MODE_INTEGRATE, 2, 4, 6);
+	struct vox_image *keep = random_part(VOX_MODE_INTEGRATE, 2, 4, 6);
+	struct vox_view v = view_z(true);
+	struct vox_image_patch p, bad;
+	struct vox_err err = { 0 };
+	(void)state;
+
+	pack_patch(a, 0, 4, 2, 0, buf, &p);
+	bad = p;
+	bad.npix--;          /* the spans hold more samples than the planes */
+	assert_int_equal(vox_image_combine_patch(b, &bad, &v, &err), -EINVAL);
+	bad = p;
+	bad.y0 = 600;        /* rows past the band: y0 + ny must not wrap */
+	assert_int_equal(vox_image_combine_patch(b, &bad, &v, &err), -EINVAL);
+	bad = p;
+	bad.ny = 5;          /* rows outside the band */
+	assert_int_equal(vox_image_combine_patch(b, &bad, &v, &err), -EINVAL);
+	bad = p;
+	bad.count_bytes = 3;
+	assert_int_equal(vox_image_combine_patch(b, &bad, &v, &err), -EINVAL);
+	bad = p;
+	bad.mode = VOX_MODE_VIEW;
+	assert_int_equal(vox_image_combine_patch(b, &bad, &v, &err), -EINVAL);
+	bad = p;
+	bad.z0 = 5, bad.z1 = 6;  /* not adjacent */
+	assert_int_equal(vox_image_combine_patch(b, &bad, &v, &err), -EINVAL);
+	assert_same_image(b, keep);
+	/* a span past the row's end */
+	buf[2] = 8;
+	assert_int_equal(vox_image_combine_patch(b, &p, &v, &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "span"));
+	vox_image_free(a);
+	vox_image_free(b);
+	vox_image_free(keep);
+}
+
 static void test_image_new_fails_cleanly(void **state)
 {
 	(void)state;
@@ -299,6 +473,9 @@ int main(void)
 		cmocka_unit_test(test_cue_composites_like_the_view),
 		cmocka_unit_test(test_combine_rejects_images_that_do_not_fit),
 		cmocka_unit_test(test_combining_band_by_band_equals_combining_whole),
+		cmocka_unit_test(test_combining_from_patches_equals_combining_rows),
+		cmocka_unit_test(test_patch_apply_rebuilds_bands_empty_partial_and_full),
+		cmocka_unit_test(test_patches_that_do_not_fit_are_refused),
 		cmocka_unit_test(test_image_new_fails_cleanly),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

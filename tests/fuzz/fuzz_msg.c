@@ -2,8 +2,8 @@
  * fuzz_msg - one payload parser (the layout FUZZ_KIND, given as a name at
  * build time: -DFUZZ_KIND=\"image\").  The first byte picks a message type
  * of that layout, the rest is the payload.  Whatever parses must re-encode
- * to exactly the same bytes; a merge.image that parses is applied to an
- * image of its size.
+ * to exactly the same bytes; a merge.image or merge.spans that parses is
+ * applied to an image of its size.
  */
 #include <stddef.h>
 #include <stdint.h>
@@ -26,7 +26,7 @@ static const char *const kind_names[VOX_KIND_COUNT] = {
 	[VOX_KIND_HISTOGRAM] = "histogram", [VOX_KIND_DONE] = "done", [VOX_KIND_LINES] = "lines",
 	[VOX_KIND_BYTE] = "byte", [VOX_KIND_BOX] = "box", [VOX_KIND_STRING] = "string",
 	[VOX_KIND_LINE] = "line", [VOX_KIND_LUT] = "lut", [VOX_KIND_TEXT] = "text",
-	[VOX_KIND_LOST] = "lost",
+	[VOX_KIND_LOST] = "lost", [VOX_KIND_SPANS] = "spans",
 };
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -70,6 +70,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 						      (enum vox_mode)m.u.image.mode);
 		if (img) {
 			vox_msg_image_apply(&m.u.image, img, NULL);
+			vox_image_free(img);
+		}
+	}
+	if (m.type == VOX_MSG_MERGE_SPANS && m.u.spans.mode < VOX_MODE_COUNT &&
+	    (uint64_t)m.u.spans.w * m.u.spans.h <= 1 << 16) {
+		struct vox_image *img = vox_image_new(m.u.spans.w, m.u.spans.h,
+						      (enum vox_mode)m.u.spans.mode);
+		struct vox_image_patch patch;
+
+		if (img) {
+			vox_msg_spans_patch(&m.u.spans, &patch);
+			vox_image_patch_apply(img, &patch, NULL);
 			vox_image_free(img);
 		}
 	}

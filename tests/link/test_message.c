@@ -126,6 +126,16 @@ static void sample(uint16_t type, struct vox_msg *m)
 	case VOX_KIND_LOST:
 		m->u.lost = (struct vox_msg_lost){ 3, 12, 19, -ECONNRESET };
 		break;
+	case VOX_KIND_SPANS: {
+		/* rows 3 and 4 of the band [2,6): columns [1,5) and [0,16) */
+		static const uint8_t spans[8] = { 1, 0, 5, 0, 0, 0, 16, 0 };
+		m->u.spans = (struct vox_msg_spans){ .request = 6, .w = 16, .h = 8,
+						     .mode = VOX_MODE_INTEGRATE, .count_bytes = 2,
+						     .z0 = 4, .z1 = 8, .row0 = 2, .nrows = 4, .y0 = 3,
+						     .ny = 2, .npix = 20, .spans = spans,
+						     .mask = bulk, .count = bulk + 100 };
+		break;
+	}
 	default:
 		fail_msg("no sample for type 0x%04x", type);
 	}
@@ -311,6 +321,149 @@ static void test_message_image_bands_rebuild_the_partial_image(void **state)
 		vox_image_free(a);
 		vox_image_free(b);
 	}
+}
+
+/* @a's band [row0, row0 + n) sent as merge.spans and applied to @b; returns the payload size. */
+static size_t spans_band(const struct vox_image *a, struct vox_image *b, uint32_t row0, uint32_t n,
+			 struct vox_msg *back)
+{
+	static uint8_t buf[40 * 33 * 9 + 4 * 33 + 128], list[4 * 33];
+	struct vox_image_patch patch;
+	struct vox_msg m;
+	size_t size;
+
+	assert_int_equal(vox_msg_spans_from(&m, 98, a, NULL, row0, n, list), 0);
+	size = roundtrip(&m, back, buf, sizeof(buf));
+	assert_int_equal(back->u.spans.request, 98);
+	vox_msg_spans_patch(&back->u.spans, &patch);
+	assert_int_equal(vox_image_patch_apply(b, &patch, NULL), 0);
+	return size;
+}
+
+static void test_message_spans_rebuild_bands_sparse_empty_and_full(void **state)
+{
+	/* three bands: rows [0,10), [10,30) and the partial [30,33) at the edge */
+	static const uint32_t band[4] = { 0, 10, 30, 33 };
+	(void)state;
+
+	for (int mode = 0; mode < VOX_MODE_COUNT; mode++)
+		for (int fill = 0; fill < 3; fill++) {
+			struct vox_image *a = random_image((enum vox_mode)mode, 40, 33, 7u + (unsigned)mode);
+			struct vox_image *b = vox_image_new(40, 33, (enum vox_mode)mode);
+			struct vox_msg back;
+			size_t bytes = 0;
+
+			if (fill == 0) {            /* an empty slab */
+				vox_image_clear(a, 3, 9);
+			} else if (fill == 2) {     /* every pixel covered */
+				memset(a->mask, 1, 40 * 33);
+			} else {                    /* rows 12-27 only, columns 5-34 */
+				for (uint32_t y = 0; y < 33; y++)
+					for (uint32_t x = 0; x < 40; x++)
+						if (y < 12 || y > 27 || x < 5 || x > 34) {
+							size_t i = (size_t)y * 40 + x;
+							a->mask[i] = 0;
+							if (a->count)
+								a->count[i] = 0;
+							if (a->sum)
+								a->sum[i] = 0;
+							if (a->val)
+								a->val[i] = 0;
+						}
+				for (uint32_t y = 12; y <= 27; y++)
+					a->mask[y * 40 + 5] = a->mask[y * 40 + 34] = 1;
+			}
+			for (int k = 0; k < 3; k++) {
+				uint32_t n = band[k + 1] - band[k];
+
+				bytes += spans_band(a, b, band[k], n, &back);
+				if (fill == 0 || (fill == 1 && k != 1))
+					assert_int_equal(back.u.spans.ny, 0);
+				if (fill == 2)
+					assert_int_equal(back.u.spans.npix, 40 * n);
+				if (fill == 1 && k == 1) {
+					assert_int_equal(back.u.spans.y0, 12);
+					assert_int_equal(back.u.spans.ny, 16);
+					assert_int_equal(back.u.spans.npix, 30 * 16);
+				}
+			}
+			assert_int_equal(b->z0, 3);
+			assert_int_equal(b->z1, 9);
+			assert_memory_equal(b->mask, a->mask, 40 * 33);
+			if (a->count)
+				assert_memory_equal(b->count, a->count, 40 * 33 * 4);
+			if (a->sum)
+				assert_memory_equal(b->sum, a->sum, 40 * 33 * 4);
+			if (a->val)
+				assert_memory_equal(b->val, a->val, 40 * 33);
+			/* less than the whole planes unless everything is covered */
+			if (fill < 2)
+				assert_true(bytes < 40 * 33 * vox_image_pixel_bytes((enum vox_mode)mode));
+			vox_image_free(a);
+			vox_image_free(b);
+		}
+}
+
+static void test_message_spans_counts_take_one_two_or_four_bytes(void **state)
+{
+	static const uint32_t max[3] = { 255, 65535, 70000 };
+	static const uint8_t width[3] = { 1, 2, 4 };
+	(void)state;
+
+	for (int k = 0; k < 3; k++) {
+		struct vox_image *a = random_image(VOX_MODE_MEAN, 40, 33, 3);
+		struct vox_image *b = vox_image_new(40, 33, VOX_MODE_MEAN);
+		struct vox_msg back;
+
+		for (size_t i = 0; i < 40 * 33; i++) {
+			a->count[i] = a->mask[i] ? (uint32_t)(i * 7919) % 200 : 0;
+			a->sum[i] = a->mask[i] ? (uint32_t)(i * 13) % 250 : 0;
+		}
+		a->count[40 * 33 - 1] = max[k];   /* the largest, in the last pixel */
+		a->mask[40 * 33 - 1] = 1;
+		spans_band(a, b, 0, 30, &back);
+		assert_int_equal(back.u.spans.count_bytes, 1);  /* that pixel is not in rows 0-29 */
+		assert_int_equal(back.u.spans.sum_bytes, 1);
+		spans_band(a, b, 30, 3, &back);
+		assert_int_equal(back.u.spans.count_bytes, width[k]);
+		assert_memory_equal(b->count, a->count, 40 * 33 * 4);
+		assert_memory_equal(b->sum, a->sum, 40 * 33 * 4);
+		vox_image_free(a);
+		vox_image_free(b);
+	}
+}
+
+static void test_message_spans_that_do_not_add_up_are_refused(void **state)
+{
+	static uint8_t buf[40 * 33 * 9 + 4 * 33 + 128], list[4 * 33];
+	struct vox_image *a = random_image(VOX_MODE_VIEW, 40, 33, 11);
+	struct vox_msg m, back;
+	struct vox_err err = { 0 };
+	long n;
+	(void)state;
+
+	assert_int_equal(vox_msg_spans_from(&m, 5, a, NULL, 4, 10, list), 0);
+	n = vox_msg_encode(&m, buf, sizeof(buf));
+	assert_true(n > 0);
+	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_SPANS, buf, (size_t)n, &back, NULL), 0);
+	/* the first span's x1 past the row (offset 44 + 2: after the 44-byte header) */
+	buf[46] = 41;
+	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_SPANS, buf, (size_t)n, &back, &err), -EBADMSG);
+	assert_non_null(strstr(err.msg, "spans"));
+	/* rows beyond the band: y0 (offset 32) before row0 */
+	n = vox_msg_encode(&m, buf, sizeof(buf));
+	buf[32] = 3;
+	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_SPANS, buf, (size_t)n, &back, NULL), -EBADMSG);
+	/* y0 far past the band, so that y0 + ny would wrap */
+	buf[32] = 0, buf[33] = 2;
+	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_SPANS, buf, (size_t)n, &back, NULL), -EBADMSG);
+	/* count bytes in a view image */
+	n = vox_msg_encode(&m, buf, sizeof(buf));
+	buf[14] = 1;
+	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_SPANS, buf, (size_t)n, &back, NULL), -EBADMSG);
+	/* a band outside the image is refused at the source */
+	assert_int_equal(vox_msg_spans_from(&m, 5, a, NULL, 30, 4, list), -EINVAL);
+	vox_image_free(a);
 }
 
 static void test_message_image_planes_leave_room_for_mean_mode(void **state)
@@ -499,6 +652,9 @@ int main(void)
 		cmocka_unit_test(test_message_render_carries_the_exact_integer_view),
 		cmocka_unit_test(test_message_image_bands_rebuild_the_partial_image),
 		cmocka_unit_test(test_message_image_planes_leave_room_for_mean_mode),
+		cmocka_unit_test(test_message_spans_rebuild_bands_sparse_empty_and_full),
+		cmocka_unit_test(test_message_spans_counts_take_one_two_or_four_bytes),
+		cmocka_unit_test(test_message_spans_that_do_not_add_up_are_refused),
 		cmocka_unit_test(test_message_lying_sizes_are_refused_without_allocating),
 		cmocka_unit_test(test_message_setup_carries_the_slab_table),
 		cmocka_unit_test(test_message_filter_maps_its_parameters_to_the_v1_layout),

@@ -112,25 +112,36 @@ static uint32_t band_rows(const struct vox_render_params *p)
 	return rows > p->view.h ? p->view.h : (uint32_t)rows;
 }
 
-/* Fake child @k's answer to render @request: its slices [z0, z1) of @v, band by band. */
+/*
+ * Fake child @k's answer to render @request: its slices [z0, z1) of @v,
+ * band by band, as merge.spans (v2) or as v1's merge.image, which a merger
+ * still takes.
+ */
 static void child_render(struct rig *r, unsigned k, uint32_t request,
 			 const struct vox_render_params *p, const struct vox_volume *v,
-			 uint32_t z0, uint32_t z1)
+			 uint32_t z0, uint32_t z1, bool spans)
 {
 	struct vox_image *img = vox_image_new(p->view.w, p->view.h, p->mode);
 	struct vox_err err = { 0 };
 	uint32_t rows = band_rows(p);
+	uint8_t *list = malloc(4 * (size_t)p->view.h);
 
 	assert_non_null(img);
+	assert_non_null(list);
 	if (vox_render_slab(p, v, 0, z0, z1, img, &err))
 		fail_msg("render: %s", err.msg);
 	for (uint32_t row0 = 0; row0 < p->view.h; row0 += rows) {
 		struct vox_msg m;
 		uint32_t n = row0 + rows <= p->view.h ? rows : p->view.h - row0;
 
-		assert_int_equal(vox_msg_image_from(&m, request, img, &p->view, row0, n), 0);
+		if (spans)
+			assert_int_equal(vox_msg_spans_from(&m, request, img, &p->view, row0, n,
+							    list), 0);
+		else
+			assert_int_equal(vox_msg_image_from(&m, request, img, &p->view, row0, n), 0);
 		rig_send(r, r->child[k], VOX_NODE_ROOT, &m);
 	}
+	free(list);
 	vox_image_free(img);
 }
 
@@ -163,8 +174,8 @@ static void test_merger_composites_child_bands_in_slab_order(void **state)
 		command(&r, &m);
 	}
 	/* the higher slab's child answers first: the merger must still wait for slab 0 */
-	child_render(&r, 0, 20, &p, v, 8, 12);
-	child_render(&r, 1, 20, &p, v, 0, 4);
+	child_render(&r, 0, 20, &p, v, 8, 12, true);
+	child_render(&r, 1, 20, &p, v, 0, 4, false);
 	got = vox_image_new(p.view.w, p.view.h, p.mode);
 	full = vox_image_new(p.view.w, p.view.h, p.mode);
 	assert_non_null(got);
@@ -173,10 +184,13 @@ static void test_merger_composites_child_bands_in_slab_order(void **state)
 		struct vox_link_msg raw;
 		struct vox_msg m;
 
-		rig_expect(&r, r.parent, VOX_MSG_MERGE_IMAGE, &raw, &m);
-		assert_int_equal(m.u.image.request, 20);
-		assert_int_equal(m.u.image.row0, bands * band_rows(&p));
-		assert_int_equal(vox_msg_image_apply(&m.u.image, got, NULL), 0);
+		struct vox_image_patch patch;
+
+		rig_expect(&r, r.parent, VOX_MSG_MERGE_SPANS, &raw, &m);
+		assert_int_equal(m.u.spans.request, 20);
+		assert_int_equal(m.u.spans.row0, bands * band_rows(&p));
+		vox_msg_spans_patch(&m.u.spans, &patch);
+		assert_int_equal(vox_image_patch_apply(got, &patch, NULL), 0);
 		bands++;
 	}
 	assert_true(bands >= 3);
@@ -297,7 +311,7 @@ static void test_merger_fails_the_job_a_child_fails(void **state)
 	command(&r, &m);
 	/* node 2 fails the render; node 3 answers in full */
 	rig_child_done(&r, 0, 30, -EIO, 0);
-	child_render(&r, 1, 30, &p, v, 8, 12);
+	child_render(&r, 1, 30, &p, v, 8, 12, true);
 	expect_done(&r, 30, -EIO, 0);
 	/* node 3's bands were drained: the next job is answered in step */
 	m.type = VOX_MSG_PE_RESULT_AS_ORIG;
