@@ -1,18 +1,28 @@
 /*
- * bench_cluster - the seed's table (view, integrate, layer, shade,
- * histogram, and the filters mean, median, sobel, conv with their halo
- * exchange, on 128^3) for 1, 2, 4, 8 and 16 nodes, measured on one machine
- * (a cluster of node instances in this process, in-board pair links).
- * For a filter the transfer in the model is its halo slices.
+ * bench_cluster - how the cluster scales: the 128^3 head and the
+ * 512x512x128 CT phantom, N = 1, 2, 4, 8, 16 node instances in this
+ * process, pipeline and tree, joined by in-board pairs or by TCP over
+ * loopback, every image mode; then the seed's table of the histogram and
+ * the filters (head, pipeline of pairs); then one summary line per scene
+ * and image mode for scripts.
  *
  * This machine has 2 cores, so wall time says little about 16 nodes: the
- * bench reports, per frame, the CPU time of the slowest node's compute
- * (subprocessor), and the largest merge (merger) and link (distributor) CPU
- * time of any node, and from those a stated model of a Pi cluster:
- *   frame = compute_max * PI_SLOWDOWN + (merge + link) * PI_SLOWDOWN
- *           + image bytes / link rate + depth * band bytes / link rate
- * (the image streams in bands through the mergers, so each level of the
- * topology adds one band's transfer, not one image's).
+ * bench reads each node thread's CPU clock and reports per frame the
+ * slowest node's compute (subprocessor), the largest merge (merger and
+ * child readers: receive, CRC, composite, send) and link (distributor)
+ * CPU time of any node, and the bytes each node sent up.  From those, a
+ * stated model of a Pi 4 cluster (docs/bench.md gives every assumption):
+ * 4 nodes per board, consecutive ids on one board, hops between boards
+ * GbE or UART, hops inside a board memory copies;
+ *   frame = S * (compute + merge + link)
+ *           + max over hops (bytes of the hop / its rate)
+ *           + sum over the deepest path (one band of the hop / its rate)
+ * (the bands stream, so the busiest hop sets the pace and each level adds
+ * one band's latency, not one image's).
+ *
+ * Usage: bench_cluster [-s head|ct512] [-m mode,...] [-n N,...]
+ *                      [-t pipeline|tree] [-l pair|tcp] [-f frames] [-q]
+ * (-q: no seed table).  Without options: everything.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,14 +31,18 @@
 
 #include "common/cluster.h"
 #include "common/dataset.h"
+#include "link/crc.h"
 #include "node/histogram.h"
 #include "root/controller.h"
 #include "root/launch.h"
 
-#define FRAMES 8
 #define PI_SLOWDOWN 2.5          /* a Cortex-A72 core at 1.5 GHz vs this machine's core, assumed */
+#define PI_CORES 4               /* nodes per board */
 #define GBE_BYTES_S 110e6        /* Gigabit Ethernet payload rate */
 #define UART_BYTES_S 300e3       /* 3 Mbaud, 8N1 */
+#define MEM_BYTES_S 2e9          /* an in-board hop: a copy through a socket pair on a Pi 4 */
+#define MAX_N 16
+#define MAX_MODES 8
 
 static double now_ms(void)
 {
@@ -38,115 +52,248 @@ static double now_ms(void)
 	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
 }
 
-#define OP_HISTOGRAM (-1)
-#define OP_FILTER(op) (-10 - (op))   /* a pe.filter op (enum vox_filter_op) */
+struct opts {
+	const char *scenes[2];
+	int nscene;
+	enum vox_mode modes[MAX_MODES];
+	int nmode;
+	int counts[5];
+	int ncount;
+	const char *topos[2];
+	int ntopo;
+	const char *links[2];
+	int nlink;
+	int frames;
+	bool table;
+};
 
-static const char *op_name(int mode)
+/* What one (scene, link, topology, N, mode) measured, per frame. */
+struct row {
+	double wall, comp, merge, link, overhead;
+	double bytes0, bytes_max;      /* sent up by node 0 (to the root), most of any node */
+	double gbe, uart;              /* the Pi model */
+};
+
+/* The slowest compute and the largest merge and link CPU of any node, per frame. */
+static void row_cpu(const struct vox_node_stats *st0, const struct vox_node_stats *st, int nodes,
+		    int frames, struct row *r)
 {
-	static const char *const filters[] = { "f:mean", "f:median", "f:min", "f:max",
-					       "f:laplace", "f:sobel", "f:roberts", "f:conv" };
+	r->comp = r->merge = r->link = r->bytes_max = 0;
+	for (int i = 0; i < nodes; i++) {
+		double c = (st[i].cpu_ns_compute - st0[i].cpu_ns_compute) / 1e6 / frames;
+		double m = (st[i].cpu_ns_merge - st0[i].cpu_ns_merge) / 1e6 / frames;
+		double l = (st[i].cpu_ns_link - st0[i].cpu_ns_link) / 1e6 / frames;
+		double b = (double)(st[i].band_bytes_sent - st0[i].band_bytes_sent) / frames;
 
-	if (mode == OP_HISTOGRAM)
-		return "histogram";
-	if (mode <= OP_FILTER(0))
-		return filters[-10 - mode];
-	return vox_mode_name((enum vox_mode)mode);
+		r->comp = c > r->comp ? c : r->comp;
+		r->merge = m > r->merge ? m : r->merge;
+		r->link = l > r->link ? l : r->link;
+		r->bytes_max = b > r->bytes_max ? b : r->bytes_max;
+		if (i == 0)
+			r->bytes0 = b;
+	}
+	r->overhead = r->comp > 0 ? 100 * (r->merge + r->link) / r->comp : 0;
 }
 
-/* One row of the table: N nodes, one mode, the histogram or a filter. */
-static int bench_row(const struct vox_volume *vol, int nodes, int mode)
+/*
+ * The Pi model's transfer time (ms) at @rate between boards: node i's hop
+ * up carries its bytes; a hop between boards (or to the root) runs at
+ * @rate, one inside a board at MEM_BYTES_S.
+ */
+static double model_transfer(const struct vox_topo *t, const struct vox_node_stats *st0,
+			     const struct vox_node_stats *st, int frames, uint32_t bands,
+			     double rate)
 {
-	struct vox_node_stats st0[16], st[16];
-	struct vox_err err = { 0 };
-	struct vox_render_params p = { .threshold = 40, .skip_empty = true };
+	double busiest = 0, deepest = 0;
+
+	for (int i = 0; i < t->count; i++) {
+		double path = 0;
+
+		for (int k = i; k >= 0; k = t->node[k].parent) {
+			int p = t->node[k].parent;
+			double r = p < 0 || p / PI_CORES != k / PI_CORES ? rate : MEM_BYTES_S;
+			double b = (double)(st[k].band_bytes_sent - st0[k].band_bytes_sent) / frames;
+
+			if (k == i)
+				busiest = b / r > busiest ? b / r : busiest;
+			path += b / bands / r;
+		}
+		deepest = path > deepest ? path : deepest;
+	}
+	return 1e3 * (busiest + deepest);
+}
+
+/* Bands of a @w x @h image of @mode, as the mergers cut it. */
+static uint32_t band_count(uint32_t w, uint32_t h, enum vox_mode mode)
+{
+	size_t rows = VOX_NODE_BAND_BYTES / ((size_t)w * vox_image_pixel_bytes(mode));
+
+	rows = rows ? rows : 1;
+	rows = rows > h ? h : rows;
+	return (uint32_t)((h + rows - 1) / rows);
+}
+
+struct cluster {
+	struct vox_launch *l;
+	struct vox_ctl *ctl;
+	struct vox_err err;
+};
+
+static int cluster_start(struct cluster *c, const struct vox_volume *vol, int nodes,
+			 const char *link, const char *topo)
+{
 	struct vox_link *root;
-	struct vox_image *img = NULL;
-	char spec[32];
-	double wall;
-	uint64_t bins[256];
+	char spec[48];
+	struct vox_cluster *cl;
 
-	snprintf(spec, sizeof(spec), "1x%d,pair", nodes);
-	struct vox_cluster *c = vox_cluster_shorthand(spec, &err);
-	struct vox_launch *l = c ? vox_launch_start(c, 10000, &root, &err) : NULL;
-	struct vox_ctl *ctl = l ? vox_ctl_new(root, 10000, &err) : NULL;
-
-	vox_cluster_free(c);
-	if (!ctl || vox_ctl_setup(ctl, vol->dx, vol->dy, vol->dz, vox_launch_topo(l), &err) ||
-	    vox_ctl_load(ctl, vol, NULL, &err)) {
-		fprintf(stderr, "bench: %s\n", err.msg);
+	/* tcp: one node per board, so every hop is a TCP connection over loopback */
+	if (strcmp(link, "tcp") == 0)
+		snprintf(spec, sizeof(spec), "%dx1,tcp,%s", nodes, topo);
+	else
+		snprintf(spec, sizeof(spec), "1x%d,pair,%s", nodes, topo);
+	memset(c, 0, sizeof(*c));
+	cl = vox_cluster_shorthand(spec, &c->err);
+	c->l = cl ? vox_launch_start(cl, 20000, &root, &c->err) : NULL;
+	c->ctl = c->l ? vox_ctl_new(root, 20000, &c->err) : NULL;
+	vox_cluster_free(cl);
+	if (!c->ctl || vox_ctl_setup(c->ctl, vol->dx, vol->dy, vol->dz, vox_launch_topo(c->l),
+				     &c->err) ||
+	    vox_ctl_load(c->ctl, vol, NULL, &c->err)) {
+		fprintf(stderr, "bench: %s: %s\n", spec, c->err.msg);
 		return 1;
 	}
-	struct vox_filter_params flt = { .op = VOX_FILTER_MEAN };
-	struct vox_voi all = vox_voi_all(vol->dx, vol->dy, vol->dz);
+	return 0;
+}
 
-	if (mode <= OP_FILTER(0)) {
-		flt.op = (enum vox_filter_op)(-10 - mode);
-		if (flt.op == VOX_FILTER_CONV) {
-			flt.kernel.divisor = 27;
-			for (int i = 0; i < 27; i++)
-				flt.kernel.w[i] = 1;
-		}
-	}
-	p.mode = mode < 0 ? VOX_MODE_VIEW : (enum vox_mode)mode;
+static void cluster_stop(struct cluster *c)
+{
+	vox_ctl_quit(c->ctl, &c->err);
+	vox_ctl_free(c->ctl);
+	vox_launch_join(c->l, NULL);
+}
+
+/* @frames renders of @mode at turning angles; fills @r. */
+static int bench_mode(struct cluster *c, const struct vox_volume *vol, int nodes,
+		      enum vox_mode mode, int frames, struct row *r)
+{
+	struct vox_node_stats st0[MAX_N], st[MAX_N];
+	struct vox_render_params p = { .threshold = 40, .skip_empty = true, .mode = mode };
+	uint32_t e = vox_image_id(vol->dx, vol->dy, vol->dz);
+	struct vox_image *img = vox_image_new(e, e, mode);
+	const struct vox_topo *t = vox_launch_topo(c->l);
+	double wall, cpu;
+
+	if (!img)
+		return 1;
 	p.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
-	img = vox_image_new(vox_image_id(vol->dx, vol->dy, vol->dz),
-			    vox_image_id(vol->dx, vol->dy, vol->dz), p.mode);
-	vox_launch_stats(l, st0);
+	vox_launch_stats(c->l, st0);
 	wall = now_ms();
-	for (int f = 0; f < FRAMES; f++) {
-		int rc;
-		if (mode == OP_HISTOGRAM) {
-			rc = vox_ctl_histogram(ctl, &p.voi, 40, bins, &err);
-		} else if (mode < 0) {
-			rc = vox_ctl_filter(ctl, &flt, &all, &err);
-		} else {
-			vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, 30, 10.0 * f, 0, 0, NULL);
-			rc = vox_ctl_render(ctl, &p, img, &err);
-		}
-		if (rc) {
-			fprintf(stderr, "bench: %s\n", err.msg);
+	for (int f = 0; f < frames; f++) {
+		vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, 30, 10.0 * f, 0, 0, NULL);
+		if (vox_ctl_render(c->ctl, &p, img, &c->err)) {
+			fprintf(stderr, "bench: %s\n", c->err.msg);
+			vox_image_free(img);
 			return 1;
 		}
 	}
-	wall = (now_ms() - wall) / FRAMES;
-	vox_launch_stats(l, st);
-	vox_ctl_quit(ctl, &err);
-	vox_ctl_free(ctl);
-	vox_launch_join(l, NULL);
-
-	double comp = 0, merge = 0, link = 0;
-	for (int i = 0; i < nodes; i++) {
-		double cpu = (st[i].cpu_ns_compute - st0[i].cpu_ns_compute) / 1e6 / FRAMES;
-		comp = cpu > comp ? cpu : comp;
-		cpu = (st[i].cpu_ns_merge - st0[i].cpu_ns_merge) / 1e6 / FRAMES;
-		merge = cpu > merge ? cpu : merge;
-		cpu = (st[i].cpu_ns_link - st0[i].cpu_ns_link) / 1e6 / FRAMES;
-		link = cpu > link ? cpu : link;
-	}
-	/* the image (mask + value, or + 32-bit counts) and its band, over the first hop */
-	double bytes = mode == OP_HISTOGRAM ? 256 * 8
-		       : mode < 0 ? 2.0 * vol->dx * vol->dy /* one halo slice each way per border */
-				  : (double)img->w * img->h * vox_image_pixel_bytes(p.mode);
-	double band = bytes < 65536 ? bytes : 65536;
-	int depth = nodes; /* pipeline: every node a level */
-	double cpu_pi = (comp + merge + link) * PI_SLOWDOWN;
-	double gbe = cpu_pi + 1e3 * (bytes + depth * band) / GBE_BYTES_S;
-	double uart = cpu_pi + 1e3 * (bytes + depth * band) / UART_BYTES_S;
-
-	printf("%-10s %3d %9.2f %9.2f %9.2f %9.2f %7.1f%% %9.1f %10.0f\n",
-	       op_name(mode), nodes, wall, comp,
-	       merge, link, comp > 0 ? 100 * (merge + link) / comp : 0, gbe, uart);
+	r->wall = (now_ms() - wall) / frames;
+	vox_launch_stats(c->l, st);
+	row_cpu(st0, st, nodes, frames, r);
+	cpu = (r->comp + r->merge + r->link) * PI_SLOWDOWN;
+	r->gbe = cpu + model_transfer(t, st0, st, frames, band_count(e, e, mode), GBE_BYTES_S);
+	r->uart = cpu + model_transfer(t, st0, st, frames, band_count(e, e, mode), UART_BYTES_S);
 	vox_image_free(img);
 	return 0;
 }
 
-int main(void)
+static void print_row(const char *scene, const char *link, const char *topo, enum vox_mode mode,
+		      int nodes, const struct row *r)
 {
-	static const int modes[] = { VOX_MODE_VIEW, VOX_MODE_INTEGRATE, VOX_MODE_LAYER,
-				     VOX_MODE_SHADE, OP_HISTOGRAM, OP_FILTER(VOX_FILTER_MEAN),
-				     OP_FILTER(VOX_FILTER_MEDIAN), OP_FILTER(VOX_FILTER_SOBEL),
-				     OP_FILTER(VOX_FILTER_CONV) };
-	static const int counts[] = { 1, 2, 4, 8, 16 };
+	printf("%-5s %-4s %-8s %-9s %3d %8.2f %8.3f %7.3f %6.3f %7.1f%% %8.0f %8.0f %8.2f %9.0f\n",
+	       scene, link, topo, vox_mode_name(mode), nodes, r->wall, r->comp, r->merge, r->link,
+	       r->overhead, r->bytes0 / 1e3, r->bytes_max / 1e3, r->gbe, r->uart);
+}
+
+/* results[scene][link][topo][count][mode] */
+static struct row results[2][2][2][5][MAX_MODES];
+
+static int bench_scene(const struct opts *o, int s)
+{
+	struct vox_volume *vol = NULL;
+	struct vox_err err = { 0 };
+	char name[32];
+
+	snprintf(name, sizeof(name), "phantom:%s", o->scenes[s]);
+	if (vox_dataset_load(name, &vol, &err)) {
+		fprintf(stderr, "bench: %s\n", err.msg);
+		return 1;
+	}
+	for (int li = 0; li < o->nlink; li++)
+		for (int ti = 0; ti < o->ntopo; ti++)
+			for (int ki = 0; ki < o->ncount; ki++) {
+				struct cluster c;
+
+				if (cluster_start(&c, vol, o->counts[ki], o->links[li], o->topos[ti]))
+					return 1;
+				for (int mi = 0; mi < o->nmode; mi++) {
+					struct row *r = &results[s][li][ti][ki][mi];
+
+					if (bench_mode(&c, vol, o->counts[ki], o->modes[mi], o->frames, r))
+						return 1;
+					print_row(o->scenes[s], o->links[li], o->topos[ti], o->modes[mi],
+						  o->counts[ki], r);
+					fflush(stdout);
+				}
+				cluster_stop(&c);
+			}
+	vox_volume_free(vol);
+	return 0;
+}
+
+#define OP_HISTOGRAM (-1)
+
+/* The seed's table: the histogram and the filters, head, pipeline of pairs. */
+static int bench_table_row(const struct vox_volume *vol, int nodes, int op, int frames)
+{
+	struct vox_node_stats st0[MAX_N], st[MAX_N];
+	struct vox_filter_params flt = { .op = (enum vox_filter_op)op };
+	struct vox_voi all = vox_voi_all(vol->dx, vol->dy, vol->dz);
+	struct cluster c;
+	struct row r;
+	uint64_t bins[256];
+	double wall;
+
+	if (cluster_start(&c, vol, nodes, "pair", "pipeline"))
+		return 1;
+	if (flt.op == VOX_FILTER_CONV) {
+		flt.kernel.divisor = 27;
+		for (int i = 0; i < 27; i++)
+			flt.kernel.w[i] = 1;
+	}
+	vox_launch_stats(c.l, st0);
+	wall = now_ms();
+	for (int f = 0; f < frames; f++) {
+		int rc = op == OP_HISTOGRAM ? vox_ctl_histogram(c.ctl, &all, 40, bins, &c.err)
+					    : vox_ctl_filter(c.ctl, &flt, &all, &c.err);
+		if (rc) {
+			fprintf(stderr, "bench: %s\n", c.err.msg);
+			return 1;
+		}
+	}
+	r.wall = (now_ms() - wall) / frames;
+	vox_launch_stats(c.l, st);
+	cluster_stop(&c);
+	row_cpu(st0, st, nodes, frames, &r);
+	printf("%-10s %3d %9.2f %9.2f %9.2f %9.2f %7.1f%%\n",
+	       op == OP_HISTOGRAM ? "histogram" : vox_filter_name(flt.op), nodes, r.wall, r.comp,
+	       r.merge, r.link, r.overhead);
+	return 0;
+}
+
+static int bench_table(const struct opts *o)
+{
+	static const int ops[] = { OP_HISTOGRAM, VOX_FILTER_MEAN, VOX_FILTER_MEDIAN,
+				   VOX_FILTER_SOBEL, VOX_FILTER_CONV };
 	struct vox_volume *vol = NULL;
 	struct vox_err err = { 0 };
 
@@ -154,16 +301,142 @@ int main(void)
 		fprintf(stderr, "bench: %s\n", err.msg);
 		return 1;
 	}
-	printf("cluster bench: 128^3 head, threshold 40, pipeline of in-board pairs, %d frames;\n"
-	       "CPU ms per frame (slowest node's compute, largest merge and link of any node);\n"
-	       "model: Pi 4 cores %.1fx slower, GbE %.0f MB/s, UART %.0f kB/s\n",
-	       FRAMES, PI_SLOWDOWN, GBE_BYTES_S / 1e6, UART_BYTES_S / 1e3);
-	printf("%-10s %3s %9s %9s %9s %9s %8s %9s %10s\n", "op", "N", "wall ms", "compute",
-	       "merge", "link", "m+l/c", "Pi GbE", "Pi UART");
-	for (size_t m = 0; m < sizeof(modes) / sizeof(modes[0]); m++)
-		for (size_t k = 0; k < sizeof(counts) / sizeof(counts[0]); k++)
-			if (bench_row(vol, counts[k], modes[m]))
+	printf("\nseed table: 128^3 head, pipeline of in-board pairs, %d requests per row\n",
+	       o->frames);
+	printf("%-10s %3s %9s %9s %9s %9s %8s\n", "op", "N", "wall ms", "compute", "merge", "link",
+	       "m+l/c");
+	for (size_t k = 0; k < sizeof(ops) / sizeof(ops[0]); k++)
+		for (int ki = 0; ki < o->ncount; ki++)
+			if (bench_table_row(vol, o->counts[ki], ops[k], o->frames))
 				return 1;
 	vox_volume_free(vol);
+	return 0;
+}
+
+/* Index of N in the counts, or -1. */
+static int count_index(const struct opts *o, int n)
+{
+	for (int k = 0; k < o->ncount; k++)
+		if (o->counts[k] == n)
+			return k;
+	return -1;
+}
+
+/*
+ * One line per scene and mode: overhead at 16 nodes (in-board pairs,
+ * pipeline; TCP loopback beside it), the Pi model at 1, 4 and 16 nodes,
+ * pipeline and tree.
+ */
+static void summary(const struct opts *o)
+{
+	int k1 = count_index(o, 1), k4 = count_index(o, 4), k16 = count_index(o, 16);
+	int tcp = o->nlink > 1 ? 1 : -1;
+
+	if (k1 < 0 || k16 < 0 || k4 < 0 || strcmp(o->links[0], "pair") != 0) {
+		printf("\n(no summary: it needs N = 1, 4 and 16 and in-board pairs)\n");
+		return;
+	}
+	printf("\n");
+	for (int s = 0; s < o->nscene; s++)
+		for (int m = 0; m < o->nmode; m++) {
+			const struct row *p1 = &results[s][0][0][k1][m], *p4 = &results[s][0][0][k4][m];
+			const struct row *p16 = &results[s][0][0][k16][m];
+			const struct row *t16 = o->ntopo > 1 ? &results[s][0][1][k16][m] : p16;
+			double gbe16 = p16->gbe < t16->gbe ? p16->gbe : t16->gbe;
+			double uart16 = p16->uart < t16->uart ? p16->uart : t16->uart;
+
+			printf("scaling %s %s: overhead16=%.0f%% tcp16=", o->scenes[s],
+			       vox_mode_name(o->modes[m]), p16->overhead);
+			if (tcp > 0)
+				printf("%.0f%%", results[s][tcp][0][k16][m].overhead);
+			else
+				printf("-");
+			printf(" piGbE1=%.2f ms piGbE4=%.2f ms piGbE16=%.2f ms piUART1=%.0f ms "
+			       "piUART16=%.0f ms fpsGbE16=%.0f\n",
+			       p1->gbe, p4->gbe, gbe16, p1->uart, uart16, 1e3 / gbe16);
+		}
+}
+
+static int parse_list(char *arg, const char **out, int max)
+{
+	int n = 0;
+
+	for (char *t = strtok(arg, ","); t && n < max; t = strtok(NULL, ","))
+		out[n++] = t;
+	return n;
+}
+
+static int parse_opts(int argc, char **argv, struct opts *o)
+{
+	static const enum vox_mode modes[] = { VOX_MODE_VIEW, VOX_MODE_MIP, VOX_MODE_INTEGRATE,
+					       VOX_MODE_SHADE, VOX_MODE_LAYER };
+	const char *list[8];
+
+	*o = (struct opts){ .scenes = { "head", "ct512" }, .nscene = 2, .counts = { 1, 2, 4, 8, 16 },
+			    .ncount = 5, .topos = { "pipeline", "tree" }, .ntopo = 2,
+			    .links = { "pair", "tcp" }, .nlink = 2, .frames = 8, .table = true };
+	o->nmode = (int)(sizeof(modes) / sizeof(modes[0]));
+	memcpy(o->modes, modes, sizeof(modes));
+	for (int i = 1; i < argc; i++) {
+		char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+
+		if (strcmp(a, "-q") == 0) {
+			o->table = false;
+			continue;
+		}
+		if (!v || a[0] != '-' || strlen(a) != 2)
+			return -1;
+		i++;
+		switch (a[1]) {
+		case 's': o->nscene = parse_list(v, o->scenes, 2); break;
+		case 't': o->ntopo = parse_list(v, o->topos, 2); break;
+		case 'l': o->nlink = parse_list(v, o->links, 2); break;
+		case 'f': o->frames = atoi(v) > 0 ? atoi(v) : 1; break;
+		case 'n':
+			o->ncount = parse_list(v, list, 5);
+			for (int k = 0; k < o->ncount; k++)
+				o->counts[k] = atoi(list[k]) >= 1 && atoi(list[k]) <= MAX_N ? atoi(list[k]) : 1;
+			break;
+		case 'm':
+			o->nmode = parse_list(v, list, MAX_MODES);
+			for (int k = 0; k < o->nmode; k++) {
+				int m = vox_mode_parse(list[k]);
+
+				if (m < 0)
+					return -1;
+				o->modes[k] = (enum vox_mode)m;
+			}
+			break;
+		default: return -1;
+		}
+	}
+	return 0;
+}
+
+int main(int argc, char **argv)
+{
+	struct opts o;
+
+	if (parse_opts(argc, argv, &o)) {
+		fprintf(stderr, "usage: bench_cluster [-s head,ct512] [-m view,mip,...] [-n 1,2,4,8,16]\n"
+				"                     [-t pipeline,tree] [-l pair,tcp] [-f frames] [-q]\n");
+		return 2;
+	}
+	printf("cluster bench: threshold 40, %d frames per row at turning angles; CRC-32: %s\n"
+	       "CPU ms per frame: slowest node's compute, largest merge and link of any node;\n"
+	       "kB per frame sent up by node 0 and by the busiest node;\n"
+	       "model: Pi 4, %d nodes a board, cores %.1fx slower, GbE %.0f MB/s, UART %.0f kB/s,\n"
+	       "in-board hops %.0f GB/s (docs/bench.md)\n",
+	       o.frames, vox_crc32_impl(), PI_CORES, PI_SLOWDOWN, GBE_BYTES_S / 1e6,
+	       UART_BYTES_S / 1e3, MEM_BYTES_S / 1e9);
+	printf("%-5s %-4s %-8s %-9s %3s %8s %8s %7s %6s %8s %8s %8s %8s %9s\n", "scene", "link",
+	       "topo", "mode", "N", "wall ms", "compute", "merge", "link", "m+l/c", "kB up0",
+	       "kB max", "Pi GbE", "Pi UART");
+	for (int s = 0; s < o.nscene; s++)
+		if (bench_scene(&o, s))
+			return 1;
+	if (o.table && bench_table(&o))
+		return 1;
+	summary(&o);
 	return 0;
 }

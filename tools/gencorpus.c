@@ -117,13 +117,14 @@ static void sample(uint16_t type, struct vox_msg *m)
 		m->u.lost = (struct vox_msg_lost){ 2, 4, 8, -ETIMEDOUT };
 		break;
 	case VOX_KIND_SPANS: {
-		/* a 4x4 mean image, band [1,4): row 2 columns [1,3), row 3 [0,4) */
-		static const uint8_t spans[8] = { 1, 0, 3, 0, 0, 0, 4, 0 };
+		/* a 4x4 mean image, band [1,4): row 2 runs [0,1) [2,3), row 3 [0,4) */
+		static const uint8_t rowruns[4] = { 2, 0, 1, 0 };
+		static const uint8_t runs[12] = { 0, 0, 1, 0, 2, 0, 3, 0, 0, 0, 4, 0 };
 		m->u.spans = (struct vox_msg_spans){ .request = 3, .w = 4, .h = 4,
 						     .mode = VOX_MODE_MEAN, .count_bytes = 1,
 						     .sum_bytes = 2, .z0 = 0, .z1 = 4, .row0 = 1,
-						     .nrows = 3, .y0 = 2, .ny = 2, .npix = 6,
-						     .spans = spans, .mask = bulk, .count = bulk,
+						     .nrows = 3, .y0 = 2, .ny = 2, .nruns = 3, .npix = 6,
+						     .rowruns = rowruns, .runs = runs, .count = bulk,
 						     .sum = bulk + 16 };
 		break;
 	}

@@ -245,12 +245,13 @@ int vox_image_combine_rows(struct vox_image *acc, const struct vox_image *other,
 }
 
 /*
- * Patches: the count and sum samples come in 1, 2 or 4 little-endian
- * bytes, so each width has its own loop (byte loads the compiler can
- * widen in vector registers; the wire gives no alignment).
+ * Patches: inside a run every pixel is covered, so each run composites
+ * without a mask of its own: the loops below take the run's samples and
+ * set the mask.  Count and sum samples come in 1, 2 or 4 little-endian
+ * bytes, so each width has its own loop (byte loads the compiler widens in
+ * vector registers; the wire gives no alignment).
  */
-static void patch_add(uint32_t *restrict acc, const uint8_t *restrict p, unsigned bytes,
-		      size_t n)
+static void run_add(uint32_t *restrict acc, const uint8_t *restrict p, unsigned bytes, size_t n)
 {
 	if (bytes == 1) {
 		for (size_t i = 0; i < n; i++)
@@ -263,6 +264,57 @@ static void patch_add(uint32_t *restrict acc, const uint8_t *restrict p, unsigne
 			acc[i] += (uint32_t)p[4 * i] | (uint32_t)p[4 * i + 1] << 8 |
 				  (uint32_t)p[4 * i + 2] << 16 | (uint32_t)p[4 * i + 3] << 24;
 	}
+}
+
+/* The acc side is nearer: the run shows where acc covers nothing. */
+static void run_underlay(uint8_t *restrict val, const uint8_t *restrict mask,
+			 const uint8_t *restrict src, size_t n)
+{
+	for (size_t i = 0; i < n; i++) {
+		uint8_t m = (uint8_t)-(mask[i] != 0);
+
+		val[i] = (uint8_t)((val[i] & m) | (src[i] & ~m));
+	}
+}
+
+static void run_max(uint8_t *restrict val, const uint8_t *restrict mask,
+		    const uint8_t *restrict src, size_t n)
+{
+	for (size_t i = 0; i < n; i++) {
+		uint8_t a = val[i] & (uint8_t)-(mask[i] != 0);
+
+		val[i] = a > src[i] ? a : src[i];
+	}
+}
+
+static void run_min(uint8_t *restrict val, const uint8_t *restrict mask,
+		    const uint8_t *restrict src, size_t n)
+{
+	for (size_t i = 0; i < n; i++) {
+		uint8_t a = val[i] | (uint8_t)-(mask[i] == 0);
+
+		val[i] = a < src[i] ? a : src[i];
+	}
+}
+
+/* One run of @n covered pixels at @i of @acc, samples from @p at sample @k. */
+static void run_combine(struct vox_image *acc, const struct vox_image_patch *p, bool after,
+			size_t i, size_t k, size_t n)
+{
+	if (acc->count) {
+		run_add(acc->count + i, p->count + k * p->count_bytes, p->count_bytes, n);
+		if (acc->sum)
+			run_add(acc->sum + i, p->sum + k * p->sum_bytes, p->sum_bytes, n);
+	} else if (acc->mode == VOX_MODE_MIP) {
+		run_max(acc->val + i, acc->mask + i, p->val + k, n);
+	} else if (acc->mode == VOX_MODE_MINIP) {
+		run_min(acc->val + i, acc->mask + i, p->val + k, n);
+	} else if (after) {
+		memcpy(acc->val + i, p->val + k, n);
+	} else {
+		run_underlay(acc->val + i, acc->mask + i, p->val + k, n);
+	}
+	memset(acc->mask + i, 1, n);
 }
 
 static uint32_t patch_u16(const uint8_t *p)
@@ -288,36 +340,42 @@ static int patch_check(const struct vox_image *img, const struct vox_image_patch
 	    p->y0 > p->row0 + p->nrows || p->ny > p->row0 + p->nrows - p->y0)
 		return vox_err_set(err, -EINVAL, "patch rows [%u,%u) outside its band [%u,%u)",
 				   p->y0, p->y0 + p->ny, p->row0, p->row0 + p->nrows);
-	if (!p->mask || (img->val && !p->val) || (counts && !p->count) || (sums && !p->sum) ||
+	if ((p->ny && !p->rowruns) || (p->nruns && !p->runs) || (img->val && !p->val) ||
+	    (counts && !p->count) || (sums && !p->sum) ||
 	    !patch_bytes_ok(p->count_bytes, counts) || !patch_bytes_ok(p->sum_bytes, sums))
 		return vox_err_set(err, -EINVAL, "patch lacks a plane of %s",
 				   vox_mode_name(img->mode));
 	return 0;
 }
 
-static void patch_row(const struct vox_image_patch *p, uint32_t r, uint32_t *x0, uint32_t *x1)
+/*
+ * Every run inside its row and after the one before, nruns runs and npix
+ * pixels in all: checked before anything is written.
+ */
+static int patch_runs_check(const struct vox_image_patch *p, struct vox_err *err)
 {
-	*x0 = patch_u16(p->spans + 4 * (size_t)r);
-	*x1 = patch_u16(p->spans + 4 * (size_t)r + 2);
-}
-
-/* Every span inside its row, and npix samples in all: checked before anything is written. */
-static int patch_spans_check(const struct vox_image_patch *p, struct vox_err *err)
-{
-	uint64_t k = 0;
+	uint64_t pix = 0, run = 0;
 
 	for (uint32_t r = 0; r < p->ny; r++) {
-		uint32_t x0, x1;
+		uint32_t n = patch_u16(p->rowruns + 2 * (size_t)r), end = 0;
 
-		patch_row(p, r, &x0, &x1);
-		if (x0 > x1 || x1 > p->w)
-			return vox_err_set(err, -EINVAL, "patch row %u: span [%u,%u) outside the row",
-					   p->y0 + r, x0, x1);
-		k += x1 - x0;
+		if (n > p->nruns - run)
+			return vox_err_set(err, -EINVAL, "patch row %u: more runs than %u",
+					   p->y0 + r, p->nruns);
+		for (uint32_t k = 0; k < n; k++, run++) {
+			uint32_t x0 = patch_u16(p->runs + 4 * run), x1 = patch_u16(p->runs + 4 * run + 2);
+
+			if (x0 < end || x0 >= x1 || x1 > p->w)
+				return vox_err_set(err, -EINVAL, "patch row %u: run [%u,%u) out of place",
+						   p->y0 + r, x0, x1);
+			end = x1;
+			pix += x1 - x0;
+		}
 	}
-	if (k != p->npix)
-		return vox_err_set(err, -EINVAL, "patch spans hold %llu pixels, not %u",
-				   (unsigned long long)k, p->npix);
+	if (run != p->nruns || pix != p->npix)
+		return vox_err_set(err, -EINVAL, "patch runs hold %llu runs of %llu pixels, not %u of %u",
+				   (unsigned long long)run, (unsigned long long)pix, p->nruns,
+				   p->npix);
 	return 0;
 }
 
@@ -325,33 +383,25 @@ int vox_image_combine_patch(struct vox_image *acc, const struct vox_image_patch 
 			    const struct vox_view *view, struct vox_err *err)
 {
 	bool after = true;
-	size_t k = 0;
+	size_t k = 0, run = 0;
 	int rc = patch_check(acc, p, err);
 
 	if (!rc)
-		rc = patch_spans_check(p, err);
+		rc = patch_runs_check(p, err);
 	if (rc || p->z0 == p->z1)
 		return rc;
 	rc = image_order(acc, p->z0, p->z1, view, &after, err);
 	if (rc)
 		return rc;
 	for (uint32_t r = 0; r < p->ny; r++) {
-		uint32_t x0, x1;
-		size_t i, n;
+		size_t row = (size_t)(p->y0 + r) * acc->w;
 
-		patch_row(p, r, &x0, &x1);
-		i = (size_t)(p->y0 + r) * acc->w + x0;
-		n = x1 - x0;
-		if (acc->count) {
-			patch_add(acc->count + i, p->count + k * p->count_bytes, p->count_bytes, n);
-			if (acc->sum)
-				patch_add(acc->sum + i, p->sum + k * p->sum_bytes, p->sum_bytes, n);
-			image_or_mask(acc->mask + i, p->mask + k, n);
-		} else {
-			image_combine_u8(acc->mode, after, acc->val + i, acc->mask + i, p->val + k,
-					 p->mask + k, n);
+		for (uint32_t n = patch_u16(p->rowruns + 2 * (size_t)r); n; n--, run++) {
+			uint32_t x0 = patch_u16(p->runs + 4 * run), x1 = patch_u16(p->runs + 4 * run + 2);
+
+			run_combine(acc, p, after, row + x0, k, x1 - x0);
+			k += x1 - x0;
 		}
-		k += n;
 	}
 	image_extend(acc, p->z0, p->z1);
 	return 0;
@@ -377,7 +427,7 @@ int vox_image_patch_apply(struct vox_image *img, const struct vox_image_patch *p
 	int rc = patch_check(img, p, err);
 
 	if (!rc)
-		rc = patch_spans_check(p, err);
+		rc = patch_runs_check(p, err);
 	if (rc)
 		return rc;
 	image_clear_rows(img, p->row0, p->nrows);
@@ -389,16 +439,26 @@ int vox_image_patch_apply(struct vox_image *img, const struct vox_image_patch *p
 	return rc;
 }
 
-void vox_image_row_cover(const struct vox_image *img, uint32_t y, uint32_t *x0, uint32_t *x1)
+uint32_t vox_image_row_runs(const struct vox_image *img, uint32_t y, uint8_t *runs,
+			    uint32_t *npix)
 {
-	const uint8_t *row = img->mask + (size_t)y * img->w;
-	const uint8_t *first = memchr(row, 1, img->w);
+	const uint8_t *row = img->mask + (size_t)y * img->w, *end = row + img->w, *p = row;
+	uint32_t n = 0;
 
-	*x0 = *x1 = 0;
-	if (!first)
-		return;
-	*x0 = (uint32_t)(first - row);
-	*x1 = (uint32_t)((const uint8_t *)memrchr(row, 1, img->w) - row) + 1;
+	/* runs are few and long: glibc's memchr finds each edge a vector at a time */
+	while (p < end && (p = memchr(p, 1, (size_t)(end - p))) != NULL) {
+		const uint8_t *q = memchr(p, 0, (size_t)(end - p));
+		uint32_t x0 = (uint32_t)(p - row), x1 = q ? (uint32_t)(q - row) : img->w;
+
+		runs[4 * n] = (uint8_t)x0;
+		runs[4 * n + 1] = (uint8_t)(x0 >> 8);
+		runs[4 * n + 2] = (uint8_t)x1;
+		runs[4 * n + 3] = (uint8_t)(x1 >> 8);
+		*npix += x1 - x0;
+		n++;
+		p = row + x1;
+	}
+	return n;
 }
 
 void vox_image_final(const struct vox_image *img, uint8_t *out)

@@ -77,49 +77,53 @@ int vox_image_combine_rows(struct vox_image *acc, const struct vox_image *other,
 			   struct vox_err *err);
 
 /*
- * One band of a partial image as spans of covered pixels (what merge.spans
- * carries, docs/protocol.md): for each row y of [y0, y0 + ny), inside the
- * band [row0, row0 + nrows), the column interval [x0, x1) from the first
- * to the last covered pixel (x0 == x1: none), as ny pairs of 16-bit
- * little-endian x0, x1.  The samples of those intervals follow packed row
- * after row, npix of each plane: the mask (0 or 1), the value (modes with
- * one) or the count and sum (integrate, mean) of count_bytes/sum_bytes
- * (1, 2 or 4) little-endian bytes each.  Rows of the band outside the
- * spans and pixels outside a row's interval are uncovered.  Every pointer
- * points into someone else's buffer (a received payload): a patch owns
- * nothing.
+ * One band of a partial image as runs of covered pixels (what merge.spans
+ * carries, docs/protocol.md): rows [y0, y0 + ny) of the band [row0, row0 +
+ * nrows) have runs; row y0 + r has the next rowruns[r] of the nruns runs
+ * (16-bit little-endian counts), each run a pair of 16-bit little-endian
+ * x0, x1: columns [x0, x1) covered, runs of a row left to right and apart.
+ * Every other pixel of the band is uncovered.  The samples of the runs
+ * follow packed in run order, npix of each plane: the value (modes with
+ * one), or the count and sum (integrate, mean) of count_bytes/sum_bytes
+ * (1, 2 or 4) little-endian bytes each.  No mask travels: inside a run
+ * every pixel is covered.  Every pointer points into someone else's
+ * buffer (a received payload): a patch owns nothing.
  */
 struct vox_image_patch {
 	uint32_t w, h;
 	enum vox_mode mode;
 	uint32_t z0, z1;
 	uint32_t row0, nrows;          /* the band */
-	uint32_t y0, ny;               /* rows with an interval */
-	uint32_t npix;                 /* samples per plane: the sum of x1 - x0 */
-	const uint8_t *spans;          /* ny x (x0, x1), u16 little-endian */
-	const uint8_t *mask, *val;     /* val NULL for integrate and mean */
+	uint32_t y0, ny;               /* rows with runs */
+	uint32_t nruns, npix;          /* runs, and their pixels (the sum of x1 - x0) */
+	const uint8_t *rowruns;        /* ny u16: runs of each row */
+	const uint8_t *runs;           /* nruns x (x0, x1), u16 */
+	const uint8_t *val;            /* NULL for integrate and mean */
 	const uint8_t *count, *sum;    /* NULL where the mode has none */
 	unsigned count_bytes, sum_bytes;
 };
 
 /*
- * Row @y's covered columns [*@x0, *@x1) of @img: from its first to its
- * last covered pixel; both 0 when the row has none.
+ * The runs of covered pixels of row @y of @img (its mask 0 or 1), written
+ * to @runs as (x0, x1) pairs of 16-bit little-endian columns (room for
+ * (w + 1) / 2 runs, 4 bytes each; w <= 65535).  Returns the number of runs
+ * and adds their pixels to *@npix.
  */
-void vox_image_row_cover(const struct vox_image *img, uint32_t y, uint32_t *x0, uint32_t *x1);
+uint32_t vox_image_row_runs(const struct vox_image *img, uint32_t y, uint8_t *runs,
+			    uint32_t *npix);
 
 /*
  * Composite @p into @acc as vox_image_combine_rows does for the band
  * [p->row0, p->row0 + p->nrows), reading the samples straight from the
- * patch (no copy first).  Returns 0, or -EINVAL with a message if the
- * patch does not fit @acc or its spans are inconsistent (outside the row,
- * more samples than npix).
+ * patch (no copy first).  Returns 0, or -EINVAL with a message (and
+ * @acc untouched) if the patch does not fit @acc or its runs are
+ * inconsistent (outside the row, overlapping, other than nruns or npix).
  */
 int vox_image_combine_patch(struct vox_image *acc, const struct vox_image_patch *p,
 			    const struct vox_view *view, struct vox_err *err);
 
 /*
- * Set the band of @img to @p (uncovered outside the spans) and img->z0/z1
+ * Set the band of @img to @p (uncovered outside the runs) and img->z0/z1
  * to the patch's, as vox_msg_image_apply does for a whole band.  Returns
  * 0 or -EINVAL as vox_image_combine_patch.
  */

@@ -362,8 +362,13 @@ static void k_image(struct cur *c, struct vox_msg_image *m)
 		c_bytes(c, &m->planes[i].data, (uint64_t)m->w * m->nrows * m->planes[i].bytes);
 }
 
+static uint32_t le16(const uint8_t *p)
+{
+	return (uint32_t)p[0] | (uint32_t)p[1] << 8;
+}
+
 /*
- * merge.spans planes, written straight from the image rows the spans
+ * merge.spans planes, written straight from the image rows the runs
  * select (@src holds w*h elements of @esize bytes: 1, or 4 for counts and
  * sums), @wire bytes per sample, little-endian, so nothing is copied
  * twice on the way out.
@@ -373,29 +378,32 @@ static void c_gather(struct cur *c, const struct vox_msg_spans *m, const void *s
 {
 	uint64_t k = (uint64_t)m->npix * wire;
 	uint8_t *o;
+	size_t run = 0;
 
 	if (!c_room(c, k))
 		return;
 	o = c->w + c->n;
 	for (uint32_t r = 0; r < m->ny; r++) {
-		const uint8_t *sp = m->spans + 4 * (size_t)r;
-		uint32_t x0 = sp[0] | (uint32_t)sp[1] << 8, x1 = sp[2] | (uint32_t)sp[3] << 8;
-		size_t at = (size_t)(m->y0 + r) * m->w + x0, n = x1 - x0;
+		size_t row = (size_t)(m->y0 + r) * m->w;
 
-		if (esize == 1 || wire == 4) {
-			memcpy(o, (const uint8_t *)src + at * esize, n * esize);
-		} else if (wire == 1) {
+		for (uint32_t nr = le16(m->rowruns + 2 * (size_t)r); nr; nr--, run++) {
+			uint32_t x0 = le16(m->runs + 4 * run), x1 = le16(m->runs + 4 * run + 2);
+			size_t at = row + x0, n = x1 - x0;
 			const uint32_t *v = (const uint32_t *)src + at;
-			for (size_t i = 0; i < n; i++)
-				o[i] = (uint8_t)v[i];
-		} else {
-			const uint32_t *v = (const uint32_t *)src + at;
-			for (size_t i = 0; i < n; i++) {
-				o[2 * i] = (uint8_t)v[i];
-				o[2 * i + 1] = (uint8_t)(v[i] >> 8);
+
+			if (esize == 1 || wire == 4) {
+				memcpy(o, (const uint8_t *)src + at * esize, n * esize);
+			} else if (wire == 1) {
+				for (size_t i = 0; i < n; i++)
+					o[i] = (uint8_t)v[i];
+			} else {
+				for (size_t i = 0; i < n; i++) {
+					o[2 * i] = (uint8_t)v[i];
+					o[2 * i + 1] = (uint8_t)(v[i] >> 8);
+				}
 			}
+			o += n * wire;
 		}
-		o += n * wire;
 	}
 	c->n += (size_t)k;
 }
@@ -410,20 +418,26 @@ static void c_plane(struct cur *c, const struct vox_msg_spans *m, const uint8_t 
 		c_bytes(c, packed, (uint64_t)m->npix * wire);
 }
 
-/* The spans stay inside the image and the band, and add up to npix. */
+/* The runs lie in their rows left to right, nruns of them, npix pixels. */
 static bool spans_ok(const struct vox_msg_spans *m)
 {
-	uint64_t total = 0;
+	uint64_t pix = 0, run = 0;
 
 	for (uint32_t r = 0; r < m->ny; r++) {
-		const uint8_t *sp = m->spans + 4 * (size_t)r;
-		uint32_t x0 = sp[0] | (uint32_t)sp[1] << 8, x1 = sp[2] | (uint32_t)sp[3] << 8;
+		uint32_t n = le16(m->rowruns + 2 * (size_t)r), end = 0;
 
-		if (x0 > x1 || x1 > m->w)
+		if (n > m->nruns - run)
 			return false;
-		total += x1 - x0;
+		for (; n; n--, run++) {
+			uint32_t x0 = le16(m->runs + 4 * run), x1 = le16(m->runs + 4 * run + 2);
+
+			if (x0 < end || x0 >= x1 || x1 > m->w)
+				return false;
+			end = x1;
+			pix += x1 - x0;
+		}
 	}
-	return total == m->npix;
+	return run == m->nruns && pix == m->npix;
 }
 
 static void k_spans(struct cur *c, struct vox_msg_spans *m)
@@ -444,6 +458,7 @@ static void k_spans(struct cur *c, struct vox_msg_spans *m)
 	c_u32(c, &m->nrows);
 	c_u32(c, &m->y0);
 	c_u32(c, &m->ny);
+	c_u32(c, &m->nruns);
 	c_u32(c, &m->npix);
 	counts = m->mode == VOX_MODE_INTEGRATE || m->mode == VOX_MODE_MEAN;
 	sums = m->mode == VOX_MODE_MEAN;
@@ -454,20 +469,20 @@ static void k_spans(struct cur *c, struct vox_msg_spans *m)
 		"spans band");
 	c_check(c, counts ? plane_bytes_ok(m->count_bytes) : m->count_bytes == 0, "count bytes");
 	c_check(c, sums ? plane_bytes_ok(m->sum_bytes) : m->sum_bytes == 0, "sum bytes");
-	if (!c_check(c, (uint64_t)m->npix <= (uint64_t)m->w * m->ny, "spans pixel count"))
+	if (!c_check(c, (uint64_t)m->npix <= (uint64_t)m->w * m->ny &&
+			   (uint64_t)m->nruns <= (uint64_t)m->npix, "spans run count"))
 		return;
 	if (c->writing) {
-		bool planes = m->mask && (counts ? m->count != NULL : m->val != NULL) &&
-			      (!sums || m->sum);
+		bool planes = counts ? m->count && (!sums || m->sum) : m->val != NULL;
 
-		c_check(c, m->spans || !m->ny, "spans list");
+		c_check(c, (m->rowruns || !m->ny) && (m->runs || !m->nruns), "spans run list");
 		c_check(c, src ? src->w == m->w && src->h == m->h && (uint8_t)src->mode == m->mode
 			       : planes || !m->npix, "spans planes");
 	}
-	c_bytes(c, &m->spans, 4 * (uint64_t)m->ny);
-	if (c->rc || !c_check(c, spans_ok(m), "spans"))
+	c_bytes(c, &m->rowruns, 2 * (uint64_t)m->ny);
+	c_bytes(c, &m->runs, 4 * (uint64_t)m->nruns);
+	if (c->rc || !c_check(c, spans_ok(m), "spans runs"))
 		return;
-	c_plane(c, m, &m->mask, src ? src->mask : NULL, 1, 1);
 	if (!counts)
 		c_plane(c, m, &m->val, src ? src->val : NULL, 1, 1);
 	if (counts)
@@ -852,27 +867,33 @@ static uint8_t spans_width(uint32_t max)
 	return max <= 0xffu ? 1 : max <= 0xffffu ? 2 : 4;
 }
 
-/* Largest of @v over the pixels the spans select. */
+/* Largest of @v over the pixels the runs select. */
 static uint32_t spans_max(const struct vox_msg_spans *m, const uint32_t *v)
 {
 	uint32_t max = 0;
+	size_t run = 0;
 
 	for (uint32_t r = 0; r < m->ny; r++) {
-		const uint8_t *sp = m->spans + 4 * (size_t)r;
-		size_t at = (size_t)(m->y0 + r) * m->w;
-		uint32_t x0 = sp[0] | (uint32_t)sp[1] << 8, x1 = sp[2] | (uint32_t)sp[3] << 8;
+		size_t row = (size_t)(m->y0 + r) * m->w;
 
-		for (uint32_t x = x0; x < x1; x++)
-			max = v[at + x] > max ? v[at + x] : max;
+		for (uint32_t nr = le16(m->rowruns + 2 * (size_t)r); nr; nr--, run++)
+			for (uint32_t x = le16(m->runs + 4 * run); x < le16(m->runs + 4 * run + 2); x++)
+				max = v[row + x] > max ? v[row + x] : max;
 	}
 	return max;
 }
 
+size_t vox_msg_spans_room(uint32_t w, uint32_t nrows)
+{
+	return 2 * (size_t)nrows + 4 * (size_t)nrows * ((w + 1) / 2);
+}
+
 int vox_msg_spans_from(struct vox_msg *m, uint32_t request, const struct vox_image *img,
 		       const struct vox_view *view, uint32_t row0, uint32_t nrows,
-		       uint8_t *spans)
+		       uint8_t *lists)
 {
 	struct vox_msg_spans *sp = &m->u.spans;
+	uint8_t *rowruns = lists, *runs = lists + 2 * (size_t)nrows;
 	uint32_t first = nrows, last = 0;
 
 	if (row0 > img->h || nrows > img->h - row0 || img->w > 0xffffu)
@@ -881,29 +902,23 @@ int vox_msg_spans_from(struct vox_msg *m, uint32_t request, const struct vox_ima
 	m->type = VOX_MSG_MERGE_SPANS;
 	*sp = (struct vox_msg_spans){ .request = request, .w = img->w, .h = img->h,
 				      .mode = (uint8_t)img->mode, .z0 = img->z0, .z1 = img->z1,
-				      .row0 = row0, .nrows = nrows, .src = img, .spans = spans };
+				      .row0 = row0, .nrows = nrows, .src = img, .runs = runs };
 	sp->flags = view && vox_view_forward(view, 2) ? VOX_IMAGE_NEAR_HIGH : 0;
 	for (uint32_t r = 0; r < nrows; r++) {
-		uint32_t x0, x1;
+		uint32_t n = vox_image_row_runs(img, row0 + r, runs + 4 * (size_t)sp->nruns,
+						&sp->npix);
 
-		vox_image_row_cover(img, row0 + r, &x0, &x1);
-		if (x1 > x0) {
+		rowruns[2 * r] = (uint8_t)n;
+		rowruns[2 * r + 1] = (uint8_t)(n >> 8);
+		sp->nruns += n;
+		if (n) {
 			first = first < r ? first : r;
 			last = r + 1;
 		}
 	}
 	sp->y0 = row0 + (first < nrows ? first : 0);
 	sp->ny = first < nrows ? last - first : 0;
-	for (uint32_t r = 0; r < sp->ny; r++) {
-		uint32_t x0, x1;
-
-		vox_image_row_cover(img, sp->y0 + r, &x0, &x1);
-		spans[4 * r] = (uint8_t)x0;
-		spans[4 * r + 1] = (uint8_t)(x0 >> 8);
-		spans[4 * r + 2] = (uint8_t)x1;
-		spans[4 * r + 3] = (uint8_t)(x1 >> 8);
-		sp->npix += x1 - x0;
-	}
+	sp->rowruns = rowruns + 2 * (size_t)(first < nrows ? first : 0);
 	if (img->count)
 		sp->count_bytes = spans_width(spans_max(sp, img->count));
 	if (img->sum)
@@ -915,9 +930,10 @@ void vox_msg_spans_patch(const struct vox_msg_spans *m, struct vox_image_patch *
 {
 	*p = (struct vox_image_patch){
 		.w = m->w, .h = m->h, .mode = (enum vox_mode)m->mode, .z0 = m->z0, .z1 = m->z1,
-		.row0 = m->row0, .nrows = m->nrows, .y0 = m->y0, .ny = m->ny, .npix = m->npix,
-		.spans = m->spans, .mask = m->mask, .val = m->val, .count = m->count,
-		.sum = m->sum, .count_bytes = m->count_bytes, .sum_bytes = m->sum_bytes,
+		.row0 = m->row0, .nrows = m->nrows, .y0 = m->y0, .ny = m->ny, .nruns = m->nruns,
+		.npix = m->npix, .rowruns = m->rowruns, .runs = m->runs, .val = m->val,
+		.count = m->count, .sum = m->sum, .count_bytes = m->count_bytes,
+		.sum_bytes = m->sum_bytes,
 	};
 }
 
@@ -1028,9 +1044,10 @@ int vox_msg_format(const struct vox_msg *m, char *buf, size_t len)
 	case VOX_KIND_SPANS: {
 		const struct vox_msg_spans *sp = &m->u.spans;
 		return n + snprintf(b, l, " request=%u %ux%u mode=%u z=[%u,%u) rows=[%u,%u) "
-				    "spans=[%u,%u) pixels=%u count=%u sum=%u", sp->request, sp->w,
-				    sp->h, sp->mode, sp->z0, sp->z1, sp->row0, sp->row0 + sp->nrows,
-				    sp->y0, sp->y0 + sp->ny, sp->npix, sp->count_bytes, sp->sum_bytes);
+				    "runs=[%u,%u) %u of %u pixels count=%u sum=%u", sp->request,
+				    sp->w, sp->h, sp->mode, sp->z0, sp->z1, sp->row0,
+				    sp->row0 + sp->nrows, sp->y0, sp->y0 + sp->ny, sp->nruns, sp->npix,
+				    sp->count_bytes, sp->sum_bytes);
 	}
 	case VOX_KIND_HISTOGRAM: {
 		uint64_t total = 0;

@@ -292,12 +292,13 @@ struct vox_msg_lost {
 };
 
 /*
- * merge.spans (v2): one band of a partial image, only the covered pixels
- * (struct vox_image_patch says what the fields mean; docs/protocol.md
- * gives the layout).  Parsed, the pointers point into the payload; to
- * encode, vox_msg_spans_from sets @src and the samples are gathered from
- * its rows while the payload is written (with @src NULL they are taken
- * from the packed pointers, so a parsed message re-encodes as it came).
+ * merge.spans (v2): one band of a partial image, only its runs of covered
+ * pixels (struct vox_image_patch says what the fields mean;
+ * docs/protocol.md gives the layout).  Parsed, the pointers point into
+ * the payload; to encode, vox_msg_spans_from sets @src and the samples
+ * are gathered from its rows while the payload is written (with @src NULL
+ * they are taken from the packed pointers, so a parsed message re-encodes
+ * as it came).
  */
 struct vox_msg_spans {
 	uint32_t request;
@@ -308,10 +309,11 @@ struct vox_msg_spans {
 	uint8_t sum_bytes;         /* 1, 2 or 4 (mean), else 0 */
 	uint32_t z0, z1;           /* slices covered, half-open */
 	uint32_t row0, nrows;      /* the band: rows [row0, row0 + nrows) */
-	uint32_t y0, ny;           /* rows [y0, y0 + ny) of the band have a span */
-	uint32_t npix;             /* covered-interval pixels, the sum of x1 - x0 */
-	const uint8_t *spans;      /* ny x (u16 x0, u16 x1) */
-	const uint8_t *mask, *val, *count, *sum;   /* npix samples each (parsed) */
+	uint32_t y0, ny;           /* rows [y0, y0 + ny) of the band have runs */
+	uint32_t nruns, npix;      /* runs, and the pixels in them */
+	const uint8_t *rowruns;    /* ny x u16: runs of each row */
+	const uint8_t *runs;       /* nruns x (u16 x0, u16 x1) */
+	const uint8_t *val, *count, *sum;          /* npix samples each (parsed) */
 	const struct vox_image *src;               /* encoding: the image the samples are in */
 };
 
@@ -397,17 +399,21 @@ int vox_msg_image_from(struct vox_msg *m, uint32_t request, const struct vox_ima
 int vox_msg_image_apply(const struct vox_msg_image *m, struct vox_image *img,
 			struct vox_err *err);
 
+/* Bytes of the run lists vox_msg_spans_from needs for a band of @nrows rows @w wide. */
+size_t vox_msg_spans_room(uint32_t w, uint32_t nrows);
+
 /*
  * Describe rows [row0, row0 + nrows) of @img as a merge.spans in @m: each
- * row's covered interval, the rows without one at either end of the band
- * left out, count and sum samples as narrow as the band's largest value
- * allows.  @spans (4 * nrows bytes, the caller's) receives the intervals
- * and must live as long as @m; the samples stay in @img until encoding.
- * Returns 0 or -EINVAL (band outside the image).
+ * row's runs of covered pixels, the rows without any at either end of the
+ * band left out, count and sum samples as narrow as the band's largest
+ * value allows.  @lists (vox_msg_spans_room(img->w, nrows) bytes, the
+ * caller's) receives the run lists and must live as long as @m; the
+ * samples stay in @img until encoding.  Returns 0 or -EINVAL (band outside
+ * the image, or wider than 65535).
  */
 int vox_msg_spans_from(struct vox_msg *m, uint32_t request, const struct vox_image *img,
 		       const struct vox_view *view, uint32_t row0, uint32_t nrows,
-		       uint8_t *spans);
+		       uint8_t *lists);
 
 /* The patch a parsed merge.spans carries (pointers into its payload). */
 void vox_msg_spans_patch(const struct vox_msg_spans *m, struct vox_image_patch *p);

@@ -347,8 +347,10 @@ static int merge_bands(struct vox_node *n, const struct job *j, struct vox_image
 		}
 		merge_high_water(n);
 		vox_msg_spans_from(&m, j->request, img, &j->view, row0, nrows, spans);
-		if (vox_node_send(n, &m) == 0)
+		if (vox_node_send(n, &m) == 0) {
 			atomic_fetch_add(&n->st.bands_sent, 1);
+			atomic_fetch_add(&n->st.band_bytes_sent, vox_msg_size(&m));
+		}
 	}
 	return 0;
 }
@@ -366,7 +368,7 @@ static void merge_render(struct vox_node *n, const struct job *j)
 		status = own && item_status(own) ? item_status(own) : -EPIPE;
 		goto fail;
 	}
-	spans = vox_malloc(4 * (size_t)h);
+	spans = vox_malloc(vox_msg_spans_room(w, band_rows(w, h, mode)));
 	status = spans ? merge_bands(n, j, own->u.img, spans, taken) : -ENOMEM;
 	vox_free(spans);
 	if (!status) {

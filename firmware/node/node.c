@@ -536,6 +536,7 @@ void vox_node_stats(struct vox_node *n, struct vox_node_stats *st)
 	memset(st, 0, sizeof(*st));
 	st->bands_buffered_max = atomic_load(&n->st.bands_buffered_max);
 	st->bands_sent = atomic_load(&n->st.bands_sent);
+	st->band_bytes_sent = atomic_load(&n->st.band_bytes_sent);
 	st->halo_bytes_sent = atomic_load(&n->st.halo_bytes_sent);
 	st->cpu_ns_link = t[NODE_T_DIST];
 	st->cpu_ns_compute = t[NODE_T_SUB];

@@ -41,10 +41,13 @@
 #define VOX_NODE_CHILDREN_MAX 2
 #define VOX_NODE_BANDS_QUEUED 4      /* most items of one child a merger holds (its bands) */
 /*
- * Bytes of image data in one merge.image band, roughly: a band of rows fits
- * one frame (no chunking, one CRC pass) and every node cuts the same bands.
+ * Rows of a band: as many as hold this many bytes of whole planes (mask
+ * and value or counts); every node cuts the same bands.  A merge.spans
+ * carries only the covered pixels' samples, without the mask, so a band
+ * of an 8-bit mode fits one 64 KiB frame even when fully covered, and the
+ * per-band costs (wake-ups, system calls) are paid a few times a frame.
  */
-#define VOX_NODE_BAND_BYTES   32768
+#define VOX_NODE_BAND_BYTES   131072
 
 struct vox_node_cfg {
 	uint16_t id;                                /* wire id, 1..VOX_NODES_MAX */
@@ -58,6 +61,7 @@ struct vox_node_cfg {
 struct vox_node_stats {
 	unsigned bands_buffered_max;   /* most child bands queued at once, any child */
 	uint64_t bands_sent;
+	uint64_t band_bytes_sent;      /* payload bytes of the image bands sent up */
 	uint64_t halo_bytes_sent;      /* slice data of the halo slices sent to neighbours */
 	uint64_t cpu_ns_compute;       /* subprocessor thread CPU time */
 	uint64_t cpu_ns_merge;         /* merger and child readers CPU time */

@@ -135,6 +135,7 @@ struct child {
 struct node_stats {
 	atomic_uint bands_buffered_max;
 	_Atomic uint64_t bands_sent;
+	_Atomic uint64_t band_bytes_sent;
 	_Atomic uint64_t halo_bytes_sent;
 };
 

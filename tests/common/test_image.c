@@ -267,38 +267,41 @@ static void test_combining_band_by_band_equals_combining_whole(void **state)
 
 /*
  * Rows [row0, row0 + nrows) of @img packed by hand as a patch (each row's
- * covered interval, samples of @cb/@sb bytes), in @buf (room for the band
- * at 4 bytes per sample and plane, plus the spans).
+ * runs, samples of @cb/@sb bytes), in @buf (room for the band at 4 bytes
+ * per sample and plane, plus the run lists).
  */
 static void pack_patch(const struct vox_image *img, uint32_t row0, uint32_t nrows, unsigned cb,
 		       unsigned sb, uint8_t *buf, struct vox_image_patch *p)
 {
 	size_t band = (size_t)img->w * nrows, k = 0;
-	uint8_t *spans = buf, *mask = buf + 4 * nrows, *val = mask + band, *cnt = val + band;
+	uint8_t *rowruns = buf, *runs = buf + 2 * nrows, *val = runs + 4 * band, *cnt = val + band;
 	uint8_t *sum = cnt + 4 * band;
 
 	*p = (struct vox_image_patch){ .w = img->w, .h = img->h, .mode = img->mode, .z0 = img->z0,
 				       .z1 = img->z1, .row0 = row0, .nrows = nrows, .y0 = row0,
-				       .ny = nrows, .spans = spans, .mask = mask };
+				       .ny = nrows, .rowruns = rowruns, .runs = runs };
 	for (uint32_t r = 0; r < nrows; r++) {
-		uint32_t x0, x1;
+		uint32_t n = vox_image_row_runs(img, row0 + r, runs + 4 * p->nruns, &p->npix);
 
-		vox_image_row_cover(img, row0 + r, &x0, &x1);
-		spans[4 * r] = (uint8_t)x0, spans[4 * r + 1] = (uint8_t)(x0 >> 8);
-		spans[4 * r + 2] = (uint8_t)x1, spans[4 * r + 3] = (uint8_t)(x1 >> 8);
-		for (uint32_t x = x0; x < x1; x++, k++) {
-			size_t i = (size_t)(row0 + r) * img->w + x;
+		rowruns[2 * r] = (uint8_t)n, rowruns[2 * r + 1] = (uint8_t)(n >> 8);
+		for (uint32_t j = 0; j < n; j++, p->nruns++) {
+			const uint8_t *run = runs + 4 * p->nruns;
+			uint32_t x0 = run[0] | run[1] << 8, x1 = run[2] | run[3] << 8;
 
-			mask[k] = img->mask[i];
-			if (img->val)
-				val[k] = img->val[i];
-			for (unsigned b = 0; img->count && b < cb; b++)
-				cnt[k * cb + b] = (uint8_t)(img->count[i] >> 8 * b);
-			for (unsigned b = 0; img->sum && b < sb; b++)
-				sum[k * sb + b] = (uint8_t)(img->sum[i] >> 8 * b);
+			for (uint32_t x = x0; x < x1; x++, k++) {
+				size_t i = (size_t)(row0 + r) * img->w + x;
+
+				assert_int_equal(img->mask[i], 1);
+				if (img->val)
+					val[k] = img->val[i];
+				for (unsigned b = 0; img->count && b < cb; b++)
+					cnt[k * cb + b] = (uint8_t)(img->count[i] >> 8 * b);
+				for (unsigned b = 0; img->sum && b < sb; b++)
+					sum[k * sb + b] = (uint8_t)(img->sum[i] >> 8 * b);
+			}
 		}
 	}
-	p->npix = (uint32_t)k;
+	assert_int_equal(p->npix, k);
 	p->val = img->val ? val : NULL;
 	p->count = img->count ? cnt : NULL;
 	p->sum = img->sum ? sum : NULL;
@@ -333,7 +336,7 @@ static void assert_same_image(const struct vox_image *a, const struct vox_image 
 
 static void test_combining_from_patches_equals_combining_rows(void **state)
 {
-	static uint8_t buf[7 * 9 * 20 + 64];
+	static uint8_t buf[7 * 9 * 24 + 64];
 	(void)state;
 
 	for (int m = 0; m < VOX_MODE_COUNT; m++)
@@ -373,7 +376,7 @@ static void test_combining_from_patches_equals_combining_rows(void **state)
 
 static void test_patch_apply_rebuilds_bands_empty_partial_and_full(void **state)
 {
-	static uint8_t buf[7 * 9 * 20 + 64];
+	static uint8_t buf[7 * 9 * 24 + 64];
 	(void)state;
 
 	for (int m = 0; m < VOX_MODE_COUNT; m++)
@@ -401,7 +404,7 @@ static void test_patch_apply_rebuilds_bands_empty_partial_and_full(void **state)
 
 static void test_patches_that_do_not_fit_are_refused(void **state)
 {
-	static uint8_t buf[7 * 9 * 20 + 64];
+	static uint8_t buf[7 * 9 * 24 + 64];
 	struct vox_image *a = random_part(VOX_MODE_INTEGRATE, 0, 2, 5);
 	struct vox_image *b = random_part(VOX_MODE_INTEGRATE, 2, 4, 6);
 	struct vox_image *keep = random_part(VOX_MODE_INTEGRATE, 2, 4, 6);
@@ -410,9 +413,17 @@ static void test_patches_that_do_not_fit_are_refused(void **state)
 	struct vox_err err = { 0 };
 	(void)state;
 
+	/* row 0: runs [0,2), [3,5), [6,7) */
+	for (int i = 0; i < 7; i++) {
+		a->mask[i] = i % 3 != 2;
+		a->count[i] = a->mask[i] ? 7 : 0;
+	}
 	pack_patch(a, 0, 4, 2, 0, buf, &p);
 	bad = p;
-	bad.npix--;          /* the spans hold more samples than the planes */
+	bad.npix--;          /* the runs hold more samples than the planes */
+	assert_int_equal(vox_image_combine_patch(b, &bad, &v, &err), -EINVAL);
+	bad = p;
+	bad.nruns--;         /* more runs in the rows than the count */
 	assert_int_equal(vox_image_combine_patch(b, &bad, &v, &err), -EINVAL);
 	bad = p;
 	bad.y0 = 600;        /* rows past the band: y0 + ny must not wrap */
@@ -430,10 +441,13 @@ static void test_patches_that_do_not_fit_are_refused(void **state)
 	bad.z0 = 5, bad.z1 = 6;  /* not adjacent */
 	assert_int_equal(vox_image_combine_patch(b, &bad, &v, &err), -EINVAL);
 	assert_same_image(b, keep);
-	/* a span past the row's end */
-	buf[2] = 8;
+	/* the first run past the row's end, then overlapping the next */
+	assert_true(p.nruns >= 2 && (buf[0] | buf[1] << 8) >= 2);
+	buf[8 + 2] = 8;
 	assert_int_equal(vox_image_combine_patch(b, &p, &v, &err), -EINVAL);
-	assert_non_null(strstr(err.msg, "span"));
+	assert_non_null(strstr(err.msg, "run"));
+	buf[8 + 2] = buf[8 + 4 + 0] + 1;   /* x1 of run 0 beyond x0 of run 1 */
+	assert_int_equal(vox_image_combine_patch(b, &p, &v, &err), -EINVAL);
 	vox_image_free(a);
 	vox_image_free(b);
 	vox_image_free(keep);

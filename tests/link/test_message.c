@@ -127,13 +127,15 @@ static void sample(uint16_t type, struct vox_msg *m)
 		m->u.lost = (struct vox_msg_lost){ 3, 12, 19, -ECONNRESET };
 		break;
 	case VOX_KIND_SPANS: {
-		/* rows 3 and 4 of the band [2,6): columns [1,5) and [0,16) */
-		static const uint8_t spans[8] = { 1, 0, 5, 0, 0, 0, 16, 0 };
+		/* rows 3 and 4 of the band [2,6): runs [1,5) [7,9), and [0,16) */
+		static const uint8_t rowruns[4] = { 2, 0, 1, 0 };
+		static const uint8_t runs[12] = { 1, 0, 5, 0, 7, 0, 9, 0, 0, 0, 16, 0 };
 		m->u.spans = (struct vox_msg_spans){ .request = 6, .w = 16, .h = 8,
 						     .mode = VOX_MODE_INTEGRATE, .count_bytes = 2,
 						     .z0 = 4, .z1 = 8, .row0 = 2, .nrows = 4, .y0 = 3,
-						     .ny = 2, .npix = 20, .spans = spans,
-						     .mask = bulk, .count = bulk + 100 };
+						     .ny = 2, .nruns = 3, .npix = 22,
+						     .rowruns = rowruns, .runs = runs,
+						     .count = bulk + 100 };
 		break;
 	}
 	default:
@@ -323,21 +325,35 @@ static void test_message_image_bands_rebuild_the_partial_image(void **state)
 	}
 }
 
+static uint8_t spans_buf[40 * 33 * 9 + 4 * 40 * 33 + 128], spans_lists[2 * 33 + 4 * 33 * 20];
+
 /* @a's band [row0, row0 + n) sent as merge.spans and applied to @b; returns the payload size. */
 static size_t spans_band(const struct vox_image *a, struct vox_image *b, uint32_t row0, uint32_t n,
 			 struct vox_msg *back)
 {
-	static uint8_t buf[40 * 33 * 9 + 4 * 33 + 128], list[4 * 33];
 	struct vox_image_patch patch;
 	struct vox_msg m;
 	size_t size;
 
-	assert_int_equal(vox_msg_spans_from(&m, 98, a, NULL, row0, n, list), 0);
-	size = roundtrip(&m, back, buf, sizeof(buf));
+	assert_true(vox_msg_spans_room(40, n) <= sizeof(spans_lists));
+	assert_int_equal(vox_msg_spans_from(&m, 98, a, NULL, row0, n, spans_lists), 0);
+	size = roundtrip(&m, back, spans_buf, sizeof(spans_buf));
 	assert_int_equal(back->u.spans.request, 98);
 	vox_msg_spans_patch(&back->u.spans, &patch);
 	assert_int_equal(vox_image_patch_apply(b, &patch, NULL), 0);
 	return size;
+}
+
+/* Pixel @i of @a uncovered, as a renderer leaves it. */
+static void uncover(struct vox_image *a, size_t i)
+{
+	a->mask[i] = 0;
+	if (a->count)
+		a->count[i] = 0;
+	if (a->sum)
+		a->sum[i] = 0;
+	if (a->val)
+		a->val[i] = 0;
 }
 
 static void test_message_spans_rebuild_bands_sparse_empty_and_full(void **state)
@@ -347,7 +363,7 @@ static void test_message_spans_rebuild_bands_sparse_empty_and_full(void **state)
 	(void)state;
 
 	for (int mode = 0; mode < VOX_MODE_COUNT; mode++)
-		for (int fill = 0; fill < 3; fill++) {
+		for (int fill = 0; fill < 4; fill++) {
 			struct vox_image *a = random_image((enum vox_mode)mode, 40, 33, 7u + (unsigned)mode);
 			struct vox_image *b = vox_image_new(40, 33, (enum vox_mode)mode);
 			struct vox_msg back;
@@ -357,33 +373,29 @@ static void test_message_spans_rebuild_bands_sparse_empty_and_full(void **state)
 				vox_image_clear(a, 3, 9);
 			} else if (fill == 2) {     /* every pixel covered */
 				memset(a->mask, 1, 40 * 33);
-			} else {                    /* rows 12-27 only, columns 5-34 */
+			} else if (fill == 3) {     /* rows 12-27 only, columns 5-34 covered */
 				for (uint32_t y = 0; y < 33; y++)
-					for (uint32_t x = 0; x < 40; x++)
-						if (y < 12 || y > 27 || x < 5 || x > 34) {
-							size_t i = (size_t)y * 40 + x;
-							a->mask[i] = 0;
-							if (a->count)
-								a->count[i] = 0;
-							if (a->sum)
-								a->sum[i] = 0;
-							if (a->val)
-								a->val[i] = 0;
-						}
-				for (uint32_t y = 12; y <= 27; y++)
-					a->mask[y * 40 + 5] = a->mask[y * 40 + 34] = 1;
-			}
+					for (uint32_t x = 0; x < 40; x++) {
+						if (y < 12 || y > 27 || x < 5 || x > 34)
+							uncover(a, (size_t)y * 40 + x);
+						else
+							a->mask[y * 40 + x] = 1;
+					}
+			}                           /* fill 1: a third of the pixels, at random */
 			for (int k = 0; k < 3; k++) {
 				uint32_t n = band[k + 1] - band[k];
 
 				bytes += spans_band(a, b, band[k], n, &back);
-				if (fill == 0 || (fill == 1 && k != 1))
+				if (fill == 0 || (fill == 3 && k != 1))
 					assert_int_equal(back.u.spans.ny, 0);
-				if (fill == 2)
+				if (fill == 2) {
 					assert_int_equal(back.u.spans.npix, 40 * n);
-				if (fill == 1 && k == 1) {
+					assert_int_equal(back.u.spans.nruns, n);
+				}
+				if (fill == 3 && k == 1) {
 					assert_int_equal(back.u.spans.y0, 12);
 					assert_int_equal(back.u.spans.ny, 16);
+					assert_int_equal(back.u.spans.nruns, 16);
 					assert_int_equal(back.u.spans.npix, 30 * 16);
 				}
 			}
@@ -396,9 +408,9 @@ static void test_message_spans_rebuild_bands_sparse_empty_and_full(void **state)
 				assert_memory_equal(b->sum, a->sum, 40 * 33 * 4);
 			if (a->val)
 				assert_memory_equal(b->val, a->val, 40 * 33);
-			/* less than the whole planes unless everything is covered */
-			if (fill < 2)
-				assert_true(bytes < 40 * 33 * vox_image_pixel_bytes((enum vox_mode)mode));
+			/* solid regions and empty slabs take less than whole planes */
+			if (fill == 0 || fill == 3)
+				assert_true(bytes < 40 * 33 * vox_image_pixel_bytes((enum vox_mode)mode) / 2);
 			vox_image_free(a);
 			vox_image_free(b);
 		}
@@ -435,34 +447,39 @@ static void test_message_spans_counts_take_one_two_or_four_bytes(void **state)
 
 static void test_message_spans_that_do_not_add_up_are_refused(void **state)
 {
-	static uint8_t buf[40 * 33 * 9 + 4 * 33 + 128], list[4 * 33];
 	struct vox_image *a = random_image(VOX_MODE_VIEW, 40, 33, 11);
+	uint8_t *buf = spans_buf;
 	struct vox_msg m, back;
 	struct vox_err err = { 0 };
 	long n;
 	(void)state;
 
-	assert_int_equal(vox_msg_spans_from(&m, 5, a, NULL, 4, 10, list), 0);
-	n = vox_msg_encode(&m, buf, sizeof(buf));
+	assert_int_equal(vox_msg_spans_from(&m, 5, a, NULL, 4, 10, spans_lists), 0);
+	assert_true(m.u.spans.ny == 10 && m.u.spans.nruns > 10);
+	n = vox_msg_encode(&m, buf, sizeof(spans_buf));
 	assert_true(n > 0);
 	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_SPANS, buf, (size_t)n, &back, NULL), 0);
-	/* the first span's x1 past the row (offset 44 + 2: after the 44-byte header) */
-	buf[46] = 41;
+	/* the first run's x1 past the row (after the 48-byte header and 10 row counts) */
+	buf[48 + 20 + 2] = 41;
 	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_SPANS, buf, (size_t)n, &back, &err), -EBADMSG);
 	assert_non_null(strstr(err.msg, "spans"));
+	/* one run fewer in the first row than the runs listed */
+	n = vox_msg_encode(&m, buf, sizeof(spans_buf));
+	buf[48]--;
+	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_SPANS, buf, (size_t)n, &back, NULL), -EBADMSG);
 	/* rows beyond the band: y0 (offset 32) before row0 */
-	n = vox_msg_encode(&m, buf, sizeof(buf));
+	n = vox_msg_encode(&m, buf, sizeof(spans_buf));
 	buf[32] = 3;
 	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_SPANS, buf, (size_t)n, &back, NULL), -EBADMSG);
 	/* y0 far past the band, so that y0 + ny would wrap */
 	buf[32] = 0, buf[33] = 2;
 	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_SPANS, buf, (size_t)n, &back, NULL), -EBADMSG);
 	/* count bytes in a view image */
-	n = vox_msg_encode(&m, buf, sizeof(buf));
+	n = vox_msg_encode(&m, buf, sizeof(spans_buf));
 	buf[14] = 1;
 	assert_int_equal(vox_msg_parse(VOX_MSG_MERGE_SPANS, buf, (size_t)n, &back, NULL), -EBADMSG);
 	/* a band outside the image is refused at the source */
-	assert_int_equal(vox_msg_spans_from(&m, 5, a, NULL, 30, 4, list), -EINVAL);
+	assert_int_equal(vox_msg_spans_from(&m, 5, a, NULL, 30, 4, spans_lists), -EINVAL);
 	vox_image_free(a);
 }
 

@@ -133,7 +133,7 @@ static void test_cluster_histogram_and_slices_match_the_volume(void **state)
 }
 
 /*
- * A 600-pixel image travels in many bands (VOX_NODE_BAND_BYTES of 2 bytes
+ * A 1000-pixel image travels in many bands (VOX_NODE_BAND_BYTES of 2 bytes
  * a pixel): every merger of a 12-deep pipeline must stream them, holding
  * at most VOX_NODE_BANDS_QUEUED bands of a child at any time.
  */
@@ -150,15 +150,15 @@ static void test_mergers_stream_bands_and_buffer_a_bounded_number(void **state)
 	scene_fill_random(v, 12, 30);
 	cluster_up(&cl, "1x12,pair", v);
 	p.voi = vox_voi_all(v->dx, v->dy, v->dz);
-	assert_int_equal(vox_view_init(&p.view, v->dx, v->dy, v->dz, 10, 20, 30, 600, NULL), 0);
-	img = vox_image_new(600, 600, p.mode);
+	assert_int_equal(vox_view_init(&p.view, v->dx, v->dy, v->dz, 10, 20, 30, 1000, NULL), 0);
+	img = vox_image_new(1000, 1000, p.mode);
 	for (int r = 0; r < 3; r++)
 		if (vox_ctl_render(cl.ctl, &p, img, &err))
 			fail_msg("render: %s", err.msg);
 	assert_int_equal(vox_ctl_quit(cl.ctl, &err), 0);
 	vox_ctl_free(cl.ctl);
 	assert_int_equal(vox_launch_join(cl.launch, st), 0);
-	uint32_t rows = VOX_NODE_BAND_BYTES / (600 * 2), bands = (600 + rows - 1) / rows;
+	uint32_t rows = VOX_NODE_BAND_BYTES / (1000 * 2), bands = (1000 + rows - 1) / rows;
 	assert_true(bands > 8);
 	for (int i = 0; i < 12; i++) {
 		assert_int_equal(st[i].bands_sent, 3 * bands);
