@@ -10,8 +10,11 @@
  * bench reads each node thread's CPU clock and reports per frame the
  * slowest node's compute (subprocessor), the largest merge (merger and
  * child readers: receive, CRC, composite, send) and link (distributor)
- * CPU time of any node, and the bytes each node sent up.  From those, a
- * stated model of a Pi 4 cluster (docs/bench.md gives every assumption):
+ * CPU time of any node, and the bytes each node sent up.  First it
+ * measures what zlib and a run-length code make of one frame's bands on
+ * real renders (UART hops compress with zlib level 1, which wins).  From
+ * those, a stated model of a Pi 4 cluster (docs/bench.md gives every
+ * assumption; UART bytes scaled by the measured zlib ratio):
  * 4 nodes per board, consecutive ids on one board, hops between boards
  * GbE or UART, hops inside a board memory copies;
  *   frame = S * (compute + merge + link)
@@ -31,7 +34,11 @@
 
 #include "common/cluster.h"
 #include "common/dataset.h"
+#include "common/alloc.h"
+#include "link/compress.h"
 #include "link/crc.h"
+#include "link/message.h"
+#include "node/render.h"
 #include "node/histogram.h"
 #include "root/controller.h"
 #include "root/launch.h"
@@ -133,6 +140,9 @@ static uint32_t band_count(uint32_t w, uint32_t h, enum vox_mode mode)
 	return (uint32_t)((h + rows - 1) / rows);
 }
 
+/* zlib level 1's size over the raw size, and its ms a frame here, per scene and mode */
+static double zratio[2][MAX_MODES], zms[2][MAX_MODES];
+
 struct cluster {
 	struct vox_launch *l;
 	struct vox_ctl *ctl;
@@ -174,7 +184,7 @@ static void cluster_stop(struct cluster *c)
 
 /* @frames renders of @mode at turning angles; fills @r. */
 static int bench_mode(struct cluster *c, const struct vox_volume *vol, int nodes,
-		      enum vox_mode mode, int frames, struct row *r)
+		      enum vox_mode mode, int frames, double zr, double zt, struct row *r)
 {
 	struct vox_node_stats st0[MAX_N], st[MAX_N];
 	struct vox_render_params p = { .threshold = 40, .skip_empty = true, .mode = mode };
@@ -201,7 +211,9 @@ static int bench_mode(struct cluster *c, const struct vox_volume *vol, int nodes
 	row_cpu(st0, st, nodes, frames, r);
 	cpu = (r->comp + r->merge + r->link) * PI_SLOWDOWN;
 	r->gbe = cpu + model_transfer(t, st0, st, frames, band_count(e, e, mode), GBE_BYTES_S);
-	r->uart = cpu + model_transfer(t, st0, st, frames, band_count(e, e, mode), UART_BYTES_S);
+	/* UART hops compress (zlib level 1, measured on this render): fewer bytes, more CPU */
+	r->uart = cpu + zt * PI_SLOWDOWN +
+		  model_transfer(t, st0, st, frames, band_count(e, e, mode), UART_BYTES_S / zr);
 	vox_image_free(img);
 	return 0;
 }
@@ -238,7 +250,8 @@ static int bench_scene(const struct opts *o, int s)
 				for (int mi = 0; mi < o->nmode; mi++) {
 					struct row *r = &results[s][li][ti][ki][mi];
 
-					if (bench_mode(&c, vol, o->counts[ki], o->modes[mi], o->frames, r))
+					if (bench_mode(&c, vol, o->counts[ki], o->modes[mi], o->frames,
+						       zratio[s][mi], zms[s][mi], r))
 						return 1;
 					print_row(o->scenes[s], o->links[li], o->topos[ti], o->modes[mi],
 						  o->counts[ki], r);
@@ -310,6 +323,138 @@ static int bench_table(const struct opts *o)
 			if (bench_table_row(vol, o->counts[ki], ops[k], o->frames))
 				return 1;
 	vox_volume_free(vol);
+	return 0;
+}
+
+/*
+ * A simple run-length code (PackBits-like): a control byte c < 128 is
+ * followed by c + 1 literal bytes, c >= 128 by one byte repeated c - 125
+ * times (3..130).  Returns the encoded size; @out has room for
+ * len + len / 128 + 1 bytes.
+ */
+static size_t rle_encode(const uint8_t *in, size_t len, uint8_t *out)
+{
+	size_t i = 0, o = 0;
+
+	while (i < len) {
+		size_t run = 1;
+
+		while (i + run < len && run < 130 && in[i + run] == in[i])
+			run++;
+		if (run >= 3) {
+			out[o++] = (uint8_t)(run + 125);
+			out[o++] = in[i];
+			i += run;
+			continue;
+		}
+		size_t lit = 0;
+		while (i + lit < len && lit < 128 &&
+		       !(i + lit + 2 < len && in[i + lit] == in[i + lit + 1] &&
+			 in[i + lit] == in[i + lit + 2]))
+			lit++;
+		out[o++] = (uint8_t)(lit - 1);
+		memcpy(out + o, in + i, lit);
+		o += lit;
+		i += lit;
+	}
+	return o;
+}
+
+/*
+ * What crosses node 0's hop to the root for one frame (the whole image's
+ * merge.spans bands), raw, run-length coded and zlib at levels 1, 6 and 9:
+ * kB and the encoder's ms on this machine, per scene and mode.
+ */
+static int bench_compression(const struct opts *o)
+{
+
+	printf("\ncompression of one frame's merge.spans bands (node 0 to the root, whole image):\n"
+	       "%-5s %-9s %8s %13s %13s %13s %13s %9s %9s\n", "scene", "mode", "raw kB",
+	       "rle kB/ms", "zlib1 kB/ms", "zlib6 kB/ms", "zlib9 kB/ms", "UART raw", "UART best");
+	for (int s = 0; s < o->nscene; s++) {
+		struct vox_volume *vol = NULL;
+		struct vox_err err = { 0 };
+		char name[32];
+
+		snprintf(name, sizeof(name), "phantom:%s", o->scenes[s]);
+		if (vox_dataset_load(name, &vol, &err))
+			return 1;
+		for (int m = 0; m < o->nmode; m++) {
+			struct vox_render_params p = { .threshold = 40, .skip_empty = true,
+						       .mode = o->modes[m] };
+			uint32_t e = vox_image_id(vol->dx, vol->dy, vol->dz), rows;
+			struct vox_image *img = vox_image_new(e, e, p.mode);
+			double raw = 0, size[4] = { 0 }, ms[4] = { 0 };
+			uint8_t *lists, *buf, *rle;
+
+			p.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
+			vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, 30, 20, 0, 0, NULL);
+			rows = (uint32_t)(VOX_NODE_BAND_BYTES / ((size_t)e * vox_image_pixel_bytes(p.mode)));
+			rows = rows ? (rows > e ? e : rows) : 1;
+			lists = vox_malloc(vox_msg_spans_room(e, rows));
+			buf = vox_malloc(4 * VOX_NODE_BAND_BYTES);
+			rle = vox_malloc(5 * VOX_NODE_BAND_BYTES);
+			if (!img || !lists || !buf || !rle ||
+			    vox_render_slab(&p, vol, 0, 0, vol->dz, img, &err))
+				return 1;
+			for (uint32_t row0 = 0; row0 < e; row0 += rows) {
+				struct vox_msg msg;
+				uint8_t *z;
+				long n;
+
+				vox_msg_spans_from(&msg, 1, img, &p.view, row0,
+						   row0 + rows <= e ? rows : e - row0, lists);
+				n = vox_msg_encode(&msg, buf, 4 * VOX_NODE_BAND_BYTES);
+				if (n < 0)
+					return 1;
+				raw += (double)n;
+				/* the shortest of 3 runs: the machine is shared */
+				double t, best_ms = 1e9;
+				for (int rep = 0; rep < 3; rep++) {
+					t = now_ms();
+					size_t rn = rle_encode(buf, (size_t)n, rle);
+					t = now_ms() - t;
+					best_ms = t < best_ms ? t : best_ms;
+					if (rep == 0)
+						size[0] += (double)rn;
+				}
+				ms[0] += best_ms;
+				for (int l = 1; l < 4; l++) {
+					static const int levels[4] = { 0, 1, 6, 9 };
+
+					best_ms = 1e9;
+					for (int rep = 0; rep < 3; rep++) {
+						long zn;
+
+						t = now_ms();
+						zn = vox_compress(buf, (size_t)n, levels[l], &z);
+						t = now_ms() - t;
+						if (zn < 0)
+							return 1;
+						best_ms = t < best_ms ? t : best_ms;
+						if (rep == 0)
+							size[l] += (double)zn;
+						vox_free(z);
+					}
+					ms[l] += best_ms;
+				}
+			}
+			zratio[s][m] = raw > 0 ? size[1] / raw : 1;
+			zms[s][m] = ms[1];
+			double best = size[0];
+			for (int l = 1; l < 4; l++)
+				best = size[l] < best ? size[l] : best;
+			printf("%-5s %-9s %8.1f %7.1f/%5.2f %7.1f/%5.2f %7.1f/%5.2f %7.1f/%5.2f %6.0f ms "
+			       "%6.0f ms\n", o->scenes[s], vox_mode_name(p.mode), raw / 1e3, size[0] / 1e3,
+			       ms[0], size[1] / 1e3, ms[1], size[2] / 1e3, ms[2], size[3] / 1e3, ms[3],
+			       1e3 * raw / UART_BYTES_S, 1e3 * best / UART_BYTES_S);
+			vox_free(lists);
+			vox_free(buf);
+			vox_free(rle);
+			vox_image_free(img);
+		}
+		vox_volume_free(vol);
+	}
 	return 0;
 }
 
@@ -429,9 +574,11 @@ int main(int argc, char **argv)
 	       "in-board hops %.0f GB/s (docs/bench.md)\n",
 	       o.frames, vox_crc32_impl(), PI_CORES, PI_SLOWDOWN, GBE_BYTES_S / 1e6,
 	       UART_BYTES_S / 1e3, MEM_BYTES_S / 1e9);
-	printf("%-5s %-4s %-8s %-9s %3s %8s %8s %7s %6s %8s %8s %8s %8s %9s\n", "scene", "link",
-	       "topo", "mode", "N", "wall ms", "compute", "merge", "link", "m+l/c", "kB up0",
-	       "kB max", "Pi GbE", "Pi UART");
+	if (bench_compression(&o))
+		return 1;
+	printf("\n%-5s %-4s %-8s %-9s %3s %8s %8s %7s %6s %8s %8s %8s %8s %9s\n", "scene",
+	       "link", "topo", "mode", "N", "wall ms", "compute", "merge", "link", "m+l/c",
+	       "kB up0", "kB max", "Pi GbE", "Pi UART");
 	for (int s = 0; s < o.nscene; s++)
 		if (bench_scene(&o, s))
 			return 1;

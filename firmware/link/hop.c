@@ -93,6 +93,20 @@ int vox_hop_listen(const struct vox_cluster_hop *hop, int first, const int *core
 	return vox_err_set(err, -EADDRINUSE, "no free run of %d ports for the cores", n);
 }
 
+/*
+ * A UART hop compresses what it sends (zlib level 1, kept only where it
+ * saves an eighth; the peer must announce zlib): on real renders it
+ * halves an image band, which a 3 Mbaud line needs ~4 ms per kB to carry,
+ * for well under a millisecond of CPU (docs/bench.md, "Compression").
+ */
+static struct vox_link_opts hop_uart_opts(const struct vox_link_opts *o)
+{
+	struct vox_link_opts u = *o;
+
+	u.compress = true;
+	return u;
+}
+
 /* @fd, a launcher's descriptor of @hop, as a link (owning it). */
 static struct vox_link *hop_fd_link(const struct vox_cluster_hop *hop, int fd,
 				    const struct vox_link_opts *o, struct vox_err *err)
@@ -109,8 +123,10 @@ static struct vox_link *hop_fd_link(const struct vox_cluster_hop *hop, int fd,
 		errno = EINVAL;
 		return NULL;
 	}
+	struct vox_link_opts u = hop_uart_opts(o);
+
 	l = hop->kind == VOX_HOP_PAIR ? vox_link_new(&vox_pair_ops, fd, NULL, o)
-				      : vox_uart_link(fd, o);
+				      : vox_uart_link(fd, &u);
 	if (!l)
 		vox_err_set(err, -errno, "cannot make a %s link: %s",
 			    hop->kind == VOX_HOP_PAIR ? "pair" : "uart", strerror(errno));
@@ -132,7 +148,9 @@ struct vox_link *vox_hop_down(const struct vox_cluster_hop *hop, int fd,
 	if (hop->kind == VOX_HOP_UART && hop->device[0]) {
 		if (fd >= 0)
 			close(fd);
-		return vox_uart_open(hop->device, &u, o, err);
+		struct vox_link_opts uo = hop_uart_opts(o);
+
+		return vox_uart_open(hop->device, &u, &uo, err);
 	}
 	return hop_fd_link(hop, fd, o, err);
 }
@@ -161,7 +179,9 @@ struct vox_link *vox_hop_up(const struct vox_cluster_hop *hop, int core, int fd,
 	if (hop->kind == VOX_HOP_UART && hop->peer[0]) {
 		if (fd >= 0)
 			close(fd);
-		return vox_uart_open(hop->peer, &u, o, err);
+		struct vox_link_opts uo = hop_uart_opts(o);
+
+		return vox_uart_open(hop->peer, &u, &uo, err);
 	}
 	return hop_fd_link(hop, fd, o, err);
 }

@@ -9,8 +9,11 @@
 #include <cmocka.h>
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <string.h>
 #include <unistd.h>
+
+#include "common/image.h"
 
 #include "link/hop.h"
 #include "link/tcp.h"
@@ -79,6 +82,57 @@ static void test_a_launchers_uart_hop_is_a_raw_pty_pair_at_the_hops_rate(void **
 	check_talk(up, down);
 	vox_link_free(up);
 	vox_link_free(down);
+}
+
+static void *hello_thread(void *arg)
+{
+	return (void *)(intptr_t)vox_link_hello(arg, VOX_ROLE_NODE, 5000, NULL, NULL);
+}
+
+/* An image band over a UART hop crosses the line compressed; over a pair it does not. */
+static void test_a_uart_hop_compresses_what_it_sends(void **state)
+{
+	struct vox_cluster_hop hop = { .kind = VOX_HOP_UART, .baud = 115200 };
+	struct vox_image *img = vox_image_new(200, 100, VOX_MODE_VIEW);
+	static uint8_t lists[2 * 100 + 4 * 100 * 100];
+	struct vox_link *up, *down;
+	struct vox_link_stats st;
+	struct vox_link_msg raw;
+	struct vox_msg m, got;
+	pthread_t t;
+	void *rc;
+	int fd[2];
+	(void)state;
+
+	assert_non_null(img);
+	vox_image_clear(img, 0, 4);
+	for (size_t i = 0; i < 200 * 100; i++) {  /* a smooth, fully covered picture */
+		img->mask[i] = 1;
+		img->val[i] = (uint8_t)(i % 200 / 8);
+	}
+	assert_int_equal(vox_hop_fds(&hop, fd, NULL), 0);
+	up = vox_hop_up(&hop, 0, fd[0], &up_opts, 1000, NULL);
+	down = vox_hop_down(&hop, fd[1], &down_opts, NULL);
+	assert_non_null(up);
+	assert_non_null(down);
+	assert_int_equal(pthread_create(&t, NULL, hello_thread, down), 0);
+	assert_int_equal(vox_link_hello(up, VOX_ROLE_NODE, 5000, NULL, NULL), 0);
+	assert_int_equal(pthread_join(t, &rc), 0);
+	assert_int_equal((intptr_t)rc, 0);
+	assert_int_equal(vox_msg_spans_from(&m, 7, img, NULL, 0, 100, lists), 0);
+	vox_link_stats(up, &st);
+	uint64_t before = st.bytes_out;
+	assert_int_equal(vox_link_send_msg(up, 9, &m, 5000), 0);
+	assert_int_equal(vox_link_recv_msg(down, &raw, &got, 5000), 0);
+	assert_int_equal(got.type, VOX_MSG_MERGE_SPANS);
+	assert_int_equal(got.u.spans.npix, 200 * 100);
+	assert_memory_equal(got.u.spans.val, img->val, 200 * 100);
+	vox_link_stats(up, &st);
+	/* 20 000 value bytes went over the line in far fewer */
+	assert_true(st.bytes_out - before < vox_msg_size(&m) / 4);
+	vox_link_free(up);
+	vox_link_free(down);
+	vox_image_free(img);
 }
 
 static void test_a_tcp_hop_listens_at_port_plus_core_and_connects_there(void **state)
@@ -168,6 +222,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_a_pair_hop_is_a_socketpair_whose_ends_become_pair_links),
 		cmocka_unit_test(test_a_launchers_uart_hop_is_a_raw_pty_pair_at_the_hops_rate),
+		cmocka_unit_test(test_a_uart_hop_compresses_what_it_sends),
 		cmocka_unit_test(test_a_tcp_hop_listens_at_port_plus_core_and_connects_there),
 		cmocka_unit_test(test_a_tcp_hop_refuses_ports_it_cannot_have),
 		cmocka_unit_test(test_a_launchers_hop_without_its_descriptor_says_so),
