@@ -346,7 +346,9 @@ static int merge_bands(struct vox_node *n, const struct job *j, struct vox_image
 				return rc;
 		}
 		merge_high_water(n);
-		vox_msg_spans_from(&m, j->request, img, &j->view, row0, nrows, spans);
+		/* runs need w <= 65535 (VOX_IMAGE_MAX is below): else the whole band, v1 */
+		if (vox_msg_spans_from(&m, j->request, img, &j->view, row0, nrows, spans))
+			vox_msg_image_from(&m, j->request, img, &j->view, row0, nrows);
 		if (vox_node_send(n, &m) == 0) {
 			atomic_fetch_add(&n->st.bands_sent, 1);
 			atomic_fetch_add(&n->st.band_bytes_sent, vox_msg_size(&m));
