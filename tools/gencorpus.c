@@ -35,6 +35,7 @@ static const char *const kind_names[VOX_KIND_COUNT] = {
 	[VOX_KIND_BYTE] = "byte", [VOX_KIND_BOX] = "box", [VOX_KIND_STRING] = "string",
 	[VOX_KIND_LINE] = "line", [VOX_KIND_LUT] = "lut", [VOX_KIND_TEXT] = "text",
 	[VOX_KIND_LOST] = "lost", [VOX_KIND_PARAMS] = "params",
+	[VOX_KIND_SPANS] = "spans",
 };
 
 static uint8_t bulk[1024];
@@ -124,6 +125,18 @@ static void sample(uint16_t type, struct vox_msg *m)
 						       { { 11585, 0, -11585 }, { 0, 16384, 0 },
 							 { 11585, 0, 11585 } }, "phantom:head" };
 		break;
+	case VOX_KIND_SPANS: {
+		/* a 4x4 mean image, band [1,4): row 2 runs [0,1) [2,3), row 3 [0,4) */
+		static const uint8_t rowruns[4] = { 2, 0, 1, 0 };
+		static const uint8_t runs[12] = { 0, 0, 1, 0, 2, 0, 3, 0, 0, 0, 4, 0 };
+		m->u.spans = (struct vox_msg_spans){ .request = 3, .w = 4, .h = 4,
+						     .mode = VOX_MODE_MEAN, .count_bytes = 1,
+						     .sum_bytes = 2, .z0 = 0, .z1 = 4, .row0 = 1,
+						     .nrows = 3, .y0 = 2, .ny = 2, .nruns = 3, .npix = 6,
+						     .rowruns = rowruns, .runs = runs, .count = bulk,
+						     .sum = bulk + 16 };
+		break;
+	}
 	}
 }
 

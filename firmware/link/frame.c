@@ -11,10 +11,10 @@
 
 #include <errno.h>
 #include <string.h>
-#include <zlib.h>
 
 #include "cobs.h"
 #include "common/alloc.h"
+#include "crc.h"
 
 struct vox_frame_decoder {
 	bool stuffed;
@@ -93,7 +93,7 @@ static long frame_encode(const struct vox_frame_hdr *hdr, const void *payload, s
 		seal(ctx, raw, n, raw + n);
 		n += VOX_FRAME_MAC;
 	} else {
-		vox_put32(raw + n, (uint32_t)crc32(0, raw, (uInt)n));
+		vox_put32(raw + n, vox_crc32(0, raw, n));
 		n += VOX_FRAME_CRC;
 	}
 	if (!stuffed)
@@ -212,7 +212,7 @@ static int dec_finish(struct vox_frame_decoder *d, struct vox_frame *out)
 		goto opened;
 	}
 #ifndef VOX_FUZZING
-	if (crc != (uint32_t)crc32(0, d->buf, (uInt)body)) {
+	if (crc != vox_crc32(0, d->buf, body)) {
 		d->stats.bad_crc++;
 		return -EBADMSG;
 	}
