@@ -64,9 +64,9 @@ static void render_works(struct rig *r, uint32_t request)
 	assert_int_equal(vox_view_init(&p.view, DX, DY, DZ, 0, 0, 0, 0, NULL), 0);
 	send_render(r, request, &p);
 	do {
-		rig_expect(r, r->parent, VOX_MSG_MERGE_IMAGE, &raw, &m);
-		assert_int_equal(m.u.image.request, request);
-	} while (m.u.image.row0 + m.u.image.nrows < p.view.h);
+		rig_expect(r, r->parent, VOX_MSG_MERGE_SPANS, &raw, &m);
+		assert_int_equal(m.u.spans.request, request);
+	} while (m.u.spans.row0 + m.u.spans.nrows < p.view.h);
 }
 
 static void test_subprocessor_answers_an_int32_min_divisor_and_lives(void **state)
