@@ -69,11 +69,12 @@ LDFLAGS  += $(LDSAN)
 LDLIBS   := -lpng -lz -lm -lpthread
 
 # Programs: thin main() files; everything else under firmware/ is the library.
-PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode voxroot
+PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode voxroot voxcompare
 voxnode_MAIN   := firmware/node/voxnode.c
 voxrender_MAIN := firmware/root/voxrender.c
 voxfilter_MAIN := firmware/root/voxfilter.c
 voxroot_MAIN   := firmware/root/voxroot.c
+voxcompare_MAIN := firmware/root/voxcompare.c
 voxphantom_MAIN := tools/voxphantom.c
 voxlink_MAIN   := tools/voxlink.c
 MAINS          := $(foreach p,$(PROGRAMS),$($(p)_MAIN))
