@@ -22,15 +22,22 @@
 int vox_local_render(const struct vox_render_params *p, const struct vox_volume *vol,
 		     uint32_t nslabs, struct vox_image *out, struct vox_err *err);
 
-/* How the slabs are rendered: the forward projection or the reference ray caster. */
+/* How the slabs are rendered (docs/accuracy.md compares them). */
 enum vox_method {
 	VOX_METHOD_FORWARD,           /* node/render.h, the default */
 	VOX_METHOD_REFERENCE,         /* node/reference.h, nearest sampling */
 	VOX_METHOD_REFERENCE_LINEAR,  /* node/reference.h, trilinear sampling */
+	VOX_METHOD_RAYCAST,           /* node/raycast.h, nearest sampling, brick skipping */
+	VOX_METHOD_RAYCAST_LINEAR,    /* node/raycast.h, trilinear sampling, brick skipping */
+	VOX_METHOD_SPLAT,             /* node/splat.h, hole-free footprints (not integrate) */
 	VOX_METHOD_COUNT
 };
 
-/* Name of @m ("forward", "reference", "reference-linear"), NULL if out of range. */
+/* Samples per unit of depth of the ray casters when none is asked for. */
+#define VOX_METHOD_RATE_DEFAULT 2u
+
+/* Name of @m ("forward", "reference", "reference-linear", "raycast", "raycast-linear",
+ * "splat"), NULL if out of range. */
 const char *vox_method_name(enum vox_method m);
 /* Method for @name, or -EINVAL. */
 int vox_method_parse(const char *name);
@@ -42,5 +49,15 @@ int vox_method_parse(const char *name);
 int vox_local_render_method(const struct vox_render_params *p, enum vox_method method,
 			    const double rot[3], const struct vox_volume *vol, uint32_t nslabs,
 			    struct vox_image *out, struct vox_err *err);
+
+/*
+ * As vox_local_render_method with the ray casters' sampling rate @rate
+ * (samples per unit of depth, 1..VOX_RAYCAST_RATE_MAX; 0 = the default;
+ * ignored by the other methods).  With p->skip_empty the ray casters build
+ * a brick grid (node/bricks.h) of @vol for this call.
+ */
+int vox_local_render_rate(const struct vox_render_params *p, enum vox_method method,
+			  uint32_t rate, const double rot[3], const struct vox_volume *vol,
+			  uint32_t nslabs, struct vox_image *out, struct vox_err *err);
 
 #endif

@@ -22,8 +22,9 @@ const char vox_render_cli_usage[] =
 	"                        (phantoms: " VOX_DATASET_PHANTOMS_HELP ")\n"
 	"  -o, --output OUT      output PNG (or raw bytes with --raw)\n"
 	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue (default view)\n"
-	"  --method M            forward|reference|reference-linear (default forward; the\n"
-	"                        reference ray caster is exact and slow)\n"
+	"  --method M            forward|splat|raycast|raycast-linear|reference|reference-linear\n"
+	"                        (default forward; splat is hole-free, raycast the fast ray caster,\n"
+	"                        reference the exact slow one; docs/accuracy.md)\n"
 	"  --cue P               cue mode: percent dimmed from front to back, 0..100 (default 100)\n"
 	"  --rot X,Y,Z           rotation in degrees about x, y, z; R = Rz*Ry*Rx (default 0,0,0)\n"
 	"  --threshold T         skip voxels <= T, 0..255 (default 0)\n"
@@ -106,7 +107,8 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 		return ret;
 	case OPT_METHOD:
 		ret = rcli_name("method", arg, vox_method_parse,
-				"forward, reference or reference-linear", &v, err);
+				"forward, splat, raycast, raycast-linear, reference or reference-linear",
+				&v, err);
 		cli->method = ret ? cli->method : (enum vox_method)v;
 		return ret;
 	case OPT_CUE: return vox_arg_uint("cue", arg, 0, 100, &cli->cue, err);

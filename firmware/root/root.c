@@ -301,7 +301,8 @@ static int cmd_method(struct vox_root *r, int argc, char **argv, struct vox_err 
 	(void)argc;
 	if (m < 0)
 		return vox_err_set(err, -EINVAL,
-				   "'%s': not a method (forward, reference, reference-linear)", argv[1]);
+				   "'%s': not a method (forward, splat, raycast, raycast-linear, "
+				   "reference, reference-linear)", argv[1]);
 	if (r->s.cluster[0] && m != VOX_METHOD_FORWARD)
 		return vox_err_set(err, -EINVAL, "%s: a cluster renders forward only", argv[1]);
 	ret = r->s.cluster[0] ? 0 : root_move(r, "", (enum vox_method)m, r->s.slabs, err);

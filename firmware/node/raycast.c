@@ -1,0 +1,474 @@
+/*
+ * raycast.c - the fast ray caster (raycast.h).
+ *
+ * Same rays, samples, tests and per-mode results as reference.c, so that
+ * the figures of the reference carry over and rate VOX_REF_STEPS nearest is
+ * its exact twin (tests/node/test_raycast.c).  What is different is the
+ * work done per ray:
+ *  - the depth intervals the slab owns are found by bisection (the slice an
+ *    interval's centre rounds to is monotone along the ray), not tested one
+ *    by one;
+ *  - a sample is a function of its index k alone (never accumulated), so
+ *    jumping over samples changes none of the others: that is what makes
+ *    skipping provably pixel-neutral;
+ *  - trilinear sampling is seven lerps over the eight neighbours;
+ *  - bricks whose min/max says no sample in them can change the ray are
+ *    jumped over to the first sample past the brick's exit face (minus a
+ *    margin far above rounding, so a sample still inside is never jumped).
+ */
+#include "raycast.h"
+
+#include <math.h>
+#include <stdbool.h>
+#include <string.h>
+
+struct rc_ctx {
+	enum vox_mode mode;
+	bool linear, first_hit;
+	uint8_t threshold;
+	const uint8_t *dst;
+	size_t sy, sz;          /* voxel index strides of y and z */
+	int32_t zbase;
+	int32_t lo[3], hi[3];   /* readable voxels (global z), half-open */
+	int32_t z0, z1, dz;
+	uint32_t id, zcut, S;
+	uint8_t cue;
+	double r[3][3], c[3], half;
+	double frac[VOX_RAYCAST_RATE_MAX];  /* (j + 0.5) / S */
+	const struct vox_bricks *bricks;
+	int32_t bdim[3];        /* held voxels per axis (z: the slab's) */
+};
+
+struct rc_ray {
+	bool hit;
+	uint8_t first, max, min;
+	uint32_t first_d;
+	int32_t first_z;
+	uint32_t sum, n, groups;
+};
+
+static inline int32_t rc_floor(double x)
+{
+	int32_t i = (int32_t)x;
+
+	return i - (x < (double)i);
+}
+
+static inline int32_t rc_clamp(int32_t v, int32_t lo, int32_t hi)
+{
+	return v < lo ? lo : v > hi ? hi : v;
+}
+
+static inline size_t rc_index(const struct rc_ctx *c, int32_t x, int32_t y, int32_t z)
+{
+	return (size_t)(uint32_t)(z - c->zbase) * c->sz + (size_t)(uint32_t)y * c->sy + (uint32_t)x;
+}
+
+/* As ref_sample(): the value at @q, or -1 if its nearest voxel is not readable. */
+static inline int rc_sample(const struct rc_ctx *c, const double q[3], int32_t *iz)
+{
+	int32_t n[3], fl[3], i0[3];
+	size_t o[3];
+	double f[3];
+
+	for (int a = 0; a < 3; a++) {
+		n[a] = rc_floor(q[a] + 0.5);
+		if (n[a] < c->lo[a] || n[a] >= c->hi[a])
+			return -1;
+	}
+	*iz = n[2];
+	if (!c->linear)
+		return c->dst[rc_index(c, n[0], n[1], n[2])];
+	for (int a = 0; a < 3; a++) {
+		fl[a] = rc_floor(q[a]);
+		f[a] = q[a] - fl[a];
+		i0[a] = rc_clamp(fl[a], c->lo[a], c->hi[a] - 1);
+		o[a] = (size_t)(rc_clamp(fl[a] + 1, c->lo[a], c->hi[a] - 1) - i0[a]);
+	}
+	o[1] *= c->sy;
+	o[2] *= c->sz;
+	const uint8_t *p = c->dst + rc_index(c, i0[0], i0[1], i0[2]);
+	double c00 = p[0] + f[0] * (p[o[0]] - p[0]);
+	double c10 = p[o[1]] + f[0] * (p[o[1] + o[0]] - p[o[1]]);
+	double c01 = p[o[2]] + f[0] * (p[o[2] + o[0]] - p[o[2]]);
+	double c11 = p[o[2] + o[1]] + f[0] * (p[o[2] + o[1] + o[0]] - p[o[2] + o[1]]);
+	double c0 = c00 + f[1] * (c10 - c00), c1 = c01 + f[1] * (c11 - c01);
+
+	return (int)(c0 + f[2] * (c1 - c0) + 0.5);
+}
+
+/* As ref_surface_value(): the grey value a trilinear hit at @q shows. */
+static uint8_t rc_surface_value(const struct rc_ctx *c, const double q[3])
+{
+	int32_t n[3], i0[3], i1[3];
+	uint8_t best = 0, v;
+
+	for (int a = 0; a < 3; a++) {
+		int32_t fl = rc_floor(q[a]);
+
+		n[a] = rc_floor(q[a] + 0.5);
+		i0[a] = rc_clamp(fl, c->lo[a], c->hi[a] - 1);
+		i1[a] = rc_clamp(fl + 1, c->lo[a], c->hi[a] - 1);
+	}
+	v = c->dst[rc_index(c, n[0], n[1], n[2])];
+	if (v > c->threshold)
+		return v;
+	for (int k = 0; k < 8; k++) {
+		v = c->dst[rc_index(c, (k & 1) ? i1[0] : i0[0], (k & 2) ? i1[1] : i0[1],
+				    (k & 4) ? i1[2] : i0[2])];
+		best = v > best ? v : best;
+	}
+	return best;
+}
+
+/* As ref_ray_bounds(): depth intervals [*mlo, *mhi] that can hold a readable sample. */
+static bool rc_bounds(const struct rc_ctx *c, const double base[3], const double dir[3],
+		      int64_t *mlo, int64_t *mhi)
+{
+	double tmin = -1e300, tmax = 1e300;
+
+	for (int a = 0; a < 3; a++) {
+		double lo = c->lo[a] - 1.5, hi = c->hi[a] + 0.5;
+
+		if (fabs(dir[a]) < 1e-9) {
+			if (base[a] < lo || base[a] > hi)
+				return false;
+			continue;
+		}
+		double t1 = (lo - base[a]) / dir[a], t2 = (hi - base[a]) / dir[a];
+		if (t1 > t2) {
+			double s = t1;
+			t1 = t2;
+			t2 = s;
+		}
+		tmin = t1 > tmin ? t1 : tmin;
+		tmax = t2 < tmax ? t2 : tmax;
+	}
+	if (tmin > tmax)
+		return false;
+	*mlo = (int64_t)floor(tmin + c->half) - 1;
+	*mhi = (int64_t)ceil(tmax + c->half) + 1;
+	if (*mlo < (int64_t)c->zcut)
+		*mlo = c->zcut;
+	if (*mhi > (int64_t)c->id - 1)
+		*mhi = (int64_t)c->id - 1;
+	return *mlo <= *mhi;
+}
+
+/* The slice interval @m's centre rounds to, clamped (the reference's owner rule). */
+static inline int32_t rc_owner(const struct rc_ctx *c, double bz, double dirz, int64_t m)
+{
+	return rc_clamp(rc_floor(bz + dirz * ((double)m - c->half) + 0.5), 0, c->dz - 1);
+}
+
+/*
+ * First m in [lo, hi] where "owner(m) is below the slab" (@below) or "is
+ * above it" (!@below) equals @want, given that along m it changes at most
+ * once, towards @want; hi + 1 if never.
+ */
+static int64_t rc_first(const struct rc_ctx *c, double bz, double dirz, int64_t lo, int64_t hi,
+			bool below, bool want)
+{
+	hi++;
+	while (lo < hi) {
+		int64_t mid = lo + (hi - lo) / 2;
+		int32_t z = rc_owner(c, bz, dirz, mid);
+		bool side = below ? z < c->z0 : z >= c->z1;
+
+		if (side != want)
+			lo = mid + 1;
+		else
+			hi = mid;
+	}
+	return lo;
+}
+
+/* Narrow [*mlo, *mhi] to the intervals this slab owns (contiguous: owner is monotone in m). */
+static bool rc_owned(const struct rc_ctx *c, double bz, double dirz, int64_t *mlo, int64_t *mhi)
+{
+	int64_t lo = *mlo, hi = *mhi;
+	bool up = dirz >= 0; /* owner grows with m: the intervals below the slab come first */
+
+	if (c->z0 == 0 && c->z1 == c->dz)
+		return true;
+	*mlo = rc_first(c, bz, dirz, lo, hi, up, false);
+	*mhi = rc_first(c, bz, dirz, *mlo, hi, !up, true) - 1;
+	return *mlo <= *mhi;
+}
+
+/*
+ * If the brick holding sample @q can be jumped over in the ray's state
+ * @ray, the index of the first sample past its exit (> @k); else @k.
+ */
+static int64_t rc_skip(const struct rc_ctx *c, const struct rc_ray *ray, const double base[3],
+		       const double dir[3], const double q[3], int64_t k)
+{
+	const struct vox_bricks *b = c->bricks;
+	int32_t bi[3];
+	double texit = 1e300;
+	size_t i;
+
+	for (int a = 0; a < 3; a++) {
+		int32_t f = rc_floor(q[a]) - (a == 2 ? c->zbase : 0);
+
+		if (f < -1 || f >= c->bdim[a])
+			return k;
+		bi[a] = f < 0 ? 0 : f >> VOX_BRICK_SHIFT;
+	}
+	i = ((size_t)bi[2] * b->ny + (uint32_t)bi[1]) * b->nx + (uint32_t)bi[0];
+	if (b->max[i] > c->threshold &&
+	    !(ray->hit && c->mode == VOX_MODE_MIP && b->max[i] <= ray->max) &&
+	    !(ray->hit && c->mode == VOX_MODE_MINIP && b->min[i] >= ray->min))
+		return k;
+	for (int a = 0; a < 3; a++) {
+		/* the brick's box in sample coordinates: floor(q) in it (brick 0 also takes -1) */
+		double off = a == 2 ? c->zbase : 0;
+		double lo = bi[a] == 0 ? off - 1 : off + ((double)bi[a] * VOX_BRICK);
+		double hi = off + (double)(bi[a] + 1) * VOX_BRICK, t;
+
+		if (dir[a] > 1e-12)
+			t = (hi - base[a]) / dir[a];
+		else if (dir[a] < -1e-12)
+			t = (lo - base[a]) / dir[a];
+		else
+			continue;
+		texit = t < texit ? t : texit;
+	}
+	/* sample k sits at t = (k + 0.5) / S - half - 0.5 */
+	double kx = ceil((texit + c->half + 0.5) * c->S - 0.5 - 1e-6);
+	if (!(kx > (double)k))
+		return k + 1;
+	return kx > 9e15 ? INT64_MAX / 2 : (int64_t)kx;
+}
+
+/* Account for a drawn sample of value @v at @q, interval @m; true: the ray is done. */
+static bool rc_draw(const struct rc_ctx *c, struct rc_ray *ray, int v, const double q[3],
+		    int64_t m, int32_t iz)
+{
+	if (c->first_hit) {
+		ray->hit = true;
+		ray->first = c->linear ? rc_surface_value(c, q) : (uint8_t)v;
+		ray->first_d = (uint32_t)m;
+		ray->first_z = iz;
+		return true;
+	}
+	if (!ray->hit || v > ray->max)
+		ray->max = (uint8_t)v;
+	if (!ray->hit || v < ray->min)
+		ray->min = (uint8_t)v;
+	ray->sum += (uint32_t)v;
+	ray->n++;
+	ray->hit = true;
+	return c->mode == VOX_MODE_MIP && v == 255;
+}
+
+/* Walk the ray of view point (vx, vy) front to back over the intervals this slab owns. */
+static void rc_cast(const struct rc_ctx *c, double vx, double vy, struct rc_ray *ray)
+{
+	const uint32_t S = c->S;
+	double base[3], dir[3];
+	int64_t mlo, mhi, k, kend, m;
+	uint32_t j = 0, drawn = 0;
+
+	memset(ray, 0, sizeof(*ray));
+	for (int a = 0; a < 3; a++) {
+		base[a] = c->c[a] + c->r[0][a] * vx + c->r[1][a] * vy;
+		dir[a] = c->r[2][a];
+	}
+	if (!rc_bounds(c, base, dir, &mlo, &mhi) || !rc_owned(c, base[2], dir[2], &mlo, &mhi))
+		return;
+	m = mlo;
+	k = mlo * S;
+	kend = (mhi + 1) * S;
+	while (k < kend) {
+		double t = ((double)m - c->half - 0.5) + c->frac[j], q[3];
+		int32_t iz;
+		int v;
+
+		for (int a = 0; a < 3; a++)
+			q[a] = base[a] + dir[a] * t;
+		if (c->bricks) {
+			int64_t kn = rc_skip(c, ray, base, dir, q, k);
+
+			if (kn != k) {
+				kn = kn < kend ? kn : kend;
+				if (kn / S != m) {
+					ray->groups += 2 * drawn >= S;
+					drawn = 0;
+					m = kn / S;
+				}
+				j = (uint32_t)(kn - m * S);
+				k = kn;
+				continue;
+			}
+		}
+		v = rc_sample(c, q, &iz);
+		if (v > (int)c->threshold) {
+			drawn++;
+			if (rc_draw(c, ray, v, q, m, iz))
+				return;
+		}
+		k++;
+		if (++j == S) {
+			ray->groups += 2 * drawn >= S;
+			drawn = 0;
+			j = 0;
+			m++;
+		}
+	}
+}
+
+/* As ref_store(): what @ray met into pixel @i. */
+static void rc_store(const struct rc_ctx *c, const struct rc_ray *ray, struct vox_image *img,
+		     size_t i)
+{
+	switch (c->mode) {
+	case VOX_MODE_INTEGRATE:
+		img->count[i] = ray->groups;
+		img->mask[i] = ray->groups != 0;
+		return;
+	case VOX_MODE_MEAN:
+		img->sum[i] = ray->sum;
+		img->count[i] = ray->n;
+		break;
+	case VOX_MODE_VIEW:
+		img->val[i] = ray->first;
+		break;
+	case VOX_MODE_SHADE:
+		img->val[i] = ray->hit ? vox_shade_value(ray->first_d, c->id) : 0;
+		break;
+	case VOX_MODE_LAYER:
+		img->val[i] = ray->hit ? vox_layer_value((uint32_t)ray->first_z, (uint32_t)c->dz) : 0;
+		break;
+	case VOX_MODE_MIP:
+		img->val[i] = ray->max;
+		break;
+	case VOX_MODE_MINIP:
+		img->val[i] = ray->min;
+		break;
+	case VOX_MODE_CUE:
+		img->val[i] = ray->hit ? vox_cue_value(ray->first,
+						       vox_cue_weight(ray->first_d, c->id, c->cue))
+				       : 0;
+		break;
+	default:
+		break;
+	}
+	img->mask[i] = ray->hit;
+}
+
+static int rc_check(const struct vox_render_params *p, const double rot[3],
+		    const struct vox_raycast_opts *o, const struct vox_volume *vol, uint32_t zbase,
+		    uint32_t z0, uint32_t z1, const struct vox_image *img, struct vox_err *err)
+{
+	const struct vox_view *v = &p->view;
+
+	if (vol->dx != v->dx || vol->dy != v->dy)
+		return vox_err_set(err, -EINVAL, "raycast: volume %ux%u slices, view expects %ux%u",
+				   vol->dx, vol->dy, v->dx, v->dy);
+	if (z0 > z1 || z0 < zbase || z1 > zbase + vol->dz || z1 > v->dz)
+		return vox_err_set(err, -EINVAL,
+				   "raycast: slices [%u,%u) outside the slab [%u,%u) or volume depth %u",
+				   z0, z1, zbase, zbase + vol->dz, v->dz);
+	if ((unsigned)p->mode >= VOX_MODE_COUNT || v->id < 2 || p->cue > 100 ||
+	    (o->sampling != VOX_SAMPLING_NEAREST && o->sampling != VOX_SAMPLING_LINEAR) ||
+	    o->rate < 1 || o->rate > VOX_RAYCAST_RATE_MAX)
+		return vox_err_set(err, -EINVAL,
+				   "raycast: bad mode %d, sampling %d, rate %u (1..%u), ID-cube %u or depth cue %u%%",
+				   p->mode, o->sampling, o->rate, VOX_RAYCAST_RATE_MAX, v->id, p->cue);
+	if (o->bricks && (o->bricks->nx != (vol->dx + VOX_BRICK - 1) >> VOX_BRICK_SHIFT ||
+			  o->bricks->ny != (vol->dy + VOX_BRICK - 1) >> VOX_BRICK_SHIFT ||
+			  o->bricks->nz != (vol->dz + VOX_BRICK - 1) >> VOX_BRICK_SHIFT))
+		return vox_err_set(err, -EINVAL, "raycast: brick grid %ux%ux%u is not the volume's",
+				   o->bricks->nx, o->bricks->ny, o->bricks->nz);
+	if (img->w != v->w || img->h != v->h || img->mode != p->mode)
+		return vox_err_set(err, -EINVAL, "raycast: image %ux%u %s, request %ux%u %s",
+				   img->w, img->h, vox_mode_name(img->mode), v->w, v->h,
+				   vox_mode_name(p->mode));
+	if (vox_voi_check(&p->voi, v->dx, v->dy, v->dz, err))
+		return err ? err->code : -EINVAL;
+	if (!isfinite(rot[0]) || !isfinite(rot[1]) || !isfinite(rot[2]))
+		return vox_err_set(err, -EINVAL, "raycast: rotation angles must be finite");
+	return 0;
+}
+
+/* @rot gives p->view's steps: the rays and the 16.16 geometry are one. */
+static bool rc_rot_matches(const struct vox_view *v, const double r[3][3])
+{
+	for (int a = 0; a < 3; a++)
+		for (int k = 0; k < 3; k++)
+			if (lround(r[k][a] * VOX_FIX_ONE) != v->step[a][k])
+				return false;
+	return true;
+}
+
+static void rc_init(struct rc_ctx *c, const struct vox_render_params *p,
+		    const struct vox_raycast_opts *o, const struct vox_volume *vol, uint32_t zbase,
+		    uint32_t z0, uint32_t z1)
+{
+	const struct vox_view *v = &p->view;
+
+	c->mode = p->mode;
+	c->linear = o->sampling == VOX_SAMPLING_LINEAR;
+	c->first_hit = p->mode == VOX_MODE_VIEW || p->mode == VOX_MODE_SHADE ||
+		       p->mode == VOX_MODE_LAYER || p->mode == VOX_MODE_CUE;
+	c->threshold = p->threshold;
+	c->dst = vol->dst;
+	c->sy = vol->dx;
+	c->sz = (size_t)vol->dx * vol->dy;
+	c->zbase = (int32_t)zbase;
+	c->lo[0] = (int32_t)p->voi.x0;
+	c->hi[0] = (int32_t)p->voi.x1;
+	c->lo[1] = (int32_t)p->voi.y0;
+	c->hi[1] = (int32_t)p->voi.y1;
+	c->lo[2] = (int32_t)(p->voi.z0 > zbase ? p->voi.z0 : zbase);
+	c->hi[2] = (int32_t)(p->voi.z1 < zbase + vol->dz ? p->voi.z1 : zbase + vol->dz);
+	c->z0 = (int32_t)z0;
+	c->z1 = (int32_t)z1;
+	c->dz = (int32_t)v->dz;
+	c->id = v->id;
+	c->zcut = p->zcut;
+	c->cue = p->cue;
+	c->S = o->rate;
+	for (uint32_t j = 0; j < o->rate; j++)
+		c->frac[j] = (j + 0.5) / o->rate;
+	c->c[0] = v->dx / 2;
+	c->c[1] = v->dy / 2;
+	c->c[2] = v->dz / 2;
+	c->half = v->id / 2;
+	c->bricks = o->bricks;
+	c->bdim[0] = (int32_t)vol->dx;
+	c->bdim[1] = (int32_t)vol->dy;
+	c->bdim[2] = (int32_t)vol->dz;
+}
+
+int vox_raycast_slab(const struct vox_render_params *p, const double rot[3],
+		     const struct vox_raycast_opts *o, const struct vox_volume *vol,
+		     uint32_t zbase, uint32_t z0, uint32_t z1, struct vox_image *img,
+		     struct vox_err *err)
+{
+	const struct vox_view *v = &p->view;
+	struct rc_ctx c;
+	int ret = rc_check(p, rot, o, vol, zbase, z0, z1, img, err);
+
+	if (ret)
+		return ret;
+	memset(&c, 0, sizeof(c));
+	vox_rotation(rot[0], rot[1], rot[2], c.r);
+	if (!rc_rot_matches(v, c.r))
+		return vox_err_set(err, -EINVAL, "raycast: angles (%g,%g,%g) are not those of the view",
+				   rot[0], rot[1], rot[2]);
+	rc_init(&c, p, o, vol, zbase, z0, z1);
+	vox_image_clear(img, z0, z1);
+	if (z0 == z1 || c.lo[2] >= c.hi[2])
+		return 0;
+	for (uint32_t row = 0; row < v->h; row++)
+		for (uint32_t col = 0; col < v->w; col++) {
+			struct rc_ray ray;
+
+			rc_cast(&c, (double)col - (double)(v->w / 2), (double)row - (double)(v->h / 2),
+				&ray);
+			rc_store(&c, &ray, img, (size_t)row * v->w + col);
+		}
+	return 0;
+}
