@@ -95,7 +95,7 @@ static void test_cli_names_the_bad_option(void **state)
 {
 	static const struct { const char *line, *needle; } bad[] = {
 		{ "in -o o --mode foo", "--mode" },
-		{ "in -o o --method splat", "--method" },
+		{ "in -o o --method nosuch", "--method" },
 		{ "in -o o --cue 101", "--cue" },
 		{ "in -o o --cue x", "--cue" },
 		{ "in -o o --method reference --nodes 2", "--method reference" },
