@@ -197,44 +197,48 @@ static bool rc_owned(const struct rc_ctx *c, double bz, double dirz, int64_t *ml
 }
 
 /*
- * If the brick holding sample @q can be jumped over in the ray's state
- * @ray, the index of the first sample past its exit (> @k); else @k.
+ * The brick holding sample @q (index @k): the index of the first sample
+ * past its exit face (> @k; @k + 1 outside the grid), and in *@skip
+ * whether the samples up to there can be jumped over in the ray's state
+ * @ray.  If not, they are sampled without asking again: a brick that
+ * could not be skipped at its first sample may become skippable for mip
+ * or minip later in it, and not skipping is always right.
  */
-static int64_t rc_skip(const struct rc_ctx *c, const struct rc_ray *ray, const double base[3],
-		       const double dir[3], const double q[3], int64_t k)
+static int64_t rc_brick(const struct rc_ctx *c, const struct rc_ray *ray, const double base[3],
+			const double inv[3], const double q[3], int64_t k, bool *skip)
 {
 	const struct vox_bricks *b = c->bricks;
 	int32_t bi[3];
 	double texit = 1e300;
 	size_t i;
 
+	*skip = false;
 	for (int a = 0; a < 3; a++) {
 		int32_t f = rc_floor(q[a]) - (a == 2 ? c->zbase : 0);
 
 		if (f < -1 || f >= c->bdim[a])
-			return k;
+			return k + 1;
 		bi[a] = f < 0 ? 0 : f >> VOX_BRICK_SHIFT;
 	}
 	i = ((size_t)bi[2] * b->ny + (uint32_t)bi[1]) * b->nx + (uint32_t)bi[0];
-	if (b->max[i] > c->threshold &&
-	    !(ray->hit && c->mode == VOX_MODE_MIP && b->max[i] <= ray->max) &&
-	    !(ray->hit && c->mode == VOX_MODE_MINIP && b->min[i] >= ray->min))
-		return k;
+	*skip = b->max[i] <= c->threshold ||
+		(ray->hit && c->mode == VOX_MODE_MIP && b->max[i] <= ray->max) ||
+		(ray->hit && c->mode == VOX_MODE_MINIP && b->min[i] >= ray->min);
 	for (int a = 0; a < 3; a++) {
 		/* the brick's box in sample coordinates: floor(q) in it (brick 0 also takes -1) */
 		double off = a == 2 ? c->zbase : 0;
 		double lo = bi[a] == 0 ? off - 1 : off + ((double)bi[a] * VOX_BRICK);
 		double hi = off + (double)(bi[a] + 1) * VOX_BRICK, t;
 
-		if (dir[a] > 1e-12)
-			t = (hi - base[a]) / dir[a];
-		else if (dir[a] < -1e-12)
-			t = (lo - base[a]) / dir[a];
+		if (inv[a] > 0)
+			t = (hi - base[a]) * inv[a];
+		else if (inv[a] < 0)
+			t = (lo - base[a]) * inv[a];
 		else
 			continue;
 		texit = t < texit ? t : texit;
 	}
-	/* sample k sits at t = (k + 0.5) / S - half - 0.5 */
+	/* sample k sits at t = (k + 0.5) / S - half - 0.5; the margin keeps rounding inside */
 	double kx = ceil((texit + c->half + 0.5) * c->S - 0.5 - 1e-6);
 	if (!(kx > (double)k))
 		return k + 1;
@@ -266,20 +270,23 @@ static bool rc_draw(const struct rc_ctx *c, struct rc_ray *ray, int v, const dou
 static void rc_cast(const struct rc_ctx *c, double vx, double vy, struct rc_ray *ray)
 {
 	const uint32_t S = c->S;
-	double base[3], dir[3];
-	int64_t mlo, mhi, k, kend, m;
+	double base[3], dir[3], inv[3];
+	int64_t mlo, mhi, k, kend, m, kcheck;
 	uint32_t j = 0, drawn = 0;
 
 	memset(ray, 0, sizeof(*ray));
 	for (int a = 0; a < 3; a++) {
 		base[a] = c->c[a] + c->r[0][a] * vx + c->r[1][a] * vy;
 		dir[a] = c->r[2][a];
+		/* 0: the ray never leaves a brick across this axis */
+		inv[a] = dir[a] != 0 ? 1 / dir[a] : 0;
 	}
 	if (!rc_bounds(c, base, dir, &mlo, &mhi) || !rc_owned(c, base[2], dir[2], &mlo, &mhi))
 		return;
 	m = mlo;
 	k = mlo * S;
 	kend = (mhi + 1) * S;
+	kcheck = c->bricks ? k : INT64_MAX;
 	while (k < kend) {
 		double t = ((double)m - c->half - 0.5) + c->frac[j], q[3];
 		int32_t iz;
@@ -287,10 +294,12 @@ static void rc_cast(const struct rc_ctx *c, double vx, double vy, struct rc_ray 
 
 		for (int a = 0; a < 3; a++)
 			q[a] = base[a] + dir[a] * t;
-		if (c->bricks) {
-			int64_t kn = rc_skip(c, ray, base, dir, q, k);
+		if (k >= kcheck) {
+			bool skip;
+			int64_t kn = rc_brick(c, ray, base, inv, q, k, &skip);
 
-			if (kn != k) {
+			kcheck = kn;
+			if (skip) {
 				kn = kn < kend ? kn : kend;
 				if (kn / S != m) {
 					ray->groups += 2 * drawn >= S;

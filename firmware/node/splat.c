@@ -33,9 +33,10 @@ struct splat_ctx {
 	const uint32_t *cue;
 };
 
-static inline void splat_pixel(const struct splat_ctx *c, size_t i, uint8_t v, int32_t pz)
+static inline __attribute__((always_inline)) void
+splat_pixel(const struct splat_ctx *c, enum vox_mode mode, size_t i, uint8_t v, int32_t pz)
 {
-	switch (c->mode) {
+	switch (mode) {
 	case VOX_MODE_VIEW:
 		c->val[i] = v;
 		break;
@@ -69,8 +70,9 @@ static inline void splat_pixel(const struct splat_ctx *c, size_t i, uint8_t v, i
 }
 
 /* Draw a voxel of value @v at 16.16 position (px, py, pz) over its footprint. */
-static inline void splat_voxel(const struct splat_ctx *c, uint8_t v, int32_t px, int32_t py,
-			       int32_t pz)
+static inline __attribute__((always_inline)) void
+splat_voxel(const struct splat_ctx *c, enum vox_mode mode, uint8_t v, int32_t px, int32_t py,
+	    int32_t pz)
 {
 	const int32_t half = VOX_FIX_ONE / 2;
 	int32_t c0, c1, r0, r1;
@@ -92,7 +94,7 @@ static inline void splat_voxel(const struct splat_ctx *c, uint8_t v, int32_t px,
 		r1 = (int32_t)c->h - 1;
 	for (int32_t r = r0; r <= r1; r++)
 		for (int32_t col = c0; col <= c1; col++)
-			splat_pixel(c, (size_t)r * c->w + (size_t)col, v, pz);
+			splat_pixel(c, mode, (size_t)r * c->w + (size_t)col, v, pz);
 }
 
 static void splat_finish_mask(struct vox_image *img)
@@ -136,23 +138,39 @@ static int splat_check(const struct vox_render_params *p, const struct vox_volum
 	return vox_voi_check(&p->voi, v->dx, v->dy, v->dz, err);
 }
 
-/* One row (y, z) of the slab, walked far to near. */
-static void splat_row(const struct splat_ctx *c, const struct vox_view *v, const uint8_t *row,
-		      uint32_t y, uint32_t z, int64_t lo, int64_t hi, bool fx)
+/* One row (y, z) of the slab, walked far to near, in @mode (a constant in each copy). */
+static inline __attribute__((always_inline)) void
+splat_row_mode(const struct splat_ctx *c, enum vox_mode mode, const struct vox_view *v,
+	       const uint8_t *row, uint32_t y, uint32_t z, int64_t lo, int64_t hi, bool fx)
 {
 	int32_t a[3];
+	const int32_t s0 = v->step[0][0], s1 = v->step[0][1], s2 = v->step[0][2];
 
 	for (int k = 0; k < 3; k++)
 		a[k] = (int32_t)((int64_t)v->origin[k] + (int64_t)y * v->step[1][k] +
 				 (int64_t)z * v->step[2][k]);
 	for (int64_t i = 0; i < hi - lo; i++) {
-		int64_t x = fx ? lo + i : hi - 1 - i;
+		int32_t x = (int32_t)(fx ? lo + i : hi - 1 - i);
 		uint8_t val = row[x];
 
 		if (val > c->threshold)
-			splat_voxel(c, val, a[0] + (int32_t)x * v->step[0][0],
-				    a[1] + (int32_t)x * v->step[0][1],
-				    a[2] + (int32_t)x * v->step[0][2]);
+			splat_voxel(c, mode, val, a[0] + x * s0, a[1] + x * s1, a[2] + x * s2);
+	}
+}
+
+/* One copy of the row loop per mode, so each is straight code. */
+static void splat_row(const struct splat_ctx *c, const struct vox_view *v, const uint8_t *row,
+		      uint32_t y, uint32_t z, int64_t lo, int64_t hi, bool fx)
+{
+	switch (c->mode) {
+	case VOX_MODE_VIEW: splat_row_mode(c, VOX_MODE_VIEW, v, row, y, z, lo, hi, fx); break;
+	case VOX_MODE_SHADE: splat_row_mode(c, VOX_MODE_SHADE, v, row, y, z, lo, hi, fx); break;
+	case VOX_MODE_LAYER: splat_row_mode(c, VOX_MODE_LAYER, v, row, y, z, lo, hi, fx); break;
+	case VOX_MODE_MIP: splat_row_mode(c, VOX_MODE_MIP, v, row, y, z, lo, hi, fx); break;
+	case VOX_MODE_MINIP: splat_row_mode(c, VOX_MODE_MINIP, v, row, y, z, lo, hi, fx); break;
+	case VOX_MODE_MEAN: splat_row_mode(c, VOX_MODE_MEAN, v, row, y, z, lo, hi, fx); break;
+	case VOX_MODE_CUE: splat_row_mode(c, VOX_MODE_CUE, v, row, y, z, lo, hi, fx); break;
+	default: break;
 	}
 }
 
