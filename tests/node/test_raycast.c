@@ -253,6 +253,57 @@ static void test_raycast_rejects_a_bad_rate_or_grid(void **state)
 	vox_volume_free(other);
 }
 
+/*
+ * Where methods break: one-voxel-thin volumes along each axis, exactly 45
+ * and 90 degrees, edge-on angles whose z step rounds to 0 (89.9999), 180,
+ * negative angles and angles past 360.  The nearest ray caster at the
+ * reference's rate stays the reference's twin, in one slab and in one slab
+ * per slice; the trilinear one stays within rounding of reference-linear.
+ */
+static void test_raycast_thin_volumes_and_edge_on_angles_stay_the_reference(void **state)
+{
+	static const uint32_t dims[][3] = { { 9, 7, 1 }, { 1, 8, 6 }, { 7, 1, 5 }, { 6, 5, 4 } };
+	static const double rots[][3] = { { 45, 0, 0 }, { 0, 45, 0 }, { 0, 0, 45 }, { 90, 0, 0 },
+					  { 0, 89.9999, 0 }, { 180, 0, 0 }, { -30, -45, 0 },
+					  { 390, 0, 725 }, { 0, 90, 30 } };
+	(void)state;
+
+	for (size_t d = 0; d < sizeof(dims) / sizeof(dims[0]); d++) {
+		struct vox_volume *v = scene_volume(dims[d][0], dims[d][1], dims[d][2]);
+
+		scene_fill_random(v, 11 + (uint32_t)d, 60);
+		for (size_t a = 0; a < sizeof(rots) / sizeof(rots[0]); a++)
+			for (int m = 0; m < VOX_MODE_COUNT; m++) {
+				struct scene s = { .mode = (enum vox_mode)m, .threshold = 20,
+						   .rot = { rots[a][0], rots[a][1], rots[a][2] } };
+				uint32_t w, h, rw, rh, ns = v->dz;
+				uint8_t *ref = scene_render_ref(v, &s, 0, 1, &rw, &rh);
+				uint8_t *one = render(v, &s, VOX_METHOD_RAYCAST, VOX_REF_STEPS, 1, &w, &h);
+				uint8_t *per = render(v, &s, VOX_METHOD_RAYCAST, VOX_REF_STEPS, ns, &w, &h);
+				uint8_t *lref = scene_render_ref(v, &s, 1, 1, &rw, &rh);
+				uint8_t *lin = render(v, &s, VOX_METHOD_RAYCAST_LINEAR, VOX_REF_STEPS, ns, &w,
+						      &h);
+				struct vox_compare c;
+
+				if (scene_diff(ref, one, w, h, "1 slab") || scene_diff(ref, per, w, h, "slabs"))
+					fail_msg("%ux%ux%u %s (%g,%g,%g): raycast differs from reference",
+						 v->dx, v->dy, v->dz, vox_mode_name(s.mode), s.rot[0],
+						 s.rot[1], s.rot[2]);
+				assert_int_equal(vox_compare_images(lref, NULL, lin, NULL, w, h, &c, NULL), 0);
+				if (c.max_abs > 1)
+					fail_msg("%ux%ux%u %s (%g,%g,%g): linear off by %u", v->dx, v->dy,
+						 v->dz, vox_mode_name(s.mode), s.rot[0], s.rot[1], s.rot[2],
+						 c.max_abs);
+				free(ref);
+				free(one);
+				free(per);
+				free(lref);
+				free(lin);
+			}
+		vox_volume_free(v);
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -260,6 +311,7 @@ int main(void)
 		cmocka_unit_test(test_raycast_linear_agrees_with_the_reference_linear),
 		cmocka_unit_test(test_raycast_brick_skipping_changes_no_pixel),
 		cmocka_unit_test(test_raycast_slab_with_its_halo_renders_as_the_whole_volume),
+		cmocka_unit_test(test_raycast_thin_volumes_and_edge_on_angles_stay_the_reference),
 		cmocka_unit_test(test_bricks_hold_min_and_max_with_the_apron),
 		cmocka_unit_test(test_raycast_rejects_a_bad_rate_or_grid),
 	};
