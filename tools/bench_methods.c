@@ -13,6 +13,8 @@
  * against the reference over the angles: the worst and the median PSNR
  * (dB, over the union of covered pixels), the largest hole count, and for
  * view the mean depth error in voxels.
+ *
+ * bench_methods [SCENE:MODE]: only that table (e.g. head:mip), no convergence check.
  */
 #include <math.h>
 #include <stdio.h>
@@ -207,8 +209,21 @@ static void bench_convergence(const struct vox_volume *vol, unsigned threshold)
 	}
 }
 
-int main(void)
+/* Run the table of @scene and @mode unless @only names another. */
+static void bench_maybe(const char *only, const char *scene, const struct vox_volume *vol,
+			unsigned threshold, enum vox_mode mode)
 {
+	char name[64];
+
+	snprintf(name, sizeof(name), "%s:%s", scene, vox_mode_name(mode));
+	if (!only || strcmp(only, name) == 0)
+		bench_mode(scene, vol, threshold, mode);
+}
+
+int main(int argc, char **argv)
+{
+	const char *only = argc > 1 ? argv[1] : NULL;
+
 	static const struct { const char *spec; unsigned t; } scenes[] = {
 		{ "phantom:head", 40 }, { "phantom:pollen", 20 },
 	};
@@ -222,12 +237,12 @@ int main(void)
 			fprintf(stderr, "bench: %s\n", err.msg);
 			return 1;
 		}
-		if (s == 0)
+		if (s == 0 && !only)
 			bench_convergence(vol, scenes[s].t);
-		bench_mode(scenes[s].spec + 8, vol, scenes[s].t, VOX_MODE_MIP);
-		bench_mode(scenes[s].spec + 8, vol, scenes[s].t, VOX_MODE_MEAN);
+		bench_maybe(only, scenes[s].spec + 8, vol, scenes[s].t, VOX_MODE_MIP);
+		bench_maybe(only, scenes[s].spec + 8, vol, scenes[s].t, VOX_MODE_MEAN);
 		if (s == 0)
-			bench_mode(scenes[s].spec + 8, vol, scenes[s].t, VOX_MODE_VIEW);
+			bench_maybe(only, scenes[s].spec + 8, vol, scenes[s].t, VOX_MODE_VIEW);
 		vox_volume_free(vol);
 	}
 	return 0;
