@@ -41,6 +41,7 @@ struct local {
 	struct vox_volume *vol;
 	enum vox_method method;
 	uint32_t nslabs;
+	uint32_t rate;          /* ray casters' samples per voxel of depth, 0 = default */
 };
 
 static int local_render(void *priv, const struct vox_render_params *p, const double rot[3],
@@ -48,7 +49,7 @@ static int local_render(void *priv, const struct vox_render_params *p, const dou
 {
 	struct local *l = priv;
 
-	return vox_local_render_method(p, l->method, rot, l->vol, l->nslabs, out, err);
+	return vox_local_render_rate(p, l->method, l->rate, rot, l->vol, l->nslabs, out, err);
 }
 
 static int local_filter(void *priv, const struct vox_filter_params *p, const struct vox_voi *voi,
@@ -189,6 +190,12 @@ static struct vox_exec *exec_new(const struct exec_ops *ops, void *priv,
 struct vox_exec *vox_exec_local(struct vox_volume *vol, enum vox_method method, uint32_t nslabs,
 				struct vox_err *err)
 {
+	return vox_exec_local_rate(vol, method, 0, nslabs, err);
+}
+
+struct vox_exec *vox_exec_local_rate(struct vox_volume *vol, enum vox_method method,
+				     uint32_t rate, uint32_t nslabs, struct vox_err *err)
+{
 	struct local *l;
 
 	if ((unsigned)method >= VOX_METHOD_COUNT) {
@@ -205,7 +212,7 @@ struct vox_exec *vox_exec_local(struct vox_volume *vol, enum vox_method method, 
 		vox_err_set(err, -ENOMEM, "out of memory");
 		return NULL;
 	}
-	*l = (struct local){ vol, method, nslabs };
+	*l = (struct local){ vol, method, nslabs, rate };
 	return exec_new(&local_ops, l, vol, err);
 }
 

@@ -45,6 +45,10 @@ struct vox_exec;
 struct vox_exec *vox_exec_local(struct vox_volume *vol, enum vox_method method, uint32_t nslabs,
 				struct vox_err *err);
 
+/* The same with the ray casters' sampling @rate (vox_local_render_rate; 0 = the default). */
+struct vox_exec *vox_exec_local_rate(struct vox_volume *vol, enum vox_method method,
+				     uint32_t rate, uint32_t nslabs, struct vox_err *err);
+
 /*
  * The cluster @spec (session.h), started and loaded with @vol (its dst
  * set).  @node_timeout_ms and @progress (may be NULL) as

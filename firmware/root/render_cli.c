@@ -15,6 +15,7 @@
 #include "common/png.h"
 #include "common/volume.h"
 #include "executor.h"
+#include "node/raycast.h"
 
 const char vox_render_cli_usage[] =
 	"usage: voxrender INPUT -o OUT.png [options]\n"
@@ -25,6 +26,7 @@ const char vox_render_cli_usage[] =
 	"  --method M            forward|splat|raycast|raycast-linear|reference|reference-linear\n"
 	"                        (default forward; splat is hole-free, raycast the fast ray caster,\n"
 	"                        reference the exact slow one; docs/accuracy.md)\n"
+	"  --rate N              raycast methods: samples per voxel of depth, 1..64 (default 2)\n"
 	"  --cue P               cue mode: percent dimmed from front to back, 0..100 (default 100)\n"
 	"  --rot X,Y,Z           rotation in degrees about x, y, z; R = Rz*Ry*Rx (default 0,0,0)\n"
 	"  --threshold T         skip voxels <= T, 0..255 (default 0)\n"
@@ -46,7 +48,7 @@ const char vox_render_cli_usage[] =
 
 enum {
 	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
-	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP,
+	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_RATE,
 };
 
 static const struct option rcli_options[] = {
@@ -65,6 +67,7 @@ static const struct option rcli_options[] = {
 	{ "frames", required_argument, NULL, OPT_FRAMES },
 	{ "step", required_argument, NULL, OPT_STEP },
 	{ "no-skip", no_argument, NULL, OPT_NOSKIP },
+	{ "rate", required_argument, NULL, OPT_RATE },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -128,6 +131,7 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 	case OPT_FRAMES: return vox_arg_uint("frames", arg, 1, 100000, &cli->frames, err);
 	case OPT_STEP: return vox_arg_triple("step", arg, cli->step, err);
 	case OPT_NOSKIP: cli->skip_empty = false; return 0;
+	case OPT_RATE: return vox_arg_uint("rate", arg, 1, VOX_RAYCAST_RATE_MAX, &cli->rate, err);
 	default: return -ENOENT;
 	}
 }
@@ -283,7 +287,7 @@ static int rcli_open(struct rcli_job *j, struct vox_err *err)
 	if (cli->common.cluster)
 		j->exec = vox_exec_cluster(cli->common.cluster, j->vol, 0, NULL, err);
 	else
-		j->exec = vox_exec_local(j->vol, cli->method, cli->slabs, err);
+		j->exec = vox_exec_local_rate(j->vol, cli->method, cli->rate, cli->slabs, err);
 	return j->exec ? 0 : err && err->code ? err->code : -EIO;
 }
 

@@ -24,6 +24,7 @@ struct vox_render_cli {
 	const char *output;      /* -o */
 	enum vox_mode mode;
 	enum vox_method method;  /* --method, default forward */
+	uint32_t rate;           /* --rate: ray casters' samples per voxel of depth, 0 = default */
 	uint32_t cue;            /* --cue: depth-cueing percentage of the cue mode, default 100 */
 	double rot[3];           /* degrees about x, y, z */
 	unsigned threshold;      /* 0..255 */

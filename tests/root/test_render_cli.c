@@ -63,6 +63,12 @@ static void test_cli_parses_every_option(void **state)
 	assert_int_equal(parse(&cli, &err, "in -o o --mode minip --method reference"), 0);
 	assert_int_equal(cli.mode, VOX_MODE_MINIP);
 	assert_int_equal(cli.method, VOX_METHOD_REFERENCE);
+	assert_int_equal(cli.rate, 0);
+	assert_int_equal(parse(&cli, &err, "in -o o --method raycast-linear --rate 5"), 0);
+	assert_int_equal(cli.method, VOX_METHOD_RAYCAST_LINEAR);
+	assert_int_equal(cli.rate, 5);
+	assert_int_equal(parse(&cli, &err, "in -o o --method splat"), 0);
+	assert_int_equal(cli.method, VOX_METHOD_SPLAT);
 	assert_int_equal(parse(&cli, &err, "in -o o --mode mean --method forward --cue 0"), 0);
 	assert_int_equal(cli.mode, VOX_MODE_MEAN);
 	assert_int_equal(cli.cue, 0);
@@ -96,6 +102,9 @@ static void test_cli_names_the_bad_option(void **state)
 	static const struct { const char *line, *needle; } bad[] = {
 		{ "in -o o --mode foo", "--mode" },
 		{ "in -o o --method nosuch", "--method" },
+		{ "in -o o --rate 0", "--rate" },
+		{ "in -o o --rate 65", "--rate" },
+		{ "in -o o --method raycast --nodes 2", "--method raycast" },
 		{ "in -o o --cue 101", "--cue" },
 		{ "in -o o --cue x", "--cue" },
 		{ "in -o o --method reference --nodes 2", "--method reference" },
@@ -265,6 +274,23 @@ static void test_cli_run_renders_with_the_chosen_method(void **state)
 		 out);
 	assert_int_equal(parse(&cli, &err, line), 0);
 	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), 0);
+	/*
+	 * --method raycast --rate 8 is the nearest reference (raycast.h), on a noisy marker where
+	 * the default rate 2 differs from it: the rate reaches the render
+	 */
+	vox_volume_free(v);
+	assert_int_equal(vox_dataset_load("phantom:marker,noise=40", &v, &err), 0);
+	uint8_t *want = scene_render_ref(v, &(struct scene){ .mode = VOX_MODE_MIP, .rot = { 10, 20, 30 } },
+					 0, 1, &w, &h);
+	snprintf(line, sizeof(line), "phantom:marker,noise=40 -o %s --mode mip --rot 10,20,30 "
+		 "--method raycast --rate 8 --slabs 2 --raw", out);
+	assert_int_equal(parse(&cli, &err, line), 0);
+	assert_int_equal(vox_render_cli_run(&cli, stdout, &err), 0);
+	uint8_t *got = fx_read_file(out, &len);
+	assert_int_equal(len, (size_t)w * h);
+	assert_memory_equal(got, want, len);
+	free(got);
+	free(want);
 	vox_volume_free(v);
 }
 
