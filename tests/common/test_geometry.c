@@ -159,6 +159,61 @@ static void test_image_id_holds_the_volume_at_every_angle(void **state)
 	}
 }
 
+/*
+ * The fixed-point drift bound of docs/geometry.md: a voxel's 16.16 position
+ * differs from the exact one by at most (|x-cx| + |y-cy| + |z-cz|) * 2^-17
+ * pixel, <= 3 * 2048 * 2^-17 = 0.047 pixel for dimensions up to 4096 (each
+ * step is rounded to within 2^-17, the centre is exact).  Checked on the
+ * corners and random voxels of descriptors up to 4096^3 (nothing allocated),
+ * at random, 45-degree, edge-on, negative and past-360 angles.
+ */
+static void test_fixed_point_drift_stays_within_the_derived_bound(void **state)
+{
+	static const double special[][3] = { { 45, 45, 45 }, { 0, 89.9999, 0 }, { -30, -400, 725 },
+					     { 90, 180, 270 }, { 33.3, 0.001, 359.999 } };
+	double worst = 0;
+	(void)state;
+
+	srand(17);
+	for (int n = 0; n < 400; n++) {
+		uint32_t d[3] = { n < 5 ? 4096u : 1u + (uint32_t)rand() % 4096,
+				  n < 5 ? 4096u : 1u + (uint32_t)rand() % 4096,
+				  n < 5 ? 4096u : 1u + (uint32_t)rand() % 4096 };
+		double rot[3], r[3][3];
+		struct vox_view v;
+
+		for (int k = 0; k < 3; k++)
+			rot[k] = n < 5 ? special[n][k] : (rand() % 7200 - 3600) / 10.0;
+		assert_int_equal(vox_view_init(&v, d[0], d[1], d[2], rot[0], rot[1], rot[2], 0, NULL), 0);
+		vox_rotation(rot[0], rot[1], rot[2], r);
+		for (int s = 0; s < 16; s++) {
+			int64_t p[3];
+			double dist = 0;
+
+			for (int a = 0; a < 3; a++) {
+				p[a] = s < 8 ? ((s >> a) & 1 ? d[a] - 1 : 0) : rand() % d[a];
+				dist += fabs((double)(p[a] - d[a] / 2));
+			}
+			for (int k = 0; k < 3; k++) {
+				int64_t pos = v.origin[k] + p[0] * v.step[0][k] + p[1] * v.step[1][k] +
+					      p[2] * v.step[2][k];
+				uint32_t half = k == 0 ? v.w / 2 : k == 1 ? v.h / 2 : v.id / 2;
+				double exact = half + 0.5, err;
+
+				for (int a = 0; a < 3; a++)
+					exact += r[k][a] * (double)(p[a] - d[a] / 2);
+				err = fabs((double)pos / VOX_FIX_ONE - exact);
+				worst = err > worst ? err : worst;
+				if (err > dist / 131072.0 + 1e-9 || err > 3 * 2048 / 131072.0)
+					fail_msg("%ux%ux%u (%g,%g,%g) voxel (%lld,%lld,%lld) axis %d: drift %.6f",
+						 d[0], d[1], d[2], rot[0], rot[1], rot[2], (long long)p[0],
+						 (long long)p[1], (long long)p[2], k, err);
+			}
+		}
+	}
+	print_message("largest drift seen: %.5f pixel (bound 0.04688)\n", worst);
+}
+
 static void test_view_rejects_bad_sizes_and_angles(void **state)
 {
 	struct vox_view v;
@@ -234,6 +289,7 @@ int main(void)
 		cmocka_unit_test(test_view_steps_are_rounded_16_16_of_the_matrix),
 		cmocka_unit_test(test_view_puts_the_centre_voxel_on_the_image_centre),
 		cmocka_unit_test(test_image_id_holds_the_volume_at_every_angle),
+		cmocka_unit_test(test_fixed_point_drift_stays_within_the_derived_bound),
 		cmocka_unit_test(test_view_rejects_bad_sizes_and_angles),
 		cmocka_unit_test(test_mode_names_round_trip),
 		cmocka_unit_test(test_voi_check_names_the_bad_axis),
