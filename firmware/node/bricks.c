@@ -19,6 +19,51 @@ static void bricks_range(uint32_t b, uint32_t dim, uint32_t *lo, uint32_t *hi)
 		*hi = dim;
 }
 
+/* Pass 1: per row (y, z) and x brick, into rmin/rmax[(z*dy + y)*nx + bx]. */
+static void bricks_rows(const struct vox_volume *vol, uint32_t nx, uint8_t *rmin, uint8_t *rmax)
+{
+	for (size_t row = 0; row < (size_t)vol->dz * vol->dy; row++) {
+		const uint8_t *d = vol->dst + row * vol->dx;
+
+		for (uint32_t bx = 0; bx < nx; bx++) {
+			uint32_t lo, hi;
+			uint8_t mn = 255, mx = 0;
+
+			bricks_range(bx, vol->dx, &lo, &hi);
+			for (uint32_t x = lo; x < hi; x++) {
+				mn = d[x] < mn ? d[x] : mn;
+				mx = d[x] > mx ? d[x] : mx;
+			}
+			rmin[row * nx + bx] = mn;
+			rmax[row * nx + bx] = mx;
+		}
+	}
+}
+
+/*
+ * Fold @n lines of @len bricks (line i at [i*len]) over the index ranges
+ * of @nb bricks along an axis of @dim lines into omin/omax[b*len ...].
+ */
+static void bricks_fold(const uint8_t *imin, const uint8_t *imax, uint32_t dim, uint32_t nb,
+			size_t len, uint8_t *omin, uint8_t *omax)
+{
+	memset(omin, 255, (size_t)nb * len);
+	memset(omax, 0, (size_t)nb * len);
+	for (uint32_t b = 0; b < nb; b++) {
+		uint32_t lo, hi;
+
+		bricks_range(b, dim, &lo, &hi);
+		for (uint32_t i = lo; i < hi; i++)
+			for (size_t k = 0; k < len; k++) {
+				uint8_t mn = imin[i * len + k], mx = imax[i * len + k];
+				uint8_t *om = &omin[b * len + k], *oM = &omax[b * len + k];
+
+				*om = mn < *om ? mn : *om;
+				*oM = mx > *oM ? mx : *oM;
+			}
+	}
+}
+
 struct vox_bricks *vox_bricks_new(const struct vox_volume *vol)
 {
 	struct vox_bricks *b = vox_calloc(1, sizeof(*b));
@@ -39,72 +84,25 @@ struct vox_bricks *vox_bricks_new(const struct vox_volume *vol)
 	pmax = vox_malloc(nplane);
 	b->min = vox_malloc(n);
 	b->max = vox_malloc(n);
-	if (!rmin || !rmax || !pmin || !pmax || !b->min || !b->max)
-		goto err_free;
-
-	for (size_t row = 0; row < (size_t)vol->dz * vol->dy; row++) {
-		const uint8_t *d = vol->dst + row * vol->dx;
-		for (uint32_t bx = 0; bx < b->nx; bx++) {
-			uint32_t lo, hi;
-			uint8_t mn = 255, mx = 0;
-
-			bricks_range(bx, vol->dx, &lo, &hi);
-			for (uint32_t x = lo; x < hi; x++) {
-				mn = d[x] < mn ? d[x] : mn;
-				mx = d[x] > mx ? d[x] : mx;
-			}
-			rmin[row * b->nx + bx] = mn;
-			rmax[row * b->nx + bx] = mx;
-		}
+	if (!rmin || !rmax || !pmin || !pmax || !b->min || !b->max) {
+		vox_bricks_free(b);
+		b = NULL;
+		errno = ENOMEM;
+		goto out_free;
 	}
-	memset(pmin, 255, nplane);
-	memset(pmax, 0, nplane);
+	bricks_rows(vol, b->nx, rmin, rmax);
+	/* pass 2, along y within each slice; pass 3, along z */
 	for (uint32_t z = 0; z < vol->dz; z++)
-		for (uint32_t by = 0; by < b->ny; by++) {
-			uint32_t lo, hi;
-			uint8_t *omin = pmin + ((size_t)z * b->ny + by) * b->nx;
-			uint8_t *omax = pmax + ((size_t)z * b->ny + by) * b->nx;
-
-			bricks_range(by, vol->dy, &lo, &hi);
-			for (uint32_t y = lo; y < hi; y++) {
-				const uint8_t *imin = rmin + ((size_t)z * vol->dy + y) * b->nx;
-				const uint8_t *imax = rmax + ((size_t)z * vol->dy + y) * b->nx;
-				for (uint32_t bx = 0; bx < b->nx; bx++) {
-					omin[bx] = imin[bx] < omin[bx] ? imin[bx] : omin[bx];
-					omax[bx] = imax[bx] > omax[bx] ? imax[bx] : omax[bx];
-				}
-			}
-		}
-	memset(b->min, 255, n);
-	memset(b->max, 0, n);
-	for (uint32_t bz = 0; bz < b->nz; bz++) {
-		uint32_t lo, hi;
-		size_t plane = (size_t)b->ny * b->nx;
-
-		bricks_range(bz, vol->dz, &lo, &hi);
-		for (uint32_t z = lo; z < hi; z++)
-			for (size_t k = 0; k < plane; k++) {
-				uint8_t mn = pmin[z * plane + k], mx = pmax[z * plane + k];
-				uint8_t *om = &b->min[bz * plane + k], *oM = &b->max[bz * plane + k];
-
-				*om = mn < *om ? mn : *om;
-				*oM = mx > *oM ? mx : *oM;
-			}
-	}
+		bricks_fold(rmin + (size_t)z * vol->dy * b->nx, rmax + (size_t)z * vol->dy * b->nx,
+			    vol->dy, b->ny, b->nx, pmin + (size_t)z * b->ny * b->nx,
+			    pmax + (size_t)z * b->ny * b->nx);
+	bricks_fold(pmin, pmax, vol->dz, b->nz, (size_t)b->ny * b->nx, b->min, b->max);
+out_free:
 	vox_free(pmax);
 	vox_free(pmin);
 	vox_free(rmax);
 	vox_free(rmin);
 	return b;
-
-err_free:
-	vox_free(pmax);
-	vox_free(pmin);
-	vox_free(rmax);
-	vox_free(rmin);
-	vox_bricks_free(b);
-	errno = ENOMEM;
-	return NULL;
 }
 
 void vox_bricks_free(struct vox_bricks *b)

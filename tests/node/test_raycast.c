@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/alloc.h"
 #include "common/compare.h"
 #include "common/image.h"
 #include "node/bricks.h"
@@ -225,6 +226,28 @@ static void test_bricks_hold_min_and_max_with_the_apron(void **state)
 	vox_volume_free(v);
 }
 
+static void test_bricks_fail_cleanly_at_every_allocation(void **state)
+{
+	struct vox_volume *v = scene_volume(10, 9, 17);
+	struct vox_bricks *b;
+	unsigned long n;
+	(void)state;
+
+	for (n = 1; n < 20; n++) {
+		vox_alloc_fail_after(n);
+		b = vox_bricks_new(v);
+		vox_alloc_fail_after(0);
+		if (b)
+			break;
+		assert_int_equal(errno, ENOMEM);
+	}
+	assert_non_null(b);
+	assert_true(n > 6); /* the grid, its two planes and four scratch buffers */
+	vox_bricks_free(b);
+	vox_bricks_free(NULL);
+	vox_volume_free(v);
+}
+
 static void test_raycast_rejects_a_bad_rate_or_grid(void **state)
 {
 	struct vox_volume *v = scene_volume(8, 8, 8), *other = scene_volume(8, 8, 17);
@@ -313,6 +336,7 @@ int main(void)
 		cmocka_unit_test(test_raycast_slab_with_its_halo_renders_as_the_whole_volume),
 		cmocka_unit_test(test_raycast_thin_volumes_and_edge_on_angles_stay_the_reference),
 		cmocka_unit_test(test_bricks_hold_min_and_max_with_the_apron),
+		cmocka_unit_test(test_bricks_fail_cleanly_at_every_allocation),
 		cmocka_unit_test(test_raycast_rejects_a_bad_rate_or_grid),
 	};
 
