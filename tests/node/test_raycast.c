@@ -17,7 +17,7 @@
 #include "root/local.h"
 #include "support/scene.h"
 
-/* The final picture of @s rendered by @method at @rate in @nslabs slabs (skip as s->no_skip says). */
+/* The final picture of @s by @method at @rate in @nslabs slabs (skipping unless s->no_skip). */
 static uint8_t *render(const struct vox_volume *v, const struct scene *s, enum vox_method method,
 		       uint32_t rate, uint32_t nslabs, uint32_t *w, uint32_t *h)
 {
