@@ -12,11 +12,13 @@
  * (each render from scratch, the brick grid built inside the call), and
  * against the reference over the angles: the worst and the median PSNR
  * (dB, over the union of covered pixels), the largest hole count, and for
- * view the mean depth error in voxels.
+ * view the mean depth error in voxels.  "noskip": the brick grid off, for
+ * what skipping saves (it changes no pixel, so only the time differs).
  *
  * bench_methods [SCENE:MODE]: only that table (e.g. head:mip), no convergence check.
  */
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -40,16 +42,18 @@ struct method {
 	const char *name;
 	enum vox_method m;
 	uint32_t rate;
+	bool noskip;    /* empty-space skip off: what the brick grid saves */
 };
 
 static const struct method methods[] = {
-	{ "forward", VOX_METHOD_FORWARD, 0 },
-	{ "splat", VOX_METHOD_SPLAT, 0 },
-	{ "raycast r1", VOX_METHOD_RAYCAST, 1 },
-	{ "raycast r2", VOX_METHOD_RAYCAST, 2 },
-	{ "raycast-linear r1", VOX_METHOD_RAYCAST_LINEAR, 1 },
-	{ "raycast-linear r2", VOX_METHOD_RAYCAST_LINEAR, 2 },
-	{ "raycast-linear r4", VOX_METHOD_RAYCAST_LINEAR, 4 },
+	{ "forward", VOX_METHOD_FORWARD, 0, false },
+	{ "splat", VOX_METHOD_SPLAT, 0, false },
+	{ "raycast r1", VOX_METHOD_RAYCAST, 1, false },
+	{ "raycast r2", VOX_METHOD_RAYCAST, 2, false },
+	{ "raycast-linear r1", VOX_METHOD_RAYCAST_LINEAR, 1, false },
+	{ "raycast-linear r2", VOX_METHOD_RAYCAST_LINEAR, 2, false },
+	{ "raycast-linear r4", VOX_METHOD_RAYCAST_LINEAR, 4, false },
+	{ "raycast-linear r2 noskip", VOX_METHOD_RAYCAST_LINEAR, 2, true },
 };
 #define NMETHODS (sizeof(methods) / sizeof(methods[0]))
 
@@ -76,11 +80,11 @@ static double median(double *v, int n)
 
 /* One frame of @vol by @m at angle @a into @pix (and @mask); its time in ms. */
 static double frame(const struct vox_volume *vol, enum vox_mode mode, unsigned threshold,
-		    enum vox_method m, uint32_t rate, int a, uint8_t **pix, uint8_t **mask,
-		    uint32_t *w, uint32_t *h)
+		    const struct method *me, int a, uint8_t **pix, uint8_t **mask, uint32_t *w,
+		    uint32_t *h)
 {
 	struct vox_render_params p = { .mode = mode, .threshold = (uint8_t)threshold, .cue = 100,
-				       .skip_empty = true };
+				       .skip_empty = !me->noskip };
 	struct vox_err err = { 0 };
 	struct vox_image *img;
 	double t0, t;
@@ -93,7 +97,7 @@ static double frame(const struct vox_volume *vol, enum vox_mode mode, unsigned t
 	if (!img)
 		exit(1);
 	t0 = now_ms();
-	if (vox_local_render_rate(&p, m, rate, angles[a], vol, 1, img, &err)) {
+	if (vox_local_render_rate(&p, me->m, me->rate, angles[a], vol, 1, img, &err)) {
 		fprintf(stderr, "bench: %s\n", err.msg);
 		exit(1);
 	}
@@ -120,20 +124,19 @@ static bool supports(const struct method *me, enum vox_mode mode)
 static void bench_mode(const char *scene, const struct vox_volume *vol, unsigned threshold,
 		       enum vox_mode mode)
 {
+	static const struct method refm_ = { "reference-linear", VOX_METHOD_REFERENCE_LINEAR, 0, false };
 	uint8_t *ref[ANGLES], *refm[ANGLES], *rsh[ANGLES], *rshm[ANGLES];
 	uint32_t w, h;
 
 	for (int a = 0; a < ANGLES; a++) {
-		frame(vol, mode, threshold, VOX_METHOD_REFERENCE_LINEAR, 0, a, &ref[a], &refm[a], &w,
-		      &h);
+		frame(vol, mode, threshold, &refm_, a, &ref[a], &refm[a], &w, &h);
 		rsh[a] = rshm[a] = NULL;
 		if (mode == VOX_MODE_VIEW)
-			frame(vol, VOX_MODE_SHADE, threshold, VOX_METHOD_REFERENCE_LINEAR, 0, a,
-			      &rsh[a], &rshm[a], &w, &h);
+			frame(vol, VOX_MODE_SHADE, threshold, &refm_, a, &rsh[a], &rshm[a], &w, &h);
 	}
 	printf("\n%s %ux%ux%u T %u, %s (reference-linear, %d angles):\n", scene, vol->dx, vol->dy,
 	       vol->dz, threshold, vox_mode_name(mode), ANGLES);
-	printf("  %-18s %9s %9s %9s %7s %9s\n", "method", "ms", "worst dB", "median dB", "holes",
+	printf("  %-25s %9s %9s %9s %7s %9s\n", "method", "ms", "worst dB", "median dB", "holes",
 	       mode == VOX_MODE_VIEW ? "depth err" : "");
 	for (size_t k = 0; k < NMETHODS; k++) {
 		const struct method *me = &methods[k];
@@ -145,13 +148,12 @@ static void bench_mode(const char *scene, const struct vox_volume *vol, unsigned
 			continue;
 		for (int r = 0; r < REPS; r++)
 			for (int a = 0; a < ANGLES; a++)
-				t[n++] = frame(vol, mode, threshold, me->m, me->rate, a, NULL, NULL, &w,
-					       &h);
+				t[n++] = frame(vol, mode, threshold, me, a, NULL, NULL, &w, &h);
 		for (int a = 0; a < ANGLES; a++) {
 			uint8_t *pix, *mask;
 			struct vox_compare c;
 
-			frame(vol, mode, threshold, me->m, me->rate, a, &pix, &mask, &w, &h);
+			frame(vol, mode, threshold, me, a, &pix, &mask, &w, &h);
 			vox_compare_images(ref[a], refm[a], pix, mask, w, h, &c, NULL);
 			psnr[a] = isinf(c.psnr) ? 99 : c.psnr;
 			worst = psnr[a] < worst ? psnr[a] : worst;
@@ -159,15 +161,14 @@ static void bench_mode(const char *scene, const struct vox_volume *vol, unsigned
 			free(pix);
 			free(mask);
 			if (mode == VOX_MODE_VIEW) {
-				frame(vol, VOX_MODE_SHADE, threshold, me->m, me->rate, a, &pix, &mask, &w,
-				      &h);
+				frame(vol, VOX_MODE_SHADE, threshold, me, a, &pix, &mask, &w, &h);
 				vox_compare_shade_depth(rsh[a], rshm[a], pix, mask, w, h, w, &c, NULL);
 				depth += c.depth_mean / ANGLES;
 				free(pix);
 				free(mask);
 			}
 		}
-		printf("  %-18s %9.2f %9.2f %9.2f %7zu", me->name, median(t, n), worst,
+		printf("  %-25s %9.2f %9.2f %9.2f %7zu", me->name, median(t, n), worst,
 		       median(psnr, ANGLES), holes);
 		if (mode == VOX_MODE_VIEW)
 			printf(" %9.3f", depth);
@@ -185,6 +186,8 @@ static void bench_mode(const char *scene, const struct vox_volume *vol, unsigned
 static void bench_convergence(const struct vox_volume *vol, unsigned threshold)
 {
 	const enum vox_mode modes[] = { VOX_MODE_MIP, VOX_MODE_MEAN, VOX_MODE_VIEW };
+	static const struct method r8 = { "r8", VOX_METHOD_RAYCAST_LINEAR, 8, false };
+	static const struct method r16 = { "r16", VOX_METHOD_RAYCAST_LINEAR, 16, false };
 
 	printf("convergence, head: raycast-linear at 16 samples/voxel against 8 (the reference's)\n");
 	for (size_t m = 0; m < 3; m++) {
@@ -195,9 +198,8 @@ static void bench_convergence(const struct vox_volume *vol, unsigned threshold)
 			uint32_t w, h;
 			struct vox_compare c;
 
-			frame(vol, modes[m], threshold, VOX_METHOD_RAYCAST_LINEAR, 8, a, &p8, &m8, &w, &h);
-			frame(vol, modes[m], threshold, VOX_METHOD_RAYCAST_LINEAR, 16, a, &p16, &m16, &w,
-			      &h);
+			frame(vol, modes[m], threshold, &r8, a, &p8, &m8, &w, &h);
+			frame(vol, modes[m], threshold, &r16, a, &p16, &m16, &w, &h);
 			vox_compare_images(p8, m8, p16, m16, w, h, &c, NULL);
 			worst = c.psnr < worst ? c.psnr : worst;
 			free(p8);
