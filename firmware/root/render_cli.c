@@ -21,6 +21,7 @@
 #include "common/volume.h"
 #include "display.h"
 #include "executor.h"
+#include "node/raycast.h"
 
 const char vox_render_cli_usage[] =
 	"usage: voxrender INPUT -o OUT.png [options]\n"
@@ -32,8 +33,10 @@ const char vox_render_cli_usage[] =
 	"  --spacing X,Y,Z       voxel size, overriding the file's (anisotropic: resampled to cubic)\n"
 	"  --window LO:HI        values LO..HI to voxels 0..255 (default: 0.5/99.5 percentiles)\n"
 	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue (default view)\n"
-	"  --method M            forward|reference|reference-linear (default forward; the\n"
-	"                        reference ray caster is exact and slow)\n"
+	"  --method M            forward|splat|raycast|raycast-linear|reference|reference-linear\n"
+	"                        (default forward; splat is hole-free, raycast the fast ray caster,\n"
+	"                        reference the exact slow one; docs/accuracy.md)\n"
+	"  --rate N              raycast methods: samples per voxel of depth, 1..64 (default 2)\n"
 	"  --cue P               cue mode: percent dimmed from front to back, 0..100 (default 100)\n"
 	"  --rot X,Y,Z           rotation in degrees about x, y, z; R = Rz*Ry*Rx (default 0,0,0)\n"
 	"  --threshold T         skip voxels <= T, 0..255 (default 0)\n"
@@ -59,7 +62,7 @@ const char vox_render_cli_usage[] =
 enum {
 	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
 	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_SPACING, OPT_WINDOW,
-	OPT_DISPLAY,
+	OPT_DISPLAY, OPT_RATE,
 };
 
 static const struct option rcli_options[] = {
@@ -81,6 +84,7 @@ static const struct option rcli_options[] = {
 	{ "spacing", required_argument, NULL, OPT_SPACING },
 	{ "window", required_argument, NULL, OPT_WINDOW },
 	{ "display", required_argument, NULL, OPT_DISPLAY },
+	{ "rate", required_argument, NULL, OPT_RATE },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -123,7 +127,8 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 		return ret;
 	case OPT_METHOD:
 		ret = rcli_name("method", arg, vox_method_parse,
-				"forward, reference or reference-linear", &v, err);
+				"forward, splat, raycast, raycast-linear, reference or reference-linear",
+				&v, err);
 		cli->method = ret ? cli->method : (enum vox_method)v;
 		return ret;
 	case OPT_CUE: return vox_arg_uint("cue", arg, 0, 100, &cli->cue, err);
@@ -148,6 +153,7 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 		cli->load.have_window = true;
 		return vox_window_parse("window", arg, &cli->load.window, err);
 	case OPT_DISPLAY: cli->display = arg; return 0;
+	case OPT_RATE: return vox_arg_uint("rate", arg, 1, VOX_RAYCAST_RATE_MAX, &cli->rate, err);
 	default: return -ENOENT;
 	}
 }
@@ -439,7 +445,7 @@ static int rcli_open(struct rcli_job *j, struct vox_err *err)
 	if (cli->common.cluster)
 		j->exec = vox_exec_cluster(cli->common.cluster, j->vol, 0, NULL, err);
 	else
-		j->exec = vox_exec_local(j->vol, cli->method, cli->slabs, err);
+		j->exec = vox_exec_local_rate(j->vol, cli->method, cli->rate, cli->slabs, err);
 	return j->exec ? 0 : err && err->code ? err->code : -EIO;
 }
 
