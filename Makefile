@@ -4,7 +4,8 @@
 #   make test       host tests, ASan+UBSan          -> build/host-test/
 #   make bench      release benchmarks (printed)
 #   make cross      aarch64 release build           -> build/aarch64-linux-gnu-release/bin/
-#   make test CROSS=aarch64-linux-gnu- QEMU_RUN=qemu-aarch64   the same tests, emulated
+#   make test-aarch64   the same tests cross-built, run under qemu-user
+#   make qemu-test  a session on emulated boards (qemu-system-aarch64, board/qemu/)
 #   make demo       the main job on the built-in datasets -> out/
 #   make deps       install build and test dependencies (idempotent apt-get)
 #   make VARIANT=tsan test-build   ThreadSanitizer build -> build/host-tsan/ (docs/tsan.md)
@@ -67,7 +68,7 @@ BENCH_BIN := $(BENCH_SRC:tools/%.c=$(BUILD)/bin/%)
 
 BINS     := $(PROGRAMS:%=$(BUILD)/bin/%)
 
-.PHONY: all programs test test-build bench cross qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus
+.PHONY: all programs test test-build bench cross test-aarch64 qemu-deps qemu-images qemu-cluster qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus
 .DEFAULT_GOAL := all
 
 all: programs
@@ -121,9 +122,32 @@ bench:
 cross:
 	$(MAKE) --no-print-directory CROSS=aarch64-linux-gnu- VARIANT=release programs
 
-# The same tests cross-built for the Pi and run under qemu-user.
-qemu-test:
+# Emulated boards (board/qemu/, docs/qemu.md).  test-aarch64: the tests
+# cross-built for the Pi and run under qemu-user.  qemu-images: static aarch64
+# programs and Debian's arm64 kernel and busybox (apt-get download, cached in
+# build/qemu/cache).  qemu-cluster: qemu-system-aarch64 boards (3 nodes x 2
+# cores and a root, LINK=tcp|uart) with the root board's menu console on this
+# terminal.  qemu-test: the scripted session on them, UART and TCP, equal to
+# the host's single-process results, footprint and fault drill.
+QEMU_CACHE := build/qemu/cache
+LINK       ?= tcp
+
+test-aarch64:
 	$(MAKE) --no-print-directory test CROSS=aarch64-linux-gnu- QEMU_RUN=qemu-aarch64
+
+qemu-deps:
+	@tools/deps.sh qemu
+
+qemu-images: qemu-deps
+	$(MAKE) --no-print-directory CROSS=aarch64-linux-gnu- VARIANT=static LDFLAGS=-static programs
+	board/qemu/fetch.sh $(QEMU_CACHE) cloud
+
+qemu-cluster: qemu-images
+	/usr/bin/python3 board/qemu/cluster.py --link $(LINK)
+
+qemu-test: qemu-images
+	$(MAKE) --no-print-directory VARIANT=release programs
+	/usr/bin/python3 board/qemu/test.py build/host-release/bin
 
 # Install the programs (PREFIX=/usr/local; DESTDIR for staging a board image).
 PREFIX  ?= /usr/local

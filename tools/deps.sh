@@ -3,6 +3,8 @@
 # Debian's packages.  Idempotent: it only calls apt-get for what is missing.
 #   tools/deps.sh        build, test, cross and emulation packages (make deps)
 #   tools/deps.sh fuzz   clang and libFuzzer's runtime (make fuzz)
+#   tools/deps.sh qemu   the emulated boards (make qemu-test): the kernel and
+#                        busybox are fetched by board/qemu/fetch.sh (apt-get download)
 set -eu
 
 HOST_PKGS="make gcc libc6-dev pkg-config zlib1g-dev libpng-dev libcmocka-dev python3-numpy python3-scipy python3-pyte"
@@ -11,8 +13,14 @@ ARM64_PKGS="libc6:arm64 zlib1g-dev:arm64 libpng-dev:arm64 libcmocka-dev:arm64 li
 
 FUZZ_PKGS="clang libclang-rt-14-dev"
 
+# emulated boards: QEMU, static arm64 builds (.a files), pyte for the drill's
+# console, and python3-nibabel, whose test data hold the real MRI the session loads
+QEMU_PKGS="qemu-system-arm cpio gcc-aarch64-linux-gnu libc6-dev:arm64 zlib1g-dev:arm64
+	libpng-dev:arm64 python3-pyte python3-nibabel libpng-dev zlib1g-dev make gcc"
+
 want="$HOST_PKGS $CROSS_PKGS $ARM64_PKGS"
 [ "${1:-}" = fuzz ] && want="$FUZZ_PKGS"
+[ "${1:-}" = qemu ] && want="$QEMU_PKGS"
 
 missing=""
 for p in $want; do

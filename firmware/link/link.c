@@ -423,12 +423,9 @@ int vox_link_recv_msg(struct vox_link *l, struct vox_link_msg *raw, struct vox_m
 	}
 }
 
-int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_msg_hello *peer,
-		   struct vox_err *err)
+static int hello_send(struct vox_link *l, uint8_t role, int64_t deadline, struct vox_err *err)
 {
-	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
 	struct vox_msg m = { .type = VOX_MSG_HELLO };
-	struct vox_link_msg raw;
 	int rc;
 
 	m.u.hello = (struct vox_msg_hello){
@@ -437,8 +434,17 @@ int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_
 		.features = VOX_FEATURES,
 	};
 	rc = vox_link_send_msg(l, VOX_NODE_BROADCAST, &m, vox_left_ms(deadline));
-	if (rc)
-		return vox_err_set(err, rc, "%s: hello not sent", l->ops->name);
+	return rc ? vox_err_set(err, rc, "%s: hello not sent", l->ops->name) : 0;
+}
+
+/* Wait for the peer's hello and take what it says (vox_link_hello). */
+static int hello_take(struct vox_link *l, int64_t deadline, struct vox_msg_hello *peer,
+		      struct vox_err *err)
+{
+	struct vox_msg m;
+	struct vox_link_msg raw;
+	int rc;
+
 	rc = vox_link_recv_msg(l, &raw, &m, vox_left_ms(deadline));
 	if (rc)
 		return vox_err_set(err, rc, "%s: no hello from the peer", l->ops->name);
@@ -462,6 +468,24 @@ int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_
 	if (peer)
 		*peer = m.u.hello;
 	return 0;
+}
+
+int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_msg_hello *peer,
+		   struct vox_err *err)
+{
+	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
+	int rc = hello_send(l, role, deadline, err);
+
+	return rc ? rc : hello_take(l, deadline, peer, err);
+}
+
+int vox_link_hello_answer(struct vox_link *l, uint8_t role, int timeout_ms,
+			  struct vox_msg_hello *peer, struct vox_err *err)
+{
+	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
+	int rc = hello_take(l, deadline, peer, err);
+
+	return rc ? rc : hello_send(l, role, deadline, err);
 }
 
 void vox_link_stats(const struct vox_link *l, struct vox_link_stats *st)

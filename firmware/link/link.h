@@ -158,6 +158,16 @@ int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_
 		   struct vox_err *err);
 
 /*
+ * The other end of vox_link_hello: wait for the peer's hello first, then
+ * answer with ours; the same checks and results.  The downstream end of a
+ * hop answers (a node to its parent), so a hello is never sent into a line
+ * nobody reads yet: a board's serial port that opens before its root's
+ * would lose it (the root's bytes before the open are flushed as noise).
+ */
+int vox_link_hello_answer(struct vox_link *l, uint8_t role, int timeout_ms,
+			  struct vox_msg_hello *peer, struct vox_err *err);
+
+/*
  * Copy the counters.  Call it from the reader's thread; the writer-side
  * counters may lag by a frame while another thread sends.
  */

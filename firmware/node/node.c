@@ -491,10 +491,11 @@ static bool node_start_loops(struct vox_node *n)
 }
 
 /*
- * The distributor's thread first says hello upstream, then downstream (in
- * that order, so a chain of nodes started in any order cannot deadlock:
- * every hello is sent before its answer is awaited), starts the other
- * loops, then becomes the distributor.
+ * The distributor's thread first answers the hello from upstream, then
+ * says hello downstream (each hop has one end that speaks first, the
+ * upstream one, so a chain of nodes started in any order cannot deadlock,
+ * and a board waiting on a serial line sends nothing before its parent is
+ * there to read it), starts the other loops, then becomes the distributor.
  */
 static void *startup_main(void *arg)
 {
@@ -502,7 +503,7 @@ static void *startup_main(void *arg)
 	struct vox_msg_hello peer;
 
 	vox_node_thread_start(n, NODE_T_DIST);
-	if (vox_link_hello(n->up, VOX_ROLE_NODE, -1, &peer, NULL)) {
+	if (vox_link_hello_answer(n->up, VOX_ROLE_NODE, -1, &peer, NULL)) {
 		atomic_store(&n->result, -EPROTO);
 		atomic_store(&n->stop, 1);
 		return NULL;

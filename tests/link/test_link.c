@@ -561,6 +561,31 @@ static void test_link_hello_exchanges_version_node_and_limits(void **state)
 	vox_link_free(e[1]);
 }
 
+/* The downstream end of a hop (vox_link_hello_answer) sends nothing until the peer's hello. */
+static void test_link_hello_answer_speaks_only_after_the_peer(void **state)
+{
+	struct vox_link *e[2];
+	struct vox_msg_hello peer;
+	struct vox_link_msg got;
+	struct vox_err err = { 0 };
+	pthread_t t;
+	(void)state;
+
+	pair(e, false);
+	assert_int_equal(vox_link_hello_answer(e[1], VOX_ROLE_NODE, 50, &peer, &err), -ETIMEDOUT);
+	assert_non_null(strstr(err.msg, "no hello from the peer"));
+	assert_int_equal(vox_link_recv(e[0], &got, 50), -ETIMEDOUT);   /* nothing was said */
+	struct hello_arg h = { e[0], -1, { 0 } };
+	pthread_create(&t, NULL, hello_main, &h);
+	assert_int_equal(vox_link_hello_answer(e[1], VOX_ROLE_NODE, -1, &peer, &err), 0);
+	pthread_join(t, NULL);
+	assert_int_equal(h.rc, 0);
+	assert_int_equal(peer.version, VOX_HELLO_VERSION);
+	assert_int_equal(h.peer.version, VOX_HELLO_VERSION);
+	vox_link_free(e[0]);
+	vox_link_free(e[1]);
+}
+
 static void test_link_never_compresses_towards_a_peer_without_zlib(void **state)
 {
 	struct vox_link *e[2];
@@ -689,6 +714,7 @@ int main(void)
 		cmocka_unit_test(test_link_signals_interrupting_a_wait_are_retried),
 		cmocka_unit_test(test_link_short_writes_through_a_small_socket_buffer),
 		cmocka_unit_test(test_link_hello_exchanges_version_node_and_limits),
+		cmocka_unit_test(test_link_hello_answer_speaks_only_after_the_peer),
 		cmocka_unit_test(test_link_never_compresses_towards_a_peer_without_zlib),
 		cmocka_unit_test(test_link_hello_refuses_a_peer_of_another_version_naming_both),
 		cmocka_unit_test(test_link_compress_round_trips_and_refuses_lies),

@@ -1,0 +1,407 @@
+#!/usr/bin/python3
+"""make qemu-test: a scripted voxroot session on the emulated cluster.
+
+Three node boards of two cores and a root board (board/qemu/cluster.py), once
+with UART links and once with TCP links.  On the root board voxroot runs
+session.vox against the boards (--cluster-file): the built-in head and a real
+MRI (anatomical.nii of Debian's python3-nibabel, converted to 8 bits), every
+mode at two angles, a filter chain, the histogram, the object saved.  The
+files come back as a tar over a pci-serial whose chardev is a file on this
+machine, and each must equal, byte for byte, what the host-built voxroot
+writes for the same script in one process.  The TCP run also measures the
+time from the first VM's start to the first image, each node board's RSS
+during a 128^3 and a 512x512x128 render, and ends with the fault drill: the
+voxroot menu console on a second pci-serial, driven from here through pyte,
+renders, board 2 is powered off (QEMU monitor `quit`), and the root must name
+the lost node and its slices within the documented bound and still answer.
+
+Each check prints ok/FAIL; the last line is "N passed, N failed", also
+appended to $VOX_RESULTS as "N M" (tests/run.sh's convention).
+  board/qemu/test.py HOST_BIN   (host release programs: the reference)
+"""
+import array
+import math
+import os
+import shutil
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cluster  # noqa: E402
+
+NIFTI = "/usr/lib/python3/dist-packages/nibabel/tests/data/anatomical.nii"
+BOARDS, CORES = 3, 2
+NODE_TIMEOUT_MS = 4000
+MODES = ("view", "shade", "integrate", "layer", "mip", "minip", "mean", "cue")
+ANGLES = ("20,30,0", "70,0,40")
+
+results = {"passed": 0, "failed": 0}
+
+
+def check(name, ok, detail=""):
+    results["passed" if ok else "failed"] += 1
+    print("%s %s%s" % ("ok  " if ok else "FAIL", name, (": " + detail) if detail else ""),
+          flush=True)
+    return ok
+
+
+def nifti_to_raw(src, dst):
+    """A NIfTI-1 volume (int16/uint8/float32) as 8-bit raw, min..max to 0..255.
+    Returns (w, h, d)."""
+    with open(src, "rb") as f:
+        data = f.read()
+    end = "<" if struct.unpack("<i", data[:4])[0] == 348 else ">"
+    dim = struct.unpack(end + "8h", data[40:56])
+    dtype = struct.unpack(end + "h", data[70:72])[0]
+    off = int(struct.unpack(end + "f", data[108:112])[0])
+    w, h, d = dim[1], dim[2], dim[3] if dim[0] >= 3 else 1
+    code = {2: "B", 4: "h", 16: "f", 512: "H"}[dtype]
+    vals = array.array(code)
+    vals.frombytes(data[off:off + w * h * d * vals.itemsize])
+    if (end == ">") != (sys.byteorder == "big"):
+        vals.byteswap()
+    lo, hi = min(vals), max(vals)
+    scale = 255.0 / (hi - lo) if hi > lo else 0.0
+    out = bytes(int((v - lo) * scale + 0.5) for v in vals)
+    with open(dst, "wb") as f:
+        f.write(out)
+    return w, h, d
+
+
+def session_scripts(dims):
+    """The sessions, one a volume: every mode at two angles, filters, histogram, save.
+    (Two voxroot runs, not one: a second `load` in one session on serving boards is
+    refused, the new session being opened before the old one closes: docs/qemu.md.)"""
+    scripts = {}
+    for name, spec, thr in (("head", "phantom:head", 40), ("marker", "phantom:marker", 0),
+                            ("mri", "raw:%dx%dx%d:mri.raw" % dims, 30)):
+        lines = ["# board/qemu/test.py: run on the emulated boards and on the host",
+                 "load %s" % spec, "threshold %d" % thr]
+        for mode in MODES:
+            for i, rot in enumerate(ANGLES):
+                lines.append("render %s %s; save %s-%s-%c.png" % (mode, rot, name, mode, "ab"[i]))
+        lines += ["filter median,sobel", "histogram %s-hist.txt" % name,
+                  "lut 2; render mip 20,30,0; save %s-filtered-mip.png; lut 0" % name,
+                  "save-raw %s-filtered-mip.raw" % name]
+        if name == "mri":
+            lines += ["save-object mri-filtered.nrrd", "result-as-orig", "filter mean,max",
+                      "save-object raw:mri-mean-max.raw"]
+        scripts[name] = "\n".join(lines + ["quit"]) + "\n"
+    return scripts
+
+
+def host_reference(host_bin, scripts, mri, refdir):
+    os.makedirs(refdir)
+    shutil.copy(mri, os.path.join(refdir, "mri.raw"))
+    for name, path in scripts:
+        r = subprocess.run([os.path.join(host_bin, "voxroot"), "--script", path],
+                           cwd=refdir, capture_output=True, text=True, timeout=120)
+        if not check("host reference: %s (voxroot --script, one process)"
+                     % os.path.basename(path), r.returncode == 0, r.stderr.strip()):
+            return None
+    return sorted(f for f in os.listdir(refdir) if f != "mri.raw")
+
+
+# What each variant loads.  The head's 2 MiB cross the emulated 16550s at some
+# 30 KB/s while QEMU's chardev sockets take the sender's bytes at once: the root's
+# writes end long before board 0 has read them and its reply bound runs out
+# (docs/qemu.md), so the UART run loads the built-in marker and the MRI.
+VOLUMES = {"tcp": ("head", "mri"), "uart": ("marker", "mri")}
+
+
+def run_script(link):
+    c = "/etc/voxproc/cluster.conf"
+    s = ["C=%s" % c]
+    if link == "tcp":
+        s += ["voxroot --cluster-file $C -c 'load phantom:head; threshold 40; render view 20,30,0;"
+              " save first.png; quit'",
+              'echo "vox: first image $?"']
+    s += [" && ".join("voxroot --cluster-file $C --script /vox/%s.vox" % v
+                      for v in VOLUMES[link]),
+          'echo "vox: session end $?"']
+    if link == "tcp":
+        s += ['echo "vox: phase ct512 begin"',
+              "voxroot --cluster-file $C -c 'load phantom:ct512; threshold 40;"
+              " render mip 90,0,30; save ct512.png; quit'",
+              'echo "vox: phase ct512 end $?"',
+              "stty -F /dev/vox/con 115200 rows 24 cols 80",
+              'echo "vox: drill begin"',
+              "TERM=vt100 voxroot --cluster-file $C --tty /dev/vox/con --baud 115200",
+              'echo "vox: drill end $?"']
+    return "\n".join(s) + "\n"
+
+
+def compare(link, ref, refdir, outdir, got):
+    """One check per reference file: present and byte-identical."""
+    for f in ref:
+        a = open(os.path.join(refdir, f), "rb").read()
+        p = os.path.join(outdir, f)
+        b = open(p, "rb").read() if os.path.exists(p) else None
+        check("%s: %s equals the host's" % (link, f), a == b,
+              "missing" if b is None else ("" if a == b else "differs (%d vs %d bytes)"
+                                           % (len(b), len(a))))
+
+
+def bauds_check(c):
+    """The rates the emulated 16550 takes, as the boards read them back."""
+    for name in ["board%d" % b for b in range(BOARDS)] + ["root"]:
+        got = {m.group(1) + " " + m.group(2): m.group(3)
+               for _, m in c.vms[name].grep(r"^vox: baud (\w+) (\d+) -> (\S+)")}
+        ok = got and all((v == r.split()[1]) == (int(r.split()[1]) <= 115200)
+                         for r, v in got.items())
+        check("uart: %s reads back 50..115200 and refuses more" % name, bool(ok),
+              ", ".join("%s->%s" % kv for kv in sorted(got.items())))
+
+
+def rss_figures(c, t_end_128, t_end_512):
+    """Each board's peak RSS (VmHWM) by the end of the 128^3 and the 512 phases."""
+    figs = {}
+    for b in range(BOARDS):
+        lines = c.vms["board%d" % b].grep(r"^vox: rss board \d+ pid \d+ rss (\d+) kB hwm (\d+) kB")
+        h128 = max([int(m.group(2)) for t, m in lines if t <= t_end_128] or [0])
+        h512 = max([int(m.group(2)) for t, m in lines if t <= t_end_512] or [0])
+        figs[b] = (h128, h512)
+    return figs
+
+
+def node_budget_kib(dims, board):
+    """Two voxel sets of each of the board's nodes' slabs, two image planes (its own and
+    one child's, view mode's 2 bytes a pixel) and 4 MiB, per node."""
+    dx, dy, dz = dims
+    n = BOARDS * CORES
+    half = math.floor(math.sqrt((dx // 2) ** 2 + (dy // 2) ** 2 + (dz // 2) ** 2) + 0.55) + 1
+    idd = 2 * half
+    total = 0
+    for k in range(CORES):
+        s = board * CORES + k
+        z0, z1 = s * dz // n, (s + 1) * dz // n
+        total += 2 * dx * dy * (z1 - z0) + 2 * idd * idd * 2 + 4 * 1024 * 1024
+    return total // 1024
+
+
+class Console:
+    """voxroot's menu console on the root board's /dev/vox/con, seen through pyte."""
+
+    def __init__(self, port, timeout=30):
+        import pyte
+        self.screen = pyte.Screen(80, 24)
+        self.stream = pyte.ByteStream(self.screen)
+        end = time.monotonic() + timeout
+        while True:
+            try:
+                self.sock = socket.create_connection(("127.0.0.1", port), 2)
+                break
+            except OSError:
+                if time.monotonic() > end:
+                    raise
+                time.sleep(0.2)
+        self.sock.settimeout(0.1)
+
+    def pump(self):
+        try:
+            d = self.sock.recv(65536)
+            if d:
+                self.stream.feed(d)
+        except socket.timeout:
+            pass
+
+    def text(self):
+        return "\n".join(self.screen.display)
+
+    def send(self, keys):
+        self.sock.sendall(keys)
+
+    def wait(self, pred, timeout):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            self.pump()
+            if pred(self.text()):
+                return time.monotonic()
+        return None
+
+
+def drill(c, con_port):
+    """Power off board 2 during a render on the menu console; the root names it."""
+    root = c.vms["root"]
+    if not check("drill: the root board starts the menu console",
+                 root.wait_for(r"^vox: drill begin", 120) is not None, c.logtail("root")):
+        return
+    con = Console(con_port)
+    ok = con.wait(lambda s: "F2 MAIN" in s, 60)
+    check("drill: the console draws its menus on /dev/vox/con", ok is not None, con.text()[-300:])
+    con.send(b"L\r")
+    con.wait(lambda s: "Phantom (" in s, 20)
+    con.send(b"head\r")
+    ok = con.wait(lambda s: "128x128x128" in s, 120)
+    check("drill: Load Phantom head on the cluster", ok is not None, con.text())
+    con.send(b"\x1b3")
+    con.wait(lambda s: "-RENDER-" in s, 20)
+    con.send(b"\r")
+    ok = con.wait(lambda s: "Frame   0.0 ms" not in s, 60)
+    check("drill: Render answers before the fault", ok is not None, con.text())
+    n = BOARDS * CORES
+    lost = 2 * CORES   # the first node of board 2, its parent on board 1
+    z0 = lost * 128 // n
+    want = "lost node %d (slices [%d,128))" % (lost + 1, z0)
+    bound = (n - 1 + 2) * NODE_TIMEOUT_MS / 1000.0   # (height + 2) child timeouts
+    con.send(b"\r")
+    t0 = time.monotonic()
+    c.power_off("board2")
+    # the parent's merge.lost comes as a message window, then the render fails with it
+    named = failed = None
+    end = t0 + bound + 30
+    while time.monotonic() < end and failed is None:
+        con.pump()
+        txt = con.text()
+        if "render: " + want in txt:
+            failed = time.monotonic()
+        elif want in txt:
+            named = named or time.monotonic()
+            con.send(b" ")   # close the message window; the render's error follows
+            con.wait(lambda s: False, 0.5)
+    first = named or failed
+    check("drill: board 2 powered off mid-render; the root names %s" % want, first is not None,
+          con.text() if first is None else "after %.1f s" % (first - t0))
+    if first:
+        check("drill: ... within the bound of (height + 2) x %d ms = %.0f s"
+              % (NODE_TIMEOUT_MS, bound), first - t0 <= bound, "%.1f s" % (first - t0))
+    check("drill: the render fails with it (an error window, not a hang)", failed is not None,
+          con.text() if failed is None else "after %.1f s" % (failed - t0))
+    con.send(b" ")
+    closed = con.wait(lambda s: "| Error" not in s, 10)
+    check("drill: any key closes the error window", closed is not None, con.text())
+    # a later command still answers: COLOR, LUT 2 (the third entry)
+    con.send(b"\x1b5")
+    con.wait(lambda s: "-COLOR-" in s, 20)
+    con.send(b"\x1b[B\x1b[B\r")
+    later = con.wait(lambda s: "LUT     2" in s, 30)
+    check("drill: a later command (COLOR, LUT 2) still gets its answer", later is not None,
+          con.text())
+    took = (first - t0) if first else None
+    con.send(b" ")
+    con.wait(lambda s: False, 2)
+    con.send(b"@")
+    m = root.wait_for(r"^vox: drill end (\d+)", bound + 60)
+    check("drill: '@' quits the console, voxroot ends", m is not None, c.logtail("root"))
+    return took
+
+
+def run_variant(link, scripts, mri, ref, refdir, top):
+    rundir = os.path.join(top, "build", "qemu", "test-" + link)
+    shutil.rmtree(rundir, ignore_errors=True)
+    os.makedirs(rundir)
+    run = os.path.join(rundir, "run.sh")
+    with open(run, "w") as f:
+        f.write(run_script(link))
+    out_tar = os.path.join(rundir, "out.tar")
+    con_port = cluster.free_ports(1)[0] if link == "tcp" else None
+    t_var = time.monotonic()
+    with cluster.Cluster(link, rundir, BOARDS, CORES, NODE_TIMEOUT_MS,
+                         root_files=[(run, "/vox/run.sh"), (mri, "/out/mri.raw")]
+                         + [(path, "/vox/%s.vox" % name) for name, path in scripts],
+                         bauds=(50, 9600, 38400, 115200, 230400, 460800, 921600, 3000000)
+                         if link == "uart" else ()) as c:
+        c.build()
+        c.start_nodes()
+        root = c.start_root(out_tar, console_port=con_port, hold=True)
+        try:
+            c.wait_ready()
+        except RuntimeError as e:
+            check("%s: every node board reports ready" % link, False, str(e))
+            return
+        ready = time.monotonic() - c.t_start
+        check("%s: every node board reports ready" % link, True,
+              "%.1f s after the first VM" % ready)
+        root.wait_for(r"^vox: root board held", 120)
+        c.go()
+        m = root.wait_for(r"^vox: first image (\d+)", 300) if link == "tcp" else None
+        if link == "tcp" and check("tcp: first image at the root",
+                                   m is not None and m[1].group(1) == "0", c.logtail("root")):
+            # a figure, not a check: it is a speed goal (10 s) on a shared machine
+            print("figure: first image %.1f s after the first VM's start (goal <= 10 s); "
+                  "boards ready after %.1f s" % (m[0] - c.t_start, ready), flush=True)
+        m = root.wait_for(r"^vox: session end (\d+)", 400)
+        check("%s: %s on the cluster exit 0"
+              % (link, " and ".join(v + ".vox" for v in VOLUMES[link])),
+              m is not None and m[1].group(1) == "0", c.logtail("root"))
+        t128 = m[0] if m else time.monotonic()
+        if link == "uart":
+            bauds_check(c)
+        if link == "tcp":
+            m = root.wait_for(r"^vox: phase ct512 end (\d+)", 300)
+            check("tcp: a 512x512x128 render on the cluster", m is not None and
+                  m[1].group(1) == "0", c.logtail("root"))
+            figs = rss_figures(c, t128, m[0] if m else time.monotonic())
+            for b, (h128, h512) in sorted(figs.items()):
+                for dims_, h, tag in (((128, 128, 128), h128, "128^3"),
+                                      ((512, 512, 128), h512, "512x512x128")):
+                    budget = node_budget_kib(dims_, b)
+                    print("figure: rss board %d (%d nodes) peak %d kB during the %s renders; budget %d kB"
+                          % (b, CORES, h, tag, budget), flush=True)
+                    check("tcp: board %d RSS during %s <= its nodes' sets + planes + 4 MiB"
+                          % (b, tag), 0 < h <= budget, "%d kB of %d kB" % (h, budget))
+            drill(c, con_port)
+        m = root.wait_for(r"powering off", 300)
+        check("%s: the root board finishes and powers off" % link, m is not None,
+              c.logtail("root"))
+        root.proc.wait(60)
+    check("%s: every VM stopped" % link, all(v.proc.poll() is not None for v in c.vms.values()))
+    outdir = os.path.join(rundir, "out")
+    try:
+        got = cluster.read_tar(out_tar, outdir)
+    except Exception as e:  # a tar cut short: say so, compare nothing
+        check("%s: the root board's files arrive (tar over pci-serial)" % link, False, str(e))
+        return
+    check("%s: the root board's files arrive (tar over pci-serial)" % link, True,
+          "%d files, %d bytes" % (len(got), os.path.getsize(out_tar)))
+    compare(link, [f for f in ref if f.split("-")[0] in VOLUMES[link]], refdir, outdir, got)
+    print("figure: %s variant %.0f s" % (link, time.monotonic() - t_var), flush=True)
+
+
+def on_signal(signum, frame):
+    raise SystemExit(128 + signum)
+
+
+def main():
+    signal.signal(signal.SIGTERM, on_signal)
+    host_bin = os.path.abspath(sys.argv[1])
+    links = sys.argv[2:] or ["uart", "tcp"]
+    top = cluster.TOP
+    t0 = time.monotonic()
+    work = os.path.join(top, "build", "qemu", "test")
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    mri = os.path.join(work, "mri.raw")
+    try:
+        dims = nifti_to_raw(NIFTI, mri)
+        check("real volume: %s as %dx%dx%d 8-bit" % ((os.path.basename(NIFTI),) + dims), True)
+        scripts = []
+        for name, text in session_scripts(dims).items():
+            scripts.append((name, os.path.join(work, name + ".vox")))
+            with open(scripts[-1][1], "w") as f:
+                f.write(text)
+        refdir = os.path.join(work, "ref")
+        ref = host_reference(host_bin, scripts, mri, refdir)
+        if ref:
+            for link in links:
+                run_variant(link, scripts, mri, ref, refdir, top)
+    except SystemExit:
+        check("run interrupted", False)
+        raise
+    except Exception as e:
+        check("qemu-test harness", False, "%s: %s" % (type(e).__name__, e))
+    finally:
+        print("qemu-test: %.0f s" % (time.monotonic() - t0))
+        print("%d passed, %d failed" % (results["passed"], results["failed"]), flush=True)
+        if os.environ.get("VOX_RESULTS"):
+            with open(os.environ["VOX_RESULTS"], "a") as f:
+                f.write("%d %d\n" % (results["passed"], results["failed"]))
+    return 1 if results["failed"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
