@@ -44,8 +44,9 @@ TOP = os.path.dirname(os.path.dirname(HERE))
 CACHE = os.path.join(TOP, "build", "qemu", "cache")
 STATIC_BIN = os.path.join(TOP, "build", "aarch64-linux-gnu-static", "bin")
 PORT = 7000          # tcp: core k of a board listens on 169.254.S.2:PORT+k
+DISPLAY_NET = 10     # the display board's segment with the root: 169.254.10.0/24
+DISPLAY_ADDR = "169.254.%d.2:7100" % DISPLAY_NET
 BAUD = 115200        # uart: the fastest rate the guest's 8250 driver sets on pci-serial
-LINE_RATE = 3000000  # ... which QEMU paces at baudbase/divisor: a Pi's 3 Mbaud (docs/qemu.md)
 SLOT_UP, SLOT_DOWN, SLOT_OUT, SLOT_CON = 0x10, 0x11, 0x12, 0x13
 
 
@@ -166,14 +167,16 @@ class Cluster:
     """B node boards and a root board; start(), then stop() (always: use `with`)."""
 
     def __init__(self, link, rundir, boards=3, cores=2, node_timeout_ms=4000, root_files=(),
-                 bauds=(), interactive=False, node_mem=256, root_mem=384, line_rate=LINE_RATE):
+                 bauds=(), interactive=False, node_mem=256, root_mem=384,
+                 display=False):
         self.link, self.rundir, self.boards, self.cores = link, rundir, boards, cores
         self.node_timeout_ms = node_timeout_ms
         self.root_files = list(root_files)
         self.bauds = list(bauds)
         self.interactive = interactive
         self.node_mem, self.root_mem = node_mem, root_mem
-        self.line_rate = line_rate
+        self.display = display
+        self.display_port = free_ports(1)[0] if display else None
         self.vms = {}
         self.t_start = None
         os.makedirs(rundir, exist_ok=True)
@@ -192,7 +195,8 @@ class Cluster:
         return hits[-1]
 
     def build(self):
-        """One initramfs per role: node (voxnode) and root (voxroot + its files)."""
+        """One initramfs per role: node (voxnode), root (voxroot + its files) and, with a
+        display, display (voxtfg, the generic kernel's DRM modules)."""
         self.node_img = os.path.join(self.rundir, "node.cpio.gz")
         self.root_img = os.path.join(self.rundir, "root.cpio.gz")
         ib = os.path.join(HERE, "initramfs.sh")
@@ -201,12 +205,43 @@ class Cluster:
                        check=True)
         subprocess.run([ib, self.root_img, CACHE, "kernel-cloud", STATIC_BIN, "root", conf]
                        + ["%s=%s" % (src, dest) for src, dest in self.root_files], check=True)
+        if self.display:
+            self.display_img = os.path.join(self.rundir, "display.cpio.gz")
+            self.display_kernel = self._find("kernel-generic", "boot/vmlinuz-*")
+            subprocess.run([ib, self.display_img, CACHE, "kernel-generic", STATIC_BIN, "display"],
+                           check=True)
 
-    def _qemu(self, name, img, mem, append, devs, interactive=False, stdin=False):
+    def start_display(self):
+        """Boot the display board: virtio-gpu (/dev/fb0, 1280x800x32), voxtfg on fbdev,
+        reached by the root board over its own segment (the QEMU here listens)."""
+        m = "52:54:00:00:%02x:02" % DISPLAY_NET
+        devs = ["-device", "virtio-gpu-pci",
+                "-netdev", "socket,id=disp,listen=127.0.0.1:%d" % self.display_port,
+                "-device", "virtio-net-pci,netdev=disp,mac=%s,addr=0x8,romfile=" % m]
+        append = ["vox.net=%s,%s/24" % (m, DISPLAY_ADDR.split(":")[0]), "vox.listen=" + DISPLAY_ADDR]
+        vm = self._qemu("display", self.display_img, 256, append, devs, kernel=self.display_kernel)
+        end = time.monotonic() + 10
+        while not listening(self.display_port):
+            if time.monotonic() > end or vm.proc.poll() is not None:
+                raise RuntimeError("display: QEMU does not listen (%s)" % self.logtail("display"))
+            time.sleep(0.05)
+        return vm
+
+    def screendump(self, path):
+        """What the display board shows, as a PPM: the monitor's screendump."""
+        self._monitor("display", "screendump %s" % path)
+        end = time.monotonic() + 20
+        while time.monotonic() < end:
+            if os.path.exists(path) and os.path.getsize(path) >= 1280 * 800 * 3:
+                return path
+            time.sleep(0.1)
+        raise RuntimeError("screendump %s: no picture" % path)
+
+    def _qemu(self, name, img, mem, append, devs, interactive=False, stdin=False, kernel=None):
         mon = os.path.join(self.rundir, name + ".mon")
         argv = ["qemu-system-aarch64", "-M", "virt", "-cpu", "cortex-a72", "-smp", str(self.cores),
                 "-m", str(mem), "-nodefaults", "-display", "none", "-no-reboot",
-                "-kernel", self.kernel, "-initrd", img,
+                "-kernel", kernel or self.kernel, "-initrd", img,
                 "-append", "console=ttyAMA0 rdinit=/init quiet " + " ".join(append),
                 "-serial", "stdio", "-monitor", "unix:%s,server=on,wait=off" % mon] + devs
         vm = VM(name, argv, os.path.join(self.rundir, name + ".log"), interactive, stdin)
@@ -223,8 +258,7 @@ class Cluster:
             slot = SLOT_UP if end == "down" else SLOT_DOWN
             srv = ",server=on,wait=off" if end == "down" else ""
             return (["-chardev", "socket,id=%s,host=127.0.0.1,port=%d%s" % (cid, port, srv),
-                     "-device", "pci-serial,chardev=%s,addr=0x%x,baudbase=%d"
-                     % (cid, slot, self.line_rate)],
+                     "-device", "pci-serial,chardev=%s,addr=0x%x" % (cid, slot)],
                     ["vox.tty=%x,%s" % (slot, "up" if end == "down" else "down")])
         nid = "hop%d" % hop
         sock = ("listen=127.0.0.1:%d" if end == "down" else "connect=127.0.0.1:%d") % port
@@ -280,6 +314,11 @@ class Cluster:
             append.append("vox.tty=%x,con" % SLOT_CON)
         if hold:
             append.append("vox.hold=1")
+        if self.display:
+            m = "52:54:00:00:%02x:01" % DISPLAY_NET
+            devs += ["-netdev", "socket,id=disp,connect=127.0.0.1:%d" % self.display_port,
+                     "-device", "virtio-net-pci,netdev=disp,mac=%s,addr=0xa,romfile=" % m]
+            append.append("vox.net=%s,169.254.%d.1/24" % (m, DISPLAY_NET))
         if self.bauds:
             append.append("vox.bauds=" + ",".join(str(r) for r in self.bauds))
         return self._qemu("root", self.root_img, self.root_mem, append, devs,
@@ -291,18 +330,23 @@ class Cluster:
         vm.proc.stdin.write(b"go\n")
         vm.proc.stdin.flush()
 
-    def power_off(self, name):
-        """Pull the plug on one board: QEMU's monitor `quit` on its socket."""
+    def _monitor(self, name, command):
+        """One command on a VM's monitor socket (the answer is not read back)."""
         s = socket.socket(socket.AF_UNIX)
         s.settimeout(5)
         s.connect(self.vms[name].monitor)
-        s.sendall(b"quit\n")
+        s.sendall(command.encode() + b"\n")
         try:
-            while s.recv(4096):
+            end = time.monotonic() + 3
+            while time.monotonic() < end and s.recv(4096):
                 pass
         except OSError:
             pass
         s.close()
+
+    def power_off(self, name):
+        """Pull the plug on one board: QEMU's monitor `quit` on its socket."""
+        self._monitor(name, "quit")
         self.vms[name].proc.wait(10)
 
     def logtail(self, name, n=8):

@@ -37,6 +37,7 @@ cp "$here/init" "$tmp/init"
 chmod 755 "$tmp/init"
 
 # The virtio chain, in load order (QEMU-NOTES.md); the display board adds DRM.
+# A module the kernel has built in (modules.builtin) is left out.
 mods="virtio/virtio_ring virtio/virtio virtio/virtio_pci_modern_dev virtio/virtio_pci_legacy_dev
 	virtio/virtio_pci ../net/core/failover net/net_failover net/virtio_net"
 [ "$role" = display ] && mods="$mods virtio/virtio_dma_buf gpu/drm/drm gpu/drm/drm_kms_helper
@@ -45,6 +46,10 @@ kdir=$(ls -d "$cache/$kernel"/lib/modules/*/kernel)
 : >"$tmp/lib/modules/order"
 for m in $mods; do
 	f="$kdir/drivers/$m.ko"
+	rel=$(echo "kernel/drivers/$m.ko" | sed 's|drivers/\.\./||')
+	if grep -qx "$rel" "$kdir/../modules.builtin" 2>/dev/null; then
+		continue
+	fi
 	if [ ! -f "$f" ]; then
 		echo "initramfs: module $m.ko not in $kernel" >&2
 		exit 1

@@ -35,7 +35,8 @@ import cluster  # noqa: E402
 
 NIFTI = "/usr/lib/python3/dist-packages/nibabel/tests/data/anatomical.nii"
 BOARDS, CORES = 3, 2
-NODE_TIMEOUT_MS = 4000
+NODE_TIMEOUT_MS = 4000        # the nodes' child timeout on TCP: the drill's bound is made of it
+UART_TIMEOUT_MS = 20000       # on the emulated UARTs a mean image crawls through three hops
 MODES = ("view", "shade", "integrate", "layer", "mip", "minip", "mean", "cue")
 ANGLES = ("20,30,0", "70,0,40")
 
@@ -81,6 +82,10 @@ def session_scripts(dims):
                             ("mri", "raw:%dx%dx%d:mri.raw" % dims, 30)):
         lines = ["# board/qemu/test.py: run on the emulated boards and on the host",
                  "load %s" % spec, "threshold %d" % thr]
+        if name == "mri":
+            # the clipped centre: a mean image of 32x32 (9 bytes a pixel) crosses the
+            # emulated UARTs within the root's reply bound (docs/qemu.md)
+            lines.append("size 32")
         for mode in MODES:
             for i, rot in enumerate(ANGLES):
                 lines.append("render %s %s; save %s-%s-%c.png" % (mode, rot, name, mode, "ab"[i]))
@@ -103,7 +108,13 @@ def host_reference(host_bin, scripts, mri, refdir):
         if not check("host reference: %s (voxroot --script, one process)"
                      % os.path.basename(path), r.returncode == 0, r.stderr.strip()):
             return None
-    return sorted(f for f in os.listdir(refdir) if f != "mri.raw")
+    if DISPLAY:
+        r = subprocess.run([os.path.join(host_bin, "voxroot"), "--display", "png:screen.png",
+                            "-c", DISPLAY_CMDS], cwd=refdir, capture_output=True, text=True,
+                           timeout=120)
+        check("host reference: the display's screen (voxroot --display png:, one process)",
+              r.returncode == 0, r.stderr.strip())
+    return sorted(f for f in os.listdir(refdir) if f not in ("mri.raw", "screen.png"))
 
 
 # What each variant loads.  The head's 2 MiB cross the emulated 16550s at some
@@ -111,6 +122,11 @@ def host_reference(host_bin, scripts, mri, refdir):
 # writes end long before board 0 has read them and its reply bound runs out
 # (docs/qemu.md), so the UART run loads the built-in marker and the MRI.
 VOLUMES = {"tcp": ("head", "mri"), "uart": ("marker", "mri")}
+
+# The display board (TCP run): voxtfg on the generic kernel's virtio-gpu framebuffer, its
+# screen (the monitor's screendump) against the png backend's for the same commands.
+DISPLAY = os.path.exists(os.path.join(cluster.STATIC_BIN, "voxtfg"))
+DISPLAY_CMDS = "load phantom:head; threshold 40; render view 30,45,0; lut 2; quit"
 
 
 def run_script(link):
@@ -123,6 +139,10 @@ def run_script(link):
     s += [" && ".join("voxroot --cluster-file $C --script /vox/%s.vox" % v
                       for v in VOLUMES[link]),
           'echo "vox: session end $?"']
+    if link == "tcp" and DISPLAY:
+        s += ["voxroot --cluster-file $C --display tcp:%s -c '%s'" % (cluster.DISPLAY_ADDR,
+                                                                      DISPLAY_CMDS),
+              'echo "vox: display done $?"']
     if link == "tcp":
         s += ['echo "vox: phase ct512 begin"',
               "voxroot --cluster-file $C -c 'load phantom:ct512; threshold 40;"
@@ -133,6 +153,83 @@ def run_script(link):
               "TERM=vt100 voxroot --cluster-file $C --tty /dev/vox/con --baud 115200",
               'echo "vox: drill end $?"']
     return "\n".join(s) + "\n"
+
+
+def png_rgb(path):
+    """(width, height, RGB bytes) of an 8-bit grey or RGB PNG, non-interlaced."""
+    import zlib
+    data = open(path, "rb").read()
+    pos, idat, w = 8, b"", 0
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            w, h, depth, ctype = struct.unpack(">IIBB", body[:10])
+            if depth != 8 or ctype not in (0, 2) or body[12]:
+                raise ValueError("%s: PNG colour type %d depth %d not handled" % (path, ctype, depth))
+            bpp = 3 if ctype == 2 else 1
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    raw, stride, out, prev = zlib.decompress(idat), w * bpp, bytearray(), bytearray(w * bpp)
+    for y in range(h):
+        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - bpp] if i >= bpp else 0
+            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
+            if f == 1:
+                line[i] = (line[i] + a) & 255
+            elif f == 2:
+                line[i] = (line[i] + b) & 255
+            elif f == 3:
+                line[i] = (line[i] + (a + b) // 2) & 255
+            elif f == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        out += line if bpp == 3 else bytes(v for v in line for _ in range(3))
+        prev = line
+    return w, h, bytes(out)
+
+
+def ppm_rgb(path):
+    """(width, height, RGB bytes) of a binary PPM (P6, maxval 255): QEMU's screendump."""
+    data = open(path, "rb").read()
+    fields, pos = [], 0
+    while len(fields) < 4:
+        while data[pos:pos + 1].isspace():
+            pos += 1
+        if data[pos:pos + 1] == b"#":
+            pos = data.index(b"\n", pos)
+            continue
+        end = pos
+        while not data[end:end + 1].isspace():
+            end += 1
+        fields.append(data[pos:end])
+        pos = end
+    w, h = int(fields[1]), int(fields[2])
+    return w, h, data[pos + 1:pos + 1 + w * h * 3]
+
+
+def display_check(c, refdir, rundir):
+    """The display board's framebuffer equals the png backend's screen."""
+    m = c.vms["root"].wait_for(r"^vox: display done (\d+)", 300)
+    if not check("display: the root's session with --display tcp:%s exits 0"
+                 % cluster.DISPLAY_ADDR, m is not None and m[1].group(1) == "0",
+                 c.logtail("root")):
+        return
+    ppm = os.path.join(rundir, "screen.ppm")
+    try:
+        c.screendump(ppm)
+        fw, fh, fb = ppm_rgb(ppm)
+        pw, ph, pb = png_rgb(os.path.join(refdir, "screen.png"))
+    except (RuntimeError, ValueError, OSError) as e:
+        check("display: screendump of the display board", False, str(e))
+        return
+    same = (fw, fh) == (pw, ph) and fb == pb
+    diff = sum(1 for i in range(0, min(len(fb), len(pb)), 3) if fb[i:i + 3] != pb[i:i + 3])
+    check("display: the framebuffer (monitor screendump, %dx%d) equals the png backend's screen"
+          % (fw, fh), same, "" if same else "%d pixels differ; png %dx%d" % (diff, pw, ph))
 
 
 def compare(link, ref, refdir, outdir, got):
@@ -300,13 +397,16 @@ def run_variant(link, scripts, mri, ref, refdir, top):
     out_tar = os.path.join(rundir, "out.tar")
     con_port = cluster.free_ports(1)[0] if link == "tcp" else None
     t_var = time.monotonic()
-    with cluster.Cluster(link, rundir, BOARDS, CORES, NODE_TIMEOUT_MS,
+    with cluster.Cluster(link, rundir, BOARDS, CORES,
+                         NODE_TIMEOUT_MS if link == "tcp" else UART_TIMEOUT_MS,
                          root_files=[(run, "/vox/run.sh"), (mri, "/out/mri.raw")]
                          + [(path, "/vox/%s.vox" % name) for name, path in scripts],
                          bauds=(50, 9600, 38400, 115200, 230400, 460800, 921600, 3000000)
-                         if link == "uart" else ()) as c:
+                         if link == "uart" else (), display=DISPLAY and link == "tcp") as c:
         c.build()
         c.start_nodes()
+        if c.display:
+            c.start_display()
         root = c.start_root(out_tar, console_port=con_port, hold=True)
         try:
             c.wait_ready()
@@ -316,6 +416,10 @@ def run_variant(link, scripts, mri, ref, refdir, top):
         ready = time.monotonic() - c.t_start
         check("%s: every node board reports ready" % link, True,
               "%.1f s after the first VM" % ready)
+        if c.display:
+            check("display: voxtfg on the display board's /dev/fb0 ready",
+                  c.vms["display"].wait_for(r"^vox: display ready", 120) is not None,
+                  c.logtail("display"))
         root.wait_for(r"^vox: root board held", 120)
         c.go()
         m = root.wait_for(r"^vox: first image (\d+)", 300) if link == "tcp" else None
@@ -331,6 +435,8 @@ def run_variant(link, scripts, mri, ref, refdir, top):
         t128 = m[0] if m else time.monotonic()
         if link == "uart":
             bauds_check(c)
+        if c.display:
+            display_check(c, refdir, rundir)
         if link == "tcp":
             m = root.wait_for(r"^vox: phase ct512 end (\d+)", 300)
             check("tcp: a 512x512x128 render on the cluster", m is not None and
@@ -386,6 +492,8 @@ def main():
                 f.write(text)
         refdir = os.path.join(work, "ref")
         ref = host_reference(host_bin, scripts, mri, refdir)
+        if not DISPLAY:
+            print("note: no display board (no voxtfg in %s)" % cluster.STATIC_BIN, flush=True)
         if ref:
             for link in links:
                 run_variant(link, scripts, mri, ref, refdir, top)
