@@ -123,8 +123,9 @@ cross:
 	$(MAKE) --no-print-directory CROSS=aarch64-linux-gnu- VARIANT=release programs
 
 # Emulated boards (board/qemu/, docs/qemu.md).  test-aarch64: the tests
-# cross-built for the Pi and run under qemu-user.  qemu-images: static aarch64
-# programs and Debian's arm64 kernel and busybox (apt-get download, cached in
+# cross-built for the Pi and run under qemu-user.  qemu-images: the aarch64
+# programs (make cross; their shared libraries go into the boards' images)
+# and Debian's arm64 kernels and busybox (apt-get download, cached in
 # build/qemu/cache).  qemu-cluster: qemu-system-aarch64 boards (3 nodes x 2
 # cores and a root, LINK=tcp|uart) with the root board's menu console on this
 # terminal.  qemu-test: the scripted session on them, UART and TCP, equal to
@@ -139,7 +140,7 @@ qemu-deps:
 	@tools/deps.sh qemu
 
 qemu-images: qemu-deps
-	$(MAKE) --no-print-directory CROSS=aarch64-linux-gnu- VARIANT=static LDFLAGS=-static programs
+	$(MAKE) --no-print-directory cross
 	board/qemu/fetch.sh $(QEMU_CACHE) cloud
 
 qemu-cluster: qemu-images

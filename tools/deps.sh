@@ -13,8 +13,9 @@ ARM64_PKGS="libc6:arm64 zlib1g-dev:arm64 libpng-dev:arm64 libcmocka-dev:arm64 li
 
 FUZZ_PKGS="clang libclang-rt-14-dev"
 
-# emulated boards: QEMU, static arm64 builds (.a files), pyte for the drill's
-# console, and python3-nibabel, whose test data hold the real MRI the session loads
+# emulated boards: QEMU, the cross build and the arm64 libraries copied into the
+# boards' images, pyte for the drill's console, and python3-nibabel, whose test
+# data hold the real MRI the session loads
 QEMU_PKGS="qemu-system-arm cpio gcc-aarch64-linux-gnu libc6-dev:arm64 zlib1g-dev:arm64
 	libpng-dev:arm64 python3-pyte python3-nibabel libpng-dev zlib1g-dev make gcc"
 

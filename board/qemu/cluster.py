@@ -42,7 +42,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 TOP = os.path.dirname(os.path.dirname(HERE))
 CACHE = os.path.join(TOP, "build", "qemu", "cache")
-STATIC_BIN = os.path.join(TOP, "build", "aarch64-linux-gnu-static", "bin")
+BIN = os.path.join(TOP, "build", "aarch64-linux-gnu-release", "bin")   # make cross
 PORT = 7000          # tcp: core k of a board listens on 169.254.S.2:PORT+k
 DISPLAY_NET = 10     # the display board's segment with the root: 169.254.10.0/24
 DISPLAY_ADDR = "169.254.%d.2:7100" % DISPLAY_NET
@@ -201,14 +201,14 @@ class Cluster:
         self.root_img = os.path.join(self.rundir, "root.cpio.gz")
         ib = os.path.join(HERE, "initramfs.sh")
         conf = "%s=/etc/voxproc/cluster.conf" % self.conf
-        subprocess.run([ib, self.node_img, CACHE, "kernel-cloud", STATIC_BIN, "node", conf],
+        subprocess.run([ib, self.node_img, CACHE, "kernel-cloud", BIN, "node", conf],
                        check=True)
-        subprocess.run([ib, self.root_img, CACHE, "kernel-cloud", STATIC_BIN, "root", conf]
+        subprocess.run([ib, self.root_img, CACHE, "kernel-cloud", BIN, "root", conf]
                        + ["%s=%s" % (src, dest) for src, dest in self.root_files], check=True)
         if self.display:
             self.display_img = os.path.join(self.rundir, "display.cpio.gz")
             self.display_kernel = self._find("kernel-generic", "boot/vmlinuz-*")
-            subprocess.run([ib, self.display_img, CACHE, "kernel-generic", STATIC_BIN, "display"],
+            subprocess.run([ib, self.display_img, CACHE, "kernel-generic", BIN, "display"],
                            check=True)
 
     def start_display(self):

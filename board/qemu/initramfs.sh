@@ -1,10 +1,12 @@
 #!/bin/sh
 # Build one board's initramfs: busybox-static, the virtio modules a board
-# with TCP links loads, board/qemu/init, the role's programs (static aarch64
-# builds, stripped) and any extra files.
+# with TCP links loads, board/qemu/init, the role's programs (the aarch64
+# release build, `make cross`), the shared libraries they need (found by
+# their NEEDED entries, recursively, in the arm64 multiarch directories),
+# all stripped, and any extra files.
 #   board/qemu/initramfs.sh OUT.cpio.gz CACHE KERNEL BIN ROLE [SRC=DEST]...
 # KERNEL: kernel-cloud or kernel-generic (unpacked by fetch.sh under CACHE);
-# BIN: the static aarch64 programs; ROLE: node, root or display; SRC=DEST
+# BIN: the aarch64 programs; ROLE: node, root or display; SRC=DEST
 # copies SRC to DEST inside the image (e.g. cluster.conf=/etc/voxproc/cluster.conf).
 set -eu
 out=$1
@@ -58,12 +60,39 @@ for m in $mods; do
 	basename "$f" >>"$tmp/lib/modules/order"
 done
 
+# copy_libs ELF: the shared libraries ELF needs, and theirs, into /lib
+libdirs="/lib/aarch64-linux-gnu /usr/lib/aarch64-linux-gnu /usr/aarch64-linux-gnu/lib"
+copy_libs() {
+	for lib in $(${READELF:-aarch64-linux-gnu-readelf} -d "$1" |
+		sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
+		[ -e "$tmp/lib/$lib" ] && continue
+		for d in $libdirs; do
+			if [ -e "$d/$lib" ]; then
+				"$strip" --strip-unneeded -o "$tmp/lib/$lib" "$d/$lib"
+				copy_libs "$d/$lib"
+				break
+			fi
+		done
+		if [ ! -e "$tmp/lib/$lib" ]; then
+			echo "initramfs: $lib (needed by $1) not found in $libdirs" >&2
+			exit 1
+		fi
+	done
+}
+
 for p in $progs; do
 	if [ ! -x "$bin/$p" ]; then
-		echo "initramfs: $bin/$p missing (make cross VARIANT=static)" >&2
+		echo "initramfs: $bin/$p missing (make cross)" >&2
 		exit 1
 	fi
 	"$strip" -o "$tmp/bin/$p" "$bin/$p"
+	copy_libs "$bin/$p"
+done
+# the dynamic loader, where the programs' PT_INTERP says (/lib/ld-linux-aarch64.so.1)
+for d in $libdirs; do
+	if [ -e "$d/ld-linux-aarch64.so.1" ] && [ ! -e "$tmp/lib/ld-linux-aarch64.so.1" ]; then
+		cp -L "$d/ld-linux-aarch64.so.1" "$tmp/lib/"
+	fi
 done
 echo "$role" >"$tmp/etc/voxproc/role"
 

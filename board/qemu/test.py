@@ -125,7 +125,7 @@ VOLUMES = {"tcp": ("head", "mri"), "uart": ("marker", "mri")}
 
 # The display board (TCP run): voxtfg on the generic kernel's virtio-gpu framebuffer, its
 # screen (the monitor's screendump) against the png backend's for the same commands.
-DISPLAY = os.path.exists(os.path.join(cluster.STATIC_BIN, "voxtfg"))
+DISPLAY = os.path.exists(os.path.join(cluster.BIN, "voxtfg"))
 DISPLAY_CMDS = "load phantom:head; threshold 40; render view 30,45,0; lut 2; quit"
 
 
@@ -493,7 +493,7 @@ def main():
         refdir = os.path.join(work, "ref")
         ref = host_reference(host_bin, scripts, mri, refdir)
         if not DISPLAY:
-            print("note: no display board (no voxtfg in %s)" % cluster.STATIC_BIN, flush=True)
+            print("note: no display board (no voxtfg in %s)" % cluster.BIN, flush=True)
         if ref:
             for link in links:
                 run_variant(link, scripts, mri, ref, refdir, top)
