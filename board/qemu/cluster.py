@@ -393,7 +393,8 @@ def main():
     os.makedirs(rundir)
     run = os.path.join(rundir, "run.sh")
     with open(run, "w") as f:
-        f.write("voxroot --cluster-file /etc/voxproc/cluster.conf\n")
+        f.write("stty rows 24 cols 80 2>/dev/null\n"
+                "TERM=vt100 voxroot --cluster-file /etc/voxproc/cluster.conf --tty /dev/ttyAMA0\n")
     with Cluster(args.link, rundir, args.boards, args.cores, root_files=[(run, "/vox/run.sh")],
                  interactive=True) as c:
         c.build()
