@@ -215,10 +215,11 @@ class Cluster:
         """Boot the display board: virtio-gpu (/dev/fb0, 1280x800x32), voxtfg on fbdev,
         reached by the root board over its own segment (the QEMU here listens)."""
         m = "52:54:00:00:%02x:02" % DISPLAY_NET
-        devs = ["-device", "virtio-gpu-pci",
+        devs = ["-device", "virtio-gpu-pci,romfile=",
                 "-netdev", "socket,id=disp,listen=127.0.0.1:%d" % self.display_port,
                 "-device", "virtio-net-pci,netdev=disp,mac=%s,addr=0x8,romfile=" % m]
-        append = ["vox.net=%s,%s/24" % (m, DISPLAY_ADDR.split(":")[0]), "vox.listen=" + DISPLAY_ADDR]
+        append = ["vox.net=%s,%s/24" % (m, DISPLAY_ADDR.split(":")[0]), "vox.listen=" + DISPLAY_ADDR,
+                  "vt.global_cursor_default=0"]
         vm = self._qemu("display", self.display_img, 256, append, devs, kernel=self.display_kernel)
         end = time.monotonic() + 10
         while not listening(self.display_port):
