@@ -45,11 +45,12 @@ LDFLAGS  += $(LDSAN)
 LDLIBS   := -lpng -lz -lm -lpthread
 
 # Programs: thin main() files; everything else under firmware/ is the library.
-PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode voxroot
+PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode voxroot voxtfg
 voxnode_MAIN   := firmware/node/voxnode.c
 voxrender_MAIN := firmware/root/voxrender.c
 voxfilter_MAIN := firmware/root/voxfilter.c
 voxroot_MAIN   := firmware/root/voxroot.c
+voxtfg_MAIN    := firmware/tfg/voxtfg.c
 voxphantom_MAIN := tools/voxphantom.c
 voxlink_MAIN   := tools/voxlink.c
 MAINS          := $(foreach p,$(PROGRAMS),$($(p)_MAIN))
@@ -68,7 +69,7 @@ BENCH_BIN := $(BENCH_SRC:tools/%.c=$(BUILD)/bin/%)
 
 BINS     := $(PROGRAMS:%=$(BUILD)/bin/%)
 
-.PHONY: all programs test test-build bench cross test-aarch64 qemu-deps qemu-images qemu-cluster qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus
+.PHONY: all programs test test-build bench cross test-aarch64 qemu-deps qemu-images qemu-cluster qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus font
 .DEFAULT_GOAL := all
 
 all: programs
@@ -181,7 +182,7 @@ FUZZ_LIB_SRC := $(wildcard firmware/link/*.c) firmware/common/args.c \
 	firmware/common/slab.c
 FUZZ_OBJ   := $(FUZZ_LIB_SRC:%.c=build/fuzz/obj/%.o)
 FUZZ_KINDS := hello setup request slice render histreq filter grey image histogram done \
-	lines byte box string line lut text lost
+	lines byte box string line lut text lost params
 FUZZ_TARGETS := frame chunk cobs $(FUZZ_KINDS:%=msg_%)
 FUZZ_BIN   := $(FUZZ_TARGETS:%=build/fuzz/fuzz_%)
 FUZZ_RUNS  ?= 60000
@@ -220,6 +221,16 @@ fuzz-corpus: $(BUILD)/bin/gencorpus
 	$(BUILD)/bin/gencorpus tests/fuzz/corpus
 
 $(BUILD)/bin/gencorpus: $(BUILD)/tools/gencorpus.o $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+
+# The display's built-in font (firmware/tfg/font_builtin.h, committed) from
+# console-setup-linux's Lat15-VGA16; see tools/genfont.c.
+font: $(BUILD)/bin/genfont
+	$(BUILD)/bin/genfont > firmware/tfg/font_builtin.h.tmp
+	mv firmware/tfg/font_builtin.h.tmp firmware/tfg/font_builtin.h
+
+$(BUILD)/bin/genfont: $(BUILD)/tools/genfont.o $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 
