@@ -142,7 +142,7 @@ qemu-deps:
 
 qemu-images: qemu-deps
 	$(MAKE) --no-print-directory cross
-	board/qemu/fetch.sh $(QEMU_CACHE) cloud
+	board/qemu/fetch.sh $(QEMU_CACHE) cloud generic
 
 qemu-cluster: qemu-images
 	/usr/bin/python3 board/qemu/cluster.py --link $(LINK)

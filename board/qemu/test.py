@@ -228,8 +228,12 @@ def display_check(c, refdir, rundir):
         return
     same = (fw, fh) == (pw, ph) and fb == pb
     diff = sum(1 for i in range(0, min(len(fb), len(pb)), 3) if fb[i:i + 3] != pb[i:i + 3])
+    colours = len({pb[i:i + 3] for i in range(0, len(pb), 3)})
     check("display: the framebuffer (monitor screendump, %dx%d) equals the png backend's screen"
-          % (fw, fh), same, "" if same else "%d pixels differ; png %dx%d" % (diff, pw, ph))
+          % (fw, fh), same, "%d colours" % colours if same
+          else "%d pixels differ; png %dx%d" % (diff, pw, ph))
+    check("display: ... which shows the render (LUT 2: more than 64 colours)", colours > 64,
+          "%d colours" % colours)
 
 
 def compare(link, ref, refdir, outdir, got):
