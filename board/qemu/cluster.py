@@ -80,9 +80,17 @@ def listening(port):
     return False
 
 
-def cluster_file(link, boards, cores):
+# A tree whose cluster files know `key FILE` (link/auth.h) gets one: a fresh random
+# key per run, in every board's image at KEY_PATH, mode 0600.
+AUTH = os.path.exists(os.path.join(TOP, "firmware", "link", "auth.h"))
+KEY_PATH = "/etc/voxproc/cluster.key"
+
+
+def cluster_file(link, boards, cores, key=AUTH):
     """The one cluster file of every board and the root (docs/cluster.md)."""
     lines = ["# emulated boards (board/qemu/cluster.py), %s links" % link, "topology pipeline"]
+    if key:
+        lines.append("key %s" % KEY_PATH)
     for b in range(boards):
         if link == "tcp":
             lines.append("board %d cores %d link tcp 169.254.%d.2:%d" % (b, cores, b + 1, PORT))
@@ -183,6 +191,13 @@ class Cluster:
         self.conf = os.path.join(rundir, "cluster.conf")
         with open(self.conf, "w") as f:
             f.write(cluster_file(link, boards, cores))
+        self.files = ["%s=/etc/voxproc/cluster.conf" % self.conf]
+        if AUTH:
+            keyfile = os.path.join(rundir, "cluster.key")
+            fd = os.open(keyfile, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+            os.write(fd, os.urandom(32).hex().encode() + b"\n")
+            os.close(fd)
+            self.files.append("%s=%s" % (keyfile, KEY_PATH))
         self.ports = free_ports(boards)   # hop b: the socket above board b
         self.kernel = self._find("kernel-cloud", "boot/vmlinuz-*")
 
@@ -200,16 +215,15 @@ class Cluster:
         self.node_img = os.path.join(self.rundir, "node.cpio.gz")
         self.root_img = os.path.join(self.rundir, "root.cpio.gz")
         ib = os.path.join(HERE, "initramfs.sh")
-        conf = "%s=/etc/voxproc/cluster.conf" % self.conf
-        subprocess.run([ib, self.node_img, CACHE, "kernel-cloud", BIN, "node", conf],
+        subprocess.run([ib, self.node_img, CACHE, "kernel-cloud", BIN, "node"] + self.files,
                        check=True)
-        subprocess.run([ib, self.root_img, CACHE, "kernel-cloud", BIN, "root", conf]
+        subprocess.run([ib, self.root_img, CACHE, "kernel-cloud", BIN, "root"] + self.files
                        + ["%s=%s" % (src, dest) for src, dest in self.root_files], check=True)
         if self.display:
             self.display_img = os.path.join(self.rundir, "display.cpio.gz")
             self.display_kernel = self._find("kernel-generic", "boot/vmlinuz-*")
-            subprocess.run([ib, self.display_img, CACHE, "kernel-generic", BIN, "display"],
-                           check=True)
+            subprocess.run([ib, self.display_img, CACHE, "kernel-generic", BIN, "display"]
+                           + self.files, check=True)
 
     def start_display(self):
         """Boot the display board: virtio-gpu (/dev/fb0, 1280x800x32), voxtfg on fbdev,

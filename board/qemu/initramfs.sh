@@ -100,7 +100,7 @@ for pair in "$@"; do
 	src=${pair%%=*}
 	dest=${pair#*=}
 	mkdir -p "$tmp$(dirname "$dest")"
-	cp "$src" "$tmp$dest"
+	cp -p "$src" "$tmp$dest"   # its mode too: a key file stays 0600
 done
 
 (cd "$tmp" && find . | LC_ALL=C sort | cpio -o -H newc --quiet -R 0:0) | gzip -1 >"$out.tmp"
