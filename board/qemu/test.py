@@ -1,23 +1,26 @@
 #!/usr/bin/python3
-"""make qemu-test: a scripted voxroot session on the emulated cluster.
+"""make qemu-test: scripted voxroot sessions on the emulated cluster.
 
 Three node boards of two cores and a root board (board/qemu/cluster.py), once
-with UART links and once with TCP links.  On the root board voxroot runs
-session.vox against the boards (--cluster-file): the built-in head and a real
-MRI (anatomical.nii of Debian's python3-nibabel, converted to 8 bits), every
-mode at two angles, a filter chain, the histogram, the object saved.  The
-files come back as a tar over a pci-serial whose chardev is a file on this
-machine, and each must equal, byte for byte, what the host-built voxroot
-writes for the same script in one process.  The TCP run also measures the
-time from the first VM's start to the first image, each node board's RSS
-during a 128^3 and a 512x512x128 render, and ends with the fault drill: the
-voxroot menu console on a second pci-serial, driven from here through pyte,
-renders, board 2 is powered off (QEMU monitor `quit`), and the root must name
-the lost node and its slices within the documented bound and still answer.
+with UART links and once with TCP links.  On the root board voxroot runs one
+session a volume against the boards (--cluster-file): the built-in head (TCP)
+or marker (UART), and a real MRI (anatomical.nii of Debian's python3-nibabel,
+converted to 8 bits); every mode at two angles, a filter chain, the histogram,
+the object saved.  The files come back as a tar over a pci-serial whose
+chardev is a file on this machine, and each must equal, byte for byte, what
+the host-built voxroot writes for the same script in one process.  The TCP run
+also has a display board (voxtfg on virtio-gpu's /dev/fb0: its screendump must
+equal the png backend's screen), measures the time from the first VM's start
+to the first image and each node board's RSS during a 128^3 and a 512x512x128
+render, and ends with the fault drill: the voxroot menu console on a second
+pci-serial, driven from here through pyte, renders, board 2 is powered off
+(QEMU monitor `quit`), and the root must name the lost node and its slices
+within the documented bound and still answer.
 
-Each check prints ok/FAIL; the last line is "N passed, N failed", also
-appended to $VOX_RESULTS as "N M" (tests/run.sh's convention).
-  board/qemu/test.py HOST_BIN   (host release programs: the reference)
+Each check prints ok/FAIL, figures print as "figure: ..."; the last line is
+"N passed, N failed", also appended to $VOX_RESULTS as "N M" (tests/run.sh's
+convention).
+  board/qemu/test.py HOST_BIN [uart] [tcp]   (HOST_BIN: the host release programs)
 """
 import array
 import math
