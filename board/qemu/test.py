@@ -221,14 +221,26 @@ def display_check(c, refdir, rundir):
                  % cluster.DISPLAY_ADDR, m is not None and m[1].group(1) == "0",
                  c.logtail("root")):
         return
-    ppm = os.path.join(rundir, "screen.ppm")
+    # The kernel's fbdev emulation sends what voxtfg wrote to the virtio-gpu host side
+    # from a deferred worker: a dump right after voxtfg's flush can be a frame old.  So
+    # the screen is compared once two dumps a second apart agree.
+    last, stable, n = None, False, 0
     try:
-        c.screendump(ppm)
-        fw, fh, fb = ppm_rgb(ppm)
+        end = time.monotonic() + 30
+        while time.monotonic() < end and not stable:
+            n += 1
+            ppm = os.path.join(rundir, "screen-%d.ppm" % n)
+            c.screendump(ppm)
+            fw, fh, fb = ppm_rgb(ppm)
+            stable = fb == last
+            last = fb
+            time.sleep(1.0)
         pw, ph, pb = png_rgb(os.path.join(refdir, "screen.png"))
     except (RuntimeError, ValueError, OSError) as e:
         check("display: screendump of the display board", False, str(e))
         return
+    check("display: the display board's screen settles (two screendumps alike)", stable,
+          "%d dumps" % n)
     same = (fw, fh) == (pw, ph) and fb == pb
     diff = sum(1 for i in range(0, min(len(fb), len(pb)), 3) if fb[i:i + 3] != pb[i:i + 3])
     colours = len({pb[i:i + 3] for i in range(0, len(pb), 3)})
