@@ -340,14 +340,16 @@ class Console:
         return None
 
 
-def drill(c, con_port):
+def drill(c, con):
     """Power off board 2 during a render on the menu console; the root names it."""
     root = c.vms["root"]
     if not check("drill: the root board starts the menu console",
                  root.wait_for(r"^vox: drill begin", 120) is not None, c.logtail("root")):
         return
-    con = Console(con_port)
-    ok = con.wait(lambda s: "F2 MAIN" in s, 60)
+    ok = con.wait(lambda s: "F2 MAIN" in s, 20)
+    if ok is None:
+        con.send(b"\x0c")   # Ctrl-L: the whole screen again
+        ok = con.wait(lambda s: "F2 MAIN" in s, 40)
     check("drill: the console draws its menus on /dev/vox/con", ok is not None, con.text()[-300:])
     con.send(b"L\r")
     con.wait(lambda s: "Phantom (" in s, 20)
@@ -427,6 +429,8 @@ def run_variant(link, scripts, mri, ref, refdir, top):
         if c.display:
             c.start_display()
         root = c.start_root(out_tar, console_port=con_port, hold=True)
+        # connected before voxroot draws: a chardev server without a client drops bytes
+        con = Console(con_port) if con_port else None
         try:
             c.wait_ready()
         except RuntimeError as e:
@@ -469,7 +473,7 @@ def run_variant(link, scripts, mri, ref, refdir, top):
                           % (b, CORES, h, tag, budget), flush=True)
                     check("tcp: board %d RSS during %s <= its nodes' sets + planes + 4 MiB"
                           % (b, tag), 0 < h <= budget, "%d kB of %d kB" % (h, budget))
-            drill(c, con_port)
+            drill(c, con)
         m = root.wait_for(r"powering off", 300)
         check("%s: the root board finishes and powers off" % link, m is not None,
               c.logtail("root"))
