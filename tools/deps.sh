@@ -5,6 +5,8 @@
 #   tools/deps.sh fuzz   clang and libFuzzer's runtime (make fuzz)
 #   tools/deps.sh armhf  the 32-bit Pi OS cross build and its tests under qemu-arm
 #                        (make cross-armhf, make test-armhf)
+#   tools/deps.sh qemu   the emulated boards (make qemu-test): the kernel and
+#                        busybox are fetched by board/qemu/fetch.sh (apt-get download)
 set -eu
 
 HOST_PKGS="make gcc libc6-dev pkg-config zlib1g-dev libpng-dev libsodium-dev libtiff-dev libgif-dev libcmocka-dev python3-numpy python3-scipy python3-pyte python3-tifffile python3-nibabel console-setup-linux"
@@ -12,6 +14,11 @@ CROSS_PKGS="gcc-aarch64-linux-gnu qemu-user"
 ARM64_PKGS="libc6:arm64 zlib1g-dev:arm64 libpng-dev:arm64 libsodium-dev:arm64 libtiff-dev:arm64 libgif-dev:arm64 libcmocka-dev:arm64 libasan8:arm64 libubsan1:arm64 libcmocka0:arm64"
 
 FUZZ_PKGS="clang libclang-rt-14-dev"
+
+# emulated boards (make qemu-test): QEMU, and the cross build with the arm64 libraries
+# that are copied into the boards' images; pyte drives the drill's console, and
+# python3-nibabel's test data hold the real MRI the session loads (both in HOST_PKGS)
+QEMU_PKGS="qemu-system-arm cpio $HOST_PKGS $CROSS_PKGS $ARM64_PKGS"
 
 # armhf: the cross compiler, qemu-arm, and armhf multiarch libraries (link and run time).
 ARMHF_PKGS="gcc-arm-linux-gnueabihf qemu-user libc6:armhf zlib1g-dev:armhf libpng-dev:armhf libsodium-dev:armhf libtiff-dev:armhf libgif-dev:armhf libcmocka-dev:armhf libubsan1:armhf libcmocka0:armhf"
@@ -21,6 +28,7 @@ INSTALL_PKGS="groff-base"
 
 want="$HOST_PKGS $CROSS_PKGS $ARM64_PKGS $INSTALL_PKGS"
 [ "${1:-}" = fuzz ] && want="$FUZZ_PKGS"
+[ "${1:-}" = qemu ] && want="$QEMU_PKGS"
 foreign=arm64
 if [ "${1:-}" = armhf ]; then
 	want="$ARMHF_PKGS"
