@@ -340,12 +340,50 @@ static int root_fetch(struct vox_root *r, struct vox_err *err)
 	return vox_exec_ctl(r->x) ? vox_exec_fetch(r->x, r->vol, &r->progress, err) : 0;
 }
 
+/*
+ * Running boards (`cluster file:F`, voxnode --serve) serve one root session
+ * at a time: a new session to them needs the old one ended first.  Its
+ * results come home before (the object stays whole here).
+ */
+static int root_free_boards(struct vox_root *r, bool *freed, struct vox_err *err)
+{
+	struct vox_err e = { 0 };
+	int ret;
+
+	*freed = false;
+	if (!r->x || strncmp(r->s.cluster, "file:", 5) != 0)
+		return 0;
+	ret = root_fetch(r, err);
+	if (ret)
+		return ret;
+	if (vox_exec_close(r->x, &e))
+		vox_err_warn(err, "the previous cluster did not stop in order: %s", e.msg);
+	r->x = NULL;
+	*freed = true;
+	return 0;
+}
+
+/* After a failed new session: the object held goes back onto the boards, or stays here. */
+static void root_rejoin_boards(struct vox_root *r, struct vox_err *err)
+{
+	struct vox_err e = { 0 };
+
+	r->x = root_exec(r, r->s.cluster, r->vol, &r->progress, &e);
+	if (r->x)
+		return;
+	vox_err_warn(err, "cluster %s: %s; the object stays in this process", r->s.cluster,
+		     e.msg);
+	r->s.cluster[0] = '\0';
+	r->x = root_exec(r, "", r->vol, &r->progress, &e);
+}
+
 static int cmd_load(struct vox_root *r, int argc, char **argv, struct vox_err *err)
 {
 	struct vox_volume *v = NULL;
 	struct root_loading ld = { .r = r };
 	struct vox_progress shown = { root_loading_progress, &ld };
 	struct vox_exec *x;
+	bool freed;
 	int ret = vox_dataset_load(argv[1], &v, err);
 
 	(void)argc;
@@ -355,6 +393,11 @@ static int cmd_load(struct vox_root *r, int argc, char **argv, struct vox_err *e
 		vox_volume_free(v);
 		return vox_err_set(err, -ENAMETOOLONG, "%s: name too long", argv[1]);
 	}
+	ret = root_free_boards(r, &freed, err);
+	if (ret) {
+		vox_volume_free(v);
+		return ret;
+	}
 	ld.v = v;
 	x = root_exec(r, r->s.cluster, v, &shown, err);
 	root_show_slices(&ld, x ? v->dz : 0);
@@ -362,6 +405,8 @@ static int cmd_load(struct vox_root *r, int argc, char **argv, struct vox_err *e
 		root_shown(r, ld.rc, &ld.e, err);
 	if (!x) {
 		vox_volume_free(v);
+		if (freed)
+			root_rejoin_boards(r, err);
 		return err && err->code ? err->code : -EIO;
 	}
 	root_use(r, x, err);

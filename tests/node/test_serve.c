@@ -38,6 +38,7 @@
 #include "link/tcp.h"
 #include "root/controller.h"
 #include "root/local.h"
+#include "root/root.h"
 #include "root/session.h"
 #include "support/cluster.h"
 #include "support/fixture.h"
@@ -500,12 +501,70 @@ static void test_serve_a_tree_of_two_boards_serves_twice(void **state)
 	vox_volume_free(v);
 }
 
+/* Run @line on root @r; it must succeed. */
+static void root_ok(struct vox_root *r, const char *line)
+{
+	struct vox_err err = { 0 };
+
+	if (vox_root_run(r, line, &err))
+		fail_msg("%s: %s", line, err.msg);
+}
+
+/*
+ * A root on running boards loads one object after another: the boards
+ * serve one session at a time, so the old session ends before the new one
+ * starts, and the second object renders as one process renders it.
+ */
+static void test_serve_a_root_loads_twice_on_running_boards(void **state)
+{
+	char conf[PATH_LEN], rootconf[PATH_LEN], text[768], key[PATH_LEN], line[PATH_LEN + 32];
+	struct vox_auth_key k;
+	struct vox_port_report rep = { 0 };
+	struct vox_err err = { 0 };
+	struct vox_root *r = vox_root_new(), *here = vox_root_new();
+	const uint8_t *a, *b;
+	uint32_t aw, ah, bw, bh;
+	int fd;
+	pid_t pid;
+
+	fx_path(state, "cluster.key", key);
+	cluster_write_key(key, &k);
+	fx_path(state, "serve.conf", conf);
+	snprintf(text, sizeof(text), "key %s\nboard 0 cores 2 link tcp 127.0.0.1:0\n", key);
+	fx_write_file(conf, text, strlen(text));
+	pid = serve_board(conf, 0, &fd);
+	assert_int_equal(vox_portreport_read(fd, 10000 * cluster_time_scale(), &rep, &err), 0);
+	close(fd);
+	fx_path(state, "root.conf", rootconf);
+	snprintf(text, sizeof(text), "key %s\nboard 0 cores 2 link tcp 127.0.0.1:%u\n", key,
+		 rep.port[0]);
+	fx_write_file(rootconf, text, strlen(text));
+	snprintf(line, sizeof(line), "cluster file:%s", rootconf);
+	assert_non_null(r);
+	assert_non_null(here);
+	root_ok(r, line);
+	root_ok(r, "load phantom:head; render mip 10,20,30; load phantom:ic; render mip 10,20,30");
+	root_ok(here, "load phantom:ic; render mip 10,20,30");
+	a = vox_root_image(r, &aw, &ah);
+	b = vox_root_image(here, &bw, &bh);
+	assert_non_null(a);
+	assert_non_null(b);
+	assert_int_equal(aw, bw);
+	assert_int_equal(ah, bh);
+	assert_memory_equal(a, b, (size_t)aw * ah);
+	vox_root_free(r);
+	vox_root_free(here);
+	stop_board(pid);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test_setup_teardown(test_serve_one_board_serves_root_after_root,
 						fx_setup, teardown),
 		cmocka_unit_test_setup_teardown(test_serve_a_tree_of_two_boards_serves_twice,
+						fx_setup, teardown),
+		cmocka_unit_test_setup_teardown(test_serve_a_root_loads_twice_on_running_boards,
 						fx_setup, teardown),
 		cmocka_unit_test_setup_teardown(test_serve_board_drops_hostile_peers_and_keeps_waiting,
 						fx_setup, teardown),
