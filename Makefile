@@ -35,6 +35,7 @@ ARCH     := $(if $(CROSS),$(patsubst %-,%,$(CROSS)),host)$(if $(PI),-pi$(PI))
 BUILD    := build/$(ARCH)-$(VARIANT)
 
 CC       := $(CROSS)gcc
+CXX      := $(CROSS)g++
 AR       := $(CROSS)ar
 
 WARN     := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
@@ -80,7 +81,9 @@ voxlink_MAIN   := tools/voxlink.c
 MAINS          := $(foreach p,$(PROGRAMS),$($(p)_MAIN))
 
 LIB_SRC  := $(filter-out $(MAINS),$(wildcard firmware/*/*.c))
-LIB_OBJ  := $(LIB_SRC:%.c=$(BUILD)/%.o)
+# C++ only where a library has no C API (the libcamera grab source, a C interface)
+LIB_CXX_SRC := $(wildcard firmware/tfg/*.cpp)
+LIB_OBJ  := $(LIB_SRC:%.c=$(BUILD)/%.o) $(LIB_CXX_SRC:%.cpp=$(BUILD)/%.o)
 LIB      := $(BUILD)/libvox.a
 
 TEST_SRC := $(wildcard tests/*/test_*.c)
@@ -104,6 +107,16 @@ $(BUILD)/%.o: %.c
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) -c -o $@ $<
 
+CXXFLAGS := -std=c++17 -D_GNU_SOURCE $(LFS) -Wall -Wextra -Werror -Wshadow -Ifirmware -MMD -MP \
+	    $(shell pkg-config --cflags libcamera) $(PI_CFLAGS) $(OPT)
+$(BUILD)/%.o: %.cpp
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS) -c -o $@ $<
+
+# what opens grab sources by name (grab_source.c) links the camera library
+LIBCAMERA_LIBS := $(shell pkg-config --libs libcamera) -lstdc++
+$(BUILD)/bin/voxtfg $(BUILD)/tests/tfg/%: LDLIBS += $(LIBCAMERA_LIBS)
+
 $(LIB): $(LIB_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@
@@ -112,7 +125,7 @@ $(LIB): $(LIB_OBJ)
 define program_rule
 $(BUILD)/bin/$(1): $(BUILD)/$($(1)_MAIN:%.c=%.o) $(LIB)
 	@mkdir -p $$(@D)
-	$(CC) $(LDFLAGS) -o $$@ $$^ $(LDLIBS)
+	$(CC) $(LDFLAGS) -o $$@ $$^ $$(LDLIBS)
 endef
 $(foreach p,$(PROGRAMS),$(eval $(call program_rule,$(p))))
 

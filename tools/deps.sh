@@ -7,14 +7,14 @@
 #                        (make cross-armhf, make test-armhf)
 set -eu
 
-HOST_PKGS="make gcc libc6-dev pkg-config zlib1g-dev libpng-dev libsodium-dev libtiff-dev libgif-dev libcmocka-dev python3-numpy python3-scipy python3-pyte python3-tifffile python3-nibabel console-setup-linux"
-CROSS_PKGS="gcc-aarch64-linux-gnu qemu-user"
-ARM64_PKGS="libc6:arm64 zlib1g-dev:arm64 libpng-dev:arm64 libsodium-dev:arm64 libtiff-dev:arm64 libgif-dev:arm64 libcmocka-dev:arm64 libasan8:arm64 libubsan1:arm64 libcmocka0:arm64"
+HOST_PKGS="make gcc g++ libc6-dev pkg-config zlib1g-dev libpng-dev libsodium-dev libtiff-dev libgif-dev libcmocka-dev libcamera-dev libgpiod-dev python3-numpy python3-scipy python3-pyte python3-tifffile python3-nibabel console-setup-linux"
+CROSS_PKGS="gcc-aarch64-linux-gnu g++-aarch64-linux-gnu qemu-user"
+ARM64_PKGS="libc6:arm64 zlib1g-dev:arm64 libpng-dev:arm64 libsodium-dev:arm64 libtiff-dev:arm64 libgif-dev:arm64 libcmocka-dev:arm64 libcamera-dev:arm64 libgpiod-dev:arm64 libasan8:arm64 libubsan1:arm64 libcmocka0:arm64"
 
 FUZZ_PKGS="clang libclang-rt-14-dev"
 
 # armhf: the cross compiler, qemu-arm, and armhf multiarch libraries (link and run time).
-ARMHF_PKGS="gcc-arm-linux-gnueabihf qemu-user libc6:armhf zlib1g-dev:armhf libpng-dev:armhf libsodium-dev:armhf libtiff-dev:armhf libgif-dev:armhf libcmocka-dev:armhf libubsan1:armhf libcmocka0:armhf"
+ARMHF_PKGS="gcc-arm-linux-gnueabihf g++-arm-linux-gnueabihf qemu-user libc6:armhf zlib1g-dev:armhf libpng-dev:armhf libsodium-dev:armhf libtiff-dev:armhf libgif-dev:armhf libcmocka-dev:armhf libcamera-dev:armhf libgpiod-dev:armhf libubsan1:armhf libcmocka0:armhf"
 
 # tools/check_install.sh formats the man pages with groff
 INSTALL_PKGS="groff-base"

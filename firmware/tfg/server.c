@@ -142,16 +142,110 @@ static int draw(struct vox_display *d, const struct vox_msg *m, struct vox_err *
 		return vox_tfg_draw_message(d, m->u.text.text, m->u.text.len, err);
 	case VOX_MSG_TFG_CONTINUOUS_GRAB:
 	case VOX_MSG_TFG_SNAPSHOT_GRAB:
+	case VOX_MSG_TFG_STOP_GRAB:
 		return vox_err_set(err, -ENOTSUP, "no grab backend on this display");
 	default:
 		return vox_err_set(err, -ENOTSUP, "not a display command");
 	}
 }
 
-/* One message of the session.  Returns 0 (served), 1 (quit), or a link error. */
-static int serve_one(struct vox_display *d, struct vox_link *l, const struct vox_link_msg *raw,
-		     struct vox_tfg_stats *st, struct vox_err *err)
+/* A session: what its messages act on. */
+struct session {
+	struct vox_display *d;
+	struct vox_grab *g;
+	struct vox_link *l;
+	const volatile sig_atomic_t *stop;
+	struct vox_tfg_stats *st;
+	uint8_t *frame;         /* the grabber's frame size, allocated at the first grab */
+};
+
+static int serve_one(struct session *s, const struct vox_link_msg *raw, struct vox_err *err);
+
+static int grab_buffer(struct session *s, struct vox_err *err)
 {
+	if (!s->frame)
+		s->frame = vox_malloc((size_t)vox_grab_width(s->g) * vox_grab_height(s->g));
+	return s->frame ? 0 : vox_err_set(err, -ENOMEM, "no memory for a %ux%u frame",
+					  vox_grab_width(s->g), vox_grab_height(s->g));
+}
+
+/* tfg.snapshot.grab N: the mean of N frames, placed as a slice. */
+static int snapshot(struct session *s, unsigned n, struct vox_err *err)
+{
+	int rc = grab_buffer(s, err);
+
+	if (rc == 0)
+		rc = vox_grab_integrate(s->g, n, s->frame, err);
+	if (rc == 0)
+		rc = vox_tfg_load_slice(s->d, vox_grab_width(s->g), vox_grab_height(s->g), s->frame,
+					err);
+	if (rc == 0)
+		s->st->snapshots++;
+	return rc;
+}
+
+/*
+ * tfg.continuous.grab: frames shown until a message comes (looked for
+ * between frames) or the stop flag.  Returns 0 with *@have set if a
+ * message other than tfg.stop.grab ended it (in *@next, to be served),
+ * or the grabber's, the display's or the link's error.
+ */
+static int live(struct session *s, struct vox_link_msg *next, bool *have, struct vox_err *err)
+{
+	int rc = grab_buffer(s, err);
+
+	*have = false;
+	if (rc == 0)
+		rc = vox_grab_start(s->g, err);
+	while (rc == 0 && !(s->stop && *s->stop)) {
+		rc = vox_grab_frame(s->g, s->frame, err);
+		if (rc == 0)
+			rc = vox_tfg_load_slice(s->d, vox_grab_width(s->g), vox_grab_height(s->g),
+						s->frame, err);
+		if (rc == 0)
+			rc = vox_display_present(s->d, err);
+		if (rc)
+			break;
+		s->st->live++;
+		rc = vox_link_recv(s->l, next, 0);
+		if (rc == -ETIMEDOUT) {
+			rc = 0;
+			continue;
+		}
+		if (rc == 0)
+			*have = next->type != VOX_MSG_TFG_STOP_GRAB;
+		break;
+	}
+	vox_grab_stop(s->g);
+	return rc;
+}
+
+/* The grab messages with a grabber; *@have as live() sets it. */
+static int grab(struct session *s, const struct vox_msg *m, struct vox_link_msg *next, bool *have,
+		struct vox_err *err)
+{
+	*have = false;
+	if (m->type == VOX_MSG_TFG_SNAPSHOT_GRAB)
+		return snapshot(s, m->u.request.arg, err);
+	if (m->type == VOX_MSG_TFG_STOP_GRAB)
+		return 0;   /* nothing running: nothing to stop */
+	return live(s, next, have, err);
+}
+
+static bool is_grab(uint16_t type)
+{
+	return type == VOX_MSG_TFG_SNAPSHOT_GRAB || type == VOX_MSG_TFG_CONTINUOUS_GRAB ||
+	       type == VOX_MSG_TFG_STOP_GRAB;
+}
+
+/* One message of the session.  Returns 0 (served), 1 (quit), or a link error. */
+static int serve_one(struct session *s, const struct vox_link_msg *raw, struct vox_err *err)
+{
+	struct vox_display *d = s->d;
+	struct vox_link *l = s->l;
+	struct vox_tfg_stats *st = s->st;
+	struct vox_link_msg next;
+	bool have = false;
 	struct vox_err e = { 0 };
 	const char *name = vox_msg_name(raw->type);
 	char unknown[32];
@@ -172,13 +266,15 @@ static int serve_one(struct vox_display *d, struct vox_link *l, const struct vox
 	}
 	if (rc == 0 && (m.type == VOX_MSG_TFG_SEND_SLICE || m.type == VOX_MSG_TFG_SEND_IMAGE))
 		rc = send_back(d, l, &m, &e);
+	else if (rc == 0 && s->g && is_grab(m.type))
+		rc = grab(s, &m, &next, &have, &e);
 	else if (rc == 0)
 		rc = draw(d, &m, &e);
 	if (rc == 0)
 		rc = vox_display_present(d, &e);
 	if (rc == 0) {
 		st->commands++;
-		return 0;
+		return have ? serve_one(s, &next, err) : 0;   /* what ended a live grab */
 	}
 	st->refused++;
 	if (rc == -ENOMSG)
@@ -189,12 +285,18 @@ static int serve_one(struct vox_display *d, struct vox_link *l, const struct vox
 int vox_tfg_serve(struct vox_display *d, struct vox_link *l, const volatile sig_atomic_t *stop,
 		  struct vox_tfg_stats *st, struct vox_err *err)
 {
+	return vox_tfg_serve_grab(d, NULL, l, stop, st, err);
+}
+
+int vox_tfg_serve_grab(struct vox_display *d, struct vox_grab *g, struct vox_link *l,
+		       const volatile sig_atomic_t *stop, struct vox_tfg_stats *st,
+		       struct vox_err *err)
+{
 	struct vox_tfg_stats none = { 0 };
+	struct session s = { d, g, l, stop, st ? st : &none, NULL };
 	struct vox_err e = { 0 };
 	int rc;
 
-	if (!st)
-		st = &none;
 	for (;;) {
 		struct vox_link_msg raw;
 
@@ -209,9 +311,11 @@ int vox_tfg_serve(struct vox_display *d, struct vox_link *l, const volatile sig_
 			vox_err_set(err, rc, "display: the root's link: %s", strerror(-rc));
 			break;
 		}
-		rc = serve_one(d, l, &raw, st, err);
-		if (rc == 1)
+		rc = serve_one(&s, &raw, err);
+		if (rc == 1) {
+			vox_free(s.frame);
 			return 0;
+		}
 		if (rc) {
 			if (!err || !err->code)
 				vox_err_set(err, rc, "display: the root's link: %s", strerror(-rc));
@@ -219,5 +323,6 @@ int vox_tfg_serve(struct vox_display *d, struct vox_link *l, const volatile sig_
 		}
 	}
 	vox_display_flush(d, &e);   /* what was shown stays shown */
+	vox_free(s.frame);
 	return rc;
 }

@@ -28,12 +28,15 @@
 #include "common/error.h"
 #include "link/link.h"
 #include "tfg/display.h"
+#include "tfg/grab.h"
 
 
 /* What a session did, for the program and the tests. */
 struct vox_tfg_stats {
 	uint32_t commands;   /* messages carried out */
 	uint32_t refused;    /* messages answered with a `message` */
+	uint32_t snapshots;  /* tfg.snapshot.grab carried out */
+	uint64_t live;       /* frames shown by tfg.continuous.grab */
 };
 
 /*
@@ -46,5 +49,19 @@ struct vox_tfg_stats {
  */
 int vox_tfg_serve(struct vox_display *d, struct vox_link *l, const volatile sig_atomic_t *stop,
 		  struct vox_tfg_stats *st, struct vox_err *err);
+
+/*
+ * vox_tfg_serve with the grabber @g (grab.h; NULL: none, every grab is
+ * answered "no grab backend on this display"; stays the caller's).
+ * tfg.snapshot.grab N integrates N frames (vox_grab_integrate) and places
+ * the slice as tfg.load.slice does, from where tfg.send.slice returns it;
+ * tfg.continuous.grab shows frame after frame through the active LUT until
+ * a message comes: tfg.stop.grab ends it, any other message ends it and is
+ * then served.  A grab that fails is answered with the grabber's message
+ * and the loop goes on.
+ */
+int vox_tfg_serve_grab(struct vox_display *d, struct vox_grab *g, struct vox_link *l,
+		       const volatile sig_atomic_t *stop, struct vox_tfg_stats *st,
+		       struct vox_err *err);
 
 #endif

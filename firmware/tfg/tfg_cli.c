@@ -23,6 +23,7 @@
 #include "link/tcp.h"
 #include "link/uart.h"
 #include "tfg/display.h"
+#include "tfg/grab.h"
 #include "tfg/server.h"
 
 #define CLI_ACCEPT_MS 1000     /* how often an idle display looks at the stop flag */
@@ -39,6 +40,8 @@ const char vox_tfg_cli_usage[] =
 	"  --config FILE         the display statement of a cluster file (docs/cluster.md)\n"
 	"  --backend SPEC        fbdev:/dev/fb0, or png:FILE[,WxH] (default 1280x800; written at\n"
 	"                        each session's quit and at exit)\n"
+	"  --grab SOURCE         synth[:WxH][,noise=S][,seed=N], files:DIR or libcamera[:ID][,WxH]:\n"
+	"                        frames for tfg.snapshot.grab / tfg.continuous.grab (default none)\n"
 	"  --once                serve one session, then exit (0 if it ended with quit)\n"
 	"  --port-fd FD          write 'port 65534 PORT' and 'ready' to FD once listening\n"
 	"  --version, --help\n"
@@ -47,7 +50,7 @@ const char vox_tfg_cli_usage[] =
 	"SIGINT/SIGTERM end the service (exit 0).\n";
 
 enum { OPT_LISTEN = 256, OPT_TTY, OPT_BAUD, OPT_RTSCTS, OPT_CONFIG, OPT_BACKEND, OPT_ONCE,
-       OPT_PORT_FD, OPT_VERSION, OPT_HELP };
+       OPT_PORT_FD, OPT_VERSION, OPT_HELP, OPT_GRAB };
 
 static const struct option options[] = {
 	{ "listen", required_argument, NULL, OPT_LISTEN },
@@ -57,6 +60,7 @@ static const struct option options[] = {
 	{ "config", required_argument, NULL, OPT_CONFIG },
 	{ "backend", required_argument, NULL, OPT_BACKEND },
 	{ "once", no_argument, NULL, OPT_ONCE },
+	{ "grab", required_argument, NULL, OPT_GRAB },
 	{ "port-fd", required_argument, NULL, OPT_PORT_FD },
 	{ "version", no_argument, NULL, OPT_VERSION },
 	{ "help", no_argument, NULL, OPT_HELP },
@@ -79,6 +83,7 @@ static int parse_option(int opt, const char *arg, struct vox_tfg_cli *cli, struc
 	case OPT_CONFIG: cli->config = arg; return 0;
 	case OPT_BACKEND: cli->backend = arg; return 0;
 	case OPT_ONCE: cli->once = true; return 0;
+	case OPT_GRAB: cli->grab = arg; return 0;
 	case OPT_PORT_FD:
 		if (vox_arg_uint("port-fd", arg, 0, INT_MAX, &v, err))
 			return -EINVAL;
@@ -245,7 +250,7 @@ static struct vox_link *where_next(struct where *w, struct vox_err *err)
 }
 
 /* One session on @l.  Returns vox_tfg_serve's code. */
-static int session(struct vox_display *d, struct where *w, struct vox_link *l,
+static int session(struct vox_display *d, struct vox_grab *g, struct where *w, struct vox_link *l,
 		   const volatile sig_atomic_t *stop, struct vox_err *err)
 {
 	struct refuser r = { .lfd = w->lfd };
@@ -255,7 +260,7 @@ static int session(struct vox_display *d, struct where *w, struct vox_link *l,
 	atomic_init(&r.done, false);
 	if (w->lfd >= 0)
 		refusing = pthread_create(&r.thread, NULL, refuser_main, &r) == 0;
-	rc = vox_tfg_serve(d, l, stop, NULL, err);
+	rc = vox_tfg_serve_grab(d, g, l, stop, NULL, err);
 	if (refusing) {
 		atomic_store(&r.done, true);
 		pthread_join(r.thread, NULL);
@@ -263,8 +268,8 @@ static int session(struct vox_display *d, struct where *w, struct vox_link *l,
 	return rc;
 }
 
-static int serve_all(struct vox_display *d, struct where *w, const struct vox_tfg_cli *cli,
-		     unsigned *sessions, struct vox_err *err)
+static int serve_all(struct vox_display *d, struct vox_grab *g, struct where *w,
+		     const struct vox_tfg_cli *cli, unsigned *sessions, struct vox_err *err)
 {
 	static const volatile sig_atomic_t never;
 	const volatile sig_atomic_t *stop = cli->stop ? cli->stop : &never;
@@ -278,7 +283,7 @@ static int serve_all(struct vox_display *d, struct where *w, const struct vox_tf
 			continue;
 		if (!l)
 			return vox_err_set(err, e.code ? e.code : -EIO, "%s", e.msg);
-		rc = session(d, w, l, stop, &e);
+		rc = session(d, g, w, l, stop, &e);
 		vox_link_free(l);
 		if (sessions)
 			(*sessions)++;
@@ -292,8 +297,22 @@ static int serve_all(struct vox_display *d, struct where *w, const struct vox_tf
 	return 0;
 }
 
+/* --grab: the source, or NULL (told on @out) when it cannot be opened. */
+static struct vox_grab *grab_open(const char *spec, FILE *out)
+{
+	struct vox_err e = { 0 };
+	struct vox_grab *g = spec ? vox_grab_open(spec, &e) : NULL;
+
+	if (spec && !g && out) {
+		fprintf(out, "grab: %s; serving without a grabber\n", e.msg);
+		fflush(out);
+	}
+	return g;
+}
+
 int vox_tfg_cli_run(struct vox_tfg_cli *cli, FILE *out, unsigned *sessions, struct vox_err *err)
 {
+	struct vox_grab *g = NULL;
 	struct vox_display *d = NULL;
 	struct vox_err e = { 0 };
 	struct where w;
@@ -303,6 +322,8 @@ int vox_tfg_cli_run(struct vox_tfg_cli *cli, FILE *out, unsigned *sessions, stru
 		d = vox_display_open(cli->backend, err);
 		rc = d ? 0 : err && err->code ? err->code : -EIO;
 	}
+	if (rc == 0)
+		g = grab_open(cli->grab, out);
 	/* bound only once the screen is there: a root that connects is served at once */
 	if (rc == 0 && !w.device[0])
 		rc = where_bind(&w, &cli->port_fd, out, err);
@@ -310,9 +331,10 @@ int vox_tfg_cli_run(struct vox_tfg_cli *cli, FILE *out, unsigned *sessions, stru
 		close(cli->port_fd);
 	cli->port_fd = -1;
 	if (rc == 0)
-		rc = serve_all(d, &w, cli, sessions, err);
+		rc = serve_all(d, g, &w, cli, sessions, err);
 	if (w.lfd >= 0)
 		close(w.lfd);
+	vox_grab_free(g);
 	crc = vox_display_close(d, &e);
 	if (crc && !rc)
 		rc = vox_err_set(err, crc, "%s: %s", cli->backend, e.msg);

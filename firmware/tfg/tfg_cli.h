@@ -4,6 +4,7 @@
  *
  *   voxtfg --listen [HOST:]PORT | --tty DEV [--baud B] [--rtscts] | --config FILE
  *          --backend fbdev:PATH|png:FILE[,WxH] [--once] [--port-fd FD]
+ *          [--grab synth[:...]|files:DIR|libcamera[:ID][,WxH]]
  *
  * --listen accepts roots on HOST:PORT (PORT 0: the kernel's, reported on
  * --port-fd as "port 65534 PORT" then "ready", link/portreport.h); --tty
@@ -12,7 +13,10 @@
  * with the root's quit (echoed, the screen flushed: the png written) or
  * when the root goes away; then the next root may come, while the screen
  * keeps what it showed.  A root that connects while another is served is
- * told so in a `message` and closed.  --once ends after the first
+ * told so in a `message` and closed.  --grab opens a grab source (grab.h)
+ * for tfg.snapshot.grab and tfg.continuous.grab; one that cannot be opened
+ * (no camera) is reported on @out, "grab: WHY; serving without a grabber",
+ * and the display serves on, answering grabs "no grab backend".  --once ends after the first
  * session; SIGINT/SIGTERM end the service after at most a second.
  *
  * Kept out of main() so tests can parse and run it in-process.  Errors
@@ -35,6 +39,7 @@ struct vox_tfg_cli {
 	bool rtscts;                /* --rtscts */
 	const char *config;         /* --config FILE: its display statement */
 	const char *backend;        /* --backend SPEC (backend.h) */
+	const char *grab;           /* --grab SPEC (grab.h); NULL: no grabber */
 	bool once;                  /* --once: one session, then exit */
 	int port_fd;                /* --port-fd FD; -1: none */
 	/* set by main() on SIGINT/SIGTERM: end the service */
