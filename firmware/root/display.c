@@ -359,6 +359,74 @@ int vox_disp_slice(struct vox_disp *d, uint32_t z, const uint8_t *data, uint32_t
 	return disp_send(d, &m, err);
 }
 
+/* The grabbed slice of request @request, or the display's complaint as the error. */
+static int disp_grabbed(struct vox_disp *d, uint32_t request, int timeout_ms, uint8_t **pix,
+			uint32_t *w, uint32_t *h, struct vox_err *err)
+{
+	int64_t deadline = vox_now_ms() + timeout_ms;
+	bool failed = false;
+
+	for (int n = 0; n < 1000; n++) {
+		struct vox_link_msg raw;
+		struct vox_msg m;
+		int rc = vox_link_recv(d->link, &raw, vox_left_ms(deadline));
+
+		if (rc == -ETIMEDOUT && failed)
+			return -EIO;
+		if (rc == -ETIMEDOUT)
+			return vox_err_set(err, rc, "display %.200s: no grabbed slice within %d ms",
+					   d->spec, timeout_ms);
+		if (rc)
+			return vox_err_set(err, rc, "display %.200s: %s", d->spec, strerror(-rc));
+		if (vox_msg_parse(raw.type, raw.payload, raw.len, &m, NULL))
+			continue;
+		if (m.type == VOX_MSG_MESSAGE && !failed) {
+			/* the first complaint is the one to report, whichever command it names */
+			vox_err_set(err, -EIO, "display %.200s: %.*s", d->spec,
+				    (int)(m.u.text.len > 300 ? 300 : m.u.text.len), m.u.text.text);
+			failed = true;
+			if (m.u.text.len > 18 && !memcmp(m.u.text.text, "tfg.snapshot.grab:", 18))
+				continue;   /* tfg.send.slice is still to answer */
+			return -EIO;
+		}
+		if (m.type == VOX_MSG_MESSAGE)
+			return -EIO;
+		if (m.type != VOX_MSG_DATA_SLICE || m.u.slice.request != request)
+			continue;
+		if (failed)
+			return -EIO;   /* the slice before, sent back after a grab that failed */
+		*pix = vox_malloc((size_t)m.u.slice.dx * m.u.slice.dy);
+		if (!*pix)
+			return vox_err_set(err, -ENOMEM, "no memory for a grabbed slice");
+		memcpy(*pix, m.u.slice.data, (size_t)m.u.slice.dx * m.u.slice.dy);
+		*w = m.u.slice.dx;
+		*h = m.u.slice.dy;
+		return 0;
+	}
+	return vox_err_set(err, -EPROTO, "display %.200s: no grabbed slice among its messages",
+			   d->spec);
+}
+
+int vox_disp_grab(struct vox_disp *d, uint32_t frames, uint8_t **pix, uint32_t *w, uint32_t *h,
+		  struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_TFG_SNAPSHOT_GRAB };
+	uint32_t request = 0x6a0b0000u | (frames & 0xffffu);
+	int rc;
+
+	m.u.request = (struct vox_msg_request){ request, frames };
+	rc = disp_send(d, &m, err);
+	if (rc)
+		return rc;
+	m.type = VOX_MSG_TFG_SEND_SLICE;
+	m.u.request = (struct vox_msg_request){ request, 0 };
+	rc = disp_send(d, &m, err);
+	if (rc)
+		return rc;
+	return disp_grabbed(d, request, 10000 + (int)(frames > 1000 ? 1000 : frames) * 100, pix, w,
+			    h, err);
+}
+
 int vox_disp_histogram(struct vox_disp *d, const uint64_t bins[256], struct vox_err *err)
 {
 	struct vox_msg m = { .type = VOX_MSG_TFG_LOAD_HISTOGRAM };

@@ -79,6 +79,18 @@ int vox_disp_params(struct vox_disp *d, const struct vox_disp_params *p, struct 
 int vox_disp_slice(struct vox_disp *d, uint32_t z, const uint8_t *data, uint32_t dx, uint32_t dy,
 		   struct vox_err *err);
 
+/*
+ * Grab: the display integrates @frames frames of its grabber into a slice
+ * (tfg.snapshot.grab, shown where a slice goes) and sends it back
+ * (tfg.send.slice).  On success *@pix is a new buffer of *@w * *@h bytes
+ * (caller frees with vox_free).  A display without a grabber, or whose
+ * grab failed, answers with a `message`: -EIO with its text ("display
+ * tcp:...: tfg.snapshot.grab: libcamera: no camera"); -ETIMEDOUT if no
+ * slice came within 10 s plus 100 ms a frame.
+ */
+int vox_disp_grab(struct vox_disp *d, uint32_t frames, uint8_t **pix, uint32_t *w, uint32_t *h,
+		  struct vox_err *err);
+
 /* A histogram, plotted scaled to 255: tfg.load.histogram. */
 int vox_disp_histogram(struct vox_disp *d, const uint64_t bins[256], struct vox_err *err);
 

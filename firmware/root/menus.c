@@ -27,7 +27,7 @@
 #define STATE(l, s) { .label = l, .act = VOX_MENU_STATE, .state = s }
 #define GREY(l, why) { .label = l, .act = VOX_MENU_RUN, .command = "", .unavailable = why }
 
-#define NO_GRABBER "no grabber yet (the grabber issue)"
+#define GRABBER_SET "the grab source is the display's: voxtfg --grab SOURCE (docs/grabber.md)"
 #define N(a) (sizeof(a) / sizeof((a)[0]))
 
 static const struct vox_menu_entry main_menu[] = {
@@ -80,10 +80,12 @@ static const struct vox_menu_entry color_menu[] = {
 };
 
 static const struct vox_menu_entry grabber_menu[] = {
-	GREY("Manual grab", NO_GRABBER),
-	GREY("Auto grab", NO_GRABBER),
-	GREY("Grab to object", NO_GRABBER),
-	GREY("Grabber settings", NO_GRABBER),
+	ASK_INT("Manual grab", "grab %s", "Frames to integrate", 1, 1024),
+	ASK_INT("Auto grab", "grab-volume %s 8", "Slices to grab, 8 frames each", 1, VOX_DIM_MAX),
+	ASK_INT("Grab to object", "grab-slice %s 8", "Slice to replace, 8 frames", 0,
+		VOX_DIM_MAX - 1),
+	ASK_FILE_WRITE("Save grab", "save %s", "Image file to write (.png)"),
+	GREY("Grabber settings", GRABBER_SET),
 };
 
 static const struct vox_menu_entry object_menu[] = {

@@ -738,6 +738,167 @@ static int cmd_load_image(struct vox_root *r, int argc, char **argv, struct vox_
 	return 0;
 }
 
+/* ---- the grabber ------------------------------------------------------------- */
+
+#define GRAB_FRAMES_MAX 1024u   /* as the display's grabber takes (tfg/grab.h) */
+
+/* The display's grabber: @frames integrated into a new slice (*@pix, caller frees). */
+static int root_grab(struct vox_root *r, const char *frames, uint8_t **pix, uint32_t *w,
+		     uint32_t *h, struct vox_err *err)
+{
+	uint32_t n;
+
+	if (vox_arg_uint("frames", frames, 1, GRAB_FRAMES_MAX, &n, err))
+		return -EINVAL;
+	if (!r->disp)
+		return vox_err_set(err, -ENOENT, "no display attached (display SPEC first; "
+				   "the grabber is the display's, voxtfg --grab)");
+	return vox_disp_grab(r->disp, n, pix, w, h, err);
+}
+
+/*
+ * @pix (w x h) fitted to a @dx x @dy slice @out: centre-cropped when it is
+ * at least that large both ways, else scaled to it (nearest neighbour).
+ */
+static void fit_slice(const uint8_t *pix, uint32_t w, uint32_t h, uint8_t *out, uint32_t dx,
+		      uint32_t dy)
+{
+	bool crop = w >= dx && h >= dy;
+	uint32_t x0 = crop ? (w - dx) / 2 : 0, y0 = crop ? (h - dy) / 2 : 0;
+
+	for (uint32_t y = 0; y < dy; y++)
+		for (uint32_t x = 0; x < dx; x++) {
+			uint32_t sx = crop ? x0 + x : (uint32_t)((uint64_t)x * w / dx);
+			uint32_t sy = crop ? y0 + y : (uint32_t)((uint64_t)y * h / dy);
+
+			out[(size_t)y * dx + x] = pix[(size_t)sy * w + sx];
+		}
+}
+
+/* Slice @z of @v from a grab, fitted, shown on the display. */
+static int root_grab_into(struct vox_root *r, struct vox_volume *v, uint32_t z, const char *frames,
+			  struct vox_err *err)
+{
+	size_t at = (size_t)z * v->dx * v->dy;
+	struct vox_err e = { 0 };
+	uint8_t *pix;
+	uint32_t w, h;
+	int rc = root_grab(r, frames, &pix, &w, &h, err);
+
+	if (rc)
+		return rc;
+	fit_slice(pix, w, h, v->src + at, v->dx, v->dy);
+	memcpy(v->dst + at, v->src + at, (size_t)v->dx * v->dy);
+	vox_free(pix);
+	rc = vox_disp_slice(r->disp, z, v->src + at, v->dx, v->dy, &e);
+	root_shown(r, rc, &e, err);
+	return 0;
+}
+
+/* `grab N`: a slice of N frames becomes the image (save FILE writes it). */
+static int cmd_grab(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	uint8_t *pix;
+	uint32_t w, h;
+	int rc = root_grab(r, argv[1], &pix, &w, &h, err);
+
+	(void)argc;
+	if (rc)
+		return rc;
+	vox_image_free(r->img);
+	vox_free(r->pix);
+	r->img = NULL;
+	r->pix = pix;
+	r->w = w;
+	r->h = h;
+	return 0;
+}
+
+/* The object becomes @v where the settings say; @v is freed on failure. */
+static int root_take(struct vox_root *r, struct vox_volume *v, const char *name,
+		     struct vox_err *err)
+{
+	struct vox_exec *x = root_exec(r, r->s.cluster, v, &r->progress, err);
+
+	if (!x) {
+		if (v != r->vol)
+			vox_volume_free(v);
+		return err && err->code ? err->code : -EIO;
+	}
+	root_use(r, x, err);
+	if (v != r->vol)
+		vox_volume_free(r->vol);
+	r->vol = v;
+	snprintf(r->s.object, sizeof(r->s.object), "%s", name);
+	r->s.dx = v->dx;
+	r->s.dy = v->dy;
+	r->s.dz = v->dz;
+	return 0;
+}
+
+/* `grab-slice Z N`: slice Z of the object replaced by a grab of N frames. */
+static int cmd_grab_slice(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	uint32_t z;
+	int rc = need_object(r, err);
+
+	(void)argc;
+	if (rc)
+		return rc;
+	if (vox_arg_uint("slice", argv[1], 0, r->vol->dz - 1, &z, err))
+		return -EINVAL;
+	rc = root_fetch(r, err);
+	if (rc == 0)
+		rc = root_grab_into(r, r->vol, z, argv[2], err);
+	return rc ? rc : root_take(r, r->vol, r->s.object, err);
+}
+
+/*
+ * `grab-volume DZ N`: a new object of DZ grabbed slices of N frames each,
+ * the loaded object's slice size (or else the grabber's), each shown as it
+ * comes.
+ */
+static int cmd_grab_volume(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_volume *v = NULL;
+	uint8_t *first = NULL;
+	uint32_t dz, w = 0, h = 0, dx, dy;
+	char name[32];
+	int rc;
+
+	(void)argc;
+	if (vox_arg_uint("slices", argv[1], 1, VOX_DIM_MAX, &dz, err))
+		return -EINVAL;
+	rc = root_grab(r, argv[2], &first, &w, &h, err);   /* the size, and slice 0 */
+	if (rc)
+		return rc;
+	dx = r->vol ? r->vol->dx : w;
+	dy = r->vol ? r->vol->dy : h;
+	rc = vox_volume_check_dims(dx, dy, dz, "grabbed volume", err);
+	if (rc == 0 && !(v = vox_volume_new(dx, dy, dz)))
+		rc = vox_err_set(err, -ENOMEM, "no memory for a %ux%ux%u volume", dx, dy, dz);
+	if (rc == 0) {
+		struct vox_err e = { 0 };
+
+		fit_slice(first, w, h, v->src, dx, dy);
+		memcpy(v->dst, v->src, (size_t)dx * dy);
+		root_shown(r, vox_disp_slice(r->disp, 0, v->src, dx, dy, &e), &e, err);
+	}
+	vox_free(first);
+	for (uint32_t z = 1; rc == 0 && z < dz; z++) {
+		if (!r->disp)
+			rc = vox_err_set(err, -ENOENT, "the display went at slice %u", z);
+		else
+			rc = root_grab_into(r, v, z, argv[2], err);
+	}
+	if (rc) {
+		vox_volume_free(v);
+		return rc;
+	}
+	snprintf(name, sizeof(name), "grab:%u", dz);
+	return root_take(r, v, name, err);
+}
+
 /* ---- filters ----------------------------------------------------------------- */
 
 static int cmd_kernel(struct vox_root *r, int argc, char **argv, struct vox_err *err)
@@ -874,6 +1035,8 @@ static const struct root_cmd root_cmds[] = {
 	{ "lut-entry", 2, 2, cmd_lut_entry }, { "load-image", 1, 1, cmd_load_image },
 	{ "reload", 0, 0, cmd_sets },        { "result-as-orig", 0, 0, cmd_sets },
 	{ "display", 1, 1, cmd_display },    { "quit", 0, 0, cmd_quit },
+	{ "grab", 1, 1, cmd_grab },          { "grab-slice", 2, 2, cmd_grab_slice },
+	{ "grab-volume", 2, 2, cmd_grab_volume },
 };
 
 int vox_root_record(struct vox_root *r, const char *path, struct vox_err *err)

@@ -633,7 +633,7 @@ static void test_console_zcut_and_slice_states_move_by_up_and_down(void **state)
 	session_end(&s);
 }
 
-static void test_console_debug_pane_and_greyed_out_grabber(void **state)
+static void test_console_debug_pane_and_greyed_out_grabber_settings(void **state)
 {
 	struct session s;
 
@@ -642,10 +642,13 @@ static void test_console_debug_pane_and_greyed_out_grabber(void **state)
 	assert_shows(&s, "DEBUG  commands 0");
 	assert_shows(&s, "link: none (work runs in this process)");
 	press(&s, K_F6);
-	assert_shows(&s, "(Manual grab)");
+	assert_shows(&s, "Manual grab");
+	assert_shows(&s, "(Grabber settings)");
+	for (int i = 0; i < 4; i++)
+		press(&s, K_DOWN);
 	press(&s, K_RET);
 	assert_shows(&s, "Not available");
-	assert_shows(&s, "no grabber yet");
+	assert_shows(&s, "voxtfg --grab");
 	press(&s, K_RET);
 	assert_not_shown(&s, "Not available");
 	press(&s, K_F3);
@@ -1019,7 +1022,7 @@ int main(void)
 		cmocka_unit_test_setup_teardown(
 			test_console_zcut_and_slice_states_move_by_up_and_down, fx_setup,
 			console_teardown),
-		cmocka_unit_test_setup_teardown(test_console_debug_pane_and_greyed_out_grabber,
+		cmocka_unit_test_setup_teardown(test_console_debug_pane_and_greyed_out_grabber_settings,
 						fx_setup, console_teardown),
 		cmocka_unit_test_setup_teardown(
 			test_console_shell_gets_the_terminal_restored_and_returns, fx_setup,
