@@ -67,7 +67,7 @@ CFLAGS   ?=
 CFLAGS   += $(CFLAGS_BASE) $(PI_CFLAGS) $(OPT)
 LDFLAGS  ?=
 LDFLAGS  += $(LDSAN)
-LDLIBS   := -lsodium -lgif -ltiff -lpng -lz -lm -lpthread
+LDLIBS   := -lgpiod -lsodium -lgif -ltiff -lpng -lz -lm -lpthread
 
 # Programs: thin main() files; everything else under firmware/ is the library.
 PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode voxroot voxtfg
@@ -294,7 +294,7 @@ $(FUZZ_OTHER_BIN): build/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 
 build/fuzz/fuzz_node: tests/fuzz/fuzz_node.c $(FUZZ_NODE_OBJ)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_NODE_OBJ) -lsodium -lgif -ltiff -lpng -lz -lm -lpthread
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_NODE_OBJ) -lgpiod -lsodium -lgif -ltiff -lpng -lz -lm -lpthread
 
 # The volume file readers (docs/data.md): fuzz_reader.c built per reader,
 # linked with the readers' own small set (they live in firmware/common).

@@ -33,6 +33,7 @@ struct parse {
 	int display_line;
 	int key_line, insecure_line, memory_line;
 	int bind_line[VOX_CLUSTER_BOARDS_MAX];
+	int gpio_line[VOX_CLUSTER_GPIO_ROLES], stage_line;
 	struct vox_err *err;
 };
 
@@ -284,6 +285,56 @@ static int parse_access(struct parse *p, struct vox_cluster *c, char **w, int nw
 	return 0;
 }
 
+static const char *const gpio_names[VOX_CLUSTER_GPIO_ROLES] = { "busy", "button", "step", "dir" };
+
+const char *vox_cluster_gpio_name(enum vox_cluster_gpio_role r)
+{
+	return r < VOX_CLUSTER_GPIO_ROLES ? gpio_names[r] : "?";
+}
+
+/* gpio ROLE CHIP LINE [active-low]; stage pulse US settle MS (docs/grabber.md). */
+static int parse_gpio(struct parse *p, struct vox_cluster *c, char **w, int nw)
+{
+	struct vox_cluster_gpio *g;
+	uint32_t v, settle;
+	int r, ret;
+
+	if (strcmp(w[0], "stage") == 0) {
+		if (p->stage_line)
+			return perr(p, "stage already given on line %d", p->stage_line);
+		if (nw != 5 || strcmp(w[1], "pulse") || strcmp(w[3], "settle"))
+			return perr(p, "stage takes 'pulse US settle MS'");
+		ret = parse_number(p, w[2], "stage pulse", 1000000, &v);
+		if (!ret)
+			ret = parse_number(p, w[4], "stage settle", 60000, &settle);
+		if (ret)
+			return ret;
+		if (v == 0)
+			return perr(p, "stage pulse 0 (at least 1 us)");
+		c->stage_pulse_us = v;
+		c->stage_settle_ms = settle;
+		p->stage_line = p->line;
+		return 0;
+	}
+	for (r = 0; r < VOX_CLUSTER_GPIO_ROLES && (nw < 2 || strcmp(w[1], gpio_names[r])); r++)
+		;
+	if (r == VOX_CLUSTER_GPIO_ROLES || nw < 4 || nw > 5 ||
+	    (nw == 5 && strcmp(w[4], "active-low")))
+		return perr(p, "gpio takes busy|button|step|dir CHIP LINE [active-low]");
+	if (p->gpio_line[r])
+		return perr(p, "gpio %s already given on line %d", gpio_names[r], p->gpio_line[r]);
+	g = &c->gpio[r];
+	ret = parse_name(p, w[2], "gpio chip", g->chip);
+	if (!ret)
+		ret = parse_number(p, w[3], "gpio line", 1023, &g->line);
+	if (ret)
+		return ret;
+	g->active_low = nw == 5;
+	g->set = true;
+	p->gpio_line[r] = p->line;
+	return 0;
+}
+
 static int parse_line(struct parse *p, struct vox_cluster *c, char *line)
 {
 	char *w[WORDS_MAX];
@@ -314,8 +365,10 @@ static int parse_line(struct parse *p, struct vox_cluster *c, char *line)
 	if (strcmp(w[0], "key") == 0 || strcmp(w[0], "insecure") == 0 ||
 	    strcmp(w[0], "bind") == 0 || strcmp(w[0], "memory") == 0)
 		return parse_access(p, c, w, nw);
+	if (strcmp(w[0], "gpio") == 0 || strcmp(w[0], "stage") == 0)
+		return parse_gpio(p, c, w, nw);
 	return perr(p, "unknown keyword '%.40s' (topology, board, display, key, "
-		    "insecure, bind or memory)", w[0]);
+		    "insecure, bind, memory, gpio or stage)", w[0]);
 }
 
 /* Board-major node ids.  Returns the index of the first board not described, or -1. */
@@ -675,6 +728,30 @@ static void format_access(const struct vox_cluster *c, char *buf, size_t size,
 			out(buf, size, len, "bind %d %s\n", b, c->board[b].bind);
 }
 
+/* The gpio and stage statements of @c. */
+static void format_gpio(const struct vox_cluster *c, char *buf, size_t size, size_t *len)
+{
+	for (int r = 0; r < VOX_CLUSTER_GPIO_ROLES; r++)
+		if (c->gpio[r].set)
+			out(buf, size, len, "gpio %s %s %u%s\n", gpio_names[r], c->gpio[r].chip,
+			    c->gpio[r].line, c->gpio[r].active_low ? " active-low" : "");
+	if (c->stage_pulse_us)
+		out(buf, size, len, "stage pulse %u settle %u\n", c->stage_pulse_us,
+		    c->stage_settle_ms);
+}
+
+static bool gpio_equal(const struct vox_cluster *a, const struct vox_cluster *b)
+{
+	for (int r = 0; r < VOX_CLUSTER_GPIO_ROLES; r++) {
+		const struct vox_cluster_gpio *x = &a->gpio[r], *y = &b->gpio[r];
+
+		if (x->set != y->set || (x->set && (strcmp(x->chip, y->chip) || x->line != y->line ||
+						    x->active_low != y->active_low)))
+			return false;
+	}
+	return a->stage_pulse_us == b->stage_pulse_us && a->stage_settle_ms == b->stage_settle_ms;
+}
+
 size_t vox_cluster_format(const struct vox_cluster *c, char *buf, size_t size)
 {
 	size_t len = 0;
@@ -693,6 +770,7 @@ size_t vox_cluster_format(const struct vox_cluster *c, char *buf, size_t size)
 		format_hop(&c->display, buf, size, &len);
 	}
 	format_access(c, buf, size, &len);
+	format_gpio(c, buf, size, &len);
 	return len;
 }
 
@@ -761,5 +839,5 @@ bool vox_cluster_equal(const struct vox_cluster *a, const struct vox_cluster *b)
 		    strcmp(a->board[i].bind, b->board[i].bind) != 0)
 			return false;
 	return strcmp(a->key, b->key) == 0 && a->insecure == b->insecure &&
-	       a->memory_mib == b->memory_mib;
+	       a->memory_mib == b->memory_mib && gpio_equal(a, b);
 }

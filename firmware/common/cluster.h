@@ -82,6 +82,22 @@ struct vox_cluster_board {
 	char bind[VOX_CLUSTER_NAME_MAX];  /* bind B ADDR: where its tcp listeners bind; "" HOST */
 };
 
+/* GPIO lines of the grabber and the nodes (docs/grabber.md); every one off unless given. */
+enum vox_cluster_gpio_role {
+	VOX_CLUSTER_GPIO_BUSY,     /* gpio busy CHIP LINE: lit while rendering or grabbing */
+	VOX_CLUSTER_GPIO_BUTTON,   /* gpio button CHIP LINE: a press grabs a snapshot */
+	VOX_CLUSTER_GPIO_STEP,     /* gpio step CHIP LINE: the z-stage driver's step input */
+	VOX_CLUSTER_GPIO_DIR,      /* gpio dir CHIP LINE: its direction input */
+	VOX_CLUSTER_GPIO_ROLES
+};
+
+struct vox_cluster_gpio {
+	bool set;                      /* given in the file */
+	char chip[VOX_CLUSTER_NAME_MAX];
+	uint32_t line;                 /* offset on the chip, < 1024 */
+	bool active_low;               /* "active-low" after the line */
+};
+
 struct vox_cluster {
 	enum vox_topo_kind topology;
 	bool has_display;           /* a display statement was given */
@@ -92,7 +108,13 @@ struct vox_cluster {
 	char key[VOX_CLUSTER_PATH_MAX];   /* key PATH; "" none */
 	bool insecure;                    /* insecure: links not authenticated */
 	uint32_t memory_mib;              /* memory MIB; 0: the board's default */
+	struct vox_cluster_gpio gpio[VOX_CLUSTER_GPIO_ROLES];
+	uint32_t stage_pulse_us;          /* stage pulse US settle MS; 0: the defaults */
+	uint32_t stage_settle_ms;
 };
+
+/* "busy", "button", "step", "dir". */
+const char *vox_cluster_gpio_name(enum vox_cluster_gpio_role r);
 
 /*
  * Parse @len bytes of @text (a whole file; NUL bytes are rejected), naming

@@ -680,6 +680,8 @@ static const struct msg_info msg_table[] = {
 	{ VOX_MSG_TFG_LOAD_LUT, VOX_KIND_LUT, "tfg.load.lut" },
 	{ VOX_MSG_TFG_LOAD_PARAMS, VOX_KIND_PARAMS, "tfg.load.params" },
 	{ VOX_MSG_TFG_STOP_GRAB, VOX_KIND_REQUEST, "tfg.stop.grab" },
+	{ VOX_MSG_TFG_STAGE_MOVE, VOX_KIND_REQUEST, "tfg.stage.move" },
+	{ VOX_MSG_TFG_STAGE_HOME, VOX_KIND_REQUEST, "tfg.stage.home" },
 	{ VOX_MSG_MESSAGE, VOX_KIND_TEXT, "message" },
 	{ VOX_MSG_DATA_SLICE, VOX_KIND_SLICE, "data.slice" },
 	{ VOX_MSG_DATA_IMAGE, VOX_KIND_LINES, "data.image" },

@@ -427,6 +427,21 @@ int vox_disp_grab(struct vox_disp *d, uint32_t frames, uint8_t **pix, uint32_t *
 			    h, err);
 }
 
+int vox_disp_stage_move(struct vox_disp *d, int32_t steps, struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_TFG_STAGE_MOVE };
+
+	m.u.request = (struct vox_msg_request){ 0, (uint32_t)steps };
+	return disp_send(d, &m, err);
+}
+
+int vox_disp_stage_home(struct vox_disp *d, struct vox_err *err)
+{
+	struct vox_msg m = { .type = VOX_MSG_TFG_STAGE_HOME };
+
+	return disp_send(d, &m, err);
+}
+
 int vox_disp_histogram(struct vox_disp *d, const uint64_t bins[256], struct vox_err *err)
 {
 	struct vox_msg m = { .type = VOX_MSG_TFG_LOAD_HISTOGRAM };

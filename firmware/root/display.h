@@ -91,6 +91,14 @@ int vox_disp_slice(struct vox_disp *d, uint32_t z, const uint8_t *data, uint32_t
 int vox_disp_grab(struct vox_disp *d, uint32_t frames, uint8_t **pix, uint32_t *w, uint32_t *h,
 		  struct vox_err *err);
 
+/*
+ * The display's z-stage: @steps steps up (down if negative), then its
+ * settle time (tfg.stage.move); back where it started (tfg.stage.home).
+ * A display without a stage ignores both.
+ */
+int vox_disp_stage_move(struct vox_disp *d, int32_t steps, struct vox_err *err);
+int vox_disp_stage_home(struct vox_disp *d, struct vox_err *err);
+
 /* A histogram, plotted scaled to 255: tfg.load.histogram. */
 int vox_disp_histogram(struct vox_disp *d, const uint64_t bins[256], struct vox_err *err);
 

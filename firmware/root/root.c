@@ -853,44 +853,65 @@ static int cmd_grab_slice(struct vox_root *r, int argc, char **argv, struct vox_
 	return rc ? rc : root_take(r, r->vol, r->s.object, err);
 }
 
-/*
- * `grab-volume DZ N`: a new object of DZ grabbed slices of N frames each,
- * the loaded object's slice size (or else the grabber's), each shown as it
- * comes.
- */
-static int cmd_grab_volume(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+/* The stage @steps further (between slices), or home (@home); a failure is the grab's. */
+static int root_stage(struct vox_root *r, bool home, int32_t steps, struct vox_err *err)
 {
-	struct vox_volume *v = NULL;
-	uint8_t *first = NULL;
-	uint32_t dz, w = 0, h = 0, dx, dy;
-	char name[32];
-	int rc;
+	if (!r->disp)
+		return vox_err_set(err, -ENOENT, "the display went");
+	return home ? vox_disp_stage_home(r->disp, err) : vox_disp_stage_move(r->disp, steps, err);
+}
 
-	(void)argc;
-	if (vox_arg_uint("slices", argv[1], 1, VOX_DIM_MAX, &dz, err))
-		return -EINVAL;
-	rc = root_grab(r, argv[2], &first, &w, &h, err);   /* the size, and slice 0 */
+/* The first grab of a volume: its slice size (the loaded object's, else the grabber's). */
+static int grab_first(struct vox_root *r, const char *frames, uint32_t dz, struct vox_volume **out,
+		      struct vox_err *err)
+{
+	struct vox_err e = { 0 };
+	uint8_t *first = NULL;
+	uint32_t w, h, dx, dy;
+	int rc = root_grab(r, frames, &first, &w, &h, err);
+
 	if (rc)
 		return rc;
 	dx = r->vol ? r->vol->dx : w;
 	dy = r->vol ? r->vol->dy : h;
 	rc = vox_volume_check_dims(dx, dy, dz, "grabbed volume", err);
-	if (rc == 0 && !(v = vox_volume_new(dx, dy, dz)))
+	if (rc == 0 && !(*out = vox_volume_new(dx, dy, dz)))
 		rc = vox_err_set(err, -ENOMEM, "no memory for a %ux%ux%u volume", dx, dy, dz);
 	if (rc == 0) {
-		struct vox_err e = { 0 };
-
-		fit_slice(first, w, h, v->src, dx, dy);
-		memcpy(v->dst, v->src, (size_t)dx * dy);
-		root_shown(r, vox_disp_slice(r->disp, 0, v->src, dx, dy, &e), &e, err);
+		fit_slice(first, w, h, (*out)->src, dx, dy);
+		memcpy((*out)->dst, (*out)->src, (size_t)dx * dy);
+		root_shown(r, vox_disp_slice(r->disp, 0, (*out)->src, dx, dy, &e), &e, err);
 	}
 	vox_free(first);
+	return rc;
+}
+
+/*
+ * `grab-volume DZ N [STEPS]`: a new object of DZ grabbed slices of N
+ * frames each, shown as they come; the display's z-stage (if it has one)
+ * moves STEPS (default 1) between slices and home at the end, also when
+ * the acquisition fails half-way.
+ */
+static int cmd_grab_volume(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_volume *v = NULL;
+	uint32_t dz, steps = 1;
+	struct vox_err e = { 0 };
+	char name[32];
+	int rc, hrc;
+
+	if (vox_arg_uint("slices", argv[1], 1, VOX_DIM_MAX, &dz, err) ||
+	    (argc > 3 && vox_arg_uint("steps", argv[3], 0, 1000, &steps, err)))
+		return -EINVAL;
+	rc = grab_first(r, argv[2], dz, &v, err);
 	for (uint32_t z = 1; rc == 0 && z < dz; z++) {
-		if (!r->disp)
-			rc = vox_err_set(err, -ENOENT, "the display went at slice %u", z);
-		else
+		rc = root_stage(r, false, (int32_t)steps, err);
+		if (rc == 0)
 			rc = root_grab_into(r, v, z, argv[2], err);
 	}
+	hrc = r->disp ? root_stage(r, true, 0, &e) : 0;
+	if (rc == 0 && hrc)
+		rc = vox_err_set(err, hrc, "the stage did not go home: %s", e.msg);
 	if (rc) {
 		vox_volume_free(v);
 		return rc;
@@ -1036,7 +1057,7 @@ static const struct root_cmd root_cmds[] = {
 	{ "reload", 0, 0, cmd_sets },        { "result-as-orig", 0, 0, cmd_sets },
 	{ "display", 1, 1, cmd_display },    { "quit", 0, 0, cmd_quit },
 	{ "grab", 1, 1, cmd_grab },          { "grab-slice", 2, 2, cmd_grab_slice },
-	{ "grab-volume", 2, 2, cmd_grab_volume },
+	{ "grab-volume", 2, 3, cmd_grab_volume },
 };
 
 int vox_root_record(struct vox_root *r, const char *path, struct vox_err *err)

@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "common/alloc.h"
+#include "common/debounce.h"
 #include "tfg/draw.h"
 #include "tfg/layout.h"
 
@@ -140,10 +141,6 @@ static int draw(struct vox_display *d, const struct vox_msg *m, struct vox_err *
 		return draw_params(d, &m->u.params, err);
 	case VOX_MSG_MESSAGE:
 		return vox_tfg_draw_message(d, m->u.text.text, m->u.text.len, err);
-	case VOX_MSG_TFG_CONTINUOUS_GRAB:
-	case VOX_MSG_TFG_SNAPSHOT_GRAB:
-	case VOX_MSG_TFG_STOP_GRAB:
-		return vox_err_set(err, -ENOTSUP, "no grab backend on this display");
 	default:
 		return vox_err_set(err, -ENOTSUP, "not a display command");
 	}
@@ -153,6 +150,8 @@ static int draw(struct vox_display *d, const struct vox_msg *m, struct vox_err *
 struct session {
 	struct vox_display *d;
 	struct vox_grab *g;
+	const struct vox_tfg_grabber *gr;   /* never NULL (an empty one) */
+	struct vox_debounce button;
 	struct vox_link *l;
 	const volatile sig_atomic_t *stop;
 	struct vox_tfg_stats *st;
@@ -169,13 +168,22 @@ static int grab_buffer(struct session *s, struct vox_err *err)
 					  vox_grab_width(s->g), vox_grab_height(s->g));
 }
 
+/* The busy line (if any) to @on; its failure is the display's, not the grab's: ignored. */
+static void busy(struct session *s, int on)
+{
+	if (s->gr->busy)
+		vox_gpio_set(s->gr->busy, on, NULL);
+}
+
 /* tfg.snapshot.grab N: the mean of N frames, placed as a slice. */
 static int snapshot(struct session *s, unsigned n, struct vox_err *err)
 {
 	int rc = grab_buffer(s, err);
 
+	busy(s, 1);
 	if (rc == 0)
 		rc = vox_grab_integrate(s->g, n, s->frame, err);
+	busy(s, 0);
 	if (rc == 0)
 		rc = vox_tfg_load_slice(s->d, vox_grab_width(s->g), vox_grab_height(s->g), s->frame,
 					err);
@@ -197,6 +205,7 @@ static int live(struct session *s, struct vox_link_msg *next, bool *have, struct
 	*have = false;
 	if (rc == 0)
 		rc = vox_grab_start(s->g, err);
+	busy(s, 1);
 	while (rc == 0 && !(s->stop && *s->stop)) {
 		rc = vox_grab_frame(s->g, s->frame, err);
 		if (rc == 0)
@@ -217,6 +226,7 @@ static int live(struct session *s, struct vox_link_msg *next, bool *have, struct
 		break;
 	}
 	vox_grab_stop(s->g);
+	busy(s, 0);
 	return rc;
 }
 
@@ -224,7 +234,21 @@ static int live(struct session *s, struct vox_link_msg *next, bool *have, struct
 static int grab(struct session *s, const struct vox_msg *m, struct vox_link_msg *next, bool *have,
 		struct vox_err *err)
 {
+	struct vox_stage *st = s->gr->stage;
+	int rc;
+
 	*have = false;
+	if (m->type == VOX_MSG_TFG_STAGE_MOVE || m->type == VOX_MSG_TFG_STAGE_HOME) {
+		if (!st)
+			return 0;   /* a display without a stage grabs where it is */
+		rc = m->type == VOX_MSG_TFG_STAGE_HOME
+			     ? vox_stage_home(st, err)
+			     : vox_stage_move(st, (int32_t)m->u.request.arg, err);
+		s->st->moves += rc == 0;
+		return rc;
+	}
+	if (!s->g)
+		return vox_err_set(err, -ENOTSUP, "no grab backend on this display");
 	if (m->type == VOX_MSG_TFG_SNAPSHOT_GRAB)
 		return snapshot(s, m->u.request.arg, err);
 	if (m->type == VOX_MSG_TFG_STOP_GRAB)
@@ -235,7 +259,8 @@ static int grab(struct session *s, const struct vox_msg *m, struct vox_link_msg 
 static bool is_grab(uint16_t type)
 {
 	return type == VOX_MSG_TFG_SNAPSHOT_GRAB || type == VOX_MSG_TFG_CONTINUOUS_GRAB ||
-	       type == VOX_MSG_TFG_STOP_GRAB;
+	       type == VOX_MSG_TFG_STOP_GRAB || type == VOX_MSG_TFG_STAGE_MOVE ||
+	       type == VOX_MSG_TFG_STAGE_HOME;
 }
 
 /* One message of the session.  Returns 0 (served), 1 (quit), or a link error. */
@@ -266,7 +291,7 @@ static int serve_one(struct session *s, const struct vox_link_msg *raw, struct v
 	}
 	if (rc == 0 && (m.type == VOX_MSG_TFG_SEND_SLICE || m.type == VOX_MSG_TFG_SEND_IMAGE))
 		rc = send_back(d, l, &m, &e);
-	else if (rc == 0 && s->g && is_grab(m.type))
+	else if (rc == 0 && is_grab(m.type))
 		rc = grab(s, &m, &next, &have, &e);
 	else if (rc == 0)
 		rc = draw(d, &m, &e);
@@ -288,15 +313,49 @@ int vox_tfg_serve(struct vox_display *d, struct vox_link *l, const volatile sig_
 	return vox_tfg_serve_grab(d, NULL, l, stop, st, err);
 }
 
-int vox_tfg_serve_grab(struct vox_display *d, struct vox_grab *g, struct vox_link *l,
-		       const volatile sig_atomic_t *stop, struct vox_tfg_stats *st,
-		       struct vox_err *err)
+/* Presses of the button since last looked: each a snapshot, shown. */
+static void button_poll(struct session *s)
 {
+	struct vox_gpio_edge e;
+	struct vox_err ignored = { 0 };
+
+	for (int n = 0; n < 64 && vox_gpio_edge(s->gr->button, 0, &e, NULL) == 1; n++) {
+		if (!vox_debounce_edge(&s->button, e.rising, e.ns) || !s->g)
+			continue;
+		s->st->presses++;
+		if (snapshot(s, s->gr->button_frames ? s->gr->button_frames : 8, &ignored) == 0)
+			vox_display_present(s->d, &ignored);
+	}
+}
+
+/* The session's end: the stage home, the screen kept, the frame freed. */
+static void session_end(struct session *s)
+{
+	struct vox_err e = { 0 };
+
+	if (s->gr->stage && vox_stage_position(s->gr->stage) != 0 &&
+	    vox_stage_home(s->gr->stage, &e) == 0)
+		s->st->moves++;
+	busy(s, 0);
+	vox_free(s->frame);
+}
+
+int vox_tfg_serve_grab(struct vox_display *d, const struct vox_tfg_grabber *gr,
+		       struct vox_link *l, const volatile sig_atomic_t *stop,
+		       struct vox_tfg_stats *st, struct vox_err *err)
+{
+	static const struct vox_tfg_grabber nothing;
 	struct vox_tfg_stats none = { 0 };
-	struct session s = { d, g, l, stop, st ? st : &none, NULL };
+	struct session s = { .d = d, .gr = gr ? gr : &nothing, .l = l, .stop = stop,
+			     .st = st ? st : &none };
+	/* a button is looked at between messages, so the wait for one is short */
+	int wait = s.gr->button ? 50 : stop ? SERVE_POLL_MS : 60 * SERVE_POLL_MS;
 	struct vox_err e = { 0 };
 	int rc;
 
+	s.g = s.gr->grab;
+	vox_debounce_init(&s.button, s.gr->debounce_ns ? s.gr->debounce_ns
+						      : VOX_DEBOUNCE_NS_DEFAULT);
 	for (;;) {
 		struct vox_link_msg raw;
 
@@ -304,7 +363,9 @@ int vox_tfg_serve_grab(struct vox_display *d, struct vox_grab *g, struct vox_lin
 			rc = vox_err_set(err, -EINTR, "display: stopped");
 			break;
 		}
-		rc = vox_link_recv(l, &raw, stop ? SERVE_POLL_MS : 60 * SERVE_POLL_MS);
+		if (s.gr->button)
+			button_poll(&s);
+		rc = vox_link_recv(l, &raw, wait);
 		if (rc == -ETIMEDOUT)
 			continue;
 		if (rc) {
@@ -313,7 +374,7 @@ int vox_tfg_serve_grab(struct vox_display *d, struct vox_grab *g, struct vox_lin
 		}
 		rc = serve_one(&s, &raw, err);
 		if (rc == 1) {
-			vox_free(s.frame);
+			session_end(&s);
 			return 0;
 		}
 		if (rc) {
@@ -322,7 +383,7 @@ int vox_tfg_serve_grab(struct vox_display *d, struct vox_grab *g, struct vox_lin
 			break;
 		}
 	}
+	session_end(&s);
 	vox_display_flush(d, &e);   /* what was shown stays shown */
-	vox_free(s.frame);
 	return rc;
 }

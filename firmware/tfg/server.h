@@ -29,6 +29,8 @@
 #include "link/link.h"
 #include "tfg/display.h"
 #include "tfg/grab.h"
+#include "tfg/stage.h"
+#include "common/gpio.h"
 
 
 /* What a session did, for the program and the tests. */
@@ -37,6 +39,8 @@ struct vox_tfg_stats {
 	uint32_t refused;    /* messages answered with a `message` */
 	uint32_t snapshots;  /* tfg.snapshot.grab carried out */
 	uint64_t live;       /* frames shown by tfg.continuous.grab */
+	uint32_t presses;    /* button presses (each a snapshot) */
+	uint32_t moves;      /* stage moves carried out (homing included) */
 };
 
 /*
@@ -51,17 +55,31 @@ int vox_tfg_serve(struct vox_display *d, struct vox_link *l, const volatile sig_
 		  struct vox_tfg_stats *st, struct vox_err *err);
 
 /*
- * vox_tfg_serve with the grabber @g (grab.h; NULL: none, every grab is
- * answered "no grab backend on this display"; stays the caller's).
- * tfg.snapshot.grab N integrates N frames (vox_grab_integrate) and places
- * the slice as tfg.load.slice does, from where tfg.send.slice returns it;
- * tfg.continuous.grab shows frame after frame through the active LUT until
- * a message comes: tfg.stop.grab ends it, any other message ends it and is
- * then served.  A grab that fails is answered with the grabber's message
- * and the loop goes on.
+ * What a display grabs with (all may be NULL; all stay the caller's).
+ * @grab: tfg.snapshot.grab N integrates N frames (vox_grab_integrate)
+ * and places the slice as tfg.load.slice does, from where tfg.send.slice
+ * returns it; tfg.continuous.grab shows frame after frame through the
+ * active LUT until a message comes: tfg.stop.grab ends it, any other
+ * message ends it and is then served.  Without one every grab is answered
+ * "no grab backend on this display".  @stage: tfg.stage.move (arg: signed
+ * steps) and tfg.stage.home move it (ignored without one); a session that
+ * ends with the stage away from home - quit, the root gone, a signal -
+ * homes it.  @busy is 1 while a grab runs.  @button: a debounced press
+ * (debounce.h, @debounce_ns; 0: the default) grabs a snapshot of
+ * @button_frames frames (0: 8), shown at once.
  */
-int vox_tfg_serve_grab(struct vox_display *d, struct vox_grab *g, struct vox_link *l,
-		       const volatile sig_atomic_t *stop, struct vox_tfg_stats *st,
-		       struct vox_err *err);
+struct vox_tfg_grabber {
+	struct vox_grab *grab;
+	struct vox_stage *stage;
+	struct vox_gpio_line *busy;
+	struct vox_gpio_line *button;
+	uint32_t button_frames;
+	uint64_t debounce_ns;
+};
+
+/* vox_tfg_serve with @gr (NULL: nothing to grab with). */
+int vox_tfg_serve_grab(struct vox_display *d, const struct vox_tfg_grabber *gr,
+		       struct vox_link *l, const volatile sig_atomic_t *stop,
+		       struct vox_tfg_stats *st, struct vox_err *err);
 
 #endif

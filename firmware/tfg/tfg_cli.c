@@ -24,6 +24,8 @@
 #include "link/uart.h"
 #include "tfg/display.h"
 #include "tfg/grab.h"
+#include "tfg/stage.h"
+#include "common/gpio.h"
 #include "tfg/server.h"
 
 #define CLI_ACCEPT_MS 1000     /* how often an idle display looks at the stop flag */
@@ -42,6 +44,9 @@ const char vox_tfg_cli_usage[] =
 	"                        each session's quit and at exit)\n"
 	"  --grab SOURCE         synth[:WxH][,noise=S][,seed=N], files:DIR or libcamera[:ID][,WxH]:\n"
 	"                        frames for tfg.snapshot.grab / tfg.continuous.grab (default none)\n"
+	"  --gpio gpiod|test     the backend of the config's gpio lines (default gpiod;\n"
+	"                        test: no hardware, changes only counted)\n"
+	"  --stats               at the end, the counters and each gpio line's toggles\n"
 	"  --once                serve one session, then exit (0 if it ended with quit)\n"
 	"  --port-fd FD          write 'port 65534 PORT' and 'ready' to FD once listening\n"
 	"  --version, --help\n"
@@ -50,7 +55,8 @@ const char vox_tfg_cli_usage[] =
 	"SIGINT/SIGTERM end the service (exit 0).\n";
 
 enum { OPT_LISTEN = 256, OPT_TTY, OPT_BAUD, OPT_RTSCTS, OPT_CONFIG, OPT_BACKEND, OPT_ONCE,
-       OPT_PORT_FD, OPT_VERSION, OPT_HELP, OPT_GRAB };
+       OPT_PORT_FD, OPT_VERSION, OPT_HELP, OPT_GRAB, OPT_GPIO,
+       OPT_STATS };
 
 static const struct option options[] = {
 	{ "listen", required_argument, NULL, OPT_LISTEN },
@@ -61,6 +67,8 @@ static const struct option options[] = {
 	{ "backend", required_argument, NULL, OPT_BACKEND },
 	{ "once", no_argument, NULL, OPT_ONCE },
 	{ "grab", required_argument, NULL, OPT_GRAB },
+	{ "gpio", required_argument, NULL, OPT_GPIO },
+	{ "stats", no_argument, NULL, OPT_STATS },
 	{ "port-fd", required_argument, NULL, OPT_PORT_FD },
 	{ "version", no_argument, NULL, OPT_VERSION },
 	{ "help", no_argument, NULL, OPT_HELP },
@@ -84,6 +92,12 @@ static int parse_option(int opt, const char *arg, struct vox_tfg_cli *cli, struc
 	case OPT_BACKEND: cli->backend = arg; return 0;
 	case OPT_ONCE: cli->once = true; return 0;
 	case OPT_GRAB: cli->grab = arg; return 0;
+	case OPT_STATS: cli->stats = true; return 0;
+	case OPT_GPIO:
+		if (strcmp(arg, "gpiod") && strcmp(arg, "test"))
+			return vox_err_set(err, -EINVAL, "--gpio %s: gpiod or test", arg);
+		cli->gpio = arg;
+		return 0;
 	case OPT_PORT_FD:
 		if (vox_arg_uint("port-fd", arg, 0, INT_MAX, &v, err))
 			return -EINVAL;
@@ -119,6 +133,8 @@ int vox_tfg_cli_parse(int argc, char **argv, struct vox_tfg_cli *cli, struct vox
 		return vox_err_set(err, -EINVAL, "--baud/--rtscts: for --tty");
 	if (!cli->backend)
 		return vox_err_set(err, -EINVAL, "--backend fbdev:PATH|png:FILE[,WxH] is required");
+	if (cli->gpio && !cli->config)
+		return vox_err_set(err, -EINVAL, "--gpio: the lines come from --config FILE");
 	return 0;
 }
 
@@ -250,8 +266,9 @@ static struct vox_link *where_next(struct where *w, struct vox_err *err)
 }
 
 /* One session on @l.  Returns vox_tfg_serve's code. */
-static int session(struct vox_display *d, struct vox_grab *g, struct where *w, struct vox_link *l,
-		   const volatile sig_atomic_t *stop, struct vox_err *err)
+static int session(struct vox_display *d, const struct vox_tfg_grabber *g, struct where *w,
+		   struct vox_link *l, const volatile sig_atomic_t *stop, struct vox_tfg_stats *st,
+		   struct vox_err *err)
 {
 	struct refuser r = { .lfd = w->lfd };
 	bool refusing = false;
@@ -260,7 +277,7 @@ static int session(struct vox_display *d, struct vox_grab *g, struct where *w, s
 	atomic_init(&r.done, false);
 	if (w->lfd >= 0)
 		refusing = pthread_create(&r.thread, NULL, refuser_main, &r) == 0;
-	rc = vox_tfg_serve_grab(d, g, l, stop, NULL, err);
+	rc = vox_tfg_serve_grab(d, g, l, stop, st, err);
 	if (refusing) {
 		atomic_store(&r.done, true);
 		pthread_join(r.thread, NULL);
@@ -268,8 +285,9 @@ static int session(struct vox_display *d, struct vox_grab *g, struct where *w, s
 	return rc;
 }
 
-static int serve_all(struct vox_display *d, struct vox_grab *g, struct where *w,
-		     const struct vox_tfg_cli *cli, unsigned *sessions, struct vox_err *err)
+static int serve_all(struct vox_display *d, const struct vox_tfg_grabber *g, struct where *w,
+		     const struct vox_tfg_cli *cli, unsigned *sessions, struct vox_tfg_stats *st,
+		     struct vox_err *err)
 {
 	static const volatile sig_atomic_t never;
 	const volatile sig_atomic_t *stop = cli->stop ? cli->stop : &never;
@@ -283,7 +301,7 @@ static int serve_all(struct vox_display *d, struct vox_grab *g, struct where *w,
 			continue;
 		if (!l)
 			return vox_err_set(err, e.code ? e.code : -EIO, "%s", e.msg);
-		rc = session(d, g, w, l, stop, &e);
+		rc = session(d, g, w, l, stop, st, &e);
 		vox_link_free(l);
 		if (sessions)
 			(*sessions)++;
@@ -310,11 +328,98 @@ static struct vox_grab *grab_open(const char *spec, FILE *out)
 	return g;
 }
 
+/* The grabber's hardware: the config's gpio lines and the stage on them. */
+struct hw {
+	struct vox_gpio *gpio;
+	struct vox_gpio_line *line[VOX_CLUSTER_GPIO_ROLES];
+	struct vox_stage *stage;
+	struct vox_tfg_grabber gr;
+};
+
+static int hw_lines(struct hw *h, const struct vox_cluster *c, struct vox_err *err)
+{
+	static const int initial[VOX_CLUSTER_GPIO_ROLES] = { 0, -1, 0, 0 };
+	char consumer[32];
+
+	for (int r = 0; r < VOX_CLUSTER_GPIO_ROLES; r++) {
+		const struct vox_cluster_gpio *cg = &c->gpio[r];
+		struct vox_gpio_where w = { .offset = cg->line, .active_low = cg->active_low };
+
+		if (!cg->set)
+			continue;
+		snprintf(w.chip, sizeof(w.chip), "%s", cg->chip);
+		snprintf(consumer, sizeof(consumer), "voxproc-%s", vox_cluster_gpio_name(r));
+		h->line[r] = vox_gpio_request(h->gpio, &w, consumer, initial[r], err);
+		if (!h->line[r])
+			return err && err->code ? err->code : -EIO;
+	}
+	if (!!h->line[VOX_CLUSTER_GPIO_STEP] != !!h->line[VOX_CLUSTER_GPIO_DIR])
+		return vox_err_set(err, -EINVAL, "a z-stage needs both gpio step and gpio dir");
+	if (h->line[VOX_CLUSTER_GPIO_STEP]) {
+		h->stage = vox_stage_new(h->line[VOX_CLUSTER_GPIO_STEP], h->line[VOX_CLUSTER_GPIO_DIR],
+					 c->stage_pulse_us ? c->stage_pulse_us : VOX_STAGE_PULSE_US,
+					 c->stage_pulse_us ? c->stage_settle_ms : VOX_STAGE_SETTLE_MS);
+		if (!h->stage)
+			return vox_err_set(err, -ENOMEM, "no memory for the stage");
+	}
+	return 0;
+}
+
+static int hw_open(struct hw *h, const struct vox_tfg_cli *cli, struct vox_grab *g,
+		   struct vox_err *err)
+{
+	struct vox_cluster *c;
+	int rc = 0;
+
+	memset(h, 0, sizeof(*h));
+	h->gr.grab = g;
+	if (!cli->config)
+		return 0;
+	c = vox_cluster_load(cli->config, err);
+	if (!c)
+		return err && err->code ? err->code : -EINVAL;
+	for (int r = 0; r < VOX_CLUSTER_GPIO_ROLES && !h->gpio && rc == 0; r++)
+		if (c->gpio[r].set) {
+			h->gpio = cli->gpio && !strcmp(cli->gpio, "test") ? vox_gpio_test()
+									  : vox_gpio_gpiod();
+			if (!h->gpio)
+				rc = vox_err_set(err, -ENOMEM, "no memory for gpio");
+		}
+	if (rc == 0 && h->gpio)
+		rc = hw_lines(h, c, err);
+	vox_cluster_free(c);
+	h->gr.stage = h->stage;
+	h->gr.busy = h->line[VOX_CLUSTER_GPIO_BUSY];
+	h->gr.button = h->line[VOX_CLUSTER_GPIO_BUTTON];
+	return rc;
+}
+
+static void hw_close(struct hw *h)
+{
+	vox_stage_free(h->stage);
+	vox_gpio_free(h->gpio);   /* its lines with it */
+}
+
+/* --stats */
+static void hw_stats(const struct hw *h, const struct vox_tfg_stats *st, FILE *out)
+{
+	fprintf(out, "stats: commands %u refused %u snapshots %u live %llu presses %u moves %u "
+		"steps %llu\n", st->commands, st->refused, st->snapshots,
+		(unsigned long long)st->live, st->presses, st->moves,
+		(unsigned long long)(h->stage ? vox_stage_steps(h->stage) : 0));
+	for (int r = 0; r < VOX_CLUSTER_GPIO_ROLES; r++)
+		if (h->line[r] && r != VOX_CLUSTER_GPIO_BUTTON)
+			fprintf(out, "gpio %s: %llu toggles\n", vox_cluster_gpio_name(r),
+				(unsigned long long)vox_gpio_toggles(h->line[r]));
+	fflush(out);
+}
+
 int vox_tfg_cli_run(struct vox_tfg_cli *cli, FILE *out, unsigned *sessions, struct vox_err *err)
 {
-	struct vox_grab *g = NULL;
+	struct vox_tfg_stats st = { 0 };
 	struct vox_display *d = NULL;
 	struct vox_err e = { 0 };
+	struct hw h = { 0 };
 	struct where w;
 	int rc = where_init(&w, cli, err), crc;
 
@@ -323,7 +428,7 @@ int vox_tfg_cli_run(struct vox_tfg_cli *cli, FILE *out, unsigned *sessions, stru
 		rc = d ? 0 : err && err->code ? err->code : -EIO;
 	}
 	if (rc == 0)
-		g = grab_open(cli->grab, out);
+		rc = hw_open(&h, cli, grab_open(cli->grab, out), err);
 	/* bound only once the screen is there: a root that connects is served at once */
 	if (rc == 0 && !w.device[0])
 		rc = where_bind(&w, &cli->port_fd, out, err);
@@ -331,10 +436,13 @@ int vox_tfg_cli_run(struct vox_tfg_cli *cli, FILE *out, unsigned *sessions, stru
 		close(cli->port_fd);
 	cli->port_fd = -1;
 	if (rc == 0)
-		rc = serve_all(d, g, &w, cli, sessions, err);
+		rc = serve_all(d, &h.gr, &w, cli, sessions, &st, err);
 	if (w.lfd >= 0)
 		close(w.lfd);
-	vox_grab_free(g);
+	if (cli->stats && out)
+		hw_stats(&h, &st, out);
+	vox_grab_free(h.gr.grab);
+	hw_close(&h);
 	crc = vox_display_close(d, &e);
 	if (crc && !rc)
 		rc = vox_err_set(err, crc, "%s: %s", cli->backend, e.msg);

@@ -4,7 +4,7 @@
  *
  *   voxtfg --listen [HOST:]PORT | --tty DEV [--baud B] [--rtscts] | --config FILE
  *          --backend fbdev:PATH|png:FILE[,WxH] [--once] [--port-fd FD]
- *          [--grab synth[:...]|files:DIR|libcamera[:ID][,WxH]]
+ *          [--grab synth[:...]|files:DIR|libcamera[:ID][,WxH]] [--gpio gpiod|test] [--stats]
  *
  * --listen accepts roots on HOST:PORT (PORT 0: the kernel's, reported on
  * --port-fd as "port 65534 PORT" then "ready", link/portreport.h); --tty
@@ -16,7 +16,12 @@
  * told so in a `message` and closed.  --grab opens a grab source (grab.h)
  * for tfg.snapshot.grab and tfg.continuous.grab; one that cannot be opened
  * (no camera) is reported on @out, "grab: WHY; serving without a grabber",
- * and the display serves on, answering grabs "no grab backend".  --once ends after the first
+ * and the display serves on, answering grabs "no grab backend".  With
+ * --config, the file's gpio and stage statements (docs/grabber.md) give
+ * the busy LED, the button and the z-stage, on libgpiod or (--gpio test)
+ * the test backend; a line that cannot be had is an error at start.
+ * --stats writes the sessions' counters and each line's toggles to @out
+ * at the end ("stats: ...", "gpio ROLE: N toggles").  --once ends after the first
  * session; SIGINT/SIGTERM end the service after at most a second.
  *
  * Kept out of main() so tests can parse and run it in-process.  Errors
@@ -40,6 +45,8 @@ struct vox_tfg_cli {
 	const char *config;         /* --config FILE: its display statement */
 	const char *backend;        /* --backend SPEC (backend.h) */
 	const char *grab;           /* --grab SPEC (grab.h); NULL: no grabber */
+	const char *gpio;           /* --gpio gpiod|test: the GPIO backend (default gpiod) */
+	bool stats;                 /* --stats: counters on @out at the end */
 	bool once;                  /* --once: one session, then exit */
 	int port_fd;                /* --port-fd FD; -1: none */
 	/* set by main() on SIGINT/SIGTERM: end the service */

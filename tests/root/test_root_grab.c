@@ -19,6 +19,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -47,8 +50,12 @@ static int teardown(void **state)
 	return fx_teardown(state);
 }
 
-/* Start `voxtfg --listen 127.0.0.1:0 --backend png:... --once [--grab @grab]`; its port. */
-static uint16_t voxtfg(void **state, const char *grab)
+/*
+ * Start `voxtfg --listen 127.0.0.1:0 --backend png:... --once [--grab @grab]`
+ * (or, with @config, `--config @config --gpio test --stats`, stdout to
+ * @out); its port.
+ */
+static uint16_t voxtfg_with(void **state, const char *grab, const char *config, const char *out)
 {
 	char path[PATH_LEN], fdarg[16], screen[PATH_LEN], backend[PATH_LEN + 8];
 	struct vox_port_report rep = { 0 };
@@ -64,15 +71,25 @@ static uint16_t voxtfg(void **state, const char *grab)
 	assert_true(started >= 0);
 	if (started == 0) {
 		const char *qemu = getenv("QEMU_RUN");
-		const char *argv[16];
+		const char *argv[20];
 		int n = 0;
 
 		close(p[0]);
 		if (qemu && qemu[0])
 			argv[n++] = qemu;
 		argv[n++] = path;
-		argv[n++] = "--listen";
-		argv[n++] = "127.0.0.1:0";
+		if (config) {
+			argv[n++] = "--config";
+			argv[n++] = config;
+			argv[n++] = "--gpio";
+			argv[n++] = "test";
+			argv[n++] = "--stats";
+			if (!freopen(out, "w", stdout))
+				_exit(126);
+		} else {
+			argv[n++] = "--listen";
+			argv[n++] = "127.0.0.1:0";
+		}
 		argv[n++] = "--backend";
 		argv[n++] = backend;
 		argv[n++] = "--once";
@@ -91,6 +108,11 @@ static uint16_t voxtfg(void **state, const char *grab)
 		fail_msg("voxtfg: %s", err.msg);
 	close(p[0]);
 	return rep.port[0];
+}
+
+static uint16_t voxtfg(void **state, const char *grab)
+{
+	return voxtfg_with(state, grab, NULL, NULL);
 }
 
 static void run_ok(struct vox_root *r, const char *line)
@@ -237,6 +259,61 @@ static void test_grab_without_a_grabber_or_display_says_so(void **state)
 	vox_root_free(r);
 }
 
+/* A port nobody listens on now (the cluster file must name the display's). */
+static uint16_t free_port(void)
+{
+	struct sockaddr_in a = { .sin_family = AF_INET, .sin_addr.s_addr = htonl(INADDR_LOOPBACK) };
+	socklen_t len = sizeof(a);
+	int fd = socket(AF_INET, SOCK_STREAM, 0);
+
+	assert_true(fd >= 0);
+	assert_int_equal(bind(fd, (struct sockaddr *)&a, sizeof(a)), 0);
+	assert_int_equal(getsockname(fd, (struct sockaddr *)&a, &len), 0);
+	close(fd);
+	return ntohs(a.sin_port);
+}
+
+/*
+ * A 16-slice grab-volume on a display with a z-stage (the cluster file's
+ * gpio lines on the test backend): voxtfg's own counters after the
+ * session - 15 moves of 2 steps and home (30 steps), 2 toggles a step,
+ * the direction up once and down once, the busy LED on and off a slice.
+ */
+static void test_grab_volume_steps_the_stage_and_homes_it(void **state)
+{
+	char cfg[PATH_LEN], out[PATH_LEN], text[1024];
+	struct vox_root *r = vox_root_new();
+	uint16_t port = free_port();
+	size_t n;
+	uint8_t *got;
+	int st;
+
+	fx_path(state, "cluster.conf", cfg);
+	fx_path(state, "voxtfg.out", out);
+	snprintf(text, sizeof(text), "board 0 cores 1 link tcp 127.0.0.1:0\n"
+		 "display link tcp 127.0.0.1:%u\ninsecure\n"
+		 "gpio busy gpiochip0 0\ngpio step gpiochip0 2\ngpio dir gpiochip0 3 active-low\n"
+		 "stage pulse 1 settle 0\n", port);
+	fx_write_file(cfg, text, strlen(text));
+	voxtfg_with(state, "synth:16x8,noise=0", cfg, out);
+	connect_root(r, port);
+	run_ok(r, "grab-volume 16 1 2");
+	assert_int_equal(vox_root_settings(r)->dz, 16);
+	run_ok(r, "quit");
+	vox_root_free(r);
+	assert_int_equal(waitpid(started, &st, 0), started);
+	started = 0;
+	assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+	got = fx_read_file(out, &n);
+	assert_non_null(got);
+	snprintf(text, sizeof(text), "%.*s", (int)n, (const char *)got);
+	vox_free(got);
+	if (!strstr(text, "snapshots 16 ") || !strstr(text, "moves 16 ") ||
+	    !strstr(text, "steps 60\n") || !strstr(text, "gpio step: 120 toggles") ||
+	    !strstr(text, "gpio dir: 2 toggles") || !strstr(text, "gpio busy: 32 toggles"))
+		fail_msg("voxtfg --stats said:\n%s", text);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -244,6 +321,8 @@ int main(void)
 						fx_setup, teardown),
 		cmocka_unit_test_setup_teardown(test_grab_volume_fits_the_loaded_object, fx_setup,
 						teardown),
+		cmocka_unit_test_setup_teardown(test_grab_volume_steps_the_stage_and_homes_it,
+						fx_setup, teardown),
 		cmocka_unit_test_setup_teardown(test_grab_without_a_grabber_or_display_says_so,
 						fx_setup, teardown),
 	};

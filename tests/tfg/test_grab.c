@@ -221,8 +221,9 @@ struct rig {
 static void *serve_main(void *arg)
 {
 	struct rig *r = arg;
+	struct vox_tfg_grabber gr = { .grab = r->g };
 
-	r->rc = vox_tfg_serve_grab(r->d, r->g, r->far, NULL, &r->st, &r->err);
+	r->rc = vox_tfg_serve_grab(r->d, &gr, r->far, NULL, &r->st, &r->err);
 	return NULL;
 }
 
