@@ -4,8 +4,10 @@
  * voxtfg with a grabber: grab-volume from the file source gives a volume
  * whose slices are the source's slices, saved like any object; from the
  * synthetic one, fitted to a loaded object's slice size (centre crop);
- * grab-slice replaces one slice; grab N gives the image; without a
- * grabber or a display, clear errors and the root works on.
+ * grab-slice replaces one slice; grab N gives the image; the z-stage
+ * stepped and homed (voxtfg --stats on the test GPIO backend); without a
+ * camera (voxtfg --grab libcamera here) or a display, clear errors and
+ * the root works on.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -250,7 +252,8 @@ static void test_grab_without_a_grabber_or_display_says_so(void **state)
 	struct vox_root *r = vox_root_new();
 
 	run_fails(r, "grab 1", "no display attached");
-	connect_root(r, voxtfg(state, NULL));
+	/* voxtfg --grab libcamera where no camera is: it says so, and serves without a grabber */
+	connect_root(r, voxtfg(state, "libcamera"));
 	run_fails(r, "grab 4", "no grab backend");
 	run_fails(r, "grab-volume 3 1", "no grab backend");
 	assert_string_equal(vox_root_settings(r)->object, "");
