@@ -36,6 +36,7 @@ ARCH     := $(if $(CROSS),$(patsubst %-,%,$(CROSS)),host)$(if $(PI),-pi$(PI))
 BUILD    := build/$(ARCH)-$(VARIANT)
 
 CC       := $(CROSS)gcc
+CXX      := $(CROSS)g++
 AR       := $(CROSS)ar
 
 WARN     := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
@@ -67,7 +68,7 @@ CFLAGS   ?=
 CFLAGS   += $(CFLAGS_BASE) $(PI_CFLAGS) $(OPT)
 LDFLAGS  ?=
 LDFLAGS  += $(LDSAN)
-LDLIBS   := -lsodium -lgif -ltiff -lpng -lz -lm -lpthread
+LDLIBS   := -lgpiod -lsodium -lgif -ltiff -lpng -lz -lm -lpthread
 
 # Programs: thin main() files; everything else under firmware/ is the library.
 PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode voxroot voxtfg voxcompare
@@ -82,7 +83,9 @@ voxlink_MAIN   := tools/voxlink.c
 MAINS          := $(foreach p,$(PROGRAMS),$($(p)_MAIN))
 
 LIB_SRC  := $(filter-out $(MAINS),$(wildcard firmware/*/*.c))
-LIB_OBJ  := $(LIB_SRC:%.c=$(BUILD)/%.o)
+# C++ only where a library has no C API (the libcamera grab source, a C interface)
+LIB_CXX_SRC := $(wildcard firmware/tfg/*.cpp)
+LIB_OBJ  := $(LIB_SRC:%.c=$(BUILD)/%.o) $(LIB_CXX_SRC:%.cpp=$(BUILD)/%.o)
 LIB      := $(BUILD)/libvox.a
 
 TEST_SRC := $(wildcard tests/*/test_*.c)
@@ -106,6 +109,16 @@ $(BUILD)/%.o: %.c
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) -c -o $@ $<
 
+CXXFLAGS := -std=c++17 -D_GNU_SOURCE $(LFS) -Wall -Wextra -Werror -Wshadow -Ifirmware -MMD -MP \
+	    $(shell pkg-config --cflags libcamera) $(PI_CFLAGS) $(OPT)
+$(BUILD)/%.o: %.cpp
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS) -c -o $@ $<
+
+# what opens grab sources by name (grab_source.c) links the camera library
+LIBCAMERA_LIBS := $(shell pkg-config --libs libcamera) -lstdc++
+$(BUILD)/bin/voxtfg $(BUILD)/tests/tfg/%: LDLIBS += $(LIBCAMERA_LIBS)
+
 $(LIB): $(LIB_OBJ)
 	@mkdir -p $(@D)
 	rm -f $@
@@ -114,7 +127,7 @@ $(LIB): $(LIB_OBJ)
 define program_rule
 $(BUILD)/bin/$(1): $(BUILD)/$($(1)_MAIN:%.c=%.o) $(LIB)
 	@mkdir -p $$(@D)
-	$(CC) $(LDFLAGS) -o $$@ $$^ $(LDLIBS)
+	$(CC) $(LDFLAGS) -o $$@ $$^ $$(LDLIBS)
 endef
 $(foreach p,$(PROGRAMS),$(eval $(call program_rule,$(p))))
 
@@ -307,7 +320,7 @@ $(FUZZ_OTHER_BIN): build/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 
 build/fuzz/fuzz_node: tests/fuzz/fuzz_node.c $(FUZZ_NODE_OBJ)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_NODE_OBJ) -lsodium -lgif -ltiff -lpng -lz -lm -lpthread
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_NODE_OBJ) -lgpiod -lsodium -lgif -ltiff -lpng -lz -lm -lpthread
 
 # The volume file readers (docs/data.md): fuzz_reader.c built per reader,
 # linked with the readers' own small set (they live in firmware/common).
