@@ -24,11 +24,12 @@ check() { # check WHAT COMMAND...: one counted check
 }
 
 PREFIX=/usr/local
-PROGRAMS="voxrender voxphantom voxlink voxfilter voxnode voxroot"
+# every program the Makefile builds is installed (its PROGRAMS line is the one list)
+PROGRAMS=$(sed -n 's/^PROGRAMS *:= *//p' Makefile)
+[ -n "$PROGRAMS" ] || { echo "check_install: no PROGRAMS line in the Makefile" >&2; exit 1; }
 MAN="man1/voxrender.1 man1/voxfilter.1 man1/voxroot.1 man5/voxproc-cluster.5 man8/voxnode.8"
 UNITS="voxnode.service voxroot@.service"
 if grep -q '^voxtfg_MAIN' Makefile; then
-	PROGRAMS="$PROGRAMS voxtfg"
 	MAN="$MAN man8/voxtfg.8"
 	UNITS="$UNITS voxtfg.service"
 fi
