@@ -41,6 +41,7 @@
 #include "support/cluster.h"
 #include "support/fixture.h"
 #include "support/program.h"
+#include "support/tfg.h"
 
 static pid_t started, board;
 
@@ -229,41 +230,9 @@ static void test_display_root_session_leaves_the_screen_of_the_direct_calls(void
 /* Start `voxtfg --listen 127.0.0.1:0 --backend @backend --once`; its port. */
 static uint16_t voxtfg(const char *backend)
 {
-	char path[PATH_LEN], fdarg[16];
-	struct vox_port_report rep = { 0 };
-	struct vox_err err = { 0 };
-	int p[2];
+	const char *args[] = { "--listen", "127.0.0.1:0", "--backend", backend, "--once", NULL };
 
-	program_path("voxtfg", path);
-	assert_int_equal(pipe(p), 0);
-	snprintf(fdarg, sizeof(fdarg), "%d", p[1]);
-	started = fork();
-	assert_true(started >= 0);
-	if (started == 0) {
-		const char *qemu = getenv("QEMU_RUN");
-		const char *argv[12];
-		int n = 0;
-
-		close(p[0]);
-		if (qemu && qemu[0])
-			argv[n++] = qemu;
-		argv[n++] = path;
-		argv[n++] = "--listen";
-		argv[n++] = "127.0.0.1:0";
-		argv[n++] = "--backend";
-		argv[n++] = backend;
-		argv[n++] = "--once";
-		argv[n++] = "--port-fd";
-		argv[n++] = fdarg;
-		argv[n] = NULL;
-		execvp(argv[0], (char **)argv);
-		_exit(127);
-	}
-	close(p[1]);
-	if (vox_portreport_read(p[0], 10000 * cluster_time_scale(), &rep, &err))
-		fail_msg("voxtfg: %s", err.msg);
-	close(p[0]);
-	return rep.port[0];
+	return tfg_start(args, NULL, &started);
 }
 
 static int reap(void)

@@ -35,6 +35,7 @@
 #include "support/cluster.h"
 #include "support/fixture.h"
 #include "support/program.h"
+#include "support/tfg.h"
 
 #define SW 40
 #define SH 24
@@ -59,57 +60,31 @@ static int teardown(void **state)
  */
 static uint16_t voxtfg_with(void **state, const char *grab, const char *config, const char *out)
 {
-	char path[PATH_LEN], fdarg[16], screen[PATH_LEN], backend[PATH_LEN + 8];
-	struct vox_port_report rep = { 0 };
-	struct vox_err err = { 0 };
-	int p[2];
+	char screen[PATH_LEN], backend[PATH_LEN + 8];
+	const char *args[16];
+	int n = 0;
 
-	program_path("voxtfg", path);
 	fx_path(state, "screen.png", screen);
 	snprintf(backend, sizeof(backend), "png:%s", screen);
-	assert_int_equal(pipe(p), 0);
-	snprintf(fdarg, sizeof(fdarg), "%d", p[1]);
-	started = fork();
-	assert_true(started >= 0);
-	if (started == 0) {
-		const char *qemu = getenv("QEMU_RUN");
-		const char *argv[20];
-		int n = 0;
-
-		close(p[0]);
-		if (qemu && qemu[0])
-			argv[n++] = qemu;
-		argv[n++] = path;
-		if (config) {
-			argv[n++] = "--config";
-			argv[n++] = config;
-			argv[n++] = "--gpio";
-			argv[n++] = "test";
-			argv[n++] = "--stats";
-			if (!freopen(out, "w", stdout))
-				_exit(126);
-		} else {
-			argv[n++] = "--listen";
-			argv[n++] = "127.0.0.1:0";
-		}
-		argv[n++] = "--backend";
-		argv[n++] = backend;
-		argv[n++] = "--once";
-		argv[n++] = "--port-fd";
-		argv[n++] = fdarg;
-		if (grab) {
-			argv[n++] = "--grab";
-			argv[n++] = grab;
-		}
-		argv[n] = NULL;
-		execvp(argv[0], (char **)argv);
-		_exit(127);
+	if (config) {
+		args[n++] = "--config";
+		args[n++] = config;
+		args[n++] = "--gpio";
+		args[n++] = "test";
+		args[n++] = "--stats";
+	} else {
+		args[n++] = "--listen";
+		args[n++] = "127.0.0.1:0";
 	}
-	close(p[1]);
-	if (vox_portreport_read(p[0], 10000 * cluster_time_scale(), &rep, &err))
-		fail_msg("voxtfg: %s", err.msg);
-	close(p[0]);
-	return rep.port[0];
+	args[n++] = "--backend";
+	args[n++] = backend;
+	args[n++] = "--once";
+	if (grab) {
+		args[n++] = "--grab";
+		args[n++] = grab;
+	}
+	args[n] = NULL;
+	return tfg_start(args, out, &started);
 }
 
 static uint16_t voxtfg(void **state, const char *grab)

@@ -36,6 +36,7 @@
 #include "support/cluster.h"
 #include "support/fixture.h"
 #include "support/program.h"
+#include "support/tfg.h"
 
 #define GOLDEN_DIR "tests/tfg/golden"
 
@@ -51,44 +52,10 @@ static int teardown(void **state)
 	return fx_teardown(state);
 }
 
-/* Start voxtfg with @args (NULL-terminated) and --port-fd; returns the port it listens on. */
+/* Start voxtfg with @args (NULL-terminated); returns the port it listens on. */
 static uint16_t voxtfg(const char *const *args)
 {
-	char path[PATH_LEN], fdarg[16];
-	struct vox_port_report r = { 0 };
-	struct vox_err err = { 0 };
-	int p[2];
-
-	program_path("voxtfg", path);
-	assert_int_equal(pipe(p), 0);
-	snprintf(fdarg, sizeof(fdarg), "%d", p[1]);
-	started = fork();
-	assert_true(started >= 0);
-	if (started == 0) {
-		const char *qemu = getenv("QEMU_RUN");
-		const char *argv[24];
-		int n = 0;
-
-		close(p[0]);
-		if (qemu && qemu[0])
-			argv[n++] = qemu;
-		argv[n++] = path;
-		for (int i = 0; args[i] && n < 20; i++)
-			argv[n++] = args[i];
-		argv[n++] = "--port-fd";
-		argv[n++] = fdarg;
-		argv[n] = NULL;
-		execvp(argv[0], (char **)argv);
-		_exit(127);
-	}
-	close(p[1]);
-	if (vox_portreport_read(p[0], 10000 * cluster_time_scale(), &r, &err))
-		fail_msg("voxtfg's port report: %s", err.msg);
-	close(p[0]);
-	assert_true(r.ready);
-	assert_int_equal(r.count, 1);
-	assert_int_equal(r.node[0], VOX_NODE_DISPLAY);
-	return r.port[0];
+	return tfg_start(args, NULL, &started);
 }
 
 /* Wait for voxtfg to exit; its status. */
