@@ -34,6 +34,7 @@ struct parse {
 	int key_line, insecure_line, memory_line;
 	int bind_line[VOX_CLUSTER_BOARDS_MAX];
 	int gpio_line[VOX_CLUSTER_GPIO_ROLES], stage_line;
+	int busy_line[VOX_CLUSTER_BOARDS_MAX];  /* gpio board B busy */
 	struct vox_err *err;
 };
 
@@ -292,13 +293,47 @@ const char *vox_cluster_gpio_name(enum vox_cluster_gpio_role r)
 	return r < VOX_CLUSTER_GPIO_ROLES ? gpio_names[r] : "?";
 }
 
+/* CHIP LINE [active-low] of a gpio statement, into @g. */
+static int parse_gpio_line(struct parse *p, char **w, int nw, struct vox_cluster_gpio *g)
+{
+	int ret = parse_name(p, w[0], "gpio chip", g->chip);
+
+	if (!ret)
+		ret = parse_number(p, w[1], "gpio line", 1023, &g->line);
+	if (ret)
+		return ret;
+	g->active_low = nw == 3;
+	g->set = true;
+	return 0;
+}
+
+/* gpio board B busy CHIP LINE [active-low]: a node board's busy LED. */
+static int parse_gpio_board(struct parse *p, struct vox_cluster *c, char **w, int nw)
+{
+	uint32_t b;
+	int ret;
+
+	if (nw < 6 || nw > 7 || strcmp(w[3], "busy") || (nw == 7 && strcmp(w[6], "active-low")))
+		return perr(p, "gpio board takes B busy CHIP LINE [active-low]");
+	ret = parse_number(p, w[2], "gpio board", VOX_CLUSTER_BOARDS_MAX - 1, &b);
+	if (ret)
+		return ret;
+	if (p->busy_line[b])
+		return perr(p, "gpio board %u busy already given on line %d", b, p->busy_line[b]);
+	ret = parse_gpio_line(p, w + 4, nw - 4, &c->board[b].busy);
+	if (!ret)
+		p->busy_line[b] = p->line;
+	return ret;
+}
+
 /* gpio ROLE CHIP LINE [active-low]; stage pulse US settle MS (docs/grabber.md). */
 static int parse_gpio(struct parse *p, struct vox_cluster *c, char **w, int nw)
 {
-	struct vox_cluster_gpio *g;
 	uint32_t v, settle;
 	int r, ret;
 
+	if (strcmp(w[0], "gpio") == 0 && nw >= 2 && strcmp(w[1], "board") == 0)
+		return parse_gpio_board(p, c, w, nw);
 	if (strcmp(w[0], "stage") == 0) {
 		if (p->stage_line)
 			return perr(p, "stage already given on line %d", p->stage_line);
@@ -320,19 +355,14 @@ static int parse_gpio(struct parse *p, struct vox_cluster *c, char **w, int nw)
 		;
 	if (r == VOX_CLUSTER_GPIO_ROLES || nw < 4 || nw > 5 ||
 	    (nw == 5 && strcmp(w[4], "active-low")))
-		return perr(p, "gpio takes busy|button|step|dir CHIP LINE [active-low]");
+		return perr(p, "gpio takes busy|button|step|dir CHIP LINE [active-low], or "
+			    "board B busy CHIP LINE [active-low]");
 	if (p->gpio_line[r])
 		return perr(p, "gpio %s already given on line %d", gpio_names[r], p->gpio_line[r]);
-	g = &c->gpio[r];
-	ret = parse_name(p, w[2], "gpio chip", g->chip);
+	ret = parse_gpio_line(p, w + 2, nw - 2, &c->gpio[r]);
 	if (!ret)
-		ret = parse_number(p, w[3], "gpio line", 1023, &g->line);
-	if (ret)
-		return ret;
-	g->active_low = nw == 5;
-	g->set = true;
-	p->gpio_line[r] = p->line;
-	return 0;
+		p->gpio_line[r] = p->line;
+	return ret;
 }
 
 static int parse_line(struct parse *p, struct vox_cluster *c, char *line)
@@ -500,6 +530,12 @@ static int parse_text(struct parse *p, struct vox_cluster *c, const char *text, 
 		if (p->bind_line[b]) {
 			p->line = p->bind_line[b];
 			return perr(p, "bind %d: no such board (boards go up to %d)", b,
+				    c->boards - 1);
+		}
+	for (int b = c->boards; b < VOX_CLUSTER_BOARDS_MAX; b++)
+		if (p->busy_line[b]) {
+			p->line = p->busy_line[b];
+			return perr(p, "gpio board %d: no such board (boards go up to %d)", b,
 				    c->boards - 1);
 		}
 	t = vox_malloc(sizeof(*t));
@@ -735,20 +771,29 @@ static void format_gpio(const struct vox_cluster *c, char *buf, size_t size, siz
 		if (c->gpio[r].set)
 			out(buf, size, len, "gpio %s %s %u%s\n", gpio_names[r], c->gpio[r].chip,
 			    c->gpio[r].line, c->gpio[r].active_low ? " active-low" : "");
+	for (int b = 0; b < c->boards; b++)
+		if (c->board[b].busy.set)
+			out(buf, size, len, "gpio board %d busy %s %u%s\n", b, c->board[b].busy.chip,
+			    c->board[b].busy.line, c->board[b].busy.active_low ? " active-low" : "");
 	if (c->stage_pulse_us)
 		out(buf, size, len, "stage pulse %u settle %u\n", c->stage_pulse_us,
 		    c->stage_settle_ms);
 }
 
+static bool line_equal(const struct vox_cluster_gpio *x, const struct vox_cluster_gpio *y)
+{
+	return x->set == y->set && (!x->set || (!strcmp(x->chip, y->chip) && x->line == y->line &&
+						x->active_low == y->active_low));
+}
+
 static bool gpio_equal(const struct vox_cluster *a, const struct vox_cluster *b)
 {
-	for (int r = 0; r < VOX_CLUSTER_GPIO_ROLES; r++) {
-		const struct vox_cluster_gpio *x = &a->gpio[r], *y = &b->gpio[r];
-
-		if (x->set != y->set || (x->set && (strcmp(x->chip, y->chip) || x->line != y->line ||
-						    x->active_low != y->active_low)))
+	for (int r = 0; r < VOX_CLUSTER_GPIO_ROLES; r++)
+		if (!line_equal(&a->gpio[r], &b->gpio[r]))
 			return false;
-	}
+	for (int i = 0; i < a->boards && i < b->boards; i++)
+		if (!line_equal(&a->board[i].busy, &b->board[i].busy))
+			return false;
 	return a->stage_pulse_us == b->stage_pulse_us && a->stage_settle_ms == b->stage_settle_ms;
 }
 

@@ -75,27 +75,30 @@ struct vox_cluster_hop {
 	bool rtscts;                        /* uart: hardware flow control */
 };
 
+/* GPIO lines of the grabber and the nodes (docs/grabber.md); every one off unless given. */
+struct vox_cluster_gpio {
+	bool set;                      /* given in the file */
+	char chip[VOX_CLUSTER_NAME_MAX];
+	uint32_t line;                 /* offset on the chip, < 1024 */
+	bool active_low;               /* "active-low" after the line */
+};
+
 struct vox_cluster_board {
 	int cores;                  /* nodes on this board, >= 1 */
 	int first;                  /* id of its core 0 */
 	struct vox_cluster_hop up;  /* its upstream hop(s) */
 	char bind[VOX_CLUSTER_NAME_MAX];  /* bind B ADDR: where its tcp listeners bind; "" HOST */
+	struct vox_cluster_gpio busy;     /* gpio board B busy CHIP LINE: lit while a node of
+					     the board renders or filters (voxnode) */
 };
 
-/* GPIO lines of the grabber and the nodes (docs/grabber.md); every one off unless given. */
+/* The display's lines (voxtfg --config), by role. */
 enum vox_cluster_gpio_role {
 	VOX_CLUSTER_GPIO_BUSY,     /* gpio busy CHIP LINE: lit while rendering or grabbing */
 	VOX_CLUSTER_GPIO_BUTTON,   /* gpio button CHIP LINE: a press grabs a snapshot */
 	VOX_CLUSTER_GPIO_STEP,     /* gpio step CHIP LINE: the z-stage driver's step input */
 	VOX_CLUSTER_GPIO_DIR,      /* gpio dir CHIP LINE: its direction input */
 	VOX_CLUSTER_GPIO_ROLES
-};
-
-struct vox_cluster_gpio {
-	bool set;                      /* given in the file */
-	char chip[VOX_CLUSTER_NAME_MAX];
-	uint32_t line;                 /* offset on the chip, < 1024 */
-	bool active_low;               /* "active-low" after the line */
 };
 
 struct vox_cluster {

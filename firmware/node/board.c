@@ -388,7 +388,7 @@ struct vox_board *vox_board_start(const struct vox_board_cfg *cfg, struct vox_er
 	for (k = 0; k < b->cores; k++) {
 		struct vox_node_cfg nc = { .id = vox_topo_wire_id(b->first + k), .up = bb->up[k],
 					   .child_timeout_ms = cfg->node_timeout_ms,
-					   .mem_limit = bb->mem_limit,
+					   .mem_limit = bb->mem_limit, .busy = cfg->busy,
 					   .pin_cpu = cfg->pin ? (int)(k % (ncpu > 0 ? ncpu : 1)) : -1 };
 
 		for (int j = 0; j < VOX_NODE_CHILDREN_MAX; j++) {

@@ -69,6 +69,9 @@ struct vox_board_cfg {
 	int listen_fd[VOX_TOPO_NODES_MAX];   /* per core: >= 0 its listener from vox_board_listen
 						(borrowed, left open: serving one root after
 						another); -1: the board listens itself */
+	struct vox_busy *busy;               /* the board's busy LED (node/busy.h), lit while
+						any of its nodes renders or filters; borrowed;
+						NULL: none */
 	vox_board_ports_fn on_ports;         /* called once, before accepting; may be NULL */
 	void *on_ports_arg;
 };

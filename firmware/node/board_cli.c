@@ -12,9 +12,11 @@
 #include "common/args.h"
 #include "common/budget.h"
 #include "common/cluster.h"
+#include "common/gpio.h"
 #include "link/auth.h"
 #include "link/portreport.h"
 #include "node/board.h"
+#include "node/busy.h"
 #include "node/serve.h"
 
 #define BOARD_CLI_REPORT_MS 5000
@@ -38,13 +40,17 @@ const char vox_board_cli_usage[] =
 	"  --serve           a long-running board: serve one root session after another (a root\n"
 	"                    that quits, disconnects or dies leaves it ready for the next; a\n"
 	"                    second root while one is active is refused); SIGTERM stops it\n"
+	"  --gpio gpiod|test the backend of the board's busy line (`gpio board N busy` in the\n"
+	"                    cluster file; default gpiod; test: no hardware).  Without that\n"
+	"                    statement no gpio is touched\n"
+	"  --stats           at the end, on stdout: 'gpio busy: N toggles' (or 'gpio busy: off')\n"
 	"  --version, --help\n"
 	"NODE is a wire id, as in every message: node i of docs/cluster.md is NODE i+1.\n"
 	"Runs until the cluster's quit has come through (exit 0); exit 1 on bad input or a\n"
 	"board that stopped without the quit.\n";
 
 enum { OPT_CONFIG = 256, OPT_BOARD, OPT_PIN, OPT_TIMEOUT, OPT_PORT_FD, OPT_HOP_FD, OPT_SERVE,
-       OPT_MEM_LIMIT, OPT_INSECURE, OPT_VERSION,
+       OPT_MEM_LIMIT, OPT_INSECURE, OPT_GPIO, OPT_STATS, OPT_VERSION,
        OPT_HELP };
 
 static const struct option options[] = {
@@ -57,6 +63,8 @@ static const struct option options[] = {
 	{ "serve", no_argument, NULL, OPT_SERVE },
 	{ "mem-limit", required_argument, NULL, OPT_MEM_LIMIT },
 	{ "insecure", no_argument, NULL, OPT_INSECURE },
+	{ "gpio", required_argument, NULL, OPT_GPIO },
+	{ "stats", no_argument, NULL, OPT_STATS },
 	{ "version", no_argument, NULL, OPT_VERSION },
 	{ "help", no_argument, NULL, OPT_HELP },
 	{ NULL, 0, NULL, 0 },
@@ -114,6 +122,14 @@ static int parse_option(int opt, const char *arg, struct vox_board_cli *cli, str
 		break;
 	case OPT_HOP_FD:
 		rc = parse_hop_fd(arg, cli, err);
+		break;
+	case OPT_GPIO:
+		if (strcmp(arg, "gpiod") && strcmp(arg, "test"))
+			rc = vox_err_set(err, -EINVAL, "--gpio %s: gpiod or test", arg);
+		cli->gpio = arg;
+		break;
+	case OPT_STATS:
+		cli->stats = true;
 		break;
 	case OPT_VERSION:
 		cli->version = true;
@@ -213,13 +229,95 @@ static int bcli_key(const struct vox_board_cli *cli, const struct vox_cluster *c
 	return rc;
 }
 
+/* The board's busy LED, when the cluster file names one. */
+struct bcli_busy {
+	struct vox_gpio *own;          /* --gpio's (freed at the end); NULL with cli->gpio_use */
+	struct vox_gpio_line *line;
+	struct vox_busy *busy;
+};
+
+/* Request the line of `gpio board B busy` (none given: nothing, no gpio opened). */
+static int busy_open(const struct vox_board_cli *cli, const struct vox_cluster_gpio *cg,
+		     struct bcli_busy *bb, struct vox_err *err)
+{
+	struct vox_gpio_where w = { .offset = cg->line, .active_low = cg->active_low };
+	struct vox_gpio *g = cli->gpio_use;
+	struct vox_err e = { 0 };
+
+	memset(bb, 0, sizeof(*bb));
+	if (!cg->set)
+		return 0;
+	snprintf(w.chip, sizeof(w.chip), "%s", cg->chip);
+	if (!g)
+		g = bb->own = cli->gpio && !strcmp(cli->gpio, "test") ? vox_gpio_test()
+								     : vox_gpio_gpiod();
+	if (!g)
+		return vox_err_set(err, -ENOMEM, "board %d: no memory for gpio", cli->board);
+	bb->line = vox_gpio_request(g, &w, "voxproc-busy", 0, &e);
+	if (bb->line)
+		bb->busy = vox_busy_new(bb->line);
+	if (bb->busy)
+		return 0;
+	if (!bb->line)
+		vox_err_set(err, e.code ? e.code : -EIO, "board %d: busy line: %s", cli->board, e.msg);
+	else
+		vox_err_set(err, -ENOMEM, "board %d: no memory for the busy line", cli->board);
+	vox_gpio_release(bb->line);
+	vox_gpio_free(bb->own);
+	return err && err->code ? err->code : -EIO;
+}
+
+/* Its counter into @cli, its first write error (when @rc is 0), and let it go. */
+static int busy_close(struct vox_board_cli *cli, struct bcli_busy *bb, int rc,
+		      struct vox_err *err)
+{
+	struct vox_err e = { 0 };
+
+	if (bb->line) {
+		cli->busy_set = true;
+		cli->busy_toggles = vox_gpio_toggles(bb->line);
+	}
+	if (rc == 0 && vox_busy_error(bb->busy, &e))
+		rc = vox_err_set(err, e.code, "board %d: busy line: %s", cli->board, e.msg);
+	vox_busy_free(bb->busy);
+	vox_gpio_release(bb->line);
+	vox_gpio_free(bb->own);
+	return rc;
+}
+
+/* Serve, or run the board once, with @cfg. */
+static int bcli_board(struct vox_board_cli *cli, struct vox_board_cfg *cfg, struct vox_cluster *c,
+		      struct vox_err *err)
+{
+	struct vox_err e = { 0 };
+	struct vox_board *b;
+	int rc;
+
+	if (cli->serve) {
+		static const volatile sig_atomic_t never;
+
+		rc = vox_serve(cfg, cli->stop ? cli->stop : &never, NULL, &e);
+		vox_cluster_free(c);
+		close_fds(cli);
+		return rc ? vox_err_set(err, rc, "board %d: %s", cli->board, e.msg) : 0;
+	}
+	b = vox_board_start(cfg, &e);
+	vox_cluster_free(c);
+	close_fds(cli);
+	if (!b)
+		return vox_err_set(err, e.code ? e.code : -EIO, "board %d: %s", cli->board, e.msg);
+	rc = vox_board_join(b, NULL, &e);
+	if (rc)
+		return vox_err_set(err, rc, "board %d: %s", cli->board, e.msg);
+	return 0;
+}
+
 int vox_board_cli_run(struct vox_board_cli *cli, struct vox_err *err)
 {
 	struct vox_auth_key key;
 	struct vox_board_cfg cfg;
-	struct vox_err e = { 0 };
+	struct bcli_busy bb;
 	struct vox_cluster *c = vox_cluster_load(cli->config, err);
-	struct vox_board *b;
 	int rc;
 
 	if (!c) {
@@ -231,6 +329,8 @@ int vox_board_cli_run(struct vox_board_cli *cli, struct vox_err *err)
 						 "cluster has boards 0..%d)", cli->board,
 						 c->boards - 1)
 				     : bcli_key(cli, c, &key, &cfg.key, err);
+	if (rc == 0)
+		rc = busy_open(cli, &c->board[cli->board].busy, &bb, err);
 	if (rc) {
 		vox_cluster_free(c);
 		close_fds(cli);
@@ -243,21 +343,6 @@ int vox_board_cli_run(struct vox_board_cli *cli, struct vox_err *err)
 	memcpy(cfg.hop_fd, cli->hop_fd, sizeof(cfg.hop_fd));
 	cfg.on_ports = report_ports;
 	cfg.on_ports_arg = &cli->port_fd;
-	if (cli->serve) {
-		static const volatile sig_atomic_t never;
-
-		rc = vox_serve(&cfg, cli->stop ? cli->stop : &never, NULL, &e);
-		vox_cluster_free(c);
-		close_fds(cli);
-		return rc ? vox_err_set(err, rc, "board %d: %s", cli->board, e.msg) : 0;
-	}
-	b = vox_board_start(&cfg, &e);
-	vox_cluster_free(c);
-	close_fds(cli);
-	if (!b)
-		return vox_err_set(err, e.code ? e.code : -EIO, "board %d: %s", cli->board, e.msg);
-	rc = vox_board_join(b, NULL, &e);
-	if (rc)
-		return vox_err_set(err, rc, "board %d: %s", cli->board, e.msg);
-	return 0;
+	cfg.busy = bb.busy;
+	return busy_close(cli, &bb, bcli_board(cli, &cfg, c, err), err);
 }

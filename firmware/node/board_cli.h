@@ -16,6 +16,8 @@
 #include "common/error.h"
 #include "common/topology.h"
 
+struct vox_gpio;
+
 struct vox_board_cli {
 	const char *config;                 /* --config FILE (docs/cluster.md) */
 	int board;                          /* --board N; -1: not given */
@@ -32,6 +34,14 @@ struct vox_board_cli {
 	bool serve;                         /* --serve: one root session after another (serve.h) */
 	/* set by main() on SIGINT/SIGTERM: with --serve, stop serving and return 0 */
 	const volatile sig_atomic_t *stop;
+	const char *gpio;                   /* --gpio gpiod|test: the busy line's backend; NULL
+					       gpiod.  Without a `gpio board B busy` statement
+					       no gpio is opened at all */
+	bool stats;                         /* --stats: main() prints the counters below */
+	struct vox_gpio *gpio_use;          /* set by a test: this gpio (borrowed), not --gpio's */
+	/* out, after vox_board_cli_run: the busy line's changes (busy_set: one was configured) */
+	bool busy_set;
+	uint64_t busy_toggles;
 	bool help, version;
 };
 

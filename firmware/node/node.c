@@ -22,6 +22,7 @@
 
 #include "common/alloc.h"
 #include "common/image.h"
+#include "node/busy.h"
 
 /* CPU time so far of the thread whose CPU clock is @clk (0 if it has none). */
 static uint64_t clock_ns(const struct vox_node *n, unsigned t)
@@ -106,6 +107,16 @@ void vox_node_item_free(void *p)
 		break;
 	}
 	vox_free(it);
+}
+
+void vox_node_busy(struct vox_node *n, const struct work *w, bool on)
+{
+	if (w->kind != WORK_RENDER && w->kind != WORK_FILTER)
+		return;
+	if (on)
+		vox_busy_enter(n->busy);
+	else
+		vox_busy_leave(n->busy);
 }
 
 void vox_node_work_free(void *p)
@@ -445,6 +456,7 @@ struct vox_node *vox_node_start(const struct vox_node_cfg *cfg, struct vox_err *
 	n->up = cfg->up;
 	n->pin_cpu = cfg->pin_cpu;
 	n->mem_limit = cfg->mem_limit;
+	n->busy = cfg->busy;
 	n->child_timeout_ms = cfg->child_timeout_ms > 0 ? cfg->child_timeout_ms : 10000;
 	pthread_mutex_init(&n->route_lock, NULL);
 	for (unsigned k = 0; k < VOX_NODE_CHILDREN_MAX; k++) {

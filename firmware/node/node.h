@@ -57,6 +57,9 @@ struct vox_node_cfg {
 	int pin_cpu;                                /* >= 0: pin the instance's threads to this CPU */
 	uint64_t mem_limit;                         /* bytes a setup, render or filter may need
 						       (common/budget.h); 0: no limit */
+	struct vox_busy *busy;                      /* the board's busy LED, lit while this node
+						       renders or filters (node/busy.h);
+						       borrowed; NULL: none */
 };
 
 /* Counters; safe to read while the node runs (vox_node_stats). */
@@ -71,6 +74,7 @@ struct vox_node_stats {
 };
 
 struct vox_node;
+struct vox_busy;
 
 /*
  * Start an instance: its threads say hello on every link (upstream first)

@@ -144,6 +144,7 @@ struct vox_node {
 	int child_timeout_ms;
 	int pin_cpu;
 	uint64_t mem_limit;           /* common/budget.h; 0: none */
+	struct vox_busy *busy;        /* node/busy.h, borrowed; NULL: none */
 	struct vox_link *up;
 	struct child child[VOX_NODE_CHILDREN_MAX];
 	unsigned nchild;
@@ -188,6 +189,9 @@ void vox_node_work_free(void *work);
 void vox_node_thread_start(struct vox_node *n, unsigned t);
 /* Called by each thread as it ends (@t: NODE_T_*): keep its CPU time. */
 void vox_node_thread_done(struct vox_node *n, unsigned t);
+
+/* The busy LED (node/busy.h) on / off around @w, when @w renders or filters. */
+void vox_node_busy(struct vox_node *n, const struct work *w, bool on);
 
 /* Send @m upstream to the root.  0 or negative errno. */
 int vox_node_send(struct vox_node *n, const struct vox_msg *m);

@@ -405,12 +405,14 @@ void *vox_node_subprocessor(void *arg)
 			sub_post(n, vox_node_item_new(ITEM_QUIT, 0));
 			return NULL;
 		}
+		vox_node_busy(n, w, true);
 		if (sub_execute(n, w, &status)) {
 			done = vox_node_item_new(ITEM_DONE, w->request);
 			if (done)
 				done->u.status = status;
 			sub_post(n, done);
 		}
+		vox_node_busy(n, w, false);
 		vox_node_work_free(w);
 	}
 	vox_node_thread_done(n, NODE_T_SUB);

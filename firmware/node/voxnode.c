@@ -14,6 +14,7 @@ int main(int argc, char **argv)
 {
 	struct vox_board_cli cli;
 	struct vox_err err = { 0 };
+	int rc;
 
 	if (vox_board_cli_parse(argc, argv, &cli, &err))
 		return vox_front_fail("voxnode", &err);
@@ -23,5 +24,10 @@ int main(int argc, char **argv)
 	/* --serve: SIGINT/SIGTERM end the service in order (after at most a second) */
 	if (cli.serve)
 		cli.stop = vox_front_stop_on_signals();
-	return vox_front_exit("voxnode", vox_board_cli_run(&cli, &err), &err);
+	rc = vox_board_cli_run(&cli, &err);
+	if (cli.stats && cli.busy_set)
+		printf("gpio busy: %llu toggles\n", (unsigned long long)cli.busy_toggles);
+	else if (cli.stats)
+		printf("gpio busy: off\n");
+	return vox_front_exit("voxnode", rc, &err);
 }

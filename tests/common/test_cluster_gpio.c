@@ -58,6 +58,38 @@ static void test_cluster_gpio_lines_parse_and_format_back(void **state)
 	vox_cluster_free(c);
 }
 
+/* A node board's busy LED: gpio board B busy CHIP LINE [active-low], per board, off by default. */
+static void test_cluster_gpio_board_busy_lines_parse_and_format_back(void **state)
+{
+	static const char text[] = "gpio board 1 busy gpiochip0 4 active-low\n"
+				   "board 0 cores 2 link tcp 127.0.0.1:0\n"
+				   "board 1 cores 1 link tcp 127.0.0.1:0\ninsecure\n"
+				   "gpio busy gpiochip0 3\n";
+	struct vox_err err = { 0 };
+	struct vox_cluster *c = parse(text, &err), *back;
+	char buf[4096];
+
+	(void)state;
+	if (!c)
+		fail_msg("%s", err.msg);
+	assert_false(c->board[0].busy.set);
+	assert_true(c->board[1].busy.set);
+	assert_string_equal(c->board[1].busy.chip, "gpiochip0");
+	assert_int_equal(c->board[1].busy.line, 4);
+	assert_true(c->board[1].busy.active_low);
+	assert_true(c->gpio[VOX_CLUSTER_GPIO_BUSY].set);   /* the display's, apart */
+	assert_int_equal(c->gpio[VOX_CLUSTER_GPIO_BUSY].line, 3);
+	assert_true(vox_cluster_format(c, buf, sizeof(buf)) < sizeof(buf));
+	assert_non_null(strstr(buf, "gpio board 1 busy gpiochip0 4 active-low\n"));
+	back = parse(buf, &err);
+	assert_non_null(back);
+	assert_true(vox_cluster_equal(c, back));
+	back->board[1].busy.line = 5;
+	assert_false(vox_cluster_equal(c, back));
+	vox_cluster_free(back);
+	vox_cluster_free(c);
+}
+
 static void test_cluster_gpio_bad_statements_are_named(void **state)
 {
 	static const struct { const char *line, *words; } bad[] = {
@@ -69,6 +101,12 @@ static void test_cluster_gpio_bad_statements_are_named(void **state)
 		{ "stage pulse 0 settle 1", "at least 1 us" },
 		{ "stage pulse 10", "pulse US settle MS" },
 		{ "stage pulse 10 settle 1\nstage pulse 10 settle 1", "stage already given" },
+		{ "gpio board 0 led gpiochip0 1", "board takes B busy CHIP LINE" },
+		{ "gpio board 0 busy gpiochip0", "board takes B busy CHIP LINE" },
+		{ "gpio board x busy gpiochip0 1", "gpio board" },
+		{ "gpio board 0 busy gpiochip0 1\ngpio board 0 busy gpiochip0 2",
+		  "gpio board 0 busy already given on line 3" },
+		{ "gpio board 3 busy gpiochip0 1", "gpio board 3: no such board (boards go up to 0)" },
 	};
 	char text[512];
 
@@ -91,6 +129,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_cluster_gpio_lines_parse_and_format_back),
+		cmocka_unit_test(test_cluster_gpio_board_busy_lines_parse_and_format_back),
 		cmocka_unit_test(test_cluster_gpio_bad_statements_are_named),
 	};
 
