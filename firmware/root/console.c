@@ -902,6 +902,48 @@ static int on_key(struct console *c, const struct vox_key *k)
 	return 0;
 }
 
+/* Esc or q: what aborts a running grab-volume. */
+static bool abort_key(const struct vox_key *k)
+{
+	return k->code == VOX_KEY_ESC || (k->code == VOX_KEY_CHAR && (k->ch == 'q' || k->ch == 'Q'));
+}
+
+/*
+ * root.h's abort question, asked between the slices of a grab-volume:
+ * the keys typed meanwhile, read without blocking (a lone ESC is given
+ * its VOX_KEYS_ESC_MS to become a sequence).  Keys other than Esc and q
+ * are dropped: the grab is what runs.
+ */
+static bool abort_feed(struct console *c, const uint8_t *buf, long n)
+{
+	struct vox_key keys[2];
+	bool stop = false;
+
+	for (long i = 0; i < n; i++) {
+		unsigned nk = vox_keys_feed(&c->keys, buf[i], keys);
+
+		c->keys_in++;
+		for (unsigned k = 0; k < nk; k++)
+			stop = stop || abort_key(&keys[k]);
+	}
+	return stop;
+}
+
+static bool console_abort(void *arg)
+{
+	struct console *c = arg;
+	struct vox_key k;
+	uint8_t buf[64];
+	long n = vox_term_read(c->t, buf, sizeof(buf), 0);
+	bool stop = abort_feed(c, buf, n);
+
+	if (!stop && vox_keys_pending(&c->keys)) {
+		n = vox_term_read(c->t, buf, sizeof(buf), VOX_KEYS_ESC_MS);
+		stop = n > 0 ? abort_feed(c, buf, n) : vox_keys_expire(&c->keys, &k) && abort_key(&k);
+	}
+	return stop;
+}
+
 /* Read what came (or the ESC timeout), turn it into keys, act on each. */
 static int read_keys(struct console *c, struct vox_err *err)
 {
@@ -951,14 +993,18 @@ int vox_console_run(struct vox_root *r, struct vox_term *t, struct vox_err *err)
 	c->demo = vox_autopilot(&c->ndemo);
 	vox_root_on_message(r, on_message, c);
 	vox_root_on_progress(r, on_progress, c);
-	while (!(rc = refresh(c, err)) && !vox_root_quitting(r)) {
+	vox_root_on_abort(r, console_abort, c);
+	while (!(rc = refresh(c, err)) && !vox_root_quitting(r) && !vox_root_interrupted(r)) {
 		rc = read_keys(c, err);
 		if (rc)
 			break;
 		pilot_tick(c);
 	}
+	vox_root_on_abort(r, NULL, NULL);
 	vox_root_on_progress(r, NULL, NULL);
 	vox_root_on_message(r, NULL, NULL);
+	if (rc == 0 && vox_root_interrupted(r))
+		rc = vox_err_set(err, -EINTR, "console: interrupted (a signal came)");
 	out(c, leave_seq, sizeof(leave_seq) - 1);
 	vox_screen_free(c->s);
 	vox_free(c);

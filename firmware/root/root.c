@@ -57,6 +57,9 @@ struct vox_root {
 	vox_root_message_fn on_message;
 	void *on_message_arg;
 	struct vox_progress progress;
+	vox_root_abort_fn on_abort;
+	void *on_abort_arg;
+	const volatile sig_atomic_t *abort_flag;
 	bool have_hist;
 	uint64_t hist[256];             /* the last `histogram` */
 	struct vox_disp *disp;          /* the display results are shown on, or NULL */
@@ -129,6 +132,28 @@ void vox_root_free(struct vox_root *r)
 void vox_root_on_progress(struct vox_root *r, vox_root_progress_fn fn, void *arg)
 {
 	r->progress = (struct vox_progress){ fn, arg };
+}
+
+void vox_root_on_abort(struct vox_root *r, vox_root_abort_fn fn, void *arg)
+{
+	r->on_abort = fn;
+	r->on_abort_arg = arg;
+}
+
+void vox_root_abort_flag(struct vox_root *r, const volatile sig_atomic_t *flag)
+{
+	r->abort_flag = flag;
+}
+
+bool vox_root_interrupted(const struct vox_root *r)
+{
+	return r->abort_flag && *r->abort_flag;
+}
+
+/* Between the slices of a long command: a key (on_abort) or a signal asks it to stop. */
+static bool root_aborted(struct vox_root *r)
+{
+	return vox_root_interrupted(r) || (r->on_abort && r->on_abort(r->on_abort_arg));
 }
 
 const uint64_t *vox_root_histogram(const struct vox_root *r)
@@ -936,12 +961,13 @@ static int grab_first(struct vox_root *r, const char *frames, uint32_t dz, struc
  * `grab-volume DZ N [STEPS]`: a new object of DZ grabbed slices of N
  * frames each, shown as they come; the display's z-stage (if it has one)
  * moves STEPS (default 1) between slices and home at the end, also when
- * the acquisition fails half-way.
+ * the acquisition fails half-way or is aborted (root_aborted, asked
+ * before each move).
  */
 static int cmd_grab_volume(struct vox_root *r, int argc, char **argv, struct vox_err *err)
 {
 	struct vox_volume *v = NULL;
-	uint32_t dz, steps = 1;
+	uint32_t dz, steps = 1, aborted = 0;
 	struct vox_err e = { 0 };
 	char name[32];
 	int rc, hrc;
@@ -951,6 +977,11 @@ static int cmd_grab_volume(struct vox_root *r, int argc, char **argv, struct vox
 		return -EINVAL;
 	rc = grab_first(r, argv[2], dz, &v, err);
 	for (uint32_t z = 1; rc == 0 && z < dz; z++) {
+		vox_progress_say(&r->progress, "grab", z, dz);
+		if (root_aborted(r)) {
+			aborted = z;
+			break;
+		}
 		rc = root_stage(r, false, (int32_t)steps, err);
 		if (rc == 0)
 			rc = root_grab_into(r, v, z, argv[2], err);
@@ -958,6 +989,9 @@ static int cmd_grab_volume(struct vox_root *r, int argc, char **argv, struct vox
 	hrc = r->disp ? root_stage(r, true, 0, &e) : 0;
 	if (rc == 0 && hrc)
 		rc = vox_err_set(err, hrc, "the stage did not go home: %s", e.msg);
+	if (rc == 0 && aborted)
+		rc = vox_err_set(err, -ECANCELED, "aborted after %u of %u slices; the stage is home",
+				 aborted, dz);
 	if (rc) {
 		vox_volume_free(v);
 		return rc;
@@ -1237,6 +1271,8 @@ int vox_root_run(struct vox_root *r, const char *line, struct vox_err *err)
 			return argc == -1 ? 0 : argc;
 		if (argc == 0)
 			continue;
+		if (vox_root_interrupted(r))
+			return vox_err_set(err, -EINTR, "%s: interrupted (a signal came)", argv[0]);
 		ret = root_exec_cmd(r, argc, argv, err);
 		if (ret)
 			return ret;

@@ -17,6 +17,7 @@
 #ifndef VOX_ROOT_H
 #define VOX_ROOT_H
 
+#include <signal.h>
 #include <stdbool.h>
 #include <stdint.h>
 
@@ -73,6 +74,24 @@ void vox_root_free(struct vox_root *r);
 void vox_root_on_message(struct vox_root *r, vox_root_message_fn fn, void *arg);
 
 void vox_root_on_progress(struct vox_root *r, vox_root_progress_fn fn, void *arg);
+
+/*
+ * Aborting a long command (docs/grabber.md): @fn is asked, without
+ * blocking, between the slices of a `grab-volume` (the console: was Esc
+ * or q pressed?); true stops it there.  @flag (main's, from
+ * vox_front_stop_on_signals: SIGINT/SIGTERM/SIGHUP) is looked at in the
+ * same places and also between the commands of a line and the lines of
+ * a script, which stop when it is set.  An aborted grab-volume still
+ * sends the stage home and fails with -ECANCELED ("aborted after K of DZ
+ * slices; the stage is home"), leaving the object as it was; an
+ * interrupted line fails with -EINTR.  NULL: not asked.
+ */
+typedef bool (*vox_root_abort_fn)(void *arg);
+void vox_root_on_abort(struct vox_root *r, vox_root_abort_fn fn, void *arg);
+void vox_root_abort_flag(struct vox_root *r, const volatile sig_atomic_t *flag);
+
+/* The abort flag is set (a signal came): the console ends, the program stops in order. */
+bool vox_root_interrupted(const struct vox_root *r);
 
 /*
  * Run one command line.  Stops at the first failing command: returns its

@@ -10,6 +10,7 @@
 #define VOX_ROOT_CLI_H
 
 #include <stdint.h>
+#include <signal.h>
 #include <stdio.h>
 
 #include "common/args.h"
@@ -24,6 +25,9 @@ struct vox_root_cli {
 	const char *record;        /* --record FILE: the session as a script that replays it */
 	const char *display;       /* --display SPEC: where results are shown (display.h) */
 	struct vox_arg_common common;  /* --cluster/--nodes (where work runs first), --help, --version */
+	/* set by main() (vox_front_stop_on_signals): a signal aborts a grab-volume, stops the
+	   line, script or console, and the session ends in order (root.h); NULL: not looked at */
+	const volatile sig_atomic_t *stop;
 };
 
 /* Usage text for --help. */

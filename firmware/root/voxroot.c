@@ -13,6 +13,8 @@ int main(int argc, char **argv)
 		return vox_front_fail("voxroot", &err);
 	if (vox_front_answered("voxroot", cli.common.help, cli.common.version, vox_root_cli_usage))
 		return 0;
-	vox_front_clean_on_signals();
+	/* SIGINT/SIGTERM/SIGHUP: a grab-volume stops between slices with the stage home, and the
+	   session ends in order after the command that runs; a second one ends it at once */
+	cli.stop = vox_front_stop_on_signals();
 	return vox_front_exit("voxroot", vox_root_cli_run(&cli, stdout, &err), &err);
 }
