@@ -6,7 +6,8 @@
 # all stripped, and any extra files.
 #   board/qemu/initramfs.sh OUT.cpio.gz CACHE KERNEL BIN ROLE [SRC=DEST]...
 # KERNEL: kernel-cloud or kernel-generic (unpacked by fetch.sh under CACHE);
-# BIN: the aarch64 programs; ROLE: node, root or display; SRC=DEST
+# BIN: the aarch64 programs; ROLE: node, root, display or gpio (the GPIO check,
+# board/qemu/gpio.sh); SRC=DEST
 # copies SRC to DEST inside the image (e.g. cluster.conf=/etc/voxproc/cluster.conf).
 set -eu
 out=$1
@@ -22,7 +23,8 @@ case $role in
 node) progs="voxnode voxlink" ;;
 root) progs="voxroot voxlink" ;;
 display) progs="voxtfg voxlink" ;;
-*) echo "initramfs: unknown role '$role' (node, root or display)" >&2; exit 1 ;;
+gpio) progs="voxtfg voxnode voxroot" ;;
+*) echo "initramfs: unknown role '$role' (node, root, display or gpio)" >&2; exit 1 ;;
 esac
 
 tmp=$(mktemp -d)

@@ -20,7 +20,11 @@ within the documented bound and still answer.
 Each check prints ok/FAIL, figures print as "figure: ..."; the last line is
 "N passed, N failed", also appended to $VOX_RESULTS as "N M" (tests/run.sh's
 convention).
-  board/qemu/test.py HOST_BIN [uart] [tcp]   (HOST_BIN: the host release programs)
+A third variant boots one board alone for the GPIO check (board/qemu/gpio.sh): voxtfg
+and voxnode on the virt machine's PL061 (/dev/gpiochip0) through libgpiod while voxroot
+acquires a volume through them; the lines' consumer names and directions as the kernel
+reports them (voxtfg --gpio-info) and the programs' own toggle counters (--stats).
+  board/qemu/test.py HOST_BIN [uart] [tcp] [gpio]   (HOST_BIN: the host release programs)
 """
 import array
 import math
@@ -491,6 +495,72 @@ def run_variant(link, scripts, mri, ref, refdir, top):
     print("figure: %s variant %.0f s" % (link, time.monotonic() - t_var), flush=True)
 
 
+# The GPIO check (board/qemu/gpio.sh, gpio.conf): the consumer name and direction gpioinfo
+# would show for each configured line of the PL061, and the programs' own toggle counters
+# for a 16-slice acquisition of 2 steps a slice followed by 3 renders.
+GPIO_LINES = {0: ("voxproc-busy", "output"), 1: ("voxproc-busy", "output"),
+              2: ("voxproc-step", "output"), 3: ("voxproc-dir", "output active-low"),
+              4: ("voxproc-button", "input")}
+GPIO_SLICES, GPIO_STEPS, GPIO_RENDERS = 16, 2, 3
+
+
+def gcheck(name, ok, detail=""):
+    """check(), its detail said only when it fails."""
+    return check(name, ok, "" if ok else detail)
+
+
+def gpio_variant(top):
+    """One emulated board: voxtfg and voxnode on the PL061 through libgpiod, voxroot
+    acquiring a volume through them; the lines as the kernel reports them, the counters."""
+    rundir = os.path.join(top, "build", "qemu", "test-gpio")
+    shutil.rmtree(rundir, ignore_errors=True)
+    os.makedirs(rundir)
+    here = os.path.dirname(os.path.abspath(__file__))
+    c = cluster.Cluster("tcp", rundir, boards=1, cores=1)
+    with c:
+        img = os.path.join(rundir, "gpio.cpio.gz")
+        subprocess.run([os.path.join(here, "initramfs.sh"), img, cluster.CACHE, "kernel-cloud",
+                        cluster.BIN, "gpio", "%s=/etc/voxproc/gpio.conf"
+                        % os.path.join(here, "gpio.conf"),
+                        "%s=/vox/gpio.sh" % os.path.join(here, "gpio.sh")], check=True)
+        vm = c._qemu("gpio", img, 384, [], [])
+        done = vm.wait_for(r"^vox: gpio end", 300)
+        gcheck("gpio: the board's check ran to its end", done is not None, c.logtail("gpio"))
+        info = {int(m.group(1)): m.group(2).strip()
+                for _, m in vm.grep(r"^vox: gpioinfo line (\d+): (.*)$")}
+        chip = vm.grep(r"^vox: gpioinfo chip gpiochip0 \[(.*)\] (\d+) lines")
+        gcheck("gpio: gpiochip0 is the PL061 (9030000.pl061, 8 lines)",
+              bool(chip) and chip[0][1].group(1) == "9030000.pl061" and
+              chip[0][1].group(2) == "8", c.logtail("gpio"))
+        gcheck("gpio: the chip was read while the volume was acquired",
+              bool(vm.grep(r"^vox: gpio info taken while voxroot ran")), c.logtail("gpio"))
+        for line, (consumer, direction) in sorted(GPIO_LINES.items()):
+            want = '"%s" %s' % (consumer, direction)
+            gcheck("gpio: line %d shows %s" % (line, want), info.get(line) == want,
+                  "gpioinfo said %r" % info.get(line))
+        unused = [n for n in range(5, 8) if not info.get(n, "").startswith("unused")]
+        gcheck("gpio: lines 5..7 unused", not unused, "%r" % [info.get(n) for n in unused])
+        for prog in ("root", "voxnode", "voxtfg"):
+            m = vm.grep(r"^vox: gpio %s exited (\d+)" % prog)
+            gcheck("gpio: %s exits 0" % prog, bool(m) and m[0][1].group(1) == "0",
+                  c.logtail("gpio", 20))
+        tfg = "\n".join(m.group(1) for _, m in vm.grep(r"^vox: gpio tfg: (.*)$"))
+        node = "\n".join(m.group(1) for _, m in vm.grep(r"^vox: gpio node: (.*)$"))
+        moves = GPIO_SLICES - 1
+        want_tfg = ["snapshots %d " % GPIO_SLICES, "moves %d " % GPIO_SLICES,
+                    "steps %d" % (2 * moves * GPIO_STEPS),
+                    "gpio busy: %d toggles" % (2 * GPIO_SLICES),
+                    "gpio step: %d toggles" % (4 * moves * GPIO_STEPS),
+                    "gpio dir: 2 toggles"]
+        missing = [w for w in want_tfg if w not in tfg]
+        gcheck("gpio: voxtfg --stats match the %d slices grabbed (%s)"
+              % (GPIO_SLICES, "; ".join(want_tfg)), not missing, tfg.replace("\n", " | "))
+        want_node = "gpio busy: %d toggles" % (2 * GPIO_RENDERS)
+        gcheck("gpio: voxnode --stats: %s for %d renders" % (want_node, GPIO_RENDERS),
+              want_node in node, node.replace("\n", " | "))
+        vm.wait_for(r"powering off", 60)
+
+
 def on_signal(signum, frame):
     raise SystemExit(128 + signum)
 
@@ -498,7 +568,7 @@ def on_signal(signum, frame):
 def main():
     signal.signal(signal.SIGTERM, on_signal)
     host_bin = os.path.abspath(sys.argv[1])
-    links = sys.argv[2:] or ["uart", "tcp"]
+    links = sys.argv[2:] or ["uart", "tcp", "gpio"]
     top = cluster.TOP
     t0 = time.monotonic()
     work = os.path.join(top, "build", "qemu", "test")
@@ -513,11 +583,14 @@ def main():
             scripts.append((name, os.path.join(work, name + ".vox")))
             with open(scripts[-1][1], "w") as f:
                 f.write(text)
+        if "gpio" in links:
+            gpio_variant(top)
+        links = [v for v in links if v != "gpio"]
         refdir = os.path.join(work, "ref")
-        ref = host_reference(host_bin, scripts, mri, refdir)
+        ref = host_reference(host_bin, scripts, mri, refdir) if links else None
         if not DISPLAY:
             print("note: no display board (no voxtfg in %s)" % cluster.BIN, flush=True)
-        if ref:
+        if ref and links:
             for link in links:
                 run_variant(link, scripts, mri, ref, refdir, top)
     except SystemExit:

@@ -62,6 +62,25 @@ void *vox_gpio_priv(const struct vox_gpio *g, const struct vox_gpio_ops *ops);
 /* The real one (libgpiod).  Chips are opened as lines ask for them. */
 struct vox_gpio *vox_gpio_gpiod(void);
 
+/* One line of a chip as the kernel describes it to anyone (gpioinfo's columns). */
+struct vox_gpio_info {
+	uint32_t offset;
+	bool used;                 /* requested by some process */
+	bool output;
+	bool active_low;
+	char name[32];             /* the line's name, "" if it has none */
+	char consumer[32];         /* who requested it, "" if unused */
+};
+
+/*
+ * What the kernel says of every line of @chip (looked up as requests do),
+ * through libgpiod, whoever holds the lines: its label (@label, 64 bytes),
+ * its line count (*@count) and up to @max lines into @info.  Returns 0 or
+ * -ENODEV (no such chip) / -errno, with a message.
+ */
+int vox_gpio_gpiod_info(const char *chip, char *label, struct vox_gpio_info *info, unsigned max,
+			unsigned *count, struct vox_err *err);
+
 /* Release every line still requested and free @g.  NULL: no-op. */
 void vox_gpio_free(struct vox_gpio *g);
 

@@ -109,6 +109,32 @@ static const struct vox_gpio_ops gpiod_ops = {
 	.release = gd_release, .close = gd_close,
 };
 
+int vox_gpio_gpiod_info(const char *chip, char *label, struct vox_gpio_info *info, unsigned max,
+			unsigned *count, struct vox_err *err)
+{
+	struct gpiod_chip *c = gpiod_chip_open_lookup(chip);
+
+	if (!c)
+		return vox_err_set(err, -ENODEV, "gpio %s: no such chip (%s)", chip, strerror(errno));
+	snprintf(label, 64, "%s", gpiod_chip_label(c));
+	*count = gpiod_chip_num_lines(c);
+	for (unsigned i = 0; i < *count && i < max; i++) {
+		struct gpiod_line *l = gpiod_chip_get_line(c, i);
+		const char *name = l ? gpiod_line_name(l) : NULL, *who = l ? gpiod_line_consumer(l) : NULL;
+
+		info[i] = (struct vox_gpio_info){ .offset = i };
+		if (!l)
+			continue;
+		info[i].used = gpiod_line_is_used(l);
+		info[i].output = gpiod_line_direction(l) == GPIOD_LINE_DIRECTION_OUTPUT;
+		info[i].active_low = gpiod_line_active_state(l) == GPIOD_LINE_ACTIVE_STATE_LOW;
+		snprintf(info[i].name, sizeof(info[i].name), "%s", name ? name : "");
+		snprintf(info[i].consumer, sizeof(info[i].consumer), "%s", who ? who : "");
+	}
+	gpiod_chip_close(c);
+	return 0;
+}
+
 struct vox_gpio *vox_gpio_gpiod(void)
 {
 	return vox_gpio_new(&gpiod_ops, NULL);

@@ -885,16 +885,25 @@ static int cmd_grab(struct vox_root *r, int argc, char **argv, struct vox_err *e
 	return 0;
 }
 
-/* The object becomes @v where the settings say; @v is freed on failure. */
+/*
+ * The object becomes @v where the settings say; @v is freed on failure.
+ * Running boards are freed of the old session first (root_free_boards),
+ * as `load` does.
+ */
 static int root_take(struct vox_root *r, struct vox_volume *v, const char *name,
 		     struct vox_err *err)
 {
-	struct vox_exec *x = root_exec(r, r->s.cluster, v, &r->progress, err);
+	struct vox_exec *x;
+	bool freed;
+	int ret = root_free_boards(r, &freed, err);
 
+	x = ret ? NULL : root_exec(r, r->s.cluster, v, &r->progress, err);
 	if (!x) {
 		if (v != r->vol)
 			vox_volume_free(v);
-		return err && err->code ? err->code : -EIO;
+		if (freed)
+			root_rejoin_boards(r, err);
+		return ret ? ret : err && err->code ? err->code : -EIO;
 	}
 	root_use(r, x, err);
 	if (v != r->vol)

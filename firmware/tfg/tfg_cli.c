@@ -47,6 +47,8 @@ const char vox_tfg_cli_usage[] =
 	"  --gpio gpiod|test     the backend of the config's gpio lines (default gpiod;\n"
 	"                        test: no hardware, changes only counted)\n"
 	"  --stats               at the end, the counters and each gpio line's toggles\n"
+	"  --gpio-info CHIP      print each line of CHIP as the kernel has it (consumer,\n"
+	"                        direction, active-low; as gpioinfo does) and exit\n"
 	"  --once                serve one session, then exit (0 if it ended with quit)\n"
 	"  --port-fd FD          write 'port 65534 PORT' and 'ready' to FD once listening\n"
 	"  --version, --help\n"
@@ -56,7 +58,7 @@ const char vox_tfg_cli_usage[] =
 
 enum { OPT_LISTEN = 256, OPT_TTY, OPT_BAUD, OPT_RTSCTS, OPT_CONFIG, OPT_BACKEND, OPT_ONCE,
        OPT_PORT_FD, OPT_VERSION, OPT_HELP, OPT_GRAB, OPT_GPIO,
-       OPT_STATS };
+       OPT_STATS, OPT_GPIO_INFO };
 
 static const struct option options[] = {
 	{ "listen", required_argument, NULL, OPT_LISTEN },
@@ -69,6 +71,7 @@ static const struct option options[] = {
 	{ "grab", required_argument, NULL, OPT_GRAB },
 	{ "gpio", required_argument, NULL, OPT_GPIO },
 	{ "stats", no_argument, NULL, OPT_STATS },
+	{ "gpio-info", required_argument, NULL, OPT_GPIO_INFO },
 	{ "port-fd", required_argument, NULL, OPT_PORT_FD },
 	{ "version", no_argument, NULL, OPT_VERSION },
 	{ "help", no_argument, NULL, OPT_HELP },
@@ -93,6 +96,7 @@ static int parse_option(int opt, const char *arg, struct vox_tfg_cli *cli, struc
 	case OPT_ONCE: cli->once = true; return 0;
 	case OPT_GRAB: cli->grab = arg; return 0;
 	case OPT_STATS: cli->stats = true; return 0;
+	case OPT_GPIO_INFO: cli->gpio_info = arg; return 0;
 	case OPT_GPIO:
 		if (strcmp(arg, "gpiod") && strcmp(arg, "test"))
 			return vox_err_set(err, -EINVAL, "--gpio %s: gpiod or test", arg);
@@ -127,6 +131,8 @@ int vox_tfg_cli_parse(int argc, char **argv, struct vox_tfg_cli *cli, struct vox
 		return 0;
 	if (optind < argc)
 		return vox_err_set(err, -EINVAL, "unexpected argument '%s'", argv[optind]);
+	if (cli->gpio_info)
+		return 0;
 	if (!!cli->listen + !!cli->tty + !!cli->config != 1)
 		return vox_err_set(err, -EINVAL, "give one of --listen, --tty, --config (see --help)");
 	if ((cli->baud || cli->rtscts) && !cli->tty)
@@ -414,6 +420,24 @@ static void hw_stats(const struct hw *h, const struct vox_tfg_stats *st, FILE *o
 	fflush(out);
 }
 
+/* --gpio-info CHIP: "chip NAME [LABEL] N lines", then "line O: ..." a line. */
+static int gpio_info(const char *chip, FILE *out, struct vox_err *err)
+{
+	struct vox_gpio_info info[64];
+	char label[64];
+	unsigned n;
+	int rc = vox_gpio_gpiod_info(chip, label, info, 64, &n, err);
+
+	if (rc || !out)
+		return rc;
+	fprintf(out, "chip %s [%s] %u lines\n", chip, label, n);
+	for (unsigned i = 0; i < n && i < 64; i++)
+		fprintf(out, "line %u: %s%s%s %s%s\n", i, info[i].used ? "\"" : "unused",
+			info[i].consumer, info[i].used ? "\"" : "", info[i].output ? "output" : "input",
+			info[i].active_low ? " active-low" : "");
+	return 0;
+}
+
 int vox_tfg_cli_run(struct vox_tfg_cli *cli, FILE *out, unsigned *sessions, struct vox_err *err)
 {
 	struct vox_tfg_stats st = { 0 };
@@ -421,7 +445,11 @@ int vox_tfg_cli_run(struct vox_tfg_cli *cli, FILE *out, unsigned *sessions, stru
 	struct vox_err e = { 0 };
 	struct hw h = { 0 };
 	struct where w;
-	int rc = where_init(&w, cli, err), crc;
+	int rc, crc;
+
+	if (cli->gpio_info)
+		return gpio_info(cli->gpio_info, out, err);
+	rc = where_init(&w, cli, err);
 
 	if (rc == 0) {
 		d = vox_display_open(cli->backend, err);

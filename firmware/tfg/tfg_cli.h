@@ -47,6 +47,7 @@ struct vox_tfg_cli {
 	const char *grab;           /* --grab SPEC (grab.h); NULL: no grabber */
 	const char *gpio;           /* --gpio gpiod|test: the GPIO backend (default gpiod) */
 	bool stats;                 /* --stats: counters on @out at the end */
+	const char *gpio_info;      /* --gpio-info CHIP: print its lines (libgpiod) and exit */
 	bool once;                  /* --once: one session, then exit */
 	int port_fd;                /* --port-fd FD; -1: none */
 	/* set by main() on SIGINT/SIGTERM: end the service */
