@@ -12,7 +12,8 @@
  * mode, on head 128^3 at a few angles only (the reference is slow on
  * purpose): the median forward time, the median reference time (nearest
  * and trilinear), and how many times slower the reference is, all in the
- * same run.
+ * same run.  With scene names as arguments: only those scenes, and no
+ * reference part (bench_render head: the per-core goal's scene).
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -155,7 +156,8 @@ static int bench_reference(void)
 	return 0;
 }
 
-int main(void)
+/* bench_render [SCENE...]: only those scenes (head, ic, pollen, ct512), no reference part. */
+int main(int argc, char **argv)
 {
 	const struct bench_scene scenes[] = {
 		{ "head", 40, REPS }, { "ic", 20, REPS }, { "pollen", 20, REPS }, { "ct512", 40, 2 },
@@ -169,6 +171,12 @@ int main(void)
 		struct vox_volume *vol = NULL;
 		struct vox_err err = { 0 };
 		char spec[64];
+		bool asked = argc < 2;
+
+		for (int i = 1; i < argc; i++)
+			asked = asked || !strcmp(argv[i], scenes[s].phantom);
+		if (!asked)
+			continue;
 
 		snprintf(spec, sizeof(spec), "phantom:%s", scenes[s].phantom);
 		if (vox_dataset_load(spec, &vol, &err)) {
@@ -187,5 +195,5 @@ int main(void)
 		}
 		vox_volume_free(vol);
 	}
-	return bench_reference();
+	return argc < 2 ? bench_reference() : 0;
 }

@@ -12,17 +12,28 @@
  * Work is limited to what the scene needs, never changing a pixel:
  *  - rows (y, z) whose largest value is <= threshold are skipped, and only
  *    the row's non-zero extent is walked (struct vox_rowspan);
- *  - inside a row, 8 voxels are tested at once and skipped if none is
- *    above the threshold (the seed tested 4 for zero);
+ *  - inside a row, the runs of voxels above the threshold are found 16 at
+ *    a time (SSE2 or NEON compares into a bit mask, render_mask), and only
+ *    they are walked, each by a loop with no test per voxel: the head's
+ *    817 k drawn voxels lie in 12.5 k runs, so the per-voxel branch (and
+ *    its mispredictions at every edge) is gone;
  *  - the VOI, the image bounds and the z-cut each cut the row to an
  *    interval of x computed once per row (positions are linear in x), so
  *    the inner loop has no per-voxel clip or cut test.
- * The first two are switched off by p->skip_empty = false, which is how the
- * tests prove they change nothing.
+ * The first two are switched off by p->skip_empty = false: the plain loop
+ * tests each voxel, which is how the tests prove the runs change nothing.
+ * Runs are walked in the row's far-to-near order, so the painter's order
+ * (and every pixel) is the plain loop's.
  */
 #include "render.h"
 
 #include <string.h>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#elif defined(__aarch64__)
+#include <arm_neon.h>
+#endif
 
 #define RENDER_ID_MAX 7200u /* > vox_image_id(4096, 4096, 4096) */
 
@@ -51,6 +62,8 @@ struct render_run {
 };
 
 struct render_ctx {
+	uint32_t *runs;                 /* room for a row's runs: [a, b) pairs */
+	const uint8_t *end;             /* the slab's last voxel + 1 */
 	int mode;                       /* enum vox_mode or a RENDER_*_RUN variant */
 	uint8_t threshold;
 	uint32_t w;
@@ -61,18 +74,6 @@ struct render_ctx {
 	const uint32_t *cue;            /* cue[depth]: 16.16 depth-cue weight */
 	bool skip;
 };
-
-/* Some byte of @w is > @t (exact for t < 128; for t >= 128 may say yes wrongly, never no). */
-static inline bool render_any_above(uint64_t w, uint8_t t)
-{
-	const uint64_t ones = 0x0101010101010101ull, highs = 0x8080808080808080ull;
-
-	if (t == 0)
-		return w != 0;
-	if (t < 128)
-		return (((w + ones * (uint64_t)(127 - t)) | w) & highs) != 0;
-	return (w & highs) != 0;
-}
 
 /*
  * The image pointers, width and threshold are copied into locals first: the
@@ -101,15 +102,11 @@ render_run_flush(const struct render_out o, int mode, struct render_run *run)
 	}
 }
 
+/* Draw voxel @v (above the threshold) on pixel @i at depth @iz (whole units). */
 static inline __attribute__((always_inline)) void
-render_voxel(const struct render_out o, int mode, struct render_run *run, uint8_t v,
-	     int32_t px, int32_t py, int32_t pz)
+render_draw(const struct render_out o, int mode, struct render_run *run, uint8_t v, size_t i,
+	    uint32_t iz)
 {
-	size_t i;
-
-	if (v <= o.threshold)
-		return;
-	i = (size_t)(uint32_t)(py >> VOX_FIX_SHIFT) * o.w + (uint32_t)(px >> VOX_FIX_SHIFT);
 	switch (mode) {
 	case VOX_MODE_VIEW:
 		o.val[i] = v;
@@ -120,7 +117,7 @@ render_voxel(const struct render_out o, int mode, struct render_run *run, uint8_
 		break;
 	}
 	case VOX_MODE_SHADE:
-		o.val[i] = o.shade[pz >> VOX_FIX_SHIFT];
+		o.val[i] = o.shade[iz];
 		o.mask[i] = 1;
 		break;
 	case VOX_MODE_LAYER:
@@ -141,7 +138,7 @@ render_voxel(const struct render_out o, int mode, struct render_run *run, uint8_
 		o.sum[i] += v;
 		break;
 	case VOX_MODE_CUE:
-		o.val[i] = vox_cue_value(v, o.cue[pz >> VOX_FIX_SHIFT]);
+		o.val[i] = vox_cue_value(v, o.cue[iz]);
 		o.mask[i] = 1;
 		break;
 	case RENDER_MIP_RUN:
@@ -162,6 +159,189 @@ render_voxel(const struct render_out o, int mode, struct render_run *run, uint8_
 	}
 }
 
+/* Draw voxel @v at 16.16 (px, py, pz); @check: only if above the threshold (else known to be). */
+static inline __attribute__((always_inline)) void
+render_voxel(const struct render_out o, int mode, struct render_run *run, uint8_t v,
+	     int32_t px, int32_t py, int32_t pz, const bool check)
+{
+	if (check && v <= o.threshold)
+		return;
+	render_draw(o, mode, run, v,
+		    (size_t)(uint32_t)(py >> VOX_FIX_SHIFT) * o.w + (uint32_t)(px >> VOX_FIX_SHIFT),
+		    (uint32_t)(pz >> VOX_FIX_SHIFT));
+}
+
+/* Modes whose drawing needs the depth (the others leave it out of the index blocks). */
+#define RENDER_NEEDS_Z(mode) ((mode) == VOX_MODE_SHADE || (mode) == VOX_MODE_CUE)
+
+/*
+ * Bit k of the result: @p[k] > @t, for k < @n <= 64.  Whole groups of 16
+ * are compared while they lie before @end (the volume's end: the bytes
+ * past the row are read, their bits dropped); the rest one by one.
+ */
+static inline uint64_t render_mask(const uint8_t *p, uint32_t n, uint8_t t, const uint8_t *end)
+{
+	uint64_t m = 0;
+	uint32_t k = 0, whole = (n + 15) & ~15u;
+
+	if ((size_t)(end - p) < whole)
+		whole = n & ~15u;
+
+#if defined(__SSE2__)
+	/* unsigned v > t as max(v, t + 1) == v; t < 255 here (rows with max <= t are skipped) */
+	const __m128i t1 = _mm_set1_epi8((char)(t + 1));
+
+	for (; k < whole; k += 16) {
+		__m128i v = _mm_loadu_si128((const __m128i *)(const void *)(p + k));
+		uint32_t b = (uint32_t)_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(v, t1), v));
+		m |= (uint64_t)b << k;
+	}
+#elif defined(__aarch64__)
+	static const uint8_t bit[16] = { 1, 2, 4, 8, 16, 32, 64, 128, 1, 2, 4, 8, 16, 32, 64, 128 };
+	const uint8x16_t tv = vdupq_n_u8(t), bv = vld1q_u8(bit);
+
+	for (; k < whole; k += 16) {
+		uint8x16_t b = vandq_u8(vcgtq_u8(vld1q_u8(p + k), tv), bv);
+		uint64_t lo = vaddv_u8(vget_low_u8(b)), hi = vaddv_u8(vget_high_u8(b));
+		m |= (lo | hi << 8) << k;
+	}
+#else
+	whole = 0;
+#endif
+	if (k > n)
+		return n == 64 ? m : m & ((1ull << n) - 1);
+	for (; k < n; k++)
+		m |= (uint64_t)(p[k] > t) << k;
+	return m;
+}
+
+/*
+ * The runs of voxels above @t among the @n at @p, as [a, b) offsets from
+ * @p in address order, into @runs (room for n / 2 + 1 pairs).  Returns
+ * their count.
+ */
+static uint32_t render_runs(const uint8_t *p, uint32_t n, uint8_t t, const uint8_t *end,
+			    uint32_t *runs)
+{
+	uint32_t count = 0, start = 0;
+	bool in = false;
+
+	for (uint32_t base = 0; base < n; base += 64) {
+		uint32_t len = n - base < 64 ? n - base : 64, pos = 0;
+		uint64_t m = render_mask(p + base, len, t, end);
+
+		while (pos < len) {
+			/* beyond len the mask is 0, so ~m ends a run at the chunk's end */
+			uint64_t rest = (in ? ~m : m) >> pos;
+
+			if (!rest)
+				break;
+			pos += (uint32_t)__builtin_ctzll(rest);
+			if (pos >= len)
+				break;
+			if (in) {
+				runs[2 * count] = start;
+				runs[2 * count++ + 1] = base + pos;
+			} else {
+				start = base + pos;
+			}
+			in = !in;
+		}
+	}
+	if (in) {
+		runs[2 * count] = start;
+		runs[2 * count++ + 1] = n;
+	}
+	return count;
+}
+
+/*
+ * @n voxels from @d on, every one above the threshold: no test per voxel.
+ * Pixel indices (and depths) of 8 voxels at a time with SIMD: the whole
+ * parts of (row, column) as a 16-bit pair, multiplied and added by (w, 1)
+ * (SSE2 pmaddwd; NEON a multiply-accumulate).  Positions inside a clipped
+ * row are >= 0 with whole parts < RENDER_ID_MAX < 32768, so they fit.  The
+ * 8 draws are then done in walk order, so the painter's order holds.
+ */
+static inline __attribute__((always_inline)) void
+render_span(const struct render_out o, int mode, struct render_run *run, const uint8_t *d,
+	    uint32_t n, int32_t px, int32_t py, int32_t pz, int32_t sx, int32_t sy, int32_t sz,
+	    const int dir)
+{
+#if defined(__SSE2__) || defined(__aarch64__)
+	if (n >= 8) {
+		uint32_t idx[8], iz[8] = { 0 }, done = 0;
+#if defined(__SSE2__)
+		const __m128i hi = _mm_set1_epi32((int32_t)0xffff0000u);
+		const __m128i wm = _mm_set1_epi32((int32_t)((uint32_t)o.w << 16 | 1u));
+		const __m128i s4x = _mm_set1_epi32(4 * sx), s4y = _mm_set1_epi32(4 * sy);
+		const __m128i s4z = _mm_set1_epi32(4 * sz);
+		__m128i vx = _mm_setr_epi32(px, px + sx, px + 2 * sx, px + 3 * sx);
+		__m128i vy = _mm_setr_epi32(py, py + sy, py + 2 * sy, py + 3 * sy);
+		__m128i vz = _mm_setr_epi32(pz, pz + sz, pz + 2 * sz, pz + 3 * sz);
+#define RENDER_IDX4(X, Y) _mm_madd_epi16(_mm_or_si128(_mm_and_si128(Y, hi), \
+						       _mm_srli_epi32(X, VOX_FIX_SHIFT)), wm)
+		for (; n - done >= 8; done += 8) {
+			__m128i vx1 = _mm_add_epi32(vx, s4x), vy1 = _mm_add_epi32(vy, s4y);
+
+			_mm_storeu_si128((__m128i *)(void *)idx, RENDER_IDX4(vx, vy));
+			_mm_storeu_si128((__m128i *)(void *)(idx + 4), RENDER_IDX4(vx1, vy1));
+			if (RENDER_NEEDS_Z(mode)) {
+				__m128i vz1 = _mm_add_epi32(vz, s4z);
+
+				_mm_storeu_si128((__m128i *)(void *)iz, _mm_srli_epi32(vz, VOX_FIX_SHIFT));
+				_mm_storeu_si128((__m128i *)(void *)(iz + 4),
+						 _mm_srli_epi32(vz1, VOX_FIX_SHIFT));
+				vz = _mm_add_epi32(vz1, s4z);
+			}
+			vx = _mm_add_epi32(vx1, s4x);
+			vy = _mm_add_epi32(vy1, s4y);
+#undef RENDER_IDX4
+#else
+		const uint32x4_t s4x = vdupq_n_u32((uint32_t)(4 * sx)), s4y = vdupq_n_u32((uint32_t)(4 * sy));
+		const uint32x4_t s4z = vdupq_n_u32((uint32_t)(4 * sz));
+		const uint32_t k4[4] = { 0, 1, 2, 3 };
+		const uint32x4_t k = vld1q_u32(k4);
+		uint32x4_t vx = vmlaq_n_u32(vdupq_n_u32((uint32_t)px), k, (uint32_t)sx);
+		uint32x4_t vy = vmlaq_n_u32(vdupq_n_u32((uint32_t)py), k, (uint32_t)sy);
+		uint32x4_t vz = vmlaq_n_u32(vdupq_n_u32((uint32_t)pz), k, (uint32_t)sz);
+#define RENDER_IDX4(X, Y) vmlaq_n_u32(vshrq_n_u32(X, VOX_FIX_SHIFT), \
+				      vshrq_n_u32(Y, VOX_FIX_SHIFT), (uint32_t)o.w)
+		for (; n - done >= 8; done += 8) {
+			uint32x4_t vx1 = vaddq_u32(vx, s4x), vy1 = vaddq_u32(vy, s4y);
+
+			vst1q_u32(idx, RENDER_IDX4(vx, vy));
+			vst1q_u32(idx + 4, RENDER_IDX4(vx1, vy1));
+			if (RENDER_NEEDS_Z(mode)) {
+				uint32x4_t vz1 = vaddq_u32(vz, s4z);
+
+				vst1q_u32(iz, vshrq_n_u32(vz, VOX_FIX_SHIFT));
+				vst1q_u32(iz + 4, vshrq_n_u32(vz1, VOX_FIX_SHIFT));
+				vz = vaddq_u32(vz1, s4z);
+			}
+			vx = vaddq_u32(vx1, s4x);
+			vy = vaddq_u32(vy1, s4y);
+#undef RENDER_IDX4
+#endif
+			for (int j = 0; j < 8; j++)
+				render_draw(o, mode, run, d[j * dir], idx[j], iz[j]);
+			d += 8 * dir;
+		}
+		n -= done;
+		px += (int32_t)done * sx;
+		py += (int32_t)done * sy;
+		pz += (int32_t)done * sz;
+	}
+#endif
+	for (; n > 0; n--) {
+		render_voxel(o, mode, run, *d, px, py, pz, false);
+		d += dir;
+		px += sx;
+		py += sy;
+		pz += sz;
+	}
+}
+
 static inline __attribute__((always_inline)) void
 render_row_mode(const struct render_ctx *c, const struct render_row *r, int mode,
 		const int dir)
@@ -175,27 +355,24 @@ render_row_mode(const struct render_ctx *c, const struct render_row *r, int mode
 	uint32_t n = r->n;
 
 	if (c->skip) {
-		for (; n >= 8; n -= 8) {
-			uint64_t w;
+		/* the row's voxels in address order from @base; walk offset of address a: dir>0 a,
+		   else n - 1 - a */
+		const uint8_t *base = dir > 0 ? d : d - (n - 1);
+		uint32_t nr = render_runs(base, n, o.threshold, c->end, c->runs);
 
-			memcpy(&w, dir > 0 ? d : d - 7, sizeof(w));
-			if (render_any_above(w, o.threshold)) {
-				for (int k = 0; k < 8; k++) {
-					render_voxel(o, mode, &run, d[k * dir], px, py, pz);
-					px += sx;
-					py += sy;
-					pz += sz;
-				}
-			} else {
-				px += 8 * sx;
-				py += 8 * sy;
-				pz += 8 * sz;
-			}
-			d += 8 * dir;
+		for (uint32_t j = 0; j < nr; j++) {
+			uint32_t k = dir > 0 ? j : nr - 1 - j;
+			uint32_t a = c->runs[2 * k], b = c->runs[2 * k + 1];
+			int32_t off = (int32_t)(dir > 0 ? a : n - b);
+
+			render_span(o, mode, &run, base + (dir > 0 ? a : b - 1), b - a, px + off * sx,
+				    py + off * sy, pz + off * sz, sx, sy, sz, dir);
 		}
+		render_run_flush(o, mode, &run);
+		return;
 	}
 	for (; n > 0; n--) {
-		render_voxel(o, mode, &run, *d, px, py, pz);
+		render_voxel(o, mode, &run, *d, px, py, pz, true);
 		d += dir;
 		px += sx;
 		py += sy;
@@ -239,6 +416,7 @@ static void render_row(const struct render_ctx *c, const struct render_row *r)
 	case RENDER_INTEGRATE_RUN:
 		ROW(RENDER_INTEGRATE_RUN);
 		break;
+
 	default:
 		break;
 	}
@@ -318,6 +496,7 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 	const struct vox_view *v = &p->view;
 	uint8_t shade[RENDER_ID_MAX];
 	uint32_t cue[RENDER_ID_MAX];
+	uint32_t runs[VOX_DIM_MAX + 2];
 	struct render_ctx c;
 	int32_t ys;
 	int64_t xlo0, xhi0;
@@ -360,12 +539,15 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 	c.count = img->count;
 	c.sum = img->sum;
 	c.skip = p->skip_empty;
+	c.runs = runs;
+	c.end = vol->dst + (size_t)vol->dx * vol->dy * vol->dz;
 	if (p->mode == VOX_MODE_MIP || p->mode == VOX_MODE_INTEGRATE) {
 		/* x step shorter than half a pixel: fold runs (see RENDER_MIP_RUN) */
 		int64_t sx = v->step[0][0], sy = v->step[0][1];
 		if (sx * sx + sy * sy < (int64_t)VOX_FIX_ONE * VOX_FIX_ONE / 4)
 			c.mode = p->mode == VOX_MODE_MIP ? RENDER_MIP_RUN : RENDER_INTEGRATE_RUN;
 	}
+
 	if (p->mode == VOX_MODE_SHADE) {
 		for (uint32_t d = 0; d < v->id; d++)
 			shade[d] = vox_shade_value(d, v->id);

@@ -472,6 +472,53 @@ static void test_empty_skip_changes_no_pixel_at_any_alignment(void **state)
 	}
 }
 
+/*
+ * The runs of voxels above the threshold (render.c's render_runs) on rows
+ * longer than two 64-voxel chunks: runs that end at, start at and cross
+ * the chunk and 16-voxel group edges, rows whose length is no multiple of
+ * 16, and a last row that ends at the volume's last byte (no whole group
+ * may be read past it), in every mode and both walk directions.
+ */
+static void test_runs_across_chunk_edges_change_no_pixel(void **state)
+{
+	static const uint32_t edges[][2] = { { 0, 1 }, { 15, 17 }, { 31, 64 }, { 63, 65 },
+					     { 64, 128 }, { 100, 127 }, { 128, 129 }, { 140, 150 } };
+	struct vox_volume *v = scene_volume(150, 6, 5);
+	const double rot[][3] = { { 0, 0, 0 }, { 0, 180, 0 }, { 30, 200, 10 }, { 180, 0, 45 } };
+	(void)state;
+
+	memset(v->dst, 0, (size_t)150 * 6 * 5);
+	for (uint32_t r = 0; r < 6 * 5; r++) {
+		uint8_t *row = v->dst + (size_t)r * 150;
+
+		for (size_t e = 0; e < sizeof(edges) / sizeof(edges[0]); e++)
+			if ((r + e) % 3)
+				for (uint32_t x = edges[e][0]; x < edges[e][1]; x++)
+					row[x] = (uint8_t)(100 + (x * 7 + r * 13) % 156);
+	}
+	memset(v->dst + (size_t)150 * 6 * 5 - 20, 255, 20);   /* up to the last byte */
+	memcpy(v->src, v->dst, (size_t)150 * 6 * 5);
+	vox_volume_dst_changed(v);
+	for (size_t a = 0; a < sizeof(rot) / sizeof(rot[0]); a++)
+		for (int m = 0; m < VOX_MODE_COUNT; m++)
+			for (unsigned t = 0; t < 3; t++) {
+				struct scene s = { .mode = (enum vox_mode)m,
+						   .rot = { rot[a][0], rot[a][1], rot[a][2] },
+						   .threshold = (uint8_t)(t == 0 ? 0 : t == 1 ? 150 : 254) };
+				uint32_t w, h;
+				uint8_t *fast = scene_render(v, &s, 1, &w, &h), *slow;
+
+				s.no_skip = true;
+				slow = scene_render(v, &s, 1, &w, &h);
+				if (scene_diff(fast, slow, w, h, "runs"))
+					fail_msg("runs changed pixels: %s rot %zu T=%u",
+						 vox_mode_name((enum vox_mode)m), a, s.threshold);
+				free(fast);
+				free(slow);
+			}
+	vox_volume_free(v);
+}
+
 static void test_node_slab_renders_the_same_as_the_whole_volume(void **state)
 {
 	struct vox_volume *whole = scene_volume(19, 15, 23), *part = scene_volume(19, 15, 7);
@@ -548,6 +595,7 @@ int main(void)
 		cmocka_unit_test(test_every_mode_in_n_slabs_equals_the_unsplit_render),
 		cmocka_unit_test(test_head_phantom_in_slabs_equals_unsplit_at_oblique_angles),
 		cmocka_unit_test(test_empty_skip_changes_no_pixel_at_any_alignment),
+		cmocka_unit_test(test_runs_across_chunk_edges_change_no_pixel),
 		cmocka_unit_test(test_node_slab_renders_the_same_as_the_whole_volume),
 		cmocka_unit_test(test_render_rejects_mismatched_requests),
 	};
