@@ -261,7 +261,9 @@ static uint32_t render_runs(const uint8_t *p, uint32_t n, uint8_t t, const uint8
  * parts of (row, column) as a 16-bit pair, multiplied and added by (w, 1)
  * (SSE2 pmaddwd; NEON a multiply-accumulate).  Positions inside a clipped
  * row are >= 0 with whole parts < RENDER_ID_MAX < 32768, so they fit.  The
- * 8 draws are then done in walk order, so the painter's order holds.
+ * 8 draws are then done in walk order, so the painter's order holds; a
+ * run's last few voxels take one more block.  Runs shorter than a block
+ * go one by one.
  */
 static inline __attribute__((always_inline)) void
 render_span(const struct render_out o, int mode, struct render_run *run, const uint8_t *d,
@@ -281,7 +283,7 @@ render_span(const struct render_out o, int mode, struct render_run *run, const u
 		__m128i vz = _mm_setr_epi32(pz, pz + sz, pz + 2 * sz, pz + 3 * sz);
 #define RENDER_IDX4(X, Y) _mm_madd_epi16(_mm_or_si128(_mm_and_si128(Y, hi), \
 						       _mm_srli_epi32(X, VOX_FIX_SHIFT)), wm)
-		for (; n - done >= 8; done += 8) {
+		for (; done < n; done += 8) {
 			__m128i vx1 = _mm_add_epi32(vx, s4x), vy1 = _mm_add_epi32(vy, s4y);
 
 			_mm_storeu_si128((__m128i *)(void *)idx, RENDER_IDX4(vx, vy));
@@ -307,7 +309,7 @@ render_span(const struct render_out o, int mode, struct render_run *run, const u
 		uint32x4_t vz = vmlaq_n_u32(vdupq_n_u32((uint32_t)pz), k, (uint32_t)sz);
 #define RENDER_IDX4(X, Y) vmlaq_n_u32(vshrq_n_u32(X, VOX_FIX_SHIFT), \
 				      vshrq_n_u32(Y, VOX_FIX_SHIFT), (uint32_t)o.w)
-		for (; n - done >= 8; done += 8) {
+		for (; done < n; done += 8) {
 			uint32x4_t vx1 = vaddq_u32(vx, s4x), vy1 = vaddq_u32(vy, s4y);
 
 			vst1q_u32(idx, RENDER_IDX4(vx, vy));
@@ -323,14 +325,16 @@ render_span(const struct render_out o, int mode, struct render_run *run, const u
 			vy = vaddq_u32(vy1, s4y);
 #undef RENDER_IDX4
 #endif
+			if (n - done < 8) {   /* the run's last voxels: a block too */
+				for (uint32_t j = 0; j < n - done; j++)
+					render_draw(o, mode, run, d[(int)j * dir], idx[j], iz[j]);
+				return;
+			}
 			for (int j = 0; j < 8; j++)
 				render_draw(o, mode, run, d[j * dir], idx[j], iz[j]);
 			d += 8 * dir;
 		}
-		n -= done;
-		px += (int32_t)done * sx;
-		py += (int32_t)done * sy;
-		pz += (int32_t)done * sz;
+		return;
 	}
 #endif
 	for (; n > 0; n--) {
@@ -571,6 +575,23 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 	const int64_t rowmax = (int64_t)v->h * VOX_FIX_ONE - 1;
 	const int64_t depmin = (int64_t)p->zcut * VOX_FIX_ONE;
 	const int64_t depmax = (int64_t)v->id * VOX_FIX_ONE - 1;
+	const int64_t lim[3][2] = { { 0, colmax }, { 0, rowmax }, { depmin, depmax } };
+	/*
+	 * Positions are affine in (x, y, z): when the VOI box's corners all land
+	 * inside the image and the depth range, so does every voxel in it, and
+	 * no row needs clipping.
+	 */
+	bool clip = false;
+
+	for (int corner = 0; corner < 8 && zlo < zhi && ylo < yhi && xlo0 < xhi0; corner++)
+		for (int k = 0; k < 3; k++) {
+			int64_t x = corner & 1 ? xhi0 - 1 : xlo0, y = corner & 2 ? yhi - 1 : ylo;
+			int64_t z = corner & 4 ? zhi - 1 : zlo;
+			int64_t pos = (int64_t)v->origin[k] + x * v->step[0][k] + y * v->step[1][k] +
+				      z * v->step[2][k];
+
+			clip = clip || pos < lim[k][0] || pos > lim[k][1];
+		}
 
 	for (uint32_t zi = 0; zlo < zhi && zi < zhi - zlo; zi++) {
 		uint32_t z = fz ? zlo + zi : zhi - 1 - zi;
@@ -596,9 +617,8 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 			for (int k = 0; k < 3; k++)
 				a[k] = (int64_t)v->origin[k] + (int64_t)y * v->step[1][k] +
 				       (int64_t)z * v->step[2][k];
-			render_clip(a[0], v->step[0][0], 0, colmax, &lo, &hi);
-			render_clip(a[1], v->step[0][1], 0, rowmax, &lo, &hi);
-			render_clip(a[2], v->step[0][2], depmin, depmax, &lo, &hi);
+			for (int k = 0; clip && k < 3; k++)
+				render_clip(a[k], v->step[0][k], lim[k][0], lim[k][1], &lo, &hi);
 			if (lo >= hi)
 				continue;
 
