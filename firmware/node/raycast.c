@@ -22,6 +22,8 @@
 #include <stdbool.h>
 #include <string.h>
 
+#include "ray.h"
+
 struct rc_ctx {
 	enum vox_mode mode;
 	bool linear, first_hit;
@@ -29,11 +31,9 @@ struct rc_ctx {
 	const uint8_t *dst;
 	size_t sy, sz;          /* voxel index strides of y and z */
 	int32_t zbase;
-	int32_t lo[3], hi[3];   /* readable voxels (global z), half-open */
-	int32_t z0, z1, dz;
-	uint32_t id, zcut, S;
+	uint32_t S;
 	uint8_t cue;
-	double r[3][3], c[3], half;
+	struct vox_ray_geom g;  /* the rays, readable voxels and owned slices (ray.h) */
 	double frac[VOX_RAYCAST_RATE_MAX];  /* (j + 0.5) / S */
 	const struct vox_bricks *bricks;
 	int32_t bdim[3];        /* held voxels per axis (z: the slab's) */
@@ -73,7 +73,7 @@ static inline int rc_sample(const struct rc_ctx *c, const double q[3], int32_t *
 
 	for (int a = 0; a < 3; a++) {
 		n[a] = rc_floor(q[a] + 0.5);
-		if (n[a] < c->lo[a] || n[a] >= c->hi[a])
+		if (n[a] < c->g.lo[a] || n[a] >= c->g.hi[a])
 			return -1;
 	}
 	*iz = n[2];
@@ -82,8 +82,8 @@ static inline int rc_sample(const struct rc_ctx *c, const double q[3], int32_t *
 	for (int a = 0; a < 3; a++) {
 		fl[a] = rc_floor(q[a]);
 		f[a] = q[a] - fl[a];
-		i0[a] = rc_clamp(fl[a], c->lo[a], c->hi[a] - 1);
-		o[a] = (size_t)(rc_clamp(fl[a] + 1, c->lo[a], c->hi[a] - 1) - i0[a]);
+		i0[a] = rc_clamp(fl[a], c->g.lo[a], c->g.hi[a] - 1);
+		o[a] = (size_t)(rc_clamp(fl[a] + 1, c->g.lo[a], c->g.hi[a] - 1) - i0[a]);
 	}
 	o[1] *= c->sy;
 	o[2] *= c->sz;
@@ -107,8 +107,8 @@ static uint8_t rc_surface_value(const struct rc_ctx *c, const double q[3])
 		int32_t fl = rc_floor(q[a]);
 
 		n[a] = rc_floor(q[a] + 0.5);
-		i0[a] = rc_clamp(fl, c->lo[a], c->hi[a] - 1);
-		i1[a] = rc_clamp(fl + 1, c->lo[a], c->hi[a] - 1);
+		i0[a] = rc_clamp(fl, c->g.lo[a], c->g.hi[a] - 1);
+		i1[a] = rc_clamp(fl + 1, c->g.lo[a], c->g.hi[a] - 1);
 	}
 	v = c->dst[rc_index(c, n[0], n[1], n[2])];
 	if (v > c->threshold)
@@ -121,44 +121,10 @@ static uint8_t rc_surface_value(const struct rc_ctx *c, const double q[3])
 	return best;
 }
 
-/* As ref_ray_bounds(): depth intervals [*mlo, *mhi] that can hold a readable sample. */
-static bool rc_bounds(const struct rc_ctx *c, const double base[3], const double dir[3],
-		      int64_t *mlo, int64_t *mhi)
-{
-	double tmin = -1e300, tmax = 1e300;
-
-	for (int a = 0; a < 3; a++) {
-		double lo = c->lo[a] - 1.5, hi = c->hi[a] + 0.5;
-
-		if (fabs(dir[a]) < 1e-9) {
-			if (base[a] < lo || base[a] > hi)
-				return false;
-			continue;
-		}
-		double t1 = (lo - base[a]) / dir[a], t2 = (hi - base[a]) / dir[a];
-		if (t1 > t2) {
-			double s = t1;
-			t1 = t2;
-			t2 = s;
-		}
-		tmin = t1 > tmin ? t1 : tmin;
-		tmax = t2 < tmax ? t2 : tmax;
-	}
-	if (tmin > tmax)
-		return false;
-	*mlo = (int64_t)floor(tmin + c->half) - 1;
-	*mhi = (int64_t)ceil(tmax + c->half) + 1;
-	if (*mlo < (int64_t)c->zcut)
-		*mlo = c->zcut;
-	if (*mhi > (int64_t)c->id - 1)
-		*mhi = (int64_t)c->id - 1;
-	return *mlo <= *mhi;
-}
-
 /* The slice interval @m's centre rounds to, clamped (the reference's owner rule). */
 static inline int32_t rc_owner(const struct rc_ctx *c, double bz, double dirz, int64_t m)
 {
-	return rc_clamp(rc_floor(bz + dirz * ((double)m - c->half) + 0.5), 0, c->dz - 1);
+	return rc_clamp(rc_floor(bz + dirz * ((double)m - c->g.half) + 0.5), 0, c->g.dz - 1);
 }
 
 /*
@@ -173,7 +139,7 @@ static int64_t rc_first(const struct rc_ctx *c, double bz, double dirz, int64_t 
 	while (lo < hi) {
 		int64_t mid = lo + (hi - lo) / 2;
 		int32_t z = rc_owner(c, bz, dirz, mid);
-		bool side = below ? z < c->z0 : z >= c->z1;
+		bool side = below ? z < c->g.z0 : z >= c->g.z1;
 
 		if (side != want)
 			lo = mid + 1;
@@ -189,7 +155,7 @@ static bool rc_owned(const struct rc_ctx *c, double bz, double dirz, int64_t *ml
 	int64_t lo = *mlo, hi = *mhi;
 	bool up = dirz >= 0; /* owner grows with m: the intervals below the slab come first */
 
-	if (c->z0 == 0 && c->z1 == c->dz)
+	if (c->g.z0 == 0 && c->g.z1 == c->g.dz)
 		return true;
 	*mlo = rc_first(c, bz, dirz, lo, hi, up, false);
 	*mhi = rc_first(c, bz, dirz, *mlo, hi, !up, true) - 1;
@@ -239,7 +205,7 @@ static int64_t rc_brick(const struct rc_ctx *c, const struct rc_ray *ray, const 
 		texit = t < texit ? t : texit;
 	}
 	/* sample k sits at t = (k + 0.5) / S - half - 0.5; the margin keeps rounding inside */
-	double kx = ceil((texit + c->half + 0.5) * c->S - 0.5 - 1e-6);
+	double kx = ceil((texit + c->g.half + 0.5) * c->S - 0.5 - 1e-6);
 	if (!(kx > (double)k))
 		return k + 1;
 	return kx > 9e15 ? INT64_MAX / 2 : (int64_t)kx;
@@ -275,20 +241,17 @@ static void rc_cast(const struct rc_ctx *c, double vx, double vy, struct rc_ray 
 	uint32_t j = 0, drawn = 0;
 
 	memset(ray, 0, sizeof(*ray));
-	for (int a = 0; a < 3; a++) {
-		base[a] = c->c[a] + c->r[0][a] * vx + c->r[1][a] * vy;
-		dir[a] = c->r[2][a];
-		/* 0: the ray never leaves a brick across this axis */
-		inv[a] = dir[a] != 0 ? 1 / dir[a] : 0;
-	}
-	if (!rc_bounds(c, base, dir, &mlo, &mhi) || !rc_owned(c, base[2], dir[2], &mlo, &mhi))
+	vox_ray_at(&c->g, vx, vy, base, dir);
+	for (int a = 0; a < 3; a++)
+		inv[a] = dir[a] != 0 ? 1 / dir[a] : 0; /* 0: never leaves a brick across this axis */
+	if (!vox_ray_bounds(&c->g, base, dir, &mlo, &mhi) || !rc_owned(c, base[2], dir[2], &mlo, &mhi))
 		return;
 	m = mlo;
 	k = mlo * S;
 	kend = (mhi + 1) * S;
 	kcheck = c->bricks ? k : INT64_MAX;
 	while (k < kend) {
-		double t = ((double)m - c->half - 0.5) + c->frac[j], q[3];
+		double t = ((double)m - c->g.half - 0.5) + c->frac[j], q[3];
 		int32_t iz;
 		int v;
 
@@ -344,10 +307,10 @@ static void rc_store(const struct rc_ctx *c, const struct rc_ray *ray, struct vo
 		img->val[i] = ray->first;
 		break;
 	case VOX_MODE_SHADE:
-		img->val[i] = ray->hit ? vox_shade_value(ray->first_d, c->id) : 0;
+		img->val[i] = ray->hit ? vox_shade_value(ray->first_d, c->g.id) : 0;
 		break;
 	case VOX_MODE_LAYER:
-		img->val[i] = ray->hit ? vox_layer_value((uint32_t)ray->first_z, (uint32_t)c->dz) : 0;
+		img->val[i] = ray->hit ? vox_layer_value((uint32_t)ray->first_z, (uint32_t)c->g.dz) : 0;
 		break;
 	case VOX_MODE_MIP:
 		img->val[i] = ray->max;
@@ -357,7 +320,7 @@ static void rc_store(const struct rc_ctx *c, const struct rc_ray *ray, struct vo
 		break;
 	case VOX_MODE_CUE:
 		img->val[i] = ray->hit ? vox_cue_value(ray->first,
-						       vox_cue_weight(ray->first_d, c->id, c->cue))
+						       vox_cue_weight(ray->first_d, c->g.id, c->cue))
 				       : 0;
 		break;
 	default:
@@ -366,57 +329,25 @@ static void rc_store(const struct rc_ctx *c, const struct rc_ray *ray, struct vo
 	img->mask[i] = ray->hit;
 }
 
-static int rc_check(const struct vox_render_params *p, const double rot[3],
-		    const struct vox_raycast_opts *o, const struct vox_volume *vol, uint32_t zbase,
-		    uint32_t z0, uint32_t z1, const struct vox_image *img, struct vox_err *err)
+/* What the reference does not check: the sampling, the rate and the brick grid. */
+static int rc_check(const struct vox_raycast_opts *o, const struct vox_volume *vol,
+		    struct vox_err *err)
 {
-	const struct vox_view *v = &p->view;
-
-	if (vol->dx != v->dx || vol->dy != v->dy)
-		return vox_err_set(err, -EINVAL, "raycast: volume %ux%u slices, view expects %ux%u",
-				   vol->dx, vol->dy, v->dx, v->dy);
-	if (z0 > z1 || z0 < zbase || z1 > zbase + vol->dz || z1 > v->dz)
-		return vox_err_set(err, -EINVAL,
-				   "raycast: slices [%u,%u) outside the slab [%u,%u) or volume depth %u",
-				   z0, z1, zbase, zbase + vol->dz, v->dz);
-	if ((unsigned)p->mode >= VOX_MODE_COUNT || v->id < 2 || p->cue > 100 ||
-	    (o->sampling != VOX_SAMPLING_NEAREST && o->sampling != VOX_SAMPLING_LINEAR) ||
+	if ((o->sampling != VOX_SAMPLING_NEAREST && o->sampling != VOX_SAMPLING_LINEAR) ||
 	    o->rate < 1 || o->rate > VOX_RAYCAST_RATE_MAX)
-		return vox_err_set(err, -EINVAL,
-				   "raycast: bad mode %d, sampling %d, rate %u (1..%u), ID-cube %u or depth cue %u%%",
-				   p->mode, o->sampling, o->rate, VOX_RAYCAST_RATE_MAX, v->id, p->cue);
+		return vox_err_set(err, -EINVAL, "raycast: bad sampling %d or rate %u (1..%u)",
+				   o->sampling, o->rate, VOX_RAYCAST_RATE_MAX);
 	if (o->bricks && (o->bricks->nx != (vol->dx + VOX_BRICK - 1) >> VOX_BRICK_SHIFT ||
 			  o->bricks->ny != (vol->dy + VOX_BRICK - 1) >> VOX_BRICK_SHIFT ||
 			  o->bricks->nz != (vol->dz + VOX_BRICK - 1) >> VOX_BRICK_SHIFT))
 		return vox_err_set(err, -EINVAL, "raycast: brick grid %ux%ux%u is not the volume's",
 				   o->bricks->nx, o->bricks->ny, o->bricks->nz);
-	if (img->w != v->w || img->h != v->h || img->mode != p->mode)
-		return vox_err_set(err, -EINVAL, "raycast: image %ux%u %s, request %ux%u %s",
-				   img->w, img->h, vox_mode_name(img->mode), v->w, v->h,
-				   vox_mode_name(p->mode));
-	if (vox_voi_check(&p->voi, v->dx, v->dy, v->dz, err))
-		return err ? err->code : -EINVAL;
-	if (!isfinite(rot[0]) || !isfinite(rot[1]) || !isfinite(rot[2]))
-		return vox_err_set(err, -EINVAL, "raycast: rotation angles must be finite");
 	return 0;
 }
 
-/* @rot gives p->view's steps: the rays and the 16.16 geometry are one. */
-static bool rc_rot_matches(const struct vox_view *v, const double r[3][3])
-{
-	for (int a = 0; a < 3; a++)
-		for (int k = 0; k < 3; k++)
-			if (lround(r[k][a] * VOX_FIX_ONE) != v->step[a][k])
-				return false;
-	return true;
-}
-
 static void rc_init(struct rc_ctx *c, const struct vox_render_params *p,
-		    const struct vox_raycast_opts *o, const struct vox_volume *vol, uint32_t zbase,
-		    uint32_t z0, uint32_t z1)
+		    const struct vox_raycast_opts *o, const struct vox_volume *vol, uint32_t zbase)
 {
-	const struct vox_view *v = &p->view;
-
 	c->mode = p->mode;
 	c->linear = o->sampling == VOX_SAMPLING_LINEAR;
 	c->first_hit = p->mode == VOX_MODE_VIEW || p->mode == VOX_MODE_SHADE ||
@@ -426,25 +357,10 @@ static void rc_init(struct rc_ctx *c, const struct vox_render_params *p,
 	c->sy = vol->dx;
 	c->sz = (size_t)vol->dx * vol->dy;
 	c->zbase = (int32_t)zbase;
-	c->lo[0] = (int32_t)p->voi.x0;
-	c->hi[0] = (int32_t)p->voi.x1;
-	c->lo[1] = (int32_t)p->voi.y0;
-	c->hi[1] = (int32_t)p->voi.y1;
-	c->lo[2] = (int32_t)(p->voi.z0 > zbase ? p->voi.z0 : zbase);
-	c->hi[2] = (int32_t)(p->voi.z1 < zbase + vol->dz ? p->voi.z1 : zbase + vol->dz);
-	c->z0 = (int32_t)z0;
-	c->z1 = (int32_t)z1;
-	c->dz = (int32_t)v->dz;
-	c->id = v->id;
-	c->zcut = p->zcut;
 	c->cue = p->cue;
 	c->S = o->rate;
 	for (uint32_t j = 0; j < o->rate; j++)
 		c->frac[j] = (j + 0.5) / o->rate;
-	c->c[0] = v->dx / 2;
-	c->c[1] = v->dy / 2;
-	c->c[2] = v->dz / 2;
-	c->half = v->id / 2;
 	c->bricks = o->bricks;
 	c->bdim[0] = (int32_t)vol->dx;
 	c->bdim[1] = (int32_t)vol->dy;
@@ -458,18 +374,17 @@ int vox_raycast_slab(const struct vox_render_params *p, const double rot[3],
 {
 	const struct vox_view *v = &p->view;
 	struct rc_ctx c;
-	int ret = rc_check(p, rot, o, vol, zbase, z0, z1, img, err);
+	int ret;
 
+	memset(&c, 0, sizeof(c));
+	ret = vox_ray_init(&c.g, "raycast", p, rot, vol, zbase, z0, z1, img, err);
+	if (!ret)
+		ret = rc_check(o, vol, err);
 	if (ret)
 		return ret;
-	memset(&c, 0, sizeof(c));
-	vox_rotation(rot[0], rot[1], rot[2], c.r);
-	if (!rc_rot_matches(v, c.r))
-		return vox_err_set(err, -EINVAL, "raycast: angles (%g,%g,%g) are not those of the view",
-				   rot[0], rot[1], rot[2]);
-	rc_init(&c, p, o, vol, zbase, z0, z1);
+	rc_init(&c, p, o, vol, zbase);
 	vox_image_clear(img, z0, z1);
-	if (z0 == z1 || c.lo[2] >= c.hi[2])
+	if (z0 == z1 || c.g.lo[2] >= c.g.hi[2])
 		return 0;
 	for (uint32_t row = 0; row < v->h; row++)
 		for (uint32_t col = 0; col < v->w; col++) {

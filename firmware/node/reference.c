@@ -50,6 +50,8 @@
 #include <stdbool.h>
 #include <string.h>
 
+#include "ray.h"
+
 #define REF_S VOX_REF_STEPS
 
 _Static_assert(REF_S >= 2 && REF_S % 2 == 0, "samples per pixel must be even (no ties)");
@@ -60,13 +62,8 @@ struct ref_ctx {
 	uint8_t threshold;
 	const struct vox_volume *vol;
 	uint32_t zbase;
-	int32_t lo[3], hi[3];   /* readable voxels: VOI within the held slices, half-open */
-	int32_t z0, z1;         /* slices whose depth intervals this image takes */
-	int32_t dz;             /* global depth of the volume */
-	uint32_t id, zcut;
 	uint8_t cue;            /* depth-cueing percentage */
-	double r[3][3];
-	double c[3];
+	struct vox_ray_geom g;  /* the rays, readable voxels and owned slices (ray.h) */
 };
 
 /* What one ray has met so far. */
@@ -113,7 +110,7 @@ static int ref_sample(const struct ref_ctx *c, const double q[3], int32_t *iz)
 
 	for (int a = 0; a < 3; a++) {
 		n[a] = ref_floor(q[a] + 0.5);
-		if (n[a] < c->lo[a] || n[a] >= c->hi[a])
+		if (n[a] < c->g.lo[a] || n[a] >= c->g.hi[a])
 			return -1;
 	}
 	*iz = n[2];
@@ -124,8 +121,8 @@ static int ref_sample(const struct ref_ctx *c, const double q[3], int32_t *iz)
 		int32_t fl = ref_floor(q[a]);
 
 		f[a] = q[a] - fl;
-		i0[a] = ref_clamp(fl, c->lo[a], c->hi[a] - 1);
-		i1[a] = ref_clamp(fl + 1, c->lo[a], c->hi[a] - 1);
+		i0[a] = ref_clamp(fl, c->g.lo[a], c->g.hi[a] - 1);
+		i1[a] = ref_clamp(fl + 1, c->g.lo[a], c->g.hi[a] - 1);
 	}
 	for (int k = 0; k < 8; k++) {
 		double wgt = ((k & 1) ? f[0] : 1 - f[0]) * ((k & 2) ? f[1] : 1 - f[1]) *
@@ -154,8 +151,8 @@ static uint8_t ref_surface_value(const struct ref_ctx *c, const double q[3])
 		int32_t fl = ref_floor(q[a]);
 
 		n[a] = ref_floor(q[a] + 0.5);
-		i0[a] = ref_clamp(fl, c->lo[a], c->hi[a] - 1);
-		i1[a] = ref_clamp(fl + 1, c->lo[a], c->hi[a] - 1);
+		i0[a] = ref_clamp(fl, c->g.lo[a], c->g.hi[a] - 1);
+		i1[a] = ref_clamp(fl + 1, c->g.lo[a], c->g.hi[a] - 1);
 	}
 	v = ref_voxel(c, n[0], n[1], n[2]);
 	if (v > c->threshold)
@@ -175,67 +172,24 @@ static bool ref_first_hit_mode(enum vox_mode mode)
 	       mode == VOX_MODE_CUE;
 }
 
-/*
- * The depth intervals [*mlo, *mhi] that can hold a readable sample of the
- * ray base + t*dir; false if none.  Conservative by a voxel on each side:
- * whether a sample counts is decided by ref_sample() alone.
- */
-static bool ref_ray_bounds(const struct ref_ctx *c, const double base[3], const double dir[3],
-			   int64_t *mlo, int64_t *mhi)
-{
-	double tmin = -1e300, tmax = 1e300, half = c->id / 2;
-
-	for (int a = 0; a < 3; a++) {
-		double lo = c->lo[a] - 1.5, hi = c->hi[a] + 0.5;
-
-		if (fabs(dir[a]) < 1e-9) {
-			if (base[a] < lo || base[a] > hi)
-				return false;
-			continue;
-		}
-		double t1 = (lo - base[a]) / dir[a], t2 = (hi - base[a]) / dir[a];
-		if (t1 > t2) {
-			double s = t1;
-			t1 = t2;
-			t2 = s;
-		}
-		if (t1 > tmin)
-			tmin = t1;
-		if (t2 < tmax)
-			tmax = t2;
-	}
-	if (tmin > tmax)
-		return false;
-	*mlo = (int64_t)floor(tmin + half) - 1;
-	*mhi = (int64_t)ceil(tmax + half) + 1;
-	if (*mlo < (int64_t)c->zcut)
-		*mlo = c->zcut;
-	if (*mhi > (int64_t)c->id - 1)
-		*mhi = (int64_t)c->id - 1;
-	return *mlo <= *mhi;
-}
-
 /* Walk the ray of view point (vx, vy) front to back. */
 static void ref_cast(const struct ref_ctx *c, double vx, double vy, struct ref_ray *ray)
 {
-	const double half = c->id / 2;
+	const double half = c->g.half;
 	double base[3], dir[3];
 	int64_t mlo, mhi;
 
 	memset(ray, 0, sizeof(*ray));
-	for (int a = 0; a < 3; a++) {
-		base[a] = c->c[a] + c->r[0][a] * vx + c->r[1][a] * vy;
-		dir[a] = c->r[2][a];
-	}
-	if (!ref_ray_bounds(c, base, dir, &mlo, &mhi))
+	vox_ray_at(&c->g, vx, vy, base, dir);
+	if (!vox_ray_bounds(&c->g, base, dir, &mlo, &mhi))
 		return;
 	for (int64_t m = mlo; m <= mhi; m++) {
 		double tc = (double)m - half;
 		int32_t zc = ref_floor(base[2] + dir[2] * tc + 0.5);
 		unsigned drawn = 0;
 
-		zc = ref_clamp(zc, 0, c->dz - 1);
-		if (zc < c->z0 || zc >= c->z1)
+		zc = ref_clamp(zc, 0, c->g.dz - 1);
+		if (zc < c->g.z0 || zc >= c->g.z1)
 			continue;
 		for (int j = 0; j < REF_S; j++) {
 			double t = tc - 0.5 + (j + 0.5) / REF_S, q[3];
@@ -288,10 +242,10 @@ static void ref_store(const struct ref_ctx *c, const struct ref_ray *ray, struct
 		img->val[i] = ray->first;
 		break;
 	case VOX_MODE_SHADE:
-		img->val[i] = ray->hit ? vox_shade_value(ray->first_d, c->id) : 0;
+		img->val[i] = ray->hit ? vox_shade_value(ray->first_d, c->g.id) : 0;
 		break;
 	case VOX_MODE_LAYER:
-		img->val[i] = ray->hit ? vox_layer_value((uint32_t)ray->first_z, (uint32_t)c->dz) : 0;
+		img->val[i] = ray->hit ? vox_layer_value((uint32_t)ray->first_z, (uint32_t)c->g.dz) : 0;
 		break;
 	case VOX_MODE_MIP:
 		img->val[i] = ray->max;
@@ -301,7 +255,7 @@ static void ref_store(const struct ref_ctx *c, const struct ref_ray *ray, struct
 		break;
 	case VOX_MODE_CUE:
 		img->val[i] = ray->hit ? vox_cue_value(ray->first,
-						       vox_cue_weight(ray->first_d, c->id, c->cue))
+						       vox_cue_weight(ray->first_d, c->g.id, c->cue))
 				       : 0;
 		break;
 	default:
@@ -310,74 +264,29 @@ static void ref_store(const struct ref_ctx *c, const struct ref_ray *ray, struct
 	img->mask[i] = ray->hit;
 }
 
-/* @rot gives p->view's steps: the rays and the forward renderer share one geometry. */
-static bool ref_rot_matches(const struct vox_view *v, const double r[3][3])
-{
-	for (int a = 0; a < 3; a++)
-		for (int k = 0; k < 3; k++)
-			if (lround(r[k][a] * VOX_FIX_ONE) != v->step[a][k])
-				return false;
-	return true;
-}
-
 int vox_reference_slab(const struct vox_render_params *p, const double rot[3],
 		       enum vox_sampling sampling, const struct vox_volume *vol, uint32_t zbase,
 		       uint32_t z0, uint32_t z1, struct vox_image *img, struct vox_err *err)
 {
 	const struct vox_view *v = &p->view;
 	struct ref_ctx c;
-
-	if (vol->dx != v->dx || vol->dy != v->dy)
-		return vox_err_set(err, -EINVAL,
-				   "reference: volume %ux%u slices, view expects %ux%u",
-				   vol->dx, vol->dy, v->dx, v->dy);
-	if (z0 > z1 || z0 < zbase || z1 > zbase + vol->dz || z1 > v->dz)
-		return vox_err_set(err, -EINVAL,
-				   "reference: slices [%u,%u) outside the slab [%u,%u) or volume depth %u",
-				   z0, z1, zbase, zbase + vol->dz, v->dz);
-	if ((unsigned)p->mode >= VOX_MODE_COUNT || v->id < 2 || p->cue > 100 ||
-	    (sampling != VOX_SAMPLING_NEAREST && sampling != VOX_SAMPLING_LINEAR))
-		return vox_err_set(err, -EINVAL,
-				   "reference: bad mode %d, sampling %d, ID-cube %u or depth cue %u%%",
-				   p->mode, sampling, v->id, p->cue);
-	if (img->w != v->w || img->h != v->h || img->mode != p->mode)
-		return vox_err_set(err, -EINVAL, "reference: image %ux%u %s, request %ux%u %s",
-				   img->w, img->h, vox_mode_name(img->mode), v->w, v->h,
-				   vox_mode_name(p->mode));
-	if (vox_voi_check(&p->voi, v->dx, v->dy, v->dz, err))
-		return err ? err->code : -EINVAL;
-	if (!isfinite(rot[0]) || !isfinite(rot[1]) || !isfinite(rot[2]))
-		return vox_err_set(err, -EINVAL, "reference: rotation angles must be finite");
+	int ret;
 
 	memset(&c, 0, sizeof(c));
-	vox_rotation(rot[0], rot[1], rot[2], c.r);
-	if (!ref_rot_matches(v, c.r))
-		return vox_err_set(err, -EINVAL,
-				   "reference: angles (%g,%g,%g) are not those of the view",
-				   rot[0], rot[1], rot[2]);
+	ret = vox_ray_init(&c.g, "reference", p, rot, vol, zbase, z0, z1, img, err);
+	if (ret)
+		return ret;
+	if (sampling != VOX_SAMPLING_NEAREST && sampling != VOX_SAMPLING_LINEAR)
+		return vox_err_set(err, -EINVAL, "reference: bad sampling %d", sampling);
 	c.mode = p->mode;
 	c.sampling = sampling;
 	c.threshold = p->threshold;
 	c.vol = vol;
 	c.zbase = zbase;
-	c.lo[0] = (int32_t)p->voi.x0;
-	c.hi[0] = (int32_t)p->voi.x1;
-	c.lo[1] = (int32_t)p->voi.y0;
-	c.hi[1] = (int32_t)p->voi.y1;
-	c.lo[2] = (int32_t)(p->voi.z0 > zbase ? p->voi.z0 : zbase);
-	c.hi[2] = (int32_t)(p->voi.z1 < zbase + vol->dz ? p->voi.z1 : zbase + vol->dz);
-	c.z0 = (int32_t)z0;
-	c.z1 = (int32_t)z1;
-	c.dz = (int32_t)v->dz;
-	c.id = v->id;
-	c.zcut = p->zcut;
 	c.cue = p->cue;
-	c.c[0] = v->dx / 2;
-	c.c[1] = v->dy / 2;
-	c.c[2] = v->dz / 2;
 
 	vox_image_clear(img, z0, z1);
-	if (z0 == z1 || c.lo[2] >= c.hi[2])
+	if (z0 == z1 || c.g.lo[2] >= c.g.hi[2])
 		return 0;
 	for (uint32_t row = 0; row < v->h; row++) {
 		for (uint32_t col = 0; col < v->w; col++) {
