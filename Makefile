@@ -286,14 +286,14 @@ FUZZ_LIB_SRC := $(wildcard firmware/link/*.c) firmware/common/args.c \
 	firmware/common/slab.c firmware/common/nrrd.c firmware/common/rawvol.c \
 	firmware/common/volume.c firmware/common/infile.c firmware/common/outfile.c \
 	firmware/common/cluster.c firmware/common/topology.c firmware/common/grid.c \
-	firmware/common/sink.c
+	firmware/common/sink.c firmware/common/method.c
 FUZZ_OBJ   := $(FUZZ_LIB_SRC:%.c=build/fuzz/obj/%.o)
 # the node state machine (fuzz_node) links the whole node library
 FUZZ_NODE_SRC := $(sort $(FUZZ_LIB_SRC) $(wildcard firmware/common/*.c) \
 	$(filter-out firmware/node/voxnode.c,$(wildcard firmware/node/*.c)))
 FUZZ_NODE_OBJ := $(FUZZ_NODE_SRC:%.c=build/fuzz/obj/%.o)
 FUZZ_KINDS := hello setup request slice render histreq filter grey image histogram done \
-	lines byte box string line lut text lost params spans
+	lines byte box string line lut text lost params spans render_method
 FUZZ_TARGETS := frame chunk cobs nrrd cluster node $(FUZZ_KINDS:%=msg_%)
 FUZZ_BIN   := $(FUZZ_TARGETS:%=build/fuzz/fuzz_%)
 FUZZ_RUNS  ?= 60000

@@ -35,7 +35,7 @@ static const char *const kind_names[VOX_KIND_COUNT] = {
 	[VOX_KIND_BYTE] = "byte", [VOX_KIND_BOX] = "box", [VOX_KIND_STRING] = "string",
 	[VOX_KIND_LINE] = "line", [VOX_KIND_LUT] = "lut", [VOX_KIND_TEXT] = "text",
 	[VOX_KIND_LOST] = "lost", [VOX_KIND_PARAMS] = "params",
-	[VOX_KIND_SPANS] = "spans",
+	[VOX_KIND_SPANS] = "spans", [VOX_KIND_RENDER_METHOD] = "render_method",
 };
 
 static uint8_t bulk[1024];
@@ -67,6 +67,15 @@ static void sample(uint16_t type, struct vox_msg *m)
 		m->u.render.p.voi = vox_voi_all(16, 12, 8);
 		m->u.render.p.threshold = 10;
 		m->u.render.p.skip_empty = true;
+		break;
+	case VOX_KIND_RENDER_METHOD:
+		vox_view_init(&m->u.render_method.r.p.view, 16, 12, 8, 30, 45.5, -60.25, 0, NULL);
+		m->u.render_method.r.request = 4;
+		m->u.render_method.r.p.mode = VOX_MODE_MIP;
+		m->u.render_method.r.p.voi = vox_voi_all(16, 12, 8);
+		m->u.render_method.r.p.threshold = 10;
+		m->u.render_method.how = (struct vox_render_method){ VOX_METHOD_RAYCAST_LINEAR, 3,
+								      { 30, 45.5, -60.25 } };
 		break;
 	case VOX_KIND_HISTREQ:
 		m->u.histreq = (struct vox_msg_histreq){ 5, { 0, 16, 0, 12, 0, 8 }, 3 };

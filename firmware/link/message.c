@@ -8,6 +8,7 @@
  */
 #include "message.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -254,6 +255,58 @@ static void k_render(struct cur *c, struct vox_msg_render *m)
 	if (!c->writing) {
 		p->mode = (enum vox_mode)mode;
 		p->skip_empty = flags & 1;
+	}
+}
+
+/*
+ * A double as two integers, i64 m and i32 e with value m * 2^e: exact for
+ * every finite double (|m| < 2^53), so no float travels and no rounding
+ * happens on the way.
+ */
+static void c_exact(struct cur *c, double *v)
+{
+	int64_t mant = 0;
+	int32_t e = 0;
+	uint64_t u;
+
+	if (c->writing && *v != 0 && isfinite(*v)) {
+		int fe;
+		double f = frexp(*v, &fe);
+
+		mant = (int64_t)ldexp(f, 53);
+		e = fe - 53;
+	}
+	u = (uint64_t)mant;
+	c_u64(c, &u);
+	c_i32(c, &e);
+	if (!c->writing) {
+		mant = (int64_t)u;
+		if (c_check(c, mant > -(INT64_C(1) << 53) && mant < (INT64_C(1) << 53) &&
+			       e >= -1126 && e <= 971, "angle encoding"))
+			*v = ldexp((double)mant, e);
+	}
+}
+
+static void k_render_method(struct cur *c, struct vox_msg_render_method *m)
+{
+	uint8_t method = (uint8_t)m->how.method;
+	uint16_t rate = (uint16_t)m->how.rate;
+
+	k_render(c, &m->r);
+	if (c->writing)
+		c_check(c, m->how.rate <= VOX_METHOD_RATE_MAX, "render rate");
+	c_u8(c, &method);
+	c_pad(c, 1);
+	c_u16(c, &rate);
+	for (int a = 0; a < 3; a++) {
+		c_exact(c, &m->how.rot[a]);
+		c_check(c, fabs(m->how.rot[a]) <= VOX_METHOD_ANGLE_MAX, "render angle");
+	}
+	c_check(c, method < VOX_METHOD_COUNT, "render method");
+	c_check(c, rate <= VOX_METHOD_RATE_MAX, "render rate");
+	if (!c->writing) {
+		m->how.method = (enum vox_method)method;
+		m->how.rate = rate;
 	}
 }
 
@@ -657,6 +710,7 @@ static const struct msg_info msg_table[] = {
 	{ VOX_MSG_PE_HISTOGRAM, VOX_KIND_HISTREQ, "pe.histogram" },
 	{ VOX_MSG_PE_FILTER, VOX_KIND_FILTER, "pe.filter" },
 	{ VOX_MSG_PE_GREY_TRANSFORM, VOX_KIND_GREY, "pe.grey.transform" },
+	{ VOX_MSG_PE_RENDER_METHOD, VOX_KIND_RENDER_METHOD, "pe.render.method" },
 	{ VOX_MSG_MERGE_IMAGE, VOX_KIND_IMAGE, "merge.image" },
 	{ VOX_MSG_MERGE_HISTOGRAM, VOX_KIND_HISTOGRAM, "merge.histogram" },
 	{ VOX_MSG_MERGE_DONE, VOX_KIND_DONE, "merge.done" },
@@ -752,6 +806,7 @@ static int msg_walk(struct cur *c, int kind, struct vox_msg *m)
 	case VOX_KIND_LOST: k_lost(c, &m->u.lost); break;
 	case VOX_KIND_PARAMS: k_params(c, &m->u.params); break;
 	case VOX_KIND_SPANS: k_spans(c, &m->u.spans); break;
+	case VOX_KIND_RENDER_METHOD: k_render_method(c, &m->u.render_method); break;
 	default: return -ENOMSG;
 	}
 	return c->rc;
@@ -1081,6 +1136,15 @@ int vox_msg_format(const struct vox_msg *m, char *buf, size_t len)
 		return n + snprintf(b, l, " request=%u mode=%s image=%ux%u threshold=%u zcut=%u",
 				    m->u.render.request, mode ? mode : "?", p->view.w, p->view.h,
 				    p->threshold, p->zcut);
+	}
+	case VOX_KIND_RENDER_METHOD: {
+		const struct vox_msg_render_method *rm = &m->u.render_method;
+		const char *mode = vox_mode_name(rm->r.p.mode), *how = vox_method_name(rm->how.method);
+		return n + snprintf(b, l, " request=%u mode=%s method=%s rate=%u image=%ux%u "
+				    "threshold=%u zcut=%u rot=(%g,%g,%g)", rm->r.request,
+				    mode ? mode : "?", how ? how : "?", rm->how.rate, rm->r.p.view.w,
+				    rm->r.p.view.h, rm->r.p.threshold, rm->r.p.zcut, rm->how.rot[0],
+				    rm->how.rot[1], rm->how.rot[2]);
 	}
 	case VOX_KIND_HISTREQ:
 		return n + snprintf(b, l, " request=%u threshold=%u", m->u.histreq.request,

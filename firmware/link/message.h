@@ -28,6 +28,7 @@
 #include "common/filter_params.h"
 #include "common/geometry.h"
 #include "common/image.h"
+#include "common/method.h"
 
 /* Main tags (the seed's command, message, data, quit, plus link control). */
 enum vox_tag {
@@ -51,6 +52,7 @@ enum vox_msg_type {
 	VOX_MSG_PE_HISTOGRAM       = VOX_MSG(VOX_TAG_COMMAND, 0x15),
 	VOX_MSG_PE_FILTER          = VOX_MSG(VOX_TAG_COMMAND, 0x16),
 	VOX_MSG_PE_GREY_TRANSFORM  = VOX_MSG(VOX_TAG_COMMAND, 0x17),
+	VOX_MSG_PE_RENDER_METHOD   = VOX_MSG(VOX_TAG_COMMAND, 0x18),   /* v2 */
 	VOX_MSG_MERGE_IMAGE        = VOX_MSG(VOX_TAG_COMMAND, 0x30),
 	VOX_MSG_MERGE_HISTOGRAM    = VOX_MSG(VOX_TAG_COMMAND, 0x31),
 	VOX_MSG_MERGE_DONE         = VOX_MSG(VOX_TAG_COMMAND, 0x32),
@@ -105,6 +107,7 @@ enum vox_msg_kind {
 	VOX_KIND_LOST,        /* v2 */
 	VOX_KIND_PARAMS,      /* v2 */
 	VOX_KIND_SPANS,       /* v2 */
+	VOX_KIND_RENDER_METHOD, /* v2 */
 	VOX_KIND_COUNT
 };
 
@@ -178,6 +181,16 @@ struct vox_msg_slice {
 struct vox_msg_render {
 	uint32_t request;
 	struct vox_render_params p;
+};
+
+/*
+ * pe.render.method (v2): pe.render's fields and how to render them.  The
+ * angles travel as exact integers (each double as m * 2^e), so every node
+ * casts the very rays of a local render.
+ */
+struct vox_msg_render_method {
+	struct vox_msg_render r;
+	struct vox_render_method how;
 };
 
 struct vox_msg_histreq {
@@ -351,6 +364,7 @@ struct vox_msg {
 		struct vox_msg_request request;
 		struct vox_msg_slice slice;
 		struct vox_msg_render render;
+		struct vox_msg_render_method render_method;
 		struct vox_msg_histreq histreq;
 		struct vox_msg_filter filter;
 		struct vox_msg_grey grey;

@@ -82,8 +82,13 @@ static int build_request(struct vox_node *n, const struct vox_msg *m, struct wor
 static int build_render(struct vox_node *n, const struct vox_msg *m, struct work *w)
 {
 	(void)n;
+	if (m->type == VOX_MSG_PE_RENDER_METHOD) {
+		w->request = m->u.render_method.r.request;
+		w->u.render = (struct work_render){ m->u.render_method.r.p, m->u.render_method.how };
+		return 0;
+	}
 	w->request = m->u.render.request;
-	w->u.render = m->u.render.p;
+	w->u.render = (struct work_render){ m->u.render.p, { VOX_METHOD_FORWARD, 0, { 0, 0, 0 } } };
 	return 0;
 }
 
@@ -128,6 +133,7 @@ static const struct dist_cmd dist_cmds[] = {
 	{ VOX_MSG_PE_RELOAD_ORIG,   true,  JOB_DONE,   WORK_RELOAD, build_request, NULL },
 	{ VOX_MSG_PE_RESULT_AS_ORIG, true, JOB_DONE,   WORK_RESULT, build_request, NULL },
 	{ VOX_MSG_PE_RENDER,        true,  JOB_RENDER, WORK_RENDER, build_render,  NULL },
+	{ VOX_MSG_PE_RENDER_METHOD, true,  JOB_RENDER, WORK_RENDER, build_render,  NULL },
 	{ VOX_MSG_PE_HISTOGRAM,     true,  JOB_HIST,   WORK_HIST,   build_hist,    NULL },
 	{ VOX_MSG_PE_FILTER,        true,  JOB_DONE,   WORK_FILTER, build_filter,  NULL },
 	{ VOX_MSG_PE_GREY_TRANSFORM, true, JOB_DONE,   WORK_GREY,   build_grey,    NULL },
@@ -223,7 +229,7 @@ static int dist_command(struct vox_node *n, const struct vox_link_msg *raw,
 		return 0;
 	}
 	if (c->job != JOB_NONE)
-		dist_job(n, c->job, w->request, c->job == JOB_RENDER ? &w->u.render.view : NULL);
+		dist_job(n, c->job, w->request, c->job == JOB_RENDER ? &w->u.render.p.view : NULL);
 	dist_work(n, w);
 	return c->work == WORK_QUIT;
 }

@@ -416,6 +416,8 @@ static void node_free(struct vox_node *n)
 	vox_mailbox_free(n->work, vox_node_work_free);
 	vox_mailbox_free(n->merge, NULL);
 	vox_mailbox_free(n->halo, vox_node_item_free);
+	for (unsigned i = 0; i < n->nhalo_later; i++)
+		vox_node_item_free(n->halo_later[i]);
 	vox_link_free(n->up);
 	for (unsigned k = 0; k < n->nchild; k++) {
 		vox_link_free(n->child[k].link);

@@ -104,13 +104,19 @@ struct work_hist {
 	uint8_t threshold;
 };
 
+/* pe.render (forward, no angles) or pe.render.method */
+struct work_render {
+	struct vox_render_params p;
+	struct vox_render_method how;
+};
+
 struct work {
 	enum work_kind kind;
 	uint32_t request;
 	union {
 		struct work_setup setup;
 		struct work_slice slice;            /* WORK_LOAD, WORK_SEND */
-		struct vox_render_params render;
+		struct work_render render;
 		struct work_hist hist;
 		struct vox_msg_filter *filter;      /* owned */
 		struct vox_msg_grey *grey;          /* owned */
@@ -161,6 +167,8 @@ struct vox_node {
 	struct vox_volume *slab;
 	uint32_t sub_z0, sub_dz;      /* the slab's first global slice, the volume's depth */
 	uint16_t sub_below, sub_above;/* the halo neighbours' node ids, 0 at the volume's ends */
+	struct item *halo_later[HALO_QUEUED]; /* halos of a later request than the one waiting */
+	unsigned nhalo_later;
 	bool spans_stale;
 
 	struct vox_mailbox *work;     /* distributor -> subprocessor, source 0 */

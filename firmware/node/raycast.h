@@ -10,8 +10,8 @@
  * the reference's, byte for byte.  Slabs share each ray's depth intervals
  * as the reference's do (an interval belongs to the slab holding the slice
  * its centre rounds to), so slab images composite exactly (image.h); a
- * slab's samples read up to one slice past it with nearest sampling, two
- * with trilinear (@vol must hold them for exactness: a node's render halo).
+ * slab's samples read up to one slice past it on each side, with either
+ * sampling (@vol must hold them for exactness: a node's render halo).
  *
  * Skipping changes no pixel: a brick is skipped only when none of the
  * samples whose voxel coordinates floor into it can change the ray (all
@@ -29,11 +29,12 @@
 #include "common/error.h"
 #include "common/geometry.h"
 #include "common/image.h"
+#include "common/method.h"
 #include "common/volume.h"
 #include "bricks.h"
 #include "reference.h"
 
-#define VOX_RAYCAST_RATE_MAX 64u
+#define VOX_RAYCAST_RATE_MAX VOX_METHOD_RATE_MAX
 
 struct vox_raycast_opts {
 	enum vox_sampling sampling;

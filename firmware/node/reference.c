@@ -34,8 +34,9 @@
  * shared out among slabs without overlap, in depth order, whatever the
  * angle; every sample is computed from global positions only.  That keeps
  * compositing exact (image.h) for every mode, provided each slab can read
- * the voxels its samples round to or interpolate from: up to one slice
- * past the slab (two for trilinear).
+ * the voxels its samples round to or interpolate from: one slice past the
+ * slab on each side (a sample's z is within half a voxel of its interval
+ * centre's, so in (z0 - 1, z1): trilinear reads z0 - 1 .. z1).
  *
  * The volume of interest is a set of voxels; a sample is inside when the
  * voxel nearest to it is, so the region a ray crosses is the union of the

@@ -35,8 +35,8 @@ enum vox_sampling {
  * (p->skip_empty is ignored).  @rot are the angles in degrees p->view was
  * made from (the rays use the rotation in doubles, never the 16.16 steps).
  * @vol holds global slices [zbase, zbase + vol->dz); a sample near the
- * slab's faces may read one slice beyond [z0, z1) (two with linear
- * sampling), and slices @vol does not hold count as outside the volume, so
+ * slab's faces may read one slice beyond [z0, z1) on each side (with
+ * either sampling: docs/protocol.md, "The render halo"), and slices @vol does not hold count as outside the volume, so
  * for slabs to composite exactly @vol must hold those neighbours (a whole
  * volume, zbase 0, always does).  Allocates nothing.
  * Returns 0, or -EINVAL with a message (sizes, slices, mode or image that

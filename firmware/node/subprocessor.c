@@ -15,8 +15,9 @@
 #include "common/alloc.h"
 #include "common/budget.h"
 #include "common/image.h"
+#include "bricks.h"
 #include "filter.h"
-#include "render.h"
+#include "method.h"
 
 static void sub_post(struct vox_node *n, struct item *it)
 {
@@ -155,35 +156,6 @@ static void sub_result(struct vox_node *n, const struct work *w, enum item_kind 
 	sub_post(n, it);
 }
 
-static int sub_render(struct vox_node *n, const struct work *w, struct item *it,
-		      struct vox_err *err)
-{
-	const struct vox_render_params *p = &w->u.render;
-	char what[64];
-	int rc;
-
-	if (!n->slab || p->view.dz != n->sub_dz)
-		return vox_err_set(err, -EINVAL, "render before setup, or for a volume of depth %u",
-				   p->view.dz);
-	snprintf(what, sizeof(what), "a %ux%u %s image", p->view.w, p->view.h,
-		 vox_mode_name(p->mode) ? vox_mode_name(p->mode) : "?");
-	rc = vox_budget_check(n->mem_limit, vox_budget_slab(n->slab->dx, n->slab->dy, n->slab->dz) +
-					    vox_budget_image(p->view.w, p->view.h, p->mode,
-							     1 + n->nchild),
-			      what, err);
-	if (rc)
-		return rc;
-	if (n->spans_stale) {
-		vox_volume_dst_changed(n->slab);
-		n->spans_stale = false;
-	}
-	it->u.img = vox_image_new(p->view.w, p->view.h, p->mode);
-	if (!it->u.img)
-		return -ENOMEM;
-	return vox_render_slab(p, n->slab, n->sub_z0, n->sub_z0, n->sub_z0 + n->slab->dz, it->u.img,
-			       err);
-}
-
 static int sub_histogram(struct vox_node *n, const struct work *w, struct item *it,
 			 struct vox_err *err)
 {
@@ -197,58 +169,99 @@ static int sub_histogram(struct vox_node *n, const struct work *w, struct item *
 				   w->u.hist.threshold, err);
 }
 
-/* Send global slice @z of our source set to node @dst as a halo slice. */
-static void sub_send_halo(struct vox_node *n, uint32_t request, uint32_t z, uint16_t dst)
+/* Send global slice @z of @set (our source or destination set) to node @dst as a halo slice. */
+static void sub_send_halo(struct vox_node *n, uint32_t request, const uint8_t *set, uint32_t z,
+			  uint16_t dst)
 {
 	struct vox_msg m = { .type = VOX_MSG_DATA_SLICE };
 	struct vox_volume *v = n->slab;
 	size_t sz = (size_t)v->dx * v->dy;
 
 	m.u.slice = (struct vox_msg_slice){ request, z, v->dx, v->dy,
-					    v->src + (size_t)(z - n->sub_z0) * sz };
+					    set + (size_t)(z - n->sub_z0) * sz };
 	if (sub_post_to(n, &m, request, dst) == 0)
 		atomic_fetch_add(&n->st.halo_bytes_sent, sz);
 }
 
+/* Where the halos of one request go: @buf holds global slices [lo, hi). */
+struct halo_want {
+	uint32_t request, lo, hi;
+	uint8_t *buf;
+	bool below, above;       /* slice lo, slice hi-1 still missing */
+};
+
 /*
- * Take the halo slices of @request from the inbox into @buf, which holds
- * global slices [lo, hi): slice lo if @below, slice hi-1 if @above.
- * Halos of older requests are dropped.  Returns 0 or -ETIMEDOUT (@missing
- * says which slice is missing).
+ * Take halo item @it for @h if it is one of its slices; true if @it is a
+ * later request's (a neighbour already on the next command), to be kept
+ * for it.  Anything else is an old or stray halo, to be dropped.
  */
-static int sub_take_halos(struct vox_node *n, uint32_t request, uint8_t *buf, uint32_t lo,
-			  uint32_t hi, bool below, bool above, uint32_t *missing)
+static bool sub_halo_take(struct vox_node *n, struct halo_want *h, const struct item *it)
 {
-	struct vox_volume *v = n->slab;
+	const struct vox_volume *v = n->slab;
 	size_t sz = (size_t)v->dx * v->dy;
+	struct vox_msg m;
+
+	if (vox_msg_parse(it->u.msg.type, it->u.msg.payload, it->u.msg.len, &m, NULL) ||
+	    m.type != VOX_MSG_DATA_SLICE || m.u.slice.dx != v->dx || m.u.slice.dy != v->dy)
+		return false;
+	if ((int32_t)(m.u.slice.request - h->request) > 0)
+		return true;
+	if (m.u.slice.request != h->request)
+		return false;
+	if (h->below && m.u.slice.z == h->lo) {
+		memcpy(h->buf, m.u.slice.data, sz);
+		h->below = false;
+	} else if (h->above && m.u.slice.z == h->hi - 1) {
+		memcpy(h->buf + (size_t)(h->hi - 1 - h->lo) * sz, m.u.slice.data, sz);
+		h->above = false;
+	}
+	return false;
+}
+
+/* The halos kept from before: those of @h taken, the later ones kept, the rest dropped. */
+static void sub_halo_kept(struct vox_node *n, struct halo_want *h)
+{
+	unsigned keep = 0;
+
+	for (unsigned i = 0; i < n->nhalo_later; i++) {
+		struct item *it = n->halo_later[i];
+
+		if (sub_halo_take(n, h, it))
+			n->halo_later[keep++] = it;
+		else
+			vox_node_item_free(it);
+	}
+	n->nhalo_later = keep;
+}
+
+/*
+ * Take the halo slices of @h->request (the kept ones first, then from the
+ * inbox) into @h->buf: slice lo if @h->below, slice hi-1 if @h->above.
+ * Halos of older requests are dropped, those of later ones kept for them.
+ * Returns 0 or -ETIMEDOUT (@missing says which slice is missing).
+ */
+static int sub_take_halos(struct vox_node *n, struct halo_want *h, uint32_t *missing)
+{
 	struct timespec t0, t;
 
+	sub_halo_kept(n, h);
 	clock_gettime(CLOCK_MONOTONIC, &t0);
-	while (below || above) {
+	while (h->below || h->above) {
 		struct item *it;
-		struct vox_msg m;
 		long ms;
 
 		clock_gettime(CLOCK_MONOTONIC, &t);
 		ms = (t.tv_sec - t0.tv_sec) * 1000 + (t.tv_nsec - t0.tv_nsec) / 1000000;
 		if (ms >= n->child_timeout_ms ||
 		    vox_mailbox_peek(n->halo, 0, n->child_timeout_ms - (int)ms, (void **)&it) < 0) {
-			*missing = below ? lo : hi - 1;
+			*missing = h->below ? h->lo : h->hi - 1;
 			return -ETIMEDOUT;
 		}
-		if (vox_msg_parse(it->u.msg.type, it->u.msg.payload, it->u.msg.len, &m, NULL) == 0 &&
-		    m.type == VOX_MSG_DATA_SLICE && m.u.slice.request == request &&
-		    m.u.slice.dx == v->dx && m.u.slice.dy == v->dy) {
-			if (below && m.u.slice.z == lo) {
-				memcpy(buf, m.u.slice.data, sz);
-				below = false;
-			} else if (above && m.u.slice.z == hi - 1) {
-				memcpy(buf + (size_t)(hi - 1 - lo) * sz, m.u.slice.data, sz);
-				above = false;
-			}
-		}
 		vox_mailbox_pop(n->halo, 0);
-		vox_node_item_free(it);
+		if (sub_halo_take(n, h, it) && n->nhalo_later < HALO_QUEUED)
+			n->halo_later[n->nhalo_later++] = it;
+		else
+			vox_node_item_free(it);
 	}
 	return 0;
 }
@@ -285,9 +298,9 @@ static int sub_filter(struct vox_node *n, uint32_t request, const struct vox_msg
 	below = n->sub_z0 > 0;
 	above = z1 < n->sub_dz;
 	if (below && n->sub_below)
-		sub_send_halo(n, request, n->sub_z0, n->sub_below);
+		sub_send_halo(n, request, v->src, n->sub_z0, n->sub_below);
 	if (above && n->sub_above)
-		sub_send_halo(n, request, z1 - 1, n->sub_above);
+		sub_send_halo(n, request, v->src, z1 - 1, n->sub_above);
 	lo = n->sub_z0 - (below ? VOX_FILTER_HALO : 0);
 	hi = z1 + (above ? VOX_FILTER_HALO : 0);
 	sz = (size_t)v->dx * v->dy;
@@ -304,7 +317,8 @@ static int sub_filter(struct vox_node *n, uint32_t request, const struct vox_msg
 		return -ENOMEM;
 	}
 	memcpy(buf + (n->sub_z0 - lo) * sz, v->src, v->dz * sz);
-	ret = sub_take_halos(n, request, buf, lo, hi, below, above, &missing);
+	struct halo_want h = { request, lo, hi, buf, below, above };
+	ret = sub_take_halos(n, &h, &missing);
 	if (ret)
 		vox_err_set(&err, ret, "no halo slice %u from its node within %d ms", missing,
 			    n->child_timeout_ms);
@@ -316,6 +330,113 @@ static int sub_filter(struct vox_node *n, uint32_t request, const struct vox_msg
 	if (ret)
 		sub_say(n, "filter", err.msg);
 	return ret;
+}
+
+/*
+ * What a render reads: the slab's destination set, and for a method that
+ * samples past the slab (vox_method_needs_halo) the render halo too.
+ */
+struct sub_slices {
+	struct vox_volume vol;   /* .dst and the sizes only (a copy with halos, or the slab's) */
+	uint32_t zbase;          /* its first global slice */
+	uint8_t *buf;            /* owned: the copy with halos, NULL without */
+};
+
+/*
+ * The render halo: our destination set's edge slices go to the neighbours
+ * and theirs come in (routed like the filter's, docs/protocol.md), so that
+ * @s holds global slices [z0-1, z1+1) clipped to the volume, z0..z1 the
+ * slab.  Returns 0 or a negative errno with @err set.
+ */
+static int sub_render_halo(struct vox_node *n, uint32_t request, struct sub_slices *s,
+			   struct vox_err *err)
+{
+	struct vox_volume *v = n->slab;
+	uint32_t z1 = n->sub_z0 + v->dz, lo, hi, missing = 0;
+	bool below = n->sub_z0 > 0, above = z1 < n->sub_dz;
+	size_t sz = (size_t)v->dx * v->dy;
+	int ret;
+
+	if (below && n->sub_below)
+		sub_send_halo(n, request, v->dst, n->sub_z0, n->sub_below);
+	if (above && n->sub_above)
+		sub_send_halo(n, request, v->dst, z1 - 1, n->sub_above);
+	lo = n->sub_z0 - (below ? 1 : 0);
+	hi = z1 + (above ? 1 : 0);
+	ret = vox_budget_check(n->mem_limit, vox_budget_slab(v->dx, v->dy, v->dz) +
+					     vox_budget_filter(v->dx, v->dy, v->dz),
+			       "render: the slab's copy with halos", err);
+	if (ret)
+		return ret;
+	s->buf = vox_malloc((hi - lo) * sz);
+	if (!s->buf)
+		return vox_err_set(err, -ENOMEM, "out of memory for the slab's copy with halos");
+	memcpy(s->buf + (n->sub_z0 - lo) * sz, v->dst, v->dz * sz);
+	struct halo_want h = { request, lo, hi, s->buf, below, above };
+	ret = sub_take_halos(n, &h, &missing);
+	if (ret)
+		return vox_err_set(err, ret, "no halo slice %u from its node within %d ms", missing,
+				   n->child_timeout_ms);
+	s->vol = (struct vox_volume){ .dx = v->dx, .dy = v->dy, .dz = hi - lo, .dst = s->buf };
+	s->zbase = lo;
+	return 0;
+}
+
+static int sub_render_call(struct vox_node *n, const struct work_render *r,
+			   const struct sub_slices *s, struct vox_image *img, struct vox_err *err)
+{
+	struct vox_bricks *bricks = NULL;
+	int ret;
+
+	if (r->p.skip_empty && (r->how.method == VOX_METHOD_RAYCAST ||
+				r->how.method == VOX_METHOD_RAYCAST_LINEAR)) {
+		bricks = vox_bricks_new(&s->vol);
+		if (!bricks)
+			return vox_err_set(err, -ENOMEM, "out of memory for a brick grid");
+	}
+	ret = vox_method_slab(&r->p, &r->how, &s->vol, s->zbase, n->sub_z0,
+			      n->sub_z0 + n->slab->dz, bricks, img, err);
+	vox_bricks_free(bricks);
+	return ret;
+}
+
+static int sub_render(struct vox_node *n, const struct work *w, struct item *it,
+		      struct vox_err *err)
+{
+	const struct work_render *r = &w->u.render;
+	const struct vox_render_params *p = &r->p;
+	struct sub_slices s = { .buf = NULL };
+	char what[64];
+	int rc;
+
+	if (!n->slab || p->view.dz != n->sub_dz)
+		return vox_err_set(err, -EINVAL, "render before setup, or for a volume of depth %u",
+				   p->view.dz);
+	snprintf(what, sizeof(what), "a %ux%u %s image", p->view.w, p->view.h,
+		 vox_mode_name(p->mode) ? vox_mode_name(p->mode) : "?");
+	rc = vox_budget_check(n->mem_limit, vox_budget_slab(n->slab->dx, n->slab->dy, n->slab->dz) +
+					    vox_budget_image(p->view.w, p->view.h, p->mode,
+							     1 + n->nchild),
+			      what, err);
+	if (rc)
+		return rc;
+	if (n->spans_stale) {
+		vox_volume_dst_changed(n->slab);
+		n->spans_stale = false;
+	}
+	if (vox_method_needs_halo(r->how.method)) {
+		rc = sub_render_halo(n, w->request, &s, err);
+	} else {
+		s.vol = *n->slab;
+		s.zbase = n->sub_z0;
+	}
+	it->u.img = rc ? NULL : vox_image_new(p->view.w, p->view.h, p->mode);
+	if (!rc && !it->u.img)
+		rc = vox_err_set(err, -ENOMEM, "out of memory for the image");
+	if (!rc)
+		rc = sub_render_call(n, r, &s, it->u.img, err);
+	vox_free(s.buf);
+	return rc;
 }
 
 /* pe.grey.transform: per voxel, so no halo. */

@@ -302,6 +302,13 @@ static int ctl_band(const struct vox_msg *m, struct vox_image *out, uint32_t *ro
 int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct vox_image *out,
 		   struct vox_err *err)
 {
+	return vox_ctl_render_method(c, p, NULL, out, err);
+}
+
+int vox_ctl_render_method(struct vox_ctl *c, const struct vox_render_params *p,
+			  const struct vox_render_method *how, struct vox_image *out,
+			  struct vox_err *err)
+{
 	struct vox_msg m = { .type = VOX_MSG_PE_RENDER };
 	uint32_t rows = 0;
 	char what[64];
@@ -317,8 +324,12 @@ int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct 
 		return rc;
 	if (out->w != p->view.w || out->h != p->view.h || out->mode != p->mode)
 		return vox_err_set(err, -EINVAL, "render: image does not match the request");
-	m.u.render.request = ++c->request;
-	m.u.render.p = *p;
+	if (how && how->method != VOX_METHOD_FORWARD) {
+		m.type = VOX_MSG_PE_RENDER_METHOD;
+		m.u.render_method = (struct vox_msg_render_method){ { ++c->request, *p }, *how };
+	} else {
+		m.u.render = (struct vox_msg_render){ ++c->request, *p };
+	}
 	rc = ctl_send(c, &m, err);
 	if (rc)
 		return rc;

@@ -21,6 +21,7 @@
 #include "common/filter_params.h"
 #include "common/geometry.h"
 #include "common/image.h"
+#include "common/method.h"
 #include "common/progress.h"
 #include "common/topology.h"
 #include "common/volume.h"
@@ -64,6 +65,15 @@ void vox_ctl_link_stats(const struct vox_ctl *c, struct vox_link_stats *st);
 /* Render: @out (p->view.w x h, mode p->mode) receives the composited image. */
 int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct vox_image *out,
 		   struct vox_err *err);
+
+/*
+ * The same with @how's method, rate and angles (a pe.render.method, v2;
+ * forward still goes as the v1 pe.render): the nodes render
+ * as vox_local_render_rate would, so @out gets its bytes.
+ */
+int vox_ctl_render_method(struct vox_ctl *c, const struct vox_render_params *p,
+			  const struct vox_render_method *how, struct vox_image *out,
+			  struct vox_err *err);
 
 /* Histogram of @voi above @threshold over the whole cluster. */
 int vox_ctl_histogram(struct vox_ctl *c, const struct vox_voi *voi, uint8_t threshold,

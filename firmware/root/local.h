@@ -10,6 +10,7 @@
 #include "common/error.h"
 #include "common/geometry.h"
 #include "common/image.h"
+#include "common/method.h"
 #include "common/volume.h"
 
 /*
@@ -21,26 +22,6 @@
  */
 int vox_local_render(const struct vox_render_params *p, const struct vox_volume *vol,
 		     uint32_t nslabs, struct vox_image *out, struct vox_err *err);
-
-/* How the slabs are rendered (docs/accuracy.md compares them). */
-enum vox_method {
-	VOX_METHOD_FORWARD,           /* node/render.h, the default */
-	VOX_METHOD_REFERENCE,         /* node/reference.h, nearest sampling */
-	VOX_METHOD_REFERENCE_LINEAR,  /* node/reference.h, trilinear sampling */
-	VOX_METHOD_RAYCAST,           /* node/raycast.h, nearest sampling, brick skipping */
-	VOX_METHOD_RAYCAST_LINEAR,    /* node/raycast.h, trilinear sampling, brick skipping */
-	VOX_METHOD_SPLAT,             /* node/splat.h, hole-free footprints (not integrate) */
-	VOX_METHOD_COUNT
-};
-
-/* Samples per unit of depth of the ray casters when none is asked for. */
-#define VOX_METHOD_RATE_DEFAULT 2u
-
-/* Name of @m ("forward", "reference", "reference-linear", "raycast", "raycast-linear",
- * "splat"), NULL if out of range. */
-const char *vox_method_name(enum vox_method m);
-/* Method for @name, or -EINVAL. */
-int vox_method_parse(const char *name);
 
 /*
  * As vox_local_render with @method; @rot are the angles in degrees that

@@ -27,7 +27,7 @@ static const char *const kind_names[VOX_KIND_COUNT] = {
 	[VOX_KIND_BYTE] = "byte", [VOX_KIND_BOX] = "box", [VOX_KIND_STRING] = "string",
 	[VOX_KIND_LINE] = "line", [VOX_KIND_LUT] = "lut", [VOX_KIND_TEXT] = "text",
 	[VOX_KIND_LOST] = "lost", [VOX_KIND_PARAMS] = "params",
-	[VOX_KIND_SPANS] = "spans",
+	[VOX_KIND_SPANS] = "spans", [VOX_KIND_RENDER_METHOD] = "render_method",
 };
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

@@ -63,6 +63,19 @@ static void sample(uint16_t type, struct vox_msg *m)
 		p->skip_empty = true;
 		break;
 	}
+	case VOX_KIND_RENDER_METHOD: {
+		struct vox_msg_render_method *rm = &m->u.render_method;
+		rm->r.request = 7654321;
+		assert_int_equal(vox_view_init(&rm->r.p.view, 64, 48, 20, 30.1, -45.7, 1e-300, 0,
+					       NULL), 0);
+		rm->r.p.mode = VOX_MODE_MEAN;
+		rm->r.p.voi = (struct vox_voi){ 1, 60, 2, 40, 3, 19 };
+		rm->r.p.threshold = 20;
+		rm->r.p.cue = 100;
+		rm->how = (struct vox_render_method){ VOX_METHOD_RAYCAST_LINEAR, 64,
+						      { 30.1, -45.7, 1e-300 } };
+		break;
+	}
 	case VOX_KIND_HISTREQ:
 		m->u.histreq = (struct vox_msg_histreq){ 5, { 0, 10, 0, 20, 0, 30 }, 9 };
 		break;
@@ -277,6 +290,38 @@ static void test_message_render_carries_the_exact_integer_view(void **state)
 	/* a mode the node does not know is refused, not guessed */
 	buf[4] = VOX_MODE_COUNT;
 	assert_int_equal(vox_msg_render_parse(buf, (size_t)n, &request, &back, NULL), -EBADMSG);
+}
+
+/* pe.render.method: pe.render's 108 bytes, then the method, rate and the angles, exactly. */
+static void test_message_render_method_carries_exact_angles(void **state)
+{
+	struct vox_msg m, back;
+	uint8_t buf[256];
+	(void)state;
+
+	sample(VOX_MSG_PE_RENDER_METHOD, &m);
+	long n = vox_msg_encode(&m, buf, sizeof(buf));
+	assert_int_equal(n, 148);
+	assert_int_equal(vox_msg_parse(VOX_MSG_PE_RENDER_METHOD, buf, (size_t)n, &back, NULL), 0);
+	assert_memory_equal(&back.u.render_method.r.p.view, &m.u.render_method.r.p.view,
+			    sizeof(struct vox_view));
+	assert_int_equal(back.u.render_method.how.method, VOX_METHOD_RAYCAST_LINEAR);
+	assert_int_equal(back.u.render_method.how.rate, 64);
+	for (int a = 0; a < 3; a++)   /* bit for bit, the smallest included */
+		assert_memory_equal(&back.u.render_method.how.rot[a], &m.u.render_method.how.rot[a],
+				    sizeof(double));
+	/* an unknown method, a rate past the most or a huge angle are refused */
+	buf[108] = VOX_METHOD_COUNT;
+	assert_int_equal(vox_msg_parse(VOX_MSG_PE_RENDER_METHOD, buf, (size_t)n, &back, NULL),
+			 -EBADMSG);
+	buf[108] = VOX_METHOD_RAYCAST;
+	buf[110] = VOX_METHOD_RATE_MAX + 1;
+	assert_int_equal(vox_msg_parse(VOX_MSG_PE_RENDER_METHOD, buf, (size_t)n, &back, NULL),
+			 -EBADMSG);
+	m.u.render_method.how.rot[1] = 2 * VOX_METHOD_ANGLE_MAX;
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
+	m.u.render_method.how.rot[1] = 0.0 / 0.0;
+	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
 }
 
 static struct vox_image *random_image(enum vox_mode mode, uint32_t w, uint32_t h, unsigned seed)
@@ -745,6 +790,7 @@ int main(void)
 		cmocka_unit_test(test_message_every_wrong_length_is_rejected),
 		cmocka_unit_test(test_message_text_tails_at_edge_lengths),
 		cmocka_unit_test(test_message_render_carries_the_exact_integer_view),
+		cmocka_unit_test(test_message_render_method_carries_exact_angles),
 		cmocka_unit_test(test_message_image_bands_rebuild_the_partial_image),
 		cmocka_unit_test(test_message_image_planes_leave_room_for_mean_mode),
 		cmocka_unit_test(test_message_spans_rebuild_bands_sparse_empty_and_full),

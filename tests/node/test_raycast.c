@@ -170,7 +170,7 @@ static void test_raycast_slab_with_its_halo_renders_as_the_whole_volume(void **s
 	struct vox_volume *whole = blobs(19, 15, 23), *part;
 	struct vox_render_params p = { .mode = VOX_MODE_MIP, .threshold = 10, .cue = 100 };
 	const double rot[3] = { 30, 45, 60 };
-	const uint32_t z0 = 8, z1 = 15, halo = 2;
+	const uint32_t z0 = 8, z1 = 15, halo = 1; /* one slice each side is enough */
 	struct vox_raycast_opts o = { VOX_SAMPLING_LINEAR, 3, NULL };
 	struct vox_image *a, *b;
 	struct vox_bricks *bw, *bp;

@@ -1,0 +1,35 @@
+#include "method.h"
+
+#include "raycast.h"
+#include "reference.h"
+#include "render.h"
+#include "splat.h"
+
+int vox_method_slab(const struct vox_render_params *p, const struct vox_render_method *how,
+		    const struct vox_volume *vol, uint32_t zbase, uint32_t z0, uint32_t z1,
+		    const struct vox_bricks *bricks, struct vox_image *img, struct vox_err *err)
+{
+	struct vox_raycast_opts rc = { VOX_SAMPLING_NEAREST, 0, NULL };
+
+	switch (how->method) {
+	case VOX_METHOD_FORWARD:
+		return vox_render_slab(p, vol, zbase, z0, z1, img, err);
+	case VOX_METHOD_SPLAT:
+		return vox_splat_slab(p, vol, zbase, z0, z1, img, err);
+	case VOX_METHOD_RAYCAST_LINEAR:
+		rc.sampling = VOX_SAMPLING_LINEAR;
+		/* fall through */
+	case VOX_METHOD_RAYCAST:
+		rc.rate = how->rate ? how->rate : VOX_METHOD_RATE_DEFAULT;
+		rc.bricks = p->skip_empty ? bricks : NULL;
+		return vox_raycast_slab(p, how->rot, &rc, vol, zbase, z0, z1, img, err);
+	case VOX_METHOD_REFERENCE:
+	case VOX_METHOD_REFERENCE_LINEAR:
+		return vox_reference_slab(p, how->rot,
+					  how->method == VOX_METHOD_REFERENCE ? VOX_SAMPLING_NEAREST
+									      : VOX_SAMPLING_LINEAR,
+					  vol, zbase, z0, z1, img, err);
+	default:
+		return vox_err_set(err, -EINVAL, "render method %d unknown", how->method);
+	}
+}
