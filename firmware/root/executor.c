@@ -15,8 +15,8 @@
 
 struct exec_ops {
 	const char *name;
-	int (*render)(void *priv, const struct vox_render_params *p, const double rot[3],
-		      struct vox_image *out, struct vox_err *err);
+	int (*render)(void *priv, const struct vox_render_params *p,
+		      const struct vox_render_method *how, struct vox_image *out, struct vox_err *err);
 	int (*filter)(void *priv, const struct vox_filter_params *p, const struct vox_voi *voi,
 		      struct vox_err *err);
 	int (*grey)(void *priv, const struct vox_voi *voi, const uint8_t table[256],
@@ -33,23 +33,25 @@ struct vox_exec {
 	const struct exec_ops *ops;
 	void *priv;
 	uint32_t dx, dy, dz;
+	enum vox_method method;  /* how renders are made (vox_exec_set_method) */
+	uint32_t rate;           /* ray casters' samples per voxel of depth, 0 = default */
 };
 
 /* ---- this process ------------------------------------------------------ */
 
 struct local {
 	struct vox_volume *vol;
-	enum vox_method method;
 	uint32_t nslabs;
-	uint32_t rate;          /* ray casters' samples per voxel of depth, 0 = default */
 };
 
-static int local_render(void *priv, const struct vox_render_params *p, const double rot[3],
-			struct vox_image *out, struct vox_err *err)
+static int local_render(void *priv, const struct vox_render_params *p,
+			const struct vox_render_method *how, struct vox_image *out,
+			struct vox_err *err)
 {
 	struct local *l = priv;
 
-	return vox_local_render_rate(p, l->method, l->rate, rot, l->vol, l->nslabs, out, err);
+	return vox_local_render_rate(p, how->method, how->rate, how->rot, l->vol, l->nslabs, out,
+				     err);
 }
 
 static int local_filter(void *priv, const struct vox_filter_params *p, const struct vox_voi *voi,
@@ -121,11 +123,11 @@ static struct vox_ctl *ctl_of(void *priv)
 	return vox_session_ctl(priv);
 }
 
-static int cluster_render(void *priv, const struct vox_render_params *p, const double rot[3],
-			  struct vox_image *out, struct vox_err *err)
+static int cluster_render(void *priv, const struct vox_render_params *p,
+			  const struct vox_render_method *how, struct vox_image *out,
+			  struct vox_err *err)
 {
-	(void)rot;   /* forward only: p->view says it all */
-	return vox_ctl_render(ctl_of(priv), p, out, err);
+	return vox_ctl_render_method(ctl_of(priv), p, how, out, err);
 }
 
 static int cluster_filter(void *priv, const struct vox_filter_params *p,
@@ -183,8 +185,18 @@ static struct vox_exec *exec_new(const struct exec_ops *ops, void *priv,
 		vox_err_set(err, -ENOMEM, "out of memory");
 		return NULL;
 	}
-	*x = (struct vox_exec){ ops, priv, vol->dx, vol->dy, vol->dz };
+	*x = (struct vox_exec){ ops, priv, vol->dx, vol->dy, vol->dz, VOX_METHOD_FORWARD, 0 };
 	return x;
+}
+
+static int exec_method_check(enum vox_method method, uint32_t rate, struct vox_err *err)
+{
+	if ((unsigned)method >= VOX_METHOD_COUNT)
+		return vox_err_set(err, -EINVAL, "render method %d unknown", method);
+	if (rate > VOX_METHOD_RATE_MAX)
+		return vox_err_set(err, -EINVAL, "rate %u: must be 1..%u (0: the default)", rate,
+				   VOX_METHOD_RATE_MAX);
+	return 0;
 }
 
 struct vox_exec *vox_exec_local(struct vox_volume *vol, enum vox_method method, uint32_t nslabs,
@@ -196,12 +208,11 @@ struct vox_exec *vox_exec_local(struct vox_volume *vol, enum vox_method method, 
 struct vox_exec *vox_exec_local_rate(struct vox_volume *vol, enum vox_method method,
 				     uint32_t rate, uint32_t nslabs, struct vox_err *err)
 {
+	struct vox_exec *x;
 	struct local *l;
 
-	if ((unsigned)method >= VOX_METHOD_COUNT) {
-		vox_err_set(err, -EINVAL, "render method %d unknown", method);
+	if (exec_method_check(method, rate, err))
 		return NULL;
-	}
 	if (nslabs == 0 || nslabs > vol->dz) {
 		vox_err_set(err, -EINVAL, "slabs %u: must be 1..%u (the volume's depth)", nslabs,
 			    vol->dz);
@@ -212,8 +223,13 @@ struct vox_exec *vox_exec_local_rate(struct vox_volume *vol, enum vox_method met
 		vox_err_set(err, -ENOMEM, "out of memory");
 		return NULL;
 	}
-	*l = (struct local){ vol, method, nslabs, rate };
-	return exec_new(&local_ops, l, vol, err);
+	*l = (struct local){ vol, nslabs };
+	x = exec_new(&local_ops, l, vol, err);
+	if (x) {
+		x->method = method;
+		x->rate = rate;
+	}
+	return x;
 }
 
 struct vox_exec *vox_exec_cluster(const char *spec, const struct vox_volume *vol,
@@ -225,10 +241,24 @@ struct vox_exec *vox_exec_cluster(const char *spec, const struct vox_volume *vol
 	return s ? exec_new(&cluster_ops, s, vol, err) : NULL;
 }
 
+int vox_exec_set_method(struct vox_exec *x, enum vox_method method, uint32_t rate,
+			struct vox_err *err)
+{
+	int ret = exec_method_check(method, rate, err);
+
+	if (ret)
+		return ret;
+	x->method = method;
+	x->rate = rate;
+	return 0;
+}
+
 int vox_exec_render(struct vox_exec *x, const struct vox_render_params *p, const double rot[3],
 		    struct vox_image *out, struct vox_err *err)
 {
-	return x->ops->render(x->priv, p, rot, out, err);
+	struct vox_render_method how = { x->method, x->rate, { rot[0], rot[1], rot[2] } };
+
+	return x->ops->render(x->priv, p, &how, out, err);
 }
 
 int vox_exec_filter(struct vox_exec *x, const struct vox_filter_params *p,

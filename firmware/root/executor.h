@@ -52,13 +52,22 @@ struct vox_exec *vox_exec_local_rate(struct vox_volume *vol, enum vox_method met
 /*
  * The cluster @spec (session.h), started and loaded with @vol (its dst
  * set).  @node_timeout_ms and @progress (may be NULL) as
- * vox_session_start (0: its default timeout).  Renders
- * are forward, one slab per node.  Returns NULL with a message; nothing is
+ * vox_session_start (0: its default timeout).  Renders are forward, one
+ * slab per node, until vox_exec_set_method says otherwise.  Returns NULL with a message; nothing is
  * left running then.
  */
 struct vox_exec *vox_exec_cluster(const char *spec, const struct vox_volume *vol,
 				  int node_timeout_ms, const struct vox_progress *progress,
 				  struct vox_err *err);
+
+/*
+ * Render with @method and the ray casters' @rate (0: the default) from now
+ * on, on either backend (a cluster gets them in pe.render.method, v2, and
+ * gives the bytes of this process).  Returns 0 or -EINVAL (unknown method,
+ * rate above VOX_METHOD_RATE_MAX).
+ */
+int vox_exec_set_method(struct vox_exec *x, enum vox_method method, uint32_t rate,
+			struct vox_err *err);
 
 /*
  * Render: @out (p->view.w x h, mode p->mode) receives the image.  @rot are

@@ -174,10 +174,6 @@ static int rcli_check(int argc, char **argv, struct vox_render_cli *cli, struct 
 	if (cli->common.cluster && cli->slabs != 1)
 		return vox_err_set(err, -EINVAL,
 				   "--slabs and --cluster/--nodes: a cluster renders one slab per node");
-	if (cli->common.cluster && cli->method != VOX_METHOD_FORWARD)
-		return vox_err_set(err, -EINVAL,
-				   "--method %s and --cluster/--nodes: a cluster renders forward only",
-				   vox_method_name(cli->method));
 	return 0;
 }
 
@@ -442,9 +438,13 @@ static int rcli_open(struct rcli_job *j, struct vox_err *err)
 {
 	const struct vox_render_cli *cli = j->cli;
 
-	if (cli->common.cluster)
+	if (cli->common.cluster) {
 		j->exec = vox_exec_cluster(cli->common.cluster, j->vol, 0, NULL, err);
-	else
+		if (j->exec && vox_exec_set_method(j->exec, cli->method, cli->rate, err)) {
+			vox_exec_close(j->exec, NULL);
+			j->exec = NULL;
+		}
+	} else
 		j->exec = vox_exec_local_rate(j->vol, cli->method, cli->rate, cli->slabs, err);
 	return j->exec ? 0 : err && err->code ? err->code : -EIO;
 }

@@ -186,6 +186,10 @@ static struct vox_exec *root_exec(const struct vox_root *r, const char *cluster,
 	struct vox_exec *x = cluster[0] ? vox_exec_cluster(cluster, vol, 0, progress, err)
 					: vox_exec_local(vol, r->s.method, r->s.slabs, err);
 
+	if (x && cluster[0] && vox_exec_set_method(x, r->s.method, 0, err)) {
+		vox_exec_close(x, NULL);
+		return NULL;
+	}
 	if (x && vox_exec_ctl(x) && r->on_message)
 		vox_ctl_on_message(vox_exec_ctl(x), r->on_message, r->on_message_arg);
 	return x;
@@ -465,9 +469,6 @@ static int cmd_cluster(struct vox_root *r, int argc, char **argv, struct vox_err
 	(void)argc;
 	if (strlen(spec) >= sizeof(r->s.cluster))
 		return vox_err_set(err, -EINVAL, "'%s': too long for a cluster spec", spec);
-	if (spec[0] && r->s.method != VOX_METHOD_FORWARD)
-		return vox_err_set(err, -EINVAL, "a cluster renders forward only (method %s)",
-				   vox_method_name(r->s.method));
 	if (spec[0] && r->s.slabs != 1)
 		return vox_err_set(err, -EINVAL, "a cluster renders one slab per node (slabs %u)",
 				   r->s.slabs);
@@ -504,9 +505,10 @@ static int cmd_method(struct vox_root *r, int argc, char **argv, struct vox_err 
 		return vox_err_set(err, -EINVAL,
 				   "'%s': not a method (forward, splat, raycast, raycast-linear, "
 				   "reference, reference-linear)", argv[1]);
-	if (r->s.cluster[0] && m != VOX_METHOD_FORWARD)
-		return vox_err_set(err, -EINVAL, "%s: a cluster renders forward only", argv[1]);
-	ret = r->s.cluster[0] ? 0 : root_move(r, "", (enum vox_method)m, r->s.slabs, err);
+	if (r->s.cluster[0])
+		ret = r->x ? vox_exec_set_method(r->x, (enum vox_method)m, 0, err) : 0;
+	else
+		ret = root_move(r, "", (enum vox_method)m, r->s.slabs, err);
 	if (ret == 0)
 		r->s.method = (enum vox_method)m;
 	return ret;

@@ -105,10 +105,8 @@ static void test_cli_names_the_bad_option(void **state)
 		{ "in -o o --method nosuch", "--method" },
 		{ "in -o o --rate 0", "--rate" },
 		{ "in -o o --rate 65", "--rate" },
-		{ "in -o o --method raycast --nodes 2", "--method raycast" },
 		{ "in -o o --cue 101", "--cue" },
 		{ "in -o o --cue x", "--cue" },
-		{ "in -o o --method reference --nodes 2", "--method reference" },
 		{ "in -o o --rot 1,2", "--rot" },
 		{ "in -o o --rot 1,2,x", "--rot" },
 		{ "in -o o --threshold 256", "--threshold" },
@@ -422,6 +420,49 @@ static void test_cli_run_on_a_cluster_writes_the_single_process_pixels(void **st
 	vox_volume_free(v);
 }
 
+/* --method and --rate on a cluster (pe.render.method with the render halo): the local bytes. */
+static void test_cli_run_on_a_cluster_renders_with_the_chosen_method(void **state)
+{
+	static const char *const how[] = { "--method raycast-linear --rate 3 --mode mip",
+					   "--method splat --mode view", "--method reference --mode cue" };
+	struct vox_volume *v;
+	char vol[128], out[128], line[512], buf[64];
+	struct vox_err err = { 0 };
+	struct vox_render_cli cli;
+	(void)state;
+
+	v = scene_volume(14, 13, 11);
+	scene_fill_random(v, 6, 30);
+	snprintf(vol, sizeof(vol), "%s/m.nrrd", tmpdir);
+	snprintf(out, sizeof(out), "%s/m.raw", tmpdir);
+	assert_int_equal(vox_dataset_save(v, vol, true, &err), 0);
+	for (size_t i = 0; i < sizeof(how) / sizeof(how[0]); i++) {
+		uint8_t *want, *got;
+		size_t wlen, glen;
+
+		for (int k = 0; k < 2; k++) {
+			FILE *o = fmemopen(buf, sizeof(buf), "w");
+
+			snprintf(line, sizeof(line), "%s -o %s --rot 25,40,65 --threshold 30 --raw %s%s",
+				 vol, out, how[i], k ? " --cluster 1x3,pair,tree" : "");
+			assert_int_equal(parse(&cli, &err, line), 0);
+			if (vox_render_cli_run(&cli, o, &err))
+				fail_msg("%s: %s", line, err.msg);
+			fclose(o);
+			if (k)
+				got = fx_read_file(out, &glen);
+			else
+				want = fx_read_file(out, &wlen);
+		}
+		assert_int_equal(wlen, glen);
+		if (memcmp(got, want, wlen))
+			fail_msg("%s: cluster pixels differ from the single-process render", how[i]);
+		free(got);
+		free(want);
+	}
+	vox_volume_free(v);
+}
+
 static void test_cli_run_on_a_cluster_names_the_missing_voxnode(void **state)
 {
 	const char *bin = getenv("VOX_BIN");
@@ -551,6 +592,7 @@ int main(void)
 		cmocka_unit_test(test_cli_run_reports_bad_input_by_name),
 		cmocka_unit_test(test_cli_parses_cluster_and_nodes),
 		cmocka_unit_test(test_cli_run_on_a_cluster_writes_the_single_process_pixels),
+		cmocka_unit_test(test_cli_run_on_a_cluster_renders_with_the_chosen_method),
 		cmocka_unit_test(test_cli_run_on_a_cluster_names_the_missing_voxnode),
 		cmocka_unit_test(test_cli_refuses_an_output_that_is_the_input_before_any_work),
 		cmocka_unit_test(test_voxrender_exits_1_with_one_line_naming_the_problem),
