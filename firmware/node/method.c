@@ -29,6 +29,9 @@ int vox_method_slab(const struct vox_render_params *p, const struct vox_render_m
 					  how->method == VOX_METHOD_REFERENCE ? VOX_SAMPLING_NEAREST
 									      : VOX_SAMPLING_LINEAR,
 					  vol, zbase, z0, z1, img, err);
+	case VOX_METHOD_SHEARWARP:
+		return vox_err_set(err, -EINVAL, "shear-warp: slabs shear into one intermediate "
+				   "image, warped once (node/shearwarp.h), not a slab picture");
 	default:
 		return vox_err_set(err, -EINVAL, "render method %d unknown", how->method);
 	}

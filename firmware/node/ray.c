@@ -10,7 +10,7 @@
 #include <math.h>
 #include <string.h>
 
-static bool ray_rot_matches(const struct vox_view *v, const double r[3][3])
+bool vox_ray_rot_matches(const struct vox_view *v, const double r[3][3])
 {
 	for (int a = 0; a < 3; a++)
 		for (int k = 0; k < 3; k++)
@@ -57,7 +57,7 @@ int vox_ray_init(struct vox_ray_geom *g, const char *who, const struct vox_rende
 		return ret;
 	memset(g, 0, sizeof(*g));
 	vox_rotation(rot[0], rot[1], rot[2], g->r);
-	if (!ray_rot_matches(v, g->r))
+	if (!vox_ray_rot_matches(v, g->r))
 		return vox_err_set(err, -EINVAL, "%s: angles (%g,%g,%g) are not those of the view",
 				   who, rot[0], rot[1], rot[2]);
 	g->lo[0] = (int32_t)p->voi.x0;

@@ -41,6 +41,9 @@ int vox_ray_init(struct vox_ray_geom *g, const char *who, const struct vox_rende
 		 const double rot[3], const struct vox_volume *vol, uint32_t zbase, uint32_t z0,
 		 uint32_t z1, const struct vox_image *img, struct vox_err *err);
 
+/* Whether the rotation @r (vox_rotation) rounds to @v's 16.16 steps: the same view. */
+bool vox_ray_rot_matches(const struct vox_view *v, const double r[3][3]);
+
 /* The ray of view point (@vx, @vy): object position base + t * dir at view depth t. */
 static inline void vox_ray_at(const struct vox_ray_geom *g, double vx, double vy, double base[3],
 			      double dir[3])

@@ -5,6 +5,7 @@
 #include "common/slab.h"
 #include "node/bricks.h"
 #include "node/method.h"
+#include "node/shearwarp.h"
 
 /* What every slab of one render shares. */
 struct local_job {
@@ -12,11 +13,14 @@ struct local_job {
 	struct vox_render_method how;
 	const struct vox_volume *vol;
 	const struct vox_bricks *bricks;
+	const struct vox_sw_plan *plan;   /* shear-warp */
 };
 
 static int local_slab(const struct local_job *j, uint32_t z0, uint32_t z1, struct vox_image *img,
 		      struct vox_err *err)
 {
+	if (j->how.method == VOX_METHOD_SHEARWARP)
+		return vox_shearwarp_slab(j->p, j->plan, j->vol, 0, z0, z1, img, err);
 	return vox_method_slab(j->p, &j->how, j->vol, 0, z0, z1, j->bricks, img, err);
 }
 
@@ -49,11 +53,33 @@ static int local_slabs(const struct local_job *j, uint32_t nslabs, struct vox_im
 	return ret;
 }
 
+/* Shear-warp: the slabs shear into one intermediate image (composited as slabs), warped once. */
+static int local_shearwarp(struct local_job *j, uint32_t nslabs, struct vox_image *out,
+			   struct vox_err *err)
+{
+	struct vox_sw_plan plan;
+	struct vox_image *inter;
+	int ret = vox_shearwarp_plan(j->p, j->how.rot, &plan, err);
+
+	if (ret)
+		return ret;
+	inter = vox_image_new(plan.iw, plan.ih, j->p->mode);
+	if (!inter)
+		return vox_err_set(err, -ENOMEM, "out of memory for a %ux%u intermediate image",
+				   plan.iw, plan.ih);
+	j->plan = &plan;
+	ret = local_slabs(j, nslabs, inter, err);
+	if (!ret)
+		ret = vox_shearwarp_warp(j->p, &plan, inter, out, err);
+	vox_image_free(inter);
+	return ret;
+}
+
 int vox_local_render_rate(const struct vox_render_params *p, enum vox_method method,
 			  uint32_t rate, const double rot[3], const struct vox_volume *vol,
 			  uint32_t nslabs, struct vox_image *out, struct vox_err *err)
 {
-	struct local_job j = { p, { method, rate, { rot[0], rot[1], rot[2] } }, vol, NULL };
+	struct local_job j = { p, { method, rate, { rot[0], rot[1], rot[2] } }, vol, NULL, NULL };
 	struct vox_bricks *bricks = NULL;
 	int ret;
 
@@ -69,7 +95,10 @@ int vox_local_render_rate(const struct vox_render_params *p, enum vox_method met
 			return vox_err_set(err, -ENOMEM, "out of memory for a brick grid");
 		j.bricks = bricks;
 	}
-	ret = local_slabs(&j, nslabs, out, err);
+	if (method == VOX_METHOD_SHEARWARP)
+		ret = local_shearwarp(&j, nslabs, out, err);
+	else
+		ret = local_slabs(&j, nslabs, out, err);
 	vox_bricks_free(bricks);
 	return ret;
 }

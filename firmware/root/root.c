@@ -504,7 +504,7 @@ static int cmd_method(struct vox_root *r, int argc, char **argv, struct vox_err 
 	if (m < 0)
 		return vox_err_set(err, -EINVAL,
 				   "'%s': not a method (forward, splat, raycast, raycast-linear, "
-				   "reference, reference-linear)", argv[1]);
+				   "shear-warp, reference, reference-linear)", argv[1]);
 	if (r->s.cluster[0])
 		ret = r->x ? vox_exec_set_method(r->x, (enum vox_method)m, 0, err) : 0;
 	else
