@@ -25,5 +25,6 @@ int vox_method_parse(const char *name)
 bool vox_method_needs_halo(enum vox_method m)
 {
 	return m == VOX_METHOD_REFERENCE || m == VOX_METHOD_REFERENCE_LINEAR ||
-	       m == VOX_METHOD_RAYCAST || m == VOX_METHOD_RAYCAST_LINEAR;
+	       m == VOX_METHOD_RAYCAST || m == VOX_METHOD_RAYCAST_LINEAR ||
+	       m == VOX_METHOD_SHEARWARP;
 }

@@ -18,7 +18,7 @@ enum vox_method {
 	VOX_METHOD_RAYCAST,           /* node/raycast.h, nearest sampling, brick skipping */
 	VOX_METHOD_RAYCAST_LINEAR,    /* node/raycast.h, trilinear sampling, brick skipping */
 	VOX_METHOD_SPLAT,             /* node/splat.h, hole-free footprints (not integrate) */
-	VOX_METHOD_SHEARWARP,         /* node/shearwarp.h, shear, composite, warp once (local) */
+	VOX_METHOD_SHEARWARP,         /* node/shearwarp.h, shear, composite, warp once */
 	VOX_METHOD_COUNT
 };
 
@@ -43,8 +43,9 @@ const char *vox_method_name(enum vox_method m);
 int vox_method_parse(const char *name);
 
 /*
- * Whether @m's samples read past the slices a slab renders (the ray casters
- * and the reference: one slice each side), so a node needs the render halo.
+ * Whether @m's samples read past the slices a slab renders (the ray casters,
+ * the reference, shear-warp: one slice each side), so a node needs the
+ * render halo.
  */
 bool vox_method_needs_halo(enum vox_method m);
 

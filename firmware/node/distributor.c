@@ -19,6 +19,7 @@
 #include <string.h>
 
 #include "common/alloc.h"
+#include "method.h"
 
 struct dist_cmd {
 	uint16_t type;
@@ -228,8 +229,15 @@ static int dist_command(struct vox_node *n, const struct vox_link_msg *raw,
 		vox_node_work_free(w);
 		return 0;
 	}
-	if (c->job != JOB_NONE)
-		dist_job(n, c->job, w->request, c->job == JOB_RENDER ? &w->u.render.p.view : NULL);
+	if (c->job == JOB_RENDER) {
+		/* the image the nodes merge: the view's, or shear-warp's intermediate one */
+		struct vox_view view = w->u.render.p.view;
+
+		vox_method_image_size(&w->u.render.p, &w->u.render.how, &view.w, &view.h, NULL);
+		dist_job(n, c->job, w->request, &view);
+	} else if (c->job != JOB_NONE) {
+		dist_job(n, c->job, w->request, NULL);
+	}
 	dist_work(n, w);
 	return c->work == WORK_QUIT;
 }

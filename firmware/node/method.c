@@ -3,7 +3,26 @@
 #include "raycast.h"
 #include "reference.h"
 #include "render.h"
+#include "shearwarp.h"
 #include "splat.h"
+
+int vox_method_image_size(const struct vox_render_params *p, const struct vox_render_method *how,
+			  uint32_t *w, uint32_t *h, struct vox_err *err)
+{
+	struct vox_sw_plan plan;
+	int ret;
+
+	*w = p->view.w;
+	*h = p->view.h;
+	if (how->method != VOX_METHOD_SHEARWARP)
+		return 0;
+	ret = vox_shearwarp_plan(p, how->rot, &plan, err);
+	if (ret)
+		return ret;
+	*w = plan.iw;
+	*h = plan.ih;
+	return 0;
+}
 
 int vox_method_slab(const struct vox_render_params *p, const struct vox_render_method *how,
 		    const struct vox_volume *vol, uint32_t zbase, uint32_t z0, uint32_t z1,
@@ -29,9 +48,12 @@ int vox_method_slab(const struct vox_render_params *p, const struct vox_render_m
 					  how->method == VOX_METHOD_REFERENCE ? VOX_SAMPLING_NEAREST
 									      : VOX_SAMPLING_LINEAR,
 					  vol, zbase, z0, z1, img, err);
-	case VOX_METHOD_SHEARWARP:
-		return vox_err_set(err, -EINVAL, "shear-warp: slabs shear into one intermediate "
-				   "image, warped once (node/shearwarp.h), not a slab picture");
+	case VOX_METHOD_SHEARWARP: {
+		struct vox_sw_plan plan;
+		int ret = vox_shearwarp_plan(p, how->rot, &plan, err);
+
+		return ret ? ret : vox_shearwarp_slab(p, &plan, vol, zbase, z0, z1, img, err);
+	}
 	default:
 		return vox_err_set(err, -EINVAL, "render method %d unknown", how->method);
 	}

@@ -406,17 +406,20 @@ static int sub_render(struct vox_node *n, const struct work *w, struct item *it,
 	const struct work_render *r = &w->u.render;
 	const struct vox_render_params *p = &r->p;
 	struct sub_slices s = { .buf = NULL };
+	uint32_t iw, ih;
 	char what[64];
 	int rc;
 
 	if (!n->slab || p->view.dz != n->sub_dz)
 		return vox_err_set(err, -EINVAL, "render before setup, or for a volume of depth %u",
 				   p->view.dz);
-	snprintf(what, sizeof(what), "a %ux%u %s image", p->view.w, p->view.h,
+	rc = vox_method_image_size(p, &r->how, &iw, &ih, err);
+	if (rc)
+		return rc;
+	snprintf(what, sizeof(what), "a %ux%u %s image", iw, ih,
 		 vox_mode_name(p->mode) ? vox_mode_name(p->mode) : "?");
 	rc = vox_budget_check(n->mem_limit, vox_budget_slab(n->slab->dx, n->slab->dy, n->slab->dz) +
-					    vox_budget_image(p->view.w, p->view.h, p->mode,
-							     1 + n->nchild),
+					    vox_budget_image(iw, ih, p->mode, 1 + n->nchild),
 			      what, err);
 	if (rc)
 		return rc;
@@ -430,7 +433,7 @@ static int sub_render(struct vox_node *n, const struct work *w, struct item *it,
 		s.vol = *n->slab;
 		s.zbase = n->sub_z0;
 	}
-	it->u.img = rc ? NULL : vox_image_new(p->view.w, p->view.h, p->mode);
+	it->u.img = rc ? NULL : vox_image_new(iw, ih, p->mode);
 	if (!rc && !it->u.img)
 		rc = vox_err_set(err, -ENOMEM, "out of memory for the image");
 	if (!rc)

@@ -16,6 +16,7 @@
 #include "common/budget.h"
 #include "common/slab.h"
 #include "link/frame.h"
+#include "node/shearwarp.h"
 
 struct vox_ctl {
 	struct vox_link *link;
@@ -305,9 +306,10 @@ int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct 
 	return vox_ctl_render_method(c, p, NULL, out, err);
 }
 
-int vox_ctl_render_method(struct vox_ctl *c, const struct vox_render_params *p,
-			  const struct vox_render_method *how, struct vox_image *out,
-			  struct vox_err *err)
+/* Send the render and take its bands into @img (the picture, or shear-warp's intermediate image). */
+static int ctl_render_into(struct vox_ctl *c, const struct vox_render_params *p,
+			   const struct vox_render_method *how, struct vox_image *img,
+			   struct vox_err *err)
 {
 	struct vox_msg m = { .type = VOX_MSG_PE_RENDER };
 	uint32_t rows = 0;
@@ -315,15 +317,13 @@ int vox_ctl_render_method(struct vox_ctl *c, const struct vox_render_params *p,
 	int rc;
 
 	/* before anything else: the caller may not have made (or be able to make) the image */
-	snprintf(what, sizeof(what), "render: a %ux%u %s image", p->view.w, p->view.h,
+	snprintf(what, sizeof(what), "render: a %ux%u %s image", img->w, img->h,
 		 vox_mode_name(p->mode) ? vox_mode_name(p->mode) : "?");
 	rc = vox_budget_check(c->mem_limit, c->slab_bytes +
-				      vox_budget_image(p->view.w, p->view.h, p->mode, c->copies),
+				      vox_budget_image(img->w, img->h, p->mode, c->copies),
 			      what, err);
 	if (rc)
 		return rc;
-	if (out->w != p->view.w || out->h != p->view.h || out->mode != p->mode)
-		return vox_err_set(err, -EINVAL, "render: image does not match the request");
 	if (how && how->method != VOX_METHOD_FORWARD) {
 		m.type = VOX_MSG_PE_RENDER_METHOD;
 		m.u.render_method = (struct vox_msg_render_method){ { ++c->request, *p }, *how };
@@ -333,19 +333,46 @@ int vox_ctl_render_method(struct vox_ctl *c, const struct vox_render_params *p,
 	rc = ctl_send(c, &m, err);
 	if (rc)
 		return rc;
-	vox_image_clear(out, 0, 0);
-	while (rows < out->h) {
+	vox_image_clear(img, 0, 0);
+	while (rows < img->h) {
 		rc = ctl_next(c, &m, err);
 		if (rc)
 			return rc;
-		rc = ctl_band(&m, out, &rows, err);
+		rc = ctl_band(&m, img, &rows, err);
 		if (rc)
 			return rc;
 	}
-	if (out->z0 != 0 || out->z1 != c->dz)
+	if (img->z0 != 0 || img->z1 != c->dz)
 		return vox_err_set(err, -EPROTO, "render: the image covers slices [%u,%u) of %u",
-				   out->z0, out->z1, c->dz);
+				   img->z0, img->z1, c->dz);
 	return 0;
+}
+
+int vox_ctl_render_method(struct vox_ctl *c, const struct vox_render_params *p,
+			  const struct vox_render_method *how, struct vox_image *out,
+			  struct vox_err *err)
+{
+	struct vox_sw_plan plan;
+	struct vox_image *inter;
+	int rc;
+
+	if (out->w != p->view.w || out->h != p->view.h || out->mode != p->mode)
+		return vox_err_set(err, -EINVAL, "render: image does not match the request");
+	if (!how || how->method != VOX_METHOD_SHEARWARP)
+		return ctl_render_into(c, p, how, out, err);
+	/* shear-warp: the nodes' sheared slabs merge into one intermediate image, warped here once */
+	rc = vox_shearwarp_plan(p, how->rot, &plan, err);
+	if (rc)
+		return rc;
+	inter = vox_image_new(plan.iw, plan.ih, p->mode);
+	if (!inter)
+		return vox_err_set(err, -ENOMEM, "render: out of memory for a %ux%u intermediate image",
+				   plan.iw, plan.ih);
+	rc = ctl_render_into(c, p, how, inter, err);
+	if (!rc)
+		rc = vox_shearwarp_warp(p, &plan, inter, out, err);
+	vox_image_free(inter);
+	return rc;
 }
 
 int vox_ctl_histogram(struct vox_ctl *c, const struct vox_voi *voi, uint8_t threshold,

@@ -248,9 +248,6 @@ int vox_exec_set_method(struct vox_exec *x, enum vox_method method, uint32_t rat
 
 	if (ret)
 		return ret;
-	if (x->ops == &cluster_ops && method == VOX_METHOD_SHEARWARP)
-		return vox_err_set(err, -EINVAL, "shear-warp: a cluster does not carry the "
-				   "intermediate images to warp once yet (local only)");
 	x->method = method;
 	x->rate = rate;
 	return 0;
