@@ -19,6 +19,7 @@
 #include "common/gif.h"
 #include "common/tiff.h"
 #include "common/volume.h"
+#include "chooser.h"
 #include "display.h"
 #include "executor.h"
 #include "node/raycast.h"
@@ -38,6 +39,9 @@ const char vox_render_cli_usage[] =
 	"                        fast ray caster, shear-warp local only, reference the exact slow\n"
 	"                        one; docs/accuracy.md)\n"
 	"  --rate N              raycast methods: samples per voxel of depth, 1..64 (default 2)\n"
+	"  --method auto         the fastest method whose measured PSNR at the nearest measured\n"
+	"                        size and angles is >= --min-psnr DB (default 36), from --chart CSV\n"
+	"                        (default docs/figures/speed-vs-accuracy.csv, written by make chart)\n"
 	"  --cue P               cue mode: percent dimmed from front to back, 0..100 (default 100)\n"
 	"  --rot X,Y,Z           rotation in degrees about x, y, z; R = Rz*Ry*Rx (default 0,0,0)\n"
 	"  --threshold T         skip voxels <= T, 0..255 (default 0)\n"
@@ -63,7 +67,7 @@ const char vox_render_cli_usage[] =
 enum {
 	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
 	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_SPACING, OPT_WINDOW,
-	OPT_DISPLAY, OPT_RATE,
+	OPT_DISPLAY, OPT_RATE, OPT_MIN_PSNR, OPT_CHART,
 };
 
 static const struct option rcli_options[] = {
@@ -86,6 +90,8 @@ static const struct option rcli_options[] = {
 	{ "window", required_argument, NULL, OPT_WINDOW },
 	{ "display", required_argument, NULL, OPT_DISPLAY },
 	{ "rate", required_argument, NULL, OPT_RATE },
+	{ "min-psnr", required_argument, NULL, OPT_MIN_PSNR },
+	{ "chart", required_argument, NULL, OPT_CHART },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -95,6 +101,8 @@ void vox_render_cli_defaults(struct vox_render_cli *cli)
 	memset(cli, 0, sizeof(*cli));
 	cli->mode = VOX_MODE_VIEW;
 	cli->method = VOX_METHOD_FORWARD;
+	cli->min_psnr = 36;
+	cli->chart = "docs/figures/speed-vs-accuracy.csv";
 	cli->cue = 100;
 	cli->slabs = 1;
 	cli->frames = 1;
@@ -127,8 +135,12 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 		cli->mode = ret ? cli->mode : (enum vox_mode)v;
 		return ret;
 	case OPT_METHOD:
+		cli->method_auto = strcmp(arg, "auto") == 0;
+		if (cli->method_auto)
+			return 0;
 		ret = rcli_name("method", arg, vox_method_parse,
-				"forward, splat, raycast, raycast-linear, reference or reference-linear",
+				"auto, forward, splat, raycast, raycast-linear, shear-warp, reference or "
+				"reference-linear",
 				&v, err);
 		cli->method = ret ? cli->method : (enum vox_method)v;
 		return ret;
@@ -154,6 +166,8 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 		cli->load.have_window = true;
 		return vox_window_parse("window", arg, &cli->load.window, err);
 	case OPT_DISPLAY: cli->display = arg; return 0;
+	case OPT_MIN_PSNR: return vox_arg_double("min-psnr", arg, 0, 99, &cli->min_psnr, err);
+	case OPT_CHART: cli->chart = arg; return 0;
 	case OPT_RATE: return vox_arg_uint("rate", arg, 1, VOX_RAYCAST_RATE_MAX, &cli->rate, err);
 	default: return -ENOENT;
 	}
@@ -299,6 +313,8 @@ struct rcli_job {
 	struct vox_tiff_pages *pages;  /* OUT.tif: the frames so far */
 	struct vox_gif *gif;           /* OUT.gif: the frames so far */
 	struct vox_disp *disp;   /* --display, or NULL */
+	enum vox_method method;  /* --method, or what --method auto chose */
+	uint32_t rate;
 };
 
 /* OUT.tif / OUT.gif: the one file every frame goes to, opened before the first. */
@@ -434,19 +450,50 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 	return ret;
 }
 
+/*
+ * The method: --method's, or with --method auto the chooser's for the
+ * first frame's angles (said on the note stream).
+ */
+static int rcli_choose(struct rcli_job *j, struct vox_err *err)
+{
+	const struct vox_render_cli *cli = j->cli;
+	struct vox_choice c;
+	int ret;
+
+	j->method = cli->method;
+	j->rate = cli->rate;
+	if (!cli->method_auto)
+		return 0;
+	ret = vox_choose_method(cli->chart, j->vol->dx, j->vol->dy, j->vol->dz, cli->mode, cli->rot,
+				cli->min_psnr, &c, err);
+	if (ret)
+		return ret;
+	j->method = c.method;
+	j->rate = c.rate;
+	if (cli->note)
+		fprintf(cli->note, "method auto: %s%s%.0u, %.1f dB %s %.1f at %s %ux%ux%u (%g,%g,%g), "
+			"%.1f ms measured\n", vox_method_name(c.method), c.rate ? " rate " : "",
+			c.rate, c.psnr, c.met ? ">=" : "< (the most accurate measured)",
+			cli->min_psnr, c.scene, c.dx, c.dy, c.dz, c.rot[0], c.rot[1], c.rot[2], c.ms);
+	return 0;
+}
+
 /* Where the job runs: the cluster of --cluster/--nodes, or this process. */
 static int rcli_open(struct rcli_job *j, struct vox_err *err)
 {
 	const struct vox_render_cli *cli = j->cli;
+	int ret = rcli_choose(j, err);
 
+	if (ret)
+		return ret;
 	if (cli->common.cluster) {
 		j->exec = vox_exec_cluster(cli->common.cluster, j->vol, 0, NULL, err);
-		if (j->exec && vox_exec_set_method(j->exec, cli->method, cli->rate, err)) {
+		if (j->exec && vox_exec_set_method(j->exec, j->method, j->rate, err)) {
 			vox_exec_close(j->exec, NULL);
 			j->exec = NULL;
 		}
 	} else
-		j->exec = vox_exec_local_rate(j->vol, cli->method, cli->rate, cli->slabs, err);
+		j->exec = vox_exec_local_rate(j->vol, j->method, j->rate, cli->slabs, err);
 	return j->exec ? 0 : err && err->code ? err->code : -EIO;
 }
 

@@ -28,6 +28,9 @@ struct vox_render_cli {
 	enum vox_mode mode;
 	enum vox_method method;  /* --method, default forward */
 	uint32_t rate;           /* --rate: ray casters' samples per voxel of depth, 0 = default */
+	bool method_auto;        /* --method auto: chooser.h picks method and rate from --chart */
+	double min_psnr;         /* --min-psnr DB: its accuracy floor (default 36) */
+	const char *chart;       /* --chart CSV (default docs/figures/speed-vs-accuracy.csv) */
 	uint32_t cue;            /* --cue: depth-cueing percentage of the cue mode, default 100 */
 	double rot[3];           /* degrees about x, y, z */
 	unsigned threshold;      /* 0..255 */
