@@ -65,6 +65,11 @@ static void test_cli_parses_every_option(void **state)
 	assert_int_equal(cli.mode, VOX_MODE_MINIP);
 	assert_int_equal(cli.method, VOX_METHOD_REFERENCE);
 	assert_int_equal(cli.rate, 0);
+	assert_false(cli.method_auto);
+	assert_int_equal(parse(&cli, &err, "in -o o --method auto --min-psnr 40 --chart c.csv"), 0);
+	assert_true(cli.method_auto);
+	assert_true(cli.min_psnr == 40);
+	assert_string_equal(cli.chart, "c.csv");
 	assert_int_equal(parse(&cli, &err, "in -o o --method raycast-linear --rate 5"), 0);
 	assert_int_equal(cli.method, VOX_METHOD_RAYCAST_LINEAR);
 	assert_int_equal(cli.rate, 5);
@@ -463,6 +468,57 @@ static void test_cli_run_on_a_cluster_renders_with_the_chosen_method(void **stat
 	vox_volume_free(v);
 }
 
+/* --method auto renders with what the chart says: here shear-warp, the fastest above 30 dB. */
+static void test_cli_method_auto_renders_with_the_chosen_method(void **state)
+{
+	static const char chart[] =
+		"scene,dx,dy,dz,mode,method,ax,ay,az,axis,angle,ms,psnr,mean_abs,max_abs,within1,"
+		"holes,extra\n"
+		"head,16,16,16,mip,forward,0,30,0,y,30,1,20,1,9,0.5,9,0\n"
+		"head,16,16,16,mip,shear-warp,0,30,0,y,30,5,31,1,9,0.5,9,0\n"
+		"head,16,16,16,mip,raycast-linear r2,0,30,0,y,30,50,40,1,9,0.5,9,0\n";
+	char vol[128], csv[128], out[128], line[512], note[256];
+	struct vox_volume *v = scene_volume(14, 13, 11);
+	struct vox_err err = { 0 };
+	struct vox_render_cli cli;
+	uint8_t *a = NULL, *b = NULL;
+	size_t na = 0, nb = 0;
+	(void)state;
+
+	scene_fill_random(v, 2, 30);
+	snprintf(vol, sizeof(vol), "%s/auto.nrrd", tmpdir);
+	snprintf(csv, sizeof(csv), "%s/chart.csv", tmpdir);
+	snprintf(out, sizeof(out), "%s/auto.raw", tmpdir);
+	assert_int_equal(vox_dataset_save(v, vol, true, &err), 0);
+	fx_write_file(csv, chart, strlen(chart));
+	for (int k = 0; k < 2; k++) {
+		FILE *o = fmemopen(line, sizeof(line), "w"), *n = fmemopen(note, sizeof(note), "w");
+		char cmd[512];
+
+		snprintf(cmd, sizeof(cmd), "%s -o %s --raw --mode mip --rot 0,28,0 %s", vol, out,
+			 k ? "--method shear-warp" : "--method auto --min-psnr 30 --chart ");
+		if (!k)
+			strncat(cmd, csv, sizeof(cmd) - strlen(cmd) - 1);
+		assert_int_equal(parse(&cli, &err, cmd), 0);
+		cli.note = n;
+		if (vox_render_cli_run(&cli, o, &err))
+			fail_msg("%s: %s", cmd, err.msg);
+		fclose(o);
+		fclose(n);
+		if (!k)
+			assert_non_null(strstr(note, "method auto: shear-warp"));
+		if (k)
+			b = fx_read_file(out, &nb);
+		else
+			a = fx_read_file(out, &na);
+	}
+	assert_int_equal(na, nb);
+	assert_memory_equal(a, b, na);
+	free(a);
+	free(b);
+	vox_volume_free(v);
+}
+
 static void test_cli_run_on_a_cluster_names_the_missing_voxnode(void **state)
 {
 	const char *bin = getenv("VOX_BIN");
@@ -593,6 +649,7 @@ int main(void)
 		cmocka_unit_test(test_cli_parses_cluster_and_nodes),
 		cmocka_unit_test(test_cli_run_on_a_cluster_writes_the_single_process_pixels),
 		cmocka_unit_test(test_cli_run_on_a_cluster_renders_with_the_chosen_method),
+		cmocka_unit_test(test_cli_method_auto_renders_with_the_chosen_method),
 		cmocka_unit_test(test_cli_run_on_a_cluster_names_the_missing_voxnode),
 		cmocka_unit_test(test_cli_refuses_an_output_that_is_the_input_before_any_work),
 		cmocka_unit_test(test_voxrender_exits_1_with_one_line_naming_the_problem),
