@@ -98,7 +98,7 @@ BENCH_BIN := $(BENCH_SRC:tools/%.c=$(BUILD)/bin/%)
 
 BINS     := $(PROGRAMS:%=$(BUILD)/bin/%)
 
-.PHONY: all programs test test-build bench cross test-aarch64 qemu-deps qemu-images qemu-cluster qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus font
+.PHONY: all programs test test-build bench cross test-aarch64 qemu-deps qemu-images qemu-cluster qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus font chart
 .PHONY: cross-armhf test-armhf deps-armhf uninstall install-check
 .DEFAULT_GOAL := all
 
@@ -355,6 +355,22 @@ fuzz-corpus: $(BUILD)/bin/gencorpus
 	$(BUILD)/bin/gencorpus tests/fuzz/corpus
 
 $(BUILD)/bin/gencorpus: $(BUILD)/tools/gencorpus.o $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+
+# Speed against accuracy (docs/accuracy.md): tools/sweep.c renders every method over the
+# angles, scenes and sizes into the CSV (reference images cached in build/chart-cache, so a
+# rerun renders only what changed), tools/chart.py draws the two figures from it
+# (python3-matplotlib, tools/deps.sh).  CHART_OPTS=--quick: a few angles, no 256^3/512.
+CHART_CSV  := docs/figures/speed-vs-accuracy.csv
+CHART_OPTS ?=
+chart:
+	$(MAKE) --no-print-directory VARIANT=release build/host-release/bin/sweep
+	@mkdir -p docs/figures
+	build/host-release/bin/sweep $(CHART_CSV) build/chart-cache $(CHART_OPTS)
+	/usr/bin/python3 tools/chart.py $(CHART_CSV) docs/figures
+
+$(BUILD)/bin/sweep: $(BUILD)/tools/sweep.o $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 

@@ -9,7 +9,7 @@
 #                        busybox are fetched by board/qemu/fetch.sh (apt-get download)
 set -eu
 
-HOST_PKGS="make gcc g++ libc6-dev pkg-config zlib1g-dev libpng-dev libsodium-dev libtiff-dev libgif-dev libcmocka-dev libcamera-dev libgpiod-dev python3-numpy python3-scipy python3-pyte python3-tifffile python3-nibabel console-setup-linux"
+HOST_PKGS="make gcc g++ libc6-dev pkg-config zlib1g-dev libpng-dev libsodium-dev libtiff-dev libgif-dev libcmocka-dev libcamera-dev libgpiod-dev python3-numpy python3-scipy python3-pyte python3-tifffile python3-nibabel python3-matplotlib console-setup-linux"
 CROSS_PKGS="gcc-aarch64-linux-gnu g++-aarch64-linux-gnu qemu-user"
 ARM64_PKGS="libc6:arm64 zlib1g-dev:arm64 libpng-dev:arm64 libsodium-dev:arm64 libtiff-dev:arm64 libgif-dev:arm64 libcmocka-dev:arm64 libcamera-dev:arm64 libgpiod-dev:arm64 libasan8:arm64 libubsan1:arm64 libcmocka0:arm64"
 
