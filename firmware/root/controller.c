@@ -306,10 +306,13 @@ int vox_ctl_render(struct vox_ctl *c, const struct vox_render_params *p, struct 
 	return vox_ctl_render_method(c, p, NULL, out, err);
 }
 
-/* Send the render and take its bands into @img (the picture, or shear-warp's intermediate image). */
+/*
+ * Send the render and take its bands into @img, which must be @w x @h in
+ * p->mode (the picture, or shear-warp's intermediate image).
+ */
 static int ctl_render_into(struct vox_ctl *c, const struct vox_render_params *p,
-			   const struct vox_render_method *how, struct vox_image *img,
-			   struct vox_err *err)
+			   const struct vox_render_method *how, uint32_t w, uint32_t h,
+			   struct vox_image *img, struct vox_err *err)
 {
 	struct vox_msg m = { .type = VOX_MSG_PE_RENDER };
 	uint32_t rows = 0;
@@ -317,13 +320,15 @@ static int ctl_render_into(struct vox_ctl *c, const struct vox_render_params *p,
 	int rc;
 
 	/* before anything else: the caller may not have made (or be able to make) the image */
-	snprintf(what, sizeof(what), "render: a %ux%u %s image", img->w, img->h,
+	snprintf(what, sizeof(what), "render: a %ux%u %s image", w, h,
 		 vox_mode_name(p->mode) ? vox_mode_name(p->mode) : "?");
 	rc = vox_budget_check(c->mem_limit, c->slab_bytes +
-				      vox_budget_image(img->w, img->h, p->mode, c->copies),
+				      vox_budget_image(w, h, p->mode, c->copies),
 			      what, err);
 	if (rc)
 		return rc;
+	if (img->w != w || img->h != h || img->mode != p->mode)
+		return vox_err_set(err, -EINVAL, "render: image does not match the request");
 	if (how && how->method != VOX_METHOD_FORWARD) {
 		m.type = VOX_MSG_PE_RENDER_METHOD;
 		m.u.render_method = (struct vox_msg_render_method){ { ++c->request, *p }, *how };
@@ -356,10 +361,10 @@ int vox_ctl_render_method(struct vox_ctl *c, const struct vox_render_params *p,
 	struct vox_image *inter;
 	int rc;
 
+	if (!how || how->method != VOX_METHOD_SHEARWARP)
+		return ctl_render_into(c, p, how, p->view.w, p->view.h, out, err);
 	if (out->w != p->view.w || out->h != p->view.h || out->mode != p->mode)
 		return vox_err_set(err, -EINVAL, "render: image does not match the request");
-	if (!how || how->method != VOX_METHOD_SHEARWARP)
-		return ctl_render_into(c, p, how, out, err);
 	/* shear-warp: the nodes' sheared slabs merge into one intermediate image, warped here once */
 	rc = vox_shearwarp_plan(p, how->rot, &plan, err);
 	if (rc)
@@ -368,7 +373,7 @@ int vox_ctl_render_method(struct vox_ctl *c, const struct vox_render_params *p,
 	if (!inter)
 		return vox_err_set(err, -ENOMEM, "render: out of memory for a %ux%u intermediate image",
 				   plan.iw, plan.ih);
-	rc = ctl_render_into(c, p, how, inter, err);
+	rc = ctl_render_into(c, p, how, plan.iw, plan.ih, inter, err);
 	if (!rc)
 		rc = vox_shearwarp_warp(p, &plan, inter, out, err);
 	vox_image_free(inter);
