@@ -98,7 +98,7 @@ BENCH_BIN := $(BENCH_SRC:tools/%.c=$(BUILD)/bin/%)
 
 BINS     := $(PROGRAMS:%=$(BUILD)/bin/%)
 
-.PHONY: all programs test test-build bench cross test-aarch64 qemu-deps qemu-images qemu-cluster qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus font
+.PHONY: all programs test test-build bench cross test-aarch64 qemu-deps qemu-images qemu-cluster qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus font chart
 .PHONY: cross-armhf test-armhf deps-armhf uninstall install-check
 .DEFAULT_GOAL := all
 
@@ -286,14 +286,14 @@ FUZZ_LIB_SRC := $(wildcard firmware/link/*.c) firmware/common/args.c \
 	firmware/common/slab.c firmware/common/nrrd.c firmware/common/rawvol.c \
 	firmware/common/volume.c firmware/common/infile.c firmware/common/outfile.c \
 	firmware/common/cluster.c firmware/common/topology.c firmware/common/grid.c \
-	firmware/common/sink.c
+	firmware/common/sink.c firmware/common/method.c
 FUZZ_OBJ   := $(FUZZ_LIB_SRC:%.c=build/fuzz/obj/%.o)
 # the node state machine (fuzz_node) links the whole node library
 FUZZ_NODE_SRC := $(sort $(FUZZ_LIB_SRC) $(wildcard firmware/common/*.c) \
 	$(filter-out firmware/node/voxnode.c,$(wildcard firmware/node/*.c)))
 FUZZ_NODE_OBJ := $(FUZZ_NODE_SRC:%.c=build/fuzz/obj/%.o)
 FUZZ_KINDS := hello setup request slice render histreq filter grey image histogram done \
-	lines byte box string line lut text lost params spans
+	lines byte box string line lut text lost params spans render_method
 FUZZ_TARGETS := frame chunk cobs nrrd cluster node $(FUZZ_KINDS:%=msg_%)
 FUZZ_BIN   := $(FUZZ_TARGETS:%=build/fuzz/fuzz_%)
 FUZZ_RUNS  ?= 60000
@@ -355,6 +355,22 @@ fuzz-corpus: $(BUILD)/bin/gencorpus
 	$(BUILD)/bin/gencorpus tests/fuzz/corpus
 
 $(BUILD)/bin/gencorpus: $(BUILD)/tools/gencorpus.o $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
+
+# Speed against accuracy (docs/accuracy.md): tools/sweep.c renders every method over the
+# angles, scenes and sizes into the CSV (reference images cached in build/chart-cache, so a
+# rerun renders only what changed), tools/chart.py draws the two figures from it
+# (python3-matplotlib, tools/deps.sh).  CHART_OPTS=--quick: a few angles, no 256^3/512.
+CHART_CSV  := docs/figures/speed-vs-accuracy.csv
+CHART_OPTS ?=
+chart:
+	$(MAKE) --no-print-directory VARIANT=release build/host-release/bin/sweep
+	@mkdir -p docs/figures
+	build/host-release/bin/sweep $(CHART_CSV) build/chart-cache $(CHART_OPTS)
+	/usr/bin/python3 tools/chart.py $(CHART_CSV) docs/figures
+
+$(BUILD)/bin/sweep: $(BUILD)/tools/sweep.o $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 
