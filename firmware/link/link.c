@@ -8,6 +8,7 @@
 #include "link.h"
 
 #include <pthread.h>
+#include <stdatomic.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -17,6 +18,7 @@
 #include "compress.h"
 #include "crc.h"
 #include "fdio.h"
+#include "heartbeat.h"
 
 #define RX_BUF 4096
 
@@ -46,6 +48,12 @@ struct vox_link {
 	uint8_t rx[RX_BUF];
 
 	struct vox_link_stats st;
+
+	/* liveness (heartbeat.h): armed by hello when both ends announce it */
+	struct vox_beat *beat;
+	int silence_ms;             /* 0: not armed */
+	_Atomic int64_t rx_ms;      /* when the peer's last bytes came */
+	_Atomic int64_t tx_ms;      /* when our last frame went */
 };
 
 int vox_link_fd(const struct vox_link *l)
@@ -128,6 +136,8 @@ struct vox_link *vox_link_new(const struct vox_link_ops *ops, int fd, void *priv
 		l->opts.max_object = VOX_LINK_OBJECT_DEFAULT;
 	if (!l->opts.timeout_ms)
 		l->opts.timeout_ms = 5000;
+	if (!l->opts.silence_ms)
+		l->opts.silence_ms = vox_silence_default_ms();
 	if (l->opts.max_payload < 2 * VOX_CHUNK_HDR || l->opts.max_payload > VOX_FRAME_PAYLOAD_MAX ||
 	    l->opts.max_object > VOX_MSG_MAX)
 		goto err_free_link;
@@ -191,6 +201,7 @@ void vox_link_free(struct vox_link *l)
 {
 	if (!l)
 		return;
+	vox_beat_stop(l->beat);   /* it sends on @l: first */
 	memset(l->ktx, 0, sizeof(l->ktx));
 	memset(l->krx, 0, sizeof(l->krx));
 	l->ops->close(l);
@@ -280,6 +291,7 @@ static int link_frame(struct vox_link *l, struct vox_frame_hdr *h, const uint8_t
 	}
 	l->st.frames_out++;
 	l->st.bytes_out += (uint64_t)n;
+	atomic_store(&l->tx_ms, vox_now_ms());
 	return 0;
 }
 
@@ -429,6 +441,39 @@ static int link_object(struct vox_link *l, const struct vox_frame *f, struct vox
 	return 1;
 }
 
+static bool link_is_idle(const struct vox_frame *f)
+{
+	return f->hdr.tag == VOX_LINK_IDLE_TAG && f->hdr.type == VOX_LINK_IDLE_TYPE &&
+	       f->hdr.len == 0 && !(f->hdr.flags & VOX_FLAG_CHUNK);
+}
+
+/*
+ * One read of the transport within @deadline, or before the silence bound
+ * runs out.  At the bound what is already there is still read (a reader
+ * that was busy elsewhere finds the peer's bytes waiting); only if nothing
+ * is does the peer count as lost: -EHOSTDOWN.
+ */
+static long link_read(struct vox_link *l, int64_t deadline)
+{
+	int left = vox_left_ms(deadline);
+	long n;
+
+	if (l->silence_ms > 0) {
+		int64_t lost_at = atomic_load(&l->rx_ms) + l->silence_ms;
+		int quiet = vox_left_ms(lost_at);
+
+		if (quiet < left)
+			left = quiet;
+		n = l->ops->read(l, l->rx, sizeof(l->rx), left);
+		if (n > 0)
+			atomic_store(&l->rx_ms, vox_now_ms());
+		else if (n == -ETIMEDOUT && vox_now_ms() >= lost_at)
+			n = -EHOSTDOWN;
+		return n;
+	}
+	return l->ops->read(l, l->rx, sizeof(l->rx), left);
+}
+
 int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms)
 {
 	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
@@ -451,6 +496,10 @@ int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms)
 			}
 			if (rc < 0)
 				continue;   /* counted by the decoder */
+			if (link_is_idle(&f)) {
+				l->st.idle_in++;
+				continue;
+			}
 			l->st.frames_in++;
 			rc = link_object(l, &f, out);
 			if (rc < 0) {
@@ -462,7 +511,7 @@ int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms)
 				return 0;
 			}
 		}
-		long n = l->ops->read(l, l->rx, sizeof(l->rx), vox_left_ms(deadline));
+		long n = link_read(l, deadline);
 		if (n < 0)
 			return (int)n;
 		l->rx_pos = 0;
@@ -531,7 +580,7 @@ static int hello_send(struct vox_link *l, uint8_t role, int64_t deadline, struct
 	m.u.hello = (struct vox_msg_hello){
 		.version = VOX_HELLO_VERSION, .node = l->opts.node, .role = role,
 		.max_payload = l->opts.max_payload,
-		.features = VOX_FEATURES,
+		.features = l->opts.silence_ms > 0 ? VOX_FEATURES | VOX_FEATURE_IDLE : VOX_FEATURES,
 		.mem_mib = l->opts.mem_mib > 0xffffffu ? 0xffffffu : l->opts.mem_mib,
 	};
 	rc = vox_link_send_msg(l, VOX_NODE_BROADCAST, &m, vox_left_ms(deadline));
@@ -560,7 +609,9 @@ static int hello_take(struct vox_link *l, int64_t deadline, struct vox_msg_hello
 				   "%s: peer speaks protocol version %u, this end version %u",
 				   l->ops->name, m.u.hello.version, VOX_HELLO_VERSION);
 	vox_link_set_peer_max(l, m.u.hello.max_payload);
-	l->features = VOX_FEATURES & m.u.hello.features;
+	l->features = (VOX_FEATURES | VOX_FEATURE_IDLE) & m.u.hello.features;
+	if (l->opts.silence_ms <= 0)
+		l->features &= ~VOX_FEATURE_IDLE;
 	if (!(l->features & VOX_FEATURE_ZLIB)) {
 		pthread_mutex_lock(&l->tx_lock);
 		l->opts.compress = false;   /* the peer could not inflate it */
@@ -571,13 +622,29 @@ static int hello_take(struct vox_link *l, int64_t deadline, struct vox_msg_hello
 	return 0;
 }
 
+/*
+ * Both hellos are through: if both ends announced idle frames, start ours
+ * and take the peer's silence as its loss from now on.  A heartbeat that
+ * cannot start leaves the link as it was before liveness (no bound).
+ */
+static int hello_done(struct vox_link *l, int rc)
+{
+	if (rc || !(l->features & VOX_FEATURE_IDLE) || l->beat)
+		return rc;
+	atomic_store(&l->rx_ms, vox_now_ms());
+	l->beat = vox_beat_start(l, l->opts.silence_ms);
+	if (l->beat)
+		l->silence_ms = l->opts.silence_ms;
+	return 0;
+}
+
 int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_msg_hello *peer,
 		   struct vox_err *err)
 {
 	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
 	int rc = hello_send(l, role, deadline, err);
 
-	return rc ? rc : hello_take(l, deadline, peer, err);
+	return hello_done(l, rc ? rc : hello_take(l, deadline, peer, err));
 }
 
 int vox_link_hello_answer(struct vox_link *l, uint8_t role, int timeout_ms,
@@ -586,7 +653,35 @@ int vox_link_hello_answer(struct vox_link *l, uint8_t role, int timeout_ms,
 	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
 	int rc = hello_take(l, deadline, peer, err);
 
-	return rc ? rc : hello_send(l, role, deadline, err);
+	return hello_done(l, rc ? rc : hello_send(l, role, deadline, err));
+}
+
+int vox_link_idle(struct vox_link *l, int quiet_ms)
+{
+	struct vox_frame_hdr h = { .tag = VOX_LINK_IDLE_TAG, .type = VOX_LINK_IDLE_TYPE,
+				   .ttl = 1, .src = l->opts.node, .dst = VOX_NODE_BROADCAST };
+	int rc = 0;
+
+	if (vox_now_ms() - atomic_load(&l->tx_ms) < quiet_ms)
+		return 0;
+	if (pthread_mutex_trylock(&l->tx_lock))
+		return 0;   /* a sender is on the wire */
+	if (l->broken) {
+		rc = -ECONNRESET;
+	} else {
+		rc = link_frame(l, &h, (const uint8_t *)"", 0, vox_now_ms() + quiet_ms);
+		if (!rc) {
+			l->st.frames_out--;
+			l->st.idle_out++;
+		}
+	}
+	pthread_mutex_unlock(&l->tx_lock);
+	return rc;
+}
+
+int vox_link_silence_ms(const struct vox_link *l)
+{
+	return l->silence_ms;
 }
 
 void vox_link_stats(const struct vox_link *l, struct vox_link_stats *st)

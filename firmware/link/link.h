@@ -21,7 +21,10 @@
  *
  * Every call takes a timeout in milliseconds (< 0: the link's default); a
  * dead or silent peer yields -ECONNRESET or -ETIMEDOUT, never a hang or a
- * SIGPIPE.  A send that fails part way leaves the stream unusable: the
+ * SIGPIPE.  Liveness (heartbeat.h): after a hello in which both ends
+ * announced VOX_FEATURE_IDLE, the link sends idle frames while it is
+ * quiet, and a receive returns -EHOSTDOWN once the peer has been silent
+ * past the silence bound, whatever the call's own timeout.  A send that fails part way leaves the stream unusable: the
  * link turns broken and later sends return -ECONNRESET at once.
  */
 #ifndef VOX_LINK_H
@@ -59,6 +62,10 @@ struct vox_link_opts {
 				   above 2^24-1 said as 2^24-1) */
 	const struct vox_auth_key *key;  /* link/hop.h: authenticate with it (NULL: not);
 					    borrowed, read only while a hop is made */
+	int silence_ms;         /* liveness (heartbeat.h): once both ends announced
+				   VOX_FEATURE_IDLE in hello, idle frames keep the link
+				   alive and a peer silent this long is lost (recv:
+				   -EHOSTDOWN); 0: vox_silence_default_ms(); < 0: off */
 };
 
 #define VOX_LINK_OBJECT_DEFAULT (64u << 20)
@@ -79,6 +86,7 @@ struct vox_link_stats {
 	uint64_t objects_out, objects_in;
 	uint64_t bytes_out, bytes_in;       /* on the wire */
 	uint64_t dropped;                   /* frames or objects rejected after decoding */
+	uint64_t idle_out, idle_in;         /* link.idle frames (not in frames_*) */
 	struct vox_frame_stats decoder;
 };
 
@@ -196,6 +204,16 @@ int vox_link_recv_plain(struct vox_link *l, struct vox_link_msg *out, size_t max
  */
 int vox_link_hello_answer(struct vox_link *l, uint8_t role, int timeout_ms,
 			  struct vox_msg_hello *peer, struct vox_err *err);
+
+/*
+ * For heartbeat.c: send one link.idle frame if @l has sent nothing for
+ * @quiet_ms and no other thread holds its writer lock.  Returns 0 (sent or
+ * not needed) or the send's error.
+ */
+int vox_link_idle(struct vox_link *l, int quiet_ms);
+
+/* The silence bound in force on @l (ms), 0 while none is (no hello yet, or a peer without it). */
+int vox_link_silence_ms(const struct vox_link *l);
 
 /*
  * Copy the counters.  Call it from the reader's thread; the writer-side
