@@ -116,7 +116,7 @@ static struct vox_link_opts link_opts(const struct board_build *bb, int id)
 	uint64_t mib = bb->mem_limit / VOX_BUDGET_MIB;
 
 	return (struct vox_link_opts){ .node = vox_topo_wire_id(id), .timeout_ms = bb->link_ms,
-				       .key = bb->cfg->key,
+				       .key = bb->cfg->key, .silence_ms = bb->cfg->silence_ms,
 				       .mem_mib = mib > VOX_BUDGET_MIB_MAX ? VOX_BUDGET_MIB_MAX
 									   : (uint32_t)mib };
 }

@@ -55,6 +55,8 @@ struct vox_board_cfg {
 	int board;                           /* which board this process runs */
 	int node_timeout_ms;                 /* the nodes' child timeout; 0: node.h's default */
 	int accept_timeout_ms;               /* wait for the upstream end; < 0: for ever */
+	int silence_ms;                      /* every link's liveness bound (link.h,
+						link/heartbeat.h); 0: its default */
 	int connect_timeout_ms;              /* connecting to a child board, retries included;
 						0: 10 s */
 	bool pin;                            /* pin core k's instance to CPU k (mod online CPUs) */

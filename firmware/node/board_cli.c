@@ -26,6 +26,8 @@ const char vox_board_cli_usage[] =
 	"  --board N         which of its boards this process runs\n"
 	"  --pin             pin core k's node to CPU k\n"
 	"  --timeout MS      a child node silent this long is lost (default 10000)\n"
+	"  --silence MS      a peer that sends nothing, not even a heartbeat, for this long is\n"
+	"                    lost, on every link (default 3000; docs/protocol.md, link.idle)\n"
 	"  --insecure        a lab cluster: links are not authenticated (anyone who reaches\n"
 	"                    its ports can command it); warned on every start.  Without it\n"
 	"                    the cluster file must name the key: key FILE (docs/cluster.md)\n"
@@ -44,7 +46,7 @@ const char vox_board_cli_usage[] =
 	"board that stopped without the quit.\n";
 
 enum { OPT_CONFIG = 256, OPT_BOARD, OPT_PIN, OPT_TIMEOUT, OPT_PORT_FD, OPT_HOP_FD, OPT_SERVE,
-       OPT_MEM_LIMIT, OPT_INSECURE, OPT_VERSION,
+       OPT_MEM_LIMIT, OPT_INSECURE, OPT_SILENCE, OPT_VERSION,
        OPT_HELP };
 
 static const struct option options[] = {
@@ -52,6 +54,7 @@ static const struct option options[] = {
 	{ "board", required_argument, NULL, OPT_BOARD },
 	{ "pin", no_argument, NULL, OPT_PIN },
 	{ "timeout", required_argument, NULL, OPT_TIMEOUT },
+	{ "silence", required_argument, NULL, OPT_SILENCE },
 	{ "port-fd", required_argument, NULL, OPT_PORT_FD },
 	{ "hop-fd", required_argument, NULL, OPT_HOP_FD },
 	{ "serve", no_argument, NULL, OPT_SERVE },
@@ -97,6 +100,10 @@ static int parse_option(int opt, const char *arg, struct vox_board_cli *cli, str
 	case OPT_TIMEOUT:
 		rc = vox_arg_uint("timeout", arg, 1, INT_MAX, &v, err);
 		cli->timeout_ms = rc ? 0 : (int)v;
+		break;
+	case OPT_SILENCE:
+		rc = vox_arg_uint("silence", arg, 1, INT_MAX, &v, err);
+		cli->silence_ms = rc ? 0 : (int)v;
 		break;
 	case OPT_PORT_FD:
 		rc = vox_arg_uint("port-fd", arg, 0, INT_MAX, &v, err);
@@ -237,6 +244,7 @@ int vox_board_cli_run(struct vox_board_cli *cli, struct vox_err *err)
 		return rc;
 	}
 	cfg.node_timeout_ms = cli->timeout_ms;
+	cfg.silence_ms = cli->silence_ms;
 	cfg.connect_timeout_ms = cli->timeout_ms > 10000 ? cli->timeout_ms : 0;
 	cfg.pin = cli->pin;
 	cfg.mem_limit = (uint64_t)(cli->mem_mib ? cli->mem_mib : c->memory_mib) * VOX_BUDGET_MIB;

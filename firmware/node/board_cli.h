@@ -21,6 +21,7 @@ struct vox_board_cli {
 	int board;                          /* --board N; -1: not given */
 	bool pin;                           /* --pin */
 	int timeout_ms;                     /* --timeout MS; 0: node.h's default */
+	int silence_ms;                     /* --silence MS; 0: link.h's default */
 	uint32_t mem_mib;                   /* --mem-limit MIB; 0: the cluster file's memory, else
 					       the board's default share */
 	bool insecure;                      /* --insecure: no authentication (a lab cluster) */

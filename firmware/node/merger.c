@@ -56,14 +56,24 @@ static int item_status(const struct item *it)
 	return it->kind == ITEM_DONE ? it->u.status : 0;
 }
 
-/* Forward every pass-through item at the head of any source but the jobs. */
+static void merge_lose(struct vox_node *n, unsigned k, int error);
+
+/*
+ * Forward every pass-through item at the head of any source but the jobs.
+ * A child's loss at the head (its link failed, or went silent past the
+ * heartbeat bound, link/heartbeat.h) is reported at once, busy or idle.
+ */
 static void merge_pass(struct vox_node *n)
 {
 	for (unsigned s = SRC_OWN; s < SRC_CHILD0 + n->nchild; s++) {
 		struct item *it;
 
-		while (vox_mailbox_peek(n->merge, s, 0, (void **)&it) == 0 && item_passes(it)) {
-			vox_node_forward(n, &it->u.msg);
+		while (vox_mailbox_peek(n->merge, s, 0, (void **)&it) == 0 &&
+		       (item_passes(it) || (s >= SRC_CHILD0 && it->kind == ITEM_LOST))) {
+			if (it->kind == ITEM_LOST)
+				merge_lose(n, s - SRC_CHILD0, it->u.error);
+			else
+				vox_node_forward(n, &it->u.msg);
 			vox_mailbox_pop(n->merge, s);
 			vox_node_item_free(it);
 		}
@@ -104,6 +114,8 @@ static int merge_peek(struct vox_node *n, unsigned src, int timeout_ms, struct i
 		if (rc != -ETIMEDOUT)
 			return rc;
 		merge_pass(n);
+		if (src >= SRC_CHILD0 && atomic_load(&n->child[src - SRC_CHILD0].lost))
+			return -ECONNRESET;   /* merge_pass took its loss */
 		if (timeout_ms >= 0) {
 			clock_gettime(CLOCK_MONOTONIC, &t);
 			ms = (t.tv_sec - t0.tv_sec) * 1000 + (t.tv_nsec - t0.tv_nsec) / 1000000;

@@ -26,6 +26,9 @@ struct vox_ctl {
 	vox_ctl_message_fn on_message;
 	void *on_message_arg;
 	char lost[VOX_ERR_LEN];     /* the last "lost node" report */
+	struct vox_msg_lost lost_node;  /* its node (lost_node.node 0: none since the setup) */
+	vox_ctl_name_fn on_name;
+	void *on_name_arg;
 	uint64_t mem_limit;         /* node 1's budget from its hello (bytes; 0: none stated) */
 	uint64_t slab_bytes;        /* the setup's largest slab (common/budget.h) */
 	unsigned copies;            /* images a render holds at a node: 1 + most children */
@@ -70,6 +73,26 @@ void vox_ctl_on_message(struct vox_ctl *c, vox_ctl_message_fn fn, void *arg)
 	c->on_message_arg = arg;
 }
 
+void vox_ctl_on_name(struct vox_ctl *c, vox_ctl_name_fn fn, void *arg)
+{
+	c->on_name = fn;
+	c->on_name_arg = arg;
+}
+
+void vox_ctl_message_cb(const struct vox_ctl *c, vox_ctl_message_fn *fn, void **arg)
+{
+	*fn = c->on_message;
+	*arg = c->on_message_arg;
+}
+
+bool vox_ctl_lost(const struct vox_ctl *c, struct vox_msg_lost *out)
+{
+	if (!c->lost_node.node)
+		return false;
+	*out = c->lost_node;
+	return true;
+}
+
 static int ctl_reply_ms(const struct vox_ctl *c)
 {
 	return c->node_timeout_ms * (int)(c->height + 2);
@@ -97,15 +120,30 @@ static void ctl_message(struct vox_ctl *c, uint16_t src, const struct vox_msg_te
 		c->on_message(c->on_message_arg, src, sender, text);
 }
 
-/* Why a node was lost, for people: merge.lost's error. */
-static const char *lost_reason(int error)
+/* Why a node was lost, for people: merge.lost's error, into @buf. */
+static const char *lost_reason(const struct vox_ctl *c, int error, char *buf, size_t size)
 {
 	switch (error) {
 	case -ETIMEDOUT: return "stopped answering";
 	case -ECANCELED: return "quit before answering";
 	case -ESHUTDOWN: return "gone during quit";
+	case -EHOSTDOWN:   /* link.idle's bound (docs/protocol.md) */
+		snprintf(buf, size, "silent for %d ms (no heartbeat)", vox_link_silence_ms(c->link));
+		return buf;
 	default: return strerror(-error);
 	}
+}
+
+/* "lost node N (slices [z0,z1)) on board B at ADDR: why" into c->lost, kept as the last loss. */
+static void ctl_lost_text(struct vox_ctl *c, const struct vox_msg_lost *l)
+{
+	char where[96] = "", why[64];
+
+	if (c->on_name)
+		c->on_name(c->on_name_arg, l->node, where, sizeof(where));
+	snprintf(c->lost, sizeof(c->lost), "lost node %u (slices [%u,%u))%s%s: %s", l->node, l->z0,
+		 l->z1, where[0] ? " on " : "", where, lost_reason(c, l->error, why, sizeof(why)));
+	c->lost_node = *l;
 }
 
 /* merge.lost from node @src: the error text of the request it fails, and a message. */
@@ -113,8 +151,7 @@ static void ctl_lost(struct vox_ctl *c, uint16_t src, const struct vox_msg_lost 
 {
 	char sender[9];
 
-	snprintf(c->lost, sizeof(c->lost), "lost node %u (slices [%u,%u)): %s", l->node, l->z0,
-		 l->z1, lost_reason(l->error));
+	ctl_lost_text(c, l);
 	snprintf(sender, sizeof(sender), "node%u", src % 1000u);
 	if (c->on_message)
 		c->on_message(c->on_message_arg, src, sender, c->lost);
@@ -150,9 +187,12 @@ static int ctl_next(struct vox_ctl *c, struct vox_msg *m, struct vox_err *err)
 			return vox_err_set(err, rc, "the cluster did not answer within %d ms%s%s",
 					   ctl_reply_ms(c), c->lost[0] ? ": " : "", c->lost);
 		/* the root's own child is node 1, whose subtree holds every slice */
-		if (rc && c->dz)
-			return vox_err_set(err, rc, "lost node 1 (slices [0,%u)): the root's link: %s",
-					   c->dz, strerror(-rc));
+		if (rc && c->dz) {
+			ctl_lost_text(c, &(struct vox_msg_lost){ 1, 0, c->dz, rc });
+			if (c->on_message)
+				c->on_message(c->on_message_arg, VOX_NODE_ROOT, "root", c->lost);
+			return vox_err_set(err, rc, "%s (the root's link)", c->lost);
+		}
 		if (rc)
 			return vox_err_set(err, rc, "link to the cluster failed: %s", strerror(-rc));
 		if (ctl_unasked(c, &raw, m))
@@ -230,6 +270,7 @@ int vox_ctl_setup(struct vox_ctl *c, uint32_t dx, uint32_t dy, uint32_t dz,
 		return rc;
 	}
 	c->nodes = (uint32_t)topo->count;
+	c->lost_node.node = 0;
 	c->dx = dx;
 	c->dy = dy;
 	c->dz = dz;

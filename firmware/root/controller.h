@@ -45,6 +45,23 @@ void vox_ctl_free(struct vox_ctl *c);
 void vox_ctl_on_message(struct vox_ctl *c, vox_ctl_message_fn fn, void *arg);
 
 /*
+ * Where node @node runs, for the words of a loss: @fn writes a phrase such
+ * as "board 2 at 127.0.0.1:40123" into @buf (empty: unknown).  Set by the
+ * session, which knows the boards.
+ */
+typedef void (*vox_ctl_name_fn)(void *arg, uint16_t node, char *buf, size_t size);
+void vox_ctl_on_name(struct vox_ctl *c, vox_ctl_name_fn fn, void *arg);
+
+/* The message callback set by vox_ctl_on_message (NULL, NULL: none). */
+void vox_ctl_message_cb(const struct vox_ctl *c, vox_ctl_message_fn *fn, void **arg);
+
+/*
+ * The last node lost since the last setup (a merge.lost, or node 1 when
+ * the root's own link failed or went silent) into *@out; false if none.
+ */
+bool vox_ctl_lost(const struct vox_ctl *c, struct vox_msg_lost *out);
+
+/*
  * Tell the nodes the volume size and the cluster's shape; each allocates
  * its slab.  Returns 0, or a negative errno with a message (which node).
  */

@@ -125,40 +125,52 @@ static int cluster_render(void *priv, const struct vox_render_params *p, const d
 			  struct vox_image *out, struct vox_err *err)
 {
 	(void)rot;   /* forward only: p->view says it all */
-	return vox_ctl_render(ctl_of(priv), p, out, err);
+	return vox_session_render(priv, p, out, err);   /* recovers from a lost node */
 }
 
 static int cluster_filter(void *priv, const struct vox_filter_params *p,
 			  const struct vox_voi *voi, struct vox_err *err)
 {
-	return vox_ctl_filter(ctl_of(priv), p, voi, err);
+	int rc = vox_session_ready(priv, err);   /* a cluster left after a loss */
+
+	return rc ? rc : vox_ctl_filter(ctl_of(priv), p, voi, err);
 }
 
 static int cluster_grey(void *priv, const struct vox_voi *voi, const uint8_t table[256],
 			struct vox_err *err)
 {
-	return vox_ctl_grey(ctl_of(priv), voi, table, err);
+	int rc = vox_session_ready(priv, err);   /* a cluster left after a loss */
+
+	return rc ? rc : vox_ctl_grey(ctl_of(priv), voi, table, err);
 }
 
 static int cluster_histogram(void *priv, const struct vox_voi *voi, uint8_t threshold,
 			     uint64_t bins[256], struct vox_err *err)
 {
-	return vox_ctl_histogram(ctl_of(priv), voi, threshold, bins, err);
+	int rc = vox_session_ready(priv, err);   /* a cluster left after a loss */
+
+	return rc ? rc : vox_ctl_histogram(ctl_of(priv), voi, threshold, bins, err);
 }
 
 static int cluster_result_as_orig(void *priv, struct vox_err *err)
 {
-	return vox_ctl_result_as_orig(ctl_of(priv), err);
+	int rc = vox_session_ready(priv, err);   /* a cluster left after a loss */
+
+	return rc ? rc : vox_ctl_result_as_orig(ctl_of(priv), err);
 }
 
 static int cluster_reload_orig(void *priv, struct vox_err *err)
 {
-	return vox_ctl_reload_orig(ctl_of(priv), err);
+	int rc = vox_session_ready(priv, err);   /* a cluster left after a loss */
+
+	return rc ? rc : vox_ctl_reload_orig(ctl_of(priv), err);
 }
 
 static int cluster_send_slice(void *priv, uint32_t z, uint8_t *out, struct vox_err *err)
 {
-	return vox_ctl_send_slice(ctl_of(priv), z, out, err);
+	int rc = vox_session_ready(priv, err);   /* a cluster left after a loss */
+
+	return rc ? rc : vox_ctl_send_slice(ctl_of(priv), z, out, err);
 }
 
 static int cluster_close(void *priv, struct vox_err *err)

@@ -262,6 +262,11 @@ const struct vox_topo *vox_launch_topo(const struct vox_launch *l)
 	return &l->topo;
 }
 
+const struct vox_cluster *vox_launch_cluster(const struct vox_launch *l)
+{
+	return &l->c;
+}
+
 void vox_launch_stats(struct vox_launch *l, struct vox_node_stats *st)
 {
 	for (int b = 0; b < l->c.boards; b++)

@@ -37,6 +37,9 @@ struct vox_launch *vox_launch_start(const struct vox_cluster *c, int node_timeou
 /* The topology the cluster runs (for vox_ctl_setup). */
 const struct vox_topo *vox_launch_topo(const struct vox_launch *l);
 
+/* The description it runs, with the ports its boards chose (borrowed, lives as @l). */
+const struct vox_cluster *vox_launch_cluster(const struct vox_launch *l);
+
 /* Each node's counters so far (c->nodes entries), while the cluster runs. */
 void vox_launch_stats(struct vox_launch *l, struct vox_node_stats *st);
 

@@ -57,12 +57,15 @@ const char vox_render_cli_usage[] =
 	"                        one voxnode process per board on this machine (default tcp, pipeline)\n"
 	"  --cluster-file FILE   on the running boards a cluster file names (voxnode --serve)\n"
 	"  --nodes N             the same as --cluster 1xN,pair,pipeline\n"
+	"  --strict              a frame left incomplete by a lost node fails the run (exit 1);\n"
+	"                        without it the series goes on over the boards left (said on\n"
+	"                        stderr, exit 0)\n"
 	"  --version, --help\n";
 
 enum {
 	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
 	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_SPACING, OPT_WINDOW,
-	OPT_DISPLAY, OPT_RATE,
+	OPT_DISPLAY, OPT_RATE, OPT_STRICT,
 };
 
 static const struct option rcli_options[] = {
@@ -85,6 +88,7 @@ static const struct option rcli_options[] = {
 	{ "window", required_argument, NULL, OPT_WINDOW },
 	{ "display", required_argument, NULL, OPT_DISPLAY },
 	{ "rate", required_argument, NULL, OPT_RATE },
+	{ "strict", no_argument, NULL, OPT_STRICT },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -154,6 +158,7 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 		return vox_window_parse("window", arg, &cli->load.window, err);
 	case OPT_DISPLAY: cli->display = arg; return 0;
 	case OPT_RATE: return vox_arg_uint("rate", arg, 1, VOX_RAYCAST_RATE_MAX, &cli->rate, err);
+	case OPT_STRICT: cli->strict = true; return 0;
 	default: return -ENOENT;
 	}
 }
@@ -302,6 +307,7 @@ struct rcli_job {
 	struct vox_tiff_pages *pages;  /* OUT.tif: the frames so far */
 	struct vox_gif *gif;           /* OUT.gif: the frames so far */
 	struct vox_disp *disp;   /* --display, or NULL */
+	uint32_t incomplete;     /* frames a lost node left incomplete */
 };
 
 /* OUT.tif / OUT.gif: the one file every frame goes to, opened before the first. */
@@ -416,6 +422,12 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 					   j->p.view.w, j->p.view.h);
 	}
 	ret = vox_exec_render(j->exec, &j->p, rot, j->img, err);
+	if (ret == -ENOLINK) {   /* a lost node: this frame is partial, the cluster goes on */
+		j->incomplete++;
+		if (j->cli->note)
+			fprintf(j->cli->note, "voxrender: frame %u: %s\n", k, err ? err->msg : "");
+		ret = 0;
+	}
 	if (ret)
 		return ret;
 	vox_image_final(j->img, j->pix);
@@ -507,6 +519,12 @@ int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_e
 		else
 			ret = rcli_frame(&j, k, out, err);
 	}
+	if (ret == 0 && j.incomplete && cli->strict)
+		ret = vox_err_set(err, -ENOLINK, "%u of %u frames incomplete: a node was lost (--strict)",
+				  j.incomplete, cli->frames);
+	else if (ret == 0 && j.incomplete)
+		vox_err_warn(err, "%u of %u frames incomplete: a node was lost; the others are whole",
+			     j.incomplete, cli->frames);
 	ret = rcli_stack_close(&j, ret, err);
 	vox_free(j.pix);
 	vox_image_free(j.img);

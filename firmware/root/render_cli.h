@@ -23,7 +23,9 @@
 struct vox_render_cli {
 	const char *input;       /* volume spec (dataset.h) */
 	struct vox_dataset_opts load;  /* --spacing, --window */
-	FILE *note;              /* where the load's one-line account goes (NULL: nowhere) */
+	FILE *note;              /* where the load's one-line account goes, and each frame a
+				    lost node left incomplete (NULL: nowhere) */
+	bool strict;             /* --strict: a frame left incomplete by a lost node fails the run */
 	const char *output;      /* -o */
 	enum vox_mode mode;
 	enum vox_method method;  /* --method, default forward */

@@ -1,6 +1,20 @@
-/* session.c - a cluster to work with (session.h). */
+/*
+ * session.c - a cluster to work with (session.h).
+ *
+ * Recovery (a cluster the root started, BxC): a render that loses a node
+ * ends what is left of the cluster (its board processes or threads are
+ * reaped), and the session starts the same shape over one board fewer
+ * and loads it from the root's copy of the volume.  The full shape comes
+ * back on a later render once a jittered back-off has passed since the
+ * loss (doubling after each failed try): the lost board is started again
+ * and gets its slabs back.  A cluster file's boards run elsewhere: a loss
+ * there fails the command, every later command still answers (naming the
+ * loss), and bringing the board back is the user's (`cluster file:F`).
+ */
 #include "session.h"
 
+#include <signal.h>
+#include <stdio.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -9,11 +23,16 @@
 #include "link/auth.h"
 #include "link/fdio.h"
 #include "link/hop.h"
+#include "link/tcp.h"
 #include "launch.h"
 #include "spawn.h"
 
 #define SESSION_TIMEOUT_MS 5000
 #define SESSION_REFUSED_MS 3000   /* a serving board still closing its last session */
+#define SESSION_SPEC_MAX   256
+#define SESSION_STOP_MS    1000   /* what is left of a broken cluster, before it is killed */
+#define REJOIN_BASE_MS     1000   /* the first back-off before the full shape is tried */
+#define REJOIN_MAX_MS      30000
 
 struct vox_session {
 	struct vox_launch *launch;   /* pair links: in this process */
@@ -23,6 +42,16 @@ struct vox_session {
 	struct vox_cluster *file;    /* that cluster file, for connecting again */
 	struct vox_auth_key key;     /* its key (unless it says insecure) */
 	int timeout_ms;
+	int silence_ms;              /* every link's liveness bound (0: link.h's default) */
+
+	/* recovery of a cluster the root started (BxC): see the file's top */
+	char spec[SESSION_SPEC_MAX]; /* as given */
+	int boards_full, boards;     /* the shorthand's boards, and how many run now (0: file:) */
+	struct vox_volume *vol;      /* the root's copy of what was loaded, for reloading */
+	int64_t rejoin_at;           /* when the full shape is tried again (boards < full) */
+	unsigned rejoin_tries;
+	uint32_t seed;               /* back-off jitter */
+	unsigned losses;
 };
 
 /* Stop what runs: the nodes after the root link went away or quit came back. */
@@ -89,16 +118,18 @@ static int session_open(struct vox_session *s, const char *spec, struct vox_link
 				     : vox_cluster_shorthand(spec, err);
 
 	if (!c)
-		return err && err->code ? err->code : -EINVAL;
+		return err && err->code ? err->code : -EIO;
 	if (file) {
 		s->file = c;
 		*root = session_connect(s, c, err);
 		return *root ? 0 : err && err->code ? err->code : -EIO;
 	}
+	s->boards = c->boards;
 	if (all_pairs(c)) {
 		s->launch = vox_launch_start(c, s->timeout_ms, root, err);
 	} else {
-		struct vox_spawn_cfg cfg = { .node_timeout_ms = s->timeout_ms };
+		struct vox_spawn_cfg cfg = { .node_timeout_ms = s->timeout_ms,
+					     .silence_ms = s->silence_ms };
 		s->spawn = vox_spawn_start(c, &cfg, root, err);
 	}
 	vox_cluster_free(c);
@@ -130,19 +161,39 @@ static struct vox_ctl *session_ctl(struct vox_session *s, struct vox_link *root,
 	}
 }
 
-struct vox_session *vox_session_start(const char *spec, const struct vox_volume *vol,
-				      int node_timeout_ms, const struct vox_progress *progress,
-				      struct vox_err *err)
+/* The description the boards run, with their ports (NULL before they run). */
+static const struct vox_cluster *session_cluster(const struct vox_session *s)
 {
-	struct vox_session *s = vox_calloc(1, sizeof(*s));
+	return s->file ? s->file : s->spawn ? vox_spawn_cluster(s->spawn)
+					    : s->launch ? vox_launch_cluster(s->launch) : NULL;
+}
+
+/* Where node @node (a wire id) runs, for the controller's words of a loss. */
+static void session_name(void *arg, uint16_t node, char *buf, size_t size)
+{
+	const struct vox_cluster *c = session_cluster(arg);
+	const struct vox_cluster_hop *h;
+	int b, k;
+
+	buf[0] = '\0';
+	if (!c || node < 1 || vox_cluster_locate(c, node - 1, &b, &k))
+		return;
+	h = &c->board[b].up;
+	if (h->kind == VOX_HOP_TCP)
+		snprintf(buf, size, "board %d at %s:%u", b, h->host, (unsigned)(h->port + k));
+	else if (h->kind == VOX_HOP_UART)
+		snprintf(buf, size, "board %d at %s", b, h->device[0] ? h->device : "a pty");
+	else
+		snprintf(buf, size, "board %d (in this process)", b);
+}
+
+/* Start @spec (boards and controller), set it up and load s->vol into it. */
+static int session_form(struct vox_session *s, const char *spec,
+			const struct vox_progress *progress, struct vox_err *err)
+{
 	const struct vox_topo *topo;
 	struct vox_link *root = NULL;
 
-	if (!s) {
-		vox_err_set(err, -ENOMEM, "out of memory for the cluster");
-		return NULL;
-	}
-	s->timeout_ms = node_timeout_ms > 0 ? node_timeout_ms : SESSION_TIMEOUT_MS;
 	if (session_open(s, spec, &root, err))
 		goto err_free;
 	topo = s->launch ? vox_launch_topo(s->launch)
@@ -150,20 +201,73 @@ struct vox_session *vox_session_start(const char *spec, const struct vox_volume 
 	s->ctl = session_ctl(s, root, err);
 	if (!s->ctl)
 		goto err_join;
-	if (vox_ctl_setup(s->ctl, vol->dx, vol->dy, vol->dz, topo, err) ||
-	    vox_ctl_load(s->ctl, vol, progress, err))
+	vox_ctl_on_name(s->ctl, session_name, s);
+	if (vox_ctl_setup(s->ctl, s->vol->dx, s->vol->dy, s->vol->dz, topo, err) ||
+	    vox_ctl_load(s->ctl, s->vol, progress, err))
 		goto err_quit;
-	return s;
+	return 0;
 
 err_quit:
 	vox_ctl_quit(s->ctl, NULL);
 	vox_ctl_free(s->ctl);
+	s->ctl = NULL;
 err_join:
 	session_join(s, NULL);
 err_free:
 	vox_cluster_free(s->file);
-	vox_free(s);
-	return NULL;
+	s->file = NULL;
+	return err && err->code ? err->code : -EIO;
+}
+
+/* The root's copy of @vol's processed set: what the nodes load. */
+static struct vox_volume *session_copy(const struct vox_volume *vol)
+{
+	struct vox_volume *v = vox_volume_new(vol->dx, vol->dy, vol->dz);
+	size_t n = (size_t)vol->dx * vol->dy * vol->dz;
+
+	if (!v)
+		return NULL;
+	vox_volume_copy_spacing(v, vol);
+	memcpy(v->dst, vol->dst, n);
+	memcpy(v->src, vol->dst, n);
+	return v;
+}
+
+struct vox_session *vox_session_start_opts(const char *spec, const struct vox_volume *vol,
+					   const struct vox_session_opts *o,
+					   const struct vox_progress *progress,
+					   struct vox_err *err)
+{
+	struct vox_session *s = vox_calloc(1, sizeof(*s));
+
+	if (!s || strlen(spec) >= sizeof(s->spec) || !(s->vol = session_copy(vol))) {
+		vox_err_set(err, s && strlen(spec) >= sizeof(s->spec) ? -ENAMETOOLONG : -ENOMEM,
+			    "cluster %.40s: %s", spec, s ? "spec too long, or out of memory"
+							: "out of memory");
+		if (s)
+			vox_free(s);
+		return NULL;
+	}
+	snprintf(s->spec, sizeof(s->spec), "%s", spec);
+	s->timeout_ms = o && o->node_timeout_ms > 0 ? o->node_timeout_ms : SESSION_TIMEOUT_MS;
+	s->silence_ms = o ? o->silence_ms : 0;
+	s->seed = (uint32_t)vox_now_ms() ^ (uint32_t)getpid() << 16;
+	if (session_form(s, spec, progress, err)) {
+		vox_volume_free(s->vol);
+		vox_free(s);
+		return NULL;
+	}
+	s->boards_full = s->file ? 0 : s->boards;
+	return s;
+}
+
+struct vox_session *vox_session_start(const char *spec, const struct vox_volume *vol,
+				      int node_timeout_ms, const struct vox_progress *progress,
+				      struct vox_err *err)
+{
+	struct vox_session_opts o = { .node_timeout_ms = node_timeout_ms };
+
+	return vox_session_start_opts(spec, vol, &o, progress, err);
 }
 
 struct vox_ctl *vox_session_ctl(struct vox_session *s)
@@ -171,19 +275,191 @@ struct vox_ctl *vox_session_ctl(struct vox_session *s)
 	return s->ctl;
 }
 
+int vox_session_boards(const struct vox_session *s)
+{
+	return s->file ? s->file->boards : s->boards;
+}
+
+pid_t vox_session_pid(const struct vox_session *s, int board)
+{
+	return s->spawn ? vox_spawn_pid(s->spawn, board) : -1;
+}
+
+/* End what is left of a cluster after a loss: no quit (it may not come), reap or kill. */
+static void session_drop(struct vox_session *s)
+{
+	vox_ctl_free(s->ctl);   /* its link's close ends every board's session */
+	s->ctl = NULL;
+	if (s->spawn)
+		vox_spawn_stop(s->spawn, SESSION_STOP_MS, NULL, NULL);
+	else if (s->launch)
+		vox_launch_join(s->launch, NULL);
+	s->spawn = NULL;
+	s->launch = NULL;
+}
+
+/* The shorthand of s->spec with @boards boards ("3x2,tcp" -> "2x2,tcp"). */
+static int session_shape(const struct vox_session *s, int boards, char *buf, size_t size)
+{
+	const char *x = strchr(s->spec, 'x');
+	int n = x ? snprintf(buf, size, "%d%s", boards, x) : -1;
+
+	return n > 0 && (size_t)n < size ? 0 : -EINVAL;
+}
+
+/*
+ * Replace the cluster by one of @boards boards of the same shape, loaded
+ * from the root's copy, with the old controller's message callback.  On
+ * failure the session has no cluster (s->ctl NULL) until a later try.
+ */
+static int session_reform(struct vox_session *s, int boards, struct vox_err *err)
+{
+	vox_ctl_message_fn fn = NULL;
+	void *arg = NULL;
+	char spec[SESSION_SPEC_MAX];
+	int rc = session_shape(s, boards, spec, sizeof(spec));
+
+	if (rc)
+		return vox_err_set(err, rc, "cluster %s: not a BxC shape", s->spec);
+	if (s->ctl)
+		vox_ctl_message_cb(s->ctl, &fn, &arg);
+	session_drop(s);
+	rc = session_form(s, spec, NULL, err);
+	if (rc)
+		return rc;
+	vox_ctl_on_message(s->ctl, fn, arg);
+	return 0;
+}
+
+/* Say @text to the user through the controller's message callback (sender "root"). */
+static void session_say(struct vox_session *s, const char *text)
+{
+	vox_ctl_message_fn fn = NULL;
+	void *arg = NULL;
+
+	if (s->ctl)
+		vox_ctl_message_cb(s->ctl, &fn, &arg);
+	if (fn)
+		fn(arg, VOX_NODE_ROOT, "root", text);
+}
+
+static void session_backoff(struct vox_session *s)
+{
+	struct vox_tcp_retry r = { .base_ms = REJOIN_BASE_MS, .max_ms = REJOIN_MAX_MS };
+
+	s->rejoin_at = vox_now_ms() + vox_tcp_backoff_ms(&r, s->rejoin_tries++, &s->seed);
+}
+
+/*
+ * After a loss, once the back-off has passed: the full shape again (the
+ * lost board started anew), else what ran before and a longer back-off.
+ */
+static int session_rejoin(struct vox_session *s, struct vox_err *err)
+{
+	struct vox_err e = { 0 };
+	char text[VOX_ERR_LEN];
+	int rc;
+
+	if (!s->boards_full || (s->ctl && s->boards >= s->boards_full) ||
+	    vox_now_ms() < s->rejoin_at)
+		return s->ctl ? 0 : vox_err_set(err, -ENOTCONN,
+						"cluster %s: no boards since the loss; trying again in %d ms",
+						s->spec, vox_left_ms(s->rejoin_at));
+	int before = s->ctl ? s->boards : s->boards_full - 1;
+	rc = session_reform(s, s->boards_full, &e);
+	if (rc == 0) {
+		s->rejoin_tries = 0;
+		snprintf(text, sizeof(text), "cluster %.40s: all %d boards again (rejoined, loaded)",
+			 s->spec, s->boards_full);
+		session_say(s, text);
+		return 0;
+	}
+	session_backoff(s);
+	rc = before >= 1 ? session_reform(s, before, err)
+			 : vox_err_set(err, rc, "cluster %s: %s", s->spec, e.msg);
+	if (rc == 0) {
+		snprintf(text, sizeof(text), "cluster %.40s: the full shape did not start (%.120s); "
+			 "going on with %d boards", s->spec, e.msg, before);
+		session_say(s, text);
+	}
+	return rc;
+}
+
+/*
+ * A render lost node @lost (the error of @err): go on over one board
+ * fewer.  Returns -ENOLINK with the loss, the missing slices and what
+ * happened in @err, or the error that stopped the session.
+ */
+static int session_recover(struct vox_session *s, const struct vox_msg_lost *lost, int rc,
+			   struct vox_err *err)
+{
+	char what[VOX_ERR_LEN];
+	struct vox_err e = { 0 };
+	int boards = s->boards - 1;
+
+	snprintf(what, sizeof(what), "%s", err && err->msg[0] ? err->msg : "a node was lost");
+	s->losses++;
+	if (s->spawn && s->file == NULL) {
+		const struct vox_cluster *c = vox_spawn_cluster(s->spawn);
+		int b, k;
+
+		/* ours, and lost: it may only be stopped, so it is not waited for */
+		if (lost->node >= 1 && vox_cluster_locate(c, lost->node - 1, &b, &k) == 0 &&
+		    vox_spawn_pid(s->spawn, b) > 0)
+			kill(vox_spawn_pid(s->spawn, b), SIGKILL);
+	}
+	if (boards < 1) {
+		session_drop(s);
+		return vox_err_set(err, rc, "%s; no board is left", what);
+	}
+	rc = session_reform(s, boards, &e);
+	session_backoff(s);
+	if (rc)
+		return vox_err_set(err, rc, "%s; the cluster could not go on: %s", what, e.msg);
+	return vox_err_set(err, -ENOLINK, "%s: the frame is incomplete (slices [%u,%u) missing); "
+			   "going on with %d of %d boards, reloaded", what, lost->z0, lost->z1,
+			   boards, s->boards_full);
+}
+
+int vox_session_render(struct vox_session *s, const struct vox_render_params *p,
+		       struct vox_image *out, struct vox_err *err)
+{
+	struct vox_msg_lost lost;
+	int rc = session_rejoin(s, err);
+
+	if (rc)
+		return rc;
+	rc = vox_ctl_render(s->ctl, p, out, err);
+	if (!rc || !s->boards_full || !vox_ctl_lost(s->ctl, &lost))
+		return rc;
+	return session_recover(s, &lost, rc, err);
+}
+
+int vox_session_ready(struct vox_session *s, struct vox_err *err)
+{
+	return session_rejoin(s, err);
+}
+
+unsigned vox_session_losses(const struct vox_session *s)
+{
+	return s->losses;
+}
+
 int vox_session_stop(struct vox_session *s, struct vox_err *err)
 {
 	struct vox_err qerr = { 0 };
-	int rc, qrc;
+	int rc, qrc = 0;
 
 	if (!s)
 		return 0;
-	qrc = vox_ctl_quit(s->ctl, &qerr);
+	if (s->ctl)
+		qrc = vox_ctl_quit(s->ctl, &qerr);
 	vox_ctl_free(s->ctl);
 	rc = session_join(s, err);
 	if (qrc && !rc)
 		rc = vox_err_set(err, qrc, "quit: %s", qerr.msg);
 	vox_cluster_free(s->file);
+	vox_volume_free(s->vol);
 	vox_free(s);
 	return rc;
 }

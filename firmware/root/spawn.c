@@ -239,6 +239,10 @@ static int spawn_args(const struct vox_spawn *s, const struct vox_spawn_cfg *cfg
 	rc = rc ? rc : args_add(a, "%d", b);
 	rc = rc ? rc : args_add(a, "--port-fd");
 	rc = rc ? rc : args_add(a, "%d", port_fd);
+	if (cfg->silence_ms > 0) {
+		rc = rc ? rc : args_add(a, "--silence");
+		rc = rc ? rc : args_add(a, "%d", cfg->silence_ms);
+	}
 	if (cfg->node_timeout_ms > 0) {
 		rc = rc ? rc : args_add(a, "--timeout");
 		rc = rc ? rc : args_add(a, "%d", cfg->node_timeout_ms);
@@ -366,7 +370,8 @@ static int spawn_key(struct vox_spawn *s, struct vox_err *err)
 static struct vox_link *spawn_root_link(struct vox_spawn *s, const struct vox_spawn_cfg *cfg,
 					struct vox_err *err)
 {
-	struct vox_link_opts o = { .node = VOX_NODE_ROOT, .key = s->c->insecure ? NULL : &s->key };
+	struct vox_link_opts o = { .node = VOX_NODE_ROOT, .key = s->c->insecure ? NULL : &s->key,
+				   .silence_ms = cfg->silence_ms };
 	struct vox_link *l = vox_hop_up(&s->c->board[0].up, 0, s->fd[0][0], &o,
 					cfg->start_timeout_ms > 0 ? cfg->start_timeout_ms : 10000,
 					err);
@@ -436,6 +441,11 @@ err_free:
 const struct vox_topo *vox_spawn_topo(const struct vox_spawn *s)
 {
 	return &s->topo;
+}
+
+const struct vox_cluster *vox_spawn_cluster(const struct vox_spawn *s)
+{
+	return s->c;
 }
 
 pid_t vox_spawn_pid(const struct vox_spawn *s, int board)

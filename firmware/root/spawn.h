@@ -39,6 +39,7 @@ struct vox_spawn_cfg {
 	const char *prefix;      /* words run before it (qemu-user); NULL: $QEMU_RUN, "" none */
 	int node_timeout_ms;     /* the nodes' child timeout (voxnode --timeout); 0: its default */
 	int start_timeout_ms;    /* a board must be ready within this; 0: 10 s */
+	int silence_ms;          /* every link's liveness bound (voxnode --silence); 0: default */
 	bool pin;                /* voxnode --pin */
 };
 
@@ -61,6 +62,9 @@ struct vox_spawn *vox_spawn_start(const struct vox_cluster *c, const struct vox_
 
 /* The topology the cluster runs (for vox_ctl_setup). */
 const struct vox_topo *vox_spawn_topo(const struct vox_spawn *s);
+
+/* The description the boards run, with the ports they chose (borrowed, lives as @s). */
+const struct vox_cluster *vox_spawn_cluster(const struct vox_spawn *s);
 
 /* Process id of board @board's voxnode, or -1. */
 pid_t vox_spawn_pid(const struct vox_spawn *s, int board);
