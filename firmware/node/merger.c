@@ -412,6 +412,8 @@ static int merge_fold_children(struct vox_node *n, uint32_t request, int status,
 	struct vox_msg m;
 
 	for (unsigned k = 0; k < n->nchild; k++) {
+		if (vox_node_child_gone(n, k))
+			continue;   /* re-planned without it (its loss was said) */
 		if (!merge_take_child(n, k, request, &m)) {
 			status = status ? status : -ECONNRESET;
 			continue;

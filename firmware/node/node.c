@@ -325,12 +325,22 @@ unsigned vox_node_merge_order(struct vox_node *n, unsigned order[VOX_NODE_CHILDR
 			order[m++] = (unsigned)k;
 		}
 	}
-	pthread_mutex_unlock(&n->route_lock);
-	/* children the table does not place come last, in link order */
+	/* children the table does not place come last, in link order; a lost one left out */
 	for (unsigned k = 0; k < n->nchild; k++)
-		if (!taken[k])
+		if (!taken[k] && !(n->child[k].index < 0 && atomic_load(&n->child[k].lost)))
 			order[m++] = k;
+	pthread_mutex_unlock(&n->route_lock);
 	return m;
+}
+
+bool vox_node_child_gone(struct vox_node *n, unsigned k)
+{
+	bool gone;
+
+	pthread_mutex_lock(&n->route_lock);
+	gone = n->topo && n->child[k].index < 0 && atomic_load(&n->child[k].lost);
+	pthread_mutex_unlock(&n->route_lock);
+	return gone;
 }
 
 /* ---- child readers ------------------------------------------------------ */

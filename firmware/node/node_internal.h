@@ -213,8 +213,14 @@ void vox_node_forward(struct vox_node *n, const struct item_msg *msg);
  */
 int vox_node_setup_routes(struct vox_node *n, const struct vox_msg_setup *s,
 			  struct work_setup *out);
-/* Merger: the child indices in slab order (lowest slices first); returns their number. */
+/*
+ * Merger: the child indices in slab order (lowest slices first); returns
+ * their number.  A lost child that the last setup leaves out (the root
+ * re-planned without its subtree) is not among them.
+ */
 unsigned vox_node_merge_order(struct vox_node *n, unsigned order[VOX_NODE_CHILDREN_MAX]);
+/* True if child @k is lost and the last setup leaves it out: no reply waits for it. */
+bool vox_node_child_gone(struct vox_node *n, unsigned k);
 
 /* ---- the loops (thread mains; @arg is the struct vox_node) -------------- */
 

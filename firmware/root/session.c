@@ -1,15 +1,22 @@
 /*
  * session.c - a cluster to work with (session.h).
  *
- * Recovery (a cluster the root started, BxC): a render that loses a node
- * ends what is left of the cluster (its board processes or threads are
- * reaped), and the session starts the same shape over one board fewer
- * and loads it from the root's copy of the volume.  The full shape comes
- * back on a later render once a jittered back-off has passed since the
- * loss (doubling after each failed try): the lost board is started again
- * and gets its slabs back.  A cluster file's boards run elsewhere: a loss
- * there fails the command, every later command still answers (naming the
- * loss), and bringing the board back is the user's (`cluster file:F`).
+ * Recovery, after a render that lost a node (controller.h names it):
+ * - a cluster the root started (BxC): what is left of it is ended (its
+ *   board processes or threads reaped, the lost one killed: it may only
+ *   be stopped), the same shape is started over one board fewer and
+ *   loaded from the root's copy of the volume;
+ * - a cluster file (boards that run on their own): the nodes still
+ *   reachable are set up again over the same controller and loaded, when
+ *   they are nodes 1..m with their parents as before (a pipeline's head,
+ *   a tree's first nodes; a setup numbers nodes from 1): the nodes behind
+ *   the lost one are cut off (over uart, and over tcp too, since a
+ *   board's description fixes its children).  A lost node 1 leaves
+ *   nothing; every later command still answers, naming the loss.
+ * Either way the full cluster is tried again on a later command once a
+ * jittered back-off (1 s doubling to 30 s) has passed: a BxC board is
+ * started anew; a cluster file's lost board must first answer on its port
+ * (tcp), then the session is ended in order and made again, whole.
  */
 #include "session.h"
 
@@ -46,7 +53,10 @@ struct vox_session {
 
 	/* recovery of a cluster the root started (BxC): see the file's top */
 	char spec[SESSION_SPEC_MAX]; /* as given */
-	int boards_full, boards;     /* the shorthand's boards, and how many run now (0: file:) */
+	int boards_full, boards;     /* the cluster's boards, and how many work now */
+	struct vox_topo plan;        /* a cluster file's: the nodes set up now (a re-plan's) */
+	int lost_board;              /* a cluster file's: the board probed before a rejoin */
+	bool is_file;                /* a cluster file's boards (s->file may be reloading) */
 	struct vox_volume *vol;      /* the root's copy of what was loaded, for reloading */
 	int64_t rejoin_at;           /* when the full shape is tried again (boards < full) */
 	unsigned rejoin_tries;
@@ -249,6 +259,7 @@ struct vox_session *vox_session_start_opts(const char *spec, const struct vox_vo
 		return NULL;
 	}
 	snprintf(s->spec, sizeof(s->spec), "%s", spec);
+	s->is_file = strncmp(spec, "file:", 5) == 0;
 	s->timeout_ms = o && o->node_timeout_ms > 0 ? o->node_timeout_ms : SESSION_TIMEOUT_MS;
 	s->silence_ms = o ? o->silence_ms : 0;
 	s->seed = (uint32_t)vox_now_ms() ^ (uint32_t)getpid() << 16;
@@ -257,7 +268,9 @@ struct vox_session *vox_session_start_opts(const char *spec, const struct vox_vo
 		vox_free(s);
 		return NULL;
 	}
-	s->boards_full = s->file ? 0 : s->boards;
+	s->boards_full = s->file ? s->file->boards : s->boards;
+	s->boards = s->boards_full;
+	s->plan = s->topo;
 	return s;
 }
 
@@ -277,7 +290,7 @@ struct vox_ctl *vox_session_ctl(struct vox_session *s)
 
 int vox_session_boards(const struct vox_session *s)
 {
-	return s->file ? s->file->boards : s->boards;
+	return s->boards;
 }
 
 pid_t vox_session_pid(const struct vox_session *s, int board)
@@ -350,34 +363,82 @@ static void session_backoff(struct vox_session *s)
 	s->rejoin_at = vox_now_ms() + vox_tcp_backoff_ms(&r, s->rejoin_tries++, &s->seed);
 }
 
+/* A cluster file's board @b answers on its first port (tcp): it may be back. */
+static bool session_probe(const struct vox_session *s, int b)
+{
+	const struct vox_cluster_hop *h;
+	struct vox_link_opts o = { .node = VOX_NODE_ROOT, .silence_ms = -1 };
+	struct vox_link *l;
+
+	if (!s->file || b < 0 || b >= s->file->boards)
+		return true;
+	h = &s->file->board[b].up;
+	if (h->kind != VOX_HOP_TCP)
+		return true;   /* a line cannot be asked without a session: just try */
+	l = vox_tcp_connect(h->host, h->port, &o, NULL, 500, NULL);
+	vox_link_free(l);   /* closed unauthenticated: the board drops it, never fatal */
+	return l != NULL;
+}
+
+/* A cluster file's boards, whole again: the old session ended in order, a new one made. */
+static int session_refile(struct vox_session *s, struct vox_err *err)
+{
+	struct vox_ctl *old = s->ctl;
+	vox_ctl_message_fn fn = NULL;
+	void *arg = NULL;
+	int rc;
+
+	if (old) {
+		vox_ctl_message_cb(old, &fn, &arg);
+		vox_ctl_quit(old, NULL);   /* what is left goes back to waiting for a root */
+		vox_ctl_free(old);
+		s->ctl = NULL;
+	}
+	vox_cluster_free(s->file);
+	s->file = NULL;
+	rc = session_form(s, s->spec, NULL, err);
+	if (rc)
+		return rc;
+	vox_ctl_on_message(s->ctl, fn, arg);
+	s->plan = s->topo;
+	return 0;
+}
+
 /*
- * After a loss, once the back-off has passed: the full shape again (the
- * lost board started anew), else what ran before and a longer back-off.
+ * After a loss, once the back-off has passed: the full cluster again (a
+ * board the root started is started anew; a cluster file's lost board
+ * must answer its port first), else what ran before and a longer back-off.
  */
 static int session_rejoin(struct vox_session *s, struct vox_err *err)
 {
 	struct vox_err e = { 0 };
 	char text[VOX_ERR_LEN];
-	int rc;
+	int rc, before;
 
-	if (!s->boards_full || (s->ctl && s->boards >= s->boards_full) ||
-	    vox_now_ms() < s->rejoin_at)
+	if ((s->ctl && s->boards >= s->boards_full) || vox_now_ms() < s->rejoin_at)
 		return s->ctl ? 0 : vox_err_set(err, -ENOTCONN,
 						"cluster %s: no boards since the loss; trying again in %d ms",
 						s->spec, vox_left_ms(s->rejoin_at));
-	int before = s->ctl ? s->boards : s->boards_full - 1;
-	rc = session_reform(s, s->boards_full, &e);
+	if (s->is_file && s->ctl && !session_probe(s, s->lost_board)) {
+		session_backoff(s);
+		return 0;
+	}
+	before = s->ctl ? s->boards : s->boards_full - 1;
+	rc = s->is_file ? session_refile(s, &e) : session_reform(s, s->boards_full, &e);
 	if (rc == 0) {
 		s->rejoin_tries = 0;
+		s->boards = s->boards_full;
 		snprintf(text, sizeof(text), "cluster %.40s: all %d boards again (rejoined, loaded)",
 			 s->spec, s->boards_full);
 		session_say(s, text);
 		return 0;
 	}
 	session_backoff(s);
-	rc = before >= 1 ? session_reform(s, before, err)
-			 : vox_err_set(err, rc, "cluster %s: %s", s->spec, e.msg);
+	if (s->is_file || before < 1)
+		return vox_err_set(err, rc, "cluster %.40s: rejoining: %s", s->spec, e.msg);
+	rc = session_reform(s, before, err);
 	if (rc == 0) {
+		s->boards = before;
 		snprintf(text, sizeof(text), "cluster %.40s: the full shape did not start (%.120s); "
 			 "going on with %d boards", s->spec, e.msg, before);
 		session_say(s, text);
@@ -386,36 +447,94 @@ static int session_rejoin(struct vox_session *s, struct vox_err *err)
 }
 
 /*
- * A render lost node @lost (the error of @err): go on over one board
- * fewer.  Returns -ENOLINK with the loss, the missing slices and what
- * happened in @err, or the error that stopped the session.
+ * A cluster file's nodes that the loss of node @gone (topology id) leaves
+ * reachable, set up again over the same controller and loaded: possible
+ * when they are the nodes 0..m-1 and keep their parents (a pipeline's
+ * head; a tree's first nodes), since a setup numbers nodes from 1.
+ */
+static int session_replan(struct vox_session *s, int gone, struct vox_err *err)
+{
+	struct vox_topo t;
+	int m = 0, b, k;
+
+	if (gone <= 0)
+		return vox_err_set(err, -ENOTCONN, "node 1 is the root's only way in");
+	for (int i = 0; i < s->plan.count; i++) {
+		if (vox_topo_contains(&s->plan, gone, i))
+			continue;
+		if (i != m++)
+			return vox_err_set(err, -EOPNOTSUPP, "the nodes left are not numbered 1..%d",
+					   m);
+	}
+	if (m < 1 || vox_topo_build(&t, m, s->plan.kind))
+		return vox_err_set(err, -EINVAL, "no node is left");
+	for (int i = 0; i < m; i++)
+		if (t.node[i].parent != s->plan.node[i].parent)
+			return vox_err_set(err, -EOPNOTSUPP, "the nodes left are not a %s of %d",
+					   s->plan.kind == VOX_TOPO_KIND_TREE ? "tree" : "pipeline",
+					   m);
+	int rc = vox_ctl_setup(s->ctl, s->vol->dx, s->vol->dy, s->vol->dz, &t, err);
+	if (!rc)
+		rc = vox_ctl_load(s->ctl, s->vol, NULL, err);
+	if (rc)
+		return rc;
+	s->plan = t;
+	s->boards = vox_cluster_locate(s->file, m - 1, &b, &k) == 0 ? b + 1 : s->boards;
+	return 0;
+}
+
+/*
+ * A render lost node @lost (the error of @err): go on with what is left.
+ * Returns -ENOLINK with the loss, the missing slices and what happened in
+ * @err, or the error that stopped the session.
  */
 static int session_recover(struct vox_session *s, const struct vox_msg_lost *lost, int rc,
 			   struct vox_err *err)
 {
 	char what[VOX_ERR_LEN];
 	struct vox_err e = { 0 };
-	int boards = s->boards - 1;
+	struct vox_msg_lost again;
+	int boards = s->boards - 1, b = 0, k;
 
 	snprintf(what, sizeof(what), "%s", err && err->msg[0] ? err->msg : "a node was lost");
 	s->losses++;
-	if (s->spawn && s->file == NULL) {
-		const struct vox_cluster *c = vox_spawn_cluster(s->spawn);
-		int b, k;
-
-		/* ours, and lost: it may only be stopped, so it is not waited for */
-		if (lost->node >= 1 && vox_cluster_locate(c, lost->node - 1, &b, &k) == 0 &&
-		    vox_spawn_pid(s->spawn, b) > 0)
-			kill(vox_spawn_pid(s->spawn, b), SIGKILL);
+	if (s->boards == s->boards_full) {   /* a new loss, not the same one said again */
+		s->rejoin_tries = 0;
+		session_backoff(s);
 	}
+	if (s->is_file) {
+		if (s->boards == s->boards_full &&
+		    vox_cluster_locate(s->file, lost->node - 1, &b, &k) == 0)
+			s->lost_board = b;
+		rc = session_replan(s, lost->node - 1, &e);
+		/* a second loss heard meanwhile (its parent's merge.lost): without both */
+		for (int i = 0; rc && i < s->plan.count && vox_ctl_lost(s->ctl, &again) &&
+				again.node < lost->node; i++) {
+			lost = &again;
+			rc = session_replan(s, lost->node - 1, &e);
+		}
+		if (rc) {
+			s->boards = 0;
+			return vox_err_set(err, rc, "%s; the cluster cannot go on without it (%s): "
+					   "the root tries again when board %d answers", what,
+					   e.msg, s->lost_board);
+		}
+		return vox_err_set(err, -ENOLINK, "%s: the frame is incomplete (slices [%u,%u) "
+				   "missing); going on with nodes 1..%d, reloaded", what, lost->z0,
+				   lost->z1, s->plan.count);
+	}
+	if (s->spawn && lost->node >= 1 &&
+	    vox_cluster_locate(vox_spawn_cluster(s->spawn), lost->node - 1, &b, &k) == 0 &&
+	    vox_spawn_pid(s->spawn, b) > 0)
+		kill(vox_spawn_pid(s->spawn, b), SIGKILL);   /* ours; maybe only stopped */
 	if (boards < 1) {
 		session_drop(s);
 		return vox_err_set(err, rc, "%s; no board is left", what);
 	}
 	rc = session_reform(s, boards, &e);
-	session_backoff(s);
 	if (rc)
 		return vox_err_set(err, rc, "%s; the cluster could not go on: %s", what, e.msg);
+	s->boards = boards;
 	return vox_err_set(err, -ENOLINK, "%s: the frame is incomplete (slices [%u,%u) missing); "
 			   "going on with %d of %d boards, reloaded", what, lost->z0, lost->z1,
 			   boards, s->boards_full);
@@ -430,10 +549,11 @@ int vox_session_render(struct vox_session *s, const struct vox_render_params *p,
 	if (rc)
 		return rc;
 	rc = vox_ctl_render(s->ctl, p, out, err);
-	if (!rc || !s->boards_full || !vox_ctl_lost(s->ctl, &lost))
+	if (!rc || !vox_ctl_lost(s->ctl, &lost))
 		return rc;
 	return session_recover(s, &lost, rc, err);
 }
+
 
 int vox_session_ready(struct vox_session *s, struct vox_err *err)
 {

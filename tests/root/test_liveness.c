@@ -27,11 +27,16 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <netinet/in.h>
+#include <sys/socket.h>
+
 #include "common/image.h"
 #include "common/slab.h"
+#include "link/auth.h"
 #include "link/heartbeat.h"
 #include "root/session.h"
 #include "support/cluster.h"
+#include "support/fixture.h"
 #include "support/program.h"
 #include "support/scene.h"
 
@@ -147,6 +152,8 @@ static void on_message(void *arg, uint16_t node, const char *sender, const char 
 
 	(void)node;
 	(void)sender;
+	if (getenv("LIVENESS_DEBUG"))
+		print_message("heard %s: %s\n", sender, text);
 	if (!h->at && strstr(text, "lost node")) {
 		h->at = now_ms();
 		snprintf(h->text, sizeof(h->text), "%s", text);
@@ -293,12 +300,230 @@ static void test_each_board_stopped_mid_render_is_named_by_its_silence_and_the_s
 		check_board_lost(b, SIGSTOP);
 }
 
+/* ---- a cluster file's serving boards (voxnode --serve), started by the test ---- */
+
+#define SERVED 3
+static pid_t served[SERVED];
+
+static int served_teardown(void **state)
+{
+	for (int b = 0; b < SERVED; b++)
+		if (served[b] > 0) {
+			kill(served[b], SIGKILL);
+			waitpid(served[b], NULL, 0);
+			served[b] = 0;
+		}
+	return fx_teardown(state);
+}
+
+/* A port of 127.0.0.1 free a moment ago (the kernel's choice). */
+static uint16_t free_port(void)
+{
+	struct sockaddr_in a = { .sin_family = AF_INET, .sin_addr.s_addr = htonl(INADDR_LOOPBACK) };
+	socklen_t n = sizeof(a);
+	int fd = socket(AF_INET, SOCK_STREAM, 0);
+
+	assert_true(fd >= 0);
+	assert_int_equal(bind(fd, (struct sockaddr *)&a, sizeof(a)), 0);
+	assert_int_equal(getsockname(fd, (struct sockaddr *)&a, &n), 0);
+	close(fd);
+	return ntohs(a.sin_port);
+}
+
+/* `voxnode --serve --config @conf --board @b` (its stderr kept out of the test's). */
+static void serve_board(const char *conf, int b)
+{
+	char path[PATH_LEN], board[16];
+	pid_t pid;
+
+	program_path("voxnode", path);
+	snprintf(board, sizeof(board), "%d", b);
+	pid = fork();
+	assert_true(pid >= 0);
+	if (pid == 0) {
+		const char *qemu = getenv("QEMU_RUN");
+		const char *argv[12];
+		int n = 0;
+
+		if (qemu && qemu[0])
+			argv[n++] = qemu;
+		argv[n++] = path;
+		argv[n++] = "--serve";
+		argv[n++] = "--config";
+		argv[n++] = conf;
+		argv[n++] = "--board";
+		argv[n++] = board;
+		argv[n] = NULL;
+		execvp(argv[0], (char **)argv);
+		_exit(127);
+	}
+	served[b] = pid;
+}
+
+static void end_board(int b, int sig)
+{
+	assert_int_equal(kill(served[b], sig), 0);
+	assert_int_equal(waitpid(served[b], NULL, 0), served[b]);
+	served[b] = 0;
+}
+
+/* Render until the session is whole again (the back-off, the probe, the new session). */
+static void until_rejoined(struct vox_session *s, struct frame *f, const uint8_t *want,
+			   const char *what)
+{
+	int64_t deadline = now_ms() + REJOIN_MS * cluster_time_scale();
+	struct vox_err err = { 0 };
+
+	while (vox_session_boards(s) < SERVED && now_ms() < deadline) {
+		sleep_ms(200);
+		if (vox_session_render(s, &f->p, f->img, &err) == 0 &&
+		    vox_session_boards(s) == SERVED)
+			break;
+	}
+	if (vox_session_boards(s) != SERVED)
+		fail_msg("%s: not rejoined within %d ms (%s)", what,
+			 REJOIN_MS * cluster_time_scale(), err.msg);
+	render_equal(s, f, want, what);
+}
+
+/* The frame in flight when board @b goes: its result and how long the naming took. */
+static int lose_mid_render(struct vox_session *s, struct frame *f, int b, int sig,
+			   struct vox_err *err, int64_t *named_ms)
+{
+	struct heard heard = { 0 };
+	struct delayed_kill k = { .pid = served[b], .after_ms = 300 };
+	pthread_t killer;
+	int64_t t0;
+	int rc;
+
+	vox_ctl_on_message(vox_session_ctl(s), on_message, &heard);
+	assert_int_equal(kill(served[b], SIGSTOP), 0);
+	wait_stopped(served[b]);
+	t0 = now_ms();
+	if (sig == SIGKILL)
+		assert_int_equal(pthread_create(&killer, NULL, kill_later, &k), 0);
+	rc = vox_session_render(s, &f->p, f->img, err);
+	if (sig == SIGKILL) {
+		pthread_join(killer, NULL);
+		t0 = k.at;
+		assert_int_equal(waitpid(served[b], NULL, 0), served[b]);
+		served[b] = 0;
+	}
+	if (!heard.at)
+		fail_msg("board %d: the root was not told of the loss (%s)", b, err->msg);
+	*named_ms = heard.at - t0;
+	if (*named_ms > NAMED_MS * cluster_time_scale())
+		fail_msg("board %d: named after %lld ms", b, (long long)*named_ms);
+	return rc;
+}
+
+/*
+ * Boards that run on their own (a cluster file): the last board stopped
+ * and the middle one killed mid-render leave a pipeline's head, which the
+ * root sets up again and loads (the next frame whole); a lost board 0
+ * leaves nothing the root can reach, and every later render still answers
+ * at once.  Each board started again rejoins: the root finds it answering
+ * and makes a whole session again.
+ */
+static void test_a_cluster_files_boards_go_on_without_a_lost_board_and_take_it_back(
+	void **state)
+{
+	struct scene sc = { .mode = VOX_MODE_VIEW, .rot = { 0, 35, 10 }, .threshold = 10 };
+	struct vox_session_opts o = { .node_timeout_ms = 20000 * cluster_time_scale() };
+	char conf[PATH_LEN], key[PATH_LEN], spec[PATH_LEN + 8], text[1024], named[96];
+	struct vox_volume *v = scene_volume(15, 13, 12);
+	struct vox_auth_key k;
+	struct vox_err err = { 0 };
+	struct vox_session *s;
+	struct frame f;
+	uint16_t port[SERVED];
+	uint32_t w, h;
+	uint8_t *want;
+	int64_t ms;
+	int rc;
+
+	scene_fill_random(v, 77, 30);
+	want = scene_render(v, &sc, 1, &w, &h);
+	frame_init(&f, v, &sc);
+	fx_path(state, "cluster.key", key);
+	cluster_write_key(key, &k);
+	for (int b = 0; b < SERVED; b++)
+		port[b] = free_port();
+	snprintf(text, sizeof(text), "key %s\nboard 0 cores 1 link tcp 127.0.0.1:%u\n"
+		 "board 1 cores 1 link tcp 127.0.0.1:%u\nboard 2 cores 1 link tcp 127.0.0.1:%u\n",
+		 key, port[0], port[1], port[2]);
+	fx_path(state, "served.conf", conf);
+	fx_write_file(conf, text, strlen(text));
+	snprintf(spec, sizeof(spec), "file:%s", conf);
+	for (int b = SERVED - 1; b >= 0; b--)
+		serve_board(conf, b);
+	s = vox_session_start_opts(spec, v, &o, NULL, &err);
+	for (int i = 0; !s && i < 50; i++) {   /* the boards are still binding */
+		sleep_ms(100);
+		s = vox_session_start_opts(spec, v, &o, NULL, &err);
+	}
+	if (!s)
+		fail_msg("session: %s", err.msg);
+	render_equal(s, &f, want, "whole");
+
+	/* the last board stopped: only its silence tells; nodes 1..2 go on */
+	rc = lose_mid_render(s, &f, 2, SIGSTOP, &err, &ms);
+	print_message("file, board 2 SIGSTOP: named after %lld ms: %s\n", (long long)ms, err.msg);
+	assert_int_equal(rc, -ENOLINK);
+	snprintf(named, sizeof(named), "lost node 3 (slices [8,12)) on board 2 at 127.0.0.1:%u",
+		 port[2]);
+	if (!strstr(err.msg, named) || !strstr(err.msg, "going on with nodes 1..2"))
+		fail_msg("expected '%s' and the nodes left in '%s'", named, err.msg);
+	assert_int_equal(vox_session_boards(s), 2);
+	render_equal(s, &f, want, "file, without board 2");
+	end_board(2, SIGKILL);
+	serve_board(conf, 2);
+	until_rejoined(s, &f, want, "file, board 2 back");
+
+	/* the middle board killed: node 1 goes on alone */
+	rc = lose_mid_render(s, &f, 1, SIGKILL, &err, &ms);
+	print_message("file, board 1 SIGKILL: named after %lld ms: %s\n", (long long)ms, err.msg);
+	assert_int_equal(rc, -ENOLINK);
+	assert_int_equal(vox_session_boards(s), 1);
+	render_equal(s, &f, want, "file, board 0 alone");
+	serve_board(conf, 1);
+	until_rejoined(s, &f, want, "file, board 1 back");
+
+	/* board 0 killed: nothing is reachable, but every render answers, at once */
+	rc = lose_mid_render(s, &f, 0, SIGKILL, &err, &ms);
+	print_message("file, board 0 SIGKILL: named after %lld ms: %s\n", (long long)ms, err.msg);
+	assert_true(rc < 0 && rc != -ENOLINK);
+	assert_non_null(strstr(err.msg, "lost node 1 (slices [0,12)) on board 0"));
+	for (int i = 0; i < 3; i++) {
+		int64_t t0 = now_ms();
+
+		assert_true(vox_session_render(s, &f.p, f.img, &err) < 0);
+		assert_true(now_ms() - t0 < 1000 * cluster_time_scale());
+	}
+	serve_board(conf, 0);
+	until_rejoined(s, &f, want, "file, board 0 back");
+
+	/* and the orderly end: quit comes back, the boards wait for the next root */
+	int64_t t0 = now_ms();
+	if (vox_session_stop(s, &err))
+		fail_msg("stop: %s", err.msg);
+	assert_true(now_ms() - t0 < 5000 * cluster_time_scale());
+	for (int b = 0; b < SERVED; b++)
+		end_board(b, SIGTERM);
+	frame_free(&f);
+	free(want);
+	vox_volume_free(v);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_each_board_killed_mid_render_is_named_and_the_session_goes_on),
 		cmocka_unit_test(
 			test_each_board_stopped_mid_render_is_named_by_its_silence_and_the_session_goes_on),
+		cmocka_unit_test_setup_teardown(
+			test_a_cluster_files_boards_go_on_without_a_lost_board_and_take_it_back,
+			fx_setup, served_teardown),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
