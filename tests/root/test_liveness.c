@@ -23,6 +23,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -515,12 +516,121 @@ static void test_a_cluster_files_boards_go_on_without_a_lost_board_and_take_it_b
 	vox_volume_free(v);
 }
 
+/* ---- voxrender --frames through a loss ------------------------------------ */
+
+/* The first child of @pid (a board process of its cluster), or -1. */
+static pid_t first_child(pid_t pid)
+{
+	char path[64];
+	FILE *f;
+	int child = -1;
+
+	snprintf(path, sizeof(path), "/proc/%d/task/%d/children", (int)pid, (int)pid);
+	f = fopen(path, "r");
+	if (f) {
+		if (fscanf(f, "%d", &child) != 1)
+			child = -1;
+		fclose(f);
+	}
+	return child;
+}
+
+/*
+ * voxrender --frames on a 3x1,tcp cluster, one of its boards killed after
+ * the second frame: the series goes on over the boards left; the frame
+ * that lost it is said on stderr; exit 0, or 1 with --strict.  Returns
+ * stderr in @msg.
+ */
+static int frames_through_a_loss(void **state, bool strict, char *msg, size_t size)
+{
+	const char *bin = getenv("VOX_BIN"), *qemu = getenv("QEMU_RUN");
+	char prog[256], out[PATH_LEN], second[PATH_LEN], last[PATH_LEN], errfile[PATH_LEN];
+	char *argv[] = { qemu && *qemu ? (char *)qemu : prog, prog, "phantom:marker", "-o", out,
+			 "--cluster", "3x1,tcp", "--frames", "60", strict ? "--strict" : NULL, NULL };
+	int64_t deadline;
+	struct stat st;
+	int status = 0;
+	pid_t pid, board;
+	FILE *f;
+
+	snprintf(prog, sizeof(prog), "%s/voxrender", bin ? bin : "build/host-test/bin");
+	fx_path(state, strict ? "strict.png" : "spin.png", out);
+	fx_path(state, strict ? "strict-0001.png" : "spin-0001.png", second);
+	fx_path(state, "spin-0059.png", last);
+	fx_path(state, "stderr.txt", errfile);
+	pid = fork();
+	assert_true(pid >= 0);
+	if (pid == 0) {
+		FILE *e = freopen(errfile, "w", stderr);
+		(void)e;
+		execvp(argv[0], qemu && *qemu ? argv : argv + 1);
+		_exit(127);
+	}
+	deadline = now_ms() + 20000 * cluster_time_scale();
+	while (stat(second, &st) != 0 && now_ms() < deadline)
+		sleep_ms(5);
+	board = first_child(pid);
+	if (board <= 0 || stat(second, &st) != 0) {
+		kill(pid, SIGKILL);
+		waitpid(pid, NULL, 0);
+		fail_msg("voxrender made no second frame, or has no board process");
+	}
+	assert_int_equal(kill(board, SIGKILL), 0);   /* a voxnode of the cluster it started */
+	deadline = now_ms() + 60000 * cluster_time_scale();
+	while (waitpid(pid, &status, WNOHANG) == 0) {
+		if (now_ms() > deadline) {
+			kill(pid, SIGKILL);
+			waitpid(pid, &status, 0);
+			fail_msg("voxrender did not finish its series");
+		}
+		sleep_ms(10);
+	}
+	f = fopen(errfile, "r");
+	assert_non_null(f);
+	size_t n = fread(msg, 1, size - 1, f);
+	msg[n] = '\0';
+	fclose(f);
+	if (!strict && stat(last, &st) != 0)
+		fail_msg("the series stopped short: %s", msg);
+	assert_true(WIFEXITED(status));
+	return WEXITSTATUS(status);
+}
+
+static void test_voxrender_frames_go_on_through_a_lost_board_and_say_so(void **state)
+{
+	char msg[4096];
+	int rc = frames_through_a_loss(state, false, msg, sizeof(msg));
+
+	print_message("voxrender --frames 60: exit %d, stderr:\n%s", rc, msg);
+	assert_int_equal(rc, 0);
+	if (!strstr(msg, "voxrender: frame ") || !strstr(msg, "lost node") ||
+	    !strstr(msg, "the frame is incomplete") ||
+	    !strstr(msg, "voxrender: warning: ") || !strstr(msg, " of 60 frames incomplete"))
+		fail_msg("stderr does not say the loss: %s", msg);
+}
+
+static void test_voxrender_strict_fails_the_series_a_lost_board_made_incomplete(void **state)
+{
+	char msg[4096];
+	int rc = frames_through_a_loss(state, true, msg, sizeof(msg));
+
+	assert_int_equal(rc, 1);
+	if (!strstr(msg, "lost node") || !strstr(msg, "frames incomplete: a node was lost (--strict)"))
+		fail_msg("stderr: %s", msg);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_each_board_killed_mid_render_is_named_and_the_session_goes_on),
 		cmocka_unit_test(
 			test_each_board_stopped_mid_render_is_named_by_its_silence_and_the_session_goes_on),
+		cmocka_unit_test_setup_teardown(
+			test_voxrender_frames_go_on_through_a_lost_board_and_say_so, fx_setup,
+			fx_teardown),
+		cmocka_unit_test_setup_teardown(
+			test_voxrender_strict_fails_the_series_a_lost_board_made_incomplete, fx_setup,
+			fx_teardown),
 		cmocka_unit_test_setup_teardown(
 			test_a_cluster_files_boards_go_on_without_a_lost_board_and_take_it_back,
 			fx_setup, served_teardown),
