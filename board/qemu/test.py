@@ -25,6 +25,7 @@ convention).
 import array
 import math
 import os
+import re
 import shutil
 import signal
 import socket
@@ -392,7 +393,20 @@ def drill(c, con):
     con.send(b" ")
     closed = con.wait(lambda s: "| Error" not in s, 10)
     check("drill: any key closes the error window", closed is not None, con.text())
-    # a later command still answers: COLOR, LUT 2 (the third entry)
+    # a later render answers, whole, over the nodes the root still reaches (re-planned: the
+    # nodes of boards 0 and 1, board 2's cut off behind its powered-off board)
+    frame = lambda s: (re.findall(r"Frame\s+([0-9.]+) ms", s) or [""])[-1]
+    before = frame(con.text())
+    con.send(b"\x1b3")
+    con.wait(lambda s: "-RENDER-" in s, 20)
+    con.send(b"\r")
+    again = con.wait(lambda s: "| Error" in s or frame(s) != before, 120)
+    check("drill: a later Render answers over the boards left, without an error",
+          again is not None and "| Error" not in con.text(), con.text())
+    if "| Error" in con.text():
+        con.send(b" ")
+        con.wait(lambda s: "| Error" not in s, 10)
+    # and a later command of another kind: COLOR, LUT 2 (the third entry)
     con.send(b"\x1b5")
     con.wait(lambda s: "-COLOR-" in s, 20)
     con.send(b"\x1b[B\x1b[B\r")

@@ -10,6 +10,7 @@
 #include <pthread.h>
 #include <stdatomic.h>
 #include <string.h>
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include "auth.h"
@@ -54,6 +55,7 @@ struct vox_link {
 	int silence_ms;             /* 0: not armed */
 	_Atomic int64_t rx_ms;      /* when the peer's last bytes came */
 	_Atomic int64_t tx_ms;      /* when our last frame went */
+	int64_t recv_end_ms;        /* when the last receive returned (the reader's own pause) */
 };
 
 int vox_link_fd(const struct vox_link *l)
@@ -474,12 +476,33 @@ static long link_read(struct vox_link *l, int64_t deadline)
 	return l->ops->read(l, l->rx, sizeof(l->rx), left);
 }
 
+/*
+ * A reader that paused (a root idle at its menu, a reader held back by a
+ * full mailbox) gives the peer a whole bound from now: silence is the
+ * peer's, never the reader's own.
+ */
+static void link_recv_begin(struct vox_link *l)
+{
+	int64_t now = vox_now_ms();
+
+	if (l->silence_ms > 0 && now - l->recv_end_ms > l->silence_ms / 3 &&
+	    atomic_load(&l->rx_ms) < now)
+		atomic_store(&l->rx_ms, now);
+}
+
+static int link_recv_end(struct vox_link *l, int rc)
+{
+	l->recv_end_ms = vox_now_ms();
+	return rc;
+}
+
 int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms)
 {
 	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
 
 	vox_free(l->obj);
 	l->obj = NULL;
+	link_recv_begin(l);
 	for (;;) {
 		while (l->rx_pos < l->rx_len) {
 			struct vox_frame f;
@@ -492,7 +515,7 @@ int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms)
 			if (rc == -EACCES && !l->ops->stuffed) {
 				l->rx_pos = l->rx_len;   /* unread: the stream is not the peer's */
 				l->broken = true;
-				return -ECONNRESET;
+				return link_recv_end(l, -ECONNRESET);
 			}
 			if (rc < 0)
 				continue;   /* counted by the decoder */
@@ -508,12 +531,12 @@ int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms)
 			}
 			if (rc == 1) {
 				l->st.objects_in++;
-				return 0;
+				return link_recv_end(l, 0);
 			}
 		}
 		long n = link_read(l, deadline);
 		if (n < 0)
-			return (int)n;
+			return link_recv_end(l, (int)n);
 		l->rx_pos = 0;
 		l->rx_len = (size_t)n;
 		l->st.bytes_in += (uint64_t)n;
@@ -660,9 +683,16 @@ int vox_link_idle(struct vox_link *l, int quiet_ms)
 {
 	struct vox_frame_hdr h = { .tag = VOX_LINK_IDLE_TAG, .type = VOX_LINK_IDLE_TYPE,
 				   .ttl = 1, .src = l->opts.node, .dst = VOX_NODE_BROADCAST };
-	int rc = 0;
+	int rc = 0, queued = 0;
 
 	if (vox_now_ms() - atomic_load(&l->tx_ms) < quiet_ms)
+		return 0;
+	/*
+	 * Bytes still queued (unread or unacknowledged): the line is busy, or
+	 * the peer is not reading (a root idle at its menu): another frame
+	 * could only fill its buffer and, at last, block us.
+	 */
+	if (ioctl(l->fd, TIOCOUTQ, &queued) == 0 && queued > 0)
 		return 0;
 	if (pthread_mutex_trylock(&l->tx_lock))
 		return 0;   /* a sender is on the wire */
