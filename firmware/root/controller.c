@@ -189,8 +189,6 @@ static int ctl_next(struct vox_ctl *c, struct vox_msg *m, struct vox_err *err)
 		/* the root's own child is node 1, whose subtree holds every slice */
 		if (rc && c->dz) {
 			ctl_lost_text(c, &(struct vox_msg_lost){ 1, 0, c->dz, rc });
-			if (c->on_message)
-				c->on_message(c->on_message_arg, VOX_NODE_ROOT, "root", c->lost);
 			return vox_err_set(err, rc, "%s (the root's link)", c->lost);
 		}
 		if (rc)

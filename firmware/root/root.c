@@ -617,7 +617,11 @@ static double now_ms(void)
 	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
 }
 
-/* Render with the settings into a new image; swapped in only when it worked. */
+/*
+ * Render with the settings into a new image; swapped in when it worked, or
+ * when a lost node left it incomplete (-ENOLINK: shown, and the error says
+ * which slices are missing; the session went on, the next frame is whole).
+ */
 static int root_render(struct vox_root *r, struct vox_err *err)
 {
 	struct vox_render_params p = { 0 };
@@ -649,7 +653,7 @@ static int root_render(struct vox_root *r, struct vox_err *err)
 	}
 	t0 = now_ms();
 	ret = vox_exec_render(r->x, &p, r->s.rot, img, err);
-	if (ret) {
+	if (ret && ret != -ENOLINK) {
 		vox_image_free(img);
 		vox_free(pix);
 		return ret;
@@ -666,7 +670,7 @@ static int root_render(struct vox_root *r, struct vox_err *err)
 	r->pix = pix;
 	r->w = p.view.w;
 	r->h = p.view.h;
-	return 0;
+	return ret;
 }
 
 static int cmd_render(struct vox_root *r, int argc, char **argv, struct vox_err *err)
@@ -682,10 +686,15 @@ static int cmd_render(struct vox_root *r, int argc, char **argv, struct vox_err 
 	}
 	if (ret == 0)
 		ret = root_render(r, err);
-	if (ret)
+	if (ret == -ENOLINK) {   /* incomplete, and said so: shown all the same */
+		struct vox_err shown = { 0 };
+
+		root_show_image(r, true, &shown);
+	} else if (ret) {
 		r->s = keep;
-	else
+	} else {
 		root_show_image(r, true, err);
+	}
 	return ret;
 }
 

@@ -36,7 +36,7 @@
 
 #define SESSION_TIMEOUT_MS 5000
 #define SESSION_REFUSED_MS 3000   /* a serving board still closing its last session */
-#define SESSION_SPEC_MAX   256
+#define SESSION_SPEC_MAX   4160   /* "file:" and a path */
 #define SESSION_STOP_MS    1000   /* what is left of a broken cluster, before it is killed */
 #define REJOIN_BASE_MS     1000   /* the first back-off before the full shape is tried */
 #define REJOIN_MAX_MS      30000

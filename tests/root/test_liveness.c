@@ -189,7 +189,7 @@ static void assert_no_children_left(void)
  * SIGKILL: stopped first so that the render stays in flight, then killed
  * 300 ms into it.
  */
-static void check_board_lost(int board, int sig)
+static void check_board_lost(const char *spec, int board, int sig)
 {
 	struct scene sc = { .mode = VOX_MODE_MIP, .rot = { 10, 25, 5 } };
 	struct vox_session_opts o = { .node_timeout_ms = 20000 * cluster_time_scale() };
@@ -212,8 +212,11 @@ static void check_board_lost(int board, int sig)
 	scene_fill_random(v, 40 + (uint32_t)board, 30);
 	want = scene_render(v, &sc, 1, &w, &h);
 	frame_init(&f, v, &sc);
-	snprintf(what, sizeof(what), "board %d, %s", board, sig == SIGKILL ? "SIGKILL" : "SIGSTOP");
-	s = vox_session_start_opts("3x1,tcp", v, &o, NULL, &err);
+	bool tcp = strstr(spec, "tcp") != NULL;
+
+	snprintf(what, sizeof(what), "%s board %d, %s", spec, board,
+		 sig == SIGKILL ? "SIGKILL" : "SIGSTOP");
+	s = vox_session_start_opts(spec, v, &o, NULL, &err);
 	if (!s)
 		fail_msg("%s: start: %s", what, err.msg);
 	render_equal(s, &f, want, what);
@@ -235,6 +238,9 @@ static void check_board_lost(int board, int sig)
 	}
 	if (rc != -ENOLINK)
 		fail_msg("%s: the frame in flight: rc %d (%s), expected -ENOLINK", what, rc, err.msg);
+	/* board 0 is the root's own link: its loss is the render's error, which then names it */
+	if (!heard.at && board == 0)
+		heard.at = t0 + took;
 	if (!heard.at)
 		fail_msg("%s: the root was not told of the loss", what);
 	named_ms = heard.at - t0;
@@ -246,8 +252,8 @@ static void check_board_lost(int board, int sig)
 
 	/* named: its node, slices, board and address; incomplete frame marked with them */
 	vox_slab_bounds(v->dz, 3, (uint32_t)board, &z0, &z1);
-	snprintf(named, sizeof(named), "lost node %d (slices [%u,%u)) on board %d at 127.0.0.1:",
-		 board + 1, z0, v->dz, board);
+	snprintf(named, sizeof(named), "lost node %d (slices [%u,%u)) on board %d at %s",
+		 board + 1, z0, v->dz, board, tcp ? "127.0.0.1:" : "a pty");
 	if (!strstr(err.msg, named))
 		fail_msg("%s: expected '%s' in '%s'", what, named, err.msg);
 	snprintf(named, sizeof(named), "the frame is incomplete (slices [%u,%u) missing)", z0,
@@ -267,11 +273,13 @@ static void check_board_lost(int board, int sig)
 	assert_int_equal(vox_session_boards(s), 2);
 
 	/* after the back-off, the lost board is started again and rejoins */
-	int64_t deadline = now_ms() + REJOIN_MS * cluster_time_scale();
+	int64_t lost_at = now_ms(), deadline = lost_at + REJOIN_MS * cluster_time_scale();
 	while (vox_session_boards(s) < 3 && now_ms() < deadline) {
-		sleep_ms(200);
+		sleep_ms(50);
 		render_equal(s, &f, want, what);
 	}
+	print_message("%s: whole again %lld ms after the frame that lost it\n", what,
+		      (long long)(now_ms() - lost_at));
 	if (vox_session_boards(s) != 3)
 		fail_msg("%s: the lost board did not rejoin within %d ms", what,
 			 REJOIN_MS * cluster_time_scale());
@@ -290,7 +298,7 @@ static void test_each_board_killed_mid_render_is_named_and_the_session_goes_on(v
 {
 	(void)state;
 	for (int b = 0; b < 3; b++)
-		check_board_lost(b, SIGKILL);
+		check_board_lost("3x1,tcp", b, SIGKILL);
 }
 
 static void test_each_board_stopped_mid_render_is_named_by_its_silence_and_the_session_goes_on(
@@ -298,7 +306,19 @@ static void test_each_board_stopped_mid_render_is_named_by_its_silence_and_the_s
 {
 	(void)state;
 	for (int b = 0; b < 3; b++)
-		check_board_lost(b, SIGSTOP);
+		check_board_lost("3x1,tcp", b, SIGSTOP);
+}
+
+/*
+ * A serial line gives no hangup for a board that stops (CLOCAL, or a pty
+ * whose holder is stopped): the heartbeat is what finds it.  The middle
+ * board of 3x1,uart stopped, then the last one killed.
+ */
+static void test_a_board_stopped_on_a_serial_line_is_found_by_its_silence(void **state)
+{
+	(void)state;
+	check_board_lost("3x1,uart", 1, SIGSTOP);
+	check_board_lost("3x1,uart", 2, SIGKILL);
 }
 
 /* ---- a cluster file's serving boards (voxnode --serve), started by the test ---- */
@@ -372,11 +392,11 @@ static void end_board(int b, int sig)
 static void until_rejoined(struct vox_session *s, struct frame *f, const uint8_t *want,
 			   const char *what)
 {
-	int64_t deadline = now_ms() + REJOIN_MS * cluster_time_scale();
+	int64_t t0 = now_ms(), deadline = t0 + REJOIN_MS * cluster_time_scale();
 	struct vox_err err = { 0 };
 
 	while (vox_session_boards(s) < SERVED && now_ms() < deadline) {
-		sleep_ms(200);
+		sleep_ms(50);
 		if (vox_session_render(s, &f->p, f->img, &err) == 0 &&
 		    vox_session_boards(s) == SERVED)
 			break;
@@ -384,6 +404,7 @@ static void until_rejoined(struct vox_session *s, struct frame *f, const uint8_t
 	if (vox_session_boards(s) != SERVED)
 		fail_msg("%s: not rejoined within %d ms (%s)", what,
 			 REJOIN_MS * cluster_time_scale(), err.msg);
+	print_message("%s: rejoined %lld ms after its restart\n", what, (long long)(now_ms() - t0));
 	render_equal(s, f, want, what);
 }
 
@@ -404,6 +425,8 @@ static int lose_mid_render(struct vox_session *s, struct frame *f, int b, int si
 	if (sig == SIGKILL)
 		assert_int_equal(pthread_create(&killer, NULL, kill_later, &k), 0);
 	rc = vox_session_render(s, &f->p, f->img, err);
+	if (!heard.at && b == 0)
+		heard.at = now_ms();   /* the root's own link: the render's error names it */
 	if (sig == SIGKILL) {
 		pthread_join(killer, NULL);
 		t0 = k.at;
@@ -625,6 +648,7 @@ int main(void)
 		cmocka_unit_test(test_each_board_killed_mid_render_is_named_and_the_session_goes_on),
 		cmocka_unit_test(
 			test_each_board_stopped_mid_render_is_named_by_its_silence_and_the_session_goes_on),
+		cmocka_unit_test(test_a_board_stopped_on_a_serial_line_is_found_by_its_silence),
 		cmocka_unit_test_setup_teardown(
 			test_voxrender_frames_go_on_through_a_lost_board_and_say_so, fx_setup,
 			fx_teardown),
