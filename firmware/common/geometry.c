@@ -22,6 +22,7 @@ static const char *const mode_names[VOX_MODE_COUNT] = {
 	[VOX_MODE_MINIP] = "minip",
 	[VOX_MODE_MEAN] = "mean",
 	[VOX_MODE_CUE] = "cue",
+	[VOX_MODE_LIT] = "lit",
 };
 
 const char *vox_mode_name(enum vox_mode mode)

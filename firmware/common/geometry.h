@@ -35,7 +35,8 @@
 
 #define VOX_FIX_SHIFT 16
 #define VOX_FIX_ONE   (1 << VOX_FIX_SHIFT)
-#define VOX_IMAGE_MAX 16384u    /* largest image edge (16.16 positions stay in int32) */
+#define VOX_IMAGE_MAX 16384u
+#define VOX_LIGHT_ONE 16384     /* a unit light direction's length (vox_render_params.light) */    /* largest image edge (16.16 positions stay in int32) */
 
 enum vox_mode {
 	VOX_MODE_VIEW,       /* grey value of the nearest voxel above threshold */
@@ -46,6 +47,7 @@ enum vox_mode {
 	VOX_MODE_MINIP,      /* minimum value above threshold */
 	VOX_MODE_MEAN,       /* mean value above threshold: 32-bit sum and count, divided at the end */
 	VOX_MODE_CUE,        /* the view's value dimmed linearly with depth (vox_cue_weight) */
+	VOX_MODE_LIT,        /* that voxel's surface lit by its gradient normal (node/shading.h) */
 	VOX_MODE_COUNT
 };
 
@@ -119,6 +121,9 @@ struct vox_render_params {
 	uint32_t zcut;       /* skip voxels whose depth (pixels from the front of the ID-cube) < zcut */
 	uint8_t threshold;   /* skip voxels <= threshold */
 	uint8_t cue;         /* cue mode: depth-cueing percentage 0..100 (0 = none, 100 = full) */
+	int16_t light[3];    /* lit mode: object-space direction towards the light (any length,
+				the front ends send unit VOX_LIGHT_ONE); all 0: a headlight,
+				fixed to the viewer (node/shading.h) */
 	bool skip_empty;     /* use the empty-data skip (changes no pixel; off for proof) */
 };
 

@@ -37,11 +37,15 @@ struct vox_image *vox_image_new(uint32_t w, uint32_t h, enum vox_mode mode)
 		img->val = vox_calloc(n, 1);
 		if (!img->val)
 			goto err_free_mask;
+		if (mode == VOX_MODE_LIT && !(img->depth = vox_calloc(n, sizeof(*img->depth))))
+			goto err_free_val;
 	}
 	return img;
 
+err_free_val:
+	vox_free(img->val);
 err_free_count:
-	vox_free(img->count);
+	vox_free(img->count);   /* NULL past err_free_val */
 err_free_mask:
 	vox_free(img->mask);
 err_free_img:
@@ -56,6 +60,8 @@ size_t vox_image_pixel_bytes(enum vox_mode mode)
 		return 1 + 4;
 	if (mode == VOX_MODE_MEAN)
 		return 1 + 4 + 4;
+	if (mode == VOX_MODE_LIT)
+		return 1 + 1 + 4;
 	return 1 + 1;
 }
 
@@ -67,6 +73,7 @@ void vox_image_free(struct vox_image *img)
 	vox_free(img->mask);
 	vox_free(img->count);
 	vox_free(img->sum);
+	vox_free(img->depth);
 	vox_free(img);
 }
 

@@ -10,7 +10,7 @@
  *
  * Two partial images of adjacent slice ranges combine into one covering
  * the union:
- *   view, shade, layer, cue: the nearer range wins where it covers a pixel;
+ *   view, shade, layer, cue, lit: the nearer range wins where it covers a pixel;
  *                       the nearer range is the one the renderer walks later
  *                       (vox_view_forward(view, 2)), exactly as painting
  *                       the slabs back to front in one pass would
@@ -38,6 +38,8 @@ struct vox_image {
 	uint8_t *mask;       /* w*h coverage, 0 or 1 */
 	uint32_t *count;     /* w*h counts (integrate and mean, else NULL) */
 	uint32_t *sum;       /* w*h sums of values (mean only, else NULL) */
+	uint32_t *depth;     /* w*h lit only: the forward renderer's 16.16 depth of the nearest
+				voxel, its own scratch (never combined, never sent), else NULL */
 };
 
 /*

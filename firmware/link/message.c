@@ -245,6 +245,11 @@ static void k_render(struct cur *c, struct vox_msg_render *m)
 		c_i32(c, &v->origin[k]);
 	c_voi(c, &p->voi);
 	c_u32(c, &p->zcut);
+	if (mode == VOX_MODE_LIT) {     /* v2: the lit mode's light follows (docs/protocol.md) */
+		for (int k = 0; k < 3; k++)
+			c_i16(c, &p->light[k]);
+		c_pad(c, 2);
+	}
 	c_check(c, mode < VOX_MODE_COUNT, "render mode");
 	c_check(c, (flags & ~1u) == 0, "render flags");
 	c_check(c, p->cue <= 100, "render cue percentage");

@@ -22,6 +22,8 @@
 #include <stdbool.h>
 #include <string.h>
 
+#include "shading.h"
+
 struct rc_ctx {
 	enum vox_mode mode;
 	bool linear, first_hit;
@@ -37,6 +39,7 @@ struct rc_ctx {
 	double frac[VOX_RAYCAST_RATE_MAX];  /* (j + 0.5) / S */
 	const struct vox_bricks *bricks;
 	int32_t bdim[3];        /* held voxels per axis (z: the slab's) */
+	struct vox_shading sh;  /* lit mode only */
 };
 
 struct rc_ray {
@@ -45,6 +48,7 @@ struct rc_ray {
 	uint32_t first_d;
 	int32_t first_z;
 	uint32_t sum, n, groups;
+	double hitq[3];         /* lit: where the first drawn sample is shaded */
 };
 
 static inline int32_t rc_floor(double x)
@@ -254,6 +258,9 @@ static bool rc_draw(const struct rc_ctx *c, struct rc_ray *ray, int v, const dou
 		ray->first = c->linear ? rc_surface_value(c, q) : (uint8_t)v;
 		ray->first_d = (uint32_t)m;
 		ray->first_z = iz;
+		/* lit: nearest sampling shades the voxel it drew, trilinear the sample itself */
+		for (int a = 0; a < 3; a++)
+			ray->hitq[a] = c->linear ? q[a] : rc_floor(q[a] + 0.5);
 		return true;
 	}
 	if (!ray->hit || v > ray->max)
@@ -360,6 +367,9 @@ static void rc_store(const struct rc_ctx *c, const struct rc_ray *ray, struct vo
 						       vox_cue_weight(ray->first_d, c->id, c->cue))
 				       : 0;
 		break;
+	case VOX_MODE_LIT:
+		img->val[i] = ray->hit ? vox_shading_at(&c->sh, ray->hitq) : 0;
+		break;
 	default:
 		break;
 	}
@@ -420,7 +430,8 @@ static void rc_init(struct rc_ctx *c, const struct vox_render_params *p,
 	c->mode = p->mode;
 	c->linear = o->sampling == VOX_SAMPLING_LINEAR;
 	c->first_hit = p->mode == VOX_MODE_VIEW || p->mode == VOX_MODE_SHADE ||
-		       p->mode == VOX_MODE_LAYER || p->mode == VOX_MODE_CUE;
+		       p->mode == VOX_MODE_LAYER || p->mode == VOX_MODE_CUE ||
+		       p->mode == VOX_MODE_LIT;
 	c->threshold = p->threshold;
 	c->dst = vol->dst;
 	c->sy = vol->dx;
@@ -471,6 +482,8 @@ int vox_raycast_slab(const struct vox_render_params *p, const double rot[3],
 	vox_image_clear(img, z0, z1);
 	if (z0 == z1 || c.lo[2] >= c.hi[2])
 		return 0;
+	if (p->mode == VOX_MODE_LIT && (ret = vox_shading_init(&c.sh, p, c.r, vol, zbase, err)))
+		return ret;
 	for (uint32_t row = 0; row < v->h; row++)
 		for (uint32_t col = 0; col < v->w; col++) {
 			struct rc_ray ray;

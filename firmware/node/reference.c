@@ -50,6 +50,8 @@
 #include <stdbool.h>
 #include <string.h>
 
+#include "shading.h"
+
 #define REF_S VOX_REF_STEPS
 
 _Static_assert(REF_S >= 2 && REF_S % 2 == 0, "samples per pixel must be even (no ties)");
@@ -67,6 +69,7 @@ struct ref_ctx {
 	uint8_t cue;            /* depth-cueing percentage */
 	double r[3][3];
 	double c[3];
+	struct vox_shading sh;  /* lit mode only */
 };
 
 /* What one ray has met so far. */
@@ -78,6 +81,7 @@ struct ref_ray {
 	uint8_t max, min;   /* largest and smallest drawn value */
 	uint32_t sum, n;    /* sum and number of drawn samples */
 	uint32_t groups;    /* depth intervals with at least half their samples drawn */
+	double hitq[3];     /* lit: where the first drawn sample is shaded */
 };
 
 static inline uint8_t ref_voxel(const struct ref_ctx *c, int32_t x, int32_t y, int32_t z)
@@ -172,7 +176,7 @@ static uint8_t ref_surface_value(const struct ref_ctx *c, const double q[3])
 static bool ref_first_hit_mode(enum vox_mode mode)
 {
 	return mode == VOX_MODE_VIEW || mode == VOX_MODE_SHADE || mode == VOX_MODE_LAYER ||
-	       mode == VOX_MODE_CUE;
+	       mode == VOX_MODE_CUE || mode == VOX_MODE_LIT;
 }
 
 /*
@@ -254,6 +258,10 @@ static void ref_cast(const struct ref_ctx *c, double vx, double vy, struct ref_r
 										: (uint8_t)v;
 				ray->first_d = (uint32_t)m;
 				ray->first_z = iz;
+				/* lit: nearest shades the voxel it drew, trilinear the sample */
+				for (int a = 0; a < 3; a++)
+					ray->hitq[a] = c->sampling == VOX_SAMPLING_LINEAR
+						       ? q[a] : ref_floor(q[a] + 0.5);
 				return;
 			}
 			if (!ray->hit || v > ray->max)
@@ -303,6 +311,9 @@ static void ref_store(const struct ref_ctx *c, const struct ref_ray *ray, struct
 		img->val[i] = ray->hit ? vox_cue_value(ray->first,
 						       vox_cue_weight(ray->first_d, c->id, c->cue))
 				       : 0;
+		break;
+	case VOX_MODE_LIT:
+		img->val[i] = ray->hit ? vox_shading_at(&c->sh, ray->hitq) : 0;
 		break;
 	default:
 		break;
@@ -379,6 +390,12 @@ int vox_reference_slab(const struct vox_render_params *p, const double rot[3],
 	vox_image_clear(img, z0, z1);
 	if (z0 == z1 || c.lo[2] >= c.hi[2])
 		return 0;
+	if (p->mode == VOX_MODE_LIT) {
+		int ret = vox_shading_init(&c.sh, p, c.r, vol, zbase, err);
+
+		if (ret)
+			return ret;
+	}
 	for (uint32_t row = 0; row < v->h; row++) {
 		for (uint32_t col = 0; col < v->w; col++) {
 			struct ref_ray ray;

@@ -24,6 +24,8 @@
 
 #include <string.h>
 
+#include "shading.h"
+
 #define RENDER_ID_MAX 7200u /* > vox_image_id(4096, 4096, 4096) */
 
 struct render_row {
@@ -144,6 +146,10 @@ render_voxel(const struct render_out o, int mode, struct render_run *run, uint8_
 		o.val[i] = vox_cue_value(v, o.cue[pz >> VOX_FIX_SHIFT]);
 		o.mask[i] = 1;
 		break;
+	case VOX_MODE_LIT:
+		o.count[i] = vox_shading_pack(px, py, pz); /* the depth plane: shaded afterwards */
+		o.mask[i] = 1;
+		break;
 	case RENDER_MIP_RUN:
 	case RENDER_INTEGRATE_RUN:
 		if (i == run->i) {
@@ -233,6 +239,9 @@ static void render_row(const struct render_ctx *c, const struct render_row *r)
 	case VOX_MODE_CUE:
 		ROW(VOX_MODE_CUE);
 		break;
+	case VOX_MODE_LIT:
+		ROW(VOX_MODE_LIT);
+		break;
 	case RENDER_MIP_RUN:
 		ROW(RENDER_MIP_RUN);
 		break;
@@ -311,6 +320,21 @@ static void render_finish_mask(struct vox_image *img)
 	}
 }
 
+/* Lit: shade the depth plane's hits (node/shading.h) with the rotation the steps stand for. */
+static int render_lit(const struct vox_render_params *p, const struct vox_volume *vol,
+		      uint32_t zbase, struct vox_image *img, struct vox_err *err)
+{
+	struct vox_shading s;
+	double r[3][3];
+	int ret;
+
+	vox_shading_rotation(&p->view, r);
+	ret = vox_shading_init(&s, p, r, vol, zbase, err);
+	if (ret == 0)
+		vox_shading_image(&s, &p->view, img);
+	return ret;
+}
+
 int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *vol,
 		    uint32_t zbase, uint32_t z0, uint32_t z1, struct vox_image *img,
 		    struct vox_err *err)
@@ -357,7 +381,7 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 	c.w = v->w;
 	c.val = img->val;
 	c.mask = img->mask;
-	c.count = img->count;
+	c.count = p->mode == VOX_MODE_LIT ? img->depth : img->count;
 	c.sum = img->sum;
 	c.skip = p->skip_empty;
 	if (p->mode == VOX_MODE_MIP || p->mode == VOX_MODE_INTEGRATE) {
@@ -434,5 +458,5 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 		}
 	}
 	render_finish_mask(img);
-	return 0;
+	return p->mode == VOX_MODE_LIT ? render_lit(p, vol, zbase, img, err) : 0;
 }

@@ -17,7 +17,7 @@
 
 bool vox_splat_supports(enum vox_mode mode)
 {
-	return (unsigned)mode < VOX_MODE_COUNT && mode != VOX_MODE_INTEGRATE;
+	return (unsigned)mode < VOX_MODE_COUNT && mode != VOX_MODE_INTEGRATE && mode != VOX_MODE_LIT;
 }
 
 struct splat_ctx {

@@ -32,11 +32,14 @@ const char vox_render_cli_usage[] =
 	"                        bare pixels with --raw (- is stdout)\n"
 	"  --spacing X,Y,Z       voxel size, overriding the file's (anisotropic: resampled to cubic)\n"
 	"  --window LO:HI        values LO..HI to voxels 0..255 (default: 0.5/99.5 percentiles)\n"
-	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue (default view)\n"
+	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue|lit (default view;\n"
+	"                        lit: the first surface shaded by its gradient, docs/geometry.md)\n"
 	"  --method M            forward|splat|raycast|raycast-linear|reference|reference-linear\n"
 	"                        (default forward; splat is hole-free, raycast the fast ray caster,\n"
 	"                        reference the exact slow one; docs/accuracy.md)\n"
 	"  --rate N              raycast methods: samples per voxel of depth, 1..64 (default 2)\n"
+	"  --light X,Y,Z         lit mode: direction towards the light in object space, turning\n"
+	"                        with the object (default: a headlight, fixed to the viewer)\n"
 	"  --cue P               cue mode: percent dimmed from front to back, 0..100 (default 100)\n"
 	"  --rot X,Y,Z           rotation in degrees about x, y, z; R = Rz*Ry*Rx (default 0,0,0)\n"
 	"  --threshold T         skip voxels <= T, 0..255 (default 0)\n"
@@ -62,7 +65,7 @@ const char vox_render_cli_usage[] =
 enum {
 	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
 	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_SPACING, OPT_WINDOW,
-	OPT_DISPLAY, OPT_RATE,
+	OPT_DISPLAY, OPT_RATE, OPT_LIGHT,
 };
 
 static const struct option rcli_options[] = {
@@ -85,6 +88,7 @@ static const struct option rcli_options[] = {
 	{ "window", required_argument, NULL, OPT_WINDOW },
 	{ "display", required_argument, NULL, OPT_DISPLAY },
 	{ "rate", required_argument, NULL, OPT_RATE },
+	{ "light", required_argument, NULL, OPT_LIGHT },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -99,6 +103,21 @@ void vox_render_cli_defaults(struct vox_render_cli *cli)
 	cli->frames = 1;
 	cli->step[1] = 10;
 	cli->skip_empty = true;
+}
+
+int vox_render_cli_light(const char *opt, const char *arg, int16_t light[3], struct vox_err *err)
+{
+	double l[3], n;
+	int ret = vox_arg_triple(opt, arg, l, err);
+
+	if (ret)
+		return ret;
+	n = sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
+	if (!(n > 0) || !isfinite(n))
+		return vox_err_set(err, -EINVAL, "--%s '%s': not a direction (all zero)", opt, arg);
+	for (int k = 0; k < 3; k++)
+		light[k] = (int16_t)lround(l[k] / n * VOX_LIGHT_ONE);
+	return 0;
 }
 
 /* --@opt's @arg as a value of @parse's names into *@v, or -EINVAL: "expected @names". */
@@ -122,7 +141,7 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 	case 'o': cli->output = arg; return 0;
 	case OPT_MODE:
 		ret = rcli_name("mode", arg, vox_mode_parse,
-				"view, shade, integrate, layer, mip, minip, mean or cue", &v, err);
+				"view, shade, integrate, layer, mip, minip, mean, cue or lit", &v, err);
 		cli->mode = ret ? cli->mode : (enum vox_mode)v;
 		return ret;
 	case OPT_METHOD:
@@ -154,6 +173,7 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 		return vox_window_parse("window", arg, &cli->load.window, err);
 	case OPT_DISPLAY: cli->display = arg; return 0;
 	case OPT_RATE: return vox_arg_uint("rate", arg, 1, VOX_RAYCAST_RATE_MAX, &cli->rate, err);
+	case OPT_LIGHT: return vox_render_cli_light("light", arg, cli->light, err);
 	default: return -ENOENT;
 	}
 }
@@ -174,6 +194,10 @@ static int rcli_check(int argc, char **argv, struct vox_render_cli *cli, struct 
 	if (cli->common.cluster && cli->slabs != 1)
 		return vox_err_set(err, -EINVAL,
 				   "--slabs and --cluster/--nodes: a cluster renders one slab per node");
+	if (cli->common.cluster && cli->mode == VOX_MODE_LIT)
+		return vox_err_set(err, -EINVAL,
+				   "--mode lit and --cluster/--nodes: lit slabs need the render halo "
+				   "(issue 17), not on the cluster yet");
 	if (cli->common.cluster && cli->method != VOX_METHOD_FORWARD)
 		return vox_err_set(err, -EINVAL,
 				   "--method %s and --cluster/--nodes: a cluster renders forward only",
@@ -345,6 +369,7 @@ static int rcli_params(struct rcli_job *j, struct vox_err *err)
 	j->p.mode = cli->mode;
 	j->p.threshold = (uint8_t)cli->threshold;
 	j->p.cue = (uint8_t)cli->cue;
+	memcpy(j->p.light, cli->light, sizeof(j->p.light));
 	j->p.zcut = cli->zcut;
 	j->p.skip_empty = cli->skip_empty;
 	j->p.voi = cli->have_voi ? cli->voi : vox_voi_all(vol->dx, vol->dy, vol->dz);

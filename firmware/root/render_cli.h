@@ -29,6 +29,7 @@ struct vox_render_cli {
 	enum vox_method method;  /* --method, default forward */
 	uint32_t rate;           /* --rate: ray casters' samples per voxel of depth, 0 = default */
 	uint32_t cue;            /* --cue: depth-cueing percentage of the cue mode, default 100 */
+	int16_t light[3];        /* --light: lit mode's object-space light, unit VOX_LIGHT_ONE; 0 = headlight */
 	double rot[3];           /* degrees about x, y, z */
 	unsigned threshold;      /* 0..255 */
 	uint32_t zcut;
@@ -49,6 +50,12 @@ struct vox_render_cli {
 
 /* Frame delay of an OUT.gif turntable, hundredths of a second. */
 #define VOX_RENDER_GIF_DELAY 10
+
+/*
+ * --@opt X,Y,Z: a light direction, normalised to VOX_LIGHT_ONE into
+ * @light.  Returns 0, or -EINVAL naming @opt (not three numbers, or all 0).
+ */
+int vox_render_cli_light(const char *opt, const char *arg, int16_t light[3], struct vox_err *err);
 
 /* Usage text for --help. */
 extern const char vox_render_cli_usage[];

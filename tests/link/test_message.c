@@ -277,6 +277,16 @@ static void test_message_render_carries_the_exact_integer_view(void **state)
 	/* a mode the node does not know is refused, not guessed */
 	buf[4] = VOX_MODE_COUNT;
 	assert_int_equal(vox_msg_render_parse(buf, (size_t)n, &request, &back, NULL), -EBADMSG);
+	/* lit (v2): the light follows the z-cut, 8 bytes more */
+	m.u.render.p.mode = VOX_MODE_LIT;
+	m.u.render.p.light[0] = 100;
+	m.u.render.p.light[1] = -200;
+	m.u.render.p.light[2] = VOX_LIGHT_ONE;
+	n = vox_msg_render_encode(7, &m.u.render.p, buf, sizeof(buf));
+	assert_int_equal(n, 116);
+	assert_int_equal(vox_msg_render_parse(buf, (size_t)n, &request, &back, NULL), 0);
+	assert_memory_equal(back.light, m.u.render.p.light, sizeof(back.light));
+	assert_int_equal(vox_msg_render_parse(buf, 108, &request, &back, NULL), -EBADMSG);
 }
 
 static struct vox_image *random_image(enum vox_mode mode, uint32_t w, uint32_t h, unsigned seed)

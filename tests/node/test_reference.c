@@ -228,11 +228,11 @@ struct agreement {
 };
 
 /*
- * measured (dB)              view  shade integ layer mip   minip mean  cue
- * head 43^3 (30,45,60) near  17.19 23.86 45.82 38.19 18.00 17.95 18.35 22.12
- * pollen 43x43x32 (15,30,0)  15.85 21.79 47.00 39.26 16.80 16.34 17.16 20.97
- * ic 43x43x32 (100,200,300)  18.58 20.82 46.60 38.57 18.64 18.69 18.75 23.32
- * head 43^3 (30,0,0) linear  16.31 22.87 43.67 37.94 21.85 10.01 17.55 20.90
+ * measured (dB)              view  shade integ layer mip   minip mean  cue   lit
+ * head 43^3 (30,45,60) near  17.19 23.86 45.82 38.19 18.00 17.95 18.35 22.12 16.07
+ * pollen 43x43x32 (15,30,0)  15.85 21.79 47.00 39.26 16.80 16.34 17.16 20.97 14.57
+ * ic 43x43x32 (100,200,300)  18.58 20.82 46.60 38.57 18.64 18.69 18.75 23.32 15.77
+ * head 43^3 (30,0,0) linear  16.31 22.87 43.67 37.94 21.85 10.01 17.55 20.90 14.67
  * depth maps (mean |d|, share within 1): head 0.623 0.949, pollen 0.612
  * 0.949, ic 0.984 0.906, head linear 1.030 0.846; the limits are the
  * measured mean plus ~0.15 pixel and the share less ~0.02.  Trilinear
@@ -243,19 +243,19 @@ static const struct agreement agreements[] = {
 	{ "head", 3, 3, 40, { 30, 45, 60 }, NEAREST,
 	  { [VOX_MODE_VIEW] = 16.0, [VOX_MODE_SHADE] = 22.5, [VOX_MODE_INTEGRATE] = 44.5,
 	    [VOX_MODE_LAYER] = 37.0, [VOX_MODE_MIP] = 17.0, [VOX_MODE_MINIP] = 16.5,
-	    [VOX_MODE_MEAN] = 17.0, [VOX_MODE_CUE] = 21.0 }, 0.75, 0.93 },
+	    [VOX_MODE_MEAN] = 17.0, [VOX_MODE_CUE] = 21.0, [VOX_MODE_LIT] = 15.0 }, 0.75, 0.93 },
 	{ "pollen", 6, 1, 20, { 15, 30, 0 }, NEAREST,
 	  { [VOX_MODE_VIEW] = 14.5, [VOX_MODE_SHADE] = 20.5, [VOX_MODE_INTEGRATE] = 46.0,
 	    [VOX_MODE_LAYER] = 38.0, [VOX_MODE_MIP] = 15.5, [VOX_MODE_MINIP] = 15.0,
-	    [VOX_MODE_MEAN] = 16.0, [VOX_MODE_CUE] = 19.5 }, 0.75, 0.93 },
+	    [VOX_MODE_MEAN] = 16.0, [VOX_MODE_CUE] = 19.5, [VOX_MODE_LIT] = 13.5 }, 0.75, 0.93 },
 	{ "ic", 6, 1, 20, { 100, 200, 300 }, NEAREST,
 	  { [VOX_MODE_VIEW] = 17.5, [VOX_MODE_SHADE] = 19.5, [VOX_MODE_INTEGRATE] = 45.5,
 	    [VOX_MODE_LAYER] = 37.5, [VOX_MODE_MIP] = 17.5, [VOX_MODE_MINIP] = 17.5,
-	    [VOX_MODE_MEAN] = 17.5, [VOX_MODE_CUE] = 22.0 }, 1.15, 0.89 },
+	    [VOX_MODE_MEAN] = 17.5, [VOX_MODE_CUE] = 22.0, [VOX_MODE_LIT] = 14.5 }, 1.15, 0.89 },
 	{ "head", 3, 3, 40, { 30, 0, 0 }, LINEAR,
 	  { [VOX_MODE_VIEW] = 15.0, [VOX_MODE_SHADE] = 21.5, [VOX_MODE_INTEGRATE] = 42.5,
 	    [VOX_MODE_LAYER] = 36.5, [VOX_MODE_MIP] = 20.5, [VOX_MODE_MINIP] = 9.0,
-	    [VOX_MODE_MEAN] = 16.5, [VOX_MODE_CUE] = 19.5 }, 1.2, 0.83 },
+	    [VOX_MODE_MEAN] = 16.5, [VOX_MODE_CUE] = 19.5, [VOX_MODE_LIT] = 13.5 }, 1.2, 0.83 },
 };
 
 static void test_forward_agrees_with_the_reference_at_oblique_angles(void **state)
@@ -324,6 +324,8 @@ static void test_reference_slab_with_its_halo_renders_as_the_whole_volume(void *
 		for (int m = 0; m < VOX_MODE_COUNT; m++) {
 			struct vox_image *a, *b;
 
+			if (m == VOX_MODE_LIT)
+				continue;       /* a wider halo: tests/node/test_shading.c */
 			p.mode = (enum vox_mode)m;
 			a = vox_image_new(p.view.w, p.view.h, p.mode);
 			b = vox_image_new(p.view.w, p.view.h, p.mode);

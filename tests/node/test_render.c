@@ -484,6 +484,8 @@ static void test_node_slab_renders_the_same_as_the_whole_volume(void **state)
 	vox_volume_dst_changed(part);
 	p.voi = vox_voi_all(19, 15, 23);
 	for (int m = 0; m < VOX_MODE_COUNT; m++) {
+		if (m == VOX_MODE_LIT)
+			continue;       /* needs a halo: tests/node/test_shading.c */
 		p.mode = (enum vox_mode)m;
 		assert_int_equal(vox_view_init(&p.view, 19, 15, 23, 33, 66, 99, 0, NULL), 0);
 		a = vox_image_new(p.view.w, p.view.h, p.mode);
