@@ -88,6 +88,8 @@ void vox_image_clear(struct vox_image *img, uint32_t z0, uint32_t z1)
 		memset(img->count, 0, n * sizeof(*img->count));
 	if (img->sum)
 		memset(img->sum, 0, n * sizeof(*img->sum));
+	if (img->depth)
+		memset(img->depth, 0, n * sizeof(*img->depth));
 	img->z0 = z0;
 	img->z1 = z1;
 }

@@ -148,7 +148,6 @@ render_voxel(const struct render_out o, int mode, struct render_run *run, uint8_
 		break;
 	case VOX_MODE_LIT:
 		o.count[i] = vox_shading_pack(px, py, pz); /* the depth plane: shaded afterwards */
-		o.mask[i] = 1;
 		break;
 	case RENDER_MIP_RUN:
 	case RENDER_INTEGRATE_RUN:
@@ -312,6 +311,9 @@ static void render_finish_mask(struct vox_image *img)
 	if (img->mode == VOX_MODE_INTEGRATE || img->mode == VOX_MODE_MEAN) {
 		for (size_t i = 0; i < n; i++)
 			img->mask[i] = img->count[i] != 0;
+	} else if (img->mode == VOX_MODE_LIT) {
+		for (size_t i = 0; i < n; i++)
+			img->mask[i] = img->depth[i] != 0; /* vox_shading_pack is never 0 */
 	} else if (img->mode == VOX_MODE_VIEW || img->mode == VOX_MODE_MIP ||
 		   img->mode == VOX_MODE_MINIP) {
 		/* values drawn are > threshold >= 0, so 0 means nothing landed */

@@ -2,10 +2,11 @@
  * shading.h - lit surfaces: the first surface above the threshold shaded
  * by the volume's gradient (the lit mode, docs/geometry.md "Lit surfaces").
  *
- * The normal at an object-space point q is -g/|g|, g the central-difference
- * gradient (f(i+1) - f(i-1)) / 2 of the voxels, trilinearly interpolated
+ * The normal at an object-space point q is -g/|g|, g the 3x3x3 Sobel
+ * gradient of the voxels (the central difference (f(i+1) - f(i-1)) / 2
+ * smoothed 1-2-1 across the other two axes), trilinearly interpolated
  * between the eight voxel centres around q (at a voxel centre: that voxel's
- * gradient).  A voxel outside the VOI or the held slices is replaced by the
+ * gradient; the forward and nearest methods shade at voxel centres).  A voxel outside the VOI or the held slices is replaced by the
  * nearest one inside, so a slab that holds one slice past each face (the
  * render halo) shades exactly as the whole volume does.  The light is
  * two-sided (a normal facing away from the viewer is turned round) and
@@ -65,14 +66,15 @@ uint8_t vox_shading_at(const struct vox_shading *s, const double q[3]);
 /*
  * The forward method's depth plane: for the nearest voxel of a pixel, its
  * 16.16 view position (px, py, pz) packed into 28 bits (depth with 5
- * fraction bits, the fractions of column and row with 5 bits each), which
+ * fraction bits, the fractions of column and row with 5 bits each) and
+ * bit 31 set, so that 0 is "no voxel" (the plane is the mask too), which
  * is enough to find that voxel again: its centre is the nearest voxel
  * centre to the unpacked point (off by under 0.15 voxel: 1/64 for the
  * truncation, the fixed-point drift bound, the rounded rotation).
  */
 static inline uint32_t vox_shading_pack(int32_t px, int32_t py, int32_t pz)
 {
-	return ((uint32_t)pz >> 11) << 10 | (((uint32_t)px >> 11) & 31) << 5 |
+	return 1u << 31 | ((uint32_t)pz >> 11) << 10 | (((uint32_t)px >> 11) & 31) << 5 |
 	       (((uint32_t)py >> 11) & 31);
 }
 

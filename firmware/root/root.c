@@ -488,10 +488,21 @@ static int cmd_mode(struct vox_root *r, int argc, char **argv, struct vox_err *e
 	(void)argc;
 	if (m < 0)
 		return vox_err_set(err, -EINVAL,
-				   "'%s': not a mode (view, shade, integrate, layer, mip, minip, mean, cue)",
+				   "'%s': not a mode (view, shade, integrate, layer, mip, minip, mean, cue, lit)",
 				   argv[1]);
 	r->s.mode = (enum vox_mode)m;
 	return 0;
+}
+
+/* light X,Y,Z (towards the light, in object space) or light viewer (a headlight). */
+static int cmd_light(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	(void)argc;
+	if (!strcmp(argv[1], "viewer")) {
+		memset(r->s.light, 0, sizeof(r->s.light));
+		return 0;
+	}
+	return vox_render_cli_light("light", argv[1], r->s.light, err);
 }
 
 static int cmd_method(struct vox_root *r, int argc, char **argv, struct vox_err *err)
@@ -631,9 +642,13 @@ static int root_render(struct vox_root *r, struct vox_err *err)
 	p.mode = r->s.mode;
 	p.threshold = (uint8_t)r->s.threshold;
 	p.cue = (uint8_t)r->s.cue;
+	memcpy(p.light, r->s.light, sizeof(p.light));
 	p.zcut = r->s.zcut;
 	p.skip_empty = r->s.skip_empty;
 	ret = root_voi(r, &p.voi, err);
+	if (ret == 0 && p.mode == VOX_MODE_LIT && r->s.cluster[0])
+		ret = vox_err_set(err, -EINVAL, "mode lit on a cluster: lit slabs need the render halo "
+				  "(issue 17), not there yet; render here (cluster none)");
 	if (ret == 0)
 		ret = vox_view_init(&p.view, r->vol->dx, r->vol->dy, r->vol->dz, r->s.rot[0],
 				    r->s.rot[1], r->s.rot[2], r->s.size, err);
@@ -1092,6 +1107,7 @@ static const struct root_cmd root_cmds[] = {
 	{ "turn", 1, 1, cmd_rot },           { "step", 1, 1, cmd_step },
 	{ "threshold", 1, 1, cmd_uint },     { "zcut", 1, 1, cmd_uint },
 	{ "cue", 1, 1, cmd_uint },           { "size", 1, 1, cmd_uint },
+	{ "light", 1, 1, cmd_light },
 	{ "slabs", 1, 1, cmd_slabs },        { "skip", 1, 1, cmd_flag },
 	{ "voi", 1, 1, cmd_voi },            { "render", 0, 2, cmd_render },
 	{ "save", 1, 1, cmd_save },          { "save-raw", 1, 1, cmd_save },

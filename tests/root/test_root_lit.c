@@ -1,0 +1,118 @@
+/*
+ * test_root_lit.c - the lit mode through the root's command language: the
+ * same bytes as voxrender --mode lit --light, the light command's forms and
+ * errors, and lit refused on a cluster (until the render halo).
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "root/render_cli.h"
+#include "root/root.h"
+#include "support/args.h"
+#include "support/fixture.h"
+
+#define LINE_LEN 4096
+
+static void voxrender(const char *line)
+{
+	struct vox_render_cli cli;
+	struct vox_err err = { 0 };
+	char *argv[48];
+	int argc = args_split("voxrender", line, argv, 48);
+
+	if (vox_render_cli_parse(argc, argv, &cli, &err) || vox_render_cli_run(&cli, stdout, &err))
+		fail_msg("voxrender %s: %s", line, err.msg);
+}
+
+static void root_line(struct vox_root *r, const char *line)
+{
+	struct vox_err err = { 0 };
+
+	if (vox_root_run(r, line, &err))
+		fail_msg("voxroot -c '%s': %s", line, err.msg);
+}
+
+static void same_files(const char *a, const char *b)
+{
+	size_t na, nb;
+	uint8_t *x = fx_read_file(a, &na), *y = fx_read_file(b, &nb);
+
+	if (na != nb || memcmp(x, y, na))
+		fail_msg("%s and %s differ (%zu and %zu bytes)", a, b, na, nb);
+	free(x);
+	free(y);
+}
+
+static void test_root_lit_renders_as_voxrender_does(void **state)
+{
+	static const char *const lights[][2] = { { "viewer", "" }, { "1,-1,0", " --light 1,-1,0" },
+						 { "0,0,-5", " --light 0,0,-5" } };
+	char a[LINE_LEN], b[LINE_LEN], line[3 * LINE_LEN];
+	struct vox_root *r = vox_root_new();
+
+	assert_non_null(r);
+	root_line(r, "load phantom:head,noise=8; threshold 30; mode lit");
+	for (size_t i = 0; i < sizeof(lights) / sizeof(lights[0]); i++) {
+		fx_path(state, "root.png", a);
+		fx_path(state, "render.png", b);
+		snprintf(line, sizeof(line), "light %s; rot 30,45,10; render; save %s", lights[i][0], a);
+		root_line(r, line);
+		snprintf(line, sizeof(line), "phantom:head,noise=8 --mode lit --rot 30,45,10 "
+			 "--threshold 30%s -o %s", lights[i][1], b);
+		voxrender(line);
+		same_files(a, b);
+	}
+	vox_root_free(r);
+}
+
+static void test_root_light_rejects_what_is_no_direction(void **state)
+{
+	struct vox_root *r = vox_root_new();
+	struct vox_err err = { 0 };
+	(void)state;
+
+	assert_int_equal(vox_root_run(r, "light 0,0,0", &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "not a direction"));
+	memset(&err, 0, sizeof(err));
+	assert_int_equal(vox_root_run(r, "light up", &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "light"));
+	root_line(r, "light 0,3,4");
+	assert_int_equal(vox_root_settings(r)->light[1], 9830);  /* 16384 * 3/5, rounded */
+	assert_int_equal(vox_root_settings(r)->light[2], 13107);
+	root_line(r, "light viewer");
+	assert_int_equal(vox_root_settings(r)->light[2], 0);
+	vox_root_free(r);
+}
+
+static void test_voxrender_lit_on_a_cluster_is_refused_by_name(void **state)
+{
+	struct vox_render_cli cli;
+	struct vox_err err = { 0 };
+	char *argv[48];
+	int argc = args_split("voxrender", "phantom:head --mode lit -o x.png --nodes 2", argv, 48);
+	(void)state;
+
+	assert_int_equal(vox_render_cli_parse(argc, argv, &cli, &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "render halo"));
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test_setup_teardown(test_root_lit_renders_as_voxrender_does, fx_setup,
+						fx_teardown),
+		cmocka_unit_test(test_root_light_rejects_what_is_no_direction),
+		cmocka_unit_test(test_voxrender_lit_on_a_cluster_is_refused_by_name),
+	};
+
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
