@@ -1,0 +1,142 @@
+/*
+ * measure.c - measurements of a label set (measure.h).
+ *
+ * One pass over the voxels: count, coordinate sums, bounding box; and for
+ * each voxel in the set, its 26 neighbours: an outside neighbour across a
+ * face adds a face to the face count, and every outside neighbour adds a
+ * line crossing to its direction's count.  Outside the volume is outside.
+ */
+#include "measure.h"
+
+#include <math.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <string.h>
+
+/* tools/gen_crofton_weights.py: the sphere's share of one direction of each kind */
+#define CROFTON_AXIS  0.045780
+#define CROFTON_FACE  0.036981
+#define CROFTON_BODY  0.035194
+
+struct ms_acc {
+	uint64_t n, cross[4], faces;     /* cross[k]: crossings along directions with k non-zeros */
+	double sum[3];
+	uint32_t lo[3], hi[3];
+};
+
+/* The crossings of voxel (x, y, z), which is in. */
+static void ms_voxel(const uint8_t *label, const uint32_t d[3], uint32_t x, uint32_t y, uint32_t z,
+		     struct ms_acc *a)
+{
+	const size_t sy = d[0], sz = (size_t)d[0] * d[1];
+	const size_t i = (size_t)z * sz + (size_t)y * sy + x;
+	const uint32_t p[3] = { x, y, z };
+
+	for (int dz = -1; dz <= 1; dz++)
+		for (int dy = -1; dy <= 1; dy++)
+			for (int dx = -1; dx <= 1; dx++) {
+				const int off[3] = { dx, dy, dz };
+				int k = (dx != 0) + (dy != 0) + (dz != 0);
+				bool out = false;
+
+				if (k == 0)
+					continue;
+				for (int ax = 0; ax < 3; ax++)
+					out |= (off[ax] < 0 && p[ax] == 0) ||
+					       (off[ax] > 0 && p[ax] + 1 == d[ax]);
+				if (!out)
+					out = !label[(ptrdiff_t)i + dz * (ptrdiff_t)sz +
+						     dy * (ptrdiff_t)sy + dx];
+				if (out) {
+					a->cross[k]++;
+					a->faces += k == 1;
+				}
+			}
+}
+
+/* Whether voxel @i (at x, y, z) has all 26 neighbours in: no crossing to count. */
+static bool ms_interior(const uint8_t *label, const uint32_t d[3], size_t i, uint32_t x,
+			uint32_t y, uint32_t z)
+{
+	const size_t sy = d[0], sz = (size_t)d[0] * d[1];
+
+	if (x == 0 || y == 0 || z == 0 || x + 1 == d[0] || y + 1 == d[1] || z + 1 == d[2])
+		return false;
+	/* the six face neighbours first: most boundary voxels fail there */
+	if (!label[i - 1] || !label[i + 1] || !label[i - sy] || !label[i + sy] || !label[i - sz] ||
+	    !label[i + sz])
+		return false;
+	for (int dz = -1; dz <= 1; dz++)
+		for (int dy = -1; dy <= 1; dy++)
+			if (!label[(ptrdiff_t)i + dz * (ptrdiff_t)sz + dy * (ptrdiff_t)sy - 1] ||
+			    !label[(ptrdiff_t)i + dz * (ptrdiff_t)sz + dy * (ptrdiff_t)sy + 1] ||
+			    !label[(ptrdiff_t)i + dz * (ptrdiff_t)sz + dy * (ptrdiff_t)sy])
+				return false;
+	return true;
+}
+
+static void ms_finish(const struct ms_acc *a, const double sp[3], struct vox_measure *m)
+{
+	double s = sp[0];
+
+	memset(m, 0, sizeof(*m));
+	m->voxels = a->n;
+	if (!a->n)
+		return;
+	m->volume = (double)a->n * sp[0] * sp[1] * sp[2];
+	/* 6 axis directions at |d| 1, 12 face diagonals at sqrt 2, 8 body diagonals at sqrt 3 */
+	m->area = 4 * s * s *
+		  (CROFTON_AXIS * (double)a->cross[1] + CROFTON_FACE * (double)a->cross[2] / sqrt(2) +
+		   CROFTON_BODY * (double)a->cross[3] / sqrt(3));
+	m->area_faces = (double)a->faces * s * s;
+	for (int ax = 0; ax < 3; ax++) {
+		m->bbox[2 * ax] = a->lo[ax];
+		m->bbox[2 * ax + 1] = a->hi[ax] + 1;
+		m->centroid[ax] = a->sum[ax] / (double)a->n;
+	}
+}
+
+int vox_measure_label(const uint8_t *label, uint32_t dx, uint32_t dy, uint32_t dz,
+		      const double spacing[3], struct vox_measure *m, struct vox_err *err)
+{
+	const uint32_t d[3] = { dx, dy, dz };
+	struct ms_acc a = { .lo = { UINT32_MAX, UINT32_MAX, UINT32_MAX } };
+	size_t i = 0;
+
+	if (!dx || !dy || !dz)
+		return vox_err_set(err, -EINVAL, "measure: empty volume %ux%ux%u", dx, dy, dz);
+	if (!(spacing[0] > 0) || spacing[0] != spacing[1] || spacing[0] != spacing[2])
+		return vox_err_set(err, -EINVAL,
+				   "measure: voxel size %g,%g,%g: the area needs cubic voxels",
+				   spacing[0], spacing[1], spacing[2]);
+	for (uint32_t z = 0; z < dz; z++)
+		for (uint32_t y = 0; y < dy; y++)
+			for (uint32_t x = 0; x < dx; x++, i++) {
+				const uint32_t p[3] = { x, y, z };
+
+				if (!label[i])
+					continue;
+				a.n++;
+				for (int ax = 0; ax < 3; ax++) {
+					a.sum[ax] += p[ax];
+					a.lo[ax] = p[ax] < a.lo[ax] ? p[ax] : a.lo[ax];
+					a.hi[ax] = p[ax] > a.hi[ax] || a.n == 1 ? p[ax] : a.hi[ax];
+				}
+				if (!ms_interior(label, d, i, x, y, z))
+					ms_voxel(label, d, x, y, z, &a);
+			}
+	ms_finish(&a, spacing, m);
+	return 0;
+}
+
+double vox_measure_distance(const double a[3], const double b[3], const double spacing[3])
+{
+	double s = 0;
+
+	for (int ax = 0; ax < 3; ax++) {
+		double d = (a[ax] - b[ax]) * spacing[ax];
+
+		s += d * d;
+	}
+	return sqrt(s);
+}

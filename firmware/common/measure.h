@@ -1,0 +1,48 @@
+/*
+ * measure.h - 3D measurements of a label set (region.h): voxel count,
+ * volume, surface area, bounding box, centroid; and the distance between
+ * two points (docs/geometry.md "Regions and measurements").
+ *
+ * Surface area is a Crofton estimate, not a voxel-face count: for each of
+ * the 26 lattice directions d the voxels whose neighbour at +d is outside
+ * are counted (the crossings of the lattice lines along d with the
+ * surface); sum over directions of weight(d) * count(d) / |d|, times 4,
+ * estimates the area of the smooth surface the voxels digitise (Cauchy-
+ * Crofton: the mean of |n.u| over the sphere is 1/2).  The weights are the
+ * directions' Voronoi shares of the sphere (tools/gen_crofton_weights.py).
+ * On a digitised ball it is within about 1 % of 4 pi r^2, where the face
+ * count (also given: the area of the union of voxel cubes) is about 1.5x;
+ * on faces parallel to the axes it reads about 7 % low (measured:
+ * docs/geometry.md).
+ *
+ * Threading: the functions only read their inputs and write their outputs.
+ */
+#ifndef VOX_MEASURE_H
+#define VOX_MEASURE_H
+
+#include <stdint.h>
+
+#include "error.h"
+
+struct vox_measure {
+	uint64_t voxels;
+	double volume;           /* voxels * sx * sy * sz (unit^3) */
+	double area;             /* Crofton estimate of the surface (unit^2) */
+	double area_faces;       /* exposed voxel faces (unit^2): the union of the cubes */
+	uint32_t bbox[6];        /* x0, x1, y0, y1, z0, z1: voxels, half-open (all 0 if empty) */
+	double centroid[3];      /* mean voxel centre, in voxels (0, 0, 0 if empty) */
+};
+
+/*
+ * Measure the voxels of @label (dx*dy*dz bytes, non-zero = in) with voxel
+ * size @spacing (x, y, z; > 0).  The area needs cubic voxels (every loaded
+ * volume has them): -EINVAL with a message for unequal spacings or sizes of
+ * 0, else 0.
+ */
+int vox_measure_label(const uint8_t *label, uint32_t dx, uint32_t dy, uint32_t dz,
+		      const double spacing[3], struct vox_measure *m, struct vox_err *err);
+
+/* Distance between voxel positions @a and @b with voxel size @spacing (unit). */
+double vox_measure_distance(const double a[3], const double b[3], const double spacing[3]);
+
+#endif
