@@ -11,6 +11,7 @@
 #include <math.h>
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdio.h>
 #include <string.h>
 
 /* tools/gen_crofton_weights.py: the sphere's share of one direction of each kind */
@@ -139,4 +140,17 @@ double vox_measure_distance(const double a[3], const double b[3], const double s
 		s += d * d;
 	}
 	return sqrt(s);
+}
+
+int vox_measure_format(const struct vox_measure *m, const char *unit, char *buf, size_t len)
+{
+	const char *u = unit && unit[0] ? unit : "voxel";
+	int n = snprintf(buf, len,
+			 "region: %llu voxels, volume %.6g %s^3, area %.6g %s^2 (voxel faces %.6g), "
+			 "box x %u:%u y %u:%u z %u:%u, centroid %.3f,%.3f,%.3f",
+			 (unsigned long long)m->voxels, m->volume, u, m->area, u, m->area_faces,
+			 m->bbox[0], m->bbox[1], m->bbox[2], m->bbox[3], m->bbox[4], m->bbox[5],
+			 m->centroid[0], m->centroid[1], m->centroid[2]);
+
+	return n < 0 || (size_t)n >= len ? -ENOSPC : n;
 }

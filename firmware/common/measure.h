@@ -20,6 +20,7 @@
 #ifndef VOX_MEASURE_H
 #define VOX_MEASURE_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "error.h"
@@ -41,6 +42,13 @@ struct vox_measure {
  */
 int vox_measure_label(const uint8_t *label, uint32_t dx, uint32_t dy, uint32_t dz,
 		      const double spacing[3], struct vox_measure *m, struct vox_err *err);
+
+/*
+ * One line of @m into @buf (@len bytes): voxels, volume, area (and the
+ * face count), box, centroid, with @unit ("" = voxels).  Returns the
+ * length, or -ENOSPC if it does not fit.
+ */
+int vox_measure_format(const struct vox_measure *m, const char *unit, char *buf, size_t len);
 
 /* Distance between voxel positions @a and @b with voxel size @spacing (unit). */
 double vox_measure_distance(const double a[3], const double b[3], const double spacing[3]);

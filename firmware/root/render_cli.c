@@ -13,6 +13,8 @@
 #include "common/dataset.h"
 #include "common/image.h"
 #include "common/lut.h"
+#include "common/measure.h"
+#include "common/region.h"
 #include "common/outfile.h"
 #include "common/png.h"
 #include "common/sink.h"
@@ -40,6 +42,11 @@ const char vox_render_cli_usage[] =
 	"  --rate N              raycast methods: samples per voxel of depth, 1..64 (default 2)\n"
 	"  --light X,Y,Z         lit mode: direction towards the light in object space, turning\n"
 	"                        with the object (default: a headlight, fixed to the viewer)\n"
+	"  --seed X,Y,Z          grow a region from voxel X,Y,Z (0-based) over --range, render only\n"
+	"                        it and print its measurements (voxels, volume, area, box, centroid)\n"
+	"  --range LO:HI         the region's values, inclusive (default 1:255)\n"
+	"  --connect 6|26        the region's connectivity: faces, or faces, edges and corners (default 6)\n"
+	"  --distance X,Y,Z:X,Y,Z  print the distance between two voxel positions (with the spacing)\n"
 	"  --cue P               cue mode: percent dimmed from front to back, 0..100 (default 100)\n"
 	"  --rot X,Y,Z           rotation in degrees about x, y, z; R = Rz*Ry*Rx (default 0,0,0)\n"
 	"  --threshold T         skip voxels <= T, 0..255 (default 0)\n"
@@ -65,7 +72,8 @@ const char vox_render_cli_usage[] =
 enum {
 	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
 	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_SPACING, OPT_WINDOW,
-	OPT_DISPLAY, OPT_RATE, OPT_LIGHT,
+	OPT_DISPLAY, OPT_RATE, OPT_LIGHT, OPT_SEED, OPT_RANGE, OPT_CONNECT,
+	OPT_DISTANCE,
 };
 
 static const struct option rcli_options[] = {
@@ -89,6 +97,10 @@ static const struct option rcli_options[] = {
 	{ "display", required_argument, NULL, OPT_DISPLAY },
 	{ "rate", required_argument, NULL, OPT_RATE },
 	{ "light", required_argument, NULL, OPT_LIGHT },
+	{ "seed", required_argument, NULL, OPT_SEED },
+	{ "range", required_argument, NULL, OPT_RANGE },
+	{ "connect", required_argument, NULL, OPT_CONNECT },
+	{ "distance", required_argument, NULL, OPT_DISTANCE },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -103,6 +115,40 @@ void vox_render_cli_defaults(struct vox_render_cli *cli)
 	cli->frames = 1;
 	cli->step[1] = 10;
 	cli->skip_empty = true;
+	cli->range[0] = 1;
+	cli->range[1] = 255;
+	cli->connect = 6;
+}
+
+/* --seed X,Y,Z: three whole voxel coordinates. */
+static int rcli_seed(const char *arg, uint32_t seed[3], struct vox_err *err)
+{
+	double v[3];
+	int ret = vox_arg_triple("seed", arg, v, err);
+
+	for (int a = 0; a < 3 && ret == 0; a++) {
+		if (v[a] < 0 || v[a] >= VOX_DIM_MAX || v[a] != (double)(uint32_t)v[a])
+			return vox_err_set(err, -EINVAL, "--seed '%s': expected whole voxel coordinates",
+					   arg);
+		seed[a] = (uint32_t)v[a];
+	}
+	return ret;
+}
+
+/* --distance X,Y,Z:X,Y,Z */
+static int rcli_distance(const char *arg, double p[2][3], struct vox_err *err)
+{
+	const char *colon = strchr(arg, ':');
+	char a[128];
+
+	if (!colon || (size_t)(colon - arg) >= sizeof(a))
+		return vox_err_set(err, -EINVAL, "--distance '%s': expected X,Y,Z:X,Y,Z", arg);
+	memcpy(a, arg, (size_t)(colon - arg));
+	a[colon - arg] = '\0';
+	if (vox_arg_triple("distance", a, p[0], err) ||
+	    vox_arg_triple("distance", colon + 1, p[1], err))
+		return -EINVAL;
+	return 0;
 }
 
 int vox_render_cli_light(const char *opt, const char *arg, int16_t light[3], struct vox_err *err)
@@ -174,6 +220,18 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 	case OPT_DISPLAY: cli->display = arg; return 0;
 	case OPT_RATE: return vox_arg_uint("rate", arg, 1, VOX_RAYCAST_RATE_MAX, &cli->rate, err);
 	case OPT_LIGHT: return vox_render_cli_light("light", arg, cli->light, err);
+	case OPT_SEED:
+		cli->have_seed = true;
+		return rcli_seed(arg, cli->seed, err);
+	case OPT_RANGE: return vox_region_parse_range("range", arg, &cli->range[0], &cli->range[1], err);
+	case OPT_CONNECT:
+		ret = vox_arg_uint("connect", arg, 6, 26, &cli->connect, err);
+		if (ret == 0 && cli->connect != 6 && cli->connect != 26)
+			ret = vox_err_set(err, -EINVAL, "--connect '%s': expected 6 or 26", arg);
+		return ret;
+	case OPT_DISTANCE:
+		cli->have_distance = true;
+		return rcli_distance(arg, cli->points, err);
 	default: return -ENOENT;
 	}
 }
@@ -462,6 +520,46 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 	return ret;
 }
 
+/*
+ * --seed: grow the region, print its measurements, and keep only its
+ * voxels (the others 0: never drawn) for the render; --distance: print it.
+ * Lines go to @out, or to cli->note when the pixels go to standard output.
+ */
+static int rcli_region(const struct vox_render_cli *cli, struct vox_volume *vol, FILE *out,
+		       struct vox_err *err)
+{
+	FILE *to = cli->output && vox_sink_is_stdout(cli->output) ? cli->note : out;
+	const size_t n = (size_t)vol->dx * vol->dy * vol->dz;
+	struct vox_region_params p = { { cli->seed[0], cli->seed[1], cli->seed[2] },
+				       cli->range[0], cli->range[1], cli->connect,
+				       vox_voi_all(vol->dx, vol->dy, vol->dz) };
+	struct vox_measure m;
+	char line[512];
+	uint64_t count;
+	uint8_t *label;
+	int ret;
+
+	if (cli->have_distance && to)
+		fprintf(to, "distance: %.6g %s\n",
+			vox_measure_distance(cli->points[0], cli->points[1], vol->spacing),
+			vol->unit[0] ? vol->unit : "voxels");
+	if (!cli->have_seed)
+		return 0;
+	if (!(label = vox_malloc(n)))
+		return vox_err_set(err, -ENOMEM, "out of memory for the region's labels");
+	ret = vox_region_grow(vol, &p, label, &count, err);
+	if (ret == 0)
+		ret = vox_measure_label(label, vol->dx, vol->dy, vol->dz, vol->spacing, &m, err);
+	if (ret == 0 && vox_measure_format(&m, vol->unit, line, sizeof(line)) > 0 && to)
+		fprintf(to, "%s\n", line);
+	for (size_t i = 0; ret == 0 && i < n; i++)
+		vol->dst[i] = label[i] ? vol->dst[i] : 0;
+	if (ret == 0)
+		vox_volume_dst_changed(vol);
+	vox_free(label);
+	return ret;
+}
+
 /* Where the job runs: the cluster of --cluster/--nodes, or this process. */
 static int rcli_open(struct rcli_job *j, struct vox_err *err)
 {
@@ -517,7 +615,9 @@ int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_e
 	ret = rcli_load(cli, &j.vol, err);
 	if (ret)
 		return ret;
-	ret = rcli_params(&j, err);
+	ret = rcli_region(cli, j.vol, out, err);
+	if (ret == 0)
+		ret = rcli_params(&j, err);
 	if (ret == 0)
 		ret = rcli_display(&j, err);
 	if (ret == 0)

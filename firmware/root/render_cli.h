@@ -30,6 +30,12 @@ struct vox_render_cli {
 	uint32_t rate;           /* --rate: ray casters' samples per voxel of depth, 0 = default */
 	uint32_t cue;            /* --cue: depth-cueing percentage of the cue mode, default 100 */
 	int16_t light[3];        /* --light: lit mode's object-space light, unit VOX_LIGHT_ONE; 0 = headlight */
+	bool have_seed;          /* --seed: render (and measure) only the region grown from it */
+	uint32_t seed[3];
+	uint8_t range[2];        /* --range LO:HI (default 1:255) */
+	uint32_t connect;        /* --connect 6|26 (default 6) */
+	bool have_distance;      /* --distance: print the distance between two voxel positions */
+	double points[2][3];
 	double rot[3];           /* degrees about x, y, z */
 	unsigned threshold;      /* 0..255 */
 	uint32_t zcut;
