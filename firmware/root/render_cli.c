@@ -50,6 +50,8 @@ const char vox_render_cli_usage[] =
 	"  --cue P               cue mode: percent dimmed from front to back, 0..100 (default 100)\n"
 	"  --rot X,Y,Z           rotation in degrees about x, y, z; R = Rz*Ry*Rx (default 0,0,0)\n"
 	"  --threshold T         skip voxels <= T, 0..255 (default 0)\n"
+	"  --upper U             transparency bounds T < value <= U: voxels above U are transparent\n"
+	"                        (made 0 before rendering; default 255)\n"
 	"  --zcut Z              skip voxels nearer than depth Z pixels from the front of the ID-cube\n"
 	"  --voi x0:x1,y0:y1,z0:z1  volume of interest, 0-based, half-open\n"
 	"  --slabs N             render N slabs and composite them (1..DZ, default 1)\n"
@@ -73,7 +75,7 @@ enum {
 	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
 	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_SPACING, OPT_WINDOW,
 	OPT_DISPLAY, OPT_RATE, OPT_LIGHT, OPT_SEED, OPT_RANGE, OPT_CONNECT,
-	OPT_DISTANCE,
+	OPT_DISTANCE, OPT_UPPER,
 };
 
 static const struct option rcli_options[] = {
@@ -101,6 +103,7 @@ static const struct option rcli_options[] = {
 	{ "range", required_argument, NULL, OPT_RANGE },
 	{ "connect", required_argument, NULL, OPT_CONNECT },
 	{ "distance", required_argument, NULL, OPT_DISTANCE },
+	{ "upper", required_argument, NULL, OPT_UPPER },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -118,6 +121,7 @@ void vox_render_cli_defaults(struct vox_render_cli *cli)
 	cli->range[0] = 1;
 	cli->range[1] = 255;
 	cli->connect = 6;
+	cli->upper = 255;
 }
 
 /* --seed X,Y,Z: three whole voxel coordinates. */
@@ -229,6 +233,7 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 		if (ret == 0 && cli->connect != 6 && cli->connect != 26)
 			ret = vox_err_set(err, -EINVAL, "--connect '%s': expected 6 or 26", arg);
 		return ret;
+	case OPT_UPPER: return vox_arg_uint("upper", arg, 0, 255, &cli->upper, err);
 	case OPT_DISTANCE:
 		cli->have_distance = true;
 		return rcli_distance(arg, cli->points, err);
@@ -252,6 +257,9 @@ static int rcli_check(int argc, char **argv, struct vox_render_cli *cli, struct 
 	if (cli->common.cluster && cli->slabs != 1)
 		return vox_err_set(err, -EINVAL,
 				   "--slabs and --cluster/--nodes: a cluster renders one slab per node");
+	if (cli->upper < 255 && cli->upper <= cli->threshold)
+		return vox_err_set(err, -EINVAL, "--upper %u: nothing is drawn unless it is above "
+				   "--threshold %u", cli->upper, cli->threshold);
 	if (cli->common.cluster && cli->mode == VOX_MODE_LIT)
 		return vox_err_set(err, -EINVAL,
 				   "--mode lit and --cluster/--nodes: lit slabs need the render halo "
@@ -521,8 +529,9 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 }
 
 /*
- * --seed: grow the region, print its measurements, and keep only its
- * voxels (the others 0: never drawn) for the render; --distance: print it.
+ * --upper: voxels above it become 0 (never drawn).  --seed: grow the
+ * region (after --upper), print its measurements, and keep only its voxels
+ * (the others 0) for the render; --distance: print it.
  * Lines go to @out, or to cli->note when the pixels go to standard output.
  */
 static int rcli_region(const struct vox_render_cli *cli, struct vox_volume *vol, FILE *out,
@@ -543,6 +552,12 @@ static int rcli_region(const struct vox_render_cli *cli, struct vox_volume *vol,
 		fprintf(to, "distance: %.6g %s\n",
 			vox_measure_distance(cli->points[0], cli->points[1], vol->spacing),
 			vol->unit[0] ? vol->unit : "voxels");
+	if (cli->upper < 255) {
+		/* transparency bounds: a voxel above U is never drawn, as a 0 is not */
+		for (size_t i = 0; i < n; i++)
+			vol->dst[i] = vol->dst[i] > cli->upper ? 0 : vol->dst[i];
+		vox_volume_dst_changed(vol);
+	}
 	if (!cli->have_seed)
 		return 0;
 	if (!(label = vox_malloc(n)))

@@ -30,6 +30,7 @@ struct vox_render_cli {
 	uint32_t rate;           /* --rate: ray casters' samples per voxel of depth, 0 = default */
 	uint32_t cue;            /* --cue: depth-cueing percentage of the cue mode, default 100 */
 	int16_t light[3];        /* --light: lit mode's object-space light, unit VOX_LIGHT_ONE; 0 = headlight */
+	uint32_t upper;          /* --upper: voxels above are transparent (255 = none) */
 	bool have_seed;          /* --seed: render (and measure) only the region grown from it */
 	uint32_t seed[3];
 	uint8_t range[2];        /* --range LO:HI (default 1:255) */

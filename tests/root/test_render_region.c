@@ -110,6 +110,33 @@ static void test_voxrender_seed_outside_the_volume_fails_by_name(void **state)
 	assert_non_null(strstr(err.msg, "seed"));
 }
 
+/* --upper U: the picture of the volume whose voxels above U are 0, and mip never shows above U. */
+static void test_voxrender_upper_bound_makes_voxels_above_it_transparent(void **state)
+{
+	char a[LINE_LEN], line[2 * LINE_LEN], text[LINE_LEN];
+	struct vox_err err = { 0 };
+	size_t n;
+	uint8_t *pix;
+	unsigned above = 0, drawn = 0;
+
+	fx_path(state, "upper.raw", a);
+	snprintf(line, sizeof(line), "phantom:head --mode mip --threshold 40 --upper 120 --raw -o %s",
+		 a);
+	if (voxrender(line, text, sizeof(text), &err))
+		fail_msg("voxrender %s: %s", line, err.msg);
+	pix = fx_read_file(a, &n);
+	for (size_t i = 0; i < n; i++) {
+		above += pix[i] > 120;
+		drawn += pix[i] > 40;
+	}
+	assert_int_equal(above, 0);
+	assert_true(drawn > 1000);
+	free(pix);
+	snprintf(line, sizeof(line), "phantom:head --threshold 40 --upper 40 -o %s", a);
+	assert_int_equal(voxrender(line, text, sizeof(text), &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "--upper"));
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -118,6 +145,9 @@ int main(void)
 		cmocka_unit_test(test_voxrender_region_options_refuse_bad_values),
 		cmocka_unit_test_setup_teardown(test_voxrender_seed_outside_the_volume_fails_by_name,
 						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(
+			test_voxrender_upper_bound_makes_voxels_above_it_transparent, fx_setup,
+			fx_teardown),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
