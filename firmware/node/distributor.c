@@ -19,6 +19,7 @@
 #include <string.h>
 
 #include "common/alloc.h"
+#include "method.h"
 
 struct dist_cmd {
 	uint16_t type;
@@ -82,8 +83,13 @@ static int build_request(struct vox_node *n, const struct vox_msg *m, struct wor
 static int build_render(struct vox_node *n, const struct vox_msg *m, struct work *w)
 {
 	(void)n;
+	if (m->type == VOX_MSG_PE_RENDER_METHOD) {
+		w->request = m->u.render_method.r.request;
+		w->u.render = (struct work_render){ m->u.render_method.r.p, m->u.render_method.how };
+		return 0;
+	}
 	w->request = m->u.render.request;
-	w->u.render = m->u.render.p;
+	w->u.render = (struct work_render){ m->u.render.p, { VOX_METHOD_FORWARD, 0, { 0, 0, 0 } } };
 	return 0;
 }
 
@@ -128,6 +134,7 @@ static const struct dist_cmd dist_cmds[] = {
 	{ VOX_MSG_PE_RELOAD_ORIG,   true,  JOB_DONE,   WORK_RELOAD, build_request, NULL },
 	{ VOX_MSG_PE_RESULT_AS_ORIG, true, JOB_DONE,   WORK_RESULT, build_request, NULL },
 	{ VOX_MSG_PE_RENDER,        true,  JOB_RENDER, WORK_RENDER, build_render,  NULL },
+	{ VOX_MSG_PE_RENDER_METHOD, true,  JOB_RENDER, WORK_RENDER, build_render,  NULL },
 	{ VOX_MSG_PE_HISTOGRAM,     true,  JOB_HIST,   WORK_HIST,   build_hist,    NULL },
 	{ VOX_MSG_PE_FILTER,        true,  JOB_DONE,   WORK_FILTER, build_filter,  NULL },
 	{ VOX_MSG_PE_GREY_TRANSFORM, true, JOB_DONE,   WORK_GREY,   build_grey,    NULL },
@@ -222,8 +229,15 @@ static int dist_command(struct vox_node *n, const struct vox_link_msg *raw,
 		vox_node_work_free(w);
 		return 0;
 	}
-	if (c->job != JOB_NONE)
-		dist_job(n, c->job, w->request, c->job == JOB_RENDER ? &w->u.render.view : NULL);
+	if (c->job == JOB_RENDER) {
+		/* the image the nodes merge: the view's, or shear-warp's intermediate one */
+		struct vox_view view = w->u.render.p.view;
+
+		vox_method_image_size(&w->u.render.p, &w->u.render.how, &view.w, &view.h, NULL);
+		dist_job(n, c->job, w->request, &view);
+	} else if (c->job != JOB_NONE) {
+		dist_job(n, c->job, w->request, NULL);
+	}
 	dist_work(n, w);
 	return c->work == WORK_QUIT;
 }

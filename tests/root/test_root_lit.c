@@ -1,7 +1,7 @@
 /*
  * test_root_lit.c - the lit mode through the root's command language: the
  * same bytes as voxrender --mode lit --light, the light command's forms and
- * errors, and lit refused on a cluster (until the render halo).
+ * errors, and lit on a cluster (forward, with the render halo) equal to one process.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -93,16 +93,27 @@ static void test_root_light_rejects_what_is_no_direction(void **state)
 	vox_root_free(r);
 }
 
-static void test_voxrender_lit_on_a_cluster_is_refused_by_name(void **state)
+/* On a cluster lit renders forward (the one-slice render halo); the ray casters are refused. */
+static void test_voxrender_lit_on_a_cluster_is_forward_only(void **state)
 {
+	char a[LINE_LEN], b[LINE_LEN], line[3 * LINE_LEN];
 	struct vox_render_cli cli;
 	struct vox_err err = { 0 };
 	char *argv[48];
-	int argc = args_split("voxrender", "phantom:head --mode lit -o x.png --nodes 2", argv, 48);
-	(void)state;
+	int argc = args_split("voxrender", "phantom:head --mode lit -o x.png --nodes 2 "
+			      "--method raycast", argv, 48);
 
 	assert_int_equal(vox_render_cli_parse(argc, argv, &cli, &err), -EINVAL);
-	assert_non_null(strstr(err.msg, "render halo"));
+	assert_non_null(strstr(err.msg, "forward only"));
+	fx_path(state, "cluster.png", a);
+	fx_path(state, "here.png", b);
+	snprintf(line, sizeof(line), "phantom:head,noise=8 --mode lit --rot 30,45,10 --threshold 30 "
+		 "--light 1,2,-3 --nodes 5 -o %s", a);
+	voxrender(line);
+	snprintf(line, sizeof(line), "phantom:head,noise=8 --mode lit --rot 30,45,10 --threshold 30 "
+		 "--light 1,2,-3 -o %s", b);
+	voxrender(line);
+	same_files(a, b);
 }
 
 int main(void)
@@ -111,7 +122,8 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_root_lit_renders_as_voxrender_does, fx_setup,
 						fx_teardown),
 		cmocka_unit_test(test_root_light_rejects_what_is_no_direction),
-		cmocka_unit_test(test_voxrender_lit_on_a_cluster_is_refused_by_name),
+		cmocka_unit_test_setup_teardown(test_voxrender_lit_on_a_cluster_is_forward_only, fx_setup,
+						fx_teardown),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
