@@ -36,7 +36,9 @@ static const struct how hows[] = {
 
 static bool how_supports(const struct how *h, enum vox_mode mode)
 {
-	return h->method != VOX_METHOD_SPLAT || vox_splat_supports(mode);
+	/* lit on a cluster: forward only (the ray casters' shading reads past the halo) */
+	return (h->method != VOX_METHOD_SPLAT || vox_splat_supports(mode)) &&
+	       (mode != VOX_MODE_LIT || h->method == VOX_METHOD_FORWARD);
 }
 
 /* The params of a render of @v at @rot in @mode. */
