@@ -125,6 +125,8 @@ struct vox_render_params {
 				the front ends send unit VOX_LIGHT_ONE); all 0: a headlight,
 				fixed to the viewer (node/shading.h) */
 	bool skip_empty;     /* use the empty-data skip (changes no pixel; off for proof) */
+	uint32_t eye;        /* perspective (ray casters and reference only): the eye's distance in
+				voxels in front of the volume centre, > id/2; 0 = parallel */
 };
 
 /* Layer value of global slice @z for a volume of depth @dz. */

@@ -30,6 +30,10 @@ int vox_method_slab(const struct vox_render_params *p, const struct vox_render_m
 {
 	struct vox_raycast_opts rc = { VOX_SAMPLING_NEAREST, 0, NULL };
 
+	if (p->eye && how->method != VOX_METHOD_RAYCAST && how->method != VOX_METHOD_RAYCAST_LINEAR &&
+	    how->method != VOX_METHOD_REFERENCE && how->method != VOX_METHOD_REFERENCE_LINEAR)
+		return vox_err_set(err, -EINVAL, "perspective (eye %u): the ray casters and the "
+				   "reference only, not %s", p->eye, vox_method_name(how->method));
 	switch (how->method) {
 	case VOX_METHOD_FORWARD:
 		return vox_render_slab(p, vol, zbase, z0, z1, img, err);

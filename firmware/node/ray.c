@@ -43,6 +43,10 @@ static int ray_check(const char *who, const struct vox_render_params *p, const d
 		return err ? err->code : -EINVAL;
 	if (!isfinite(rot[0]) || !isfinite(rot[1]) || !isfinite(rot[2]))
 		return vox_err_set(err, -EINVAL, "%s: rotation angles must be finite", who);
+	if (p->eye && p->eye <= v->id / 2)
+		return vox_err_set(err, -EINVAL,
+				   "%s: eye distance %u inside the ID-cube (it must exceed %u)", who,
+				   p->eye, v->id / 2);
 	return 0;
 }
 
@@ -75,6 +79,7 @@ int vox_ray_init(struct vox_ray_geom *g, const char *who, const struct vox_rende
 	g->c[1] = v->dy / 2;
 	g->c[2] = v->dz / 2;
 	g->half = v->id / 2;
+	g->inv_eye = p->eye ? 1.0 / p->eye : 0;
 	return 0;
 }
 

@@ -45,6 +45,8 @@ const char vox_render_cli_usage[] =
 	"  --method auto         the fastest method whose measured PSNR at the nearest measured\n"
 	"                        size and angles is >= --min-psnr DB (default 36), from --chart CSV\n"
 	"                        (default docs/figures/speed-vs-accuracy.csv, written by make chart)\n"
+	"  --eye D               perspective: the eye D voxels in front of the volume centre (more\n"
+	"                        than half the ID-cube); ray casters and reference, not on a cluster\n"
 	"  --light X,Y,Z         lit mode: direction towards the light in object space, turning\n"
 	"                        with the object (default: a headlight, fixed to the viewer)\n"
 	"  --seed X,Y,Z          grow a region from voxel X,Y,Z (0-based) over --range, render only\n"
@@ -80,7 +82,7 @@ enum {
 	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
 	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_SPACING, OPT_WINDOW,
 	OPT_DISPLAY, OPT_RATE, OPT_MIN_PSNR, OPT_CHART, OPT_LIGHT, OPT_SEED, OPT_RANGE,
-	OPT_CONNECT, OPT_DISTANCE, OPT_UPPER,
+	OPT_CONNECT, OPT_DISTANCE, OPT_UPPER, OPT_EYE,
 };
 
 static const struct option rcli_options[] = {
@@ -111,6 +113,7 @@ static const struct option rcli_options[] = {
 	{ "connect", required_argument, NULL, OPT_CONNECT },
 	{ "distance", required_argument, NULL, OPT_DISTANCE },
 	{ "upper", required_argument, NULL, OPT_UPPER },
+	{ "eye", required_argument, NULL, OPT_EYE },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -249,6 +252,7 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 			ret = vox_err_set(err, -EINVAL, "--connect '%s': expected 6 or 26", arg);
 		return ret;
 	case OPT_UPPER: return vox_arg_uint("upper", arg, 0, 255, &cli->upper, err);
+	case OPT_EYE: return vox_arg_uint("eye", arg, 1, 1000000, &cli->eye, err);
 	case OPT_DISTANCE:
 		cli->have_distance = true;
 		return rcli_distance(arg, cli->points, err);
@@ -272,6 +276,14 @@ static int rcli_check(int argc, char **argv, struct vox_render_cli *cli, struct 
 	if (cli->common.cluster && cli->slabs != 1)
 		return vox_err_set(err, -EINVAL,
 				   "--slabs and --cluster/--nodes: a cluster renders one slab per node");
+	if (cli->eye && cli->common.cluster)
+		return vox_err_set(err, -EINVAL, "--eye and --cluster/--nodes: perspective renders "
+				   "here only (the cluster's requests carry no eye yet)");
+	if (cli->eye && !cli->method_auto && cli->method != VOX_METHOD_RAYCAST &&
+	    cli->method != VOX_METHOD_RAYCAST_LINEAR && cli->method != VOX_METHOD_REFERENCE &&
+	    cli->method != VOX_METHOD_REFERENCE_LINEAR)
+		return vox_err_set(err, -EINVAL, "--eye with --method %s: perspective needs a ray "
+				   "caster or the reference (--method raycast)", vox_method_name(cli->method));
 	if (cli->upper < 255 && cli->upper <= cli->threshold)
 		return vox_err_set(err, -EINVAL, "--upper %u: nothing is drawn unless it is above "
 				   "--threshold %u", cli->upper, cli->threshold);
@@ -450,6 +462,7 @@ static int rcli_params(struct rcli_job *j, struct vox_err *err)
 	j->p.threshold = (uint8_t)cli->threshold;
 	j->p.cue = (uint8_t)cli->cue;
 	memcpy(j->p.light, cli->light, sizeof(j->p.light));
+	j->p.eye = cli->eye;
 	j->p.zcut = cli->zcut;
 	j->p.skip_empty = cli->skip_empty;
 	j->p.voi = cli->have_voi ? cli->voi : vox_voi_all(vol->dx, vol->dy, vol->dz);

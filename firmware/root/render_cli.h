@@ -33,6 +33,7 @@ struct vox_render_cli {
 	const char *chart;       /* --chart CSV (default docs/figures/speed-vs-accuracy.csv) */
 	uint32_t cue;            /* --cue: depth-cueing percentage of the cue mode, default 100 */
 	int16_t light[3];        /* --light: lit mode's object-space light, unit VOX_LIGHT_ONE; 0 = headlight */
+	uint32_t eye;            /* --eye: perspective eye distance in voxels (0 = parallel) */
 	uint32_t upper;          /* --upper: voxels above are transparent (255 = none) */
 	bool have_seed;          /* --seed: render (and measure) only the region grown from it */
 	uint32_t seed[3];
