@@ -19,4 +19,7 @@ at="--threshold 60 --rot 200,30,0 --size 192"
 "$vr" phantom:head -o "$out/lit-head-lit.png" --mode lit --threshold 40 --rot 30,45,60
 "$vr" phantom:head -o "$out/lit-head-light.png" --mode lit --threshold 40 --rot 30,45,60 \
 	--light 1,-1,0
+# perspective and stereo (the ray caster): the pair side by side and the red-cyan anaglyph
+"$vr" phantom:head -o "$out/lit-head-stereo.png" --mode lit --threshold 40 --rot 20,30,0 \
+	--method raycast --eye 200 --stereo 8
 echo "figures_lit: $out/lit-*.png"

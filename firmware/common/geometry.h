@@ -127,6 +127,7 @@ struct vox_render_params {
 	bool skip_empty;     /* use the empty-data skip (changes no pixel; off for proof) */
 	uint32_t eye;        /* perspective (ray casters and reference only): the eye's distance in
 				voxels in front of the volume centre, > id/2; 0 = parallel */
+	int32_t eye_x;       /* stereo (with eye): the eye's offset along view x, 1/16 voxel */
 };
 
 /* Layer value of global slice @z for a volume of depth @dz. */

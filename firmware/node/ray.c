@@ -80,6 +80,7 @@ int vox_ray_init(struct vox_ray_geom *g, const char *who, const struct vox_rende
 	g->c[2] = v->dz / 2;
 	g->half = v->id / 2;
 	g->inv_eye = p->eye ? 1.0 / p->eye : 0;
+	g->eye_x = p->eye ? p->eye_x / 16.0 : 0;
 	return 0;
 }
 

@@ -28,6 +28,7 @@ struct vox_ray_geom {
 	int32_t dz;             /* the volume's global depth */
 	uint32_t id, zcut;
 	double inv_eye;         /* perspective: 1 / the eye distance (p->eye), 0 parallel */
+	double eye_x;           /* stereo: the eye's view x (p->eye_x / 16), 0 centred */
 };
 
 /*
@@ -50,14 +51,15 @@ bool vox_ray_rot_matches(const struct vox_view *v, const double r[3][3]);
  * depth t.  With perspective (eye distance E) the ray runs from the eye at
  * view (0, 0, -E) through (vx, vy, 0): at depth t it is at view
  * (vx (1 + t/E), vy (1 + t/E), t), still linear in t, so depth intervals,
- * slab ownership and brick skipping work unchanged along it.
+ * slab ownership and brick skipping work unchanged along it.  A stereo eye
+ * at view (ex, 0, -E) sees (vx, vy, 0) along x + (vx - ex) t/E.
  */
 static inline void vox_ray_at(const struct vox_ray_geom *g, double vx, double vy, double base[3],
 			      double dir[3])
 {
 	for (int a = 0; a < 3; a++) {
 		base[a] = g->c[a] + g->r[0][a] * vx + g->r[1][a] * vy;
-		dir[a] = g->r[2][a] + g->inv_eye * (g->r[0][a] * vx + g->r[1][a] * vy);
+		dir[a] = g->r[2][a] + g->inv_eye * (g->r[0][a] * (vx - g->eye_x) + g->r[1][a] * vy);
 	}
 }
 

@@ -47,6 +47,8 @@ const char vox_render_cli_usage[] =
 	"                        (default docs/figures/speed-vs-accuracy.csv, written by make chart)\n"
 	"  --eye D               perspective: the eye D voxels in front of the volume centre (more\n"
 	"                        than half the ID-cube); ray casters and reference, not on a cluster\n"
+	"  --stereo SEP          with --eye: left and right eyes SEP voxels apart; OUT.png holds\n"
+	"                        them side by side, OUT-anaglyph.png a red-cyan anaglyph (one frame)\n"
 	"  --light X,Y,Z         lit mode: direction towards the light in object space, turning\n"
 	"                        with the object (default: a headlight, fixed to the viewer)\n"
 	"  --seed X,Y,Z          grow a region from voxel X,Y,Z (0-based) over --range, render only\n"
@@ -82,7 +84,7 @@ enum {
 	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
 	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_SPACING, OPT_WINDOW,
 	OPT_DISPLAY, OPT_RATE, OPT_MIN_PSNR, OPT_CHART, OPT_LIGHT, OPT_SEED, OPT_RANGE,
-	OPT_CONNECT, OPT_DISTANCE, OPT_UPPER, OPT_EYE,
+	OPT_CONNECT, OPT_DISTANCE, OPT_UPPER, OPT_EYE, OPT_STEREO,
 };
 
 static const struct option rcli_options[] = {
@@ -114,6 +116,7 @@ static const struct option rcli_options[] = {
 	{ "distance", required_argument, NULL, OPT_DISTANCE },
 	{ "upper", required_argument, NULL, OPT_UPPER },
 	{ "eye", required_argument, NULL, OPT_EYE },
+	{ "stereo", required_argument, NULL, OPT_STEREO },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -253,6 +256,7 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 		return ret;
 	case OPT_UPPER: return vox_arg_uint("upper", arg, 0, 255, &cli->upper, err);
 	case OPT_EYE: return vox_arg_uint("eye", arg, 1, 1000000, &cli->eye, err);
+	case OPT_STEREO: return vox_arg_double("stereo", arg, 0.0625, 1000, &cli->stereo, err);
 	case OPT_DISTANCE:
 		cli->have_distance = true;
 		return rcli_distance(arg, cli->points, err);
@@ -261,6 +265,8 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 }
 
 /* What the options say together, once they are all read. */
+static bool rcli_ends(const char *o, const char *suffix);
+
 static int rcli_check(int argc, char **argv, struct vox_render_cli *cli, struct vox_err *err)
 {
 	if (optind >= argc)
@@ -284,6 +290,10 @@ static int rcli_check(int argc, char **argv, struct vox_render_cli *cli, struct 
 	    cli->method != VOX_METHOD_REFERENCE_LINEAR)
 		return vox_err_set(err, -EINVAL, "--eye with --method %s: perspective needs a ray "
 				   "caster or the reference (--method raycast)", vox_method_name(cli->method));
+	if (cli->stereo && (!cli->eye || cli->frames != 1 || !cli->output || cli->raw ||
+			    !rcli_ends(cli->output, ".png")))
+		return vox_err_set(err, -EINVAL, "--stereo needs --eye (perspective), one frame and "
+				   "-o OUT.png");
 	if (cli->upper < 255 && cli->upper <= cli->threshold)
 		return vox_err_set(err, -EINVAL, "--upper %u: nothing is drawn unless it is above "
 				   "--threshold %u", cli->upper, cli->threshold);
@@ -514,6 +524,69 @@ static int rcli_display(struct rcli_job *j, struct vox_err *err)
 	return vox_disp_lut(j->disp, &j->lut, builtin, err);
 }
 
+/*
+ * The red-cyan anaglyph of @l and @r (@n pixels) as 8-bit indices through
+ * @lut: the left eye's top 4 bits high, the right's low; entry i is red
+ * (i >> 4) * 17 and green and blue (i & 15) * 17 (16 levels per eye, what
+ * one 8-bit LUT can show).
+ */
+void vox_render_cli_anaglyph(const uint8_t *l, const uint8_t *r, size_t n, uint8_t *out,
+			     struct vox_lut *lut)
+{
+	for (unsigned i = 0; i < 256; i++) {
+		lut->r[i] = (uint8_t)((i >> 4) * 17);
+		lut->g[i] = lut->b[i] = (uint8_t)((i & 15) * 17);
+	}
+	for (size_t i = 0; i < n; i++)
+		out[i] = (uint8_t)((l[i] & 0xf0) | (r[i] >> 4));
+}
+
+/* OUT.png with -anaglyph before the extension (rcli_check: OUT ends in .png). */
+static int rcli_anaglyph_path(const char *out, char *buf, size_t len)
+{
+	int n = snprintf(buf, len, "%.*s-anaglyph.png", (int)(strlen(out) - 4), out);
+
+	return n < 0 || (size_t)n >= len ? -ENAMETOOLONG : 0;
+}
+
+/*
+ * --stereo: the left and right eyes (view x -SEP/2, +SEP/2) rendered in
+ * turn, written side by side (left | right) through the job's LUT to OUT
+ * and as a red-cyan anaglyph to OUT-anaglyph.png.
+ */
+static int rcli_stereo(struct rcli_job *j, const double rot[3], struct vox_err *err)
+{
+	const uint32_t w = j->p.view.w, h = j->p.view.h;
+	const int32_t half = (int32_t)lround(j->cli->stereo * 8);    /* SEP / 2 in 1/16 voxel */
+	uint8_t *pair = vox_malloc((size_t)2 * w * h), *ana = vox_malloc((size_t)w * h);
+	struct vox_lut lut;
+	char path[4096];
+	int ret = pair && ana ? 0 : vox_err_set(err, -ENOMEM, "out of memory for a stereo pair");
+
+	for (int eye = 0; eye < 2 && ret == 0; eye++) {
+		j->p.eye_x = eye ? half : -half;
+		ret = vox_exec_render(j->exec, &j->p, rot, j->img, err);
+		if (ret)
+			break;
+		vox_image_final(j->img, eye ? ana : j->pix);
+		for (uint32_t y = 0; y < h; y++)
+			memcpy(pair + ((size_t)y * 2 + (size_t)eye) * w,
+			       (eye ? ana : j->pix) + (size_t)y * w, w);
+	}
+	j->p.eye_x = 0;
+	if (ret == 0)
+		ret = vox_png_write_lut(j->cli->output, pair, 2 * w, h, &j->lut, err);
+	if (ret == 0) {
+		vox_render_cli_anaglyph(j->pix, ana, (size_t)w * h, ana, &lut);
+		ret = rcli_anaglyph_path(j->cli->output, path, sizeof(path))
+		      ? vox_err_set(err, -ENAMETOOLONG, "%s: output name too long", j->cli->output)
+		      : vox_png_write_lut(path, ana, w, h, &lut, err);
+	}
+	vox_free(pair);
+	vox_free(ana);
+	return ret;
+}
+
 /* Frame @k: render it where the job runs and write its file. */
 static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err *err)
 {
@@ -533,6 +606,8 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 			return vox_err_set(err, -ENOMEM, "out of memory for a %ux%u image",
 					   j->p.view.w, j->p.view.h);
 	}
+	if (cli->stereo)
+		return rcli_stereo(j, rot, err);
 	ret = vox_exec_render(j->exec, &j->p, rot, j->img, err);
 	if (ret)
 		return ret;

@@ -18,6 +18,7 @@
 #include "common/dataset.h"
 #include "common/error.h"
 #include "common/geometry.h"
+#include "common/lut.h"
 #include "local.h"
 
 struct vox_render_cli {
@@ -34,6 +35,7 @@ struct vox_render_cli {
 	uint32_t cue;            /* --cue: depth-cueing percentage of the cue mode, default 100 */
 	int16_t light[3];        /* --light: lit mode's object-space light, unit VOX_LIGHT_ONE; 0 = headlight */
 	uint32_t eye;            /* --eye: perspective eye distance in voxels (0 = parallel) */
+	double stereo;           /* --stereo SEP: eye separation in voxels (0 = one view) */
 	uint32_t upper;          /* --upper: voxels above are transparent (255 = none) */
 	bool have_seed;          /* --seed: render (and measure) only the region grown from it */
 	uint32_t seed[3];
@@ -67,6 +69,15 @@ struct vox_render_cli {
  * @light.  Returns 0, or -EINVAL naming @opt (not three numbers, or all 0).
  */
 int vox_render_cli_light(const char *opt, const char *arg, int16_t light[3], struct vox_err *err);
+
+/*
+ * The red-cyan anaglyph of left and right pictures @l, @r (@n pixels) as
+ * indices into @out (may be @r) and the LUT @lut that shows them:
+ * index = (l & 0xf0) | (r >> 4), red from the high nibble, green and blue
+ * from the low one, 16 levels each.
+ */
+void vox_render_cli_anaglyph(const uint8_t *l, const uint8_t *r, size_t n, uint8_t *out,
+			     struct vox_lut *lut);
 
 /* Usage text for --help. */
 extern const char vox_render_cli_usage[];
