@@ -567,9 +567,9 @@ static int cmd_uint(struct vox_root *r, int argc, char **argv, struct vox_err *e
 {
 	static const struct { const char *name; unsigned long max; } rows[] = {
 		{ "threshold", 255 }, { "zcut", 2 * VOX_DIM_MAX }, { "cue", 100 },
-		{ "size", 2 * VOX_DIM_MAX },
+		{ "size", 2 * VOX_DIM_MAX }, { "eye", 1000000 },
 	};
-	uint32_t *fields[] = { &r->s.threshold, &r->s.zcut, &r->s.cue, &r->s.size };
+	uint32_t *fields[] = { &r->s.threshold, &r->s.zcut, &r->s.cue, &r->s.size, &r->s.eye };
 
 	(void)argc;
 	for (size_t i = 0; i < sizeof(rows) / sizeof(rows[0]); i++)
@@ -645,9 +645,13 @@ static int root_render(struct vox_root *r, struct vox_err *err)
 	p.threshold = (uint8_t)r->s.threshold;
 	p.cue = (uint8_t)r->s.cue;
 	memcpy(p.light, r->s.light, sizeof(p.light));
+	p.eye = r->s.eye;
 	p.zcut = r->s.zcut;
 	p.skip_empty = r->s.skip_empty;
 	ret = root_voi(r, &p.voi, err);
+	if (ret == 0 && p.eye && r->s.cluster[0])
+		ret = vox_err_set(err, -EINVAL, "eye %u on a cluster: perspective renders here only "
+				  "(eye 0 for parallel, or cluster none)", p.eye);
 	if (ret == 0 && p.mode == VOX_MODE_LIT && r->s.cluster[0] &&
 	    r->s.method != VOX_METHOD_FORWARD)
 		ret = vox_err_set(err, -EINVAL, "mode lit, method %s on a cluster: on a cluster lit "
@@ -1111,7 +1115,7 @@ static const struct root_cmd root_cmds[] = {
 	{ "turn", 1, 1, cmd_rot },           { "step", 1, 1, cmd_step },
 	{ "threshold", 1, 1, cmd_uint },     { "zcut", 1, 1, cmd_uint },
 	{ "cue", 1, 1, cmd_uint },           { "size", 1, 1, cmd_uint },
-	{ "light", 1, 1, cmd_light },
+	{ "light", 1, 1, cmd_light },        { "eye", 1, 1, cmd_uint },
 	{ "slabs", 1, 1, cmd_slabs },        { "skip", 1, 1, cmd_flag },
 	{ "voi", 1, 1, cmd_voi },            { "render", 0, 2, cmd_render },
 	{ "save", 1, 1, cmd_save },          { "save-raw", 1, 1, cmd_save },

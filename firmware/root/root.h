@@ -42,6 +42,7 @@ struct vox_root_settings {
 	double step;                     /* degrees per arrow key in the rotate state */
 	uint32_t threshold;              /* renders, histograms and equalisation */
 	uint32_t zcut, cue, size, slabs;
+	uint32_t eye;                    /* perspective eye distance (ray casters), 0 = parallel */
 	int16_t light[3];                /* lit mode's light, unit VOX_LIGHT_ONE; 0,0,0 = the viewer's */
 	bool skip_empty;
 	bool have_voi;

@@ -74,6 +74,28 @@ static void test_root_lit_renders_as_voxrender_does(void **state)
 	vox_root_free(r);
 }
 
+/* eye D: perspective through the command language, the same bytes as voxrender --eye. */
+static void test_root_eye_renders_as_voxrender_does(void **state)
+{
+	char a[LINE_LEN], b[LINE_LEN], line[3 * LINE_LEN];
+	struct vox_root *r = vox_root_new();
+	struct vox_err err = { 0 };
+
+	fx_path(state, "root.png", a);
+	fx_path(state, "render.png", b);
+	snprintf(line, sizeof(line), "load phantom:head; threshold 40; method raycast; eye 200; "
+		 "render lit 20,30,0; save %s", a);
+	root_line(r, line);
+	snprintf(line, sizeof(line), "phantom:head --method raycast --eye 200 --mode lit "
+		 "--rot 20,30,0 --threshold 40 -o %s", b);
+	voxrender(line);
+	same_files(a, b);
+	/* forward cannot: the method says so */
+	assert_int_equal(vox_root_run(r, "method forward; render", &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "perspective"));
+	vox_root_free(r);
+}
+
 static void test_root_light_rejects_what_is_no_direction(void **state)
 {
 	struct vox_root *r = vox_root_new();
@@ -122,6 +144,8 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_root_lit_renders_as_voxrender_does, fx_setup,
 						fx_teardown),
 		cmocka_unit_test(test_root_light_rejects_what_is_no_direction),
+		cmocka_unit_test_setup_teardown(test_root_eye_renders_as_voxrender_does, fx_setup,
+						fx_teardown),
 		cmocka_unit_test_setup_teardown(test_voxrender_lit_on_a_cluster_is_forward_only, fx_setup,
 						fx_teardown),
 	};
