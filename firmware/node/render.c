@@ -35,6 +35,8 @@
 #include <arm_neon.h>
 #endif
 
+#include "shading.h"
+
 #define RENDER_ID_MAX 7200u /* > vox_image_id(4096, 4096, 4096) */
 
 struct render_row {
@@ -159,16 +161,24 @@ render_draw(const struct render_out o, int mode, struct render_run *run, uint8_t
 	}
 }
 
-/* Draw voxel @v at 16.16 (px, py, pz); @check: only if above the threshold (else known to be). */
+/*
+ * Draw voxel @v at 16.16 (px, py, pz); @check: only if above the threshold
+ * (else known to be).  Lit stores the packed position in the depth plane.
+ */
 static inline __attribute__((always_inline)) void
 render_voxel(const struct render_out o, int mode, struct render_run *run, uint8_t v,
 	     int32_t px, int32_t py, int32_t pz, const bool check)
 {
+	size_t i = (size_t)(uint32_t)(py >> VOX_FIX_SHIFT) * o.w + (uint32_t)(px >> VOX_FIX_SHIFT);
+
 	if (check && v <= o.threshold)
 		return;
-	render_draw(o, mode, run, v,
-		    (size_t)(uint32_t)(py >> VOX_FIX_SHIFT) * o.w + (uint32_t)(px >> VOX_FIX_SHIFT),
-		    (uint32_t)(pz >> VOX_FIX_SHIFT));
+	if (mode == VOX_MODE_LIT) {
+		/* the depth plane (the 16.16 fractions too): shaded afterwards */
+		o.count[i] = vox_shading_pack(px, py, pz);
+		return;
+	}
+	render_draw(o, mode, run, v, i, (uint32_t)(pz >> VOX_FIX_SHIFT));
 }
 
 /* Modes whose drawing needs the depth (the others leave it out of the index blocks). */
@@ -271,7 +281,8 @@ render_span(const struct render_out o, int mode, struct render_run *run, const u
 	    const int dir)
 {
 #if defined(__SSE2__) || defined(__aarch64__)
-	if (n >= 8) {
+	/* lit keeps the positions' fractions (render_voxel), so it walks one by one */
+	if (n >= 8 && mode != VOX_MODE_LIT) {
 		uint32_t idx[8], iz[8] = { 0 }, done = 0;
 #if defined(__SSE2__)
 		const __m128i hi = _mm_set1_epi32((int32_t)0xffff0000u);
@@ -414,6 +425,9 @@ static void render_row(const struct render_ctx *c, const struct render_row *r)
 	case VOX_MODE_CUE:
 		ROW(VOX_MODE_CUE);
 		break;
+	case VOX_MODE_LIT:
+		ROW(VOX_MODE_LIT);
+		break;
 	case RENDER_MIP_RUN:
 		ROW(RENDER_MIP_RUN);
 		break;
@@ -485,12 +499,30 @@ static void render_finish_mask(struct vox_image *img)
 	if (img->mode == VOX_MODE_INTEGRATE || img->mode == VOX_MODE_MEAN) {
 		for (size_t i = 0; i < n; i++)
 			img->mask[i] = img->count[i] != 0;
+	} else if (img->mode == VOX_MODE_LIT) {
+		for (size_t i = 0; i < n; i++)
+			img->mask[i] = img->depth[i] != 0; /* vox_shading_pack is never 0 */
 	} else if (img->mode == VOX_MODE_VIEW || img->mode == VOX_MODE_MIP ||
 		   img->mode == VOX_MODE_MINIP) {
 		/* values drawn are > threshold >= 0, so 0 means nothing landed */
 		for (size_t i = 0; i < n; i++)
 			img->mask[i] = img->val[i] != 0;
 	}
+}
+
+/* Lit: shade the depth plane's hits (node/shading.h) with the rotation the steps stand for. */
+static int render_lit(const struct vox_render_params *p, const struct vox_volume *vol,
+		      uint32_t zbase, struct vox_image *img, struct vox_err *err)
+{
+	struct vox_shading s;
+	double r[3][3];
+	int ret;
+
+	vox_shading_rotation(&p->view, r);
+	ret = vox_shading_init(&s, p, r, vol, zbase, err);
+	if (ret == 0)
+		vox_shading_image(&s, &p->view, img);
+	return ret;
 }
 
 int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *vol,
@@ -540,7 +572,7 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 	c.w = v->w;
 	c.val = img->val;
 	c.mask = img->mask;
-	c.count = img->count;
+	c.count = p->mode == VOX_MODE_LIT ? img->depth : img->count;
 	c.sum = img->sum;
 	c.skip = p->skip_empty;
 	c.runs = runs;
@@ -636,5 +668,5 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 		}
 	}
 	render_finish_mask(img);
-	return 0;
+	return p->mode == VOX_MODE_LIT ? render_lit(p, vol, zbase, img, err) : 0;
 }

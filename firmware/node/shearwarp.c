@@ -316,6 +316,8 @@ static int sw_check(const struct vox_render_params *p, const struct vox_sw_plan 
 	if ((unsigned)p->mode >= VOX_MODE_COUNT || p->cue > 100 || p->view.id < 2)
 		return vox_err_set(err, -EINVAL, "shear-warp: bad mode %d, ID-cube %u or cue %u%%",
 				   p->mode, p->view.id, p->cue);
+	if (p->mode == VOX_MODE_LIT)
+		return vox_err_set(err, -EINVAL, "shear-warp: no lit mode (forward and the ray casters)");
 	if (inter->w != pl->iw || inter->h != pl->ih || inter->mode != p->mode)
 		return vox_err_set(err, -EINVAL, "shear-warp: intermediate image %ux%u, plan %ux%u",
 				   inter->w, inter->h, pl->iw, pl->ih);

@@ -340,6 +340,7 @@ struct sub_slices {
 	struct vox_volume vol;   /* .dst and the sizes only (a copy with halos, or the slab's) */
 	uint32_t zbase;          /* its first global slice */
 	uint8_t *buf;            /* owned: the copy with halos, NULL without */
+	struct vox_rowspan *span;/* owned: the copy's row summaries (forward lit), NULL without */
 };
 
 /*
@@ -379,6 +380,17 @@ static int sub_render_halo(struct vox_node *n, uint32_t request, struct sub_slic
 				   n->child_timeout_ms);
 	s->vol = (struct vox_volume){ .dx = v->dx, .dy = v->dy, .dz = hi - lo, .dst = s->buf };
 	s->zbase = lo;
+	return 0;
+}
+
+/* The forward renderer walks row summaries: the halo copy's own (forward lit). */
+static int sub_render_spans(struct sub_slices *s, struct vox_err *err)
+{
+	s->span = vox_calloc((size_t)s->vol.dy * s->vol.dz, sizeof(*s->span));
+	if (!s->span)
+		return vox_err_set(err, -ENOMEM, "out of memory for the halo copy's row summaries");
+	s->vol.span = s->span;
+	vox_volume_dst_changed(&s->vol);
 	return 0;
 }
 
@@ -427,8 +439,11 @@ static int sub_render(struct vox_node *n, const struct work *w, struct item *it,
 		vox_volume_dst_changed(n->slab);
 		n->spans_stale = false;
 	}
-	if (vox_method_needs_halo(r->how.method)) {
+	/* lit: the gradient at a forward hit reads one slice past the slab (node/shading.h) */
+	if (vox_method_needs_halo(r->how.method) || p->mode == VOX_MODE_LIT) {
 		rc = sub_render_halo(n, w->request, &s, err);
+		if (!rc && !vox_method_needs_halo(r->how.method))
+			rc = sub_render_spans(&s, err);
 	} else {
 		s.vol = *n->slab;
 		s.zbase = n->sub_z0;
@@ -439,6 +454,7 @@ static int sub_render(struct vox_node *n, const struct work *w, struct item *it,
 	if (!rc)
 		rc = sub_render_call(n, r, &s, it->u.img, err);
 	vox_free(s.buf);
+	vox_free(s.span);
 	return rc;
 }
 

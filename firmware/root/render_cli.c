@@ -13,6 +13,8 @@
 #include "common/dataset.h"
 #include "common/image.h"
 #include "common/lut.h"
+#include "common/measure.h"
+#include "common/region.h"
 #include "common/outfile.h"
 #include "common/png.h"
 #include "common/sink.h"
@@ -33,7 +35,8 @@ const char vox_render_cli_usage[] =
 	"                        bare pixels with --raw (- is stdout)\n"
 	"  --spacing X,Y,Z       voxel size, overriding the file's (anisotropic: resampled to cubic)\n"
 	"  --window LO:HI        values LO..HI to voxels 0..255 (default: 0.5/99.5 percentiles)\n"
-	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue (default view)\n"
+	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue|lit (default view;\n"
+	"                        lit: the first surface shaded by its gradient, docs/geometry.md)\n"
 	"  --method M            forward|splat|raycast|raycast-linear|shear-warp|reference|\n"
 	"                        reference-linear (default forward; splat is hole-free, raycast the\n"
 	"                        fast ray caster, shear-warp local only, reference the exact slow\n"
@@ -42,9 +45,22 @@ const char vox_render_cli_usage[] =
 	"  --method auto         the fastest method whose measured PSNR at the nearest measured\n"
 	"                        size and angles is >= --min-psnr DB (default 36), from --chart CSV\n"
 	"                        (default docs/figures/speed-vs-accuracy.csv, written by make chart)\n"
+	"  --eye D               perspective: the eye D voxels in front of the volume centre (more\n"
+	"                        than half the ID-cube); ray casters and reference, not on a cluster\n"
+	"  --stereo SEP          with --eye: left and right eyes SEP voxels apart; OUT.png holds\n"
+	"                        them side by side, OUT-anaglyph.png a red-cyan anaglyph (one frame)\n"
+	"  --light X,Y,Z         lit mode: direction towards the light in object space, turning\n"
+	"                        with the object (default: a headlight, fixed to the viewer)\n"
+	"  --seed X,Y,Z          grow a region from voxel X,Y,Z (0-based) over --range, render only\n"
+	"                        it and print its measurements (voxels, volume, area, box, centroid)\n"
+	"  --range LO:HI         the region's values, inclusive (default 1:255)\n"
+	"  --connect 6|26        the region's connectivity: faces, or faces, edges and corners (default 6)\n"
+	"  --distance X,Y,Z:X,Y,Z  print the distance between two voxel positions (with the spacing)\n"
 	"  --cue P               cue mode: percent dimmed from front to back, 0..100 (default 100)\n"
 	"  --rot X,Y,Z           rotation in degrees about x, y, z; R = Rz*Ry*Rx (default 0,0,0)\n"
 	"  --threshold T         skip voxels <= T, 0..255 (default 0)\n"
+	"  --upper U             transparency bounds T < value <= U: voxels above U are transparent\n"
+	"                        (made 0 before rendering; default 255)\n"
 	"  --zcut Z              skip voxels nearer than depth Z pixels from the front of the ID-cube\n"
 	"  --voi x0:x1,y0:y1,z0:z1  volume of interest, 0-based, half-open\n"
 	"  --slabs N             render N slabs and composite them (1..DZ, default 1)\n"
@@ -70,7 +86,8 @@ const char vox_render_cli_usage[] =
 enum {
 	OPT_MODE = 256, OPT_METHOD, OPT_CUE, OPT_ROT, OPT_THRESHOLD, OPT_ZCUT, OPT_VOI, OPT_SLABS,
 	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_SPACING, OPT_WINDOW,
-	OPT_DISPLAY, OPT_RATE, OPT_MIN_PSNR, OPT_CHART, OPT_STRICT,
+	OPT_DISPLAY, OPT_RATE, OPT_MIN_PSNR, OPT_CHART, OPT_STRICT, OPT_LIGHT, OPT_SEED, OPT_RANGE,
+	OPT_CONNECT, OPT_DISTANCE, OPT_UPPER, OPT_EYE, OPT_STEREO,
 };
 
 static const struct option rcli_options[] = {
@@ -96,6 +113,14 @@ static const struct option rcli_options[] = {
 	{ "min-psnr", required_argument, NULL, OPT_MIN_PSNR },
 	{ "chart", required_argument, NULL, OPT_CHART },
 	{ "strict", no_argument, NULL, OPT_STRICT },
+	{ "light", required_argument, NULL, OPT_LIGHT },
+	{ "seed", required_argument, NULL, OPT_SEED },
+	{ "range", required_argument, NULL, OPT_RANGE },
+	{ "connect", required_argument, NULL, OPT_CONNECT },
+	{ "distance", required_argument, NULL, OPT_DISTANCE },
+	{ "upper", required_argument, NULL, OPT_UPPER },
+	{ "eye", required_argument, NULL, OPT_EYE },
+	{ "stereo", required_argument, NULL, OPT_STEREO },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -112,6 +137,56 @@ void vox_render_cli_defaults(struct vox_render_cli *cli)
 	cli->frames = 1;
 	cli->step[1] = 10;
 	cli->skip_empty = true;
+	cli->range[0] = 1;
+	cli->range[1] = 255;
+	cli->connect = 6;
+	cli->upper = 255;
+}
+
+/* --seed X,Y,Z: three whole voxel coordinates. */
+static int rcli_seed(const char *arg, uint32_t seed[3], struct vox_err *err)
+{
+	double v[3];
+	int ret = vox_arg_triple("seed", arg, v, err);
+
+	for (int a = 0; a < 3 && ret == 0; a++) {
+		if (v[a] < 0 || v[a] >= VOX_DIM_MAX || v[a] != (double)(uint32_t)v[a])
+			return vox_err_set(err, -EINVAL, "--seed '%s': expected whole voxel coordinates",
+					   arg);
+		seed[a] = (uint32_t)v[a];
+	}
+	return ret;
+}
+
+/* --distance X,Y,Z:X,Y,Z */
+static int rcli_distance(const char *arg, double p[2][3], struct vox_err *err)
+{
+	const char *colon = strchr(arg, ':');
+	char a[128];
+
+	if (!colon || (size_t)(colon - arg) >= sizeof(a))
+		return vox_err_set(err, -EINVAL, "--distance '%s': expected X,Y,Z:X,Y,Z", arg);
+	memcpy(a, arg, (size_t)(colon - arg));
+	a[colon - arg] = '\0';
+	if (vox_arg_triple("distance", a, p[0], err) ||
+	    vox_arg_triple("distance", colon + 1, p[1], err))
+		return -EINVAL;
+	return 0;
+}
+
+int vox_render_cli_light(const char *opt, const char *arg, int16_t light[3], struct vox_err *err)
+{
+	double l[3], n;
+	int ret = vox_arg_triple(opt, arg, l, err);
+
+	if (ret)
+		return ret;
+	n = sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
+	if (!(n > 0) || !isfinite(n))
+		return vox_err_set(err, -EINVAL, "--%s '%s': not a direction (all zero)", opt, arg);
+	for (int k = 0; k < 3; k++)
+		light[k] = (int16_t)lround(l[k] / n * VOX_LIGHT_ONE);
+	return 0;
 }
 
 /* --@opt's @arg as a value of @parse's names into *@v, or -EINVAL: "expected @names". */
@@ -135,7 +210,7 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 	case 'o': cli->output = arg; return 0;
 	case OPT_MODE:
 		ret = rcli_name("mode", arg, vox_mode_parse,
-				"view, shade, integrate, layer, mip, minip, mean or cue", &v, err);
+				"view, shade, integrate, layer, mip, minip, mean, cue or lit", &v, err);
 		cli->mode = ret ? cli->mode : (enum vox_mode)v;
 		return ret;
 	case OPT_METHOD:
@@ -174,11 +249,29 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 	case OPT_CHART: cli->chart = arg; return 0;
 	case OPT_RATE: return vox_arg_uint("rate", arg, 1, VOX_RAYCAST_RATE_MAX, &cli->rate, err);
 	case OPT_STRICT: cli->strict = true; return 0;
+	case OPT_LIGHT: return vox_render_cli_light("light", arg, cli->light, err);
+	case OPT_SEED:
+		cli->have_seed = true;
+		return rcli_seed(arg, cli->seed, err);
+	case OPT_RANGE: return vox_region_parse_range("range", arg, &cli->range[0], &cli->range[1], err);
+	case OPT_CONNECT:
+		ret = vox_arg_uint("connect", arg, 6, 26, &cli->connect, err);
+		if (ret == 0 && cli->connect != 6 && cli->connect != 26)
+			ret = vox_err_set(err, -EINVAL, "--connect '%s': expected 6 or 26", arg);
+		return ret;
+	case OPT_UPPER: return vox_arg_uint("upper", arg, 0, 255, &cli->upper, err);
+	case OPT_EYE: return vox_arg_uint("eye", arg, 1, 1000000, &cli->eye, err);
+	case OPT_STEREO: return vox_arg_double("stereo", arg, 0.0625, 1000, &cli->stereo, err);
+	case OPT_DISTANCE:
+		cli->have_distance = true;
+		return rcli_distance(arg, cli->points, err);
 	default: return -ENOENT;
 	}
 }
 
 /* What the options say together, once they are all read. */
+static bool rcli_ends(const char *o, const char *suffix);
+
 static int rcli_check(int argc, char **argv, struct vox_render_cli *cli, struct vox_err *err)
 {
 	if (optind >= argc)
@@ -194,6 +287,26 @@ static int rcli_check(int argc, char **argv, struct vox_render_cli *cli, struct 
 	if (cli->common.cluster && cli->slabs != 1)
 		return vox_err_set(err, -EINVAL,
 				   "--slabs and --cluster/--nodes: a cluster renders one slab per node");
+	if (cli->eye && cli->common.cluster)
+		return vox_err_set(err, -EINVAL, "--eye and --cluster/--nodes: perspective renders "
+				   "here only (the cluster's requests carry no eye yet)");
+	if (cli->eye && !cli->method_auto && cli->method != VOX_METHOD_RAYCAST &&
+	    cli->method != VOX_METHOD_RAYCAST_LINEAR && cli->method != VOX_METHOD_REFERENCE &&
+	    cli->method != VOX_METHOD_REFERENCE_LINEAR)
+		return vox_err_set(err, -EINVAL, "--eye with --method %s: perspective needs a ray "
+				   "caster or the reference (--method raycast)", vox_method_name(cli->method));
+	if (cli->stereo && (!cli->eye || cli->frames != 1 || !cli->output || cli->raw ||
+			    !rcli_ends(cli->output, ".png")))
+		return vox_err_set(err, -EINVAL, "--stereo needs --eye (perspective), one frame and "
+				   "-o OUT.png");
+	if (cli->upper < 255 && cli->upper <= cli->threshold)
+		return vox_err_set(err, -EINVAL, "--upper %u: nothing is drawn unless it is above "
+				   "--threshold %u", cli->upper, cli->threshold);
+	if (cli->common.cluster && cli->mode == VOX_MODE_LIT && cli->method != VOX_METHOD_FORWARD)
+		return vox_err_set(err, -EINVAL,
+				   "--mode lit --method %s and --cluster/--nodes: on a cluster lit renders "
+				   "forward only (the ray casters' shading reads past the one-slice halo)",
+				   cli->method_auto ? "auto" : vox_method_name(cli->method));
 	return 0;
 }
 
@@ -364,6 +477,8 @@ static int rcli_params(struct rcli_job *j, struct vox_err *err)
 	j->p.mode = cli->mode;
 	j->p.threshold = (uint8_t)cli->threshold;
 	j->p.cue = (uint8_t)cli->cue;
+	memcpy(j->p.light, cli->light, sizeof(j->p.light));
+	j->p.eye = cli->eye;
 	j->p.zcut = cli->zcut;
 	j->p.skip_empty = cli->skip_empty;
 	j->p.voi = cli->have_voi ? cli->voi : vox_voi_all(vol->dx, vol->dy, vol->dz);
@@ -415,6 +530,69 @@ static int rcli_display(struct rcli_job *j, struct vox_err *err)
 	return vox_disp_lut(j->disp, &j->lut, builtin, err);
 }
 
+/*
+ * The red-cyan anaglyph of @l and @r (@n pixels) as 8-bit indices through
+ * @lut: the left eye's top 4 bits high, the right's low; entry i is red
+ * (i >> 4) * 17 and green and blue (i & 15) * 17 (16 levels per eye, what
+ * one 8-bit LUT can show).
+ */
+void vox_render_cli_anaglyph(const uint8_t *l, const uint8_t *r, size_t n, uint8_t *out,
+			     struct vox_lut *lut)
+{
+	for (unsigned i = 0; i < 256; i++) {
+		lut->r[i] = (uint8_t)((i >> 4) * 17);
+		lut->g[i] = lut->b[i] = (uint8_t)((i & 15) * 17);
+	}
+	for (size_t i = 0; i < n; i++)
+		out[i] = (uint8_t)((l[i] & 0xf0) | (r[i] >> 4));
+}
+
+/* OUT.png with -anaglyph before the extension (rcli_check: OUT ends in .png). */
+static int rcli_anaglyph_path(const char *out, char *buf, size_t len)
+{
+	int n = snprintf(buf, len, "%.*s-anaglyph.png", (int)(strlen(out) - 4), out);
+
+	return n < 0 || (size_t)n >= len ? -ENAMETOOLONG : 0;
+}
+
+/*
+ * --stereo: the left and right eyes (view x -SEP/2, +SEP/2) rendered in
+ * turn, written side by side (left | right) through the job's LUT to OUT
+ * and as a red-cyan anaglyph to OUT-anaglyph.png.
+ */
+static int rcli_stereo(struct rcli_job *j, const double rot[3], struct vox_err *err)
+{
+	const uint32_t w = j->p.view.w, h = j->p.view.h;
+	const int32_t half = (int32_t)lround(j->cli->stereo * 8);    /* SEP / 2 in 1/16 voxel */
+	uint8_t *pair = vox_malloc((size_t)2 * w * h), *ana = vox_malloc((size_t)w * h);
+	struct vox_lut lut;
+	char path[4096];
+	int ret = pair && ana ? 0 : vox_err_set(err, -ENOMEM, "out of memory for a stereo pair");
+
+	for (int eye = 0; eye < 2 && ret == 0; eye++) {
+		j->p.eye_x = eye ? half : -half;
+		ret = vox_exec_render(j->exec, &j->p, rot, j->img, err);
+		if (ret)
+			break;
+		vox_image_final(j->img, eye ? ana : j->pix);
+		for (uint32_t y = 0; y < h; y++)
+			memcpy(pair + ((size_t)y * 2 + (size_t)eye) * w,
+			       (eye ? ana : j->pix) + (size_t)y * w, w);
+	}
+	j->p.eye_x = 0;
+	if (ret == 0)
+		ret = vox_png_write_lut(j->cli->output, pair, 2 * w, h, &j->lut, err);
+	if (ret == 0) {
+		vox_render_cli_anaglyph(j->pix, ana, (size_t)w * h, ana, &lut);
+		ret = rcli_anaglyph_path(j->cli->output, path, sizeof(path))
+		      ? vox_err_set(err, -ENAMETOOLONG, "%s: output name too long", j->cli->output)
+		      : vox_png_write_lut(path, ana, w, h, &lut, err);
+	}
+	vox_free(pair);
+	vox_free(ana);
+	return ret;
+}
+
 /* Frame @k: render it where the job runs and write its file. */
 static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err *err)
 {
@@ -434,6 +612,8 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 			return vox_err_set(err, -ENOMEM, "out of memory for a %ux%u image",
 					   j->p.view.w, j->p.view.h);
 	}
+	if (cli->stereo)
+		return rcli_stereo(j, rot, err);
 	ret = vox_exec_render(j->exec, &j->p, rot, j->img, err);
 	if (ret == -ENOLINK) {   /* a lost node: this frame is partial, the cluster goes on */
 		j->incomplete++;
@@ -459,6 +639,53 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 	ret = rcli_write_raw(path, j->pix, j->img->w, j->img->h, err);
 	if (!ret && k == 0)
 		fprintf(out, "%ux%u\n", j->img->w, j->img->h);
+	return ret;
+}
+
+/*
+ * --upper: voxels above it become 0 (never drawn).  --seed: grow the
+ * region (after --upper), print its measurements, and keep only its voxels
+ * (the others 0) for the render; --distance: print it.
+ * Lines go to @out, or to cli->note when the pixels go to standard output.
+ */
+static int rcli_region(const struct vox_render_cli *cli, struct vox_volume *vol, FILE *out,
+		       struct vox_err *err)
+{
+	FILE *to = cli->output && vox_sink_is_stdout(cli->output) ? cli->note : out;
+	const size_t n = (size_t)vol->dx * vol->dy * vol->dz;
+	struct vox_region_params p = { { cli->seed[0], cli->seed[1], cli->seed[2] },
+				       cli->range[0], cli->range[1], cli->connect,
+				       vox_voi_all(vol->dx, vol->dy, vol->dz) };
+	struct vox_measure m;
+	char line[512];
+	uint64_t count;
+	uint8_t *label;
+	int ret;
+
+	if (cli->have_distance && to)
+		fprintf(to, "distance: %.6g %s\n",
+			vox_measure_distance(cli->points[0], cli->points[1], vol->spacing),
+			vol->unit[0] ? vol->unit : "voxels");
+	if (cli->upper < 255) {
+		/* transparency bounds: a voxel above U is never drawn, as a 0 is not */
+		for (size_t i = 0; i < n; i++)
+			vol->dst[i] = vol->dst[i] > cli->upper ? 0 : vol->dst[i];
+		vox_volume_dst_changed(vol);
+	}
+	if (!cli->have_seed)
+		return 0;
+	if (!(label = vox_malloc(n)))
+		return vox_err_set(err, -ENOMEM, "out of memory for the region's labels");
+	ret = vox_region_grow(vol, &p, label, &count, err);
+	if (ret == 0)
+		ret = vox_measure_label(label, vol->dx, vol->dy, vol->dz, vol->spacing, &m, err);
+	if (ret == 0 && vox_measure_format(&m, vol->unit, line, sizeof(line)) > 0 && to)
+		fprintf(to, "%s\n", line);
+	for (size_t i = 0; ret == 0 && i < n; i++)
+		vol->dst[i] = label[i] ? vol->dst[i] : 0;
+	if (ret == 0)
+		vox_volume_dst_changed(vol);
+	vox_free(label);
 	return ret;
 }
 
@@ -552,7 +779,9 @@ int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_e
 	ret = rcli_load(cli, &j.vol, err);
 	if (ret)
 		return ret;
-	ret = rcli_params(&j, err);
+	ret = rcli_region(cli, j.vol, out, err);
+	if (ret == 0)
+		ret = rcli_params(&j, err);
 	if (ret == 0)
 		ret = rcli_display(&j, err);
 	if (ret == 0)
