@@ -11,6 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "arq.h"
 #include "auth.h"
 #include "chunk.h"
 #include "common/alloc.h"
@@ -40,6 +41,7 @@ struct vox_link {
 	uint32_t rx_seq;            /* the seq the next sealed frame must carry */
 
 	struct vox_frame_decoder *dec;
+	struct vox_arq *arq;        /* serial lines: reliable delivery (arq.h); NULL on streams */
 	struct vox_reasm *reasm;
 	uint8_t *obj;               /* the object last returned, if we allocated it */
 	size_t rx_pos, rx_len;
@@ -106,6 +108,39 @@ void vox_link_set_peer_max(struct vox_link *l, uint32_t max_payload)
 	pthread_mutex_unlock(&l->tx_lock);
 }
 
+static long link_arq_read(void *ctx, void *buf, size_t len, int timeout_ms)
+{
+	struct vox_link *l = ctx;
+
+	return l->ops->read(l, buf, len, timeout_ms);
+}
+
+static int link_arq_write(void *ctx, const void *buf, size_t len, int timeout_ms)
+{
+	struct vox_link *l = ctx;
+
+	return l->ops->write(l, buf, len, timeout_ms);
+}
+
+/* A serial line's frames go through an ARQ (arq.h), which from now on alone reads and writes it. */
+static int link_arq_start(struct vox_link *l)
+{
+	struct vox_arq_cfg c = {
+		.read = link_arq_read, .write = link_arq_write, .ctx = l, .dec = l->dec,
+		.node = l->opts.node, .max_payload = VOX_FRAME_PAYLOAD_MAX,
+		.write_timeout_ms = l->opts.timeout_ms, .start = true,
+	};
+
+	l->arq = vox_arq_new(&c);
+	return l->arq ? 0 : -ENOMEM;
+}
+
+/* How long a closing link waits for its last frames' acks: a second at most. */
+static int link_drain_ms(const struct vox_link *l)
+{
+	return l->opts.timeout_ms < 1000 ? l->opts.timeout_ms : 1000;
+}
+
 struct vox_link *vox_link_new(const struct vox_link_ops *ops, int fd, void *priv,
 			      const struct vox_link_opts *opts)
 {
@@ -154,8 +189,12 @@ struct vox_link *vox_link_new(const struct vox_link_ops *ops, int fd, void *priv
 		goto err_free_dec;
 	if (pthread_mutex_init(&l->tx_lock, NULL))
 		goto err_free_reasm;
+	if (ops->stuffed && link_arq_start(l))
+		goto err_free_lock;
 	return l;
 
+err_free_lock:
+	pthread_mutex_destroy(&l->tx_lock);
 err_free_reasm:
 	vox_reasm_free(l->reasm);
 err_free_dec:
@@ -193,6 +232,7 @@ void vox_link_free(struct vox_link *l)
 		return;
 	memset(l->ktx, 0, sizeof(l->ktx));
 	memset(l->krx, 0, sizeof(l->krx));
+	vox_arq_free(l->arq, link_drain_ms(l));   /* its threads use the descriptor */
 	l->ops->close(l);
 	pthread_mutex_destroy(&l->tx_lock);
 	vox_reasm_free(l->reasm);
@@ -218,8 +258,8 @@ static void link_seal_frame(void *ctx, const uint8_t *frame, size_t n, uint8_t *
 
 /*
  * A sealed frame is taken if its MAC is right and its seq the next one
- * (streams) or a later one (serial lines lose frames); a replayed or
- * reordered frame has an earlier seq.  seq never wraps on a sealed link
+ * (streams; on serial lines the ARQ decides on seq); a replayed or
+ * reordered frame has another seq.  seq never wraps on a sealed link
  * (link_frame stops at UINT32_MAX), so "later" is a plain comparison.
  */
 static bool link_open_frame(void *ctx, const uint8_t *frame, size_t n, const uint8_t *tag)
@@ -227,7 +267,9 @@ static bool link_open_frame(void *ctx, const uint8_t *frame, size_t n, const uin
 	struct vox_link *l = ctx;
 	uint32_t seq = vox_get32(frame + 12);
 
-	if (l->ops->stuffed ? seq < l->rx_seq : seq != l->rx_seq)
+	if (l->arq)   /* the ARQ applies only the next seq, once (arq.h) */
+		return vox_auth_mac_ok(l->krx, frame, n, tag);
+	if (seq != l->rx_seq)
 		return false;
 	if (!vox_auth_mac_ok(l->krx, frame, n, tag))
 		return false;
@@ -240,9 +282,14 @@ void vox_link_seal(struct vox_link *l, const uint8_t tx_key[32], const uint8_t r
 	pthread_mutex_lock(&l->tx_lock);
 	memcpy(l->ktx, tx_key, sizeof(l->ktx));
 	memcpy(l->krx, rx_key, sizeof(l->krx));
+	l->sealed = true;
+	if (l->arq) {   /* seq goes on: the ARQ's numbering spans the handshake */
+		vox_arq_seal(l->arq, link_open_frame, link_seal_frame, l);
+		pthread_mutex_unlock(&l->tx_lock);
+		return;
+	}
 	l->seq = 0;
 	l->rx_seq = 0;
-	l->sealed = true;
 	vox_frame_decoder_seal(l->dec, link_open_frame, l);
 	pthread_mutex_unlock(&l->tx_lock);
 }
@@ -273,7 +320,10 @@ static int link_frame(struct vox_link *l, struct vox_frame_hdr *h, const uint8_t
 		n = vox_frame_encode(h, payload, len, l->ops->stuffed, l->scratch, l->tx, cap);
 	if (n < 0)
 		return (int)n;
-	rc = l->ops->write(l, l->tx, (size_t)n, vox_left_ms(deadline));
+	if (l->arq)
+		rc = vox_arq_send(l->arq, h->seq, l->tx, (size_t)n, deadline);
+	else
+		rc = l->ops->write(l, l->tx, (size_t)n, vox_left_ms(deadline));
 	if (rc) {
 		l->broken = true;   /* part of a frame may be on the wire */
 		return rc;
@@ -292,6 +342,7 @@ static int link_send_locked(struct vox_link *l, const struct vox_link_msg *m, in
 	const uint8_t *obj = m->payload;
 	size_t len = m->len, piece;
 	uint8_t *packed = NULL;
+	uint32_t peer_max = l->arq ? vox_arq_payload(l->arq, l->peer_max) : l->peer_max;
 	int rc = 0;
 
 	if (l->broken)
@@ -306,11 +357,11 @@ static int link_send_locked(struct vox_link *l, const struct vox_link_msg *m, in
 			h.flags |= VOX_FLAG_COMPRESSED;
 		}
 	}
-	if (len <= l->peer_max) {
+	if (len <= peer_max) {
 		rc = link_frame(l, &h, obj, len, deadline);
 		goto out;
 	}
-	piece = l->peer_max - VOX_CHUNK_HDR;
+	piece = peer_max - VOX_CHUNK_HDR;
 	struct vox_chunk c = {
 		.transfer = ++l->transfer, .total = vox_chunk_count(len, piece),
 		.len = (uint32_t)len, .crc = vox_crc32(0, obj, len),
@@ -429,12 +480,35 @@ static int link_object(struct vox_link *l, const struct vox_frame *f, struct vox
 	return 1;
 }
 
+/* vox_link_recv on a serial line: the frames come from the ARQ, in seq order. */
+static int link_recv_arq(struct vox_link *l, struct vox_link_msg *out, int64_t deadline)
+{
+	for (;;) {
+		struct vox_frame f;
+		int rc = vox_arq_recv(l->arq, &f, deadline);
+		if (rc < 0)
+			return rc;
+		l->st.frames_in++;
+		rc = link_object(l, &f, out);
+		if (rc < 0) {
+			l->st.dropped++;
+			continue;
+		}
+		if (rc == 1) {
+			l->st.objects_in++;
+			return 0;
+		}
+	}
+}
+
 int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms)
 {
 	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
 
 	vox_free(l->obj);
 	l->obj = NULL;
+	if (l->arq)
+		return link_recv_arq(l, out, deadline);
 	for (;;) {
 		while (l->rx_pos < l->rx_len) {
 			struct vox_frame f;
@@ -471,6 +545,29 @@ int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms)
 	}
 }
 
+/*
+ * vox_link_recv_plain on a serial line: a damaged frame never reaches us
+ * (the ARQ drops it and has it sent again), so only what a frame says
+ * can refuse it.
+ */
+static int link_recv_plain_arq(struct vox_link *l, struct vox_link_msg *out, size_t max_len,
+			       int64_t deadline)
+{
+	struct vox_frame f;
+	int rc = vox_arq_recv(l->arq, &f, deadline);
+
+	if (rc < 0)
+		return rc;
+	l->st.frames_in++;
+	if (f.hdr.flags || f.hdr.len > max_len)
+		return -EACCES;
+	*out = (struct vox_link_msg){ .type = (uint16_t)(f.hdr.tag << 8 | f.hdr.type),
+				      .src = f.hdr.src, .dst = f.hdr.dst, .ttl = f.hdr.ttl,
+				      .seq = f.hdr.seq, .payload = f.payload, .len = f.hdr.len };
+	l->st.objects_in++;
+	return 0;
+}
+
 int vox_link_recv_plain(struct vox_link *l, struct vox_link_msg *out, size_t max_len,
 			int timeout_ms)
 {
@@ -478,6 +575,8 @@ int vox_link_recv_plain(struct vox_link *l, struct vox_link_msg *out, size_t max
 
 	vox_free(l->obj);
 	l->obj = NULL;
+	if (l->arq)
+		return link_recv_plain_arq(l, out, max_len, deadline);
 	for (;;) {
 		while (l->rx_pos < l->rx_len) {
 			struct vox_frame f;
@@ -592,5 +691,11 @@ int vox_link_hello_answer(struct vox_link *l, uint8_t role, int timeout_ms,
 void vox_link_stats(const struct vox_link *l, struct vox_link_stats *st)
 {
 	*st = l->st;
+	if (l->arq) {
+		vox_arq_stats(l->arq, &st->arq, &st->decoder);
+		st->bytes_in = st->arq.bytes_in;
+		st->bytes_out = st->arq.bytes_out;
+		return;
+	}
 	st->decoder = *vox_frame_decoder_stats(l->dec);
 }

@@ -13,6 +13,11 @@
  * the link's writer lock for the whole object, so frames of several threads
  * sharing an upstream link never interleave.
  *
+ * Serial lines: every frame goes through an ARQ (arq.h): acknowledged,
+ * sent again when lost, applied once; its threads alone read and write
+ * the descriptor, and vox_link_free waits up to a second for the last
+ * acks.
+ *
  * Receiving: vox_link_recv() reads, decodes, drops damaged frames (counted
  * in the stats), reassembles chunks, inflates, and returns the next whole
  * object, whatever its dst: routing (forwarding objects addressed to other
@@ -31,6 +36,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "arq.h"
 #include "common/error.h"
 #include "frame.h"
 #include "message.h"
@@ -80,6 +86,7 @@ struct vox_link_stats {
 	uint64_t bytes_out, bytes_in;       /* on the wire */
 	uint64_t dropped;                   /* frames or objects rejected after decoding */
 	struct vox_frame_stats decoder;
+	struct vox_arq_stats arq;           /* serial lines (arq.h); zero on streams */
 };
 
 /*
@@ -169,9 +176,11 @@ int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_
  * counting from 0 in each direction.  A received frame whose MAC fails, or
  * whose seq is not the next (a replay, or reordered), is dropped unparsed;
  * on a stream (tcp, pair) that ends the link: recv returns -ECONNRESET, the
- * peer hears nothing more (silence).  A serial line drops it and goes on
- * (a gap in seq is a frame lost on the line, not a replay).  Call it with
- * no frame half read, before anyone else uses the link.
+ * peer hears nothing more (silence).  A serial line drops a frame whose
+ * MAC fails and goes on; its ARQ (arq.h) applies only the next seq, once,
+ * and has lost ones sent again, and its seq goes on from the handshake's
+ * frames instead of restarting at 0.  Call it with no frame half read,
+ * before anyone else uses the link.
  */
 void vox_link_seal(struct vox_link *l, const uint8_t tx_key[32], const uint8_t rx_key[32]);
 

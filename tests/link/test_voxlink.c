@@ -269,23 +269,30 @@ static void test_voxlink_dump_listens_and_prints_what_arrives(void **state)
 
 struct pusher {
 	int fd;
-	atomic_int stop;
+	int rc;
 };
 
-/* Keep sending quit frames until told to stop (the dump opens the device at some point). */
+/*
+ * Two quits from a uart link of our own: its ARQ sends them again until
+ * the dump has opened the device (which flushes what came before) and
+ * acknowledged them, as a board's would.
+ */
 static void *push_main(void *arg)
 {
 	struct pusher *p = arg;
-	uint8_t f[128], pl[8] = { 5, 0, 0, 0, 0, 0, 0, 0 };
-	size_t n = put_frame(f, VOX_MSG_QUIT, 0, 1, pl, 8, true);
+	struct vox_link_opts o = { .node = 1, .timeout_ms = 10000 * cluster_time_scale() };
+	struct vox_link *l = vox_uart_link(p->fd, &o);
+	struct vox_msg q = { .type = VOX_MSG_QUIT };
 
-	while (!atomic_load(&p->stop)) {
-		/* a full pty (nobody reading yet) times out: keep trying */
-		int rc = vox_fd_write(p->fd, f, n, 100, false);
-		if (rc && rc != -ETIMEDOUT)
-			break;
-		usleep(20000);
-	}
+	p->rc = l ? 0 : -ENOMEM;
+	q.u.request.request = 5;
+	for (int i = 0; i < 2 && !p->rc; i++)
+		p->rc = vox_link_send_msg(l, 0, &q, -1);
+	/* the dump exits after the second: its end hangs up, and the link hears it */
+	struct vox_link_msg raw;
+	while (l && vox_link_recv(l, &raw, 20000 * cluster_time_scale()) == 0)
+		;
+	vox_link_free(l);
 	return NULL;
 }
 
@@ -299,18 +306,16 @@ static void test_voxlink_dump_decodes_a_uart(void **state)
 	assert_int_equal(openpty(&m, &s, NULL, NULL, NULL), 0);
 	struct vox_uart_cfg cfg = { 115200, false };
 	assert_int_equal(vox_uart_configure(s, &cfg, NULL), 0);
-	assert_int_equal(vox_fd_nonblock(m), 0);
 	struct pusher p = { .fd = m };
 	pthread_create(&t, NULL, push_main, &p);
 	snprintf(args, sizeof(args), "dump --uart %s --count 2 --timeout %d", ttyname(s),
 		 10 * cluster_time_scale());
 	int rc = run(args, out, sizeof(out));
-	atomic_store(&p.stop, 1);
+	close(s);   /* the dump's end is gone: the pusher's link hears the hang-up */
 	pthread_join(t, NULL);
+	assert_int_equal(p.rc, 0);
 	assert_int_equal(rc, 0);
 	assert_non_null(strstr(out, "quit request=5"));
-	close(m);
-	close(s);
 }
 
 int main(void)
