@@ -98,7 +98,7 @@ BENCH_BIN := $(BENCH_SRC:tools/%.c=$(BUILD)/bin/%)
 
 BINS     := $(PROGRAMS:%=$(BUILD)/bin/%)
 
-.PHONY: all programs test test-build bench cross test-aarch64 qemu-deps qemu-images qemu-cluster qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus font
+.PHONY: all programs test test-build faults bench cross test-aarch64 qemu-deps qemu-images qemu-cluster qemu-test install demo deps clean fuzz fuzz-build fuzz-deps fuzz-corpus font
 .PHONY: cross-armhf test-armhf deps-armhf uninstall install-check
 .DEFAULT_GOAL := all
 
@@ -155,6 +155,17 @@ test: deps $(if $(filter arm-linux-gnueabihf-,$(CROSS)),deps-armhf)
 		tests/run.sh $(patsubst $(BUILD)/%,build/$(ARCH)-test/%,$(TEST_BIN))
 
 test-build: $(TEST_BIN) $(BINS)
+
+# Allocation-failure walks (issue 15 item 6, docs/reliability.md): every
+# allocation point of load, link, render, filter and merge on an in-process
+# cluster fails in turn.  Minutes of work, so not in `make test`; .ci/run's
+# faults stage runs it.
+FAULT_BIN := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/faults/*.c))
+
+faults: deps
+	$(MAKE) --no-print-directory VARIANT=test $(patsubst $(BUILD)/%,build/$(ARCH)-test/%,$(FAULT_BIN))
+	QEMU_RUN="$(QEMU_RUN)" VOX_BIN="build/$(ARCH)-test/bin" \
+		tests/run.sh $(patsubst $(BUILD)/%,build/$(ARCH)-test/%,$(FAULT_BIN))
 
 bench:
 	$(MAKE) --no-print-directory VARIANT=release $(BENCH_BIN)
@@ -294,7 +305,7 @@ FUZZ_NODE_SRC := $(sort $(FUZZ_LIB_SRC) $(wildcard firmware/common/*.c) \
 FUZZ_NODE_OBJ := $(FUZZ_NODE_SRC:%.c=build/fuzz/obj/%.o)
 FUZZ_KINDS := hello setup request slice render histreq filter grey image histogram done \
 	lines byte box string line lut text lost params spans
-FUZZ_TARGETS := frame chunk cobs nrrd cluster node $(FUZZ_KINDS:%=msg_%)
+FUZZ_TARGETS := frame chunk cobs arq nrrd cluster node $(FUZZ_KINDS:%=msg_%)
 FUZZ_BIN   := $(FUZZ_TARGETS:%=build/fuzz/fuzz_%)
 FUZZ_RUNS  ?= 60000
 FUZZ_TIME  ?= 120

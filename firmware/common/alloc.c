@@ -7,10 +7,25 @@
 static atomic_ulong alloc_done;
 static atomic_ulong alloc_fail_at; /* 0 = disarmed; else fail when countdown hits 1 */
 
+static atomic_ulong alloc_once_at; /* 0 = disarmed; else fail only when countdown hits 1 */
+
+static int alloc_once(void)
+{
+	unsigned long n = atomic_load(&alloc_once_at);
+
+	while (n != 0) {
+		if (atomic_compare_exchange_weak(&alloc_once_at, &n, n - 1))
+			return n == 1;
+	}
+	return 0;
+}
+
 static int alloc_should_fail(void)
 {
 	unsigned long n = atomic_load(&alloc_fail_at);
 
+	if (alloc_once())
+		return 1;
 	if (n == 0)
 		return 0;
 	if (n == 1)
@@ -75,6 +90,12 @@ void vox_zfree(void *opaque, void *p)
 void vox_alloc_fail_after(unsigned long n)
 {
 	atomic_store(&alloc_fail_at, n);
+	atomic_store(&alloc_once_at, 0);
+}
+
+void vox_alloc_fail_once(unsigned long n)
+{
+	atomic_store(&alloc_once_at, n);
 }
 
 unsigned long vox_alloc_count(void)

@@ -31,6 +31,13 @@ void vox_zfree(void *opaque, void *p);
  */
 void vox_alloc_fail_after(unsigned long n);
 
+/*
+ * Test hook: only the @n-th allocation from now on (1 = the next one)
+ * fails; the others succeed (a node that ran out once can still report
+ * it).  vox_alloc_fail_after() (any n, 0 too) disarms it.
+ */
+void vox_alloc_fail_once(unsigned long n);
+
 /* Number of successful allocations since start (monotonic). */
 unsigned long vox_alloc_count(void);
 

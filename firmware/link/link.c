@@ -8,6 +8,7 @@
 #include "link.h"
 
 #include <pthread.h>
+#include <stdio.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -691,6 +692,8 @@ int vox_link_hello_answer(struct vox_link *l, uint8_t role, int timeout_ms,
 void vox_link_stats(const struct vox_link *l, struct vox_link_stats *st)
 {
 	*st = l->st;
+	st->line_rc = l->ops->line_counters ? l->ops->line_counters((struct vox_link *)l, &st->line)
+					    : -EOPNOTSUPP;
 	if (l->arq) {
 		vox_arq_stats(l->arq, &st->arq, &st->decoder);
 		st->bytes_in = st->arq.bytes_in;
@@ -698,4 +701,29 @@ void vox_link_stats(const struct vox_link *l, struct vox_link_stats *st)
 		return;
 	}
 	st->decoder = *vox_frame_decoder_stats(l->dec);
+}
+
+int vox_link_stats_text(const char *kind, const struct vox_link_stats *st, char *buf, size_t n)
+{
+	const struct vox_frame_stats *d = &st->decoder;
+	const struct vox_arq_stats *a = &st->arq;
+	const struct vox_line_counters *c = &st->line;
+	char line[128];
+
+	if (!st->line_rc)
+		snprintf(line, sizeof(line), "frame %u overrun %u parity %u brk %u buf_overrun %u",
+			 c->frame, c->overrun, c->parity, c->brk, c->buf_overrun);
+	else if (st->line_rc == -EOPNOTSUPP)
+		snprintf(line, sizeof(line), "none (not a serial line)");
+	else
+		snprintf(line, sizeof(line), "not available (TIOCGICOUNT: %s)", strerror(-st->line_rc));
+	return snprintf(buf, n, "%s: frames in %llu out %llu, caught crc %llu mac %llu header %llu; "
+			"serial: retransmits %llu (timeouts %llu, fast %llu) duplicates %llu gaps %llu "
+			"payload %u; uart errors: %s", kind,
+			(unsigned long long)st->frames_in, (unsigned long long)st->frames_out,
+			(unsigned long long)d->bad_crc, (unsigned long long)d->bad_mac,
+			(unsigned long long)(d->bad_header + d->bad_flags),
+			(unsigned long long)a->retransmits, (unsigned long long)a->timeouts,
+			(unsigned long long)a->fast_retransmits, (unsigned long long)a->duplicates,
+			(unsigned long long)a->gaps, a->payload, line);
 }

@@ -44,6 +44,11 @@
 struct vox_link;
 struct vox_auth_key;
 
+/* A serial line's error counters since the driver started (uart.h). */
+struct vox_line_counters {
+	uint32_t frame, overrun, parity, brk, buf_overrun;
+};
+
 struct vox_link_ops {
 	const char *name;      /* "tcp", "uart", "pair" */
 	bool stuffed;          /* COBS framing (serial lines) */
@@ -53,6 +58,8 @@ struct vox_link_ops {
 	int (*write)(struct vox_link *l, const void *buf, size_t len, int timeout_ms);
 	/* Release the transport (closes the descriptor). */
 	void (*close)(struct vox_link *l);
+	/* Optional: the line's error counters (uart: TIOCGICOUNT); 0 or -errno. */
+	int (*line_counters)(struct vox_link *l, struct vox_line_counters *c);
 };
 
 struct vox_link_opts {
@@ -87,7 +94,18 @@ struct vox_link_stats {
 	uint64_t dropped;                   /* frames or objects rejected after decoding */
 	struct vox_frame_stats decoder;
 	struct vox_arq_stats arq;           /* serial lines (arq.h); zero on streams */
+	int line_rc;                        /* 0: line holds the driver's counters; -EOPNOTSUPP
+					       (not a serial line), -ENOTTY (a pty) or -errno */
+	struct vox_line_counters line;
 };
+
+/*
+ * @st as one line for people (voxnode --stats, the root's debug pane):
+ * frames, what the decoder caught, the ARQ's counters on serial lines and
+ * the UART's error counters ("not available" with the reason when the
+ * driver has none, as on a pty).  Returns snprintf's count.
+ */
+int vox_link_stats_text(const char *kind, const struct vox_link_stats *st, char *buf, size_t n);
 
 /*
  * New link over @fd (made non-blocking; the link owns it from here on,

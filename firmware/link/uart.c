@@ -2,7 +2,9 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <linux/serial.h>
 #include <string.h>
+#include <sys/ioctl.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -37,12 +39,33 @@ bool vox_uart_baud_ok(uint32_t baud)
 	return uart_code(baud, &c);
 }
 
+int vox_uart_counters(int fd, struct vox_line_counters *c)
+{
+	struct serial_icounter_struct ic;
+
+	memset(&ic, 0, sizeof(ic));
+	if (ioctl(fd, TIOCGICOUNT, &ic) < 0)
+		return -errno;   /* a pty: ENOTTY; a driver without counters: EINVAL */
+	c->frame = (uint32_t)ic.frame;
+	c->overrun = (uint32_t)ic.overrun;
+	c->parity = (uint32_t)ic.parity;
+	c->brk = (uint32_t)ic.brk;
+	c->buf_overrun = (uint32_t)ic.buf_overrun;
+	return 0;
+}
+
+static int uart_line_counters(struct vox_link *l, struct vox_line_counters *c)
+{
+	return vox_uart_counters(vox_link_fd(l), c);
+}
+
 const struct vox_link_ops vox_uart_ops = {
 	.name = "uart",
 	.stuffed = true,
 	.read = vox_link_tty_read,
 	.write = vox_link_tty_write,
 	.close = vox_link_fd_close,
+	.line_counters = uart_line_counters,
 };
 
 int vox_uart_configure(int fd, const struct vox_uart_cfg *cfg, struct vox_err *err)

@@ -36,6 +36,14 @@ int vox_uart_configure(int fd, const struct vox_uart_cfg *cfg, struct vox_err *e
 /* Read back @fd's rate and flow control.  Returns 0 or -errno (-EINVAL: a rate we do not know). */
 int vox_uart_read_cfg(int fd, struct vox_uart_cfg *cfg);
 
+/*
+ * The UART's error counters (TIOCGICOUNT): framing, overrun, parity,
+ * breaks, and the tty layer's buffer overruns.  Returns 0, or -ENOTTY (a
+ * pty has none) or another -errno (a driver without them).  Also in
+ * vox_link_stats (line, line_rc) of a uart link.
+ */
+int vox_uart_counters(int fd, struct vox_line_counters *c);
+
 /* Open and configure the device @path. */
 struct vox_link *vox_uart_open(const char *path, const struct vox_uart_cfg *cfg,
 			       const struct vox_link_opts *opts, struct vox_err *err);

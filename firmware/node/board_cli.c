@@ -9,6 +9,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "common/alloc.h"
 #include "common/args.h"
 #include "common/budget.h"
 #include "common/cluster.h"
@@ -38,13 +39,15 @@ const char vox_board_cli_usage[] =
 	"  --serve           a long-running board: serve one root session after another (a root\n"
 	"                    that quits, disconnects or dies leaves it ready for the next; a\n"
 	"                    second root while one is active is refused); SIGTERM stops it\n"
+	"  --stats           when the board ends, each node's link to its parent: frames,\n"
+	"                    errors caught, retransmissions, and the UART's error counters\n"
 	"  --version, --help\n"
 	"NODE is a wire id, as in every message: node i of docs/cluster.md is NODE i+1.\n"
 	"Runs until the cluster's quit has come through (exit 0); exit 1 on bad input or a\n"
 	"board that stopped without the quit.\n";
 
 enum { OPT_CONFIG = 256, OPT_BOARD, OPT_PIN, OPT_TIMEOUT, OPT_PORT_FD, OPT_HOP_FD, OPT_SERVE,
-       OPT_MEM_LIMIT, OPT_INSECURE, OPT_VERSION,
+       OPT_MEM_LIMIT, OPT_INSECURE, OPT_STATS, OPT_VERSION,
        OPT_HELP };
 
 static const struct option options[] = {
@@ -57,6 +60,7 @@ static const struct option options[] = {
 	{ "serve", no_argument, NULL, OPT_SERVE },
 	{ "mem-limit", required_argument, NULL, OPT_MEM_LIMIT },
 	{ "insecure", no_argument, NULL, OPT_INSECURE },
+	{ "stats", no_argument, NULL, OPT_STATS },
 	{ "version", no_argument, NULL, OPT_VERSION },
 	{ "help", no_argument, NULL, OPT_HELP },
 	{ NULL, 0, NULL, 0 },
@@ -107,6 +111,9 @@ static int parse_option(int opt, const char *arg, struct vox_board_cli *cli, str
 		break;
 	case OPT_INSECURE:
 		cli->insecure = true;
+		break;
+	case OPT_STATS:
+		cli->stats = true;
 		break;
 	case OPT_MEM_LIMIT:
 		rc = vox_arg_uint("mem-limit", arg, 1, VOX_BUDGET_MIB_MAX, &v, err);
@@ -213,6 +220,19 @@ static int bcli_key(const struct vox_board_cli *cli, const struct vox_cluster *c
 	return rc;
 }
 
+/* --stats: one line per node of the board, its link to its parent (link.h's text). */
+static void bcli_say_stats(const struct vox_board_cli *cli, const struct vox_node_stats *st,
+			   int cores, int first)
+{
+	char kind[32], text[512];
+
+	for (int k = 0; st && cli->say && k < cores; k++) {
+		snprintf(kind, sizeof(kind), "node %d: up link", first + k + 1);
+		vox_link_stats_text(kind, &st[k].up, text, sizeof(text));
+		cli->say(cli->warn_arg, text);
+	}
+}
+
 int vox_board_cli_run(struct vox_board_cli *cli, struct vox_err *err)
 {
 	struct vox_auth_key key;
@@ -251,12 +271,16 @@ int vox_board_cli_run(struct vox_board_cli *cli, struct vox_err *err)
 		close_fds(cli);
 		return rc ? vox_err_set(err, rc, "board %d: %s", cli->board, e.msg) : 0;
 	}
+	int cores = c->board[cli->board].cores, first = c->board[cli->board].first;
 	b = vox_board_start(&cfg, &e);
 	vox_cluster_free(c);
 	close_fds(cli);
 	if (!b)
 		return vox_err_set(err, e.code ? e.code : -EIO, "board %d: %s", cli->board, e.msg);
-	rc = vox_board_join(b, NULL, &e);
+	struct vox_node_stats *st = cli->stats ? vox_calloc((size_t)cores, sizeof(*st)) : NULL;
+	rc = vox_board_join(b, st, &e);
+	bcli_say_stats(cli, st, cores, first);
+	vox_free(st);
 	if (rc)
 		return vox_err_set(err, rc, "board %d: %s", cli->board, e.msg);
 	return 0;

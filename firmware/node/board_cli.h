@@ -30,6 +30,9 @@ struct vox_board_cli {
 	int port_fd;                        /* --port-fd FD; -1: none */
 	int hop_fd[VOX_TOPO_NODES_MAX];     /* --hop-fd NODE=FD, at node NODE - 1; else -1 */
 	bool serve;                         /* --serve: one root session after another (serve.h) */
+	bool stats;                         /* --stats: each node's link counters when it ends */
+	/* set by main(): where --stats lines go (NULL: nowhere) */
+	void (*say)(void *arg, const char *text);
 	/* set by main() on SIGINT/SIGTERM: with --serve, stop serving and return 0 */
 	const volatile sig_atomic_t *stop;
 	bool help, version;

@@ -545,6 +545,8 @@ void vox_node_stats(struct vox_node *n, struct vox_node_stats *st)
 	st->cpu_ns_merge = t[NODE_T_MERGE];
 	for (unsigned k = 0; k < VOX_NODE_CHILDREN_MAX; k++)
 		st->cpu_ns_merge += t[NODE_T_READER0 + k];
+	if (n->up)
+		vox_link_stats(n->up, &st->up);
 }
 
 /* Jobs left queued when the merger ended early (plain structs). */

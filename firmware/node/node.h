@@ -68,6 +68,8 @@ struct vox_node_stats {
 	uint64_t cpu_ns_compute;       /* subprocessor thread CPU time */
 	uint64_t cpu_ns_merge;         /* merger and child readers CPU time */
 	uint64_t cpu_ns_link;          /* distributor thread CPU time (commands, slices) */
+	struct vox_link_stats up;      /* the link to its parent: frames, errors caught, the
+					  serial ARQ's and the UART's counters (link.h) */
 };
 
 struct vox_node;

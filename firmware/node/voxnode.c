@@ -10,6 +10,12 @@ static void voxnode_warn(void *arg, const char *text)
 	fprintf(stderr, "voxnode: warning: %s\n", text);
 }
 
+static void voxnode_say(void *arg, const char *text)
+{
+	(void)arg;
+	fprintf(stderr, "voxnode: %s\n", text);
+}
+
 int main(int argc, char **argv)
 {
 	struct vox_board_cli cli;
@@ -20,6 +26,7 @@ int main(int argc, char **argv)
 	if (vox_front_answered("voxnode", cli.help, cli.version, vox_board_cli_usage))
 		return 0;
 	cli.warn = voxnode_warn;
+	cli.say = voxnode_say;
 	/* --serve: SIGINT/SIGTERM end the service in order (after at most a second) */
 	if (cli.serve)
 		cli.stop = vox_front_stop_on_signals();

@@ -14,6 +14,7 @@
  */
 #include "console.h"
 
+#include <errno.h>
 #include <fcntl.h>
 #include <math.h>
 #include <signal.h>
@@ -353,20 +354,47 @@ static void draw_image(struct console *c)
 	vox_free(text);
 }
 
+/*
+ * The debug pane's error lines: what the link caught and sent again, and
+ * the UART's error counters (TIOCGICOUNT; "not available" on a pty).
+ */
+static void draw_link_errors(struct console *c, const struct vox_link_stats *ls)
+{
+	const struct vox_line_counters *u = &ls->line;
+	char uart[96], line[200];
+
+	if (!ls->line_rc)
+		snprintf(uart, sizeof(uart), "frame %u ovr %u par %u brk %u buf %u", u->frame,
+			 u->overrun, u->parity, u->brk, u->buf_overrun);
+	else if (ls->line_rc == -EOPNOTSUPP)
+		snprintf(uart, sizeof(uart), "none (not a serial line)");
+	else
+		snprintf(uart, sizeof(uart), "not available (%s)", strerror(-ls->line_rc));
+	snprintf(line, sizeof(line), "caught %llu  resent %llu  dup %llu  uart errors: %s",
+		 (unsigned long long)(ls->decoder.bad_crc + ls->decoder.bad_mac +
+				      ls->decoder.bad_header),
+		 (unsigned long long)ls->arq.retransmits, (unsigned long long)ls->arq.duplicates,
+		 uart);
+	if (c->rows > DEBUG_ROW + 5)   /* the last row is the key line */
+		vox_screen_put(c->s, DEBUG_ROW + 4, 2, line, 0);
+}
+
 /* The debug pane's link line: the root's link to the cluster, if work runs on one. */
 static void draw_link(struct console *c)
 {
 	struct vox_link_stats ls = { 0 };
 	char line[160];
 
-	if (vox_root_link_stats(c->r, &ls))
+	if (vox_root_link_stats(c->r, &ls)) {
 		snprintf(line, sizeof(line), "link: none (work runs in this process)");
-	else
-		snprintf(line, sizeof(line),
-			 "link  frames in %llu out %llu  bytes in %llu out %llu",
-			 (unsigned long long)ls.frames_in, (unsigned long long)ls.frames_out,
-			 (unsigned long long)ls.bytes_in, (unsigned long long)ls.bytes_out);
+		vox_screen_put(c->s, DEBUG_ROW + 3, 2, line, 0);
+		return;
+	}
+	snprintf(line, sizeof(line), "link  frames in %llu out %llu  bytes in %llu out %llu",
+		 (unsigned long long)ls.frames_in, (unsigned long long)ls.frames_out,
+		 (unsigned long long)ls.bytes_in, (unsigned long long)ls.bytes_out);
 	vox_screen_put(c->s, DEBUG_ROW + 3, 2, line, 0);
+	draw_link_errors(c, &ls);
 }
 
 /*

@@ -201,8 +201,8 @@ static void uart_run(double rate, bool sealed, unsigned n, size_t lo, size_t hi)
 	relay_stop(r, NULL);
 
 	double mb = (double)(ab.bytes + ba.bytes) / 1e6;
-	printf("arq: uart %s rate %.0e: %.2f MB in %lld ms, goodput %.2f MB/s; relay events "
-	       "%llu flips %llu bursts %llu drops; caught %llu frames; retransmits %llu "
+	printf("arq: uart %s rate %.0e: %.2f MB in %lld ms, goodput %.2f MB/s; relay events: "
+	       "flips %llu, bursts %llu, drops %llu; caught %llu frames; retransmits %llu "
 	       "(timeouts %llu, fast %llu), duplicates %llu, gaps %llu; payload now %u/%u\n",
 	       sealed ? "sealed" : "insecure", rate, mb, (long long)ms, mb * 1000.0 / (double)(ms + 1),
 	       (unsigned long long)(rc[0].flips + rc[1].flips),

@@ -1,0 +1,70 @@
+/*
+ * fuzz_arq - the serial ARQ's receiving side (link/arq.h) fed arbitrary
+ * line bytes: stuffed frames, acks of any length and number, duplicates,
+ * gaps.  The first input byte queues that many frames (mod the window) in
+ * the sending window first, so acks have something to release.  The
+ * frames the ARQ delivers must carry seq 0, 1, 2, ... in order, each once;
+ * no thread runs (vox_arq_cfg.start false), nothing may crash, leak or hang.
+ */
+#include <errno.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+
+#include "link/arq.h"
+#include "link/frame.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+static long no_read(void *ctx, void *buf, size_t len, int timeout_ms)
+{
+	(void)ctx;
+	(void)buf;
+	(void)len;
+	(void)timeout_ms;
+	return -ETIMEDOUT;
+}
+
+static int no_write(void *ctx, const void *buf, size_t len, int timeout_ms)
+{
+	(void)ctx;
+	(void)buf;
+	(void)len;
+	(void)timeout_ms;
+	return 0;
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+	struct vox_frame_decoder *dec = vox_frame_decoder_new(4096, true);
+	struct vox_arq_cfg cfg = { .read = no_read, .write = no_write, .dec = dec, .node = 1,
+				   .max_payload = 4096, .write_timeout_ms = 10, .start = false };
+	struct vox_arq *a;
+	struct vox_frame f;
+	uint8_t frame[64] = { 0 };
+	uint32_t want = 0;
+
+	if (!dec)
+		return 0;
+	a = vox_arq_new(&cfg);
+	if (!a) {
+		vox_frame_decoder_free(dec);
+		return 0;
+	}
+	unsigned queue = size ? data[0] % (VOX_ARQ_WINDOW + 1) : 0;
+	for (unsigned s = 0; s < queue; s++)
+		if (vox_arq_send(a, s, frame, sizeof(frame), 0))
+			abort();
+	if (size)
+		vox_arq_input(a, data + 1, size - 1);
+	while (vox_arq_recv(a, &f, 0) == 1)
+		if (f.hdr.seq != want++)
+			abort();   /* out of order, or twice */
+	struct vox_arq_stats st;
+	vox_arq_stats(a, &st, NULL);
+	if (st.payload < VOX_ARQ_PAYLOAD_MIN || st.payload > 4096)
+		abort();
+	vox_arq_free(a, 0);
+	vox_frame_decoder_free(dec);
+	return 0;
+}
