@@ -214,11 +214,11 @@ static int dist_command(struct vox_node *n, const struct vox_link_msg *raw,
 	if (c->forward)
 		dist_forward_all(n, raw);
 	w = vox_node_work_new(c->work, 0);
-	if (!w) {
-		vox_node_say(n, "%s: out of memory", vox_msg_name(m->type));
-		return 0;
-	}
-	if (c->build(n, m, w)) {
+	if (!w || c->build(n, m, w)) {
+		if (!w)
+			vox_node_say(n, "%s: out of memory", vox_msg_name(m->type));
+		if (m->type == VOX_MSG_PE_LOAD_SLICE)
+			atomic_fetch_add(&n->slices_lost, 1);   /* the load's reload says so */
 		vox_node_work_free(w);
 		return 0;
 	}

@@ -173,6 +173,8 @@ struct vox_node {
 	atomic_bool have_clk[NODE_THREADS];
 	_Atomic uint64_t cpu_ns_done[NODE_THREADS]; /* a thread's final CPU time, once it ended */
 	atomic_int stop;              /* readers and the distributor stop polling */
+	atomic_int slices_lost;       /* load slices dropped for want of memory since the last
+					 reload: the next reload answers -ENOMEM (the load failed) */
 	atomic_int result;            /* 0 after an orderly quit */
 	struct node_stats st;
 };

@@ -367,6 +367,11 @@ static bool sub_execute(struct vox_node *n, const struct work *w, int *status)
 	case WORK_RELOAD:
 	case WORK_RESULT:
 		*status = sub_reload(n, w->kind == WORK_RELOAD);
+		/* a load ends with a reload: slices it lost make it fail, never a silent hole */
+		if (w->kind == WORK_RELOAD && atomic_exchange(&n->slices_lost, 0) && !*status) {
+			sub_say(n, "load", "slices lost: out of memory");
+			*status = -ENOMEM;
+		}
 		return true;
 	case WORK_RENDER:
 		sub_result(n, w, ITEM_IMAGE, "render", sub_render);

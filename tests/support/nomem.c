@@ -110,6 +110,26 @@ static void rig_down(struct rig *r)
 	r->launch = NULL;
 }
 
+/*
+ * A walk's cluster up (and loaded if @load) before the allocations fail:
+ * its node timeout is short, so a busy machine may need a second try.
+ */
+static void rig_ready(struct rig *r, const struct vox_volume *v, bool load)
+{
+	struct vox_err err = { 0 };
+
+	for (int tries = 0;; tries++) {
+		int rc = rig_link(r, v, tms(250), &err);
+		if (!rc && load)
+			rc = vox_ctl_load(r->ctl, v, NULL, &err);
+		if (!rc)
+			return;
+		rig_down(r);
+		if (tries == 4)
+			fail_msg("a walk's cluster did not come up: %s", err.msg);
+	}
+}
+
 /* A render on @r equal to the local one: 0, else the failure. */
 static int rig_render_ok(struct rig *r, const struct vox_volume *v, struct vox_err *err)
 {
@@ -186,8 +206,7 @@ static int walk_point(enum op op, unsigned long n, bool once, const struct vox_v
 		rc = rig_link(&r, v, tms(250), &err);
 		vox_alloc_fail_after(0);
 	} else {
-		assert_int_equal(rig_link(&r, v, tms(250), &err), 0);
-		assert_int_equal(op == OP_LOAD ? 0 : vox_ctl_load(r.ctl, v, NULL, &err), 0);
+		rig_ready(&r, v, op != OP_LOAD);
 		struct vox_render_params p = view_of(v);
 		struct vox_image *img = vox_image_new(p.view.w, p.view.h, p.mode);
 		assert_non_null(img);
