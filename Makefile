@@ -2,6 +2,7 @@
 #
 #   make            release build of the programs  -> build/host-release/bin/
 #   make test       host tests, ASan+UBSan          -> build/host-test/
+#   make faults     allocation-failure walks (tests/faults/, minutes)
 #   make bench      release benchmarks (printed)
 #   make cross      aarch64 release build           -> build/aarch64-linux-gnu-release/bin/
 #   make test-aarch64   the same tests cross-built, run under qemu-user

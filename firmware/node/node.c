@@ -545,8 +545,6 @@ void vox_node_stats(struct vox_node *n, struct vox_node_stats *st)
 	st->cpu_ns_merge = t[NODE_T_MERGE];
 	for (unsigned k = 0; k < VOX_NODE_CHILDREN_MAX; k++)
 		st->cpu_ns_merge += t[NODE_T_READER0 + k];
-	if (n->up)
-		vox_link_stats(n->up, &st->up);
 }
 
 /* Jobs left queued when the merger ended early (plain structs). */
@@ -580,6 +578,8 @@ int vox_node_join(struct vox_node *n, struct vox_node_stats *st)
 			pthread_join(n->child[k].reader, NULL);
 	if (st)
 		vox_node_stats(n, st);
+	if (st && n->up)
+		vox_link_stats(n->up, &st->up);   /* its users are joined: the counters are still */
 	ret = atomic_load(&n->result);
 	node_drop_jobs(n);
 	vox_mailbox_free(n->merge, vox_node_item_free);

@@ -69,7 +69,8 @@ struct vox_node_stats {
 	uint64_t cpu_ns_merge;         /* merger and child readers CPU time */
 	uint64_t cpu_ns_link;          /* distributor thread CPU time (commands, slices) */
 	struct vox_link_stats up;      /* the link to its parent: frames, errors caught, the
-					  serial ARQ's and the UART's counters (link.h) */
+					  serial ARQ's and the UART's counters (link.h); filled
+					  by vox_node_join only (zero while the node runs) */
 };
 
 struct vox_node;

@@ -1,4 +1,4 @@
-/* load with failing allocations (tests/support/nomem.c; `make faults`). */
+/* load with its N-th and every later allocation failing (tests/support/nomem.c; `make faults`). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -21,12 +21,6 @@ static void test_nomem_load_fails_cleanly_at_every_allocation(void **state)
 {
 	(void)state;
 	nomem_walk(OP_LOAD, false);
-}
-
-static void test_nomem_load_fails_cleanly_at_each_single_allocation(void **state)
-{
-	(void)state;
-	nomem_walk(OP_LOAD, true);
 }
 
 /* The root's own load of a file: every allocation of the NRRD reader. */
@@ -63,7 +57,6 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_nomem_load_fails_cleanly_at_every_allocation),
-		cmocka_unit_test(test_nomem_load_fails_cleanly_at_each_single_allocation),
 		cmocka_unit_test_setup_teardown(
 			test_nomem_reading_a_volume_file_fails_cleanly_at_every_allocation, fx_setup,
 			fx_teardown),

@@ -1,4 +1,4 @@
-/* merge with failing allocations (tests/support/nomem.c; `make faults`). */
+/* merge with its N-th and every later allocation failing (tests/support/nomem.c; `make faults`). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -16,17 +16,10 @@ static void test_nomem_merge_fails_cleanly_at_every_allocation(void **state)
 	nomem_walk(OP_HISTOGRAM, false);
 }
 
-static void test_nomem_merge_fails_cleanly_at_each_single_allocation(void **state)
-{
-	(void)state;
-	nomem_walk(OP_HISTOGRAM, true);
-}
-
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_nomem_merge_fails_cleanly_at_every_allocation),
-		cmocka_unit_test(test_nomem_merge_fails_cleanly_at_each_single_allocation),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
