@@ -69,6 +69,7 @@ struct vox_arq {
 	unsigned q_head, q_count;
 	struct rxf *cur;                      /* the frame last returned by vox_arq_recv */
 	bool ack_due, was_full;
+	int64_t heard_ms;                     /* the last byte read (vox_arq_heard_ms) */
 
 	vox_frame_seal_fn *seal;
 	void *seal_ctx;
@@ -318,6 +319,7 @@ static void *arq_rx_main(void *arg)
 		}
 		pthread_mutex_lock(&a->mu);
 		a->st.bytes_in += (uint64_t)n;
+		a->heard_ms = vox_now_ms();
 		pthread_mutex_unlock(&a->mu);
 		vox_arq_input(a, buf, (size_t)n);
 	}
@@ -458,6 +460,7 @@ struct vox_arq *vox_arq_new(const struct vox_arq_cfg *cfg)
 							       : VOX_ARQ_PAYLOAD_START;
 	a->rto = VOX_ARQ_RTO_MS;
 	a->writing = -1;
+	a->heard_ms = vox_now_ms();
 	if (pthread_mutex_init(&a->mu, NULL) || pthread_mutex_init(&a->rx_mu, NULL) ||
 	    arq_cond_init(&a->room) || arq_cond_init(&a->work) || arq_cond_init(&a->ready)) {
 		vox_free(a);
@@ -560,6 +563,14 @@ int vox_arq_recv(struct vox_arq *a, struct vox_frame *f, int64_t deadline_ms)
 	}
 	pthread_mutex_unlock(&a->mu);
 	return rc;
+}
+
+int64_t vox_arq_heard_ms(struct vox_arq *a)
+{
+	pthread_mutex_lock(&a->mu);
+	int64_t t = a->heard_ms;
+	pthread_mutex_unlock(&a->mu);
+	return t;
 }
 
 uint32_t vox_arq_payload(struct vox_arq *a, uint32_t peer_max)

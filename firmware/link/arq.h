@@ -123,6 +123,14 @@ int vox_arq_send(struct vox_arq *a, uint32_t seq, const uint8_t *bytes, size_t n
  */
 int vox_arq_recv(struct vox_arq *a, struct vox_frame *f, int64_t deadline_ms);
 
+/*
+ * When the receiver last read a byte from the line (fdio.h's clock; the
+ * time of vox_arq_new before any): acks and frames alike, whether or not
+ * anyone reads the link, so a liveness check (a silent peer is lost) can
+ * ask it instead of timing its own reads.
+ */
+int64_t vox_arq_heard_ms(struct vox_arq *a);
+
 /* The frame payload to send now: @peer_max, or less after losses. */
 uint32_t vox_arq_payload(struct vox_arq *a, uint32_t peer_max);
 

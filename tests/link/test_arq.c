@@ -21,6 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "link/arq.h"
@@ -472,10 +473,49 @@ static void test_arq_tcp_sealed_at_1e4(void **state)
 	tcp_run(1e-4, 24, 1024, 4096);
 }
 
+static long sock_read(void *ctx, void *buf, size_t len, int timeout_ms)
+{
+	return vox_fd_read(*(int *)ctx, buf, len, timeout_ms, true);
+}
+
+static int sock_write(void *ctx, const void *buf, size_t len, int timeout_ms)
+{
+	return vox_fd_write(*(int *)ctx, buf, len, timeout_ms, true);
+}
+
+/* The receiver notes when it last heard the line, acks and noise alike (for liveness). */
+static void test_arq_heard_moves_with_every_byte_read(void **state)
+{
+	int sv[2];
+	(void)state;
+
+	assert_int_equal(socketpair(AF_UNIX, SOCK_STREAM, 0, sv), 0);
+	assert_int_equal(vox_fd_nonblock(sv[0]), 0);
+	struct vox_frame_decoder *dec = vox_frame_decoder_new(0, true);
+	struct vox_arq_cfg cfg = { .read = sock_read, .write = sock_write, .ctx = &sv[0], .dec = dec,
+				   .max_payload = 4096, .write_timeout_ms = 1000, .start = true };
+	struct vox_arq *a = vox_arq_new(&cfg);
+	assert_non_null(a);
+	int64_t t0 = vox_arq_heard_ms(a);
+	struct timespec ts = { 0, 30000000 };
+	nanosleep(&ts, NULL);
+	assert_int_equal(vox_arq_heard_ms(a), t0);   /* silence: nothing heard */
+	assert_int_equal(write(sv[1], "\x01\x02noise", 7), 7);
+	int64_t end = vox_now_ms() + tms(2000);
+	while (vox_arq_heard_ms(a) == t0 && vox_now_ms() < end)
+		nanosleep(&ts, NULL);
+	assert_true(vox_arq_heard_ms(a) > t0);
+	vox_arq_free(a, 0);
+	vox_frame_decoder_free(dec);
+	close(sv[0]);
+	close(sv[1]);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_arq_ack_layout_round_trips),
+		cmocka_unit_test(test_arq_heard_moves_with_every_byte_read),
 		cmocka_unit_test(test_arq_clean_line_delivers_everything_both_ways),
 		cmocka_unit_test(test_arq_lost_acks_are_resent_and_applied_once),
 		cmocka_unit_test(test_arq_lost_frames_are_resent_in_order),
