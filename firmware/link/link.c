@@ -9,10 +9,12 @@
 
 #include <pthread.h>
 #include <stdatomic.h>
+#include <stdio.h>
 #include <string.h>
 #include <sys/ioctl.h>
 #include <unistd.h>
 
+#include "arq.h"
 #include "auth.h"
 #include "chunk.h"
 #include "common/alloc.h"
@@ -43,6 +45,7 @@ struct vox_link {
 	uint32_t rx_seq;            /* the seq the next sealed frame must carry */
 
 	struct vox_frame_decoder *dec;
+	struct vox_arq *arq;        /* serial lines: reliable delivery (arq.h); NULL on streams */
 	struct vox_reasm *reasm;
 	uint8_t *obj;               /* the object last returned, if we allocated it */
 	size_t rx_pos, rx_len;
@@ -116,6 +119,39 @@ void vox_link_set_peer_max(struct vox_link *l, uint32_t max_payload)
 	pthread_mutex_unlock(&l->tx_lock);
 }
 
+static long link_arq_read(void *ctx, void *buf, size_t len, int timeout_ms)
+{
+	struct vox_link *l = ctx;
+
+	return l->ops->read(l, buf, len, timeout_ms);
+}
+
+static int link_arq_write(void *ctx, const void *buf, size_t len, int timeout_ms)
+{
+	struct vox_link *l = ctx;
+
+	return l->ops->write(l, buf, len, timeout_ms);
+}
+
+/* A serial line's frames go through an ARQ (arq.h), which from now on alone reads and writes it. */
+static int link_arq_start(struct vox_link *l)
+{
+	struct vox_arq_cfg c = {
+		.read = link_arq_read, .write = link_arq_write, .ctx = l, .dec = l->dec,
+		.node = l->opts.node, .max_payload = VOX_FRAME_PAYLOAD_MAX,
+		.write_timeout_ms = l->opts.timeout_ms, .start = true,
+	};
+
+	l->arq = vox_arq_new(&c);
+	return l->arq ? 0 : -ENOMEM;
+}
+
+/* How long a closing link waits for its last frames' acks: a second at most. */
+static int link_drain_ms(const struct vox_link *l)
+{
+	return l->opts.timeout_ms < 1000 ? l->opts.timeout_ms : 1000;
+}
+
 struct vox_link *vox_link_new(const struct vox_link_ops *ops, int fd, void *priv,
 			      const struct vox_link_opts *opts)
 {
@@ -166,8 +202,12 @@ struct vox_link *vox_link_new(const struct vox_link_ops *ops, int fd, void *priv
 		goto err_free_dec;
 	if (pthread_mutex_init(&l->tx_lock, NULL))
 		goto err_free_reasm;
+	if (ops->stuffed && link_arq_start(l))
+		goto err_free_lock;
 	return l;
 
+err_free_lock:
+	pthread_mutex_destroy(&l->tx_lock);
 err_free_reasm:
 	vox_reasm_free(l->reasm);
 err_free_dec:
@@ -206,6 +246,7 @@ void vox_link_free(struct vox_link *l)
 	vox_beat_stop(l->beat);   /* it sends on @l: first */
 	memset(l->ktx, 0, sizeof(l->ktx));
 	memset(l->krx, 0, sizeof(l->krx));
+	vox_arq_free(l->arq, link_drain_ms(l));   /* its threads use the descriptor */
 	l->ops->close(l);
 	pthread_mutex_destroy(&l->tx_lock);
 	vox_reasm_free(l->reasm);
@@ -231,8 +272,8 @@ static void link_seal_frame(void *ctx, const uint8_t *frame, size_t n, uint8_t *
 
 /*
  * A sealed frame is taken if its MAC is right and its seq the next one
- * (streams) or a later one (serial lines lose frames); a replayed or
- * reordered frame has an earlier seq.  seq never wraps on a sealed link
+ * (streams; on serial lines the ARQ decides on seq); a replayed or
+ * reordered frame has another seq.  seq never wraps on a sealed link
  * (link_frame stops at UINT32_MAX), so "later" is a plain comparison.
  */
 static bool link_open_frame(void *ctx, const uint8_t *frame, size_t n, const uint8_t *tag)
@@ -240,7 +281,9 @@ static bool link_open_frame(void *ctx, const uint8_t *frame, size_t n, const uin
 	struct vox_link *l = ctx;
 	uint32_t seq = vox_get32(frame + 12);
 
-	if (l->ops->stuffed ? seq < l->rx_seq : seq != l->rx_seq)
+	if (l->arq)   /* the ARQ applies only the next seq, once (arq.h) */
+		return vox_auth_mac_ok(l->krx, frame, n, tag);
+	if (seq != l->rx_seq)
 		return false;
 	if (!vox_auth_mac_ok(l->krx, frame, n, tag))
 		return false;
@@ -253,9 +296,14 @@ void vox_link_seal(struct vox_link *l, const uint8_t tx_key[32], const uint8_t r
 	pthread_mutex_lock(&l->tx_lock);
 	memcpy(l->ktx, tx_key, sizeof(l->ktx));
 	memcpy(l->krx, rx_key, sizeof(l->krx));
+	l->sealed = true;
+	if (l->arq) {   /* seq goes on: the ARQ's numbering spans the handshake */
+		vox_arq_seal(l->arq, link_open_frame, link_seal_frame, l);
+		pthread_mutex_unlock(&l->tx_lock);
+		return;
+	}
 	l->seq = 0;
 	l->rx_seq = 0;
-	l->sealed = true;
 	vox_frame_decoder_seal(l->dec, link_open_frame, l);
 	pthread_mutex_unlock(&l->tx_lock);
 }
@@ -286,7 +334,10 @@ static int link_frame(struct vox_link *l, struct vox_frame_hdr *h, const uint8_t
 		n = vox_frame_encode(h, payload, len, l->ops->stuffed, l->scratch, l->tx, cap);
 	if (n < 0)
 		return (int)n;
-	rc = l->ops->write(l, l->tx, (size_t)n, vox_left_ms(deadline));
+	if (l->arq)
+		rc = vox_arq_send(l->arq, h->seq, l->tx, (size_t)n, deadline);
+	else
+		rc = l->ops->write(l, l->tx, (size_t)n, vox_left_ms(deadline));
 	if (rc) {
 		l->broken = true;   /* part of a frame may be on the wire */
 		return rc;
@@ -306,6 +357,7 @@ static int link_send_locked(struct vox_link *l, const struct vox_link_msg *m, in
 	const uint8_t *obj = m->payload;
 	size_t len = m->len, piece;
 	uint8_t *packed = NULL;
+	uint32_t peer_max = l->arq ? vox_arq_payload(l->arq, l->peer_max) : l->peer_max;
 	int rc = 0;
 
 	if (l->broken)
@@ -320,11 +372,11 @@ static int link_send_locked(struct vox_link *l, const struct vox_link_msg *m, in
 			h.flags |= VOX_FLAG_COMPRESSED;
 		}
 	}
-	if (len <= l->peer_max) {
+	if (len <= peer_max) {
 		rc = link_frame(l, &h, obj, len, deadline);
 		goto out;
 	}
-	piece = l->peer_max - VOX_CHUNK_HDR;
+	piece = peer_max - VOX_CHUNK_HDR;
 	struct vox_chunk c = {
 		.transfer = ++l->transfer, .total = vox_chunk_count(len, piece),
 		.len = (uint32_t)len, .crc = vox_crc32(0, obj, len),
@@ -496,12 +548,59 @@ static int link_recv_end(struct vox_link *l, int rc)
 	return rc;
 }
 
+/*
+ * vox_link_recv on a serial line: the frames come from the ARQ, in seq
+ * order.  Its receiver thread reads the line whoever reads the link, so
+ * the silence bound runs from when it last heard a byte
+ * (vox_arq_heard_ms): past it with nothing heard the peer is lost,
+ * -EHOSTDOWN; heard meanwhile, the wait goes on.  Idle frames only say
+ * the peer lives.
+ */
+static int link_recv_arq(struct vox_link *l, struct vox_link_msg *out, int64_t deadline)
+{
+	for (;;) {
+		int64_t until = deadline, lost_at = 0;
+		struct vox_frame f;
+		int rc;
+
+		if (l->silence_ms > 0) {
+			lost_at = vox_arq_heard_ms(l->arq) + l->silence_ms;
+			if (lost_at < until)
+				until = lost_at;
+		}
+		rc = vox_arq_recv(l->arq, &f, until);
+		if (rc == -ETIMEDOUT && until < deadline) {
+			if (vox_now_ms() >= vox_arq_heard_ms(l->arq) + l->silence_ms)
+				return -EHOSTDOWN;
+			continue;
+		}
+		if (rc < 0)
+			return rc;
+		if (link_is_idle(&f)) {
+			l->st.idle_in++;
+			continue;
+		}
+		l->st.frames_in++;
+		rc = link_object(l, &f, out);
+		if (rc < 0) {
+			l->st.dropped++;
+			continue;
+		}
+		if (rc == 1) {
+			l->st.objects_in++;
+			return 0;
+		}
+	}
+}
+
 int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms)
 {
 	int64_t deadline = vox_now_ms() + link_timeout(l, timeout_ms);
 
 	vox_free(l->obj);
 	l->obj = NULL;
+	if (l->arq)
+		return link_recv_arq(l, out, deadline);
 	link_recv_begin(l);
 	for (;;) {
 		while (l->rx_pos < l->rx_len) {
@@ -543,6 +642,29 @@ int vox_link_recv(struct vox_link *l, struct vox_link_msg *out, int timeout_ms)
 	}
 }
 
+/*
+ * vox_link_recv_plain on a serial line: a damaged frame never reaches us
+ * (the ARQ drops it and has it sent again), so only what a frame says
+ * can refuse it.
+ */
+static int link_recv_plain_arq(struct vox_link *l, struct vox_link_msg *out, size_t max_len,
+			       int64_t deadline)
+{
+	struct vox_frame f;
+	int rc = vox_arq_recv(l->arq, &f, deadline);
+
+	if (rc < 0)
+		return rc;
+	l->st.frames_in++;
+	if (f.hdr.flags || f.hdr.len > max_len)
+		return -EACCES;
+	*out = (struct vox_link_msg){ .type = (uint16_t)(f.hdr.tag << 8 | f.hdr.type),
+				      .src = f.hdr.src, .dst = f.hdr.dst, .ttl = f.hdr.ttl,
+				      .seq = f.hdr.seq, .payload = f.payload, .len = f.hdr.len };
+	l->st.objects_in++;
+	return 0;
+}
+
 int vox_link_recv_plain(struct vox_link *l, struct vox_link_msg *out, size_t max_len,
 			int timeout_ms)
 {
@@ -550,6 +672,8 @@ int vox_link_recv_plain(struct vox_link *l, struct vox_link_msg *out, size_t max
 
 	vox_free(l->obj);
 	l->obj = NULL;
+	if (l->arq)
+		return link_recv_plain_arq(l, out, max_len, deadline);
 	for (;;) {
 		while (l->rx_pos < l->rx_len) {
 			struct vox_frame f;
@@ -717,5 +841,38 @@ int vox_link_silence_ms(const struct vox_link *l)
 void vox_link_stats(const struct vox_link *l, struct vox_link_stats *st)
 {
 	*st = l->st;
+	st->line_rc = l->ops->line_counters ? l->ops->line_counters((struct vox_link *)l, &st->line)
+					    : -EOPNOTSUPP;
+	if (l->arq) {
+		vox_arq_stats(l->arq, &st->arq, &st->decoder);
+		st->bytes_in = st->arq.bytes_in;
+		st->bytes_out = st->arq.bytes_out;
+		return;
+	}
 	st->decoder = *vox_frame_decoder_stats(l->dec);
+}
+
+int vox_link_stats_text(const char *kind, const struct vox_link_stats *st, char *buf, size_t n)
+{
+	const struct vox_frame_stats *d = &st->decoder;
+	const struct vox_arq_stats *a = &st->arq;
+	const struct vox_line_counters *c = &st->line;
+	char line[128];
+
+	if (!st->line_rc)
+		snprintf(line, sizeof(line), "frame %u overrun %u parity %u brk %u buf_overrun %u",
+			 c->frame, c->overrun, c->parity, c->brk, c->buf_overrun);
+	else if (st->line_rc == -EOPNOTSUPP)
+		snprintf(line, sizeof(line), "none (not a serial line)");
+	else
+		snprintf(line, sizeof(line), "not available (TIOCGICOUNT: %s)", strerror(-st->line_rc));
+	return snprintf(buf, n, "%s: frames in %llu out %llu, caught crc %llu mac %llu header %llu; "
+			"serial: retransmits %llu (timeouts %llu, fast %llu) duplicates %llu gaps %llu "
+			"payload %u; uart errors: %s", kind,
+			(unsigned long long)st->frames_in, (unsigned long long)st->frames_out,
+			(unsigned long long)d->bad_crc, (unsigned long long)d->bad_mac,
+			(unsigned long long)(d->bad_header + d->bad_flags),
+			(unsigned long long)a->retransmits, (unsigned long long)a->timeouts,
+			(unsigned long long)a->fast_retransmits, (unsigned long long)a->duplicates,
+			(unsigned long long)a->gaps, a->payload, line);
 }

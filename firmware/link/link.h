@@ -13,6 +13,11 @@
  * the link's writer lock for the whole object, so frames of several threads
  * sharing an upstream link never interleave.
  *
+ * Serial lines: every frame goes through an ARQ (arq.h): acknowledged,
+ * sent again when lost, applied once; its threads alone read and write
+ * the descriptor, and vox_link_free waits up to a second for the last
+ * acks.
+ *
  * Receiving: vox_link_recv() reads, decodes, drops damaged frames (counted
  * in the stats), reassembles chunks, inflates, and returns the next whole
  * object, whatever its dst: routing (forwarding objects addressed to other
@@ -34,12 +39,18 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "arq.h"
 #include "common/error.h"
 #include "frame.h"
 #include "message.h"
 
 struct vox_link;
 struct vox_auth_key;
+
+/* A serial line's error counters since the driver started (uart.h). */
+struct vox_line_counters {
+	uint32_t frame, overrun, parity, brk, buf_overrun;
+};
 
 struct vox_link_ops {
 	const char *name;      /* "tcp", "uart", "pair" */
@@ -50,6 +61,8 @@ struct vox_link_ops {
 	int (*write)(struct vox_link *l, const void *buf, size_t len, int timeout_ms);
 	/* Release the transport (closes the descriptor). */
 	void (*close)(struct vox_link *l);
+	/* Optional: the line's error counters (uart: TIOCGICOUNT); 0 or -errno. */
+	int (*line_counters)(struct vox_link *l, struct vox_line_counters *c);
 };
 
 struct vox_link_opts {
@@ -88,7 +101,19 @@ struct vox_link_stats {
 	uint64_t dropped;                   /* frames or objects rejected after decoding */
 	uint64_t idle_out, idle_in;         /* link.idle frames (not in frames_*) */
 	struct vox_frame_stats decoder;
+	struct vox_arq_stats arq;           /* serial lines (arq.h); zero on streams */
+	int line_rc;                        /* 0: line holds the driver's counters; -EOPNOTSUPP
+					       (not a serial line), -ENOTTY (a pty) or -errno */
+	struct vox_line_counters line;
 };
+
+/*
+ * @st as one line for people (voxnode --stats, the root's debug pane):
+ * frames, what the decoder caught, the ARQ's counters on serial lines and
+ * the UART's error counters ("not available" with the reason when the
+ * driver has none, as on a pty).  Returns snprintf's count.
+ */
+int vox_link_stats_text(const char *kind, const struct vox_link_stats *st, char *buf, size_t n);
 
 /*
  * New link over @fd (made non-blocking; the link owns it from here on,
@@ -177,9 +202,11 @@ int vox_link_hello(struct vox_link *l, uint8_t role, int timeout_ms, struct vox_
  * counting from 0 in each direction.  A received frame whose MAC fails, or
  * whose seq is not the next (a replay, or reordered), is dropped unparsed;
  * on a stream (tcp, pair) that ends the link: recv returns -ECONNRESET, the
- * peer hears nothing more (silence).  A serial line drops it and goes on
- * (a gap in seq is a frame lost on the line, not a replay).  Call it with
- * no frame half read, before anyone else uses the link.
+ * peer hears nothing more (silence).  A serial line drops a frame whose
+ * MAC fails and goes on; its ARQ (arq.h) applies only the next seq, once,
+ * and has lost ones sent again, and its seq goes on from the handshake's
+ * frames instead of restarting at 0.  Call it with no frame half read,
+ * before anyone else uses the link.
  */
 void vox_link_seal(struct vox_link *l, const uint8_t tx_key[32], const uint8_t rx_key[32]);
 

@@ -9,6 +9,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "common/alloc.h"
 #include "common/args.h"
 #include "common/budget.h"
 #include "common/cluster.h"
@@ -45,7 +46,9 @@ const char vox_board_cli_usage[] =
 	"  --gpio gpiod|test the backend of the board's busy line (`gpio board N busy` in the\n"
 	"                    cluster file; default gpiod; test: no hardware).  Without that\n"
 	"                    statement no gpio is touched\n"
-	"  --stats           at the end, on stdout: 'gpio busy: N toggles' (or 'gpio busy: off')\n"
+	"  --stats           when the board ends, each node's link to its parent on stderr\n"
+	"                    (frames, errors caught, retransmissions, the UART's error\n"
+	"                    counters), then on stdout 'gpio busy: N toggles' (or 'off')\n"
 	"  --version, --help\n"
 	"NODE is a wire id, as in every message: node i of docs/cluster.md is NODE i+1.\n"
 	"Runs until the cluster's quit has come through (exit 0); exit 1 on bad input or a\n"
@@ -123,6 +126,9 @@ static int parse_option(int opt, const char *arg, struct vox_board_cli *cli, str
 	case OPT_INSECURE:
 		cli->insecure = true;
 		break;
+	case OPT_STATS:
+		cli->stats = true;
+		break;
 	case OPT_MEM_LIMIT:
 		rc = vox_arg_uint("mem-limit", arg, 1, VOX_BUDGET_MIB_MAX, &v, err);
 		cli->mem_mib = rc ? 0 : v;
@@ -134,9 +140,6 @@ static int parse_option(int opt, const char *arg, struct vox_board_cli *cli, str
 		if (strcmp(arg, "gpiod") && strcmp(arg, "test"))
 			rc = vox_err_set(err, -EINVAL, "--gpio %s: gpiod or test", arg);
 		cli->gpio = arg;
-		break;
-	case OPT_STATS:
-		cli->stats = true;
 		break;
 	case OPT_VERSION:
 		cli->version = true;
@@ -236,6 +239,19 @@ static int bcli_key(const struct vox_board_cli *cli, const struct vox_cluster *c
 	return rc;
 }
 
+/* --stats: one line per node of the board, its link to its parent (link.h's text). */
+static void bcli_say_stats(const struct vox_board_cli *cli, const struct vox_node_stats *st,
+			   int cores, int first)
+{
+	char kind[32], text[512];
+
+	for (int k = 0; st && cli->say && k < cores; k++) {
+		snprintf(kind, sizeof(kind), "node %d: up link", first + k + 1);
+		vox_link_stats_text(kind, &st[k].up, text, sizeof(text));
+		cli->say(cli->warn_arg, text);
+	}
+}
+
 /* The board's busy LED, when the cluster file names one. */
 struct bcli_busy {
 	struct vox_gpio *own;          /* --gpio's (freed at the end); NULL with cli->gpio_use */
@@ -296,9 +312,10 @@ static int busy_close(struct vox_board_cli *cli, struct bcli_busy *bb, int rc,
 static int bcli_board(struct vox_board_cli *cli, struct vox_board_cfg *cfg, struct vox_cluster *c,
 		      struct vox_err *err)
 {
+	struct vox_node_stats *st;
 	struct vox_err e = { 0 };
 	struct vox_board *b;
-	int rc;
+	int rc, cores, first;
 
 	if (cli->serve) {
 		static const volatile sig_atomic_t never;
@@ -308,12 +325,17 @@ static int bcli_board(struct vox_board_cli *cli, struct vox_board_cfg *cfg, stru
 		close_fds(cli);
 		return rc ? vox_err_set(err, rc, "board %d: %s", cli->board, e.msg) : 0;
 	}
+	cores = c->board[cli->board].cores;
+	first = c->board[cli->board].first;
 	b = vox_board_start(cfg, &e);
 	vox_cluster_free(c);
 	close_fds(cli);
 	if (!b)
 		return vox_err_set(err, e.code ? e.code : -EIO, "board %d: %s", cli->board, e.msg);
-	rc = vox_board_join(b, NULL, &e);
+	st = cli->stats ? vox_calloc((size_t)cores, sizeof(*st)) : NULL;
+	rc = vox_board_join(b, st, &e);
+	bcli_say_stats(cli, st, cores, first);
+	vox_free(st);
 	if (rc)
 		return vox_err_set(err, rc, "board %d: %s", cli->board, e.msg);
 	return 0;

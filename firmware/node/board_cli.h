@@ -33,12 +33,16 @@ struct vox_board_cli {
 	int port_fd;                        /* --port-fd FD; -1: none */
 	int hop_fd[VOX_TOPO_NODES_MAX];     /* --hop-fd NODE=FD, at node NODE - 1; else -1 */
 	bool serve;                         /* --serve: one root session after another (serve.h) */
+	bool stats;                         /* --stats: each node's link counters when it ends
+					       (through say), and main() prints the busy
+					       counters below */
+	/* set by main(): where --stats lines go (NULL: nowhere) */
+	void (*say)(void *arg, const char *text);
 	/* set by main() on SIGINT/SIGTERM: with --serve, stop serving and return 0 */
 	const volatile sig_atomic_t *stop;
 	const char *gpio;                   /* --gpio gpiod|test: the busy line's backend; NULL
 					       gpiod.  Without a `gpio board B busy` statement
 					       no gpio is opened at all */
-	bool stats;                         /* --stats: main() prints the counters below */
 	struct vox_gpio *gpio_use;          /* set by a test: this gpio (borrowed), not --gpio's */
 	/* out, after vox_board_cli_run: the busy line's changes (busy_set: one was configured) */
 	bool busy_set;
