@@ -26,7 +26,16 @@
  * Usage: bench_cluster [-s head|ct512] [-m mode,...] [-n N,...]
  *                      [-t pipeline|tree] [-l pair|tcp] [-f frames] [-q]
  * (-q: no seed table).  Without options: everything.
+ *
+ * Topology "mesh" is the direct-send composite of node/compose.c, measured
+ * on its own: N member threads, each rendering its slab and then running
+ * the exchange and the gather at member 0 over a full mesh of in-board
+ * pairs (the node loops do not drive it yet, so no TCP row); compute is
+ * the slowest member's render CPU, merge the largest exchange + gather
+ * CPU of any member; the model sends each member's off-board bytes
+ * through its board's one GbE port.
  */
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -34,10 +43,13 @@
 
 #include "common/cluster.h"
 #include "common/dataset.h"
+#include "common/slab.h"
 #include "common/alloc.h"
 #include "link/compress.h"
 #include "link/crc.h"
 #include "link/message.h"
+#include "link/pair.h"
+#include "node/compose.h"
 #include "node/render.h"
 #include "node/histogram.h"
 #include "root/controller.h"
@@ -66,7 +78,7 @@ struct opts {
 	int nmode;
 	int counts[5];
 	int ncount;
-	const char *topos[2];
+	const char *topos[3];
 	int ntopo;
 	const char *links[2];
 	int nlink;
@@ -227,7 +239,125 @@ static void print_row(const char *scene, const char *link, const char *topo, enu
 }
 
 /* results[scene][link][topo][count][mode] */
-static struct row results[2][2][2][5][MAX_MODES];
+static struct row results[2][2][3][5][MAX_MODES];
+
+struct mesh_member {
+	struct vox_compose *c;
+	const struct vox_render_params *p;
+	const struct vox_volume *vol;
+	uint32_t z0, z1;
+	struct vox_image *own, *out;
+	int frames, rc;
+	double comp, merge;      /* thread CPU ms, all frames */
+	uint64_t bytes;          /* all frames */
+};
+
+static double thread_ms(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+static void *mesh_member_main(void *arg)
+{
+	struct mesh_member *m = arg;
+
+	for (int f = 0; f < m->frames && !m->rc; f++) {
+		double t0 = thread_ms(), t1;
+
+		m->rc = vox_render_slab(m->p, m->vol, 0, m->z0, m->z1, m->own, NULL);
+		t1 = thread_ms();
+		m->comp += t1 - t0;
+		if (!m->rc)
+			m->rc = vox_compose_run(m->c, (uint32_t)f + 1, &m->p->view, m->own, m->out, NULL);
+		if (!m->rc)
+			m->rc = vox_compose_gather(m->c, (uint32_t)f + 1, &m->p->view, m->out, NULL);
+		/* the exchange's sends run on a thread of their own: count its CPU too */
+		m->merge += thread_ms() - t1 + vox_compose_sender_cpu_ns(m->c) / 1e6;
+		m->bytes += vox_compose_bytes_sent(m->c);
+	}
+	return NULL;
+}
+
+/* The Pi model of a mesh frame: off-board bytes through each board's GbE port. */
+static double mesh_model(int nodes, const struct row *r)
+{
+	double off = nodes > PI_CORES ? (double)(nodes - PI_CORES) / (nodes - 1) : 0;
+	int per_board = nodes < PI_CORES ? nodes : PI_CORES;
+
+	return (r->comp + r->merge) * PI_SLOWDOWN + per_board * r->bytes_max * off / GBE_BYTES_S * 1e3 +
+	       r->bytes_max * (1 - off) / MEM_BYTES_S * 1e3;
+}
+
+static int mesh_run(struct mesh_member *m, int nodes, struct vox_link *link[MAX_N][MAX_N])
+{
+	pthread_t t[MAX_N];
+	int rc = 0;
+
+	for (int i = 0; i < nodes; i++) {
+		m[i].c = vox_compose_new((unsigned)nodes, (unsigned)i, link[i], NULL, 20000);
+		if (!m[i].c || !m[i].own || !m[i].out)
+			return 1;
+	}
+	for (int i = 0; i < nodes; i++)
+		if (pthread_create(&t[i], NULL, mesh_member_main, &m[i]))
+			return 1;
+	for (int i = 0; i < nodes; i++) {
+		pthread_join(t[i], NULL);
+		rc |= m[i].rc;
+	}
+	return rc ? 1 : 0;
+}
+
+static int bench_mesh(const struct vox_volume *vol, int nodes, enum vox_mode mode, int frames,
+		      struct row *r)
+{
+	struct vox_render_params p = { .threshold = 40, .skip_empty = true, .mode = mode };
+	struct vox_link *link[MAX_N][MAX_N] = { { NULL } };
+	struct mesh_member m[MAX_N];
+	double wall;
+	int rc = 0;
+
+	memset(m, 0, sizeof(m));
+	memset(r, 0, sizeof(*r));
+	p.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
+	vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, 30, 10, 0, 0, NULL);
+	for (int i = 0; i < nodes; i++)
+		for (int j = i + 1; j < nodes && !rc; j++) {
+			struct vox_link *ends[2];
+
+			rc = vox_pair_new(NULL, NULL, ends);
+			link[i][j] = ends[0];
+			link[j][i] = ends[1];
+		}
+	for (int i = 0; i < nodes; i++) {
+		m[i] = (struct mesh_member){ .p = &p, .vol = vol, .frames = frames,
+					     .own = vox_image_new(p.view.w, p.view.h, mode),
+					     .out = vox_image_new(p.view.w, p.view.h, mode) };
+		vox_slab_bounds(vol->dz, (uint32_t)nodes, (uint32_t)i, &m[i].z0, &m[i].z1);
+	}
+	wall = now_ms();
+	rc = rc ? 1 : mesh_run(m, nodes, link);
+	r->wall = (now_ms() - wall) / frames;
+	for (int i = 0; i < nodes; i++) {
+		r->comp = m[i].comp / frames > r->comp ? m[i].comp / frames : r->comp;
+		r->merge = m[i].merge / frames > r->merge ? m[i].merge / frames : r->merge;
+		r->bytes_max = m[i].bytes / (double)frames > r->bytes_max ? m[i].bytes / (double)frames
+									 : r->bytes_max;
+		vox_compose_free(m[i].c);
+		vox_image_free(m[i].own);
+		vox_image_free(m[i].out);
+		for (int j = 0; j < nodes; j++)
+			vox_link_free(link[i][j]);
+	}
+	r->bytes0 = m[0].bytes / (double)frames;
+	r->overhead = r->comp > 0 ? 100 * r->merge / r->comp : 0;
+	r->gbe = mesh_model(nodes, r);
+	r->uart = 0;
+	return rc;
+}
 
 static int bench_scene(const struct opts *o, int s)
 {
@@ -245,6 +375,20 @@ static int bench_scene(const struct opts *o, int s)
 			for (int ki = 0; ki < o->ncount; ki++) {
 				struct cluster c;
 
+				if (strcmp(o->topos[ti], "mesh") == 0) {
+					if (strcmp(o->links[li], "pair") != 0)
+						break;
+					for (int mi = 0; mi < o->nmode; mi++) {
+						struct row *r = &results[s][li][ti][ki][mi];
+
+						if (bench_mesh(vol, o->counts[ki], o->modes[mi], o->frames, r))
+							return 1;
+						print_row(o->scenes[s], o->links[li], o->topos[ti],
+							  o->modes[mi], o->counts[ki], r);
+						fflush(stdout);
+					}
+					continue;
+				}
 				if (cluster_start(&c, vol, o->counts[ki], o->links[li], o->topos[ti]))
 					return 1;
 				for (int mi = 0; mi < o->nmode; mi++) {
@@ -477,8 +621,11 @@ static void summary(const struct opts *o)
 	int k1 = count_index(o, 1), k4 = count_index(o, 4), k16 = count_index(o, 16);
 	int tcp = o->nlink > 1 ? 1 : -1;
 
-	if (k1 < 0 || k16 < 0 || k4 < 0 || strcmp(o->links[0], "pair") != 0) {
-		printf("\n(no summary: it needs N = 1, 4 and 16 and in-board pairs)\n");
+	int mesh = o->ntopo > 2 && strcmp(o->topos[2], "mesh") == 0 ? 2 : -1;
+
+	if (k1 < 0 || k16 < 0 || k4 < 0 || strcmp(o->links[0], "pair") != 0 ||
+	    strcmp(o->topos[0], "pipeline") != 0) {
+		printf("\n(no summary: it needs N = 1, 4 and 16, in-board pairs and the pipeline first)\n");
 		return;
 	}
 	printf("\n");
@@ -499,6 +646,11 @@ static void summary(const struct opts *o)
 			printf(" piGbE1=%.2f ms piGbE4=%.2f ms piGbE16=%.2f ms piUART1=%.0f ms "
 			       "piUART16=%.0f ms fpsGbE16=%.0f\n",
 			       p1->gbe, p4->gbe, gbe16, p1->uart, uart16, 1e3 / gbe16);
+			if (mesh > 0)
+				printf("scaling %s %s mesh: overhead16=%.0f%% piGbE1=%.2f ms piGbE4=%.2f ms "
+				       "piGbE16=%.2f ms\n", o->scenes[s], vox_mode_name(o->modes[m]),
+				       results[s][0][mesh][k16][m].overhead, results[s][0][mesh][k1][m].gbe,
+				       results[s][0][mesh][k4][m].gbe, results[s][0][mesh][k16][m].gbe);
 		}
 }
 
@@ -518,7 +670,7 @@ static int parse_opts(int argc, char **argv, struct opts *o)
 	const char *list[8];
 
 	*o = (struct opts){ .scenes = { "head", "ct512" }, .nscene = 2, .counts = { 1, 2, 4, 8, 16 },
-			    .ncount = 5, .topos = { "pipeline", "tree" }, .ntopo = 2,
+			    .ncount = 5, .topos = { "pipeline", "tree", "mesh" }, .ntopo = 3,
 			    .links = { "pair", "tcp" }, .nlink = 2, .frames = 8, .table = true };
 	o->nmode = (int)(sizeof(modes) / sizeof(modes[0]));
 	memcpy(o->modes, modes, sizeof(modes));
@@ -534,7 +686,7 @@ static int parse_opts(int argc, char **argv, struct opts *o)
 		i++;
 		switch (a[1]) {
 		case 's': o->nscene = parse_list(v, o->scenes, 2); break;
-		case 't': o->ntopo = parse_list(v, o->topos, 2); break;
+		case 't': o->ntopo = parse_list(v, o->topos, 3); break;
 		case 'l': o->nlink = parse_list(v, o->links, 2); break;
 		case 'f': o->frames = atoi(v) > 0 ? atoi(v) : 1; break;
 		case 'n':
@@ -564,7 +716,7 @@ int main(int argc, char **argv)
 
 	if (parse_opts(argc, argv, &o)) {
 		fprintf(stderr, "usage: bench_cluster [-s head,ct512] [-m view,mip,...] [-n 1,2,4,8,16]\n"
-				"                     [-t pipeline,tree] [-l pair,tcp] [-f frames] [-q]\n");
+				"                     [-t pipeline,tree,mesh] [-l pair,tcp] [-f frames] [-q]\n");
 		return 2;
 	}
 	printf("cluster bench: threshold 40, %d frames per row at turning angles; CRC-32: %s\n"

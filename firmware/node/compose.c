@@ -20,6 +20,7 @@
 #include <errno.h>
 #include <pthread.h>
 #include <string.h>
+#include <time.h>
 
 #include "common/alloc.h"
 #include "link/message.h"
@@ -40,6 +41,7 @@ struct vox_compose {
 	uint8_t *lists;               /* run lists of the piece being sent */
 	size_t lists_size;
 	uint64_t bytes;
+	uint64_t sender_ns;           /* the sender thread's CPU time, last run */
 	/* the sender thread's frame */
 	uint32_t request;
 	const struct vox_view *view;
@@ -108,6 +110,19 @@ uint64_t vox_compose_bytes_sent(const struct vox_compose *c)
 	return c->bytes;
 }
 
+uint64_t vox_compose_sender_cpu_ns(const struct vox_compose *c)
+{
+	return c->sender_ns;
+}
+
+static uint64_t thread_ns(void)
+{
+	struct timespec ts;
+
+	clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+	return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
+
 /* Room for the run lists of the largest part of a @w x @h image. */
 static int compose_lists(struct vox_compose *c, uint32_t w, uint32_t h)
 {
@@ -145,6 +160,7 @@ static int compose_send(struct vox_compose *c, uint32_t request, const struct vo
 static void *compose_sender(void *arg)
 {
 	struct vox_compose *c = arg;
+	uint64_t t0 = thread_ns();
 
 	for (unsigned r = 1; r < c->n; r++) {
 		unsigned to = (c->self + r) % c->n;
@@ -154,6 +170,7 @@ static void *compose_sender(void *arg)
 		if (rc && !c->send_rc)
 			c->send_rc = rc;
 	}
+	c->sender_ns = thread_ns() - t0;
 	return NULL;
 }
 
@@ -275,6 +292,7 @@ int vox_compose_run(struct vox_compose *c, uint32_t request, const struct vox_vi
 	if (rc)
 		return vox_err_set(err, rc, "mesh: no memory for run lists");
 	c->bytes = 0;
+	c->sender_ns = 0;
 	c->request = request;
 	c->view = view;
 	c->own = own;

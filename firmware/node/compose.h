@@ -81,4 +81,7 @@ int vox_compose_gather(struct vox_compose *c, uint32_t request, const struct vox
 /* Bytes this member sent in its last run and gather (encoded payloads). */
 uint64_t vox_compose_bytes_sent(const struct vox_compose *c);
 
+/* CPU time of the sender thread of the last run, in ns (the caller's thread has its own clock). */
+uint64_t vox_compose_sender_cpu_ns(const struct vox_compose *c);
+
 #endif
