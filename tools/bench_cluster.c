@@ -30,7 +30,8 @@
  * Topology "mesh" is the direct-send composite of node/compose.c, measured
  * on its own: N member threads, each rendering its slab and then running
  * the exchange and the gather at member 0 over a full mesh of in-board
- * pairs (the node loops do not drive it yet, so no TCP row); compute is
+ * pairs or of TCP loopback links authenticated as board links are
+ * (node/mesh.c; the node loops do not drive it yet); compute is
  * the slowest member's render CPU, merge the largest exchange + gather
  * CPU of any member; the model sends each member's off-board bytes
  * through its board's one GbE port.
@@ -48,8 +49,9 @@
 #include "link/compress.h"
 #include "link/crc.h"
 #include "link/message.h"
-#include "link/pair.h"
+#include "link/auth.h"
 #include "node/compose.h"
+#include "node/mesh.h"
 #include "node/render.h"
 #include "node/histogram.h"
 #include "root/controller.h"
@@ -291,13 +293,13 @@ static double mesh_model(int nodes, const struct row *r)
 	       r->bytes_max * (1 - off) / MEM_BYTES_S * 1e3;
 }
 
-static int mesh_run(struct mesh_member *m, int nodes, struct vox_link *link[MAX_N][MAX_N])
+static int mesh_run(struct mesh_member *m, int nodes, struct vox_link **link)
 {
 	pthread_t t[MAX_N];
 	int rc = 0;
 
 	for (int i = 0; i < nodes; i++) {
-		m[i].c = vox_compose_new((unsigned)nodes, (unsigned)i, link[i], NULL, 20000);
+		m[i].c = vox_compose_new((unsigned)nodes, (unsigned)i, &link[i * nodes], NULL, 20000);
 		if (!m[i].c || !m[i].own || !m[i].out)
 			return 1;
 	}
@@ -311,27 +313,27 @@ static int mesh_run(struct mesh_member *m, int nodes, struct vox_link *link[MAX_
 	return rc ? 1 : 0;
 }
 
-static int bench_mesh(const struct vox_volume *vol, int nodes, enum vox_mode mode, int frames,
-		      struct row *r)
+/* The direct-send frame on a full mesh of pairs or of authenticated TCP loopback links. */
+static int bench_mesh(const struct vox_volume *vol, int nodes, bool tcp, enum vox_mode mode,
+		      int frames, struct row *r)
 {
 	struct vox_render_params p = { .threshold = 40, .skip_empty = true, .mode = mode };
-	struct vox_link *link[MAX_N][MAX_N] = { { NULL } };
+	struct vox_link *link[MAX_N * MAX_N];
 	struct mesh_member m[MAX_N];
+	struct vox_auth_key key;
+	struct vox_err err = { 0 };
 	double wall;
-	int rc = 0;
+	int rc;
 
 	memset(m, 0, sizeof(m));
 	memset(r, 0, sizeof(*r));
 	p.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
 	vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, 30, 10, 0, 0, NULL);
-	for (int i = 0; i < nodes; i++)
-		for (int j = i + 1; j < nodes && !rc; j++) {
-			struct vox_link *ends[2];
-
-			rc = vox_pair_new(NULL, NULL, ends);
-			link[i][j] = ends[0];
-			link[j][i] = ends[1];
-		}
+	if (vox_auth_key_random(&key) ||
+	    vox_mesh_links_local((unsigned)nodes, NULL, tcp, &key, 20000, link, &err)) {
+		fprintf(stderr, "bench: %s\n", err.msg);
+		return 1;
+	}
 	for (int i = 0; i < nodes; i++) {
 		m[i] = (struct mesh_member){ .p = &p, .vol = vol, .frames = frames,
 					     .own = vox_image_new(p.view.w, p.view.h, mode),
@@ -339,7 +341,7 @@ static int bench_mesh(const struct vox_volume *vol, int nodes, enum vox_mode mod
 		vox_slab_bounds(vol->dz, (uint32_t)nodes, (uint32_t)i, &m[i].z0, &m[i].z1);
 	}
 	wall = now_ms();
-	rc = rc ? 1 : mesh_run(m, nodes, link);
+	rc = mesh_run(m, nodes, link);
 	r->wall = (now_ms() - wall) / frames;
 	for (int i = 0; i < nodes; i++) {
 		r->comp = m[i].comp / frames > r->comp ? m[i].comp / frames : r->comp;
@@ -349,9 +351,8 @@ static int bench_mesh(const struct vox_volume *vol, int nodes, enum vox_mode mod
 		vox_compose_free(m[i].c);
 		vox_image_free(m[i].own);
 		vox_image_free(m[i].out);
-		for (int j = 0; j < nodes; j++)
-			vox_link_free(link[i][j]);
 	}
+	vox_mesh_links_free((unsigned)nodes, link);
 	r->bytes0 = m[0].bytes / (double)frames;
 	r->overhead = r->comp > 0 ? 100 * r->merge / r->comp : 0;
 	r->gbe = mesh_model(nodes, r);
@@ -376,12 +377,13 @@ static int bench_scene(const struct opts *o, int s)
 				struct cluster c;
 
 				if (strcmp(o->topos[ti], "mesh") == 0) {
-					if (strcmp(o->links[li], "pair") != 0)
-						break;
+					bool tcp = strcmp(o->links[li], "tcp") == 0;
+
 					for (int mi = 0; mi < o->nmode; mi++) {
 						struct row *r = &results[s][li][ti][ki][mi];
 
-						if (bench_mesh(vol, o->counts[ki], o->modes[mi], o->frames, r))
+						if (bench_mesh(vol, o->counts[ki], tcp, o->modes[mi],
+							       o->frames, r))
 							return 1;
 						print_row(o->scenes[s], o->links[li], o->topos[ti],
 							  o->modes[mi], o->counts[ki], r);

@@ -4,7 +4,8 @@
  * direct-send exchange and the gather at member 0 must give the planes of
  * one render of the whole volume, byte for byte, for every mode, any N
  * (1..7 and 16), views from the front and the back, and images with
- * fewer rows than members (empty parts).
+ * fewer rows than members (empty parts); and over authenticated TCP
+ * links on 127.0.0.1 (node/mesh.c).
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -22,7 +23,9 @@
 #include "common/slab.h"
 #include "link/message.h"
 #include "link/pair.h"
+#include "link/auth.h"
 #include "node/compose.h"
+#include "node/mesh.h"
 #include "node/render.h"
 #include "support/scene.h"
 
@@ -42,35 +45,41 @@ struct member {
 
 struct mesh {
 	unsigned n;
-	struct vox_link *link[NMAX][NMAX];   /* [i][j]: member i's end towards j */
+	struct vox_link *links[NMAX * NMAX];   /* [i * n + j]: member i's end towards j */
 	struct member m[NMAX];
 };
 
-static void mesh_links(struct mesh *mh, unsigned n)
+/* A mesh of @n members over pairs, or over TCP on 127.0.0.1 authenticated with a random key. */
+static void mesh_links(struct mesh *mh, unsigned n, bool tcp)
 {
+	struct vox_auth_key key;
+	struct vox_err err = { 0 };
+
 	memset(mh, 0, sizeof(*mh));
 	mh->n = n;
-	for (unsigned i = 0; i < n; i++)
-		for (unsigned j = i + 1; j < n; j++) {
-			struct vox_link_opts a = { .node = (uint16_t)i, .timeout_ms = 5000 };
-			struct vox_link_opts b = { .node = (uint16_t)j, .timeout_ms = 5000 };
-			struct vox_link *ends[2];
-
-			assert_int_equal(vox_pair_new(&a, &b, ends), 0);
-			mh->link[i][j] = ends[0];
-			mh->link[j][i] = ends[1];
-		}
+	assert_int_equal(vox_auth_key_random(&key), 0);
+	if (vox_mesh_links_local(n, NULL, tcp, &key, 5000, mh->links, &err))
+		fail_msg("mesh of %u: %s", n, err.msg);
+	for (unsigned k = 0; k < n * n; k++)
+		if (mh->links[k])
+			assert_int_equal(vox_link_sealed(mh->links[k]), tcp);
 }
 
-static void mesh_free(struct mesh *mh)
+/* The members' composers and images (the links stay). */
+static void mesh_members_free(struct mesh *mh)
 {
 	for (unsigned i = 0; i < mh->n; i++) {
 		vox_compose_free(mh->m[i].c);
 		vox_image_free(mh->m[i].own);
 		vox_image_free(mh->m[i].out);
-		for (unsigned j = 0; j < mh->n; j++)
-			vox_link_free(mh->link[i][j]);
+		memset(&mh->m[i], 0, sizeof(mh->m[i]));
 	}
+}
+
+static void mesh_free(struct mesh *mh)
+{
+	mesh_members_free(mh);
+	vox_mesh_links_free(mh->n, mh->links);
 }
 
 /* 0, n-1, 1, n-2, ...: a permutation whose neighbours in member order are not adjacent slabs. */
@@ -107,16 +116,17 @@ static void mesh_frame(struct mesh *mh, uint32_t request)
  * slabs in different orders, as a tree deals slabs in-order, so the
  * composite must follow the slices, not the member numbers.
  */
-static void mesh_setup(struct mesh *mh, unsigned n, const struct vox_render_params *p,
+static void mesh_setup(struct mesh *mh, const struct vox_render_params *p,
 		       const struct vox_volume *v)
 {
-	mesh_links(mh, n);
+	const unsigned n = mh->n;
+
 	for (unsigned i = 0; i < n; i++) {
 		struct member *m = &mh->m[i];
 		struct vox_err err = { 0 };
 		uint32_t z0, z1;
 
-		m->c = vox_compose_new(n, i, mh->link[i], NULL, 5000);
+		m->c = vox_compose_new(n, i, &mh->links[i * n], NULL, 5000);
 		assert_non_null(m->c);
 		m->p = p;
 		m->own = vox_image_new(p->view.w, p->view.h, p->mode);
@@ -162,32 +172,29 @@ static void assert_same_image(const struct vox_image *a, const struct vox_image 
 		fail_msg("%s: sums differ", what);
 }
 
-/* One mesh of @n for @mode at @rot, @size: member 0's gathered image equals one render. */
-static void check_mesh(const struct vox_volume *v, unsigned n, enum vox_mode mode,
-		       const double rot[3], uint32_t size)
+/* Frame @request on mesh @mh for @mode at @rot, @size: member 0's gathered image equals one render. */
+static void check_mesh(struct mesh *mh, const struct vox_volume *v, enum vox_mode mode,
+		       const double rot[3], uint32_t size, uint32_t request)
 {
 	struct vox_render_params p;
 	struct vox_err err = { 0 };
 	struct vox_image *ref;
-	struct mesh *mh = calloc(1, sizeof(*mh));
 	char what[96];
 
-	assert_non_null(mh);
 	params(&p, v, mode, rot, size);
 	ref = vox_image_new(p.view.w, p.view.h, mode);
 	assert_non_null(ref);
 	if (vox_render_slab(&p, v, 0, 0, DZ, ref, &err))
 		fail_msg("render: %s", err.msg);
-	mesh_setup(mh, n, &p, v);
-	mesh_frame(mh, 7);
-	for (unsigned i = 0; i < n; i++)
+	mesh_setup(mh, &p, v);
+	mesh_frame(mh, request);
+	for (unsigned i = 0; i < mh->n; i++)
 		if (mh->m[i].rc)
-			fail_msg("N=%u member %u: %d %s", n, i, mh->m[i].rc, mh->m[i].err.msg);
-	snprintf(what, sizeof(what), "N=%u %s rot %g,%g,%g size %u", n, vox_mode_name(mode),
+			fail_msg("N=%u member %u: %d %s", mh->n, i, mh->m[i].rc, mh->m[i].err.msg);
+	snprintf(what, sizeof(what), "N=%u %s rot %g,%g,%g size %u", mh->n, vox_mode_name(mode),
 		 rot[0], rot[1], rot[2], p.view.h);
 	assert_same_image(mh->m[0].out, ref, what);
-	mesh_free(mh);
-	free(mh);
+	mesh_members_free(mh);
 	vox_image_free(ref);
 }
 
@@ -205,6 +212,21 @@ static struct vox_volume *volume(void)
 
 static const double rots[][3] = { { 0, 0, 0 }, { 160, 25, 10 }, { 30, 200, 0 } };
 
+/* Every mode at every angle of rots on one mesh of @n (pairs or TCP), image edge @size. */
+static void check_modes(const struct vox_volume *v, unsigned n, bool tcp, uint32_t size)
+{
+	struct mesh *mh = calloc(1, sizeof(*mh));
+	uint32_t request = 1;
+
+	assert_non_null(mh);
+	mesh_links(mh, n, tcp);
+	for (unsigned mode = 0; mode < VOX_MODE_COUNT; mode++)
+		for (size_t r = 0; r < sizeof(rots) / sizeof(rots[0]); r++)
+			check_mesh(mh, v, (enum vox_mode)mode, rots[r], size, request++);
+	mesh_free(mh);
+	free(mh);
+}
+
 static void test_compose_equals_one_render_for_every_mode_and_n(void **state)
 {
 	static const unsigned ns[] = { 1, 2, 3, 4, 5, 6, 7, 16 };
@@ -212,9 +234,18 @@ static void test_compose_equals_one_render_for_every_mode_and_n(void **state)
 
 	(void)state;
 	for (size_t k = 0; k < sizeof(ns) / sizeof(ns[0]); k++)
-		for (unsigned mode = 0; mode < VOX_MODE_COUNT; mode++)
-			for (size_t r = 0; r < sizeof(rots) / sizeof(rots[0]); r++)
-				check_mesh(v, ns[k], (enum vox_mode)mode, rots[r], 0);
+		check_modes(v, ns[k], false, 0);
+	vox_volume_free(v);
+}
+
+/* The same over authenticated TCP links on 127.0.0.1, frame after frame on one mesh. */
+static void test_compose_over_tcp_equals_one_render(void **state)
+{
+	struct vox_volume *v = volume();
+
+	(void)state;
+	check_modes(v, 3, true, 0);
+	check_modes(v, 5, true, 0);
 	vox_volume_free(v);
 }
 
@@ -233,11 +264,8 @@ static void test_compose_with_more_members_than_rows_leaves_parts_empty(void **s
 	}
 	assert_int_equal(total, 10);
 	assert_int_equal(empty, 6);
-	for (unsigned mode = 0; mode < VOX_MODE_COUNT; mode++)
-		for (size_t r = 0; r < sizeof(rots) / sizeof(rots[0]); r++) {
-			check_mesh(v, 16, (enum vox_mode)mode, rots[r], 10);
-			check_mesh(v, 7, (enum vox_mode)mode, rots[r], 3);
-		}
+	check_modes(v, 16, false, 10);
+	check_modes(v, 7, false, 3);
 	vox_volume_free(v);
 }
 
@@ -268,7 +296,8 @@ static void test_compose_refuses_pieces_that_overlap(void **state)
 	(void)state;
 	assert_non_null(mh);
 	params(&p, v, VOX_MODE_VIEW, rots[0], 0);
-	mesh_setup(mh, 3, &p, v);
+	mesh_links(mh, 3, false);
+	mesh_setup(mh, &p, v);
 	/* members 1 and 2 hold slabs 2 and 1: member 2 claims member 1's slices too */
 	mh->m[2].own->z1 = mh->m[1].own->z1;
 	mesh_frame(mh, 9);
@@ -292,13 +321,14 @@ static void test_compose_refuses_a_piece_of_another_frame(void **state)
 	(void)state;
 	assert_non_null(mh);
 	params(&p, v, VOX_MODE_MIP, rots[1], 0);
-	mesh_setup(mh, 2, &p, v);
+	mesh_links(mh, 2, false);
+	mesh_setup(mh, &p, v);
 	/* member 1 is played by the test: it sends frame 3's piece where frame 4's is awaited */
 	vox_compose_part(p.view.h, 2, 0, &row0, &nrows);
 	lists = malloc(vox_msg_spans_room(p.view.w, nrows));
 	assert_non_null(lists);
 	assert_int_equal(vox_msg_spans_from(&m, 3, mh->m[1].own, &p.view, row0, nrows, lists), 0);
-	assert_int_equal(vox_link_send_msg(mh->link[1][0], 0, &m, 1000), 0);
+	assert_int_equal(vox_link_send_msg(mh->links[1 * 2 + 0], 0, &m, 1000), 0);
 	mh->m[0].request = 4;
 	member_main(&mh->m[0]);
 	assert_int_equal(mh->m[0].rc, -EPROTO);
@@ -319,12 +349,14 @@ static void test_compose_counts_bytes_sent(void **state)
 	(void)state;
 	assert_non_null(mh);
 	params(&p, v, VOX_MODE_VIEW, rots[0], 0);
-	mesh_setup(mh, 1, &p, v);
+	mesh_links(mh, 1, false);
+	mesh_setup(mh, &p, v);
 	mesh_frame(mh, 1);
 	assert_int_equal(mh->m[0].rc, 0);
 	assert_int_equal(vox_compose_bytes_sent(mh->m[0].c), 0);
 	mesh_free(mh);
-	mesh_setup(mh, 4, &p, v);
+	mesh_links(mh, 4, true);
+	mesh_setup(mh, &p, v);
 	mesh_frame(mh, 1);
 	for (unsigned i = 0; i < 4; i++) {
 		assert_int_equal(mh->m[i].rc, 0);
@@ -340,6 +372,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_compose_parts_tile_the_image_balanced_for_any_n),
 		cmocka_unit_test(test_compose_equals_one_render_for_every_mode_and_n),
+		cmocka_unit_test(test_compose_over_tcp_equals_one_render),
 		cmocka_unit_test(test_compose_with_more_members_than_rows_leaves_parts_empty),
 		cmocka_unit_test(test_compose_refuses_pieces_that_overlap),
 		cmocka_unit_test(test_compose_refuses_a_piece_of_another_frame),
