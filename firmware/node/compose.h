@@ -61,10 +61,14 @@ void vox_compose_free(struct vox_compose *c);
  * is read; @out (same size and mode) receives this member's part, the N
  * pieces composited in slab order, and out->z0/z1 the union of the
  * slices, which must be contiguous.  Other rows of @out are left alone.
- * Returns 0; -EINVAL (images of other sizes, pieces whose slices overlap
- * or leave a gap), -EPROTO (a peer sent something other than its piece of
- * this frame) with @err naming the member; or a link's error
- * (-ETIMEDOUT, -ECONNRESET, ...).
+ * @own and @out must be different images; @own is read by the sender
+ * thread until the call returns.  Returns 0; -EINVAL (images of other
+ * sizes, pieces whose slices overlap or leave a gap), -EPROTO (a peer sent
+ * something other than its piece of this frame) with @err naming the
+ * member; or a link's error (-ETIMEDOUT, -ECONNRESET, ...).  After a
+ * failure the links may still hold pieces of the failed frame, which the
+ * next frame would refuse as -EPROTO: a caller rebuilds the mesh (or
+ * fails the session) rather than carry on.
  */
 int vox_compose_run(struct vox_compose *c, uint32_t request, const struct vox_view *view,
 		    const struct vox_image *own, struct vox_image *out, struct vox_err *err);
