@@ -327,16 +327,29 @@ int vox_compose_gather(struct vox_compose *c, uint32_t request, const struct vox
 		return rc ? vox_err_set(err, rc, "mesh: sending part %u of frame %u: %s", c->self,
 					request, strerror(-rc)) : 0;
 	}
+	uint32_t row0, nrows, z0 = out->z0, z1 = out->z1;
+	bool have_z;
+
+	/* every part covers the same slices: ours if we have a part, else the first one's */
+	vox_compose_part(out->h, c->n, 0, &row0, &nrows);
+	have_z = nrows > 0;
 	for (unsigned j = 1; j < c->n && !rc; j++) {
 		struct vox_image_patch patch;
-		uint32_t row0, nrows;
 
 		vox_compose_part(out->h, c->n, j, &row0, &nrows);
 		if (!nrows)
 			continue;
 		rc = compose_recv(c, j, request, j, out->h, &patch, err);
+		if (!rc && have_z && (patch.z0 != z0 || patch.z1 != z1))
+			rc = vox_err_set(err, -EPROTO, "mesh member %u: part of slices [%u,%u), not "
+					 "[%u,%u)", j, patch.z0, patch.z1, z0, z1);
 		if (!rc)
 			rc = vox_image_patch_apply(out, &patch, err);
+		if (!rc && !have_z) {
+			z0 = patch.z0;
+			z1 = patch.z1;
+			have_z = true;
+		}
 	}
 	return rc;
 }

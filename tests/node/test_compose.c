@@ -339,6 +339,40 @@ static void test_compose_refuses_a_piece_of_another_frame(void **state)
 	vox_volume_free(v);
 }
 
+/* A gathered part that claims other slices than member 0's is refused, naming the member. */
+static void test_compose_gather_refuses_a_part_of_other_slices(void **state)
+{
+	struct vox_volume *v = volume();
+	struct vox_render_params p;
+	struct mesh *mh = calloc(1, sizeof(*mh));
+	struct vox_err err = { 0 };
+	struct vox_msg m;
+	uint8_t *lists;
+	uint32_t row0, nrows;
+
+	(void)state;
+	assert_non_null(mh);
+	params(&p, v, VOX_MODE_VIEW, rots[0], 0);
+	mesh_links(mh, 2, false);
+	mesh_setup(mh, &p, v);
+	/* member 0 holds its part of slices [0, DZ); member 1 (the test) sends one of [0, 3) */
+	mh->m[0].out->z0 = 0;
+	mh->m[0].out->z1 = DZ;
+	vox_compose_part(p.view.h, 2, 1, &row0, &nrows);
+	lists = malloc(vox_msg_spans_room(p.view.w, nrows));
+	assert_non_null(lists);
+	mh->m[1].own->z0 = 0;
+	mh->m[1].own->z1 = 3;
+	assert_int_equal(vox_msg_spans_from(&m, 5, mh->m[1].own, &p.view, row0, nrows, lists), 0);
+	assert_int_equal(vox_link_send_msg(mh->links[1 * 2 + 0], 0, &m, 1000), 0);
+	assert_int_equal(vox_compose_gather(mh->m[0].c, 5, &p.view, mh->m[0].out, &err), -EPROTO);
+	assert_non_null(strstr(err.msg, "mesh member 1: part of slices [0,3)"));
+	free(lists);
+	mesh_free(mh);
+	free(mh);
+	vox_volume_free(v);
+}
+
 /* Each member sends (N-1)/N of its covered pixels: bytes fall with N per member. */
 static void test_compose_counts_bytes_sent(void **state)
 {
@@ -376,6 +410,7 @@ int main(void)
 		cmocka_unit_test(test_compose_with_more_members_than_rows_leaves_parts_empty),
 		cmocka_unit_test(test_compose_refuses_pieces_that_overlap),
 		cmocka_unit_test(test_compose_refuses_a_piece_of_another_frame),
+		cmocka_unit_test(test_compose_gather_refuses_a_part_of_other_slices),
 		cmocka_unit_test(test_compose_counts_bytes_sent),
 	};
 
