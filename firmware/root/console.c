@@ -16,6 +16,7 @@
 
 #include <fcntl.h>
 #include <math.h>
+#include <poll.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -50,6 +51,8 @@
 #define HIST_COLS  64         /* the histogram window: 256 bins summed by 4 */
 #define HIST_H     10         /* rows of bars */
 #define LUT_BAR    32         /* the LUT edit state's colour bar: entries around the one edited */
+#define LOD_REPEAT_MS 150     /* a rotate key this soon after the last one's frame is a held key */
+#define LOD_QUIET_MS  300     /* no key for this long after a coarse frame: the full one follows */
 
 static const char ramp[] = " .:-=+*#%@";   /* the ASCII preview's, by luminance */
 
@@ -81,6 +84,9 @@ struct console {
 	const char *const *demo;         /* its script (menus.h) */
 	unsigned ndemo, pilot_next, pilot_done, pilot_round;
 	long pilot_due;                  /* when its next step runs (now_ms) */
+	bool keys_waiting;               /* more input follows the key being handled */
+	long rotated_ms;                 /* when the last rotate key's frame was done (now_ms) */
+	bool lod_due;                    /* the shown frame is coarse: the full one is owed */
 	char progress[48];               /* a long command's progress ("load  37%"), "" if none */
 	unsigned progress_pct;
 	long progress_ms;
@@ -237,7 +243,9 @@ static void draw_status(struct console *c)
 	status_line(c, i++, "VOI", st->have_voi ? v : "all");
 	snprintf(v, sizeof(v), "%u  add %s  gamma %g", st->lut, st->add ? "yes" : "no", st->gamma);
 	status_line(c, i++, "LUT", v);
-	snprintf(v, sizeof(v), "%.1f ms", st->last_ms);
+	snprintf(v, sizeof(v), "%.1f ms%s  rate %u  lod %s", st->last_ms,
+		 st->coarse ? " coarse" : "", st->rate ? st->rate : VOX_METHOD_RATE_DEFAULT,
+		 st->lod ? "on" : "off");
 	status_line(c, i++, "Frame", v);
 	status_line(c, i++, "Display", st->display[0] ? st->display : "none");
 }
@@ -306,9 +314,10 @@ static void draw_state(struct console *c)
 		draw_lut(c);
 		return;
 	case VOX_STATE_ROTATE:
-		snprintf(line, sizeof(line), "ROTATE  angles %g,%g,%g  step %g  frame %.1f ms",
-			 st->rot[0], st->rot[1], st->rot[2], st->step, st->last_ms);
-		keys = "Up/Down: x  Left/Right: y  PgUp/PgDn: z  Esc: back";
+		snprintf(line, sizeof(line), "ROTATE  angles %g,%g,%g  step %g  frame %.1f ms%s",
+			 st->rot[0], st->rot[1], st->rot[2], st->step, st->last_ms,
+			 st->coarse ? "  coarse" : "");
+		keys = "Up/Down: x  Left/Right: y  PgUp/PgDn: z  L: level of detail  Esc: back";
 		break;
 	case VOX_STATE_ZCUT:
 		snprintf(line, sizeof(line), "Z-CUT  zcut %u  frame %.1f ms", st->zcut, st->last_ms);
@@ -678,9 +687,24 @@ static int step_of(const struct vox_key *k)
 	}
 }
 
+/* Input is waiting on the line beyond what was read (a held key's repeats queue there). */
+static bool input_waiting(const struct console *c)
+{
+	struct pollfd p = { .fd = vox_term_fd(c->t), .events = POLLIN };
+
+	return c->keys_waiting || poll(&p, 1, 0) > 0;
+}
+
+/*
+ * An arrow turns and renders; with `lod on`, a key that comes while more
+ * are waiting or within LOD_REPEAT_MS of the last one's frame (a held
+ * key's repeats) renders coarse, and lod_tick owes the full frame.
+ */
 static int rotate_key(struct console *c, const struct vox_key *k)
 {
-	double s = vox_root_settings(c->r)->step, d[3] = { 0, 0, 0 };
+	const struct vox_root_settings *st = vox_root_settings(c->r);
+	double s = st->step, d[3] = { 0, 0, 0 };
+	bool coarse;
 	char line[128];
 
 	switch (k->code) {
@@ -690,12 +714,31 @@ static int rotate_key(struct console *c, const struct vox_key *k)
 	case VOX_KEY_RIGHT: d[1] = s; break;
 	case VOX_KEY_PGUP: d[2] = -s; break;
 	case VOX_KEY_PGDN: d[2] = s; break;
+	case VOX_KEY_CHAR:
+		if (k->ch != 'l' && k->ch != 'L')
+			return beep(c);
+		run(c, st->lod ? "lod off" : "lod on");
+		return 0;
 	default: return beep(c);
 	}
-	snprintf(line, sizeof(line), "turn %g,%g,%g; render", d[0], d[1], d[2]);
+	coarse = st->lod && (input_waiting(c) || now_ms() - c->rotated_ms < LOD_REPEAT_MS);
+	snprintf(line, sizeof(line), "turn %g,%g,%g; render%s", d[0], d[1], d[2],
+		 coarse ? " coarse" : "");
 	if (run(c, line))
 		leave_state(c);
+	c->lod_due = vox_root_settings(c->r)->coarse;
+	c->rotated_ms = now_ms();
 	return 0;
+}
+
+/* The full frame once the keys have stopped for LOD_QUIET_MS after a coarse one. */
+static void lod_tick(struct console *c)
+{
+	if (!c->lod_due || now_ms() - c->rotated_ms < LOD_QUIET_MS || vox_root_quitting(c->r))
+		return;
+	c->lod_due = false;
+	if (vox_root_settings(c->r)->coarse)
+		run(c, "render");
 }
 
 static int zcut_slice_key(struct console *c, const struct vox_key *k)
@@ -953,7 +996,11 @@ static int read_keys(struct console *c, struct vox_err *err)
 	uint8_t buf[64];
 	long n;
 
+	c->keys_waiting = false;
 	if (c->pilot && left < timeout)
+		timeout = left < 0 ? 0 : (int)left;
+	left = c->rotated_ms + LOD_QUIET_MS - now_ms();
+	if (c->lod_due && left < timeout)
 		timeout = left < 0 ? 0 : (int)left;
 	n = vox_term_read(c->t, buf, sizeof(buf), timeout);
 
@@ -964,10 +1011,13 @@ static int read_keys(struct console *c, struct vox_err *err)
 		return on_key(c, &keys[0]) ? vox_err_set(err, -EIO, "console: cannot write") : 0;
 	for (long i = 0; i < n && !vox_root_quitting(c->r); i++) {
 		unsigned nk = vox_keys_feed(&c->keys, buf[i], keys);
-		for (unsigned k = 0; k < nk && !vox_root_quitting(c->r); k++)
+		for (unsigned k = 0; k < nk && !vox_root_quitting(c->r); k++) {
+			c->keys_waiting = i + 1 < n || k + 1 < nk;
 			if (on_key(c, &keys[k]))
 				return vox_err_set(err, -EIO, "console: cannot write");
+		}
 	}
+	c->keys_waiting = false;
 	return 0;
 }
 
@@ -999,6 +1049,7 @@ int vox_console_run(struct vox_root *r, struct vox_term *t, struct vox_err *err)
 		if (rc)
 			break;
 		pilot_tick(c);
+		lod_tick(c);
 	}
 	vox_root_on_abort(r, NULL, NULL);
 	vox_root_on_progress(r, NULL, NULL);

@@ -34,6 +34,7 @@
 #include "display.h"
 #include "executor.h"
 #include "node/histogram.h"
+#include "lod.h"
 #include "render_cli.h"
 
 #define ARGS_MAX   6
@@ -81,6 +82,7 @@ static void root_defaults(struct vox_root_settings *s)
 	s->skip_empty = d.skip_empty;
 	s->threshold = d.threshold;
 	s->step = 10;
+	s->lod = true;
 }
 
 struct vox_root *vox_root_new(void)
@@ -209,9 +211,9 @@ static struct vox_exec *root_exec(const struct vox_root *r, const char *cluster,
 				  struct vox_err *err)
 {
 	struct vox_exec *x = cluster[0] ? vox_exec_cluster(cluster, vol, 0, progress, err)
-					: vox_exec_local(vol, r->s.method, r->s.slabs, err);
+					: vox_exec_local_rate(vol, r->s.method, r->s.rate, r->s.slabs, err);
 
-	if (x && cluster[0] && vox_exec_set_method(x, r->s.method, 0, err)) {
+	if (x && cluster[0] && vox_exec_set_method(x, r->s.method, r->s.rate, err)) {
 		vox_exec_close(x, NULL);
 		return NULL;
 	}
@@ -531,11 +533,25 @@ static int cmd_method(struct vox_root *r, int argc, char **argv, struct vox_err 
 				   "'%s': not a method (forward, splat, raycast, raycast-linear, "
 				   "shear-warp, reference, reference-linear)", argv[1]);
 	if (r->s.cluster[0])
-		ret = r->x ? vox_exec_set_method(r->x, (enum vox_method)m, 0, err) : 0;
+		ret = r->x ? vox_exec_set_method(r->x, (enum vox_method)m, r->s.rate, err) : 0;
 	else
 		ret = root_move(r, "", (enum vox_method)m, r->s.slabs, err);
 	if (ret == 0)
 		r->s.method = (enum vox_method)m;
+	return ret;
+}
+
+/* rate N: the ray casters' samples per unit of depth (0: the default), on either backend. */
+static int cmd_rate(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	uint32_t n;
+	int ret = vox_arg_uint("rate", argv[1], 0, VOX_METHOD_RATE_MAX, &n, err);
+
+	(void)argc;
+	if (ret == 0 && r->x)
+		ret = vox_exec_set_method(r->x, r->s.method, n, err);
+	if (ret == 0)
+		r->s.rate = n;
 	return ret;
 }
 
@@ -605,8 +621,11 @@ static int yes_no(const char *what, const char *arg, bool *out, struct vox_err *
 
 static int cmd_flag(struct vox_root *r, int argc, char **argv, struct vox_err *err)
 {
+	bool *flag = argv[0][0] == 'a' ? &r->s.add : argv[0][0] == 'l' ? &r->s.lod
+				      : &r->s.skip_empty;
+
 	(void)argc;
-	return yes_no(argv[0], argv[1], argv[0][0] == 'a' ? &r->s.add : &r->s.skip_empty, err);
+	return yes_no(argv[0], argv[1], flag, err);
 }
 
 static int cmd_voi(struct vox_root *r, int argc, char **argv, struct vox_err *err)
@@ -645,11 +664,33 @@ static double now_ms(void)
 }
 
 /*
+ * Render @p by the settings' method, or when @coarse by its coarse one
+ * (lod.h: the executor's method is switched for this one render and back;
+ * a method without a coarse step renders in full).
+ */
+static int root_exec_render(struct vox_root *r, const struct vox_render_params *p, bool coarse,
+			    struct vox_image *img, struct vox_err *err)
+{
+	enum vox_method cm;
+	uint32_t crate;
+	int ret;
+
+	if (!coarse || !vox_lod_coarse(r->s.method, r->s.rate, &cm, &crate))
+		return vox_exec_render(r->x, p, r->s.rot, img, err);
+	ret = vox_exec_set_method(r->x, cm, crate, err);
+	if (ret)
+		return ret;
+	ret = vox_exec_render(r->x, p, r->s.rot, img, err);
+	vox_exec_set_method(r->x, r->s.method, r->s.rate, NULL);   /* was accepted before */
+	return ret;
+}
+
+/*
  * Render with the settings into a new image; swapped in when it worked, or
  * when a lost node left it incomplete (-ENOLINK: shown, and the error says
  * which slices are missing; the session went on, the next frame is whole).
  */
-static int root_render(struct vox_root *r, struct vox_err *err)
+static int root_render(struct vox_root *r, bool coarse, struct vox_err *err)
 {
 	struct vox_render_params p = { 0 };
 	struct vox_image *img;
@@ -679,7 +720,7 @@ static int root_render(struct vox_root *r, struct vox_err *err)
 				   p.view.h);
 	}
 	t0 = now_ms();
-	ret = vox_exec_render(r->x, &p, r->s.rot, img, err);
+	ret = root_exec_render(r, &p, coarse, img, err);
 	if (ret && ret != -ENOLINK) {
 		vox_image_free(img);
 		vox_free(pix);
@@ -687,6 +728,8 @@ static int root_render(struct vox_root *r, struct vox_err *err)
 	}
 	vox_image_final(img, pix);
 	r->s.last_ms = now_ms() - t0;
+	r->s.coarse = coarse && vox_lod_coarse(r->s.method, r->s.rate, &(enum vox_method){ 0 },
+					       &(uint32_t){ 0 });
 	r->shown = (struct vox_disp_params){ .mode = p.mode, .threshold = p.threshold,
 					     .zcut = p.zcut };
 	memcpy(r->shown.rot, r->s.rot, sizeof(r->shown.rot));
@@ -700,19 +743,30 @@ static int root_render(struct vox_root *r, struct vox_err *err)
 	return ret;
 }
 
+/* render [coarse] [MODE [ANGLES]]: coarse renders by the method's coarse step (lod.h). */
 static int cmd_render(struct vox_root *r, int argc, char **argv, struct vox_err *err)
 {
 	struct vox_root_settings keep = r->s;
+	bool coarse = argc > 1 && !strcmp(argv[1], "coarse");
 	int ret = 0;
 
+	if (coarse) {
+		argc--;
+		argv++;
+	}
+	if (argc > 2 && !strcmp(argv[2], "coarse"))
+		return vox_err_set(err, -EINVAL, "'coarse' comes first (render coarse [MODE [ANGLES]])");
 	if (argc > 1)
 		ret = cmd_mode(r, 2, argv, err);
 	if (ret == 0 && argc > 2) {
 		char *rot[2] = { "rot", argv[2] };
 		ret = cmd_rot(r, 2, rot, err);
 	}
+	if (ret == 0 && argc > 3)
+		ret = vox_err_set(err, -EINVAL, "'%s': too many arguments (render [coarse] [MODE [ANGLES]])",
+				  argv[3]);
 	if (ret == 0)
-		ret = root_render(r, err);
+		ret = root_render(r, coarse, err);
 	if (ret == -ENOLINK) {   /* incomplete, and said so: shown all the same */
 		struct vox_err shown = { 0 };
 
@@ -1147,7 +1201,8 @@ static const struct root_cmd root_cmds[] = {
 	{ "threshold", 1, 1, cmd_uint },     { "zcut", 1, 1, cmd_uint },
 	{ "cue", 1, 1, cmd_uint },           { "size", 1, 1, cmd_uint },
 	{ "slabs", 1, 1, cmd_slabs },        { "skip", 1, 1, cmd_flag },
-	{ "voi", 1, 1, cmd_voi },            { "render", 0, 2, cmd_render },
+	{ "voi", 1, 1, cmd_voi },            { "render", 0, 3, cmd_render },
+	{ "rate", 1, 1, cmd_rate },          { "lod", 1, 1, cmd_flag },
 	{ "save", 1, 1, cmd_save },          { "save-raw", 1, 1, cmd_save },
 	{ "lut", 1, 1, cmd_lut },            { "save-lut", 1, 1, cmd_lut },
 	{ "add", 1, 1, cmd_flag },           { "kernel", 1, 1, cmd_kernel },

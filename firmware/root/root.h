@@ -39,6 +39,9 @@ struct vox_root_settings {
 	char display[VOX_ROOT_SPEC_MAX]; /* where results are shown (display.h), "" for nowhere */
 	enum vox_mode mode;
 	enum vox_method method;
+	uint32_t rate;                   /* ray casters' samples per unit of depth, 0 = the default */
+	bool lod;                        /* the console's rotate state renders coarse while keys repeat */
+	bool coarse;                     /* the last frame is a coarse one (`render coarse`, lod.h) */
 	double rot[3];                   /* degrees about x, y, z */
 	double step;                     /* degrees per arrow key in the rotate state */
 	uint32_t threshold;              /* renders, histograms and equalisation */

@@ -601,6 +601,90 @@ static void test_console_rotate_state_turns_by_the_step_and_renders(void **state
 	session_end(&s);
 }
 
+static bool highlighted_now(const struct session *s, const char *text)
+{
+	struct screen sc;
+
+	screen_read(s, &sc);
+	return highlighted(&sc, text);
+}
+
+/* The render menu's Method window: @name instead of forward (the editor holds the current one). */
+static void choose_method(struct session *s, const char *name)
+{
+	press(s, K_F3);
+	for (unsigned i = 0; i < 3 && !highlighted_now(s, "Method"); i++)
+		press(s, "m");
+	assert_highlighted(s, "Method");
+	press(s, K_RET);
+	assert_shows(s, "Method: forward splat shear-warp");
+	for (unsigned i = 0; i < 7; i++)   /* "forward" */
+		press(s, "\177");
+	type(s, name);
+	press(s, K_RET);
+	assert_shows(s, name);
+}
+
+/* From the menus into the rotate state of the render menu, its full frame drawn. */
+static void enter_rotate(struct session *s)
+{
+	press(s, K_F3);
+	press(s, "\033[1~");          /* Home */
+	press(s, K_DOWN);
+	assert_highlighted(s, "Rotate (arrows)");
+	press(s, K_RET);
+	assert_shows(s, "ROTATE  angles 0,0,0");
+	assert_image_drawn(s);
+}
+
+/*
+ * Three arrows in one write (a held key's repeats, queued behind a
+ * frame): each frame is coarse (raycast-linear at rate 1, lod.h) and says
+ * so; after the quiet time the full frame replaces it, the same bytes as
+ * a script's render.  With `lod off` (L in the state) no frame is coarse.
+ */
+static void test_console_held_rotate_key_renders_coarse_then_full(void **state)
+{
+	struct session s;
+
+	session_start(state, &s);
+	load_phantom(&s);
+	choose_method(&s, "raycast-linear");
+	enter_rotate(&s);
+	assert_false(captured_has(&s, "coarse"));
+	press(&s, K_RIGHT K_RIGHT K_RIGHT);
+	assert_shows(&s, "ROTATE  angles 0,30,0");
+	assert_true(captured_has(&s, "coarse"));
+	assert_not_shown(&s, "coarse");   /* the full frame came after the quiet time */
+	press(&s, K_ESC);
+	save_result_equals_voxroot(state, &s, "method raycast-linear; rot 0,30,0");
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
+static void test_console_lod_off_renders_only_full_frames(void **state)
+{
+	struct session s;
+	size_t before;
+
+	session_start(state, &s);
+	load_phantom(&s);
+	choose_method(&s, "raycast-linear");
+	enter_rotate(&s);
+	assert_shows(&s, "lod on");
+	press(&s, "l");
+	assert_shows(&s, "lod off");
+	before = s.total;
+	press(&s, K_LEFT K_LEFT K_LEFT K_UP);
+	assert_shows(&s, "ROTATE  angles -10,-30,0");
+	assert_true(s.total > before);
+	assert_false(captured_has(&s, "coarse"));
+	press(&s, K_ESC);
+	save_result_equals_voxroot(state, &s, "method raycast-linear; rot -10,-30,0");
+	quit_and_expect_restored(&s, "@");
+	session_end(&s);
+}
+
 static void test_console_zcut_and_slice_states_move_by_up_and_down(void **state)
 {
 	struct session s;
@@ -1022,6 +1106,10 @@ int main(void)
 		cmocka_unit_test_setup_teardown(
 			test_console_zcut_and_slice_states_move_by_up_and_down, fx_setup,
 			console_teardown),
+		cmocka_unit_test_setup_teardown(test_console_held_rotate_key_renders_coarse_then_full,
+						fx_setup, console_teardown),
+		cmocka_unit_test_setup_teardown(test_console_lod_off_renders_only_full_frames,
+						fx_setup, console_teardown),
 		cmocka_unit_test_setup_teardown(test_console_debug_pane_and_greyed_out_grabber_settings,
 						fx_setup, console_teardown),
 		cmocka_unit_test_setup_teardown(
