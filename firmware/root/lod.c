@@ -1,11 +1,12 @@
 /*
  * lod.c - the coarse render of each method (lod.h).
  *
- * Each step roughly halves the frame time or better on head 128^3
- * (docs/accuracy.md's chart): raycast-linear r2 49 ms -> r1 34 ms ->
- * raycast r1 23 ms -> forward 1 ms; shear-warp 23 ms and splat 4 ms ->
- * forward 1 ms.  The view is not touched, so the coarse frame is the
- * image the coarse method gives by itself, byte for byte.
+ * The steps follow the chart's speed ladder (docs/accuracy.md); measured
+ * by tools/bench_lod on head 128^3 mip: raycast-linear r2 75 ms -> r1 54 ms
+ * (1.4x, 32.5 dB against the full frame), raycast r2 -> r1 1.3x,
+ * shear-warp 24 ms and splat 4.4 ms -> forward 0.9 ms.  The view is not
+ * touched, so the coarse frame is the coarse method's own image, byte for
+ * byte, here and on a cluster.
  */
 #include "lod.h"
 
