@@ -42,6 +42,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "benchkit.h"
 #include "common/cluster.h"
 #include "common/dataset.h"
 #include "common/slab.h"
@@ -64,14 +65,6 @@
 #define MEM_BYTES_S 2e9          /* an in-board hop: a copy through a socket pair on a Pi 4 */
 #define MAX_N 16
 #define MAX_MODES 8
-
-static double now_ms(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
 
 struct opts {
 	const char *scenes[2];
@@ -211,7 +204,7 @@ static int bench_mode(struct cluster *c, const struct vox_volume *vol, int nodes
 		return 1;
 	p.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
 	vox_launch_stats(c->l, st0);
-	wall = now_ms();
+	wall = bench_now_ms();
 	for (int f = 0; f < frames; f++) {
 		vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, 30, 10.0 * f, 0, 0, NULL);
 		if (vox_ctl_render(c->ctl, &p, img, &c->err)) {
@@ -220,7 +213,7 @@ static int bench_mode(struct cluster *c, const struct vox_volume *vol, int nodes
 			return 1;
 		}
 	}
-	r->wall = (now_ms() - wall) / frames;
+	r->wall = (bench_now_ms() - wall) / frames;
 	vox_launch_stats(c->l, st);
 	row_cpu(st0, st, nodes, frames, r);
 	cpu = (r->comp + r->merge + r->link) * PI_SLOWDOWN;
@@ -340,9 +333,9 @@ static int bench_mesh(const struct vox_volume *vol, int nodes, bool tcp, enum vo
 					     .out = vox_image_new(p.view.w, p.view.h, mode) };
 		vox_slab_bounds(vol->dz, (uint32_t)nodes, (uint32_t)i, &m[i].z0, &m[i].z1);
 	}
-	wall = now_ms();
+	wall = bench_now_ms();
 	rc = mesh_run(m, nodes, link);
-	r->wall = (now_ms() - wall) / frames;
+	r->wall = (bench_now_ms() - wall) / frames;
 	for (int i = 0; i < nodes; i++) {
 		r->comp = m[i].comp / frames > r->comp ? m[i].comp / frames : r->comp;
 		r->merge = m[i].merge / frames > r->merge ? m[i].merge / frames : r->merge;
@@ -430,7 +423,7 @@ static int bench_table_row(const struct vox_volume *vol, int nodes, int op, int 
 			flt.kernel.w[i] = 1;
 	}
 	vox_launch_stats(c.l, st0);
-	wall = now_ms();
+	wall = bench_now_ms();
 	for (int f = 0; f < frames; f++) {
 		int rc = op == OP_HISTOGRAM ? vox_ctl_histogram(c.ctl, &all, 40, bins, &c.err)
 					    : vox_ctl_filter(c.ctl, &flt, &all, &c.err);
@@ -439,7 +432,7 @@ static int bench_table_row(const struct vox_volume *vol, int nodes, int op, int 
 			return 1;
 		}
 	}
-	r.wall = (now_ms() - wall) / frames;
+	r.wall = (bench_now_ms() - wall) / frames;
 	vox_launch_stats(c.l, st);
 	cluster_stop(&c);
 	row_cpu(st0, st, nodes, frames, &r);
@@ -557,9 +550,9 @@ static int bench_compression(const struct opts *o)
 				/* the shortest of 3 runs: the machine is shared */
 				double t, best_ms = 1e9;
 				for (int rep = 0; rep < 3; rep++) {
-					t = now_ms();
+					t = bench_now_ms();
 					size_t rn = rle_encode(buf, (size_t)n, rle);
-					t = now_ms() - t;
+					t = bench_now_ms() - t;
 					best_ms = t < best_ms ? t : best_ms;
 					if (rep == 0)
 						size[0] += (double)rn;
@@ -572,9 +565,9 @@ static int bench_compression(const struct opts *o)
 					for (int rep = 0; rep < 3; rep++) {
 						long zn;
 
-						t = now_ms();
+						t = bench_now_ms();
 						zn = vox_compress(buf, (size_t)n, levels[l], &z);
-						t = now_ms() - t;
+						t = bench_now_ms() - t;
 						if (zn < 0)
 							return 1;
 						best_ms = t < best_ms ? t : best_ms;

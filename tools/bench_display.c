@@ -18,6 +18,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "benchkit.h"
 #include "tfg/backend.h"
 #include "tfg/display.h"
 
@@ -26,21 +27,6 @@
 #define REPS 41
 #define WARM 3
 #define PNG_REPS 5
-
-static double now_ms(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-
-	return (x > y) - (x < y);
-}
 
 static void geometry(unsigned bpp, struct fb_var_screeninfo *var, struct fb_fix_screeninfo *fix)
 {
@@ -89,13 +75,13 @@ static double bench_depth(unsigned bpp)
 		m[i] = (uint8_t)((i % W) ^ (i / W));
 	vox_display_damage(d, 0, 0, W, H);
 	for (int i = -WARM; i < REPS; i++) {
-		double t0 = now_ms();
+		double t0 = bench_now_ms();
 
 		vox_display_select_lut(d, 2 + (unsigned)(i & 1), &err);
 		if (i >= 0)
-			t[i] = now_ms() - t0;
+			t[i] = bench_now_ms() - t0;
 	}
-	qsort(t, REPS, sizeof(t[0]), cmp_double);
+	qsort(t, REPS, sizeof(t[0]), bench_cmp_double);
 	med = t[REPS / 2];
 	vox_display_close(d, &err);
 	free(fb);
@@ -124,15 +110,15 @@ static double bench_png(void)
 	for (uint32_t i = 0; i < W * H; i++)
 		m[i] = (uint8_t)((i % W) / 5 + (i / W) / 64);
 	for (int i = 0; i < PNG_REPS; i++) {
-		double t0 = now_ms();
+		double t0 = bench_now_ms();
 
 		if (vox_display_flush(d, &err))
 			goto err_out;
-		t[i] = now_ms() - t0;
+		t[i] = bench_now_ms() - t0;
 	}
 	vox_display_close(d, &err);
 	unlink(path);
-	qsort(t, PNG_REPS, sizeof(t[0]), cmp_double);
+	qsort(t, PNG_REPS, sizeof(t[0]), bench_cmp_double);
 	return t[PNG_REPS / 2];
 
 err_out:

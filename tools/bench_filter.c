@@ -17,32 +17,12 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "benchkit.h"
 #include "common/dataset.h"
 #include "node/filter.h"
 #include "node/histogram.h"
 
 #define REPS 7
-
-static double now_ms(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-
-	return (x > y) - (x < y);
-}
-
-static double median_of(double *t, int n)
-{
-	qsort(t, (size_t)n, sizeof(t[0]), cmp_double);
-	return (t[(n - 1) / 2] + t[n / 2]) / 2;
-}
 
 /* A general kernel (no separable shortcut possible): the same as SciPy gets. */
 static const struct vox_kernel bench_kernel = {
@@ -120,7 +100,7 @@ static double bench_one(const struct bench_row *r, struct vox_volume *v)
 	for (int i = 0; i < REPS; i++) {
 		struct vox_histogram h = { { 0 } };
 		uint8_t table[256];
-		double t0 = now_ms();
+		double t0 = bench_now_ms();
 		int ret = 0;
 
 		if (r->kind == BENCH_FILTER) {
@@ -135,13 +115,13 @@ static double bench_one(const struct bench_row *r, struct vox_volume *v)
 				ret = vox_histogram_transform(v, NULL, table, &err);
 			}
 		}
-		t[i] = now_ms() - t0;
+		t[i] = bench_now_ms() - t0;
 		if (ret) {
 			fprintf(stderr, "bench_filter: %s: %s\n", r->name, err.msg);
 			exit(1);
 		}
 	}
-	return median_of(t, REPS);
+	return bench_median(t, REPS);
 }
 
 /* SciPy's side, on the raw file argv[1] of argv[2] x argv[3] x argv[4]: "name ms" lines. */

@@ -12,6 +12,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "benchkit.h"
 #include "common/alloc.h"
 #include "common/gpio.h"
 #include "tfg/grab.h"
@@ -25,19 +26,6 @@ static double now_s(void)
 
 	clock_gettime(CLOCK_MONOTONIC, &ts);
 	return ts.tv_sec + ts.tv_nsec / 1e9;
-}
-
-static int cmp(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-
-	return x < y ? -1 : x > y;
-}
-
-static double median(double *v)
-{
-	qsort(v, RUNS, sizeof(*v), cmp);
-	return v[RUNS / 2];
 }
 
 /* Seconds a frame of @spec, over @n frames (median). */
@@ -59,7 +47,7 @@ static double frame_s(const char *spec, unsigned n, uint8_t *buf)
 		t[r] = (now_s() - t0) / n;
 	}
 	vox_grab_free(g);
-	return median(t);
+	return bench_median(t, RUNS);
 }
 
 /* Seconds a frame of vox_grab_integrate(@n) on @spec (median). */
@@ -76,7 +64,7 @@ static double integrate_s(const char *spec, unsigned n, uint8_t *buf)
 		t[r] = (now_s() - t0) / n;
 	}
 	vox_grab_free(g);
-	return median(t);
+	return bench_median(t, RUNS);
 }
 
 static double steps_per_s(uint32_t pulse_us, int32_t steps)
@@ -103,7 +91,7 @@ static double steps_per_s(uint32_t pulse_us, int32_t steps)
 	}
 	vox_stage_free(s);
 	vox_gpio_free(gp);
-	return median(t);
+	return bench_median(t, RUNS);
 }
 
 int main(void)

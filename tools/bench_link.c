@@ -30,6 +30,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include "benchkit.h"
 #include "common/alloc.h"
 #include "common/dataset.h"
 #include "link/auth.h"
@@ -47,19 +48,6 @@ static double now_s(void)
 
 	clock_gettime(CLOCK_MONOTONIC, &ts);
 	return (double)ts.tv_sec + (double)ts.tv_nsec / 1e9;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-
-	return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-	qsort(v, (size_t)n, sizeof(*v), cmp_double);
-	return v[n / 2];
 }
 
 static double codec_gbs(bool stuffed)
@@ -91,7 +79,7 @@ static double codec_gbs(bool stuffed)
 	vox_frame_decoder_free(d);
 	free(out);
 	free(scratch);
-	return median(t, REPS);
+	return bench_median(t, REPS);
 }
 
 struct rx {
@@ -155,7 +143,7 @@ static double tcp_mbs_sealed(const struct vox_msg *msg, int count, bool sealed)
 	}
 	vox_link_free(cli);
 	vox_link_free(srv);
-	return median(t, REPS);
+	return bench_median(t, REPS);
 }
 
 /* Bytes on a serial line for an object of @len bytes (frames stuffed, chunked at 64 KiB). */
@@ -225,7 +213,7 @@ static void bench_slice(const char *name)
 			else {
 				size_t wire = uart_bytes(z, (size_t)zl);
 				double ms = wire * 10.0 / 3e6 * 1e3;
-				double tz = median(t, r + 1), tu = median(ti, r + 1);
+				double tz = bench_median(t, (size_t)(r + 1)), tu = bench_median(ti, (size_t)(r + 1));
 				printf("  zlib level %d: %ld -> %ld bytes, ratio %.1f, deflate %.0f us, "
 				       "inflate %.0f us; UART %zu bytes, %.1f ms (+%.1f ms codec): %.1fx faster\n",
 				       level, len, zl, (double)len / (double)zl, tz, tu, wire, ms,
@@ -269,9 +257,9 @@ static double mac_ms_per_mb(double *seal, double *open)
 		tc[r] = (t3 - t2) * 1e3 / mb;
 	}
 	(void)sink;
-	*seal = median(ts, REPS);
-	*open = median(to, REPS);
-	return median(tc, REPS);
+	*seal = bench_median(ts, REPS);
+	*open = bench_median(to, REPS);
+	return bench_median(tc, REPS);
 }
 
 int main(void)

@@ -12,26 +12,12 @@
 #include <string.h>
 #include <time.h>
 
+#include "benchkit.h"
 #include "common/dataset.h"
 #include "common/image.h"
 #include "root/local.h"
 
 #define REPS 15
-
-static double now_ms(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-
-	return (x > y) - (x < y);
-}
 
 /* One render of @vol in @mode by @method at @rot; ms. */
 static double bench_one(const struct vox_volume *vol, enum vox_mode mode, enum vox_method method,
@@ -47,10 +33,10 @@ static double bench_one(const struct vox_volume *vol, enum vox_mode mode, enum v
 		goto fail;
 	if (!*img && !(*img = vox_image_new(p.view.w, p.view.h, mode)))
 		goto fail;
-	t0 = now_ms();
+	t0 = bench_now_ms();
 	if (vox_local_render_method(&p, method, rot, vol, 1, *img, &err))
 		goto fail;
-	return now_ms() - t0;
+	return bench_now_ms() - t0;
 fail:
 	fprintf(stderr, "bench_lit: %s\n", err.msg[0] ? err.msg : "out of memory");
 	exit(1);
@@ -67,9 +53,9 @@ static void bench_scene(const char *name, const struct vox_volume *vol, unsigned
 		ts[r] = bench_one(vol, VOX_MODE_SHADE, method, rot, threshold, &is);
 		tl[r] = bench_one(vol, VOX_MODE_LIT, method, rot, threshold, &il);
 	}
-	qsort(tv, REPS, sizeof(tv[0]), cmp_double);
-	qsort(ts, REPS, sizeof(ts[0]), cmp_double);
-	qsort(tl, REPS, sizeof(tl[0]), cmp_double);
+	qsort(tv, REPS, sizeof(tv[0]), bench_cmp_double);
+	qsort(ts, REPS, sizeof(ts[0]), bench_cmp_double);
+	qsort(tl, REPS, sizeof(tl[0]), bench_cmp_double);
 	printf("%-5s %-8s (%2g,%2g,%2g)  view %7.2f  shade %7.2f  lit %7.2f ms  "
 	       "lit/view %.2f  lit/shade %.2f\n", name, vox_method_name(method), rot[0], rot[1],
 	       rot[2], tv[REPS / 2], ts[REPS / 2], tl[REPS / 2], tl[REPS / 2] / tv[REPS / 2],

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "benchkit.h"
 #include "common/compare.h"
 #include "root/root.h"
 
@@ -26,19 +27,6 @@
 static const char *const angles[ANGLES] = {
 	"0,30,0", "30,0,0", "0,45,0", "30,45,60", "120,10,200", "10,170,80",
 };
-
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-
-	return x < y ? -1 : x > y;
-}
-
-static double median(double *v, size_t n)
-{
-	qsort(v, n, sizeof(*v), cmp_double);
-	return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
-}
 
 static int run(struct vox_root *r, const char *line)
 {
@@ -116,13 +104,14 @@ static int row(const char *cluster, const char *method, const char *mode)
 			goto out;
 	}
 	{
-		double full_ms = median(tf, n), coarse_ms = median(tc, n), worst = psnr[0];
+		double full_ms = bench_median(tf, (size_t)n), coarse_ms = bench_median(tc, (size_t)n);
+		double worst = psnr[0];
 
 		for (unsigned a = 1; a < ANGLES; a++)
 			worst = psnr[a] < worst ? psnr[a] : worst;
 		printf("| %s | %s | %s | %.2f | %.2f | %.2fx | %.1f / %.1f | %u |\n",
 		       cluster[0] ? cluster : "here", method, mode, full_ms, coarse_ms,
-		       coarse_ms > 0 ? full_ms / coarse_ms : 0, worst, median(psnr, ANGLES), maxabs);
+		       coarse_ms > 0 ? full_ms / coarse_ms : 0, worst, bench_median(psnr, ANGLES), maxabs);
 		fflush(stdout);
 	}
 	ret = 0;

@@ -24,6 +24,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "benchkit.h"
 #include "common/compare.h"
 #include "common/dataset.h"
 #include "common/image.h"
@@ -57,27 +58,6 @@ static const struct method methods[] = {
 };
 #define NMETHODS (sizeof(methods) / sizeof(methods[0]))
 
-static double now_ms(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-
-	return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-	qsort(v, (size_t)n, sizeof(v[0]), cmp_double);
-	return (v[(n - 1) / 2] + v[n / 2]) / 2;
-}
-
 /* One frame of @vol by @m at angle @a into @pix (and @mask); its time in ms. */
 static double frame(const struct vox_volume *vol, enum vox_mode mode, unsigned threshold,
 		    const struct method *me, int a, uint8_t **pix, uint8_t **mask, uint32_t *w,
@@ -96,12 +76,12 @@ static double frame(const struct vox_volume *vol, enum vox_mode mode, unsigned t
 	img = vox_image_new(p.view.w, p.view.h, mode);
 	if (!img)
 		exit(1);
-	t0 = now_ms();
+	t0 = bench_now_ms();
 	if (vox_local_render_rate(&p, me->m, me->rate, angles[a], vol, 1, img, &err)) {
 		fprintf(stderr, "bench: %s\n", err.msg);
 		exit(1);
 	}
-	t = now_ms() - t0;
+	t = bench_now_ms() - t0;
 	*w = img->w;
 	*h = img->h;
 	if (pix) {
@@ -168,8 +148,8 @@ static void bench_mode(const char *scene, const struct vox_volume *vol, unsigned
 				free(mask);
 			}
 		}
-		printf("  %-25s %9.2f %9.2f %9.2f %7zu", me->name, median(t, n), worst,
-		       median(psnr, ANGLES), holes);
+		printf("  %-25s %9.2f %9.2f %9.2f %7zu", me->name, bench_median(t, (size_t)n), worst,
+		       bench_median(psnr, ANGLES), holes);
 		if (mode == VOX_MODE_VIEW)
 			printf(" %9.3f", depth);
 		printf("\n");

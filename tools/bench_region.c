@@ -9,26 +9,12 @@
 #include <stdlib.h>
 #include <time.h>
 
+#include "benchkit.h"
 #include "common/dataset.h"
 #include "common/measure.h"
 #include "common/region.h"
 
 #define REPS 11
-
-static double now_ms(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-
-	return (x > y) - (x < y);
-}
 
 static void bench(const struct vox_volume *v, uint8_t lo, uint8_t hi, unsigned conn, uint8_t *l)
 {
@@ -40,22 +26,22 @@ static void bench(const struct vox_volume *v, uint8_t lo, uint8_t hi, unsigned c
 	uint64_t count = 0;
 
 	for (int r = 0; r < REPS; r++) {
-		double t0 = now_ms();
+		double t0 = bench_now_ms();
 
 		if (vox_region_grow(v, &p, l, &count, &err)) {
 			fprintf(stderr, "bench_region: %s\n", err.msg);
 			exit(1);
 		}
-		tg[r] = now_ms() - t0;
-		t0 = now_ms();
+		tg[r] = bench_now_ms() - t0;
+		t0 = bench_now_ms();
 		if (vox_measure_label(l, v->dx, v->dy, v->dz, v->spacing, &m, &err)) {
 			fprintf(stderr, "bench_region: %s\n", err.msg);
 			exit(1);
 		}
-		tm[r] = now_ms() - t0;
+		tm[r] = bench_now_ms() - t0;
 	}
-	qsort(tg, REPS, sizeof(tg[0]), cmp_double);
-	qsort(tm, REPS, sizeof(tm[0]), cmp_double);
+	qsort(tg, REPS, sizeof(tg[0]), bench_cmp_double);
+	qsort(tm, REPS, sizeof(tm[0]), bench_cmp_double);
 	printf("head %ux%ux%u range %3u:%3u %2u-connected: %8llu voxels  grow %7.2f ms  "
 	       "(%.1f ns/voxel)  measure %7.2f ms\n", v->dx, v->dy, v->dz, lo, hi, conn,
 	       (unsigned long long)count, tg[REPS / 2], tg[REPS / 2] * 1e6 / (double)(count ? count : 1),

@@ -20,6 +20,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "benchkit.h"
 #include "common/image.h"
 #include "common/dataset.h"
 #include "node/render.h"
@@ -38,21 +39,6 @@ struct bench_scene {
 	unsigned threshold;
 	int reps;
 };
-
-static double now_ms(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-
-	return (x > y) - (x < y);
-}
 
 /*
  * Median ms of one render of @vol in @mode over all angles and @reps.  The
@@ -80,14 +66,14 @@ static double bench_mode(const struct vox_volume *vol, enum vox_mode mode, unsig
 	}
 	for (int r = 0; r < reps; r++)
 		for (int a = 0; a < ANGLES; a++) {
-			double t0 = now_ms();
+			double t0 = bench_now_ms();
 			if (vox_render_slab(&p[a], vol, 0, 0, vol->dz, img[a], NULL))
 				exit(1);
-			t[n++] = now_ms() - t0;
+			t[n++] = bench_now_ms() - t0;
 		}
 	for (int a = 0; a < ANGLES; a++)
 		vox_image_free(img[a]);
-	qsort(t, (size_t)n, sizeof(t[0]), cmp_double);
+	qsort(t, (size_t)n, sizeof(t[0]), bench_cmp_double);
 	return (t[(n - 1) / 2] + t[n / 2]) / 2;
 }
 
@@ -116,16 +102,16 @@ static double bench_method(const struct vox_volume *vol, enum vox_mode mode,
 		if (!img)
 			exit(1);
 		for (int r = 0; r < reps; r++) {
-			double t0 = now_ms();
+			double t0 = bench_now_ms();
 			if (vox_local_render_method(&p, method, ref_angles[a], vol, 1, img, &err)) {
 				fprintf(stderr, "bench: %s\n", err.msg);
 				exit(1);
 			}
-			t[n++] = now_ms() - t0;
+			t[n++] = bench_now_ms() - t0;
 		}
 		vox_image_free(img);
 	}
-	qsort(t, (size_t)n, sizeof(t[0]), cmp_double);
+	qsort(t, (size_t)n, sizeof(t[0]), bench_cmp_double);
 	return (t[(n - 1) / 2] + t[n / 2]) / 2;
 }
 

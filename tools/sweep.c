@@ -28,6 +28,7 @@
 #include <sys/stat.h>
 #include <time.h>
 
+#include "benchkit.h"
 #include "common/compare.h"
 #include "common/dataset.h"
 #include "common/image.h"
@@ -70,21 +71,6 @@ struct scene {
 	int reps;
 };
 
-static double now_ms(void)
-{
-	struct timespec ts;
-
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-
-	return (x > y) - (x < y);
-}
-
 static void *xmalloc(size_t n)
 {
 	void *p = malloc(n ? n : 1);
@@ -117,12 +103,12 @@ static double frame(const struct scene *s, enum vox_mode mode, const struct meth
 	img = vox_image_new(p.view.w, p.view.h, mode);
 	if (!img)
 		exit(1);
-	t0 = now_ms();
+	t0 = bench_now_ms();
 	if (vox_local_render_rate(&p, me->m, me->rate, rot, vol, 1, img, &err)) {
 		fprintf(stderr, "sweep: %s %s: %s\n", s->name, me->name, err.msg);
 		exit(1);
 	}
-	t = now_ms() - t0;
+	t = bench_now_ms() - t0;
 	if (pix) {
 		vox_image_final(img, pix);
 		memcpy(mask, img->mask, (size_t)img->w * img->h);
@@ -188,7 +174,7 @@ static void sweep_scene(FILE *csv, const char *cache, const struct scene *s, enu
 				continue;
 			for (int r = 0; r < s->reps; r++)
 				t[r] = frame(s, mode, me, an->r, r ? NULL : pix, r ? NULL : pixk, &w, &h);
-			qsort(t, (size_t)s->reps, sizeof(t[0]), cmp_double);
+			qsort(t, (size_t)s->reps, sizeof(t[0]), bench_cmp_double);
 			vox_compare_images(ref, refk, pix, pixk, w, h, &c, NULL);
 			fprintf(csv, "%s,%u,%u,%u,%s,%s,%g,%g,%g,%c,%g,%.3f,%.2f,%.3f,%u,%.4f,%zu,%zu\n",
 				s->name, s->vol->dx, s->vol->dy, s->vol->dz, vox_mode_name(mode),
@@ -291,7 +277,7 @@ int main(int argc, char **argv)
 	static struct scene sc[6];
 	bool quick = argc > 3 && strcmp(argv[3], "--quick") == 0;
 	struct vox_volume *head;
-	double t0 = now_ms();
+	double t0 = bench_now_ms();
 	int n = 0;
 	FILE *csv;
 
@@ -343,7 +329,7 @@ int main(int argc, char **argv)
 			sweep_scene(csv, argv[2], &sc[i], modes[m]);
 			printf("%s %ux%ux%u %s: %d angles, %.0f s so far\n", sc[i].name, sc[i].vol->dx,
 			       sc[i].vol->dy, sc[i].vol->dz, vox_mode_name(modes[m]), sc[i].nang,
-			       (now_ms() - t0) / 1e3);
+			       (bench_now_ms() - t0) / 1e3);
 		}
 	}
 	if (fclose(csv)) {
