@@ -68,7 +68,7 @@ CFLAGS   ?=
 CFLAGS   += $(CFLAGS_BASE) $(PI_CFLAGS) $(OPT)
 LDFLAGS  ?=
 LDFLAGS  += $(LDSAN)
-LDLIBS   := -lgpiod -lsodium -lgif -ltiff -lpng -lz -lm -lpthread
+LDLIBS   = -lgpiod -lsodium -lgif -ltiff -lpng -lz -lm -lpthread $(DICOM_LIBS)
 
 # Programs: thin main() files; everything else under firmware/ is the library.
 PROGRAMS       := voxrender voxphantom voxlink voxfilter voxnode voxroot voxtfg voxcompare
@@ -82,9 +82,22 @@ voxphantom_MAIN := tools/voxphantom.c
 voxlink_MAIN   := tools/voxlink.c
 MAINS          := $(foreach p,$(PROGRAMS),$($(p)_MAIN))
 
-LIB_SRC  := $(filter-out $(MAINS),$(wildcard firmware/*/*.c))
-# C++ only where a library has no C API (the libcamera grab source, a C interface)
-LIB_CXX_SRC := $(wildcard firmware/tfg/*.cpp)
+# DICOM (firmware/common/dicom_file.h): GDCM when its header and the target's library are
+# there (the host, after tools/deps.sh; Debian's libgdcm-dev cannot be installed for arm64
+# beside amd64, so a cross build has none), else the backend that says "DICOM: not built".
+MULTIARCH := $(shell $(CC) -print-multiarch 2>/dev/null)
+GDCM_INC  := /usr/include/gdcm-3.0
+HAVE_DICOM := $(if $(and $(wildcard $(GDCM_INC)/gdcmImageReader.h),$(wildcard /usr/lib/$(MULTIARCH)/libgdcmMSFF.so)),1)
+DICOM_CXX_SRC := $(if $(HAVE_DICOM),firmware/common/dicom_file_gdcm.cpp)
+DICOM_LIBS := $(if $(HAVE_DICOM),-lgdcmMSFF -lgdcmDSED -lgdcmCommon -lstdc++)
+# said once per build: by the make that compiles (not the one that recurses into it)
+ifeq ($(filter clean deps fuzz% cross cross-armhf test test-aarch64 test-armhf bench qemu-images,$(if $(filter 0,$(MAKELEVEL)),$(MAKECMDGOALS))),)
+  $(info DICOM: $(if $(HAVE_DICOM),GDCM,not built (no libgdcm-dev for $(or $(MULTIARCH),this target))))
+endif
+
+LIB_SRC  := $(filter-out $(MAINS) $(if $(HAVE_DICOM),firmware/common/dicom_file_none.c),$(wildcard firmware/*/*.c))
+# C++ only where a library has no C API (the libcamera grab source, the DICOM reader: C interfaces)
+LIB_CXX_SRC := $(wildcard firmware/tfg/*.cpp) $(DICOM_CXX_SRC)
 LIB_OBJ  := $(LIB_SRC:%.c=$(BUILD)/%.o) $(LIB_CXX_SRC:%.cpp=$(BUILD)/%.o)
 LIB      := $(BUILD)/libvox.a
 
@@ -110,7 +123,7 @@ $(BUILD)/%.o: %.c
 	$(CC) $(CFLAGS) -c -o $@ $<
 
 CXXFLAGS := -std=c++17 -D_GNU_SOURCE $(LFS) -Wall -Wextra -Werror -Wshadow -Ifirmware -MMD -MP \
-	    $(shell pkg-config --cflags libcamera) $(PI_CFLAGS) $(OPT)
+	    $(shell pkg-config --cflags libcamera) $(if $(HAVE_DICOM),-I$(GDCM_INC)) $(PI_CFLAGS) $(OPT)
 $(BUILD)/%.o: %.cpp
 	@mkdir -p $(@D)
 	$(CXX) $(CXXFLAGS) -c -o $@ $<
@@ -136,6 +149,8 @@ $(BUILD)/bin/bench_%: $(BUILD)/tools/bench_%.o $(LIB)
 	$(CC) $(LDFLAGS) -o $@ $^ $(LDLIBS)
 
 $(BUILD)/tests/%.o: CFLAGS += -Itests
+# test_dicom checks the backend this build found (GDCM, or the refusal of none)
+$(BUILD)/tests/common/test_dicom.o: CFLAGS += -DVOX_HAVE_DICOM=$(if $(HAVE_DICOM),1,0)
 
 # Hot loops: render.c gains ~30% from -O3 (unrolled 8-voxel blocks), image.c's
 # merge loops are vectorised only at -O3; see docs/bench.md.
@@ -340,6 +355,27 @@ $(FUZZ_READER_BIN): build/fuzz/fuzz_reader_%: tests/fuzz/fuzz_reader.c $(FUZZ_RE
 	@mkdir -p $(@D)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -DFUZZ_READER='"$*"' -o $@ $< \
 		$(FUZZ_READER_OBJ) -ltiff -lz -lm
+
+# DICOM (fuzz_dicom.c): one file in memory through our layout walk and GDCM, when the
+# build has GDCM; its seeds are files pydicom wrote (tests/fuzz/corpus/dicom).
+ifneq ($(HAVE_DICOM),)
+FUZZ_DICOM_SRC := $(FUZZ_READER_SRC) firmware/common/dicom.c firmware/common/slices.c \
+	firmware/common/png.c
+FUZZ_DICOM_OBJ := $(FUZZ_DICOM_SRC:%.c=build/fuzz/obj/%.o) build/fuzz/obj/firmware/common/dicom_file_gdcm.o
+FUZZ_TARGETS += dicom
+FUZZ_BIN += build/fuzz/fuzz_dicom
+.SECONDARY: $(FUZZ_DICOM_OBJ)
+
+build/fuzz/obj/%.o: %.cpp
+	@mkdir -p $(@D)
+	clang++ -std=c++17 -D_GNU_SOURCE -Ifirmware -I$(GDCM_INC) -g -O1 $(FUZZ_SAN) -fno-sanitize=vptr -MMD -MP \
+		-fsanitize=fuzzer-no-link -c -o $@ $<
+
+build/fuzz/fuzz_dicom: tests/fuzz/fuzz_dicom.c $(FUZZ_DICOM_OBJ)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -MF $@.d -MT $@ -fsanitize=fuzzer -o $@ $< $(FUZZ_DICOM_OBJ) \
+		-lgdcmMSFF -lgdcmDSED -lgdcmCommon -lstdc++ -ltiff -lpng -lz -lm
+endif
 
 fuzz-deps:
 	@tools/deps.sh fuzz

@@ -9,7 +9,12 @@
 #                        busybox are fetched by board/qemu/fetch.sh (apt-get download)
 set -eu
 
-HOST_PKGS="make gcc g++ libc6-dev pkg-config zlib1g-dev libpng-dev libsodium-dev libtiff-dev libgif-dev libcmocka-dev libcamera-dev libgpiod-dev python3-numpy python3-scipy python3-pyte python3-tifffile python3-nibabel console-setup-linux"
+HOST_PKGS="make gcc g++ libc6-dev pkg-config zlib1g-dev libpng-dev libsodium-dev libtiff-dev libgif-dev libcmocka-dev libcamera-dev libgpiod-dev python3-numpy python3-scipy python3-pyte python3-tifffile python3-nibabel console-setup-linux libgdcm-dev python3-pydicom"
+# DICOM (firmware/common/dicom_file_gdcm.cpp): libgdcm-dev on the host only. Debian's
+# libgdcm-dev (and libdcmtk-dev) cannot be installed for amd64 and arm64 side by side
+# (the -dev packages conflict across architectures), so cross builds have no DICOM backend
+# and say "DICOM: not built"; a native build on a Pi installs it (HOST_PKGS below).
+# python3-pydicom writes the DICOM series the tests read.
 CROSS_PKGS="gcc-aarch64-linux-gnu g++-aarch64-linux-gnu qemu-user"
 ARM64_PKGS="libc6:arm64 zlib1g-dev:arm64 libpng-dev:arm64 libsodium-dev:arm64 libtiff-dev:arm64 libgif-dev:arm64 libcmocka-dev:arm64 libcamera-dev:arm64 libgpiod-dev:arm64 libasan8:arm64 libubsan1:arm64 libcmocka0:arm64"
 

@@ -21,6 +21,7 @@
 #include <zlib.h>
 
 #include "alloc.h"
+#include "dicom.h"
 #include "nifti.h"
 #include "nrrd.h"
 #include "rawvol.h"
@@ -177,6 +178,16 @@ int vox_dataset_parse(const char *spec, enum vox_dataset_dir dir, struct vox_dat
 					   spec);
 		return parse_phantom(ds, err);
 	}
+	if (strncmp(spec, "dicom:", 6) == 0) {
+		ds->kind = VOX_DATASET_DICOM;
+		ds->path = spec + 6;
+		if (dir == VOX_DATASET_OUT)
+			return vox_err_set(err, -EINVAL, "%s: DICOM is an input only", spec);
+		if (!*ds->path)
+			return vox_err_set(err, -EINVAL, "%s: bad spec, expected dicom:DIR, dicom:GLOB "
+					   "or dicom:FILE", spec);
+		return 0;
+	}
 	if (strncmp(spec, "slices:", 7) == 0) {
 		ds->kind = VOX_DATASET_SLICES;
 		ds->path = spec + 7;
@@ -264,11 +275,19 @@ static int sniff(const struct vox_dataset *ds, enum vox_dataset_kind *kind, stru
 	unsigned char head[352];
 	size_t n = 0;
 	bool gz = false;
-	int rc = sniff_head(ds->path, head, sizeof(head), &n, &gz, err);
+	struct stat st;
+	int rc;
 
+	if (stat(ds->path, &st) == 0 && S_ISDIR(st.st_mode)) {
+		*kind = VOX_DATASET_DICOM; /* a folder: a DICOM series */
+		return 0;
+	}
+	rc = sniff_head(ds->path, head, sizeof(head), &n, &gz, err);
 	if (rc)
 		return rc;
-	if (n >= 4 && memcmp(head, "NRRD", 4) == 0)
+	if (!gz && n >= 132 && memcmp(head + 128, "DICM", 4) == 0)
+		*kind = VOX_DATASET_DICOM;
+	else if (n >= 4 && memcmp(head, "NRRD", 4) == 0)
 		*kind = VOX_DATASET_NRRD;
 	else if (!gz && n >= 4 && (memcmp(head, "II*\0", 4) == 0 || memcmp(head, "MM\0*", 4) == 0 ||
 				   memcmp(head, "II+\0", 4) == 0 || memcmp(head, "MM\0+", 4) == 0))
@@ -299,6 +318,7 @@ static int read_grid(const struct vox_dataset *ds, struct vox_grid *g, struct vo
 	case VOX_DATASET_TIFF: return vox_tiff_read(ds->path, g, err);
 	case VOX_DATASET_NIFTI: return vox_nifti_read(ds->path, g, err);
 	case VOX_DATASET_SLICES: return vox_slices_read(ds->path, g, err);
+	case VOX_DATASET_DICOM: return vox_dicom_read(ds->path, g, err);
 	default: return vox_nrrd_read(ds->path, g, err);
 	}
 }
@@ -509,7 +529,7 @@ int vox_dataset_check(const struct vox_dataset *ds, const struct vox_volume *v,
 		      struct vox_err *err)
 {
 	if (ds->kind == VOX_DATASET_PHANTOM || ds->kind == VOX_DATASET_SLICES ||
-	    ds->kind == VOX_DATASET_FILE)
+	    ds->kind == VOX_DATASET_DICOM || ds->kind == VOX_DATASET_FILE)
 		return vox_err_set(err, -EINVAL, "%s: not an output spec", ds->spec);
 	if (ds->have_dims &&
 	    (ds->dims[0] != v->dx || ds->dims[1] != v->dy || ds->dims[2] != v->dz))

@@ -10,9 +10,13 @@
  *                        noise 0..255 (default 0), seed 0..2^32-1 (default 0)
  *   slices:DIR|GLOB      a folder (or a glob pattern) of numbered PNG, PGM or
  *                        TIFF slices, in natural number order (slices.h)
+ *   dicom:DIR|GLOB|FILE  a DICOM series: a folder's DICOM files, a pattern's,
+ *                        or the series one file belongs to (dicom.h)
  *   PATH                 anything else: a file whose content says what it is:
  *                        NRRD (.nrrd, .nhdr + data file; nrrd.h), TIFF stack
- *                        (tiff.h), NIfTI-1 (.nii, .nii.gz; nifti.h)
+ *                        (tiff.h), NIfTI-1 (.nii, .nii.gz; nifti.h), DICOM
+ *                        ('DICM' at offset 128: its series; dicom.h); a
+ *                        folder is a DICOM series
  *
  * From samples to voxels (vox_dataset_read_opts):
  *   1. spacing: the file's, an axis the file says nothing about takes x's;
@@ -38,7 +42,7 @@
  *   raw:WxHxD:PATH       the same as raw:PATH, and the dimensions must be the
  *                        volume's (so an input spec can name the output); a
  *                        PATH that merely starts like "12x3" stays a name
- *   phantom:..., slices:...  refused: inputs only
+ *   phantom:..., slices:..., dicom:...  refused: inputs only
  *
  * Errors name the spec or the file and the problem in @err->msg; a failed
  * load returns no volume and touches nothing the caller already holds.
@@ -61,7 +65,8 @@
 
 /* The spec grammar in one line each, for usage texts. */
 #define VOX_DATASET_INPUT_HELP \
-	"FILE (NRRD .nrrd/.nhdr, TIFF stack, NIfTI-1 .nii[.gz]: by content), slices:DIR|GLOB,\n" \
+	"FILE (NRRD .nrrd/.nhdr, TIFF stack, NIfTI-1 .nii[.gz], DICOM: by content),\n" \
+	"                        DIR or dicom:DIR|GLOB (a DICOM series), slices:DIR|GLOB,\n" \
 	"                        raw:WxHxD:FILE[.gz], phantom:NAME[,noise=N][,seed=S]"
 #define VOX_DATASET_OUTPUT_HELP \
 	"FILE.nrrd[.gz], FILE.tif[f], FILE.nii[.gz], - (NRRD on stdout),\n" \
@@ -76,6 +81,7 @@ enum vox_dataset_kind {
 	VOX_DATASET_TIFF,
 	VOX_DATASET_NIFTI,
 	VOX_DATASET_SLICES,
+	VOX_DATASET_DICOM,
 	VOX_DATASET_FILE,     /* an input PATH: its content decides (vox_dataset_read) */
 };
 
@@ -107,7 +113,7 @@ struct vox_dataset_opts {
 
 /* What a load found and did. */
 struct vox_dataset_info {
-	char format[16];            /* "NRRD", "TIFF", "NIfTI-1", "slices", "raw", "phantom" */
+	char format[16];            /* "NRRD", "TIFF", "NIfTI-1", "DICOM", "slices", "raw", "phantom" */
 	enum vox_sample type;       /* the file's samples */
 	uint32_t file_dim[3];       /* as the file holds them */
 	double spacing[3];          /* the file's (or --spacing) */
