@@ -392,7 +392,8 @@ static int make_volume(const uint8_t *bytes, const uint32_t dim[3], struct vox_d
 }
 
 static int read_file(const struct vox_dataset *ds, const struct vox_dataset_opts *o,
-		     struct vox_volume **out, struct vox_dataset_info *info, struct vox_err *err)
+		     struct vox_volume **out, struct vox_dataset_info *info, struct vox_grid *keep,
+		     struct vox_err *err)
 {
 	struct vox_grid g;
 	const uint8_t *bytes = NULL;
@@ -413,6 +414,10 @@ static int read_file(const struct vox_dataset *ds, const struct vox_dataset_opts
 	if (rc == 0)
 		rc = make_volume(bytes, g.dim, info, out, ds->path, err);
 	vox_free(own);
+	if (rc == 0 && keep && info->windowed) {
+		*keep = g;      /* the samples go to the caller */
+		return 0;
+	}
 	vox_grid_release(&g);
 	return rc;
 }
@@ -465,9 +470,9 @@ static int read_bytes(const struct vox_dataset *ds, const struct vox_dataset_opt
 	return rc;
 }
 
-int vox_dataset_read_opts(const struct vox_dataset *ds, const struct vox_dataset_opts *opts,
+int vox_dataset_read_keep(const struct vox_dataset *ds, const struct vox_dataset_opts *opts,
 			  struct vox_volume **out, struct vox_dataset_info *info,
-			  struct vox_err *err)
+			  struct vox_grid *keep, struct vox_err *err)
 {
 	static const struct vox_dataset_opts none;
 	struct vox_dataset_info local;
@@ -482,9 +487,42 @@ int vox_dataset_read_opts(const struct vox_dataset *ds, const struct vox_dataset
 			if (!(opts->spacing[i] > 0) || !isfinite(opts->spacing[i]))
 				return vox_err_set(err, -EINVAL, "%s: --spacing must be three "
 						   "positive numbers", ds->spec);
+	if (keep)
+		vox_grid_init(keep);
 	if (ds->kind == VOX_DATASET_RAW || ds->kind == VOX_DATASET_PHANTOM)
 		return read_bytes(ds, opts, out, info, err);
-	return read_file(ds, opts, out, info, err);
+	return read_file(ds, opts, out, info, keep, err);
+}
+
+int vox_dataset_read_opts(const struct vox_dataset *ds, const struct vox_dataset_opts *opts,
+			  struct vox_volume **out, struct vox_dataset_info *info,
+			  struct vox_err *err)
+{
+	return vox_dataset_read_keep(ds, opts, out, info, NULL, err);
+}
+
+int vox_dataset_rewindow(const struct vox_grid *orig, const struct vox_window *w,
+			 struct vox_dataset_info *info, struct vox_volume **out,
+			 struct vox_err *err)
+{
+	struct vox_dataset_opts o = { .have_window = w != NULL };
+	struct vox_dataset_info next = *info;
+	const uint8_t *bytes = NULL;
+	uint8_t *own = NULL;
+	int rc;
+
+	if (!orig->data)
+		return vox_err_set(err, -EINVAL, "no original samples to window (8-bit voxels are "
+				   "their own values)");
+	if (w)
+		o.window = *w;
+	rc = grid_bytes(orig, &o, &next, &bytes, &own, "window", err);
+	if (rc == 0)
+		rc = make_volume(bytes, orig->dim, &next, out, "window", err);
+	vox_free(own);
+	if (rc == 0)
+		*info = next;
+	return rc;
 }
 
 int vox_dataset_read(const struct vox_dataset *ds, struct vox_volume **out,
@@ -553,6 +591,59 @@ int vox_dataset_write(const struct vox_dataset *ds, const struct vox_volume *v,
 	case VOX_DATASET_NIFTI: return vox_nifti_save(v, ds->path, ds->gzip, err);
 	default: return vox_nrrd_save(v, ds->path, ds->gzip, err);
 	}
+}
+
+/* The values of @g (slope times sample plus intercept) as float32 into *@vals. */
+static int grid_values(const struct vox_grid *g, struct vox_grid *vals, const char *what,
+		       struct vox_err *err)
+{
+	size_t n = vox_grid_count(g);
+	float *f;
+	int rc;
+
+	vox_grid_init(vals);
+	rc = vox_grid_alloc(vals, g->dim[0], g->dim[1], g->dim[2], VOX_SAMPLE_F32, what, err);
+	if (rc)
+		return rc;
+	f = vals->data;
+	for (size_t i = 0; i < n; i++)
+		f[i] = (float)(g->slope * vox_grid_sample(g, i) + g->inter);
+	return 0;
+}
+
+int vox_dataset_write_grid(const struct vox_dataset *ds, const struct vox_grid *g,
+			   const double spacing[3], const char *unit, struct vox_err *err)
+{
+	struct vox_grid vals;
+	const struct vox_grid *w = g;
+	int rc = 0;
+
+	if (ds->kind == VOX_DATASET_RAW || ds->kind == VOX_DATASET_PHANTOM ||
+	    ds->kind == VOX_DATASET_SLICES || ds->kind == VOX_DATASET_DICOM ||
+	    ds->kind == VOX_DATASET_FILE)
+		return vox_err_set(err, -EINVAL, "%s: the original values are written as .nrrd, "
+				   ".nrrd.gz, .tif, .tiff, .nii or .nii.gz", ds->spec);
+	vox_grid_init(&vals);
+	/* NIfTI keeps a scaling; NRRD and TIFF have none, so they get the values */
+	if (ds->kind != VOX_DATASET_NIFTI && (g->slope != 1 || g->inter != 0)) {
+		rc = grid_values(g, &vals, ds->path, err);
+		w = &vals;
+	}
+	if (rc == 0) {
+		switch (ds->kind) {
+		case VOX_DATASET_TIFF:
+			rc = vox_tiff_save_grid(w, spacing, unit, ds->path, err);
+			break;
+		case VOX_DATASET_NIFTI:
+			rc = vox_nifti_save_grid(w, spacing, unit, ds->path, ds->gzip, err);
+			break;
+		default:
+			rc = vox_nrrd_save_grid(w, spacing, unit, ds->path, ds->gzip, err);
+			break;
+		}
+	}
+	vox_grid_release(&vals);
+	return rc;
 }
 
 int vox_dataset_load_opts(const char *spec, const struct vox_dataset_opts *opts,

@@ -154,6 +154,28 @@ int vox_dataset_read_opts(const struct vox_dataset *ds, const struct vox_dataset
 			  struct vox_volume **out, struct vox_dataset_info *info,
 			  struct vox_err *err);
 
+/*
+ * vox_dataset_read_opts that also hands the file's samples to the caller:
+ * when the load windowed them (info->windowed, a file of 16-bit, scaled or
+ * float samples), *@keep holds them (caller releases with
+ * vox_grid_release); otherwise (8-bit voxels that are their own values,
+ * raw, phantom) *@keep is empty.  On failure *@keep is empty.
+ */
+int vox_dataset_read_keep(const struct vox_dataset *ds, const struct vox_dataset_opts *opts,
+			  struct vox_volume **out, struct vox_dataset_info *info,
+			  struct vox_grid *keep, struct vox_err *err);
+
+/*
+ * New voxels from the kept samples @orig through window @w (NULL: the
+ * automatic one), with the spacing and resampling *@info (of the load that
+ * kept them) says; on success *@info gets the new window.  Returns 0 and
+ * *@out (caller frees), or -EINVAL (no samples), -ENOMEM, those of
+ * vox_window_auto and vox_resample_cubic, with *@info and *@out untouched.
+ */
+int vox_dataset_rewindow(const struct vox_grid *orig, const struct vox_window *w,
+			 struct vox_dataset_info *info, struct vox_volume **out,
+			 struct vox_err *err);
+
 /* vox_dataset_read_opts with the defaults. */
 int vox_dataset_read(const struct vox_dataset *ds, struct vox_volume **out,
 		     struct vox_err *err);
@@ -183,6 +205,17 @@ int vox_dataset_check(const struct vox_dataset *ds, const struct vox_volume *v,
  */
 int vox_dataset_write(const struct vox_dataset *ds, const struct vox_volume *v,
 		      struct vox_err *err);
+
+/*
+ * Write the samples @g (kept by vox_dataset_read_keep: the original values)
+ * with @spacing and @unit to the output @ds: NRRD, TIFF or NIfTI in the
+ * samples' own type (16-bit stays 16-bit).  A scaled grid is written as
+ * float32 values to NRRD and TIFF (they have no scaling), as its samples
+ * and scl_slope/scl_inter to NIfTI.  Returns 0 or a negative errno:
+ * -EINVAL for raw: and "-" (volumes only), those of the writers.
+ */
+int vox_dataset_write_grid(const struct vox_dataset *ds, const struct vox_grid *g,
+			   const double spacing[3], const char *unit, struct vox_err *err);
 
 /* Parse @spec as an input and read it: the two calls above in one. */
 int vox_dataset_load(const char *spec, struct vox_volume **out, struct vox_err *err);

@@ -279,59 +279,85 @@ static void put_f32(uint8_t *b, size_t off, double v)
 	memcpy(b + off, &f, 4);
 }
 
-/* The 352 bytes before the data (little-endian on the machines we run on). */
-static void nii_header(const struct vox_volume *v, uint8_t *b)
+static int16_t nii_code(enum vox_sample t)
+{
+	static const int16_t codes[] = {
+		[VOX_SAMPLE_U8] = 2, [VOX_SAMPLE_I8] = 256, [VOX_SAMPLE_U16] = 512,
+		[VOX_SAMPLE_I16] = 4, [VOX_SAMPLE_U32] = 768, [VOX_SAMPLE_I32] = 8,
+		[VOX_SAMPLE_F32] = 16, [VOX_SAMPLE_F64] = 64,
+	};
+
+	return codes[t];
+}
+
+/* The 352 bytes before the data of @g (little-endian on the machines we run on). */
+static void nii_header(const struct vox_grid *g, const double spacing[3], const char *unit,
+		       uint8_t *b)
 {
 	static const char *const units[] = { "", "m", "mm", "um" };
 	int32_t size = VOX_NIFTI_HDR;
-	const uint32_t d[3] = { v->dx, v->dy, v->dz };
 
 	memset(b, 0, VOX_NIFTI_OFFSET_MIN);
 	memcpy(b, &size, 4);
 	b[38] = 'r';
 	put_i16(b, 40, 3);
 	for (int i = 0; i < 3; i++)
-		put_i16(b, 42 + 2 * (size_t)i, (int16_t)d[i]);
+		put_i16(b, 42 + 2 * (size_t)i, (int16_t)g->dim[i]);
 	for (int i = 3; i < 7; i++)
 		put_i16(b, 42 + 2 * (size_t)i, 1);
-	put_i16(b, 70, 2);
-	put_i16(b, 72, 8);
+	put_i16(b, 70, nii_code(g->type));
+	put_i16(b, 72, (int16_t)(8 * vox_sample_size(g->type)));
 	put_f32(b, 76, 1);
 	for (int i = 0; i < 3; i++) {
-		put_f32(b, 80 + 4 * (size_t)i, v->spacing[i]);
-		put_f32(b, 280 + 16 * (size_t)i + 4 * (size_t)i, v->spacing[i]);
+		put_f32(b, 80 + 4 * (size_t)i, spacing[i]);
+		put_f32(b, 280 + 16 * (size_t)i + 4 * (size_t)i, spacing[i]);
 	}
 	put_f32(b, 108, VOX_NIFTI_OFFSET_MIN);
-	put_f32(b, 112, 1);
+	put_f32(b, 112, g->slope);
+	put_f32(b, 116, g->inter);
 	for (unsigned u = 1; u < 4; u++)
-		if (strcmp(v->unit, units[u]) == 0 || (u == 3 && strcmp(v->unit, "micron") == 0))
+		if (strcmp(unit, units[u]) == 0 || (u == 3 && strcmp(unit, "micron") == 0))
 			b[123] = (uint8_t)u;
 	snprintf((char *)b + 148, 80, "written by voxproc");
 	put_i16(b, 254, 2);
 	memcpy(b + 344, "n+1", 4);
 }
 
-int vox_nifti_save(const struct vox_volume *v, const char *path, bool gzip, struct vox_err *err)
+int vox_nifti_save_grid(const struct vox_grid *g, const double spacing[3], const char *unit,
+			const char *path, bool gzip, struct vox_err *err)
 {
 	uint8_t hdr[VOX_NIFTI_OFFSET_MIN];
 	struct vox_sink s;
 	int rc;
 
-	if (!vox_volume_count(v->dx, v->dy, v->dz) || v->dx > INT16_MAX || v->dy > INT16_MAX ||
-	    v->dz > INT16_MAX)
+	if (!vox_volume_count(g->dim[0], g->dim[1], g->dim[2]) || g->dim[0] > INT16_MAX ||
+	    g->dim[1] > INT16_MAX || g->dim[2] > INT16_MAX)
 		return vox_err_set(err, -EINVAL, "%s: volume has bad dimensions %ux%ux%u",
-				   path, v->dx, v->dy, v->dz);
-	nii_header(v, hdr);
+				   path, g->dim[0], g->dim[1], g->dim[2]);
+	nii_header(g, spacing, unit, hdr);
 	rc = vox_sink_open(&s, path, err);
 	if (rc)
 		return rc;
 	/* two gzip members (header, data) make one valid gzip file (RFC 1952) */
 	rc = vox_rawvol_write_bytes(&s, hdr, sizeof(hdr), gzip, err);
 	if (rc == 0)
-		rc = vox_rawvol_write(&s, v, gzip, err);
+		rc = vox_rawvol_write_bytes(&s, g->data, vox_grid_count(g) *
+					    vox_sample_size(g->type), gzip, err);
 	if (rc) {
 		vox_sink_abort(&s);
 		return rc;
 	}
 	return vox_sink_commit(&s, err);
+}
+
+int vox_nifti_save(const struct vox_volume *v, const char *path, bool gzip, struct vox_err *err)
+{
+	struct vox_grid g;
+
+	vox_grid_init(&g);
+	g.dim[0] = v->dx;
+	g.dim[1] = v->dy;
+	g.dim[2] = v->dz;
+	g.data = v->dst;
+	return vox_nifti_save_grid(&g, v->spacing, v->unit, path, gzip, err);
 }

@@ -51,4 +51,12 @@ int vox_nifti_read(const char *path, struct vox_grid *g, struct vox_err *err);
  */
 int vox_nifti_save(const struct vox_volume *v, const char *path, bool gzip, struct vox_err *err);
 
+/*
+ * The samples of @g as they are (any type), its slope and intercept as
+ * scl_slope/scl_inter, with @spacing and @unit: vox_nifti_save for the
+ * original values a window made the voxels from.
+ */
+int vox_nifti_save_grid(const struct vox_grid *g, const double spacing[3], const char *unit,
+			const char *path, bool gzip, struct vox_err *err);
+
 #endif

@@ -544,39 +544,64 @@ int vox_nrrd_read(const char *path, struct vox_grid *g, struct vox_err *err)
 
 /* ---- writing ----------------------------------------------------------- */
 
-int vox_nrrd_save(const struct vox_volume *v, const char *path, bool gzip, struct vox_err *err)
+static const char *nrrd_type_name(enum vox_sample t)
+{
+	static const char *const names[] = {
+		[VOX_SAMPLE_U8] = "uchar", [VOX_SAMPLE_I8] = "signed char",
+		[VOX_SAMPLE_U16] = "ushort", [VOX_SAMPLE_I16] = "short",
+		[VOX_SAMPLE_U32] = "uint", [VOX_SAMPLE_I32] = "int",
+		[VOX_SAMPLE_F32] = "float", [VOX_SAMPLE_F64] = "double",
+	};
+
+	return names[t];
+}
+
+int vox_nrrd_save_grid(const struct vox_grid *g, const double spacing[3], const char *unit,
+		       const char *path, bool gzip, struct vox_err *err)
 {
 	struct vox_sink f;
 	char hdr[512], units[64] = "";
 	int len, rc;
 
-	if (!vox_volume_count(v->dx, v->dy, v->dz))
+	if (!vox_volume_count(g->dim[0], g->dim[1], g->dim[2]))
 		return vox_err_set(err, -EINVAL, "%s: volume has bad dimensions %ux%ux%u",
-				   path, v->dx, v->dy, v->dz);
-	if (v->unit[0] && !strchr(v->unit, '"'))
-		snprintf(units, sizeof(units), "units: \"%s\" \"%s\" \"%s\"\n", v->unit, v->unit,
-			 v->unit);
+				   path, g->dim[0], g->dim[1], g->dim[2]);
+	if (unit[0] && !strchr(unit, '"'))
+		snprintf(units, sizeof(units), "units: \"%s\" \"%s\" \"%s\"\n", unit, unit, unit);
 	len = snprintf(hdr, sizeof(hdr),
 		       "NRRD0004\n"
 		       "# written by voxproc\n"
-		       "type: uchar\n"
+		       "type: %s\n"
 		       "dimension: 3\n"
 		       "sizes: %" PRIu32 " %" PRIu32 " %" PRIu32 "\n"
 		       "spacings: %.9g %.9g %.9g\n"
 		       "%s"
 		       "endian: little\n"
 		       "encoding: %s\n"
-		       "\n", v->dx, v->dy, v->dz, v->spacing[0], v->spacing[1], v->spacing[2],
-		       units, gzip ? "gzip" : "raw");
+		       "\n", nrrd_type_name(g->type), g->dim[0], g->dim[1], g->dim[2],
+		       spacing[0], spacing[1], spacing[2], units, gzip ? "gzip" : "raw");
 	rc = vox_sink_open(&f, path, err);
 	if (rc)
 		return rc;
 	rc = vox_sink_write(&f, hdr, (size_t)len, err);
 	if (rc == 0)
-		rc = vox_rawvol_write(&f, v, gzip, err);
+		rc = vox_rawvol_write_bytes(&f, g->data, vox_grid_count(g) * vox_sample_size(g->type),
+					    gzip, err);
 	if (rc) {
 		vox_sink_abort(&f);
 		return rc;
 	}
 	return vox_sink_commit(&f, err);
+}
+
+int vox_nrrd_save(const struct vox_volume *v, const char *path, bool gzip, struct vox_err *err)
+{
+	struct vox_grid g;
+
+	vox_grid_init(&g);
+	g.dim[0] = v->dx;
+	g.dim[1] = v->dy;
+	g.dim[2] = v->dz;
+	g.data = v->dst;
+	return vox_nrrd_save_grid(&g, v->spacing, v->unit, path, gzip, err);
 }

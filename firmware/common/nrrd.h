@@ -54,4 +54,13 @@ int vox_nrrd_read(const char *path, struct vox_grid *g, struct vox_err *err);
  */
 int vox_nrrd_save(const struct vox_volume *v, const char *path, bool gzip, struct vox_err *err);
 
+/*
+ * The samples of @g as they are (any type, this machine's byte order,
+ * written little-endian), with @spacing and @unit: vox_nrrd_save for the
+ * original values a window made the voxels from.  The scaling of @g is not
+ * written (NRRD has none): the caller gives values (dataset.h).
+ */
+int vox_nrrd_save_grid(const struct vox_grid *g, const double spacing[3], const char *unit,
+		       const char *path, bool gzip, struct vox_err *err);
+
 #endif

@@ -441,39 +441,47 @@ static void mem_unmap(thandle_t h, void *base, toff_t size)
 	(void)h, (void)base, (void)size;
 }
 
-/* ImageJ's description of @v: what Fiji reads the stack's calibration from. */
-static void tif_ij_desc(const struct vox_volume *v, char *buf, size_t len)
+/* ImageJ's description of a stack of @dz slices: what Fiji reads the calibration from. */
+static void tif_ij_desc(uint32_t dz, const double spacing[3], const char *unit, char *buf,
+			size_t len)
 {
-	int n = snprintf(buf, len, "ImageJ=1.11a\nimages=%u\nslices=%u\n", v->dz, v->dz);
+	int n = snprintf(buf, len, "ImageJ=1.11a\nimages=%u\nslices=%u\n", dz, dz);
 
-	if (v->unit[0] && !strpbrk(v->unit, "\n="))
+	if (unit[0] && !strpbrk(unit, "\n="))
 		n += snprintf(buf + n, len - (size_t)n, "unit=%s\n",
-			      strcmp(v->unit, "um") == 0 ? "micron" : v->unit);
-	snprintf(buf + n, len - (size_t)n, "spacing=%.9g\nloop=false\n", v->spacing[2]);
+			      strcmp(unit, "um") == 0 ? "micron" : unit);
+	snprintf(buf + n, len - (size_t)n, "spacing=%.9g\nloop=false\n", spacing[2]);
 }
 
-static int tif_write_pages(TIFF *tif, const struct vox_volume *v)
+static int tif_write_pages(TIFF *tif, const struct vox_grid *g, const double spacing[3],
+			   const char *unit)
 {
-	size_t plane = (size_t)v->dx * v->dy;
+	size_t plane = (size_t)g->dim[0] * g->dim[1] * vox_sample_size(g->type);
+	uint16_t fmt = g->type == VOX_SAMPLE_F32 || g->type == VOX_SAMPLE_F64 ? SAMPLEFORMAT_IEEEFP :
+		       g->type == VOX_SAMPLE_I8 || g->type == VOX_SAMPLE_I16 ||
+		       g->type == VOX_SAMPLE_I32 ? SAMPLEFORMAT_INT : SAMPLEFORMAT_UINT;
 	char desc[256];
 
-	tif_ij_desc(v, desc, sizeof(desc));
-	for (uint32_t z = 0; z < v->dz; z++) {
-		TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, v->dx);
-		TIFFSetField(tif, TIFFTAG_IMAGELENGTH, v->dy);
-		TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, 8);
+	tif_ij_desc(g->dim[2], spacing, unit, desc, sizeof(desc));
+	for (uint32_t z = 0; z < g->dim[2]; z++) {
+		TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, g->dim[0]);
+		TIFFSetField(tif, TIFFTAG_IMAGELENGTH, g->dim[1]);
+		TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, (uint16_t)(8 * vox_sample_size(g->type)));
+		if (fmt != SAMPLEFORMAT_UINT)   /* the default: 8-bit stacks stay as they were */
+			TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT, fmt);
 		TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, 1);
 		TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
 		TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
 		TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_NONE);
-		TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, v->dy);
-		TIFFSetField(tif, TIFFTAG_SUBFILETYPE, v->dz > 1 ? FILETYPE_PAGE : 0);
-		TIFFSetField(tif, TIFFTAG_XRESOLUTION, (float)(1.0 / v->spacing[0]));
-		TIFFSetField(tif, TIFFTAG_YRESOLUTION, (float)(1.0 / v->spacing[1]));
+		TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, g->dim[1]);
+		TIFFSetField(tif, TIFFTAG_SUBFILETYPE, g->dim[2] > 1 ? FILETYPE_PAGE : 0);
+		TIFFSetField(tif, TIFFTAG_XRESOLUTION, (float)(1.0 / spacing[0]));
+		TIFFSetField(tif, TIFFTAG_YRESOLUTION, (float)(1.0 / spacing[1]));
 		TIFFSetField(tif, TIFFTAG_RESOLUTIONUNIT, RESUNIT_NONE);
 		if (z == 0)
 			TIFFSetField(tif, TIFFTAG_IMAGEDESCRIPTION, desc);
-		if (TIFFWriteEncodedStrip(tif, 0, v->dst + z * plane, (tmsize_t)plane) < 0 ||
+		if (TIFFWriteEncodedStrip(tif, 0, (uint8_t *)g->data + z * plane,
+					  (tmsize_t)plane) < 0 ||
 		    !TIFFWriteDirectory(tif))
 			return -EIO;
 	}
@@ -502,21 +510,22 @@ static TIFF *tif_mem_open(struct tif_mem *m, const char *path, struct tif_ctx *c
 			mem_size, mem_map, mem_unmap);
 }
 
-int vox_tiff_save(const struct vox_volume *v, const char *path, struct vox_err *err)
+int vox_tiff_save_grid(const struct vox_grid *g, const double spacing[3], const char *unit,
+		       const char *path, struct vox_err *err)
 {
 	struct tif_ctx c = { .path = path };
 	struct tif_mem m = { 0 };
 	TIFF *tif;
 	int rc;
 
-	if (!vox_volume_count(v->dx, v->dy, v->dz))
+	if (!vox_volume_count(g->dim[0], g->dim[1], g->dim[2]))
 		return vox_err_set(err, -EINVAL, "%s: volume has bad dimensions %ux%ux%u",
-				   path, v->dx, v->dy, v->dz);
+				   path, g->dim[0], g->dim[1], g->dim[2]);
 	tif = tif_mem_open(&m, path, &c);
 	if (!tif)
 		return vox_err_set(err, -ENOMEM, "%s: cannot start a TIFF: %s", path,
 				   c.msg[0] ? c.msg : "out of memory");
-	rc = tif_write_pages(tif, v);
+	rc = tif_write_pages(tif, g, spacing, unit);
 	TIFFClose(tif);
 	if (rc || m.nomem)
 		rc = vox_err_set(err, m.nomem ? -ENOMEM : -EIO, "%s: TIFF: %s", path,
@@ -525,6 +534,18 @@ int vox_tiff_save(const struct vox_volume *v, const char *path, struct vox_err *
 		rc = tif_emit(&m, path, err);
 	vox_free(m.buf);
 	return rc;
+}
+
+int vox_tiff_save(const struct vox_volume *v, const char *path, struct vox_err *err)
+{
+	struct vox_grid g;
+
+	vox_grid_init(&g);
+	g.dim[0] = v->dx;
+	g.dim[1] = v->dy;
+	g.dim[2] = v->dz;
+	g.data = v->dst;
+	return vox_tiff_save_grid(&g, v->spacing, v->unit, path, err);
 }
 
 /* ---- page lists (turntables) ------------------------------------------- */

@@ -51,6 +51,15 @@ int vox_tiff_read(const char *path, struct vox_grid *g, struct vox_err *err);
 int vox_tiff_save(const struct vox_volume *v, const char *path, struct vox_err *err);
 
 /*
+ * The samples of @g as they are (8/16/32-bit integers, signed or not, or
+ * float: SampleFormat says which), one page a slice, with @spacing and @unit
+ * as vox_tiff_save writes them: the original values a window made the
+ * voxels from.  The scaling of @g is not written (the caller gives values).
+ */
+int vox_tiff_save_grid(const struct vox_grid *g, const double spacing[3], const char *unit,
+		       const char *path, struct vox_err *err);
+
+/*
  * A multi-page TIFF of rendered images (a voxrender --frames turntable as
  * one file), built in memory page by page and written whole.
  */

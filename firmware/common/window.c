@@ -218,3 +218,39 @@ int vox_window_parse(const char *opt, const char *s, struct vox_window *w, struc
 err_bad:
 	return vox_err_set(err, -EINVAL, "--%s '%s': expected LO:HI (two numbers)", opt, arg);
 }
+
+int vox_window_histogram(const struct vox_grid *g, uint64_t bin[256], double *lo, double *hi,
+			 struct vox_err *err)
+{
+	size_t n = vox_grid_count(g), finite;
+	double min, max, scale;
+
+	memset(bin, 0, 256 * sizeof(bin[0]));
+	if (!win_range(g, &min, &max, &finite))
+		return vox_err_set(err, -EINVAL, "no finite value to count");
+	scale = max > min ? 256.0 / (max - min) : 0;
+	for (size_t i = 0; i < n; i++) {
+		double s = vox_grid_sample(g, i), x;
+
+		if (!isfinite(s))
+			continue;
+		x = (s - min) * scale;
+		bin[x >= 255 ? 255 : (size_t)x]++;
+	}
+	/* the values' range; a negative slope turns the bins round */
+	*lo = g->slope * min + g->inter;
+	*hi = g->slope * max + g->inter;
+	if (g->slope < 0) {
+		double t = *lo;
+
+		*lo = *hi;
+		*hi = t;
+		for (int k = 0; k < 128; k++) {
+			uint64_t c = bin[k];
+
+			bin[k] = bin[255 - k];
+			bin[255 - k] = c;
+		}
+	}
+	return 0;
+}

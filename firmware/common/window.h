@@ -39,6 +39,15 @@ int vox_window_auto(const struct vox_grid *g, struct vox_window *w, struct vox_e
 void vox_window_apply(const struct vox_grid *g, const struct vox_window *w, uint8_t *out);
 
 /*
+ * The full-range histogram of @g's values: 256 equal bins from the least
+ * finite value *@lo to the greatest *@hi (the last bin holds *@hi; all in
+ * bin 0 when there is one value).  NaN and infinities are not counted.
+ * Returns 0, or -EINVAL if no value is finite.
+ */
+int vox_window_histogram(const struct vox_grid *g, uint64_t bin[256], double *lo, double *hi,
+			 struct vox_err *err);
+
+/*
  * Parse "LO:HI" (two numbers, LO < HI) into *@w (automatic false).  Returns
  * 0 or -EINVAL with a message naming @opt.
  */

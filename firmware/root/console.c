@@ -219,6 +219,9 @@ static void draw_status(struct console *c)
 	vox_screen_put(c->s, STATUS_ROW, STATUS_COL + 2, "Settings", VOX_ATTR_BOLD);
 	status_line(c, i++, "Object", st->object[0] ? st->object : "(none)");
 	snprintf(v, sizeof(v), "%ux%ux%u", st->dx, st->dy, st->dz);
+	if (st->windowed)
+		snprintf(v + strlen(v), sizeof(v) - strlen(v), "  window %g:%g%s", st->window.lo,
+			 st->window.hi, st->window.automatic ? " auto" : "");
 	status_line(c, i++, "Size", st->dx ? v : "-");
 	status_line(c, i++, "Cluster", st->cluster[0] ? st->cluster : "this process");
 	snprintf(v, sizeof(v), "%s  method %s", vox_mode_name(st->mode) ? vox_mode_name(st->mode) : "?",

@@ -31,13 +31,14 @@
 #define N(a) (sizeof(a) / sizeof((a)[0]))
 
 static const struct vox_menu_entry main_menu[] = {
-	ASK_FILE_READ("Load Object", "load %s", "Object file (.nrrd, .nrrd.gz)"),
+	ASK_FILE_READ("Load Object", "load %s", "Object file (.nrrd .tif .nii DICOM folder)"),
 	ASK_STRING("Load Phantom", "load phantom:%s", "Phantom (head[,noise=N][,seed=S])"),
 	ASK_STRING("Load Raw Object", "load raw:%s", "Raw object (WxHxD:FILE[.gz])"),
 	ASK_FILE_WRITE("Save Object", "save-object %s", "Object file to write (.nrrd[.gz])"),
 	ASK_FILE_READ("Load Image", "load-image %s", "Image file to read (8-bit grey .png)"),
 	ASK_FILE_WRITE("Save Result", "save %s", "Image file to write (.png)"),
 	ASK_FILE_WRITE("Write Raw Result", "save-raw %s", "Raw image file to write"),
+	ASK_STRING("Window (16-bit, float)", "window %s", "Window LO:HI or auto (new voxels)"),
 	STATE("Shell", VOX_STATE_SHELL),
 	RUN("Quit", "quit"),
 };

@@ -62,6 +62,8 @@ struct vox_root {
 	struct vox_disp *disp;          /* the display results are shown on, or NULL */
 	struct vox_disp_params shown;   /* the last render's parameters, for its lines */
 	char shown_desc[VOX_ROOT_SPEC_MAX];
+	struct vox_grid orig;           /* the object's original samples, empty if none */
+	struct vox_dataset_info info;   /* how they became its voxels */
 };
 
 /* The batch tools' defaults: voxrender's with no options (voxfilter's agree: threshold 0). */
@@ -89,6 +91,7 @@ struct vox_root *vox_root_new(void)
 	root_defaults(&r->s);
 	r->lut = *vox_lut_builtin(0);
 	r->record_fd = -1;
+	vox_grid_init(&r->orig);
 	return r;
 }
 
@@ -121,6 +124,7 @@ void vox_root_free(struct vox_root *r)
 	vox_root_stop(r, NULL);
 	vox_root_record(r, NULL, NULL);
 	vox_volume_free(r->vol);
+	vox_grid_release(&r->orig);
 	vox_image_free(r->img);
 	vox_free(r->pix);
 	vox_free(r);
@@ -199,6 +203,18 @@ static void root_use(struct vox_root *r, struct vox_exec *x, struct vox_err *err
 	if (vox_exec_close(r->x, &e))
 		vox_err_warn(err, "the previous cluster did not stop in order: %s", e.msg);
 	r->x = x;
+}
+
+/* The object's name for the display's parameter lines, with its window if it has one. */
+static void root_desc(struct vox_root *r)
+{
+	char win[64] = "";
+
+	if (r->s.windowed)
+		snprintf(win, sizeof(win), " window %g:%g", r->s.window.lo, r->s.window.hi);
+	/* the name is cut so that the window fits the 64 bytes the display shows */
+	snprintf(r->shown_desc, sizeof(r->shown_desc), "%.*s%s",
+		 (int)(64 > strlen(win) ? 64 - strlen(win) : 0), r->s.object, win);
 }
 
 static int need_object(const struct vox_root *r, struct vox_err *err)
@@ -377,28 +393,22 @@ static void root_rejoin_boards(struct vox_root *r, struct vox_err *err)
 	r->x = root_exec(r, "", r->vol, &r->progress, &e);
 }
 
-static int cmd_load(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+/*
+ * @v becomes the object, sent to where the settings say (its slices shown on
+ * the display as they go); @v is freed on failure and the object held stays.
+ */
+static int root_install(struct vox_root *r, struct vox_volume *v, struct vox_err *err)
 {
-	struct vox_volume *v = NULL;
-	struct root_loading ld = { .r = r };
+	struct root_loading ld = { .r = r, .v = v };
 	struct vox_progress shown = { root_loading_progress, &ld };
 	struct vox_exec *x;
 	bool freed;
-	int ret = vox_dataset_load(argv[1], &v, err);
+	int ret = root_free_boards(r, &freed, err);
 
-	(void)argc;
-	if (ret)
-		return ret;
-	if (strlen(argv[1]) >= sizeof(r->s.object)) {
-		vox_volume_free(v);
-		return vox_err_set(err, -ENAMETOOLONG, "%s: name too long", argv[1]);
-	}
-	ret = root_free_boards(r, &freed, err);
 	if (ret) {
 		vox_volume_free(v);
 		return ret;
 	}
-	ld.v = v;
 	x = root_exec(r, r->s.cluster, v, &shown, err);
 	root_show_slices(&ld, x ? v->dz : 0);
 	if (r->disp)
@@ -412,11 +422,174 @@ static int cmd_load(struct vox_root *r, int argc, char **argv, struct vox_err *e
 	root_use(r, x, err);
 	vox_volume_free(r->vol);
 	r->vol = v;
-	snprintf(r->s.object, sizeof(r->s.object), "%s", argv[1]);
 	r->s.dx = v->dx;
 	r->s.dy = v->dy;
 	r->s.dz = v->dz;
 	return 0;
+}
+
+/* The original samples @keep (may be empty) and how they became voxels, kept with the object. */
+static void root_keep(struct vox_root *r, struct vox_grid *keep,
+		      const struct vox_dataset_info *info)
+{
+	vox_grid_release(&r->orig);
+	r->orig = *keep;
+	vox_grid_init(keep);
+	r->info = *info;
+	r->s.windowed = info->windowed;
+	r->s.window = info->window;
+	r->s.have_orig = r->orig.data != NULL;
+}
+
+/* load's options after the spec: --spacing X,Y,Z and --window LO:HI, as voxrender's. */
+static int load_opts(int argc, char **argv, struct vox_dataset_opts *o, struct vox_err *err)
+{
+	int ret = 0;
+
+	memset(o, 0, sizeof(*o));
+	for (int i = 2; ret == 0 && i < argc; i += 2) {
+		if (i + 1 >= argc)
+			return vox_err_set(err, -EINVAL, "load: %s wants a value", argv[i]);
+		if (strcmp(argv[i], "--spacing") == 0) {
+			ret = vox_dataset_parse_spacing("spacing", argv[i + 1], o, err);
+		} else if (strcmp(argv[i], "--window") == 0) {
+			ret = vox_window_parse("window", argv[i + 1], &o->window, err);
+			o->have_window = ret == 0;
+		} else {
+			return vox_err_set(err, -EINVAL, "load: unknown option '%s' (--spacing X,Y,Z, "
+					   "--window LO:HI)", argv[i]);
+		}
+	}
+	return ret;
+}
+
+/* `load SPEC [--spacing X,Y,Z] [--window LO:HI]` */
+static int cmd_load(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_dataset_opts o;
+	struct vox_dataset_info info;
+	struct vox_dataset ds;
+	struct vox_volume *v = NULL;
+	struct vox_grid keep;
+	int ret = load_opts(argc, argv, &o, err);
+
+	vox_grid_init(&keep);
+	if (ret == 0 && strlen(argv[1]) >= sizeof(r->s.object))
+		ret = vox_err_set(err, -ENAMETOOLONG, "%s: name too long", argv[1]);
+	if (ret == 0)
+		ret = vox_dataset_parse(argv[1], VOX_DATASET_IN, &ds, err);
+	if (ret == 0)
+		ret = vox_dataset_read_keep(&ds, &o, &v, &info, &keep, err);
+	if (ret == 0)
+		ret = root_install(r, v, err);
+	if (ret) {
+		vox_grid_release(&keep);
+		return ret;
+	}
+	root_keep(r, &keep, &info);
+	snprintf(r->s.object, sizeof(r->s.object), "%s", argv[1]);
+	return 0;
+}
+
+/*
+ * `window LO:HI` or `window auto`: the object's voxels made again from the
+ * original samples the root keeps, and sent to the nodes as a load is (what
+ * was filtered since is gone: the voxels are the new window's).
+ */
+static int cmd_window(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_dataset_info info;
+	struct vox_volume *v = NULL;
+	struct vox_window w;
+	bool automatic = strcmp(argv[1], "auto") == 0;
+	int ret = need_object(r, err);
+
+	(void)argc;
+	if (ret == 0 && !automatic)
+		ret = vox_window_parse("window", argv[1], &w, err);
+	if (ret)
+		return ret;
+	if (!r->orig.data)
+		return vox_err_set(err, -EINVAL, "%s: its voxels are its values (8-bit samples, "
+				   "raw, phantom or grabbed): no window to change", r->s.object);
+	info = r->info;
+	ret = vox_dataset_rewindow(&r->orig, automatic ? NULL : &w, &info, &v, err);
+	if (ret == 0)
+		ret = root_install(r, v, err);
+	if (ret == 0) {
+		r->info = info;
+		r->s.windowed = true;
+		r->s.window = info.window;
+	}
+	return ret;
+}
+
+/* `save-original FILE`: the original samples (16-bit stays 16-bit) with the file's spacing. */
+static int cmd_save_original(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_dataset out;
+	int ret = need_object(r, err);
+
+	(void)argc;
+	if (ret == 0 && !r->orig.data)
+		ret = vox_err_set(err, -EINVAL, "%s: its voxels are its values; save-object writes "
+				  "them", r->s.object);
+	if (ret == 0)
+		ret = vox_dataset_parse(argv[1], VOX_DATASET_OUT, &out, err);
+	return ret ? ret : vox_dataset_write_grid(&out, &r->orig, r->info.spacing, r->info.unit,
+						    err);
+}
+
+/* The full-range histogram as text: a comment line, then "LOW-EDGE COUNT" a bin. */
+static int root_hist_save(const char *path, const uint64_t bin[256], double lo, double hi,
+			  struct vox_err *err)
+{
+	struct vox_outfile f;
+	char line[128];
+	int ret = vox_outfile_open(&f, path, err), n;
+
+	if (ret)
+		return ret;
+	n = snprintf(line, sizeof(line), "# original values %.9g to %.9g, 256 bins of %.9g\n",
+		     lo, hi, (hi - lo) / 256);
+	ret = vox_outfile_write(&f, line, (size_t)n, err);
+	for (int k = 0; k < 256 && ret == 0; k++) {
+		n = snprintf(line, sizeof(line), "%.9g %llu\n", lo + (hi - lo) * k / 256,
+			     (unsigned long long)bin[k]);
+		ret = vox_outfile_write(&f, line, (size_t)n, err);
+	}
+	if (ret) {
+		vox_outfile_abort(&f);
+		return ret;
+	}
+	return vox_outfile_commit(&f, err);
+}
+
+/*
+ * `histogram-original [FILE]`: 256 bins over the whole range of the original
+ * values (the voxels' histogram sees only the window), shown like a
+ * histogram and written as text.
+ */
+static int cmd_histogram_original(struct vox_root *r, int argc, char **argv,
+				  struct vox_err *err)
+{
+	double lo, hi;
+	int ret = need_object(r, err);
+
+	if (ret == 0 && !r->orig.data)
+		ret = vox_err_set(err, -EINVAL, "%s: its voxels are its values; histogram counts "
+				  "them", r->s.object);
+	if (ret == 0)
+		ret = vox_window_histogram(&r->orig, r->hist, &lo, &hi, err);
+	if (ret)
+		return ret;
+	r->have_hist = true;
+	if (r->disp) {
+		struct vox_err e = { 0 };
+
+		root_shown(r, vox_disp_histogram(r->disp, r->hist, &e), &e, err);
+	}
+	return argc > 1 ? root_hist_save(argv[1], r->hist, lo, hi, err) : 0;
 }
 
 static int cmd_save_object(struct vox_root *r, int argc, char **argv, struct vox_err *err)
@@ -659,7 +832,7 @@ static int root_render(struct vox_root *r, struct vox_err *err)
 	r->shown = (struct vox_disp_params){ .mode = p.mode, .threshold = p.threshold,
 					     .zcut = p.zcut };
 	memcpy(r->shown.rot, r->s.rot, sizeof(r->shown.rot));
-	snprintf(r->shown_desc, sizeof(r->shown_desc), "%s", r->s.object);
+	root_desc(r);
 	vox_image_free(r->img);
 	vox_free(r->pix);
 	r->img = img;
@@ -875,6 +1048,10 @@ static int root_take(struct vox_root *r, struct vox_volume *v, const char *name,
 	if (v != r->vol)
 		vox_volume_free(r->vol);
 	r->vol = v;
+	/* grabbed voxels are their own values: the original samples no longer match */
+	vox_grid_release(&r->orig);
+	r->s.have_orig = false;
+	r->s.windowed = false;
 	snprintf(r->s.object, sizeof(r->s.object), "%s", name);
 	r->s.dx = v->dx;
 	r->s.dy = v->dy;
@@ -1086,7 +1263,9 @@ struct root_cmd {
 };
 
 static const struct root_cmd root_cmds[] = {
-	{ "load", 1, 1, cmd_load },          { "save-object", 1, 1, cmd_save_object },
+	{ "load", 1, 5, cmd_load },          { "save-object", 1, 1, cmd_save_object },
+	{ "window", 1, 1, cmd_window },      { "save-original", 1, 1, cmd_save_original },
+	{ "histogram-original", 0, 1, cmd_histogram_original },
 	{ "cluster", 1, 1, cmd_cluster },    { "mode", 1, 1, cmd_mode },
 	{ "method", 1, 1, cmd_method },      { "rot", 1, 1, cmd_rot },
 	{ "turn", 1, 1, cmd_rot },           { "step", 1, 1, cmd_step },

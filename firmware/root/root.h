@@ -24,6 +24,7 @@
 #include "common/geometry.h"
 #include "common/lut.h"
 #include "common/progress.h"
+#include "common/window.h"
 #include "local.h"
 
 struct vox_root;
@@ -34,6 +35,9 @@ struct vox_root;
 struct vox_root_settings {
 	char object[VOX_ROOT_SPEC_MAX];  /* the loaded object's spec, "" if none */
 	uint32_t dx, dy, dz;             /* its size (0 if none) */
+	bool windowed;                   /* its voxels are its values through a window: */
+	struct vox_window window;        /* that window (load --window, window LO:HI|auto) */
+	bool have_orig;                  /* the root keeps its original samples (window.h) */
 	char cluster[VOX_ROOT_SPEC_MAX]; /* where work runs: a cluster spec, "" for this process */
 	char display[VOX_ROOT_SPEC_MAX]; /* where results are shown (display.h), "" for nowhere */
 	enum vox_mode mode;

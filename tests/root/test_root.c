@@ -239,7 +239,7 @@ static void test_root_failed_commands_keep_the_state(void **state)
 	assert_int_equal(vox_root_run(r, "frobnicate", &err), -EINVAL);
 	assert_non_null(strstr(err.msg, "unknown command"));
 	assert_int_equal(vox_root_run(r, "load", &err), -EINVAL);
-	assert_non_null(strstr(err.msg, "load: takes 1 argument, not 0"));
+	assert_non_null(strstr(err.msg, "load: takes 1 to 5 arguments, not 0"));
 	assert_int_equal(vox_root_run(r, "load \"phantom:head", &err), -EINVAL);
 	assert_non_null(strstr(err.msg, "unterminated quote"));
 	assert_int_equal(vox_root_run(r, "filter conv", &err), -EINVAL);
