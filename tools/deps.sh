@@ -9,7 +9,7 @@
 #                        busybox are fetched by board/qemu/fetch.sh (apt-get download)
 set -eu
 
-HOST_PKGS="make gcc g++ libc6-dev pkg-config zlib1g-dev libpng-dev libsodium-dev libtiff-dev libgif-dev libcmocka-dev libcamera-dev libgpiod-dev python3-numpy python3-scipy python3-pyte python3-tifffile python3-nibabel console-setup-linux libgdcm-dev python3-pydicom"
+HOST_PKGS="make gcc g++ python3-venv libc6-dev pkg-config zlib1g-dev libpng-dev libsodium-dev libtiff-dev libgif-dev libcmocka-dev libcamera-dev libgpiod-dev python3-numpy python3-scipy python3-pyte python3-tifffile python3-nibabel console-setup-linux libgdcm-dev python3-pydicom"
 # DICOM (firmware/common/dicom_file_gdcm.cpp): libgdcm-dev on the host only. Debian's
 # libgdcm-dev (and libdcmtk-dev) cannot be installed for amd64 and arm64 side by side
 # (the -dev packages conflict across architectures), so cross builds have no DICOM backend
@@ -47,13 +47,29 @@ if [ "$(dpkg --print-architecture)" != amd64 ] && [ "${1:-}" != fuzz ]; then
 	foreign=
 fi
 
+# pynrrd (tests/common/test_pynrrd.c) is on no Debian 12 list: a venv of its own, with
+# Debian's numpy (--system-site-packages), filled by pip from the registry.  Not as root's
+# business: any user can make it.  VOX_PYVENV moves it (default build/venv).
+pynrrd_venv() {
+	venv=${VOX_PYVENV:-build/venv}
+	if "$venv/bin/python3" -c 'import nrrd' 2>/dev/null; then
+		return 0
+	fi
+	echo "deps: pynrrd into the venv $venv (pip)"
+	python3 -m venv --system-site-packages "$venv" &&
+		"$venv/bin/pip" install -q pynrrd==1.1.3
+}
+
 missing=""
 for p in $want; do
 	if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed"; then
 		missing="$missing $p"
 	fi
 done
-[ -z "$missing" ] && exit 0
+if [ -z "$missing" ]; then
+	[ -n "${1:-}" ] || pynrrd_venv
+	exit 0
+fi
 
 if [ "$(id -u)" != 0 ]; then
 	echo "deps: missing packages:$missing" >&2
@@ -68,3 +84,4 @@ export DEBIAN_FRONTEND=noninteractive
 apt-get update -q
 # shellcheck disable=SC2086
 apt-get install -y -q --no-install-recommends $missing
+[ -n "${1:-}" ] || pynrrd_venv
