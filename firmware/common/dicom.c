@@ -457,6 +457,10 @@ static int dc_list(const char *where, struct dc_series *l, char *dir_of, size_t 
 	dir_of[0] = '\0';
 	if (stat(where, &st) == 0 && S_ISDIR(st.st_mode)) {
 		rc = dc_list_dir(where, l, err);
+		if (rc == 0 && l->n == 0)
+			return vox_err_set(err, -EISDIR, "%s: a folder without DICOM files (none has "
+					   "'DICM' at offset 128; PNG, PGM or TIFF slices: "
+					   "slices:DIR)", where);
 	} else if (stat(where, &st) == 0 && S_ISREG(st.st_mode)) {
 		const char *slash = strrchr(where, '/');
 

@@ -44,7 +44,8 @@ bool vox_dicom_is_file(const char *path);
  * Read the series @where names into the empty grid *@g (release with
  * vox_grid_release).  On failure @g holds no samples and a negative errno
  * comes with a message naming the series or the file:
- *   -ENOENT   no DICOM file found
+ *   -EISDIR   a folder without DICOM files
+ *   -ENOENT   no DICOM file found (a pattern that matches none)
  *   -EINVAL   not DICOM, unreadable, several series, a slice of another
  *             size, type, orientation or pixel spacing than the first,
  *             no position to order by, two slices at one place, unequal

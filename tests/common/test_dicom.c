@@ -300,7 +300,7 @@ static void test_dicom_refuses_bad_series_with_the_reason(void **state)
 	expect_fail(state, "trunc/t1", -EINVAL, "trunc/t1");
 	expect_fail(state, "magic/m0", -EINVAL, "not a DICOM file");
 	expect_fail(state, "magic/m*", -EINVAL, "not a DICOM file");
-	expect_fail(state, "empty", -ENOENT, "no DICOM files");
+	expect_fail(state, "empty", -EISDIR, "a folder without DICOM files");
 	expect_fail(state, "nothing/here*", -ENOENT, "no DICOM files");
 }
 
