@@ -10,9 +10,13 @@
  *                        noise 0..255 (default 0), seed 0..2^32-1 (default 0)
  *   slices:DIR|GLOB      a folder (or a glob pattern) of numbered PNG, PGM or
  *                        TIFF slices, in natural number order (slices.h)
+ *   dicom:DIR|GLOB|FILE  a DICOM series: a folder's DICOM files, a pattern's,
+ *                        or the series one file belongs to (dicom.h)
  *   PATH                 anything else: a file whose content says what it is:
  *                        NRRD (.nrrd, .nhdr + data file; nrrd.h), TIFF stack
- *                        (tiff.h), NIfTI-1 (.nii, .nii.gz; nifti.h)
+ *                        (tiff.h), NIfTI-1 (.nii, .nii.gz; nifti.h), DICOM
+ *                        ('DICM' at offset 128: its series; dicom.h); a
+ *                        folder is a DICOM series
  *
  * From samples to voxels (vox_dataset_read_opts):
  *   1. spacing: the file's, an axis the file says nothing about takes x's;
@@ -38,7 +42,7 @@
  *   raw:WxHxD:PATH       the same as raw:PATH, and the dimensions must be the
  *                        volume's (so an input spec can name the output); a
  *                        PATH that merely starts like "12x3" stays a name
- *   phantom:..., slices:...  refused: inputs only
+ *   phantom:..., slices:..., dicom:...  refused: inputs only
  *
  * Errors name the spec or the file and the problem in @err->msg; a failed
  * load returns no volume and touches nothing the caller already holds.
@@ -61,7 +65,8 @@
 
 /* The spec grammar in one line each, for usage texts. */
 #define VOX_DATASET_INPUT_HELP \
-	"FILE (NRRD .nrrd/.nhdr, TIFF stack, NIfTI-1 .nii[.gz]: by content), slices:DIR|GLOB,\n" \
+	"FILE (NRRD .nrrd/.nhdr, TIFF stack, NIfTI-1 .nii[.gz], DICOM: by content),\n" \
+	"                        DIR or dicom:DIR|GLOB (a DICOM series), slices:DIR|GLOB,\n" \
 	"                        raw:WxHxD:FILE[.gz], phantom:NAME[,noise=N][,seed=S]"
 #define VOX_DATASET_OUTPUT_HELP \
 	"FILE.nrrd[.gz], FILE.tif[f], FILE.nii[.gz], - (NRRD on stdout),\n" \
@@ -76,6 +81,7 @@ enum vox_dataset_kind {
 	VOX_DATASET_TIFF,
 	VOX_DATASET_NIFTI,
 	VOX_DATASET_SLICES,
+	VOX_DATASET_DICOM,
 	VOX_DATASET_FILE,     /* an input PATH: its content decides (vox_dataset_read) */
 };
 
@@ -107,7 +113,7 @@ struct vox_dataset_opts {
 
 /* What a load found and did. */
 struct vox_dataset_info {
-	char format[16];            /* "NRRD", "TIFF", "NIfTI-1", "slices", "raw", "phantom" */
+	char format[16];            /* "NRRD", "TIFF", "NIfTI-1", "DICOM", "slices", "raw", "phantom" */
 	enum vox_sample type;       /* the file's samples */
 	uint32_t file_dim[3];       /* as the file holds them */
 	double spacing[3];          /* the file's (or --spacing) */
@@ -148,6 +154,28 @@ int vox_dataset_read_opts(const struct vox_dataset *ds, const struct vox_dataset
 			  struct vox_volume **out, struct vox_dataset_info *info,
 			  struct vox_err *err);
 
+/*
+ * vox_dataset_read_opts that also hands the file's samples to the caller:
+ * when the load windowed them (info->windowed, a file of 16-bit, scaled or
+ * float samples), *@keep holds them (caller releases with
+ * vox_grid_release); otherwise (8-bit voxels that are their own values,
+ * raw, phantom) *@keep is empty.  On failure *@keep is empty.
+ */
+int vox_dataset_read_keep(const struct vox_dataset *ds, const struct vox_dataset_opts *opts,
+			  struct vox_volume **out, struct vox_dataset_info *info,
+			  struct vox_grid *keep, struct vox_err *err);
+
+/*
+ * New voxels from the kept samples @orig through window @w (NULL: the
+ * automatic one), with the spacing and resampling *@info (of the load that
+ * kept them) says; on success *@info gets the new window.  Returns 0 and
+ * *@out (caller frees), or -EINVAL (no samples), -ENOMEM, those of
+ * vox_window_auto and vox_resample_cubic, with *@info and *@out untouched.
+ */
+int vox_dataset_rewindow(const struct vox_grid *orig, const struct vox_window *w,
+			 struct vox_dataset_info *info, struct vox_volume **out,
+			 struct vox_err *err);
+
 /* vox_dataset_read_opts with the defaults. */
 int vox_dataset_read(const struct vox_dataset *ds, struct vox_volume **out,
 		     struct vox_err *err);
@@ -177,6 +205,17 @@ int vox_dataset_check(const struct vox_dataset *ds, const struct vox_volume *v,
  */
 int vox_dataset_write(const struct vox_dataset *ds, const struct vox_volume *v,
 		      struct vox_err *err);
+
+/*
+ * Write the samples @g (kept by vox_dataset_read_keep: the original values)
+ * with @spacing and @unit to the output @ds: NRRD, TIFF or NIfTI in the
+ * samples' own type (16-bit stays 16-bit).  A scaled grid is written as
+ * float32 values to NRRD and TIFF (they have no scaling), as its samples
+ * and scl_slope/scl_inter to NIfTI.  Returns 0 or a negative errno:
+ * -EINVAL for raw: and "-" (volumes only), those of the writers.
+ */
+int vox_dataset_write_grid(const struct vox_dataset *ds, const struct vox_grid *g,
+			   const double spacing[3], const char *unit, struct vox_err *err);
 
 /* Parse @spec as an input and read it: the two calls above in one. */
 int vox_dataset_load(const char *spec, struct vox_volume **out, struct vox_err *err);
