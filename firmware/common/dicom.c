@@ -800,9 +800,11 @@ int vox_dicom_read(const char *where, struct vox_grid *g, struct vox_err *err)
 	double dz = 0;
 	int rc;
 
-	if (!vox_dicom_backend())
-		return vox_err_set(err, -ENOTSUP, "%s: %s", where, vox_dicom_unavailable());
+	/* the listing is ours (the 'DICM' magic): a folder without DICOM files is
+	   -EISDIR whether or not this build has a backend to read them */
 	rc = dc_list(where, &l, dir_of, sizeof(dir_of), err);
+	if (rc == 0 && !vox_dicom_backend())
+		rc = vox_err_set(err, -ENOTSUP, "%s: %s", where, vox_dicom_unavailable());
 	if (rc == 0)
 		rc = dc_headers(&l, dir_of[0] ? where : NULL, err);
 	if (rc == 0)

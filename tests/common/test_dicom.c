@@ -169,10 +169,12 @@ static void expect_fail(void **state, const char *where, int code, const char *w
  */
 static void test_dicom_backend_is_the_one_the_build_found(void **state)
 {
+	char path[PATH_LEN];
+	uint8_t head[256];
 	struct vox_err err;
 	struct vox_grid g;
+	FILE *f;
 
-	(void)state;
 	vox_grid_init(&g);
 	if (VOX_HAVE_DICOM) {
 		assert_non_null(vox_dicom_backend());
@@ -180,7 +182,18 @@ static void test_dicom_backend_is_the_one_the_build_found(void **state)
 		return;
 	}
 	assert_null(vox_dicom_backend());
-	assert_int_equal(vox_dicom_read("/", &g, &err), -ENOTSUP);
+	/* a folder without DICOM files is that, backend or not */
+	assert_int_equal(vox_dicom_read("/", &g, &err), -EISDIR);
+	/* one with a file our own listing takes for DICOM ('DICM' at 128) is refused */
+	fx_path(state, "one.dcm", path);
+	f = fopen(path, "wb");
+	assert_non_null(f);
+	memset(head, 0, sizeof(head));
+	memcpy(head + 128, "DICM", 4);
+	assert_int_equal(fwrite(head, 1, sizeof(head), f), sizeof(head));
+	assert_int_equal(fclose(f), 0);
+	fx_path(state, "", path);
+	assert_int_equal(vox_dicom_read(path, &g, &err), -ENOTSUP);
 	assert_non_null(strstr(err.msg, "DICOM: not built"));
 	assert_int_equal(vox_dicom_read_mem("x", 1, &g, &err), -ENOTSUP);
 	assert_null(g.data);
@@ -339,7 +352,7 @@ static void test_dicom_reads_a_file_from_memory(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_dicom_backend_is_the_one_the_build_found),
+		T(test_dicom_backend_is_the_one_the_build_found),
 		T(test_dicom_series_orders_by_position_and_spaces_by_it),
 		T(test_dicom_keeps_the_bits_stored_and_scales_per_slice),
 		T(test_dicom_found_by_content_and_windowed),
