@@ -150,10 +150,16 @@ static void render_matches(struct vox_session *s, const struct vox_volume *v)
 	vox_image_free(b);
 }
 
+/*
+ * A root on the running boards; it waits twice the boards' own --timeout,
+ * so a board that waits its whole timeout for a child (a loaded machine,
+ * qemu-user) still answers, with its error if it has one, before the root
+ * gives up on it.
+ */
 static struct vox_session *session(const char *spec, const struct vox_volume *v)
 {
 	struct vox_err err = { 0 };
-	struct vox_session *s = vox_session_start(spec, v, 3000 * cluster_time_scale(), NULL, &err);
+	struct vox_session *s = vox_session_start(spec, v, 6000 * cluster_time_scale(), NULL, &err);
 
 	if (!s)
 		fail_msg("session %s: %s", spec, err.msg);
