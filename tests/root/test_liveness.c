@@ -270,7 +270,8 @@ static void check_board_lost(const char *spec, int board, int sig)
 	/* the session goes on over the survivors: whole frames, equal to a local render */
 	assert_int_equal(vox_session_boards(s), 2);
 	render_equal(s, &f, want, what);
-	assert_int_equal(vox_session_boards(s), 2);
+	/* 2, or 3 where that render took longer than the back-off (qemu-user): it rejoined first */
+	assert_true(vox_session_boards(s) >= 2);
 
 	/* after the back-off, the lost board is started again and rejoins */
 	int64_t lost_at = now_ms(), deadline = lost_at + REJOIN_MS * cluster_time_scale();
