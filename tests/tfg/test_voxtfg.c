@@ -417,8 +417,13 @@ static void test_voxtfg_serves_over_a_serial_line(void **state)
 	}
 	l = vox_uart_link(fd[0], &o);
 	assert_non_null(l);
-	for (int i = 0; i < 40 * cluster_time_scale() && rc; i++)
-		rc = vox_link_hello(l, VOX_ROLE_ROOT, 250, NULL, &err);
+	/*
+	 * One hello: the serial link's ARQ sends it again until voxtfg, still
+	 * starting, has opened its end and acknowledged it (a hello per try
+	 * would each be delivered and answered, and the answers would queue
+	 * up before quit's echo).
+	 */
+	rc = vox_link_hello(l, VOX_ROLE_ROOT, 10000 * cluster_time_scale(), NULL, &err);
 	if (rc)
 		fail_msg("no hello over the pty: %s", err.msg);
 	send_msg(l, &m);
