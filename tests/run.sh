@@ -22,9 +22,11 @@ passed=0
 failed=0
 for t in "$@"; do
 	log=$(mktemp)
+	t0=$(date +%s)
 	# shellcheck disable=SC2086
 	timeout "$limit" $QEMU_RUN "$t" >"$log" 2>&1
 	rc=$?
+	secs=$(($(date +%s) - t0))
 	p=$(sed -n 's/^\[  PASSED  \] \([0-9][0-9]*\) test(s)\..*/\1/p' "$log" | tail -n 1)
 	f=$(sed -n 's/^\[  FAILED  \] \([0-9][0-9]*\) test(s), listed below:.*/\1/p' "$log" | tail -n 1)
 	p=${p:-0}
@@ -34,10 +36,10 @@ for t in "$@"; do
 		f=1
 	fi
 	if [ "$f" -ne 0 ]; then
-		echo "FAIL $t (exit $rc)"
+		echo "FAIL $t (exit $rc, ${secs} s)"
 		cat "$log"
 	else
-		echo "ok   $t: $p passed"
+		echo "ok   $t: $p passed (${secs} s)"
 	fi
 	passed=$((passed + p))
 	failed=$((failed + f))

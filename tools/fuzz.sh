@@ -18,7 +18,8 @@ for t in "$@"; do
 	log=build/fuzz/$t.log
 	mkdir -p "$work"
 	build/fuzz/fuzz_"$t" -runs="$runs" -max_total_time="$FUZZ_TIME" -timeout=10 \
-		-rss_limit_mb=2048 -print_final_stats=1 "$work" "tests/fuzz/corpus/$t" >"$log" 2>&1
+		-rss_limit_mb=2048 -print_final_stats=1 \
+		-artifact_prefix=build/fuzz/"$t"- "$work" "tests/fuzz/corpus/$t" >"$log" 2>&1
 	rc=$?
 	n=$(sed -n 's/^stat::number_of_executed_units: *\([0-9]*\).*/\1/p' "$log" | tail -n 1)
 	n=${n:-0}
