@@ -134,19 +134,6 @@ static void read_ok(void **state, const char *where, struct vox_grid *g)
 		fail_msg("%s: %s", where, err.msg);
 }
 
-static void expect_samples(void **state, const struct vox_grid *g, const char *raw)
-{
-	char path[PATH_LEN];
-	uint8_t *want;
-	size_t n;
-
-	fx_path(state, raw, path);
-	want = fx_read_file(path, &n);
-	assert_int_equal(n, vox_grid_count(g) * vox_sample_size(g->type));
-	assert_memory_equal(g->data, want, n);
-	free(want);
-}
-
 static void expect_fail(void **state, const char *where, int code, const char *words)
 {
 	char path[PATH_LEN];
@@ -223,14 +210,14 @@ static void test_dicom_series_orders_by_position_and_spaces_by_it(void **state)
 	assert_float_equal(g.inter, -1024, 0);
 	assert_string_equal(g.format, "DICOM");
 	assert_non_null(strstr(g.orient, "x->L y->P z->S"));
-	expect_samples(state, &g, "ct.raw");
+	py_expect_samples(state, &g, "ct.raw");
 	vox_grid_release(&g);
 
 	/* positions falling with the file names: the order is reversed */
 	read_ok(state, "u8", &g);
 	assert_int_equal(g.type, VOX_SAMPLE_U8);
 	assert_float_equal(g.spacing[2], 4.0, 1e-9);
-	expect_samples(state, &g, "u8.raw");
+	py_expect_samples(state, &g, "u8.raw");
 	vox_grid_release(&g);
 
 	/* a sagittal series: its normal is -x, so the slices go by falling x */
@@ -238,7 +225,7 @@ static void test_dicom_series_orders_by_position_and_spaces_by_it(void **state)
 	assert_int_equal(g.type, VOX_SAMPLE_U16);
 	assert_float_equal(g.spacing[2], 2.0, 1e-9);
 	assert_non_null(strstr(g.orient, "x->P y->I z->R"));
-	expect_samples(state, &g, "sag.raw");
+	py_expect_samples(state, &g, "sag.raw");
 	vox_grid_release(&g);
 }
 
@@ -251,14 +238,14 @@ static void test_dicom_keeps_the_bits_stored_and_scales_per_slice(void **state)
 	/* 12 bits in 16, big-endian, overlay bits above them */
 	read_ok(state, "u12", &g);
 	assert_int_equal(g.type, VOX_SAMPLE_U16);
-	expect_samples(state, &g, "u12.raw");
+	py_expect_samples(state, &g, "u12.raw");
 	vox_grid_release(&g);
 
 	/* every slice scaled differently: float values */
 	read_ok(state, "pet", &g);
 	assert_int_equal(g.type, VOX_SAMPLE_F32);
 	assert_float_equal(g.slope, 1, 0);
-	expect_samples(state, &g, "pet.raw");
+	py_expect_samples(state, &g, "pet.raw");
 	vox_grid_release(&g);
 }
 

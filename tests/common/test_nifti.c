@@ -59,19 +59,6 @@ static void read_grid(void **state, const char *name, struct vox_grid *g, struct
 		fail_msg("%s: %s", name, err->msg);
 }
 
-static void expect_samples(void **state, const struct vox_grid *g, const char *raw)
-{
-	char path[PATH_LEN];
-	uint8_t *want;
-	size_t n;
-
-	fx_path(state, raw, path);
-	want = fx_read_file(path, &n);
-	assert_int_equal(n, vox_grid_count(g) * vox_sample_size(g->type));
-	assert_memory_equal(g->data, want, n);
-	free(want);
-}
-
 static void test_nifti_reads_what_nibabel_writes(void **state)
 {
 	struct vox_err err;
@@ -89,17 +76,17 @@ static void test_nifti_reads_what_nibabel_writes(void **state)
 	assert_float_equal(g.slope, 0.5, 1e-9);
 	assert_float_equal(g.inter, 10.0, 1e-9);
 	assert_non_null(strstr(g.orient, "x->R y->A z->S"));
-	expect_samples(state, &g, "i16.raw");
+	py_expect_samples(state, &g, "i16.raw");
 	vox_grid_release(&g);
 
 	read_grid(state, "f32.nii.gz", &g, &err);
 	assert_int_equal(g.type, VOX_SAMPLE_F32);
-	expect_samples(state, &g, "f32.raw");
+	py_expect_samples(state, &g, "f32.raw");
 	vox_grid_release(&g);
 
 	read_grid(state, "be.nii", &g, &err);
 	assert_int_equal(g.type, VOX_SAMPLE_U16);
-	expect_samples(state, &g, "be.raw");
+	py_expect_samples(state, &g, "be.raw");
 	vox_grid_release(&g);
 
 	/* our x runs to the left, y up (superior), z backwards (posterior) */
@@ -144,14 +131,14 @@ static void test_nifti_reads_nibabels_real_mri_volumes(void **state)
 	assert_float_equal(g.spacing[0], 2.0, 1e-6);
 	assert_float_equal(g.spacing[2], 2.2, 1e-6);
 	assert_non_null(strstr(err.warn, "2 volumes"));
-	expect_samples(state, &g, "ex4d.raw");
+	py_expect_samples(state, &g, "ex4d.raw");
 	vox_grid_release(&g);
 
 	vox_grid_init(&g);
 	if (vox_nifti_read(NIB_DATA "anatomical.nii", &g, &err))
 		fail_msg("%s", err.msg);
 	assert_int_equal(g.type, VOX_SAMPLE_I16);
-	expect_samples(state, &g, "anat.raw");
+	py_expect_samples(state, &g, "anat.raw");
 	vox_grid_release(&g);
 
 	/* as a volume: windowed to 8 bits, 2.2 mm slices resampled to 2 mm: 24 -> 26 */

@@ -70,19 +70,6 @@ static void read_ok(void **state, const char *name, struct vox_grid *g)
 		fail_msg("%s: %s", name, err.msg);
 }
 
-static void expect_samples(void **state, const struct vox_grid *g, const char *raw)
-{
-	char path[PATH_LEN];
-	uint8_t *want;
-	size_t n;
-
-	fx_path(state, raw, path);
-	want = fx_read_file(path, &n);
-	assert_int_equal(n, vox_grid_count(g) * vox_sample_size(g->type));
-	assert_memory_equal(g->data, want, n);
-	free(want);
-}
-
 static void test_nrrd_reads_what_pynrrd_writes(void **state)
 {
 	static const char *const u16[] = { "u16.nrrd", "u16gz.nrrd", "u16.nhdr" };
@@ -98,21 +85,21 @@ static void test_nrrd_reads_what_pynrrd_writes(void **state)
 		assert_float_equal(g.spacing[1], 0.75, 1e-9);
 		assert_float_equal(g.spacing[2], 2.0, 1e-9);
 		assert_string_equal(g.unit, "mm");
-		expect_samples(state, &g, "u16.raw");
+		py_expect_samples(state, &g, "u16.raw");
 		vox_grid_release(&g);
 	}
 	read_ok(state, "be.nrrd", &g);
 	assert_int_equal(g.type, VOX_SAMPLE_I16);
-	expect_samples(state, &g, "be.raw");
+	py_expect_samples(state, &g, "be.raw");
 	vox_grid_release(&g);
 	read_ok(state, "f32.nrrd", &g);
 	assert_int_equal(g.type, VOX_SAMPLE_F32);
 	assert_float_equal(g.spacing[2], 0.9, 1e-9);
-	expect_samples(state, &g, "f32.raw");
+	py_expect_samples(state, &g, "f32.raw");
 	vox_grid_release(&g);
 	read_ok(state, "u8.nrrd", &g);
 	assert_int_equal(g.type, VOX_SAMPLE_U8);
-	expect_samples(state, &g, "u8.raw");
+	py_expect_samples(state, &g, "u8.raw");
 	vox_grid_release(&g);
 }
 

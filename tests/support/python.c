@@ -51,3 +51,16 @@ void py_run(void **state, const char *script, const char *package)
 		fail_msg("%s is not installed (make deps installs it): %s", package, (char *)out);
 	fail_msg("python script failed (%d): %.1500s", WEXITSTATUS(st), (char *)out);
 }
+
+void py_expect_samples(void **state, const struct vox_grid *g, const char *raw)
+{
+	char path[PATH_LEN];
+	uint8_t *want;
+	size_t n;
+
+	fx_path(state, raw, path);
+	want = fx_read_file(path, &n);
+	assert_int_equal(n, vox_grid_count(g) * vox_sample_size(g->type));
+	assert_memory_equal(g->data, want, n);
+	free(want);
+}

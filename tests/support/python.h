@@ -11,6 +11,8 @@
 #ifndef VOX_TEST_PYTHON_H
 #define VOX_TEST_PYTHON_H
 
+#include "common/grid.h"
+
 /*
  * Write @script to the test directory and run it with the directory as
  * argv[1] (its working directory too).  The script's first lines should
@@ -18,5 +20,12 @@
  * @package.  Any other non-zero exit fails it too, with the script's output.
  */
 void py_run(void **state, const char *script, const char *package);
+
+/*
+ * The samples of @g are, byte for byte, the file @raw of the test directory
+ * (the bare samples a script wrote beside the file it made); else the
+ * running test fails.
+ */
+void py_expect_samples(void **state, const struct vox_grid *g, const char *raw);
 
 #endif
