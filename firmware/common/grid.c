@@ -47,6 +47,15 @@ void vox_grid_init(struct vox_grid *g)
 	g->slope = 1.0;
 }
 
+void vox_grid_of_volume(struct vox_grid *g, const struct vox_volume *v)
+{
+	vox_grid_init(g);
+	g->dim[0] = v->dx;
+	g->dim[1] = v->dy;
+	g->dim[2] = v->dz;
+	g->data = v->dst;
+}
+
 int vox_grid_check(uint64_t dx, uint64_t dy, uint64_t dz, enum vox_sample t, const char *what,
 		   struct vox_err *err)
 {

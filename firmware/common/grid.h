@@ -60,6 +60,12 @@ const char *vox_sample_name(enum vox_sample t);
 void vox_grid_init(struct vox_grid *g);
 
 /*
+ * Set *@g to a view of @v's 8-bit voxels (v->dst, borrowed: @g must not be
+ * released), for the writers that take a grid.
+ */
+void vox_grid_of_volume(struct vox_grid *g, const struct vox_volume *v);
+
+/*
  * Check @dx x @dy x @dz samples of type @t against the volume limits
  * (vox_volume_check_dims) and VOX_GRID_BYTES_MAX without allocating.
  * Returns 0, or -EINVAL/-EOVERFLOW with a message naming @what.

@@ -354,10 +354,6 @@ int vox_nifti_save(const struct vox_volume *v, const char *path, bool gzip, stru
 {
 	struct vox_grid g;
 
-	vox_grid_init(&g);
-	g.dim[0] = v->dx;
-	g.dim[1] = v->dy;
-	g.dim[2] = v->dz;
-	g.data = v->dst;
+	vox_grid_of_volume(&g, v);
 	return vox_nifti_save_grid(&g, v->spacing, v->unit, path, gzip, err);
 }

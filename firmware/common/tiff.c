@@ -540,11 +540,7 @@ int vox_tiff_save(const struct vox_volume *v, const char *path, struct vox_err *
 {
 	struct vox_grid g;
 
-	vox_grid_init(&g);
-	g.dim[0] = v->dx;
-	g.dim[1] = v->dy;
-	g.dim[2] = v->dz;
-	g.data = v->dst;
+	vox_grid_of_volume(&g, v);
 	return vox_tiff_save_grid(&g, v->spacing, v->unit, path, err);
 }
 
