@@ -62,6 +62,7 @@ struct vox_session {
 	unsigned rejoin_tries;
 	uint32_t seed;               /* back-off jitter */
 	unsigned losses;
+	int64_t lost_at;              /* vox_now_ms() when the last loss was heard */
 };
 
 /* Stop what runs: the nodes after the root link went away or quit came back. */
@@ -496,6 +497,7 @@ static int session_recover(struct vox_session *s, const struct vox_msg_lost *los
 	struct vox_msg_lost again;
 	int boards = s->boards - 1, b = 0, k;
 
+	s->lost_at = vox_now_ms();
 	snprintf(what, sizeof(what), "%s", err && err->msg[0] ? err->msg : "a node was lost");
 	s->losses++;
 	if (s->boards == s->boards_full) {   /* a new loss, not the same one said again */
@@ -564,6 +566,11 @@ int vox_session_ready(struct vox_session *s, struct vox_err *err)
 unsigned vox_session_losses(const struct vox_session *s)
 {
 	return s->losses;
+}
+
+int64_t vox_session_lost_at_ms(const struct vox_session *s)
+{
+	return s->lost_at;
 }
 
 int vox_session_stop(struct vox_session *s, struct vox_err *err)

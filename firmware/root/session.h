@@ -83,6 +83,12 @@ int vox_session_ready(struct vox_session *s, struct vox_err *err);
 int vox_session_boards(const struct vox_session *s);
 unsigned vox_session_losses(const struct vox_session *s);
 
+/*
+ * When the last loss was heard (vox_now_ms's clock: the moment the render
+ * that lost a node learnt of it, before the session went on), 0 before any.
+ */
+int64_t vox_session_lost_at_ms(const struct vox_session *s);
+
 /* Process id of board @board's voxnode (a BxC,tcp|uart cluster), else -1. */
 pid_t vox_session_pid(const struct vox_session *s, int board);
 

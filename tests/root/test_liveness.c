@@ -238,9 +238,13 @@ static void check_board_lost(const char *spec, int board, int sig)
 	}
 	if (rc != -ENOLINK)
 		fail_msg("%s: the frame in flight: rc %d (%s), expected -ENOLINK", what, rc, err.msg);
-	/* board 0 is the root's own link: its loss is the render's error, which then names it */
+	/*
+	 * board 0 is the root's own link: its loss is the render's error, which
+	 * names it; it was heard before the session re-formed (which @took
+	 * includes, and a loaded machine can stretch by a second or more)
+	 */
 	if (!heard.at && board == 0)
-		heard.at = t0 + took;
+		heard.at = vox_session_lost_at_ms(s);
 	if (!heard.at)
 		fail_msg("%s: the root was not told of the loss", what);
 	named_ms = heard.at - t0;
@@ -427,7 +431,7 @@ static int lose_mid_render(struct vox_session *s, struct frame *f, int b, int si
 		assert_int_equal(pthread_create(&killer, NULL, kill_later, &k), 0);
 	rc = vox_session_render(s, &f->p, NULL, f->img, err);
 	if (!heard.at && b == 0)
-		heard.at = now_ms();   /* the root's own link: the render's error names it */
+		heard.at = vox_session_lost_at_ms(s);   /* the root's own link: the render's error */
 	if (sig == SIGKILL) {
 		pthread_join(killer, NULL);
 		t0 = k.at;
