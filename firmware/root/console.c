@@ -154,6 +154,11 @@ static void on_message(void *arg, uint16_t node, const char *sender, const char 
 	note_push(c, title, text ? text : "");
 }
 
+static void on_warning(void *arg, const char *text)
+{
+	note_push(arg, "Warning", text);
+}
+
 /* The open window, centred, its text wrapped at blanks where it can be. */
 static void draw_window(struct console *c)
 {
@@ -1073,6 +1078,7 @@ int vox_console_run(struct vox_root *r, struct vox_term *t, struct vox_err *err)
 	vox_keys_init(&c->keys);
 	c->demo = vox_autopilot(&c->ndemo);
 	vox_root_on_message(r, on_message, c);
+	vox_root_on_warning(r, on_warning, c);
 	vox_root_on_progress(r, on_progress, c);
 	vox_root_on_abort(r, console_abort, c);
 	while (!(rc = refresh(c, err)) && !vox_root_quitting(r) && !vox_root_interrupted(r)) {
@@ -1084,6 +1090,7 @@ int vox_console_run(struct vox_root *r, struct vox_term *t, struct vox_err *err)
 	}
 	vox_root_on_abort(r, NULL, NULL);
 	vox_root_on_progress(r, NULL, NULL);
+	vox_root_on_warning(r, NULL, NULL);
 	vox_root_on_message(r, NULL, NULL);
 	if (rc == 0 && vox_root_interrupted(r))
 		rc = vox_err_set(err, -EINTR, "console: interrupted (a signal came)");

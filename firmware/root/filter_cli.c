@@ -157,13 +157,21 @@ static int fcli_chain(const struct vox_filter_cli *cli, struct vox_volume *v,
 		      const struct vox_exec_chain *c, struct vox_err *err)
 {
 	const char *cluster = cli->common.cluster;
-	struct vox_exec *x = cluster ? vox_exec_cluster(cluster, v, 0, NULL, err)
-				     : vox_exec_local(v, VOX_METHOD_FORWARD, 1, err);
 	struct vox_err serr = { 0 };
+	struct vox_exec *x = cluster ? vox_exec_cluster(cluster, v, 0, NULL, &serr)
+				     : vox_exec_local(v, VOX_METHOD_FORWARD, 1, err);
 	int ret, rc;
 
+	/* its warning (an insecure cluster file) is said now, at every start */
+	if (serr.warn[0] && cli->note)
+		fprintf(cli->note, "voxfilter: warning: %s\n", serr.warn);
+	else if (serr.warn[0])
+		vox_err_warn(err, "%s", serr.warn);
+	if (!x && cluster)
+		return vox_err_set(err, serr.code ? serr.code : -EIO, "%s", serr.msg);
 	if (!x)
 		return err && err->code ? err->code : -EIO;
+	serr = (struct vox_err){ 0 };
 	ret = vox_exec_run_chain(x, c, err);
 	/* a signal: the chain's operation has finished; quit the cluster in order, write nothing */
 	if (ret == 0 && cli->interrupted && *cli->interrupted)

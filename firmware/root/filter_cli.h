@@ -28,7 +28,9 @@
 struct vox_filter_cli {
 	const char *input;        /* volume spec (dataset.h) */
 	struct vox_dataset_opts load;  /* --spacing, --window */
-	FILE *note;               /* where the load's one-line account goes (NULL: nowhere) */
+	FILE *note;               /* where the load's one-line account goes, and the cluster's
+				     warning at its start (an insecure cluster file; NULL:
+				     nowhere, the warning in err) */
 	const char *output;       /* output spec (dataset.h) */
 	int ops[VOX_EXEC_OPS_MAX];/* enum vox_filter_op or enum vox_exec_op (executor.h) */
 	unsigned nops;

@@ -726,8 +726,17 @@ static int rcli_open(struct rcli_job *j, struct vox_err *err)
 	if (ret)
 		return ret;
 	if (cli->common.cluster) {
-		j->exec = vox_exec_cluster(cli->common.cluster, j->vol, 0, NULL, err);
-		if (j->exec && vox_exec_set_method(j->exec, j->method, j->rate, err)) {
+		struct vox_err e = { 0 };
+
+		/* its warning (an insecure cluster file) is said now, at every start */
+		j->exec = vox_exec_cluster(cli->common.cluster, j->vol, 0, NULL, &e);
+		if (e.warn[0] && cli->note)
+			fprintf(cli->note, "voxrender: warning: %s\n", e.warn);
+		else if (e.warn[0])
+			vox_err_warn(err, "%s", e.warn);
+		if (!j->exec)
+			return vox_err_set(err, e.code ? e.code : -EIO, "%s", e.msg);
+		if (vox_exec_set_method(j->exec, j->method, j->rate, err)) {
 			vox_exec_close(j->exec, NULL);
 			j->exec = NULL;
 		}

@@ -24,8 +24,9 @@
 struct vox_render_cli {
 	const char *input;       /* volume spec (dataset.h) */
 	struct vox_dataset_opts load;  /* --spacing, --window */
-	FILE *note;              /* where the load's one-line account goes, and each frame a
-				    lost node left incomplete (NULL: nowhere) */
+	FILE *note;              /* where the load's one-line account goes, each frame a lost
+				    node left incomplete, and the cluster's warning at its start
+				    (an insecure cluster file; NULL: nowhere, the warning in err) */
 	bool strict;             /* --strict: a frame left incomplete by a lost node fails the run */
 	const char *output;      /* -o */
 	enum vox_mode mode;

@@ -57,6 +57,8 @@ struct vox_root {
 	int record_fd;                  /* --record: the script being written, or -1 */
 	vox_root_message_fn on_message;
 	void *on_message_arg;
+	vox_root_warning_fn on_warning;
+	void *on_warning_arg;
 	struct vox_progress progress;
 	vox_root_abort_fn on_abort;
 	void *on_abort_arg;
@@ -185,6 +187,12 @@ void vox_root_on_message(struct vox_root *r, vox_root_message_fn fn, void *arg)
 		vox_ctl_on_message(vox_exec_ctl(r->x), fn, arg);
 }
 
+void vox_root_on_warning(struct vox_root *r, vox_root_warning_fn fn, void *arg)
+{
+	r->on_warning = fn;
+	r->on_warning_arg = arg;
+}
+
 bool vox_root_quitting(const struct vox_root *r)
 {
 	return r->quitting;
@@ -214,9 +222,19 @@ static struct vox_exec *root_exec(const struct vox_root *r, const char *cluster,
 				  struct vox_volume *vol, const struct vox_progress *progress,
 				  struct vox_err *err)
 {
-	struct vox_exec *x = cluster[0] ? vox_exec_cluster(cluster, vol, 0, progress, err)
+	struct vox_err e = { 0 };
+	struct vox_exec *x = cluster[0] ? vox_exec_cluster(cluster, vol, 0, progress, &e)
 					: vox_exec_local_rate(vol, r->s.method, r->s.rate, r->s.slabs, err);
 
+	/* a cluster's warning at its start (an insecure cluster file) is said at once */
+	if (e.warn[0] && r->on_warning)
+		r->on_warning(r->on_warning_arg, e.warn);
+	else if (e.warn[0])
+		vox_err_warn(err, "%.300s", e.warn);
+	if (!x && cluster[0]) {
+		vox_err_set(err, e.code ? e.code : -EIO, "%s", e.msg);
+		return NULL;
+	}
 	if (x && cluster[0] && vox_exec_set_method(x, r->s.method, r->s.rate, err)) {
 		vox_exec_close(x, NULL);
 		return NULL;

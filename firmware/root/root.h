@@ -74,6 +74,13 @@ typedef vox_progress_fn vox_root_progress_fn;
 typedef void (*vox_root_message_fn)(void *arg, uint16_t node, const char *sender,
 				    const char *text);
 
+/*
+ * Called with the warning of a cluster the root starts or connects to (an
+ * insecure cluster file: docs/reliability.md), at each start, instead of
+ * keeping it in the command's error.
+ */
+typedef void (*vox_root_warning_fn)(void *arg, const char *text);
+
 /* A root with nothing loaded, everything at the batch tools' defaults; NULL with errno. */
 struct vox_root *vox_root_new(void);
 
@@ -83,6 +90,9 @@ void vox_root_free(struct vox_root *r);
 void vox_root_on_message(struct vox_root *r, vox_root_message_fn fn, void *arg);
 
 void vox_root_on_progress(struct vox_root *r, vox_root_progress_fn fn, void *arg);
+
+/* Where cluster warnings go as they happen (NULL: into the command's error, as before). */
+void vox_root_on_warning(struct vox_root *r, vox_root_warning_fn fn, void *arg);
 
 /*
  * Aborting a long command (docs/grabber.md): @fn is asked, without

@@ -153,6 +153,7 @@ int vox_root_cli_run(const struct vox_root_cli *cli, FILE *out, struct vox_err *
 	if (!r)
 		return vox_err_set(err, -ENOMEM, "out of memory");
 	vox_root_abort_flag(r, cli->stop);
+	vox_root_on_warning(r, cli->warn, cli->warn_arg);
 	if (cli->record)
 		ret = vox_root_record(r, cli->record, err);
 	if (ret == 0 && cli->display)

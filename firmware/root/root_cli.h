@@ -28,6 +28,10 @@ struct vox_root_cli {
 	/* set by main() (vox_front_stop_on_signals): a signal aborts a grab-volume, stops the
 	   line, script or console, and the session ends in order (root.h); NULL: not looked at */
 	const volatile sig_atomic_t *stop;
+	/* set by main(): a cluster's warning at each start (an insecure cluster file), said at
+	   once (root.h vox_root_on_warning); NULL: it comes back in @err */
+	void (*warn)(void *arg, const char *text);
+	void *warn_arg;
 };
 
 /* Usage text for --help. */

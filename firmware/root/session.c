@@ -114,7 +114,9 @@ static struct vox_link *session_connect(struct vox_session *s, const struct vox_
 			return NULL;
 		o.key = &s->key;
 	} else {
-		vox_err_warn(err, "the cluster file says insecure: its links are not authenticated");
+		vox_err_warn(err, "cluster %.200s: insecure (the cluster file says so): its links "
+			     "are not authenticated; anyone who reaches its boards' ports can "
+			     "command them", s->spec);
 	}
 	return vox_hop_up(&c->board[0].up, 0, -1, &o, 2 * s->timeout_ms, err);
 }

@@ -4,6 +4,12 @@
 #include "common/front.h"
 #include "root/root_cli.h"
 
+static void voxroot_warn(void *arg, const char *text)
+{
+	(void)arg;
+	fprintf(stderr, "voxroot: warning: %s\n", text);
+}
+
 int main(int argc, char **argv)
 {
 	struct vox_root_cli cli;
@@ -16,5 +22,6 @@ int main(int argc, char **argv)
 	/* SIGINT/SIGTERM/SIGHUP: a grab-volume stops between slices with the stage home, and the
 	   session ends in order after the command that runs; a second one ends it at once */
 	cli.stop = vox_front_stop_on_signals();
+	cli.warn = voxroot_warn;
 	return vox_front_exit("voxroot", vox_root_cli_run(&cli, stdout, &err), &err);
 }
