@@ -20,6 +20,7 @@
 #include <errno.h>
 #include <pthread.h>
 #include <string.h>
+#include <sys/random.h>
 #include <time.h>
 
 #include "common/alloc.h"
@@ -29,6 +30,7 @@
 #define RX_CHUNK 4096
 #define READ_POLL_MS 50
 #define ACK_FRAME_MAX (2 + 2 * (VOX_FRAME_HDR + VOX_ARQ_ACK_LEN + VOX_FRAME_MAC))
+#define SYNC_FRAME_MAX (2 + 2 * (VOX_FRAME_HDR + VOX_ARQ_SYNC_LEN + VOX_FRAME_MAC))
 
 struct slot {
 	size_t n;
@@ -64,6 +66,13 @@ struct vox_arq {
 	bool peer_full;
 	uint32_t payload;
 
+	/* the sync (arq.h): which instance of each end this is */
+	uint32_t epoch;                       /* ours, random, never 0 */
+	uint32_t peer_epoch;                  /* the peer's, 0 until its sync came */
+	bool tx_synced;                       /* the peer has our sync: data may flow */
+	bool sync_due;                        /* a sync to write */
+	int64_t sync_at;                      /* write it again then, while not synced */
+
 	uint32_t rx_next;                     /* the seq to deliver next */
 	struct rxf *q[VOX_ARQ_QUEUE];
 	unsigned q_head, q_count;
@@ -75,6 +84,8 @@ struct vox_arq {
 	void *seal_ctx;
 	uint8_t ack_raw[VOX_FRAME_HDR + VOX_ARQ_ACK_LEN + VOX_FRAME_MAC];
 	uint8_t ack_out[ACK_FRAME_MAX];
+	uint8_t sync_raw[VOX_FRAME_HDR + VOX_ARQ_SYNC_LEN + VOX_FRAME_MAC];
+	uint8_t sync_out[SYNC_FRAME_MAX];
 	struct vox_arq_stats st;
 };
 
@@ -92,6 +103,26 @@ int vox_arq_ack_parse(const uint8_t *p, size_t len, uint32_t *next, uint16_t *ro
 	*next = vox_get32(p);
 	*room = vox_get16(p + 4);
 	return 0;
+}
+
+void vox_arq_sync_pack(const struct vox_arq_sync *y, uint8_t out[VOX_ARQ_SYNC_LEN])
+{
+	vox_put32(out, y->epoch);
+	vox_put32(out + 4, y->seq);
+	vox_put32(out + 8, y->echo);
+	vox_put16(out + 12, y->synced ? VOX_ARQ_SYNC_SYNCED : 0);
+	vox_put16(out + 14, 0);
+}
+
+int vox_arq_sync_parse(const uint8_t *p, size_t len, struct vox_arq_sync *y)
+{
+	if (len != VOX_ARQ_SYNC_LEN)
+		return -EBADMSG;
+	y->epoch = vox_get32(p);
+	y->seq = vox_get32(p + 4);
+	y->echo = vox_get32(p + 8);
+	y->synced = vox_get16(p + 12) & VOX_ARQ_SYNC_SYNCED;
+	return y->epoch ? 0 : -EBADMSG;
 }
 
 static void arq_deadline(struct timespec *ts, int64_t deadline_ms)
@@ -236,6 +267,13 @@ static void arq_on_data(struct vox_arq *a, const struct vox_frame *f)
 {
 	int32_t d = (int32_t)(f->hdr.seq - a->rx_next);
 
+	if (!a->peer_epoch) {
+		/* a peer that kept an old link to our previous instance: tell it we are new */
+		a->st.unsynced++;
+		a->sync_due = true;
+		pthread_cond_signal(&a->work);
+		return;
+	}
 	a->ack_due = true;
 	pthread_cond_signal(&a->work);
 	if (d < 0) {
@@ -262,15 +300,61 @@ static void arq_on_data(struct vox_arq *a, const struct vox_frame *f)
 	pthread_cond_signal(&a->ready);
 }
 
+/*
+ * The peer's sync (arq.h): a new epoch is a new instance of the peer, whose
+ * first seq it names, and which knows nothing of ours (we sync again); an
+ * echo of our epoch says our sync arrived, and data may flow from base.
+ */
+static void arq_on_sync(struct vox_arq *a, const struct vox_frame *f)
+{
+	struct vox_arq_sync y;
+	bool fresh;
+
+	if (vox_arq_sync_parse(f->payload, f->hdr.len, &y)) {
+		a->st.bad_syncs++;
+		return;
+	}
+	a->st.syncs_in++;
+	fresh = y.epoch != a->peer_epoch;
+	if (fresh) {
+		if (a->peer_epoch) {
+			a->st.resyncs++;        /* the peer restarted */
+			a->tx_synced = false;
+		}
+		a->peer_epoch = y.epoch;
+		a->rx_next = y.seq;
+	}
+	if (y.echo == a->epoch && !a->tx_synced) {
+		/* everything unacknowledged goes to this instance of the peer, from base */
+		a->tx_synced = true;
+		a->send_next = a->base;
+		a->backoff = 0;
+		a->dupacks = 0;
+		a->recovering = false;
+		a->peer_full = false;
+		a->retx_at = vox_now_ms() + arq_rto(a);
+	}
+	if (fresh || y.echo != a->epoch || !y.synced)
+		a->sync_due = true;   /* the peer lacks ours, or waits for an answer */
+	pthread_cond_signal(&a->work);
+}
+
 static void arq_on_frame(struct vox_arq *a, const struct vox_frame *f)
 {
+	uint16_t type = (uint16_t)(f->hdr.tag << 8 | f->hdr.type);
 	uint32_t next;
 	uint16_t room;
 
-	if ((uint16_t)(f->hdr.tag << 8 | f->hdr.type) != VOX_ARQ_MSG_ACK) {
+	if (type == VOX_ARQ_MSG_SYNC) {
+		arq_on_sync(a, f);
+		return;
+	}
+	if (type != VOX_ARQ_MSG_ACK) {
 		arq_on_data(a, f);
 		return;
 	}
+	if (!a->tx_synced)
+		return;   /* about an earlier instance of ours, or before the peer knew us */
 	if (vox_arq_ack_parse(f->payload, f->hdr.len, &next, &room))
 		a->st.bad_acks++;
 	else
@@ -346,6 +430,27 @@ static size_t arq_encode_ack(struct vox_arq *a)
 	return n > 0 ? (size_t)n : 0;
 }
 
+/* Our sync into sync_out (mu held): its encoded length, or 0. */
+static size_t arq_encode_sync(struct vox_arq *a)
+{
+	struct vox_frame_hdr h = { .tag = VOX_ARQ_MSG_SYNC >> 8, .type = (uint8_t)VOX_ARQ_MSG_SYNC,
+				   .ttl = 1, .src = a->cfg.node, .dst = VOX_NODE_BROADCAST,
+				   .len = VOX_ARQ_SYNC_LEN };
+	struct vox_arq_sync y = { .epoch = a->epoch, .seq = a->base, .echo = a->peer_epoch,
+				  .synced = a->tx_synced };
+	uint8_t p[VOX_ARQ_SYNC_LEN];
+	long n;
+
+	vox_arq_sync_pack(&y, p);
+	if (a->seal)
+		n = vox_frame_encode_sealed(&h, p, sizeof(p), true, a->sync_raw, a->sync_out,
+					    sizeof(a->sync_out), a->seal, a->seal_ctx);
+	else
+		n = vox_frame_encode(&h, p, sizeof(p), true, a->sync_raw, a->sync_out,
+				     sizeof(a->sync_out));
+	return n > 0 ? (size_t)n : 0;
+}
+
 /* Write @n bytes at @p with mu released; false (the link failed) on error. */
 static bool arq_write(struct vox_arq *a, const uint8_t *p, size_t n)
 {
@@ -395,6 +500,17 @@ static void *arq_tx_main(void *arg)
 
 	pthread_mutex_lock(&a->mu);
 	while (!a->stop && !a->err) {
+		if (a->sync_due) {
+			size_t n = arq_encode_sync(a);
+			a->sync_due = false;
+			a->st.syncs_out++;
+			a->sync_at = vox_now_ms() + arq_rto(a);
+			if (!a->tx_synced && a->backoff < 3)
+				a->backoff++;
+			if (n && !arq_write(a, a->sync_out, n))
+				break;
+			continue;
+		}
 		if (a->ack_due || a->was_full) {
 			size_t n = arq_encode_ack(a);
 			a->ack_due = false;
@@ -402,6 +518,14 @@ static void *arq_tx_main(void *arg)
 			a->st.acks_out++;
 			if (n && !arq_write(a, a->ack_out, n))
 				break;
+			continue;
+		}
+		if (!a->tx_synced) {
+			/* no data until the peer has our sync; it goes again on the timeout */
+			if (vox_now_ms() >= a->sync_at)
+				a->sync_due = true;
+			else
+				arq_wait(a, &a->work, a->sync_at);
 			continue;
 		}
 		if (a->send_next != a->next_seq) {
@@ -460,6 +584,12 @@ struct vox_arq *vox_arq_new(const struct vox_arq_cfg *cfg)
 							       : VOX_ARQ_PAYLOAD_START;
 	a->rto = VOX_ARQ_RTO_MS;
 	a->writing = -1;
+	a->epoch = cfg->epoch;
+	if (!a->epoch && getrandom(&a->epoch, sizeof(a->epoch), 0) != sizeof(a->epoch))
+		a->epoch = (uint32_t)vox_now_ms() ^ (uint32_t)(uintptr_t)a;   /* distinct is enough */
+	if (!a->epoch)
+		a->epoch = 1;
+	a->sync_due = true;
 	a->heard_ms = vox_now_ms();
 	if (pthread_mutex_init(&a->mu, NULL) || pthread_mutex_init(&a->rx_mu, NULL) ||
 	    arq_cond_init(&a->room) || arq_cond_init(&a->work) || arq_cond_init(&a->ready)) {

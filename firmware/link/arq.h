@@ -32,6 +32,27 @@
  * VOX_ARQ_PAYLOAD_START because a frame, once sealed with its seq, is
  * sent again as it is: a long one on a bad line would never get through.
  *
+ * A sync (tag link, type VOX_ARQ_MSG_SYNC; outside the seq space like an
+ * ack) says which instance of an end this is, so that an end that restarts
+ * (a board rebooted on an insecure line: its seq begins again at 0) and a
+ * peer that kept the old link find each other again instead of taking the
+ * new frames as duplicates.  Its 16-byte payload:
+ *     u32 epoch  the sender's, random and never 0, one per vox_arq_new
+ *     u32 seq    the first seq the sender sends (or sends again) from now
+ *     u32 echo   the receiver's epoch as the sender knows it (0: none yet)
+ *     u16 flags  bit 0 synced: the sender has had a sync echoing its epoch
+ *     u16 0      reserved
+ * Each end sends its sync first and again on the retransmission timeout
+ * until it hears one echoing its epoch; only then does it send data, from
+ * its oldest unacknowledged frame.  A sync with an epoch other than the
+ * one known is a new peer: the receiver expects the named seq next, and if
+ * it knew an earlier epoch (the peer restarted) it syncs its own direction
+ * again too.  A sync is answered when it is new, does not echo our epoch
+ * or is not yet synced.  Data frames before any sync are dropped (they are
+ * a peer's that kept a link to our previous instance) and answered with
+ * our sync; acks before our direction is synced are ignored.  Frames the
+ * previous instance of the peer had not acknowledged go to the new one.
+ *
  * Threads: an ARQ runs two of its own while it lives: a receiver that
  * alone reads the descriptor (so acks are heard whatever the link's users
  * do, and a peer's writes never stall for want of a reader) and a
@@ -51,6 +72,9 @@
 
 #define VOX_ARQ_MSG_ACK     0x0120u   /* tag link (1), type 0x20 */
 #define VOX_ARQ_ACK_LEN     8u
+#define VOX_ARQ_MSG_SYNC    0x0121u   /* tag link (1), type 0x21 */
+#define VOX_ARQ_SYNC_LEN    16u
+#define VOX_ARQ_SYNC_SYNCED 0x0001u   /* flags: the sender's direction is synced */
 #define VOX_ARQ_WINDOW      8u        /* frames sent and not yet acknowledged */
 #define VOX_ARQ_QUEUE       16u       /* frames received and not yet read */
 #define VOX_ARQ_PAYLOAD_MIN 256u
@@ -60,6 +84,12 @@
 #define VOX_ARQ_RTO_MAX_MS  4000
 
 struct vox_arq;
+
+/* A sync's payload (above). */
+struct vox_arq_sync {
+	uint32_t epoch, seq, echo;
+	bool synced;
+};
 
 /* What the link lends its ARQ: the descriptor's I/O, the link's decoder. */
 struct vox_arq_cfg {
@@ -73,6 +103,7 @@ struct vox_arq_cfg {
 	uint32_t max_payload;            /* the largest frame payload we send */
 	int write_timeout_ms;            /* one frame's write */
 	bool start;                      /* run the threads (false: vox_arq_input only, fuzzing) */
+	uint32_t epoch;                  /* our sync's epoch; 0: a random one (fuzzers name one) */
 };
 
 struct vox_arq_stats {
@@ -85,14 +116,19 @@ struct vox_arq_stats {
 	uint64_t gaps;            /* frames after a missing one, dropped */
 	uint64_t full;            /* frames dropped because the reader was behind */
 	uint64_t bad_acks;        /* ack frames of the wrong length, or acking unsent frames */
+	uint64_t syncs_in, syncs_out;
+	uint64_t bad_syncs;       /* sync frames of the wrong length, or epoch 0 */
+	uint64_t resyncs;         /* a new epoch from a peer we had synced with: it restarted */
+	uint64_t unsynced;        /* data frames before the peer's sync, dropped */
 	uint64_t bytes_in, bytes_out;
 	uint32_t payload;         /* the frame payload the sender uses now */
 	uint32_t rto_ms;          /* the retransmission timeout now */
 };
 
 /*
- * New ARQ (and its threads, if @cfg->start).  The first data frame sent
- * and the first expected both carry seq 0.  Returns NULL with errno
+ * New ARQ (and its threads, if @cfg->start), with a new epoch: its first
+ * frame is its sync; its first data frame carries seq 0, the first
+ * expected is the one the peer's sync names.  Returns NULL with errno
  * ENOMEM (or a pthread error).  Free with vox_arq_free().
  */
 struct vox_arq *vox_arq_new(const struct vox_arq_cfg *cfg);
@@ -149,5 +185,9 @@ void vox_arq_stats(struct vox_arq *a, struct vox_arq_stats *st, struct vox_frame
 /* An ack's payload, and back: 0, or -EBADMSG (another length). */
 void vox_arq_ack_pack(uint32_t next, uint16_t room, uint8_t out[VOX_ARQ_ACK_LEN]);
 int vox_arq_ack_parse(const uint8_t *p, size_t len, uint32_t *next, uint16_t *room);
+
+/* A sync's payload, and back: 0, or -EBADMSG (another length, or epoch 0). */
+void vox_arq_sync_pack(const struct vox_arq_sync *y, uint8_t out[VOX_ARQ_SYNC_LEN]);
+int vox_arq_sync_parse(const uint8_t *p, size_t len, struct vox_arq_sync *y);
 
 #endif

@@ -135,6 +135,26 @@ static struct relay *uart_pair(struct vox_link **a, struct vox_link **b, double 
 	return r;
 }
 
+/* A message of request @id from @from to @to, which must be the next to arrive there. */
+static void msg_through(struct vox_link *from, struct vox_link *to, uint16_t dst, uint32_t id)
+{
+	struct vox_msg q = { .type = VOX_MSG_QUIT }, got;
+	struct vox_link_msg raw;
+
+	q.u.request.request = id;
+	assert_int_equal(vox_link_send_msg(from, dst, &q, tms(5000)), 0);
+	assert_int_equal(vox_link_recv_msg(to, &raw, &got, tms(8000)), 0);
+	assert_int_equal(got.type, VOX_MSG_QUIT);
+	assert_int_equal(got.u.request.request, id);
+}
+
+/* Both directions synced (arq.h) before a test takes a direction's frames away. */
+static void sync_pair(struct vox_link *a, struct vox_link *b)
+{
+	msg_through(a, b, 2, 1000);
+	msg_through(b, a, 0, 1001);
+}
+
 struct hs {
 	struct vox_link *l;
 	struct vox_auth_key key;
@@ -246,6 +266,28 @@ static void test_arq_ack_layout_round_trips(void **state)
 	assert_int_equal(vox_arq_ack_parse(p, 9, &next, &room), -EBADMSG);
 }
 
+static void test_arq_sync_layout_round_trips(void **state)
+{
+	struct vox_arq_sync y = { 0xfeedf00d, 0x12345678, 0x9abcdef0, true }, back;
+	uint8_t p[VOX_ARQ_SYNC_LEN];
+	(void)state;
+
+	vox_arq_sync_pack(&y, p);
+	assert_int_equal(vox_get32(p), 0xfeedf00d);
+	assert_int_equal(vox_get32(p + 4), 0x12345678);
+	assert_int_equal(vox_get32(p + 8), 0x9abcdef0);
+	assert_int_equal(vox_get16(p + 12), VOX_ARQ_SYNC_SYNCED);
+	assert_int_equal(p[14] | p[15], 0);
+	assert_int_equal(vox_arq_sync_parse(p, sizeof(p), &back), 0);
+	assert_int_equal(back.epoch, y.epoch);
+	assert_int_equal(back.seq, y.seq);
+	assert_int_equal(back.echo, y.echo);
+	assert_true(back.synced);
+	assert_int_equal(vox_arq_sync_parse(p, 15, &back), -EBADMSG);
+	memset(p, 0, 4);   /* epoch 0 is no instance */
+	assert_int_equal(vox_arq_sync_parse(p, sizeof(p), &back), -EBADMSG);
+}
+
 static void test_arq_clean_line_delivers_everything_both_ways(void **state)
 {
 	(void)state;
@@ -262,6 +304,7 @@ static void test_arq_lost_acks_are_resent_and_applied_once(void **state)
 	struct vox_link_msg raw;
 	(void)state;
 
+	sync_pair(a, b);
 	relay_blackhole(r, 1, true);   /* b's acks never reach a */
 	for (uint32_t i = 0; i < 5; i++) {
 		q.u.request.request = i;
@@ -303,6 +346,7 @@ static void test_arq_lost_frames_are_resent_in_order(void **state)
 	struct vox_link_stats sa;
 	(void)state;
 
+	sync_pair(a, b);
 	relay_blackhole(r, 0, true);   /* a's frames are lost */
 	for (uint32_t i = 0; i < 3; i++) {
 		q.u.request.request = i;
@@ -330,6 +374,7 @@ static void test_arq_window_bounds_what_is_in_flight(void **state)
 	struct vox_msg q = { .type = VOX_MSG_QUIT };
 	(void)state;
 
+	sync_pair(a, b);
 	relay_blackhole(r, 1, true);
 	for (unsigned i = 0; i < VOX_ARQ_WINDOW; i++)
 		assert_int_equal(vox_link_send_msg(a, 2, &q, -1), 0);
@@ -473,6 +518,61 @@ static void test_arq_tcp_sealed_at_1e4(void **state)
 	tcp_run(1e-4, 24, 1024, 4096);
 }
 
+
+/*
+ * An insecure uart peer that restarts begins again at seq 0 with a new
+ * epoch: the end that kept its link syncs to it (arq.h), and frames both
+ * ways after the restart, and those sent while it was down, are delivered
+ * once each, in order.
+ */
+static void test_arq_a_restarted_peer_is_synced_and_nothing_lost_or_doubled(void **state)
+{
+	struct vox_link_opts ob = { .node = 2, .timeout_ms = tms(5000) };
+	struct vox_link *a, *b;
+	struct relay *r = uart_pair(&a, &b, 0, SEED);
+	struct vox_link_stats sa, sb;
+	struct vox_msg q = { .type = VOX_MSG_QUIT }, got;
+	struct vox_link_msg raw;
+	int keep;
+	(void)state;
+
+	for (uint32_t i = 0; i < 5; i++)
+		msg_through(a, b, 2, i);
+	for (uint32_t i = 0; i < 3; i++)
+		msg_through(b, a, 0, 100 + i);
+	/* b's board restarts: its link goes, the line (the pty's end) stays */
+	keep = dup(vox_link_fd(b));
+	assert_true(keep >= 0);
+	vox_link_free(b);
+	/* a goes on sending meanwhile: two frames nobody reads */
+	for (uint32_t i = 5; i < 7; i++) {
+		q.u.request.request = i;
+		assert_int_equal(vox_link_send_msg(a, 2, &q, tms(5000)), 0);
+	}
+	b = vox_uart_link(keep, &ob);
+	assert_non_null(b);
+	/* the two sent while b was down come first, then the rest, once each */
+	for (uint32_t i = 5; i < 7; i++) {
+		assert_int_equal(vox_link_recv_msg(b, &raw, &got, tms(8000)), 0);
+		assert_int_equal(got.u.request.request, i);
+	}
+	for (uint32_t i = 7; i < 12; i++)
+		msg_through(a, b, 2, i);
+	for (uint32_t i = 0; i < 5; i++)   /* b's seq began again at 0 */
+		msg_through(b, a, 0, 200 + i);
+	/* nothing more is waiting on either end: no frame came twice */
+	assert_int_equal(vox_link_recv_msg(b, &raw, &got, tms(300)), -ETIMEDOUT);
+	assert_int_equal(vox_link_recv_msg(a, &raw, &got, tms(300)), -ETIMEDOUT);
+	vox_link_stats(a, &sa);
+	vox_link_stats(b, &sb);
+	assert_int_equal(sa.arq.resyncs, 1);    /* a saw b's new epoch once */
+	assert_int_equal(sb.arq.resyncs, 0);    /* b's first sync was a's */
+	assert_true(sa.arq.syncs_in >= 2 && sb.arq.syncs_in >= 1);
+	vox_link_free(a);
+	vox_link_free(b);
+	relay_stop(r, NULL);
+}
+
 static long sock_read(void *ctx, void *buf, size_t len, int timeout_ms)
 {
 	return vox_fd_read(*(int *)ctx, buf, len, timeout_ms, true);
@@ -515,11 +615,13 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_arq_ack_layout_round_trips),
+		cmocka_unit_test(test_arq_sync_layout_round_trips),
 		cmocka_unit_test(test_arq_heard_moves_with_every_byte_read),
 		cmocka_unit_test(test_arq_clean_line_delivers_everything_both_ways),
 		cmocka_unit_test(test_arq_lost_acks_are_resent_and_applied_once),
 		cmocka_unit_test(test_arq_lost_frames_are_resent_in_order),
 		cmocka_unit_test(test_arq_window_bounds_what_is_in_flight),
+		cmocka_unit_test(test_arq_a_restarted_peer_is_synced_and_nothing_lost_or_doubled),
 		cmocka_unit_test(test_arq_uart_insecure_at_1e5),
 		cmocka_unit_test(test_arq_uart_insecure_at_1e4),
 		cmocka_unit_test(test_arq_uart_sealed_at_1e5),
