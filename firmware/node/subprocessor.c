@@ -89,15 +89,37 @@ static int sub_setup(struct vox_node *n, const struct work_setup *w)
 		sub_say(n, "setup", err.msg);
 		return err.code;
 	}
-	vox_volume_free(n->slab);
-	n->slab = w->z1 > w->z0 ? vox_volume_new(w->dx, w->dy, w->z1 - w->z0) : NULL;
-	if (!n->slab)
-		return w->z1 > w->z0 ? -errno : -EINVAL;
+	struct vox_volume *old = n->slab, *v = w->z1 > w->z0 ?
+					 vox_volume_new(w->dx, w->dy, w->z1 - w->z0) : NULL;
+	uint32_t k0 = w->z0 > n->sub_z0 ? w->z0 : n->sub_z0, k1 = w->z1;
+	int rc = v ? 0 : w->z1 > w->z0 ? -errno : -EINVAL;
+
+	/*
+	 * The slices the new slab shares with the old one of the same volume
+	 * shape are kept (a re-plan after a loss sends only the moved ones:
+	 * root/session.c); any setup's load overwrites them otherwise.  Both
+	 * slabs are held for the copy: a node without room for both is refused
+	 * once, its old slab freed, and the next setup starts empty.
+	 */
+	if (old && k1 > n->sub_z0 + old->dz)
+		k1 = n->sub_z0 + old->dz;
+	if (v && old && old->dx == w->dx && old->dy == w->dy && n->sub_dz == w->dz && k0 < k1) {
+		size_t sz = (size_t)w->dx * w->dy, len = (size_t)(k1 - k0) * sz;
+
+		memcpy(v->src + (k0 - w->z0) * sz, old->src + (k0 - n->sub_z0) * sz, len);
+		memcpy(v->dst + (k0 - w->z0) * sz, old->dst + (k0 - n->sub_z0) * sz, len);
+	} else if (!v && old && rc == -ENOMEM) {
+		sub_say(n, "setup", "out of memory for the new slab beside the old: set up again");
+	}
+	vox_volume_free(old);
+	n->slab = v;
+	if (rc)
+		return rc;
 	n->sub_z0 = w->z0;
 	n->sub_dz = w->dz;
 	n->sub_below = w->below;
 	n->sub_above = w->above;
-	n->spans_stale = false;
+	n->spans_stale = true;   /* kept slices need their summary made again */
 	return 0;
 }
 

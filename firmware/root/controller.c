@@ -33,6 +33,7 @@ struct vox_ctl {
 	uint64_t mem_limit;         /* node 1's budget from its hello (bytes; 0: none stated) */
 	uint64_t slab_bytes;        /* the setup's largest slab (common/budget.h) */
 	unsigned copies;            /* images a render holds at a node: 1 + most children */
+	uint64_t slices_sent;       /* pe.load.slice messages, every load */
 };
 
 struct vox_ctl *vox_ctl_new(struct vox_link *link, int node_timeout_ms, struct vox_err *err)
@@ -300,6 +301,17 @@ int vox_ctl_result_as_orig(struct vox_ctl *c, struct vox_err *err)
 int vox_ctl_load(struct vox_ctl *c, const struct vox_volume *vol,
 		 const struct vox_progress *progress, struct vox_err *err)
 {
+	return vox_ctl_load_only(c, vol, NULL, progress, err);
+}
+
+uint64_t vox_ctl_slices_sent(const struct vox_ctl *c)
+{
+	return c->slices_sent;
+}
+
+int vox_ctl_load_only(struct vox_ctl *c, const struct vox_volume *vol, const bool *need,
+		      const struct vox_progress *progress, struct vox_err *err)
+{
 	if (vol->dx != c->dx || vol->dy != c->dy || vol->dz != c->dz)
 		return vox_err_set(err, -EINVAL, "volume %ux%ux%u, cluster set up for %ux%ux%u",
 				   vol->dx, vol->dy, vol->dz, c->dx, c->dy, c->dz);
@@ -307,11 +319,14 @@ int vox_ctl_load(struct vox_ctl *c, const struct vox_volume *vol,
 		struct vox_msg m = { .type = VOX_MSG_PE_LOAD_SLICE };
 		int rc;
 
+		if (need && !need[z])
+			continue;
 		m.u.slice = (struct vox_msg_slice){ c->request, z, vol->dx, vol->dy,
 						    vox_volume_dst_at(vol, 0, 0, z) };
 		rc = ctl_send(c, &m, err);
 		if (rc)
 			return rc;
+		c->slices_sent++;
 		vox_progress_say(progress, "load", z + 1, vol->dz);
 	}
 	/* slices have no reply; a command that does waits until they are all in */

@@ -76,6 +76,18 @@ int vox_ctl_setup(struct vox_ctl *c, uint32_t dx, uint32_t dy, uint32_t dz,
 int vox_ctl_load(struct vox_ctl *c, const struct vox_volume *vol,
 		 const struct vox_progress *progress, struct vox_err *err);
 
+/*
+ * As vox_ctl_load, sending only the slices z with @need[z] true (@need: dz
+ * flags; NULL: all): after a setup that moved only some slices, the nodes
+ * keep the ones their new slab shares with their old (node/subprocessor.c),
+ * so only the moved ones travel.  The closing reload waits for them all.
+ */
+int vox_ctl_load_only(struct vox_ctl *c, const struct vox_volume *vol, const bool *need,
+		      const struct vox_progress *progress, struct vox_err *err);
+
+/* Slices sent by every load since vox_ctl_new (pe.load.slice messages). */
+uint64_t vox_ctl_slices_sent(const struct vox_ctl *c);
+
 /* The counters of the controller's link (link.h). */
 void vox_ctl_link_stats(const struct vox_ctl *c, struct vox_link_stats *st);
 

@@ -449,6 +449,40 @@ static int session_rejoin(struct vox_session *s, struct vox_err *err)
 }
 
 /*
+ * Set the survivors up as @t and send each only the slices it did not
+ * hold under s->plan: a node keeps what its new slab shares with its old
+ * (node/subprocessor.c).  A node that had no room to keep them refuses the
+ * setup once (its old slab freed): then everything is loaded again.
+ */
+static int session_reload_moved(struct vox_session *s, const struct vox_topo *t,
+				struct vox_err *err)
+{
+	uint32_t dz = s->vol->dz, z0, z1, o0, o1;
+	bool *need = vox_calloc(dz, sizeof(*need));
+	int rc;
+
+	if (!need)
+		return vox_err_set(err, -ENOMEM, "re-plan: out of memory");
+	for (int i = 0; i < t->count; i++) {
+		if (vox_topo_slices(t, i, dz, 0, &z0, &z1))
+			continue;
+		if (vox_topo_slices(&s->plan, i, dz, 0, &o0, &o1))
+			o0 = o1 = 0;   /* not a node before: it holds nothing */
+		for (uint32_t z = z0; z < z1; z++)
+			need[z] = z < o0 || z >= o1;
+	}
+	rc = vox_ctl_setup(s->ctl, s->vol->dx, s->vol->dy, dz, t, err);
+	if (rc == -ENOMEM) {
+		rc = vox_ctl_setup(s->ctl, s->vol->dx, s->vol->dy, dz, t, err);
+		memset(need, 1, dz * sizeof(*need));
+	}
+	if (!rc)
+		rc = vox_ctl_load_only(s->ctl, s->vol, need, NULL, err);
+	vox_free(need);
+	return rc;
+}
+
+/*
  * A cluster file's nodes that the loss of node @gone (topology id) leaves
  * reachable, set up again over the same controller and loaded: possible
  * when they are the nodes 0..m-1 and keep their parents (a pipeline's
@@ -475,9 +509,7 @@ static int session_replan(struct vox_session *s, int gone, struct vox_err *err)
 			return vox_err_set(err, -EOPNOTSUPP, "the nodes left are not a %s of %d",
 					   s->plan.kind == VOX_TOPO_KIND_TREE ? "tree" : "pipeline",
 					   m);
-	int rc = vox_ctl_setup(s->ctl, s->vol->dx, s->vol->dy, s->vol->dz, &t, err);
-	if (!rc)
-		rc = vox_ctl_load(s->ctl, s->vol, NULL, err);
+	int rc = session_reload_moved(s, &t, err);
 	if (rc)
 		return rc;
 	s->plan = t;

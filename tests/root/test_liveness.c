@@ -464,6 +464,7 @@ static void test_a_cluster_files_boards_go_on_without_a_lost_board_and_take_it_b
 	uint16_t port[SERVED];
 	uint32_t w, h;
 	uint8_t *want;
+	uint64_t sent;
 	int64_t ms;
 	int rc;
 
@@ -492,6 +493,8 @@ static void test_a_cluster_files_boards_go_on_without_a_lost_board_and_take_it_b
 	render_equal(s, &f, want, "whole");
 
 	/* the last board stopped: only its silence tells; nodes 1..2 go on */
+	sent = vox_ctl_slices_sent(vox_session_ctl(s));
+	assert_int_equal(sent, 12);
 	rc = lose_mid_render(s, &f, 2, SIGSTOP, &err, &ms);
 	print_message("file, board 2 SIGSTOP: named after %lld ms: %s\n", (long long)ms, err.msg);
 	assert_int_equal(rc, -ENOLINK);
@@ -500,16 +503,21 @@ static void test_a_cluster_files_boards_go_on_without_a_lost_board_and_take_it_b
 	if (!strstr(err.msg, named) || !strstr(err.msg, "going on with nodes 1..2"))
 		fail_msg("expected '%s' and the nodes left in '%s'", named, err.msg);
 	assert_int_equal(vox_session_boards(s), 2);
+	/* only the moved slices travelled: [0,4) [4,8) [8,12) became [0,6) [6,12), so node 1
+	   got [4,6) and node 2 [8,12); each kept the rest of its new slab */
+	assert_int_equal(vox_ctl_slices_sent(vox_session_ctl(s)) - sent, 6);
 	render_equal(s, &f, want, "file, without board 2");
 	end_board(2, SIGKILL);
 	serve_board(conf, 2);
 	until_rejoined(s, &f, want, "file, board 2 back");
 
 	/* the middle board killed: node 1 goes on alone */
+	sent = vox_ctl_slices_sent(vox_session_ctl(s));
 	rc = lose_mid_render(s, &f, 1, SIGKILL, &err, &ms);
 	print_message("file, board 1 SIGKILL: named after %lld ms: %s\n", (long long)ms, err.msg);
 	assert_int_equal(rc, -ENOLINK);
 	assert_int_equal(vox_session_boards(s), 1);
+	assert_int_equal(vox_ctl_slices_sent(vox_session_ctl(s)) - sent, 8);   /* [4,12) */
 	render_equal(s, &f, want, "file, board 0 alone");
 	serve_board(conf, 1);
 	until_rejoined(s, &f, want, "file, board 1 back");
