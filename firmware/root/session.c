@@ -55,6 +55,7 @@ struct vox_session {
 	char spec[SESSION_SPEC_MAX]; /* as given */
 	int boards_full, boards;     /* the cluster's boards, and how many work now */
 	struct vox_topo plan;        /* a cluster file's: the nodes set up now (a re-plan's) */
+	bool unsure;                 /* a re-plan failed: the nodes may not hold plan's slabs */
 	int lost_board;              /* a cluster file's: the board probed before a rejoin */
 	bool is_file;                /* a cluster file's boards (s->file may be reloading) */
 	struct vox_volume *vol;      /* the root's copy of what was loaded, for reloading */
@@ -403,6 +404,7 @@ static int session_refile(struct vox_session *s, struct vox_err *err)
 		return rc;
 	vox_ctl_on_message(s->ctl, fn, arg);
 	s->plan = s->topo;
+	s->unsure = false;
 	return 0;
 }
 
@@ -463,7 +465,9 @@ static int session_reload_moved(struct vox_session *s, const struct vox_topo *t,
 
 	if (!need)
 		return vox_err_set(err, -ENOMEM, "re-plan: out of memory");
-	for (int i = 0; i < t->count; i++) {
+	if (s->unsure)
+		memset(need, 1, dz * sizeof(*need));
+	for (int i = 0; i < t->count && !s->unsure; i++) {
 		if (vox_topo_slices(t, i, dz, 0, &z0, &z1))
 			continue;
 		if (vox_topo_slices(&s->plan, i, dz, 0, &o0, &o1))
@@ -478,6 +482,7 @@ static int session_reload_moved(struct vox_session *s, const struct vox_topo *t,
 	}
 	if (!rc)
 		rc = vox_ctl_load_only(s->ctl, s->vol, need, NULL, err);
+	s->unsure = rc != 0;   /* a half-done setup or load: the next re-plan sends everything */
 	vox_free(need);
 	return rc;
 }
