@@ -10,6 +10,7 @@ static const char *const method_names[VOX_METHOD_COUNT] = {
 	[VOX_METHOD_RAYCAST_LINEAR] = "raycast-linear",
 	[VOX_METHOD_SPLAT] = "splat",
 	[VOX_METHOD_SHEARWARP] = "shear-warp",
+	[VOX_METHOD_FORWARD_HALF] = "forward-half",
 };
 
 const char *vox_method_name(enum vox_method m)

@@ -19,6 +19,7 @@ enum vox_method {
 	VOX_METHOD_RAYCAST_LINEAR,    /* node/raycast.h, trilinear sampling, brick skipping */
 	VOX_METHOD_SPLAT,             /* node/splat.h, hole-free footprints (not integrate) */
 	VOX_METHOD_SHEARWARP,         /* node/shearwarp.h, shear, composite, warp once */
+	VOX_METHOD_FORWARD_HALF,      /* node/render.h, forward over every other voxel, 2x2 pixels */
 	VOX_METHOD_COUNT
 };
 
@@ -37,7 +38,7 @@ struct vox_render_method {
 };
 
 /* Name of @m ("forward", "reference", "reference-linear", "raycast", "raycast-linear",
- * "splat", "shear-warp"), NULL if out of range. */
+ * "splat", "shear-warp", "forward-half"), NULL if out of range. */
 const char *vox_method_name(enum vox_method m);
 /* Method for @name, or -EINVAL. */
 int vox_method_parse(const char *name);

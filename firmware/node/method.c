@@ -37,6 +37,8 @@ int vox_method_slab(const struct vox_render_params *p, const struct vox_render_m
 	switch (how->method) {
 	case VOX_METHOD_FORWARD:
 		return vox_render_slab(p, vol, zbase, z0, z1, img, err);
+	case VOX_METHOD_FORWARD_HALF:
+		return vox_render_half_slab(p, vol, zbase, z0, z1, img, err);
 	case VOX_METHOD_SPLAT:
 		return vox_splat_slab(p, vol, zbase, z0, z1, img, err);
 	case VOX_METHOD_RAYCAST_LINEAR:

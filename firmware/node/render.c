@@ -27,6 +27,7 @@
  */
 #include "render.h"
 
+#include <errno.h>
 #include <string.h>
 
 #if defined(__SSE2__)
@@ -41,7 +42,7 @@
 
 struct render_row {
 	const uint8_t *d;       /* first voxel to visit */
-	int dir;                /* +1 or -1 along x */
+	int dir;                /* +-1 along x, or +-2 (the half walk: every other voxel) */
 	uint32_t n;             /* voxels to visit */
 	int32_t px, py, pz;     /* 16.16 position of the first voxel */
 	int32_t sx, sy, sz;     /* 16.16 steps per visited voxel (dir applied) */
@@ -369,7 +370,7 @@ render_row_mode(const struct render_ctx *c, const struct render_row *r, int mode
 	const int32_t sx = r->sx, sy = r->sy, sz = r->sz;
 	uint32_t n = r->n;
 
-	if (c->skip) {
+	if ((dir == 1 || dir == -1) && c->skip) {
 		/* the row's voxels in address order from @base; walk offset of address a: dir>0 a,
 		   else n - 1 - a */
 		const uint8_t *base = dir > 0 ? d : d - (n - 1);
@@ -399,7 +400,11 @@ render_row_mode(const struct render_ctx *c, const struct render_row *r, int mode
 /* One copy of the row loop per mode and direction, so each is straight code. */
 static void render_row(const struct render_ctx *c, const struct render_row *r)
 {
-#define ROW(m) (r->dir > 0 ? render_row_mode(c, r, m, 1) : render_row_mode(c, r, m, -1))
+#define ROW(m)                                                                        \
+	(r->dir == 1    ? render_row_mode(c, r, m, 1)                                  \
+	 : r->dir == -1 ? render_row_mode(c, r, m, -1)                                 \
+	 : r->dir == 2  ? render_row_mode(c, r, m, 2)                                  \
+			: render_row_mode(c, r, m, -2))
 	switch (c->mode) {
 	case VOX_MODE_VIEW:
 		ROW(VOX_MODE_VIEW);
@@ -525,16 +530,27 @@ static int render_lit(const struct vox_render_params *p, const struct vox_volume
 	return ret;
 }
 
-int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *vol,
-		    uint32_t zbase, uint32_t z0, uint32_t z1, struct vox_image *img,
-		    struct vox_err *err)
+/*
+ * The walk over global slices [z0, z1): with @sh 0 every voxel into the
+ * view's image, with @sh 1 the voxels of even x, y and z into an image of
+ * half the view's edges (render.h, vox_render_half_slab).  Visited voxels
+ * are indexed x' = x >> sh; the position of x = x' << sh is
+ * o + x' a0 + y' a1 + z' a2 with the view's columns and rows halved
+ * (o >> sh; a step of 2 voxels is one view step in half pixels, exactly)
+ * and its depth kept (a step of 2 voxels is 2 view steps), so sh 0 is the
+ * seed's arithmetic unchanged.
+ */
+static int render_walk(const struct vox_render_params *p, const struct vox_volume *vol,
+		       uint32_t zbase, uint32_t z0, uint32_t z1, struct vox_image *img,
+		       const unsigned sh, struct vox_err *err)
 {
 	const struct vox_view *v = &p->view;
+	const uint32_t round = (1u << sh) - 1;
 	uint8_t shade[RENDER_ID_MAX];
 	uint32_t cue[RENDER_ID_MAX];
 	uint32_t runs[VOX_DIM_MAX + 2];
 	struct render_ctx c;
-	int32_t ys;
+	int32_t ys, o[3], a3[3][3];
 	int64_t xlo0, xhi0;
 	uint32_t ylo, yhi, zlo, zhi;
 	bool fx = vox_view_forward(v, 0), fy = vox_view_forward(v, 1), fz = vox_view_forward(v, 2);
@@ -554,14 +570,18 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 		return vox_err_set(err, -EINVAL,
 				   "render: slices [%u,%u) outside the slab [%u,%u) or volume depth %u",
 				   z0, z1, zbase, zbase + vol->dz, v->dz);
-	if (img->w != v->w || img->h != v->h || img->mode != p->mode)
+	if (img->w != (v->w + round) >> sh || img->h != (v->h + round) >> sh ||
+	    img->mode != p->mode)
 		return vox_err_set(err, -EINVAL, "render: image %ux%u %s, request %ux%u %s",
-				   img->w, img->h, vox_mode_name(img->mode), v->w, v->h,
-				   vox_mode_name(p->mode));
+				   img->w, img->h, vox_mode_name(img->mode), (v->w + round) >> sh,
+				   (v->h + round) >> sh, vox_mode_name(p->mode));
 	if ((unsigned)p->mode >= VOX_MODE_COUNT || v->id > RENDER_ID_MAX || v->id < 2 ||
 	    p->cue > 100)
 		return vox_err_set(err, -EINVAL, "render: bad mode %d, ID-cube %u or depth cue %u%%",
 				   p->mode, v->id, p->cue);
+	if (sh && p->mode == VOX_MODE_LIT)
+		return vox_err_set(err, -EINVAL, "forward-half: no lit mode (its shading reads the "
+				   "full volume's depth plane)");
 	if (vox_voi_check(&p->voi, v->dx, v->dy, v->dz, err))
 		return err ? err->code : -EINVAL;
 
@@ -569,12 +589,12 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 	memset(&c, 0, sizeof(c));
 	c.mode = p->mode;
 	c.threshold = p->threshold;
-	c.w = v->w;
+	c.w = img->w;
 	c.val = img->val;
 	c.mask = img->mask;
 	c.count = p->mode == VOX_MODE_LIT ? img->depth : img->count;
 	c.sum = img->sum;
-	c.skip = p->skip_empty;
+	c.skip = p->skip_empty && !sh;
 	c.runs = runs;
 	c.end = vol->dst + (size_t)vol->dx * vol->dy * vol->dz;
 	if (p->mode == VOX_MODE_MIP || p->mode == VOX_MODE_INTEGRATE) {
@@ -582,6 +602,11 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 		int64_t sx = v->step[0][0], sy = v->step[0][1];
 		if (sx * sx + sy * sy < (int64_t)VOX_FIX_ONE * VOX_FIX_ONE / 4)
 			c.mode = p->mode == VOX_MODE_MIP ? RENDER_MIP_RUN : RENDER_INTEGRATE_RUN;
+	}
+	for (int k = 0; k < 3; k++) {
+		o[k] = k < 2 ? v->origin[k] >> sh : v->origin[k];
+		for (int ax = 0; ax < 3; ax++)
+			a3[ax][k] = k < 2 ? v->step[ax][k] : (int32_t)((uint32_t)v->step[ax][k] << sh);
 	}
 
 	if (p->mode == VOX_MODE_SHADE) {
@@ -595,16 +620,17 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 		c.cue = cue;
 	}
 
-	zlo = z0 > p->voi.z0 ? z0 : p->voi.z0;
-	zhi = z1 < p->voi.z1 ? z1 : p->voi.z1;
-	ylo = p->voi.y0;
-	yhi = p->voi.y1;
-	xlo0 = p->voi.x0;
-	xhi0 = p->voi.x1;
+	/* the visited index ranges: x' with x = x' << sh in the VOI and the slab */
+	zlo = ((z0 > p->voi.z0 ? z0 : p->voi.z0) + round) >> sh;
+	zhi = ((z1 < p->voi.z1 ? z1 : p->voi.z1) + round) >> sh;
+	ylo = (p->voi.y0 + round) >> sh;
+	yhi = (p->voi.y1 + round) >> sh;
+	xlo0 = (p->voi.x0 + round) >> sh;
+	xhi0 = (p->voi.x1 + round) >> sh;
 	ys = fy ? 1 : -1;
 
-	const int64_t colmax = (int64_t)v->w * VOX_FIX_ONE - 1;
-	const int64_t rowmax = (int64_t)v->h * VOX_FIX_ONE - 1;
+	const int64_t colmax = (int64_t)img->w * VOX_FIX_ONE - 1;
+	const int64_t rowmax = (int64_t)img->h * VOX_FIX_ONE - 1;
 	const int64_t depmin = (int64_t)p->zcut * VOX_FIX_ONE;
 	const int64_t depmax = (int64_t)v->id * VOX_FIX_ONE - 1;
 	const int64_t lim[3][2] = { { 0, colmax }, { 0, rowmax }, { depmin, depmax } };
@@ -619,54 +645,107 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 		for (int k = 0; k < 3; k++) {
 			int64_t x = corner & 1 ? xhi0 - 1 : xlo0, y = corner & 2 ? yhi - 1 : ylo;
 			int64_t z = corner & 4 ? zhi - 1 : zlo;
-			int64_t pos = (int64_t)v->origin[k] + x * v->step[0][k] + y * v->step[1][k] +
-				      z * v->step[2][k];
+			int64_t pos = (int64_t)o[k] + x * a3[0][k] + y * a3[1][k] + z * a3[2][k];
 
 			clip = clip || pos < lim[k][0] || pos > lim[k][1];
 		}
 
 	for (uint32_t zi = 0; zlo < zhi && zi < zhi - zlo; zi++) {
-		uint32_t z = fz ? zlo + zi : zhi - 1 - zi;
+		uint32_t zv = fz ? zlo + zi : zhi - 1 - zi, z = zv << sh;
 		const uint8_t *slice = vol->dst + (size_t)(z - zbase) * vol->dy * vol->dx;
 		const struct vox_rowspan *spans = vol->span + (size_t)(z - zbase) * vol->dy;
 
 		c.layer = vox_layer_value(z, v->dz);
 		for (uint32_t yi = 0; yi < yhi - ylo; yi++) {
-			uint32_t y = ys > 0 ? ylo + yi : yhi - 1 - yi;
+			uint32_t yv = ys > 0 ? ylo + yi : yhi - 1 - yi, y = yv << sh;
 			int64_t lo = xlo0, hi = xhi0;
 			int64_t a[3];
 			struct render_row r;
 
-			if (c.skip) {
+			if (p->skip_empty) {
 				const struct vox_rowspan *s = &spans[y];
 				if (s->max <= p->threshold)
 					continue;
-				if (s->lo > lo)
-					lo = s->lo;
-				if (s->hi < hi)
-					hi = s->hi;
+				if ((s->lo + round) >> sh > lo)
+					lo = (s->lo + round) >> sh;
+				if ((s->hi + round) >> sh < hi)
+					hi = (s->hi + round) >> sh;
 			}
 			for (int k = 0; k < 3; k++)
-				a[k] = (int64_t)v->origin[k] + (int64_t)y * v->step[1][k] +
-				       (int64_t)z * v->step[2][k];
+				a[k] = (int64_t)o[k] + (int64_t)yv * a3[1][k] + (int64_t)zv * a3[2][k];
 			for (int k = 0; clip && k < 3; k++)
-				render_clip(a[k], v->step[0][k], lim[k][0], lim[k][1], &lo, &hi);
+				render_clip(a[k], a3[0][k], lim[k][0], lim[k][1], &lo, &hi);
 			if (lo >= hi)
 				continue;
 
 			int64_t x = fx ? lo : hi - 1;
-			r.dir = fx ? 1 : -1;
+			r.dir = (fx ? 1 : -1) * (1 << sh);
 			r.n = (uint32_t)(hi - lo);
-			r.d = slice + (size_t)y * vol->dx + x;
-			r.px = (int32_t)(a[0] + x * v->step[0][0]);
-			r.py = (int32_t)(a[1] + x * v->step[0][1]);
-			r.pz = (int32_t)(a[2] + x * v->step[0][2]);
-			r.sx = r.dir * v->step[0][0];
-			r.sy = r.dir * v->step[0][1];
-			r.sz = r.dir * v->step[0][2];
+			r.d = slice + (size_t)y * vol->dx + (size_t)(x << sh);
+			r.px = (int32_t)(a[0] + x * a3[0][0]);
+			r.py = (int32_t)(a[1] + x * a3[0][1]);
+			r.pz = (int32_t)(a[2] + x * a3[0][2]);
+			r.sx = (fx ? 1 : -1) * a3[0][0];
+			r.sy = (fx ? 1 : -1) * a3[0][1];
+			r.sz = (fx ? 1 : -1) * a3[0][2];
 			render_row(&c, &r);
 		}
 	}
 	render_finish_mask(img);
 	return p->mode == VOX_MODE_LIT ? render_lit(p, vol, zbase, img, err) : 0;
+}
+
+int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *vol,
+		    uint32_t zbase, uint32_t z0, uint32_t z1, struct vox_image *img,
+		    struct vox_err *err)
+{
+	return render_walk(p, vol, zbase, z0, z1, img, 0, err);
+}
+
+/* Each pixel of @half (a walk with sh 1) onto its 2x2 block of @img. */
+static void render_upscale(const struct vox_image *half, struct vox_image *img)
+{
+	/* integrate: a visited voxel stands for 2 along the ray (1/8 of them over 4 pixels) */
+	const uint32_t k = img->mode == VOX_MODE_INTEGRATE ? 2 : 1;
+
+	for (uint32_t row = 0; row < img->h; row++) {
+		size_t from = (size_t)(row >> 1) * half->w, to = (size_t)row * img->w;
+
+		for (uint32_t col = 0; col < img->w; col++) {
+			size_t s = from + (col >> 1), d = to + col;
+
+			img->mask[d] = half->mask[s];
+			if (img->val)
+				img->val[d] = half->val[s];
+			if (img->count)
+				img->count[d] = k * half->count[s];
+			if (img->sum)
+				img->sum[d] = half->sum[s];
+		}
+	}
+}
+
+int vox_render_half_slab(const struct vox_render_params *p, const struct vox_volume *vol,
+			 uint32_t zbase, uint32_t z0, uint32_t z1, struct vox_image *img,
+			 struct vox_err *err)
+{
+	struct vox_image *half;
+	int ret;
+
+	if (img->w != p->view.w || img->h != p->view.h || img->mode != p->mode)
+		return vox_err_set(err, -EINVAL, "forward-half: image %ux%u %s, request %ux%u %s",
+				   img->w, img->h, vox_mode_name(img->mode), p->view.w, p->view.h,
+				   vox_mode_name(p->mode));
+	half = vox_image_new((p->view.w + 1) / 2, (p->view.h + 1) / 2, p->mode);
+	if (!half)
+		return vox_err_set(err, errno == EINVAL ? -EINVAL : -ENOMEM,
+				   "forward-half: no %ux%u image", (p->view.w + 1) / 2,
+				   (p->view.h + 1) / 2);
+	ret = render_walk(p, vol, zbase, z0, z1, half, 1, err);
+	if (!ret) {
+		vox_image_clear(img, z0, z1);
+		render_upscale(half, img);
+	}
+	vox_image_free(half);
+	return ret;
 }

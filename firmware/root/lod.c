@@ -10,14 +10,20 @@
  */
 #include "lod.h"
 
-bool vox_lod_coarse(enum vox_method method, uint32_t rate, enum vox_method *cm,
-		    uint32_t *crate)
+bool vox_lod_coarse(enum vox_method method, uint32_t rate, enum vox_mode mode,
+		    enum vox_method *cm, uint32_t *crate)
 {
 	uint32_t r = rate ? rate : VOX_METHOD_RATE_DEFAULT;
 
 	*cm = method;
 	*crate = rate;
 	switch (method) {
+	case VOX_METHOD_FORWARD:
+		if (mode == VOX_MODE_LIT)
+			return false;
+		*cm = VOX_METHOD_FORWARD_HALF;
+		*crate = 0;
+		return true;
 	case VOX_METHOD_RAYCAST_LINEAR:
 		if (r == 1)
 			*cm = VOX_METHOD_RAYCAST;

@@ -37,10 +37,10 @@ const char vox_render_cli_usage[] =
 	"  --window LO:HI        values LO..HI to voxels 0..255 (default: 0.5/99.5 percentiles)\n"
 	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue|lit (default view;\n"
 	"                        lit: the first surface shaded by its gradient, docs/geometry.md)\n"
-	"  --method M            forward|splat|raycast|raycast-linear|shear-warp|reference|\n"
-	"                        reference-linear (default forward; splat is hole-free, raycast the\n"
-	"                        fast ray caster, shear-warp local only, reference the exact slow\n"
-	"                        one; docs/accuracy.md)\n"
+	"  --method M            forward|forward-half|splat|raycast|raycast-linear|shear-warp|\n"
+	"                        reference|reference-linear (default forward; forward-half every\n"
+	"                        other voxel into 2x2 pixels, splat is hole-free, raycast the fast\n"
+	"                        ray caster, reference the exact slow one; docs/accuracy.md)\n"
 	"  --rate N              raycast methods: samples per voxel of depth, 1..64 (default 2)\n"
 	"  --method auto         the fastest method whose measured PSNR at the nearest measured\n"
 	"                        size and angles is >= --min-psnr DB (default 36), from --chart CSV\n"
@@ -218,8 +218,8 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 		if (cli->method_auto)
 			return 0;
 		ret = rcli_name("method", arg, vox_method_parse,
-				"auto, forward, splat, raycast, raycast-linear, shear-warp, reference or "
-				"reference-linear",
+				"auto, forward, forward-half, splat, raycast, raycast-linear, shear-warp, "
+				"reference or reference-linear",
 				&v, err);
 		cli->method = ret ? cli->method : (enum vox_method)v;
 		return ret;

@@ -714,8 +714,8 @@ static int cmd_method(struct vox_root *r, int argc, char **argv, struct vox_err 
 	(void)argc;
 	if (m < 0)
 		return vox_err_set(err, -EINVAL,
-				   "'%s': not a method (forward, splat, raycast, raycast-linear, "
-				   "shear-warp, reference, reference-linear)", argv[1]);
+				   "'%s': not a method (forward, forward-half, splat, raycast, "
+				   "raycast-linear, shear-warp, reference, reference-linear)", argv[1]);
 	if (r->s.cluster[0])
 		ret = r->x ? vox_exec_set_method(r->x, (enum vox_method)m, r->s.rate, err) : 0;
 	else
@@ -859,7 +859,7 @@ static int root_exec_render(struct vox_root *r, const struct vox_render_params *
 	uint32_t crate;
 	int ret;
 
-	if (!coarse || !vox_lod_coarse(r->s.method, r->s.rate, &cm, &crate))
+	if (!coarse || !vox_lod_coarse(r->s.method, r->s.rate, p->mode, &cm, &crate))
 		return vox_exec_render(r->x, p, r->s.rot, img, err);
 	ret = vox_exec_set_method(r->x, cm, crate, err);
 	if (ret)
@@ -922,8 +922,8 @@ static int root_render(struct vox_root *r, bool coarse, struct vox_err *err)
 	}
 	vox_image_final(img, pix);
 	r->s.last_ms = now_ms() - t0;
-	r->s.coarse = coarse && vox_lod_coarse(r->s.method, r->s.rate, &(enum vox_method){ 0 },
-					       &(uint32_t){ 0 });
+	r->s.coarse = coarse && vox_lod_coarse(r->s.method, r->s.rate, p.mode,
+					       &(enum vox_method){ 0 }, &(uint32_t){ 0 });
 	r->shown = (struct vox_disp_params){ .mode = p.mode, .threshold = p.threshold,
 					     .zcut = p.zcut };
 	memcpy(r->shown.rot, r->s.rot, sizeof(r->shown.rot));

@@ -32,6 +32,7 @@ static const struct how hows[] = {
 	{ VOX_METHOD_SPLAT, 0 },         { VOX_METHOD_RAYCAST, 1 },
 	{ VOX_METHOD_RAYCAST_LINEAR, 2 }, { VOX_METHOD_REFERENCE, 0 },
 	{ VOX_METHOD_REFERENCE_LINEAR, 0 }, { VOX_METHOD_SHEARWARP, 0 },
+	{ VOX_METHOD_FORWARD_HALF, 0 },
 };
 
 static bool how_supports(const struct how *h, enum vox_mode mode)

@@ -5,6 +5,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -555,6 +556,142 @@ static void test_node_slab_renders_the_same_as_the_whole_volume(void **state)
 	vox_volume_free(part);
 }
 
+/* forward-half: one slab, n slabs, skip on and off give the same bytes; every mode but lit. */
+static void test_forward_half_in_n_slabs_equals_the_unsplit_render(void **state)
+{
+	const double rot[][3] = { { 0, 0, 0 }, { 0, 90, 0 }, { 30, 45, 60 }, { 200, 10, 300 } };
+	struct vox_volume *vols[2] = { scene_volume(23, 17, 19), alignment_volume() };
+	(void)state;
+
+	scene_fill_random(vols[0], 5, 30);
+	for (int i = 0; i < 2; i++)
+		for (size_t a = 0; a < sizeof(rot) / sizeof(rot[0]); a++)
+			for (int m = 0; m < VOX_MODE_COUNT; m++) {
+				struct scene s = { .mode = (enum vox_mode)m,
+						   .rot = { rot[a][0], rot[a][1], rot[a][2] },
+						   .threshold = (uint8_t)(a * 40),
+						   .method = VOX_METHOD_FORWARD_HALF };
+				uint32_t w, h;
+				uint8_t *one, *many, *slow;
+
+				if (m == VOX_MODE_LIT)
+					continue;
+				one = scene_render(vols[i], &s, 1, &w, &h);
+				many = scene_render(vols[i], &s, 1 + (uint32_t)(a + m) % 5, &w, &h);
+				s.no_skip = true;
+				slow = scene_render(vols[i], &s, 3, &w, &h);
+				if (scene_diff(one, many, w, h, "slabs") || scene_diff(one, slow, w, h, "skip"))
+					fail_msg("forward-half: vol %d rot %zu mode %s", i, a,
+						 vox_mode_name((enum vox_mode)m));
+				free(one);
+				free(many);
+				free(slow);
+			}
+	vox_volume_free(vols[0]);
+	vox_volume_free(vols[1]);
+}
+
+/*
+ * forward-half reads the voxels of even x, y, z only, and draws 2x2
+ * blocks: changing every other voxel changes no pixel, changing one even
+ * voxel does.
+ */
+static void test_forward_half_reads_even_voxels_into_2x2_blocks(void **state)
+{
+	struct vox_volume *v = scene_volume(20, 14, 12);
+	struct scene s = { .mode = VOX_MODE_MIP, .rot = { 20, 35, 5 },
+			   .method = VOX_METHOD_FORWARD_HALF };
+	uint32_t w, h;
+	uint8_t *a, *b, *c;
+	(void)state;
+
+	scene_fill_random(v, 9, 20);
+	a = scene_render(v, &s, 2, &w, &h);
+	for (uint32_t row = 0; row < h; row++)
+		for (uint32_t col = 0; col < w; col++)
+			assert_int_equal(scene_px(a, w, col, row), scene_px(a, w, col & ~1u, row & ~1u));
+	for (uint32_t z = 0; z < v->dz; z++)
+		for (uint32_t y = 0; y < v->dy; y++)
+			for (uint32_t x = 0; x < v->dx; x++)
+				if ((x | y | z) & 1)
+					scene_set(v, x, y, z, (uint8_t)(x * 7 + y * 3 + z));
+	vox_volume_dst_changed(v);
+	b = scene_render(v, &s, 2, &w, &h);
+	assert_int_equal(scene_diff(a, b, w, h, "odd voxels"), 0);
+	scene_set(v, 10, 6, 4, 255);
+	vox_volume_dst_changed(v);
+	c = scene_render(v, &s, 2, &w, &h);
+	assert_true(scene_diff(a, c, w, h, "an even voxel") > 0);
+	free(a);
+	free(b);
+	free(c);
+	vox_volume_free(v);
+}
+
+/* A lone voxel at even (x, y, z) fills the 2x2 block holding its forward pixel. */
+static void test_forward_half_puts_a_voxel_on_the_block_of_its_forward_pixel(void **state)
+{
+	const double rot[][3] = { { 0, 0, 0 }, { 90, 0, 0 }, { 10, 20, 30 }, { 0, 0, 45 } };
+	struct vox_volume *v = scene_volume(16, 12, 10);
+	(void)state;
+
+	for (size_t a = 0; a < sizeof(rot) / sizeof(rot[0]); a++)
+		for (uint32_t k = 0; k < 3; k++) {
+			uint32_t x = 2 + 4 * k, y = 4 + 2 * k, z = 2 * k + 2;
+			struct scene s = { .mode = VOX_MODE_VIEW,
+					   .rot = { rot[a][0], rot[a][1], rot[a][2] } };
+			uint32_t w, h, col = 0, row = 0, n = 0;
+			uint8_t *full, *half;
+
+			memset(v->dst, 0, (size_t)v->dx * v->dy * v->dz);
+			scene_set(v, x, y, z, 200);
+			vox_volume_dst_changed(v);
+			full = scene_render(v, &s, 1, &w, &h);
+			for (uint32_t i = 0; i < w * h; i++)
+				if (full[i]) {
+					col = i % w;
+					row = i / w;
+					n++;
+				}
+			assert_int_equal(n, 1);
+			s.method = VOX_METHOD_FORWARD_HALF;
+			half = scene_render(v, &s, 1, &w, &h);
+			n = 0;
+			for (uint32_t i = 0; i < w * h; i++)
+				if (half[i]) {
+					assert_int_equal(half[i], 200);
+					assert_int_equal(i % w / 2, col / 2);
+					assert_int_equal(i / w / 2, row / 2);
+					n++;
+				}
+			assert_true(n >= 1 && n <= 4);
+			free(full);
+			free(half);
+		}
+	vox_volume_free(v);
+}
+
+static void test_forward_half_refuses_lit_and_a_wrong_image(void **state)
+{
+	struct vox_volume *v = scene_volume(8, 8, 8);
+	struct vox_render_params p = { .mode = VOX_MODE_LIT };
+	struct vox_err err = { 0 };
+	struct vox_image *img;
+	(void)state;
+
+	p.voi = vox_voi_all(8, 8, 8);
+	assert_int_equal(vox_view_init(&p.view, 8, 8, 8, 0, 0, 0, 0, NULL), 0);
+	img = vox_image_new(p.view.w, p.view.h, p.mode);
+	assert_int_equal(vox_render_half_slab(&p, v, 0, 0, 8, img, &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "lit"));
+	vox_image_free(img);
+	p.mode = VOX_MODE_MIP;
+	img = vox_image_new(p.view.w / 2, p.view.h / 2, p.mode);
+	assert_int_equal(vox_render_half_slab(&p, v, 0, 0, 8, img, &err), -EINVAL);
+	vox_image_free(img);
+	vox_volume_free(v);
+}
+
 static void test_render_rejects_mismatched_requests(void **state)
 {
 	struct vox_volume *v = scene_volume(8, 8, 8);
@@ -599,6 +736,10 @@ int main(void)
 		cmocka_unit_test(test_empty_skip_changes_no_pixel_at_any_alignment),
 		cmocka_unit_test(test_runs_across_chunk_edges_change_no_pixel),
 		cmocka_unit_test(test_node_slab_renders_the_same_as_the_whole_volume),
+		cmocka_unit_test(test_forward_half_in_n_slabs_equals_the_unsplit_render),
+		cmocka_unit_test(test_forward_half_reads_even_voxels_into_2x2_blocks),
+		cmocka_unit_test(test_forward_half_puts_a_voxel_on_the_block_of_its_forward_pixel),
+		cmocka_unit_test(test_forward_half_refuses_lit_and_a_wrong_image),
 		cmocka_unit_test(test_render_rejects_mismatched_requests),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

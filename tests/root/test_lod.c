@@ -3,7 +3,8 @@
  * coarse`, `lod` and `rate`: the coarse frame is the coarse method's own
  * render (a second root told that method and rate), here and on a
  * cluster; the full render after it is a plain render's bytes; `rate`
- * gives voxrender --rate's bytes; forward has no coarse step.
+ * gives voxrender --rate's bytes; forward-half (forward's coarse step)
+ * has none, and forward has none in lit.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -49,35 +50,39 @@ static uint8_t *image_of(const struct vox_root *r, size_t *n)
 	return copy;
 }
 
-static void test_lod_every_method_but_forward_has_a_cheaper_step(void **state)
+static void test_lod_every_method_but_forward_half_has_a_cheaper_step(void **state)
 {
 	enum vox_method m;
 	uint32_t rate;
 
 	(void)state;
-	assert_false(vox_lod_coarse(VOX_METHOD_FORWARD, 0, &m, &rate));
+	assert_true(vox_lod_coarse(VOX_METHOD_FORWARD, 0, VOX_MODE_MIP, &m, &rate));
+	assert_int_equal(m, VOX_METHOD_FORWARD_HALF);
+	assert_false(vox_lod_coarse(VOX_METHOD_FORWARD, 0, VOX_MODE_LIT, &m, &rate));
 	assert_int_equal(m, VOX_METHOD_FORWARD);
-	assert_true(vox_lod_coarse(VOX_METHOD_RAYCAST_LINEAR, 0, &m, &rate));
+	assert_false(vox_lod_coarse(VOX_METHOD_FORWARD_HALF, 0, VOX_MODE_MIP, &m, &rate));
+	assert_int_equal(m, VOX_METHOD_FORWARD_HALF);
+	assert_true(vox_lod_coarse(VOX_METHOD_RAYCAST_LINEAR, 0, VOX_MODE_MIP, &m, &rate));
 	assert_int_equal(m, VOX_METHOD_RAYCAST_LINEAR);
 	assert_int_equal(rate, 1);
-	assert_true(vox_lod_coarse(VOX_METHOD_RAYCAST_LINEAR, 8, &m, &rate));
+	assert_true(vox_lod_coarse(VOX_METHOD_RAYCAST_LINEAR, 8, VOX_MODE_MIP, &m, &rate));
 	assert_int_equal(m, VOX_METHOD_RAYCAST_LINEAR);
 	assert_int_equal(rate, 1);
-	assert_true(vox_lod_coarse(VOX_METHOD_RAYCAST_LINEAR, 1, &m, &rate));
+	assert_true(vox_lod_coarse(VOX_METHOD_RAYCAST_LINEAR, 1, VOX_MODE_MIP, &m, &rate));
 	assert_int_equal(m, VOX_METHOD_RAYCAST);
 	assert_int_equal(rate, 1);
-	assert_true(vox_lod_coarse(VOX_METHOD_RAYCAST, 4, &m, &rate));
+	assert_true(vox_lod_coarse(VOX_METHOD_RAYCAST, 4, VOX_MODE_MIP, &m, &rate));
 	assert_int_equal(m, VOX_METHOD_RAYCAST);
 	assert_int_equal(rate, 1);
-	assert_true(vox_lod_coarse(VOX_METHOD_RAYCAST, 1, &m, &rate));
+	assert_true(vox_lod_coarse(VOX_METHOD_RAYCAST, 1, VOX_MODE_MIP, &m, &rate));
 	assert_int_equal(m, VOX_METHOD_FORWARD);
-	assert_true(vox_lod_coarse(VOX_METHOD_SPLAT, 0, &m, &rate));
+	assert_true(vox_lod_coarse(VOX_METHOD_SPLAT, 0, VOX_MODE_MIP, &m, &rate));
 	assert_int_equal(m, VOX_METHOD_FORWARD);
-	assert_true(vox_lod_coarse(VOX_METHOD_SHEARWARP, 0, &m, &rate));
+	assert_true(vox_lod_coarse(VOX_METHOD_SHEARWARP, 0, VOX_MODE_MIP, &m, &rate));
 	assert_int_equal(m, VOX_METHOD_FORWARD);
-	assert_true(vox_lod_coarse(VOX_METHOD_REFERENCE, 0, &m, &rate));
+	assert_true(vox_lod_coarse(VOX_METHOD_REFERENCE, 0, VOX_MODE_MIP, &m, &rate));
 	assert_int_equal(m, VOX_METHOD_RAYCAST);
-	assert_true(vox_lod_coarse(VOX_METHOD_REFERENCE_LINEAR, 0, &m, &rate));
+	assert_true(vox_lod_coarse(VOX_METHOD_REFERENCE_LINEAR, 0, VOX_MODE_MIP, &m, &rate));
 	assert_int_equal(m, VOX_METHOD_RAYCAST_LINEAR);
 	assert_int_equal(rate, 1);
 }
@@ -99,8 +104,9 @@ static void coarse_is_the_coarse_method(const char *cluster)
 		size_t n1, n2, n3, n4;
 		enum vox_method cm;
 		uint32_t crate;
-		bool has = vox_lod_coarse((enum vox_method)m, 0, &cm, &crate);
 		const char *mode = modes[m % 3];
+		bool has = vox_lod_coarse((enum vox_method)m, 0, (enum vox_mode)vox_mode_parse(mode),
+					  &cm, &crate);
 
 		assert_non_null(r);
 		assert_non_null(ref);
@@ -215,7 +221,7 @@ static void test_lod_is_on_by_default(void **state)
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test(test_lod_every_method_but_forward_has_a_cheaper_step),
+		cmocka_unit_test(test_lod_every_method_but_forward_half_has_a_cheaper_step),
 		cmocka_unit_test(test_lod_is_on_by_default),
 		cmocka_unit_test(test_lod_render_coarse_is_the_coarse_method_here),
 		cmocka_unit_test(test_lod_render_coarse_is_the_coarse_method_on_a_cluster),

@@ -69,7 +69,7 @@ uint8_t *scene_render(const struct vox_volume *v, const struct scene *s, uint32_
 		fail_msg("view: %s", err.msg);
 	img = vox_image_new(p.view.w, p.view.h, p.mode);
 	assert_non_null(img);
-	ret = vox_local_render(&p, v, nslabs, img, &err);
+	ret = vox_local_render_method(&p, s->method, s->rot, v, nslabs, img, &err);
 	if (ret)
 		fail_msg("render: %s", err.msg);
 	out = malloc((size_t)img->w * img->h);

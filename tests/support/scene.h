@@ -9,6 +9,7 @@
 #include <stdint.h>
 
 #include "common/geometry.h"
+#include "common/method.h"
 #include "common/volume.h"
 
 struct scene {
@@ -21,6 +22,7 @@ struct scene {
 	uint32_t size;        /* 0 = ID */
 	bool no_skip;         /* true: empty-space skip off */
 	uint8_t cue;          /* cue mode's percentage 1..100; 0 = 100, the CLI's default */
+	enum vox_method method; /* scene_render's method: 0 = forward */
 };
 
 /* A zeroed volume (test fails if it cannot be made); free with vox_volume_free. */
