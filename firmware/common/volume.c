@@ -79,8 +79,13 @@ struct vox_volume *vox_volume_new(uint32_t dx, uint32_t dy, uint32_t dz)
 	v->span = vox_calloc((size_t)dy * dz, sizeof(*v->span));
 	if (!v->span)
 		goto err_free_dst;
+	v->runs = vox_calloc(3, sizeof(*v->runs));
+	if (!v->runs)
+		goto err_free_span;
 	return v;
 
+err_free_span:
+	vox_free(v->span);
 err_free_dst:
 	vox_free(v->dst);
 err_free_src:
@@ -98,10 +103,21 @@ void vox_volume_copy_spacing(struct vox_volume *to, const struct vox_volume *fro
 	memcpy(to->unit, from->unit, sizeof(to->unit));
 }
 
+static void volume_drop_runs(struct vox_volume *v)
+{
+	for (int k = 0; v->runs && k < 3; k++) {
+		vox_free(v->runs[k].off);
+		vox_free(v->runs[k].runs);
+		memset(&v->runs[k], 0, sizeof(v->runs[k]));
+	}
+}
+
 void vox_volume_free(struct vox_volume *v)
 {
 	if (!v)
 		return;
+	volume_drop_runs(v);
+	vox_free(v->runs);
 	vox_free(v->span);
 	vox_free(v->dst);
 	vox_free(v->src);
@@ -176,6 +192,7 @@ void vox_volume_dst_changed(struct vox_volume *v)
 	size_t rows = (size_t)v->dy * v->dz;
 	const uint8_t *row = v->dst;
 
+	volume_drop_runs(v);
 	for (size_t r = 0; r < rows; r++, row += v->dx)
 		v->span[r] = span_of_row(row, v->dx);
 }

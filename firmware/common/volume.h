@@ -10,7 +10,8 @@
  * Two sets, as in the seed: .src holds the volume as loaded, .dst the
  * processed one.  Loading writes both; rendering reads .dst.  Code that
  * changes .dst calls vox_volume_dst_changed() so the row summary that the
- * renderer's empty-space skip relies on stays true.
+ * renderer's empty-space skip relies on stays true (and shear-warp's kept
+ * run-length encodings are dropped).
  *
  * Files and specs are not kept here: nrrd.h and rawvol.h read and write
  * the formats, dataset.h turns a spec string into a volume and back,
@@ -42,6 +43,24 @@ struct vox_rowspan {
 	uint8_t max;
 };
 
+/*
+ * Shear-warp's run-length encoding of .dst for one principal axis
+ * (node/shearwarp.c builds and reads it; kept here so it lives and dies
+ * with the voxels): the runs [x0, x1) of voxels above @threshold along
+ * axis i of every row (slice s, row r) of the box [lo, hi), row (s, r) at
+ * off[(s - lo[k]) * (hi[j] - lo[j]) + r - lo[j]].  @dst is the .dst it was
+ * made from; off NULL: none kept.
+ */
+struct vox_volume_runs {
+	const uint8_t *dst;
+	int32_t zbase;          /* .dst's first global slice */
+	int k;                  /* principal axis (i, j follow from it) */
+	uint8_t threshold;
+	int32_t lo[3], hi[3];
+	uint32_t *off;          /* rows + 1 offsets into runs */
+	uint32_t *runs;         /* pairs [x0, x1) */
+};
+
 /* Length of a unit name ("mm", "micron"), with its NUL. */
 #define VOX_UNIT_LEN 16
 
@@ -57,6 +76,14 @@ struct vox_volume {
 	uint8_t *src;               /* dx*dy*dz voxels as loaded */
 	uint8_t *dst;               /* dx*dy*dz voxels, processed; rendered */
 	struct vox_rowspan *span;   /* dy*dz entries, row (y, z) at [z*dy + y] */
+	/*
+	 * Shear-warp's encodings, one per principal axis, dropped by
+	 * vox_volume_dst_changed; NULL in a volume not made by
+	 * vox_volume_new (a stack copy): then none is kept.  A render fills
+	 * them through a const volume, so two renders of one volume at once
+	 * need outside locking.
+	 */
+	struct vox_volume_runs *runs;
 };
 
 /* Number of voxels, or 0 if a dimension is out of range or the product exceeds VOX_VOXELS_MAX. */
@@ -84,7 +111,10 @@ void vox_volume_copy_spacing(struct vox_volume *to, const struct vox_volume *fro
 /* Free @v and its sets; NULL is a no-op. */
 void vox_volume_free(struct vox_volume *v);
 
-/* Recompute the row summary of .dst (after any change to .dst); O(voxels). */
+/*
+ * Recompute the row summary of .dst (after any change to .dst); O(voxels).
+ * Drops the kept run-length encodings (.runs).
+ */
 void vox_volume_dst_changed(struct vox_volume *v);
 
 /*

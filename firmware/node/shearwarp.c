@@ -14,8 +14,13 @@
  * slice, which reads two rows; a sample above the threshold needs a voxel
  * above it among the four it reads, so a slice row's runs of voxels above
  * the threshold (widened by one on the low side) bound the pixels of an
- * intermediate row that can draw anything: the run-length encoding, built
- * per call for the request's threshold, skips the rest.  First-hit modes
+ * intermediate row that can draw anything: the run-length encoding skips
+ * the rest.  It depends on the voxels, the threshold, the VOI and the
+ * principal axis only, not on the angle within the axis's range, so it is
+ * kept with the volume (struct vox_volume_runs, one per principal axis,
+ * dropped when .dst changes) and a turntable builds it once per axis; it
+ * spans the VOI within the held slices, so every slab of one volume
+ * shares it.  First-hit modes
  * go front to back and skip covered pixels.
  */
 #include "shearwarp.h"
@@ -82,8 +87,8 @@ int vox_shearwarp_plan(const struct vox_render_params *p, const double rot[3],
 
 /* The runs of voxels above the threshold of every held slice row (along axis i). */
 struct sw_rle {
-	uint32_t *off;          /* nslices * nrows + 1 offsets into runs */
-	uint32_t *runs;         /* pairs [x0, x1) */
+	const uint32_t *off;    /* nslices * nrows + 1 offsets into runs */
+	const uint32_t *runs;   /* pairs [x0, x1) */
 	int32_t s0, r0;         /* first held slice and row (global) */
 	uint32_t nrows;
 };
@@ -140,32 +145,77 @@ static uint32_t sw_row_runs(const struct sw_ctx *c, int32_t s, int32_t r, uint32
 	return n;
 }
 
-static int sw_rle_build(struct sw_ctx *c, struct vox_err *err)
+static void sw_rle_drop(struct vox_volume_runs *e)
+{
+	vox_free(e->off);
+	vox_free(e->runs);
+	memset(e, 0, sizeof(*e));
+}
+
+/* The runs of every row of the box c->lo, c->hi into @e (empty), keyed by it. */
+static int sw_rle_build(const struct sw_ctx *c, const uint8_t *dst, struct vox_volume_runs *e,
+			struct vox_err *err)
 {
 	const struct vox_sw_plan *pl = c->pl;
-	struct sw_rle *e = &c->rle;
 	uint32_t ns = (uint32_t)(c->hi[pl->k] - c->lo[pl->k]), total = 0;
-	size_t rows;
+	uint32_t nrows = (uint32_t)(c->hi[pl->j] - c->lo[pl->j]);
+	size_t rows = (size_t)ns * nrows;
 
-	e->s0 = c->lo[pl->k];
-	e->r0 = c->lo[pl->j];
-	e->nrows = (uint32_t)(c->hi[pl->j] - c->lo[pl->j]);
-	rows = (size_t)ns * e->nrows;
+	e->dst = dst;
+	e->zbase = c->zbase;
+	e->k = pl->k;
+	e->threshold = c->p->threshold;
+	memcpy(e->lo, c->lo, sizeof(e->lo));
+	memcpy(e->hi, c->hi, sizeof(e->hi));
 	e->off = vox_malloc((rows + 1) * sizeof(*e->off));
 	if (!e->off)
 		return vox_err_set(err, -ENOMEM, "shear-warp: out of memory for the run index");
 	for (size_t q = 0; q < rows; q++) {
 		e->off[q] = total;
-		total += sw_row_runs(c, e->s0 + (int32_t)(q / e->nrows), e->r0 + (int32_t)(q % e->nrows),
-				     NULL);
+		total += sw_row_runs(c, c->lo[pl->k] + (int32_t)(q / nrows),
+				     c->lo[pl->j] + (int32_t)(q % nrows), NULL);
 	}
 	e->off[rows] = total;
 	e->runs = vox_malloc(2 * (size_t)(total ? total : 1) * sizeof(*e->runs));
 	if (!e->runs)
 		return vox_err_set(err, -ENOMEM, "shear-warp: out of memory for %u runs", total);
 	for (size_t q = 0; q < rows; q++)
-		sw_row_runs(c, e->s0 + (int32_t)(q / e->nrows), e->r0 + (int32_t)(q % e->nrows),
+		sw_row_runs(c, c->lo[pl->k] + (int32_t)(q / nrows), c->lo[pl->j] + (int32_t)(q % nrows),
 			    e->runs + 2 * (size_t)e->off[q]);
+	return 0;
+}
+
+/* Whether @e was made from @dst for the box and threshold of @c. */
+static bool sw_rle_fits(const struct sw_ctx *c, const uint8_t *dst,
+			const struct vox_volume_runs *e)
+{
+	return e->off && e->dst == dst && e->zbase == c->zbase && e->k == c->pl->k &&
+	       e->threshold == c->p->threshold && !memcmp(e->lo, c->lo, sizeof(e->lo)) &&
+	       !memcmp(e->hi, c->hi, sizeof(e->hi));
+}
+
+/*
+ * The encoding of @vol's box c->lo, c->hi (the VOI within the held slices,
+ * before a slab's own clip, so every slab of the volume shares it): the
+ * one kept in @vol for the principal axis if it fits, else built and
+ * kept there; built into @own when @vol keeps none.
+ */
+static int sw_rle_get(struct sw_ctx *c, const struct vox_volume *vol, struct vox_volume_runs *own,
+		      struct vox_err *err)
+{
+	struct vox_volume_runs *e = vol->runs ? &vol->runs[c->pl->k] : own;
+	int ret = 0;
+
+	if (!sw_rle_fits(c, vol->dst, e)) {
+		sw_rle_drop(e);
+		ret = sw_rle_build(c, vol->dst, e, err);
+		if (ret) {
+			sw_rle_drop(e);
+			return ret;
+		}
+	}
+	c->rle = (struct sw_rle){ e->off, e->runs, e->lo[c->pl->k], e->lo[c->pl->j],
+				  (uint32_t)(e->hi[c->pl->j] - e->lo[c->pl->j]) };
 	return 0;
 }
 
@@ -329,6 +379,7 @@ int vox_shearwarp_slab(const struct vox_render_params *p, const struct vox_sw_pl
 		       struct vox_image *inter, struct vox_err *err)
 {
 	struct sw_ctx c = { .p = p, .pl = pl, .dst = vol->dst };
+	struct vox_volume_runs own = { 0 };
 	int ret = sw_check(p, pl, vol, zbase, z0, z1, inter, err);
 	int32_t s0, s1, step;
 
@@ -349,15 +400,17 @@ int vox_shearwarp_slab(const struct vox_render_params *p, const struct vox_sw_pl
 	c.z1 = (int32_t)z1;
 	c.first_hit = p->mode == VOX_MODE_VIEW || p->mode == VOX_MODE_SHADE ||
 		      p->mode == VOX_MODE_LAYER || p->mode == VOX_MODE_CUE;
+	if (z0 == z1 || c.lo[2] >= c.hi[2])
+		return 0;
+	ret = sw_rle_get(&c, vol, &own, err);
+	if (ret)
+		return ret;
 	if (pl->k == 2) { /* the slab's own slices only */
 		c.lo[2] = c.lo[2] > c.z0 ? c.lo[2] : c.z0;
 		c.hi[2] = c.hi[2] < c.z1 ? c.hi[2] : c.z1;
+		if (c.lo[2] >= c.hi[2])
+			goto out_drop_own;
 	}
-	if (z0 == z1 || c.lo[2] >= c.hi[2])
-		return 0;
-	ret = sw_rle_build(&c, err);
-	if (ret)
-		goto err_free_rle;
 	/* front to back: depth grows along +k when the ray's k component is positive */
 	step = pl->r[2][pl->k] > 0 ? 1 : -1;
 	s0 = step > 0 ? c.lo[pl->k] : c.hi[pl->k] - 1;
@@ -365,10 +418,9 @@ int vox_shearwarp_slab(const struct vox_render_params *p, const struct vox_sw_pl
 	for (int32_t s = s0; s != s1; s += step)
 		for (uint32_t V = 0; V < inter->h; V++)
 			sw_row(&c, inter, V, s);
-err_free_rle:
-	vox_free(c.rle.off);
-	vox_free(c.rle.runs);
-	return ret;
+out_drop_own:
+	sw_rle_drop(&own);
+	return 0;
 }
 
 /* The intermediate image's final values (integrate scaled to ray length). */

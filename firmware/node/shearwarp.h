@@ -21,7 +21,9 @@
  * integrate counts the drawn slices and the warp scales the count by the
  * ray length per slice (1 / |cos| of the ray to the principal axis).
  *
- * Threading: the functions only read their inputs and write their outputs.
+ * Threading: the functions only read their inputs and write their outputs,
+ * but for the run-length encodings vox_shearwarp_slab keeps in the volume
+ * (vol->runs): two renders of one volume at once need outside locking.
  */
 #ifndef VOX_SHEARWARP_H
 #define VOX_SHEARWARP_H
@@ -53,8 +55,10 @@ int vox_shearwarp_plan(const struct vox_render_params *p, const double rot[3],
 /*
  * Shear global slices [z0, z1) of @vol (holding [zbase, zbase + vol->dz))
  * into @inter (plan->iw x plan->ih, mode p->mode; cleared first, then
- * covering [z0, z1)).  Allocates the run-length encoding of the slices
- * for the call.  Returns 0, -EINVAL or -ENOMEM with a message.
+ * covering [z0, z1)).  The run-length encoding of the slices for the
+ * principal axis is the one kept in vol->runs when it was made from the
+ * same .dst, threshold and VOI, else built and kept there (vol->runs NULL:
+ * built for the call).  Returns 0, -EINVAL or -ENOMEM with a message.
  */
 int vox_shearwarp_slab(const struct vox_render_params *p, const struct vox_sw_plan *plan,
 		       const struct vox_volume *vol, uint32_t zbase, uint32_t z0, uint32_t z1,

@@ -162,6 +162,64 @@ static void test_shearwarp_refuses_angles_not_of_the_view(void **state)
 	assert_non_null(strstr(err.msg, "not those of the view"));
 }
 
+/*
+ * The encoding kept in the volume (vol->runs) changes no pixel: a sequence
+ * of renders (principal axes x, y and z, thresholds, VOIs, slab counts, a
+ * change to .dst) gives the bytes of the same volume keeping none; it is
+ * reused across angles of one axis and dropped when .dst changes.
+ */
+static void test_shearwarp_kept_encoding_changes_no_pixel(void **state)
+{
+	static const double rot[][3] = { { 0, 20, 10 }, { 5, 30, 0 }, { 0, 80, 10 },
+					 { 80, 10, 0 } };
+	struct vox_volume *v = scene_volume(17, 13, 15), bare;
+	const uint32_t *kept = NULL;
+	(void)state;
+
+	scene_fill_random(v, 11, 25);
+	bare = *v;
+	bare.runs = NULL;
+	for (int step = 0; step < 24; step++) {
+		size_t a = (size_t)step % 4;
+		struct scene s = { .mode = (enum vox_mode)(step % 3 == 0 ? VOX_MODE_MIP :
+							   step % 3 == 1 ? VOX_MODE_VIEW :
+									   VOX_MODE_MEAN),
+				   .rot = { rot[a][0], rot[a][1], rot[a][2] },
+				   .threshold = (uint8_t)(step / 8 * 60) };
+		uint32_t w, h, nslabs = 1 + (uint32_t)step % 3;
+		uint8_t *x, *y;
+
+		if (step % 8 >= 6) {
+			s.have_voi = true;
+			s.voi = (struct vox_voi){ 2, 15, 1, 12, 3, 13 };
+		}
+		if (step == 12) {   /* new voxels: the kept encodings go */
+			scene_set(v, 8, 6, 7, 250);
+			scene_set(v, 3, 4, 5, 0);
+			vox_volume_dst_changed(v);
+			for (int k = 0; k < 3; k++)
+				assert_null(v->runs[k].off);
+		}
+		x = render(v, &s, VOX_METHOD_SHEARWARP, nslabs, &w, &h);
+		y = render(&bare, &s, VOX_METHOD_SHEARWARP, nslabs, &w, &h);
+		if (scene_diff(x, y, w, h, "kept"))
+			fail_msg("the kept encoding changed pixels at step %d", step);
+		free(x);
+		free(y);
+		if (step == 0) {   /* (0, 20, 10): the rays run nearest z... */
+			assert_null(v->runs[0].off);
+			assert_null(v->runs[1].off);
+			kept = v->runs[2].off;
+		}
+		if (step == 1)     /* ...and at (5, 30, 0) too: the same encoding, not rebuilt */
+			assert_ptr_equal(v->runs[2].off, kept);
+		if (step == 3)     /* (80, 10, 0): nearest y, kept beside z's */
+			assert_non_null(v->runs[1].off);
+	}
+	assert_non_null(kept);
+	vox_volume_free(v);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -169,6 +227,7 @@ int main(void)
 		cmocka_unit_test(test_shearwarp_slabs_composite_exactly_for_every_principal_axis),
 		cmocka_unit_test(test_shearwarp_stays_near_the_reference_at_oblique_angles),
 		cmocka_unit_test(test_shearwarp_refuses_angles_not_of_the_view),
+		cmocka_unit_test(test_shearwarp_kept_encoding_changes_no_pixel),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
