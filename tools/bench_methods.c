@@ -14,8 +14,11 @@
  * (dB, over the union of covered pixels), the largest hole count, and for
  * view the mean depth error in voxels.  "noskip": the brick grid off, for
  * what skipping saves (it changes no pixel, so only the time differs).
+ * "nokeep": shear-warp with the run-length encoding built every frame
+ * (a volume keeping none), for what keeping it saves a turntable.
  *
- * bench_methods [SCENE:MODE]: only that table (e.g. head:mip), no convergence check.
+ * bench_methods [SCENE:MODE [METHOD...]]: only that table (e.g. head:mip), no
+ * convergence check; only the methods named (e.g. forward forward-half).
  */
 #include <math.h>
 #include <stdbool.h>
@@ -44,17 +47,21 @@ struct method {
 	enum vox_method m;
 	uint32_t rate;
 	bool noskip;    /* empty-space skip off: what the brick grid saves */
+	bool nokeep;    /* shear-warp: the volume keeps no run-length encoding (built per frame) */
 };
 
 static const struct method methods[] = {
-	{ "forward", VOX_METHOD_FORWARD, 0, false },
-	{ "splat", VOX_METHOD_SPLAT, 0, false },
-	{ "raycast r1", VOX_METHOD_RAYCAST, 1, false },
-	{ "raycast r2", VOX_METHOD_RAYCAST, 2, false },
-	{ "raycast-linear r1", VOX_METHOD_RAYCAST_LINEAR, 1, false },
-	{ "raycast-linear r2", VOX_METHOD_RAYCAST_LINEAR, 2, false },
-	{ "raycast-linear r4", VOX_METHOD_RAYCAST_LINEAR, 4, false },
-	{ "raycast-linear r2 noskip", VOX_METHOD_RAYCAST_LINEAR, 2, true },
+	{ "forward", VOX_METHOD_FORWARD, 0, false, false },
+	{ "forward-half", VOX_METHOD_FORWARD_HALF, 0, false, false },
+	{ "splat", VOX_METHOD_SPLAT, 0, false, false },
+	{ "shear-warp", VOX_METHOD_SHEARWARP, 0, false, false },
+	{ "shear-warp nokeep", VOX_METHOD_SHEARWARP, 0, false, true },
+	{ "raycast r1", VOX_METHOD_RAYCAST, 1, false, false },
+	{ "raycast r2", VOX_METHOD_RAYCAST, 2, false, false },
+	{ "raycast-linear r1", VOX_METHOD_RAYCAST_LINEAR, 1, false, false },
+	{ "raycast-linear r2", VOX_METHOD_RAYCAST_LINEAR, 2, false, false },
+	{ "raycast-linear r4", VOX_METHOD_RAYCAST_LINEAR, 4, false, false },
+	{ "raycast-linear r2 noskip", VOX_METHOD_RAYCAST_LINEAR, 2, true, false },
 };
 #define NMETHODS (sizeof(methods) / sizeof(methods[0]))
 
@@ -66,9 +73,13 @@ static double frame(const struct vox_volume *vol, enum vox_mode mode, unsigned t
 	struct vox_render_params p = { .mode = mode, .threshold = (uint8_t)threshold, .cue = 100,
 				       .skip_empty = !me->noskip };
 	struct vox_err err = { 0 };
+	struct vox_volume bare = *vol;
 	struct vox_image *img;
 	double t0, t;
 
+	bare.runs = NULL;
+	if (me->nokeep)
+		vol = &bare;
 	p.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
 	if (vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, angles[a][0], angles[a][1],
 			  angles[a][2], 0, &err))
@@ -101,10 +112,23 @@ static bool supports(const struct method *me, enum vox_mode mode)
 	return !(me->m == VOX_METHOD_SPLAT && mode == VOX_MODE_INTEGRATE);
 }
 
+/* The methods a run names (argv after the table), none: all. */
+static char **bench_only;
+static int bench_nonly;
+
+static bool wanted(const struct method *me)
+{
+	for (int i = 0; i < bench_nonly; i++)
+		if (!strcmp(bench_only[i], me->name))
+			return true;
+	return bench_nonly == 0;
+}
+
 static void bench_mode(const char *scene, const struct vox_volume *vol, unsigned threshold,
 		       enum vox_mode mode)
 {
-	static const struct method refm_ = { "reference-linear", VOX_METHOD_REFERENCE_LINEAR, 0, false };
+	static const struct method refm_ = { "reference-linear", VOX_METHOD_REFERENCE_LINEAR, 0, false,
+					      false };
 	uint8_t *ref[ANGLES], *refm[ANGLES], *rsh[ANGLES], *rshm[ANGLES];
 	uint32_t w, h;
 
@@ -124,7 +148,7 @@ static void bench_mode(const char *scene, const struct vox_volume *vol, unsigned
 		size_t holes = 0;
 		int n = 0;
 
-		if (!supports(me, mode))
+		if (!supports(me, mode) || !wanted(me))
 			continue;
 		for (int r = 0; r < REPS; r++)
 			for (int a = 0; a < ANGLES; a++)
@@ -166,8 +190,8 @@ static void bench_mode(const char *scene, const struct vox_volume *vol, unsigned
 static void bench_convergence(const struct vox_volume *vol, unsigned threshold)
 {
 	const enum vox_mode modes[] = { VOX_MODE_MIP, VOX_MODE_MEAN, VOX_MODE_VIEW };
-	static const struct method r8 = { "r8", VOX_METHOD_RAYCAST_LINEAR, 8, false };
-	static const struct method r16 = { "r16", VOX_METHOD_RAYCAST_LINEAR, 16, false };
+	static const struct method r8 = { "r8", VOX_METHOD_RAYCAST_LINEAR, 8, false, false };
+	static const struct method r16 = { "r16", VOX_METHOD_RAYCAST_LINEAR, 16, false, false };
 
 	printf("convergence, head: raycast-linear at 16 samples/voxel against 8 (the reference's)\n");
 	for (size_t m = 0; m < 3; m++) {
@@ -205,6 +229,9 @@ static void bench_maybe(const char *only, const char *scene, const struct vox_vo
 int main(int argc, char **argv)
 {
 	const char *only = argc > 1 ? argv[1] : NULL;
+
+	bench_only = argv + 2;
+	bench_nonly = argc > 2 ? argc - 2 : 0;
 
 	static const struct { const char *spec; unsigned t; } scenes[] = {
 		{ "phantom:head", 40 }, { "phantom:pollen", 20 },
