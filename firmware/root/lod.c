@@ -4,9 +4,11 @@
  * The steps follow the chart's speed ladder (docs/accuracy.md); measured
  * by tools/bench_lod on head 128^3 mip: raycast-linear r2 75 ms -> r1 54 ms
  * (1.4x, 32.5 dB against the full frame), raycast r2 -> r1 1.3x,
- * shear-warp 24 ms and splat 4.4 ms -> forward 0.9 ms.  The view is not
- * touched, so the coarse frame is the coarse method's own image, byte for
- * byte, here and on a cluster.
+ * shear-warp 24 ms and splat 4.4 ms -> forward 0.9 ms, forward ->
+ * forward-half (docs/accuracy.md "Level of detail" has its figures).  The
+ * view is not touched (forward-half makes its half-size image inside the
+ * render and fills the view's), so the coarse frame is the coarse method's
+ * own image, byte for byte, here and on a cluster.
  */
 #include "lod.h"
 
