@@ -49,7 +49,7 @@ static const struct vox_menu_entry render_menu[] = {
 	STATE("Z-cut (Up/Down)", VOX_STATE_ZCUT),
 	STATE("Browse slices (Up/Down)", VOX_STATE_SLICE),
 	ASK_STRING("Mode", "mode %s", "Mode: view shade integrate layer mip minip mean cue lit"),
-	ASK_STRING("Method", "method %s", "Method: forward forward-half splat shear-warp [raycast|reference][-linear]"),
+	ASK_STRING("Method", "method %s", "Method: forward splat shear-warp [raycast|reference][-linear]"),
 	ASK_INT("Threshold", "threshold %s", "Threshold", 0, 255),
 	ASK_INT("Cue", "cue %s", "Depth cue, percent", 0, 100),
 	ASK_INT("Image size", "size %s", "Image edge (0: the volume's)", 0, VOX_IMAGE_MAX),
