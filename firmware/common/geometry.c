@@ -23,6 +23,7 @@ static const char *const mode_names[VOX_MODE_COUNT] = {
 	[VOX_MODE_MEAN] = "mean",
 	[VOX_MODE_CUE] = "cue",
 	[VOX_MODE_LIT] = "lit",
+	[VOX_MODE_ALPHA] = "alpha",
 };
 
 const char *vox_mode_name(enum vox_mode mode)

@@ -48,8 +48,12 @@ enum vox_mode {
 	VOX_MODE_MEAN,       /* mean value above threshold: 32-bit sum and count, divided at the end */
 	VOX_MODE_CUE,        /* the view's value dimmed linearly with depth (vox_cue_weight) */
 	VOX_MODE_LIT,        /* that voxel's surface lit by its gradient normal (node/shading.h) */
+	/* -- issue 18 item 2: transparency -- */
+	VOX_MODE_ALPHA,      /* front-to-back "over" through a transfer function (common/tf.h) */
 	VOX_MODE_COUNT
 };
+
+struct vox_tf;
 
 /* Name of @mode ("view", "shade", ...), NULL if out of range. */
 const char *vox_mode_name(enum vox_mode mode);
@@ -128,6 +132,11 @@ struct vox_render_params {
 	uint32_t eye;        /* perspective (ray casters and reference only): the eye's distance in
 				voxels in front of the volume centre, > id/2; 0 = parallel */
 	int32_t eye_x;       /* stereo (with eye): the eye's offset along view x, 1/16 voxel */
+	/* -- issue 18 item 2: transparency -- */
+	const struct vox_tf *tf; /* alpha mode: the transfer function (NULL: vox_tf_default);
+				    the caller's, read only; not on the wire (alpha renders locally) */
+	bool no_early_stop;  /* alpha mode: walk every ray to its end (for proof; changes a pixel
+				by at most 1 - VOX_TF_OPAQUE of full brightness) */
 };
 
 /* Layer value of global slice @z for a volume of depth @dz. */

@@ -33,6 +33,10 @@ struct vox_image *vox_image_new(uint32_t w, uint32_t h, enum vox_mode mode)
 			if (!img->sum)
 				goto err_free_count;
 		}
+	} else if (mode == VOX_MODE_ALPHA) {
+		img->rgba = vox_calloc(4 * n, sizeof(*img->rgba));
+		if (!img->rgba)
+			goto err_free_mask;
 	} else {
 		img->val = vox_calloc(n, 1);
 		if (!img->val)
@@ -62,6 +66,8 @@ size_t vox_image_pixel_bytes(enum vox_mode mode)
 		return 1 + 4 + 4;
 	if (mode == VOX_MODE_LIT)
 		return 1 + 1 + 4;
+	if (mode == VOX_MODE_ALPHA)
+		return 1 + 4 * sizeof(float);
 	return 1 + 1;
 }
 
@@ -74,6 +80,7 @@ void vox_image_free(struct vox_image *img)
 	vox_free(img->count);
 	vox_free(img->sum);
 	vox_free(img->depth);
+	vox_free(img->rgba);
 	vox_free(img);
 }
 
@@ -90,6 +97,8 @@ void vox_image_clear(struct vox_image *img, uint32_t z0, uint32_t z1)
 		memset(img->sum, 0, n * sizeof(*img->sum));
 	if (img->depth)
 		memset(img->depth, 0, n * sizeof(*img->depth));
+	if (img->rgba)
+		memset(img->rgba, 0, 4 * n * sizeof(*img->rgba));
 	img->z0 = z0;
 	img->z1 = z1;
 }
@@ -147,6 +156,20 @@ static void image_min(uint8_t *restrict val, uint8_t *restrict mask,
 
 		val[i] = (uint8_t)((a < b ? a : b) & (uint8_t)-m);
 		mask[i] = m;
+	}
+}
+
+/*
+ * Alpha: @near over @far into @out (which is one of them), premultiplied.
+ * Uncovered pixels are all 0, so they need no mask here.
+ */
+static void image_over(float *out, const float *near, const float *far, size_t n)
+{
+	for (size_t i = 0; i < 4 * n; i += 4) {
+		float t = 1.0f - near[i + 3];
+
+		for (int k = 0; k < 4; k++)
+			out[i + k] = near[i + k] + t * far[i + k];
 	}
 }
 
@@ -242,6 +265,13 @@ int vox_image_combine_rows(struct vox_image *acc, const struct vox_image *other,
 			acc->sum[i] += other->sum[i];
 			acc->count[i] += other->count[i];
 		}
+		image_or_mask(acc->mask + off, other->mask + off, n);
+		break;
+	case VOX_MODE_ALPHA:
+		if (other_after)
+			image_over(acc->rgba + 4 * off, other->rgba + 4 * off, acc->rgba + 4 * off, n);
+		else
+			image_over(acc->rgba + 4 * off, acc->rgba + 4 * off, other->rgba + 4 * off, n);
 		image_or_mask(acc->mask + off, other->mask + off, n);
 		break;
 	default:
@@ -341,6 +371,8 @@ static int patch_check(const struct vox_image *img, const struct vox_image_patch
 {
 	bool counts = img->count != NULL, sums = img->sum != NULL;
 
+	if (img->mode == VOX_MODE_ALPHA)
+		return vox_err_set(err, -EINVAL, "alpha images have no patches (alpha renders locally)");
 	if (p->w != img->w || p->h != img->h || p->mode != img->mode)
 		return vox_err_set(err, -EINVAL, "patch %ux%u %s does not fit %ux%u %s",
 				   p->w, p->h, vox_mode_name(p->mode), img->w, img->h,
@@ -486,6 +518,29 @@ void vox_image_final(const struct vox_image *img, uint8_t *out)
 		}
 		return;
 	}
+	if (img->mode == VOX_MODE_ALPHA) {
+		for (size_t i = 0; i < n; i++) {
+			const float *c = img->rgba + 4 * i;
+
+			out[i] = vox_image_level(c[0] == c[1] && c[1] == c[2]
+						 ? c[0] : 0.299f * c[0] + 0.587f * c[1] + 0.114f * c[2]);
+		}
+		return;
+	}
 	for (size_t i = 0; i < n; i++)
 		out[i] = img->mask[i] ? img->val[i] : 0;
+}
+
+void vox_image_final_rgb(const struct vox_image *img, uint8_t *out)
+{
+	size_t n = (size_t)img->w * img->h;
+
+	if (img->mode != VOX_MODE_ALPHA) {
+		vox_image_final(img, out + 2 * n); /* in the last third: read before overwritten */
+		for (size_t i = 0; i < n; i++)
+			out[3 * i] = out[3 * i + 1] = out[3 * i + 2] = out[2 * n + i];
+		return;
+	}
+	for (size_t i = 0; i < 3 * n; i++)
+		out[i] = vox_image_level(img->rgba[i + i / 3]);
 }

@@ -17,9 +17,14 @@
  *   mip, minip:         maximum, minimum where both cover
  *   integrate:          sum of counts (clipped to 255 only by vox_image_final)
  *   mean:               sums and counts add (divided only by vox_image_final)
+ *   alpha:              the nearer "over" the farther, on premultiplied float
+ *                       RGBA: C = Cn + (1 - An) Cf, A = An + (1 - An) Af
  * This is exact (byte-identical to an unsplit render) because slabs are
  * separated by planes of constant z and every node uses the same integer
- * positions (geometry.h).
+ * positions (geometry.h).  Alpha is the exception: over is associative in
+ * exact arithmetic only, so a split render differs from the unsplit one by
+ * float rounding and the rays' early stop (docs/geometry.md states and
+ * tests/node/test_alpha.c asserts the tolerance: one 8-bit level).
  */
 #ifndef VOX_IMAGE_H
 #define VOX_IMAGE_H
@@ -40,6 +45,9 @@ struct vox_image {
 	uint32_t *sum;       /* w*h sums of values (mean only, else NULL) */
 	uint32_t *depth;     /* w*h lit only: the forward renderer's 16.16 depth of the nearest
 				voxel, its own scratch (never combined, never sent), else NULL */
+	/* -- issue 18 item 2: transparency -- */
+	float *rgba;         /* 4*w*h alpha only: premultiplied r, g, b, a of each pixel, 0..1
+				(uncovered: all 0), else NULL; never sent (alpha renders locally) */
 };
 
 /*
@@ -134,9 +142,25 @@ int vox_image_patch_apply(struct vox_image *img, const struct vox_image_patch *p
 
 /*
  * The final 8-bit picture: uncovered pixels 0, integrate counts clipped to
- * 255, mean the sum over the count rounded to nearest (halves up).  @out
- * holds w*h bytes.
+ * 255, mean the sum over the count rounded to nearest (halves up), alpha
+ * the composite over black, 255 r (a grey function's) or for colour the
+ * luma 0.299 r + 0.587 g + 0.114 b, rounded.  @out holds w*h bytes.
  */
 void vox_image_final(const struct vox_image *img, uint8_t *out);
+
+/*
+ * The final colour picture of an alpha image: per pixel the rounded 255 r,
+ * 255 g, 255 b over black; of any other mode, vox_image_final's value in
+ * all three.  @out holds 3*w*h bytes (png.h's RGB layout).
+ */
+void vox_image_final_rgb(const struct vox_image *img, uint8_t *out);
+
+/* The 8-bit level of a premultiplied channel @c (0..1): round(255 c), clamped. */
+static inline uint8_t vox_image_level(float c)
+{
+	float v = c * 255.0f + 0.5f;
+
+	return v <= 0 ? 0 : v >= 255 ? 255 : (uint8_t)v;
+}
 
 #endif

@@ -167,20 +167,23 @@ static void png_io_write(png_structp png, png_bytep data, size_t len)
 	}
 }
 
-/* @lut NULL: write @pix as grey; else RGB through @lut using @row (w * 3 bytes). */
+/*
+ * @lut NULL: write @pix as grey, or with @rgb as RGB (3 bytes a pixel);
+ * else RGB through @lut using @row (w * 3 bytes).
+ */
 static int png_write_run(struct png_io *io, const uint8_t *pix, uint32_t w, uint32_t h,
-			 const struct vox_lut *lut, uint8_t *row)
+			 const struct vox_lut *lut, bool rgb, uint8_t *row)
 {
 	if (setjmp(png_jmpbuf(io->png)))
 		return -1;
 
 	png_set_write_fn(io->png, io, png_io_write, png_io_flush);
 	png_set_IHDR(io->png, io->info, w, h, 8,
-		     lut ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
+		     lut || rgb ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
 		     PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
 	png_write_info(io->png, io->info);
 	for (uint32_t y = 0; y < h; y++) {
-		const uint8_t *in = pix + (size_t)y * w;
+		const uint8_t *in = pix + (size_t)y * w * (rgb ? 3 : 1);
 
 		if (!lut) {
 			png_write_row(io->png, in);
@@ -199,7 +202,7 @@ static int png_write_run(struct png_io *io, const uint8_t *pix, uint32_t w, uint
 }
 
 static int png_write_file(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
-			  const struct vox_lut *lut, struct vox_err *err)
+			  const struct vox_lut *lut, bool rgb, struct vox_err *err)
 {
 	struct png_io io;
 	struct vox_outfile out;
@@ -224,7 +227,7 @@ static int png_write_file(const char *path, const uint8_t *pix, uint32_t w, uint
 	ret = png_io_start(&io, true, path, err);
 	if (ret)
 		goto err_abort;
-	if (png_write_run(&io, pix, w, h, lut, row) < 0) {
+	if (png_write_run(&io, pix, w, h, lut, rgb, row) < 0) {
 		ret = png_io_code(&io);
 		if (ret == -ENOMEM)
 			vox_err_set(err, ret, "%s: out of memory", path);
@@ -254,7 +257,13 @@ err_free_row:
 int vox_png_write_grey(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
 		       struct vox_err *err)
 {
-	return png_write_file(path, pix, w, h, NULL, err);
+	return png_write_file(path, pix, w, h, NULL, false, err);
+}
+
+int vox_png_write_rgb(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
+		      struct vox_err *err)
+{
+	return png_write_file(path, pix, w, h, NULL, true, err);
 }
 
 int vox_png_write_lut(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
@@ -262,7 +271,7 @@ int vox_png_write_lut(const char *path, const uint8_t *pix, uint32_t w, uint32_t
 {
 	if (lut && vox_lut_is_grey(lut))
 		lut = NULL;
-	return png_write_file(path, pix, w, h, lut, err);
+	return png_write_file(path, pix, w, h, lut, false, err);
 }
 
 /* ---- reading ---------------------------------------------------------- */

@@ -31,6 +31,10 @@
 int vox_png_write_grey(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
 		       struct vox_err *err);
 
+/* Write the @w x @h RGB image @pix (3 bytes a pixel, red first) as an 8-bit RGB PNG. */
+int vox_png_write_rgb(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
+		      struct vox_err *err);
+
 /*
  * Write the @w x @h 8-bit image @pix shown through @lut: an 8-bit greyscale
  * PNG if the table is the identity grey (vox_lut_is_grey) or @lut is NULL,

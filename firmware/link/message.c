@@ -251,7 +251,8 @@ static void k_render(struct cur *c, struct vox_msg_render *m)
 			c_i16(c, &p->light[k]);
 		c_pad(c, 2);
 	}
-	c_check(c, mode < VOX_MODE_COUNT, "render mode");
+	/* alpha renders locally: no transfer function or float planes travel yet */
+	c_check(c, mode < VOX_MODE_COUNT && mode != VOX_MODE_ALPHA, "render mode");
 	c_check(c, (flags & ~1u) == 0, "render flags");
 	c_check(c, p->cue <= 100, "render cue percentage");
 	c_check(c, dim_ok(v->dx) && dim_ok(v->dy) && dim_ok(v->dz), "render dimensions");
@@ -406,6 +407,7 @@ static void k_image(struct cur *c, struct vox_msg_image *m)
 	c_u32(c, &m->row0);
 	c_u32(c, &m->nrows);
 	c_check(c, edge_ok(m->w) && edge_ok(m->h), "image size");
+	c_check(c, m->mode != VOX_MODE_ALPHA, "image mode (alpha renders locally)");
 	c_check(c, m->z0 <= m->z1 && m->z1 <= VOX_DIM_MAX, "image slice range");
 	c_check(c, m->row0 <= m->h && m->nrows <= m->h - m->row0, "image band");
 	if (!c_check(c, m->nplanes <= VOX_PLANES_MAX, "image plane count"))
@@ -521,7 +523,8 @@ static void k_spans(struct cur *c, struct vox_msg_spans *m)
 	c_u32(c, &m->npix);
 	counts = m->mode == VOX_MODE_INTEGRATE || m->mode == VOX_MODE_MEAN;
 	sums = m->mode == VOX_MODE_MEAN;
-	c_check(c, edge_ok(m->w) && edge_ok(m->h) && m->mode < VOX_MODE_COUNT, "spans image");
+	c_check(c, edge_ok(m->w) && edge_ok(m->h) && m->mode < VOX_MODE_COUNT &&
+		m->mode != VOX_MODE_ALPHA, "spans image");
 	c_check(c, m->z0 <= m->z1 && m->z1 <= VOX_DIM_MAX, "spans slice range");
 	c_check(c, m->row0 <= m->h && m->nrows <= m->h - m->row0 && m->y0 >= m->row0 &&
 		   m->y0 <= m->row0 + m->nrows && m->ny <= m->row0 + m->nrows - m->y0,

@@ -22,6 +22,7 @@
 #include <stdbool.h>
 #include <string.h>
 
+#include "common/tf.h"
 #include "ray.h"
 #include "shading.h"
 
@@ -39,6 +40,10 @@ struct rc_ctx {
 	const struct vox_bricks *bricks;
 	int32_t bdim[3];        /* held voxels per axis (z: the slab's) */
 	struct vox_shading sh;  /* lit mode only */
+	/* -- alpha mode -- */
+	bool early_stop;
+	struct vox_tf_samples ts;   /* per-sample opacity and premultiplied colour at rate S */
+	uint16_t opaque[257];       /* values below v with opacity > 0 (a brick's clear test) */
 };
 
 struct rc_ray {
@@ -48,6 +53,7 @@ struct rc_ray {
 	int32_t first_z;
 	uint32_t sum, n, groups;
 	double hitq[3];         /* lit: where the first drawn sample is shaded */
+	float rgba[4];          /* alpha: premultiplied colour and opacity so far */
 };
 
 static inline int32_t rc_floor(double x)
@@ -191,6 +197,9 @@ static int64_t rc_brick(const struct rc_ctx *c, const struct rc_ray *ray, const 
 	}
 	i = ((size_t)bi[2] * b->ny + (uint32_t)bi[1]) * b->nx + (uint32_t)bi[0];
 	*skip = b->max[i] <= c->threshold ||
+		(c->mode == VOX_MODE_ALPHA &&
+		 c->opaque[b->max[i] + 1] == c->opaque[b->min[i] > c->threshold ? b->min[i]
+										  : c->threshold + 1]) ||
 		(ray->hit && c->mode == VOX_MODE_MIP && b->max[i] <= ray->max) ||
 		(ray->hit && c->mode == VOX_MODE_MINIP && b->min[i] >= ray->min);
 	for (int a = 0; a < 3; a++) {
@@ -227,6 +236,16 @@ static bool rc_draw(const struct rc_ctx *c, struct rc_ray *ray, int v, const dou
 		for (int a = 0; a < 3; a++)
 			ray->hitq[a] = c->linear ? q[a] : rc_floor(q[a] + 0.5);
 		return true;
+	}
+	if (c->mode == VOX_MODE_ALPHA) {
+		/* front to back: what the sample adds shows through what lies before it */
+		float t = 1.0f - ray->rgba[3];
+
+		for (int k = 0; k < 3; k++)
+			ray->rgba[k] += t * c->ts.c[k][v];
+		ray->rgba[3] += t * c->ts.a[v];
+		ray->hit = ray->rgba[3] > 0;
+		return c->early_stop && ray->rgba[3] >= VOX_TF_OPAQUE;
 	}
 	if (!ray->hit || v > ray->max)
 		ray->max = (uint8_t)v;
@@ -332,6 +351,9 @@ static void rc_store(const struct rc_ctx *c, const struct rc_ray *ray, struct vo
 	case VOX_MODE_LIT:
 		img->val[i] = ray->hit ? vox_shading_at(&c->sh, ray->hitq) : 0;
 		break;
+	case VOX_MODE_ALPHA:
+		memcpy(img->rgba + 4 * i, ray->rgba, sizeof(ray->rgba));
+		break;
 	default:
 		break;
 	}
@@ -375,6 +397,19 @@ static void rc_init(struct rc_ctx *c, const struct vox_render_params *p,
 	c->bdim[0] = (int32_t)vol->dx;
 	c->bdim[1] = (int32_t)vol->dy;
 	c->bdim[2] = (int32_t)vol->dz;
+	if (p->mode == VOX_MODE_ALPHA) {
+		struct vox_tf def;
+		const struct vox_tf *tf = p->tf;
+
+		if (!tf) {
+			vox_tf_default(&def);
+			tf = &def;
+		}
+		vox_tf_samples(tf, o->rate, &c->ts);
+		c->early_stop = !p->no_early_stop;
+		for (unsigned v = 0; v < 256; v++)
+			c->opaque[v + 1] = (uint16_t)(c->opaque[v] + (tf->a[v] != 0));
+	}
 }
 
 int vox_raycast_slab(const struct vox_render_params *p, const double rot[3],

@@ -289,6 +289,9 @@ int vox_reference_slab(const struct vox_render_params *p, const double rot[3],
 		return ret;
 	if (sampling != VOX_SAMPLING_NEAREST && sampling != VOX_SAMPLING_LINEAR)
 		return vox_err_set(err, -EINVAL, "reference: bad sampling %d", sampling);
+	if (p->mode == VOX_MODE_ALPHA)
+		return vox_err_set(err, -EINVAL, "reference: no alpha mode (forward and the ray "
+				   "casters)");
 	c.mode = p->mode;
 	c.sampling = sampling;
 	c.threshold = p->threshold;

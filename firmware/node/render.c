@@ -35,6 +35,7 @@
 #include <arm_neon.h>
 #endif
 
+#include "common/tf.h"
 #include "shading.h"
 
 #define RENDER_ID_MAX 7200u /* > vox_image_id(4096, 4096, 4096) */
@@ -75,6 +76,8 @@ struct render_ctx {
 	const uint8_t *shade;           /* shade[depth] */
 	const uint32_t *cue;            /* cue[depth]: 16.16 depth-cue weight */
 	bool skip;
+	float *rgba;                    /* alpha: the image's premultiplied planes */
+	const struct vox_tf_samples *ts; /* alpha: one sample per voxel */
 };
 
 /*
@@ -89,6 +92,8 @@ struct render_out {
 	const uint32_t *cue;
 	size_t w;
 	uint8_t threshold, layer;
+	float *rgba;
+	const struct vox_tf_samples *ts;
 };
 
 static inline __attribute__((always_inline)) void
@@ -143,6 +148,15 @@ render_draw(const struct render_out o, int mode, struct render_run *run, uint8_t
 		o.val[i] = vox_cue_value(v, o.cue[iz]);
 		o.mask[i] = 1;
 		break;
+	case VOX_MODE_ALPHA: {
+		/* back to front: the voxel over what lies behind it (premultiplied) */
+		float *px = o.rgba + 4 * i, t = 1.0f - o.ts->a[v];
+
+		for (int k = 0; k < 3; k++)
+			px[k] = o.ts->c[k][v] + t * px[k];
+		px[3] = o.ts->a[v] + t * px[3];
+		break;
+	}
 	case RENDER_MIP_RUN:
 	case RENDER_INTEGRATE_RUN:
 		if (i == run->i) {
@@ -363,7 +377,7 @@ render_row_mode(const struct render_ctx *c, const struct render_row *r, int mode
 {
 	struct render_run run = { 0, 0 };
 	const struct render_out o = { c->val, c->mask, c->count, c->sum, c->shade, c->cue, c->w,
-				      c->threshold, c->layer };
+				      c->threshold, c->layer, c->rgba, c->ts };
 	const uint8_t *d = r->d;
 	int32_t px = r->px, py = r->py, pz = r->pz;
 	const int32_t sx = r->sx, sy = r->sy, sz = r->sz;
@@ -427,6 +441,9 @@ static void render_row(const struct render_ctx *c, const struct render_row *r)
 		break;
 	case VOX_MODE_LIT:
 		ROW(VOX_MODE_LIT);
+		break;
+	case VOX_MODE_ALPHA:
+		ROW(VOX_MODE_ALPHA);
 		break;
 	case RENDER_MIP_RUN:
 		ROW(RENDER_MIP_RUN);
@@ -502,6 +519,9 @@ static void render_finish_mask(struct vox_image *img)
 	} else if (img->mode == VOX_MODE_LIT) {
 		for (size_t i = 0; i < n; i++)
 			img->mask[i] = img->depth[i] != 0; /* vox_shading_pack is never 0 */
+	} else if (img->mode == VOX_MODE_ALPHA) {
+		for (size_t i = 0; i < n; i++)
+			img->mask[i] = img->rgba[4 * i + 3] > 0;
 	} else if (img->mode == VOX_MODE_VIEW || img->mode == VOX_MODE_MIP ||
 		   img->mode == VOX_MODE_MINIP) {
 		/* values drawn are > threshold >= 0, so 0 means nothing landed */
@@ -532,6 +552,7 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 	const struct vox_view *v = &p->view;
 	uint8_t shade[RENDER_ID_MAX];
 	uint32_t cue[RENDER_ID_MAX];
+	struct vox_tf_samples ts;
 	uint32_t runs[VOX_DIM_MAX + 2];
 	struct render_ctx c;
 	int32_t ys;
@@ -593,6 +614,15 @@ int vox_render_slab(const struct vox_render_params *p, const struct vox_volume *
 		for (uint32_t d = 0; d < v->id; d++)
 			cue[d] = vox_cue_weight(d, v->id, p->cue);
 		c.cue = cue;
+	}
+	if (p->mode == VOX_MODE_ALPHA) {
+		struct vox_tf def;
+
+		if (!p->tf)
+			vox_tf_default(&def);
+		vox_tf_samples(p->tf ? p->tf : &def, 1, &ts);
+		c.rgba = img->rgba;
+		c.ts = &ts;
 	}
 
 	zlo = z0 > p->voi.z0 ? z0 : p->voi.z0;

@@ -318,6 +318,9 @@ static int sw_check(const struct vox_render_params *p, const struct vox_sw_plan 
 				   p->mode, p->view.id, p->cue);
 	if (p->mode == VOX_MODE_LIT)
 		return vox_err_set(err, -EINVAL, "shear-warp: no lit mode (forward and the ray casters)");
+	if (p->mode == VOX_MODE_ALPHA)
+		return vox_err_set(err, -EINVAL, "shear-warp: no alpha mode (forward and the ray "
+				   "casters)");
 	if (inter->w != pl->iw || inter->h != pl->ih || inter->mode != p->mode)
 		return vox_err_set(err, -EINVAL, "shear-warp: intermediate image %ux%u, plan %ux%u",
 				   inter->w, inter->h, pl->iw, pl->ih);

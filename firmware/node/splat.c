@@ -17,7 +17,8 @@
 
 bool vox_splat_supports(enum vox_mode mode)
 {
-	return (unsigned)mode < VOX_MODE_COUNT && mode != VOX_MODE_INTEGRATE && mode != VOX_MODE_LIT;
+	return (unsigned)mode < VOX_MODE_COUNT && mode != VOX_MODE_INTEGRATE && mode != VOX_MODE_LIT &&
+	       mode != VOX_MODE_ALPHA;
 }
 
 struct splat_ctx {

@@ -35,8 +35,15 @@ const char vox_render_cli_usage[] =
 	"                        bare pixels with --raw (- is stdout)\n"
 	"  --spacing X,Y,Z       voxel size, overriding the file's (anisotropic: resampled to cubic)\n"
 	"  --window LO:HI        values LO..HI to voxels 0..255 (default: 0.5/99.5 percentiles)\n"
-	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue|lit (default view;\n"
-	"                        lit: the first surface shaded by its gradient, docs/geometry.md)\n"
+	"  --mode M              view|shade|integrate|layer|mip|minip|mean|cue|lit|alpha (default\n"
+	"                        view; lit: the first surface shaded by its gradient; alpha: front-\n"
+	"                        to-back compositing through --tf, docs/geometry.md)\n"
+	"  --tf FILE|ramp:LO:HI[:OPACITY][:RRGGBB]\n"
+	"                        alpha mode's transfer function (implies --mode alpha): opacity 0 to\n"
+	"                        LO rising to OPACITY (0..1, default 1) at HI, grey or tinted RRGGBB;\n"
+	"                        FILE: lines VALUE GREY ALPHA or VALUE R G B ALPHA (0..255,\n"
+	"                        interpolated; default ramp:0:255); forward or raycast, not on a\n"
+	"                        cluster; a colour function writes an RGB PNG\n"
 	"  --method M            forward|splat|raycast|raycast-linear|shear-warp|reference|\n"
 	"                        reference-linear (default forward; splat is hole-free, raycast the\n"
 	"                        fast ray caster, shear-warp local only, reference the exact slow\n"
@@ -88,6 +95,7 @@ enum {
 	OPT_SIZE, OPT_LUT, OPT_RAW, OPT_FRAMES, OPT_STEP, OPT_NOSKIP, OPT_SPACING, OPT_WINDOW,
 	OPT_DISPLAY, OPT_RATE, OPT_MIN_PSNR, OPT_CHART, OPT_STRICT, OPT_LIGHT, OPT_SEED, OPT_RANGE,
 	OPT_CONNECT, OPT_DISTANCE, OPT_UPPER, OPT_EYE, OPT_STEREO,
+	OPT_TF,   /* issue 18 item 2 */
 };
 
 static const struct option rcli_options[] = {
@@ -121,6 +129,7 @@ static const struct option rcli_options[] = {
 	{ "upper", required_argument, NULL, OPT_UPPER },
 	{ "eye", required_argument, NULL, OPT_EYE },
 	{ "stereo", required_argument, NULL, OPT_STEREO },
+	{ "tf", required_argument, NULL, OPT_TF },
 	VOX_ARG_COMMON_OPTIONS,
 	{ NULL, 0, NULL, 0 },
 };
@@ -210,9 +219,14 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 	case 'o': cli->output = arg; return 0;
 	case OPT_MODE:
 		ret = rcli_name("mode", arg, vox_mode_parse,
-				"view, shade, integrate, layer, mip, minip, mean, cue or lit", &v, err);
+				"view, shade, integrate, layer, mip, minip, mean, cue, lit or alpha", &v,
+				err);
 		cli->mode = ret ? cli->mode : (enum vox_mode)v;
+		cli->mode_set = true;
 		return ret;
+	case OPT_TF:
+		cli->tf_spec = arg;
+		return vox_tf_parse(arg, &cli->tf, err);
 	case OPT_METHOD:
 		cli->method_auto = strcmp(arg, "auto") == 0;
 		if (cli->method_auto)
@@ -302,6 +316,22 @@ static int rcli_check(int argc, char **argv, struct vox_render_cli *cli, struct 
 	if (cli->upper < 255 && cli->upper <= cli->threshold)
 		return vox_err_set(err, -EINVAL, "--upper %u: nothing is drawn unless it is above "
 				   "--threshold %u", cli->upper, cli->threshold);
+	if (cli->tf_spec && !cli->mode_set)
+		cli->mode = VOX_MODE_ALPHA;
+	if (cli->tf_spec && cli->mode != VOX_MODE_ALPHA)
+		return vox_err_set(err, -EINVAL, "--tf with --mode %s: a transfer function is the "
+				   "alpha mode's", vox_mode_name(cli->mode));
+	if (cli->mode == VOX_MODE_ALPHA && cli->common.cluster)
+		return vox_err_set(err, -EINVAL, "--mode alpha and --cluster/--nodes: alpha renders "
+				   "here only (its transfer function and float partial images do not "
+				   "travel yet); use --slabs N for slab compositing");
+	if (cli->mode == VOX_MODE_ALPHA && !cli->method_auto && cli->method != VOX_METHOD_FORWARD &&
+	    cli->method != VOX_METHOD_RAYCAST && cli->method != VOX_METHOD_RAYCAST_LINEAR)
+		return vox_err_set(err, -EINVAL, "--mode alpha --method %s: alpha renders with "
+				   "forward, raycast or raycast-linear", vox_method_name(cli->method));
+	if (cli->mode == VOX_MODE_ALPHA && cli->method_auto)
+		return vox_err_set(err, -EINVAL, "--mode alpha --method auto: the chart measures no "
+				   "alpha mode; name forward, raycast or raycast-linear");
 	if (cli->common.cluster && cli->mode == VOX_MODE_LIT && cli->method != VOX_METHOD_FORWARD)
 		return vox_err_set(err, -EINVAL,
 				   "--mode lit --method %s and --cluster/--nodes: on a cluster lit renders "
@@ -434,6 +464,7 @@ struct rcli_job {
 	enum vox_method method;  /* --method, or what --method auto chose */
 	uint32_t rate;
 	uint32_t incomplete;     /* frames a lost node left incomplete */
+	uint8_t *rgb;            /* alpha with a colour transfer function to OUT.png: RGB pixels */
 };
 
 /* OUT.tif / OUT.gif: the one file every frame goes to, opened before the first. */
@@ -481,6 +512,7 @@ static int rcli_params(struct rcli_job *j, struct vox_err *err)
 	j->p.eye = cli->eye;
 	j->p.zcut = cli->zcut;
 	j->p.skip_empty = cli->skip_empty;
+	j->p.tf = cli->tf_spec ? &cli->tf : NULL;
 	j->p.voi = cli->have_voi ? cli->voi : vox_voi_all(vol->dx, vol->dy, vol->dz);
 	ret = vox_voi_check(&j->p.voi, vol->dx, vol->dy, vol->dz, err);
 	if (ret == 0 && cli->slabs > vol->dz)
@@ -608,7 +640,12 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 	if (!j->img) {
 		j->img = vox_image_new(j->p.view.w, j->p.view.h, j->p.mode);
 		j->pix = vox_malloc((size_t)j->p.view.w * j->p.view.h);
-		if (!j->img || !j->pix)
+		/* a colour transfer function: the PNG is RGB */
+		if (cli->tf_spec && cli->tf.colour && cli->output && !cli->raw &&
+		    rcli_ends(cli->output, ".png"))
+			j->rgb = vox_malloc((size_t)j->p.view.w * j->p.view.h * 3);
+		if (!j->img || !j->pix || (cli->tf_spec && cli->tf.colour && cli->output &&
+					   !cli->raw && rcli_ends(cli->output, ".png") && !j->rgb))
 			return vox_err_set(err, -ENOMEM, "out of memory for a %ux%u image",
 					   j->p.view.w, j->p.view.h);
 	}
@@ -624,6 +661,8 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 	if (ret)
 		return ret;
 	vox_image_final(j->img, j->pix);
+	if (j->rgb)
+		vox_image_final_rgb(j->img, j->rgb);
 	if (j->disp && (ret = rcli_show(j, rot, err)) != 0)
 		return ret;
 	if (!cli->output)
@@ -634,6 +673,8 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 		return vox_gif_add(j->gif, j->pix, j->img->w, j->img->h, err);
 	if (vox_render_cli_frame_path(cli, k, path, sizeof(path)))
 		return vox_err_set(err, -ENAMETOOLONG, "%s: output name too long", cli->output);
+	if (!cli->raw && j->rgb)
+		return vox_png_write_rgb(path, j->rgb, j->img->w, j->img->h, err);
 	if (!cli->raw)
 		return vox_png_write_lut(path, j->pix, j->img->w, j->img->h, &j->lut, err);
 	ret = rcli_write_raw(path, j->pix, j->img->w, j->img->h, err);
@@ -804,6 +845,7 @@ int vox_render_cli_run(const struct vox_render_cli *cli, FILE *out, struct vox_e
 			     j.incomplete, cli->frames);
 	ret = rcli_stack_close(&j, ret, err);
 	vox_free(j.pix);
+	vox_free(j.rgb);
 	vox_image_free(j.img);
 	ret = rcli_close(&j, ret, err);
 out_close_display:

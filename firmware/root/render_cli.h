@@ -16,6 +16,7 @@
 
 #include "common/args.h"
 #include "common/dataset.h"
+#include "common/tf.h"
 #include "common/error.h"
 #include "common/geometry.h"
 #include "common/lut.h"
@@ -61,6 +62,10 @@ struct vox_render_cli {
 	struct vox_arg_common common;  /* --cluster/--nodes (NULL cluster: here), --help, --version */
 	/* set by main() on SIGINT/SIGTERM: stop after the current frame, quit the cluster */
 	const volatile sig_atomic_t *interrupted;
+	/* -- issue 18 item 2: transparency -- */
+	const char *tf_spec;     /* --tf FILE|ramp:... (NULL: none; alpha then takes the default) */
+	struct vox_tf tf;        /* what it says (parsed with the options) */
+	bool mode_set;           /* --mode given (--tf alone implies --mode alpha) */
 };
 
 /* Frame delay of an OUT.gif turntable, hundredths of a second. */
