@@ -232,7 +232,7 @@ static void test_combining_band_by_band_equals_combining_whole(void **state)
 {
 	(void)state;
 	for (int m = 0; m < VOX_MODE_COUNT; m++)
-		for (int near0 = 0; near0 < 2; near0++) {
+		for (int near0 = 0; near0 < 2 && m != VOX_MODE_ALPHA; near0++) { /* test_alpha.c */
 			struct vox_view v = view_z(near0);
 			struct vox_image *whole = random_part((enum vox_mode)m, 2, 3, 1);
 			struct vox_image *banded = random_part((enum vox_mode)m, 2, 3, 1);
@@ -340,7 +340,7 @@ static void test_combining_from_patches_equals_combining_rows(void **state)
 	(void)state;
 
 	for (int m = 0; m < VOX_MODE_COUNT; m++)
-		for (int near0 = 0; near0 < 2; near0++) {
+		for (int near0 = 0; near0 < 2 && m != VOX_MODE_ALPHA; near0++) { /* no patches */
 			struct vox_view v = view_z(near0);
 			struct vox_image *rows = random_part((enum vox_mode)m, 2, 3, 1);
 			struct vox_image *patched = random_part((enum vox_mode)m, 2, 3, 1);
@@ -380,7 +380,7 @@ static void test_patch_apply_rebuilds_bands_empty_partial_and_full(void **state)
 	(void)state;
 
 	for (int m = 0; m < VOX_MODE_COUNT; m++)
-		for (int fill = 0; fill < 3; fill++) {
+		for (int fill = 0; fill < 3 && m != VOX_MODE_ALPHA; fill++) { /* no patches */
 			struct vox_image *a = random_part((enum vox_mode)m, 1, 5, 9);
 			struct vox_image *b = random_part((enum vox_mode)m, 0, 0, 4);
 			struct vox_image_patch p;

@@ -358,6 +358,8 @@ static void test_message_image_bands_rebuild_the_partial_image(void **state)
 	(void)state;
 
 	for (int mode = 0; mode < VOX_MODE_COUNT; mode++) {
+		if (mode == VOX_MODE_ALPHA)
+			continue;       /* alpha images do not travel (alpha renders locally) */
 		struct vox_image *a = random_image((enum vox_mode)mode, 40, 33, 5u + (unsigned)mode);
 		struct vox_image *b = vox_image_new(40, 33, (enum vox_mode)mode);
 		struct vox_view v;
@@ -425,7 +427,7 @@ static void test_message_spans_rebuild_bands_sparse_empty_and_full(void **state)
 	(void)state;
 
 	for (int mode = 0; mode < VOX_MODE_COUNT; mode++)
-		for (int fill = 0; fill < 4; fill++) {
+		for (int fill = 0; fill < 4 && mode != VOX_MODE_ALPHA; fill++) { /* never sent */
 			struct vox_image *a = random_image((enum vox_mode)mode, 40, 33, 7u + (unsigned)mode);
 			struct vox_image *b = vox_image_new(40, 33, (enum vox_mode)mode);
 			struct vox_msg back;

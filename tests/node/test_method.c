@@ -38,7 +38,8 @@ static bool how_supports(const struct how *h, enum vox_mode mode)
 {
 	/* lit on a cluster: forward only (the ray casters' shading reads past the halo) */
 	return (h->method != VOX_METHOD_SPLAT || vox_splat_supports(mode)) &&
-	       (mode != VOX_MODE_LIT || h->method == VOX_METHOD_FORWARD);
+	       (mode != VOX_MODE_LIT || h->method == VOX_METHOD_FORWARD) &&
+	       mode != VOX_MODE_ALPHA;  /* alpha renders locally (not on the wire yet) */
 }
 
 /* The params of a render of @v at @rot in @mode. */

@@ -154,6 +154,8 @@ static void test_perspective_slabs_composite_as_one_render(void **state)
 	scene_fill_random(v, 9, 20);
 	for (size_t k = 0; k < 3; k++)
 		for (int m = 0; m < VOX_MODE_COUNT; m++) {
+			if (m == VOX_MODE_ALPHA)
+				continue;       /* slabs within a tolerance: test_alpha.c */
 			struct vox_render_params p;
 			struct vox_image *one, *many;
 			uint8_t *a, *b;

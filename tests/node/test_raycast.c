@@ -87,7 +87,7 @@ static void test_raycast_nearest_at_the_reference_rate_is_the_reference(void **s
 	scene_fill_random(v, 7, 20);
 	for (size_t a = 0; a < N_OBLIQUE; a += 2)
 		for (int m = 0; m < VOX_MODE_COUNT; m++)
-			for (uint32_t ns = 1; ns <= 3; ns += 2) {
+			for (uint32_t ns = 1; ns <= 3 && m != VOX_MODE_ALPHA; ns += 2) { /* test_alpha */
 				struct scene s = { .mode = (enum vox_mode)m, .threshold = 60,
 						   .zcut = 3, .have_voi = true,
 						   .voi = { 1, 11, 0, 8, 1, 10 },
@@ -143,6 +143,8 @@ static void test_raycast_brick_skipping_changes_no_pixel(void **state)
 	for (int i = 0; i < 2; i++)
 		for (size_t a = 0; a < N_OBLIQUE; a++)
 			for (int m = 0; m < VOX_MODE_COUNT; m++) {
+				if (m == VOX_MODE_ALPHA)
+					continue;       /* the reference has none: test_alpha.c */
 				struct scene s = { .mode = (enum vox_mode)m,
 						   .threshold = thresholds[(a + (size_t)m) % 3],
 						   .rot = { oblique[a][0], oblique[a][1], oblique[a][2] } };
@@ -297,6 +299,8 @@ static void test_raycast_thin_volumes_and_edge_on_angles_stay_the_reference(void
 		scene_fill_random(v, 11 + (uint32_t)d, 60);
 		for (size_t a = 0; a < sizeof(rots) / sizeof(rots[0]); a++)
 			for (int m = 0; m < VOX_MODE_COUNT; m++) {
+				if (m == VOX_MODE_ALPHA)
+					continue;       /* the reference has none: test_alpha.c */
 				struct scene s = { .mode = (enum vox_mode)m, .threshold = 20,
 						   .rot = { rots[a][0], rots[a][1], rots[a][2] } };
 				uint32_t w, h, rw, rh, ns = v->dz;

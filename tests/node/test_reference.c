@@ -64,6 +64,8 @@ static void test_reference_nearest_equals_forward_at_axis_aligned_angles(void **
 	for (int i = 0; i < 3; i++)
 		for (size_t a = 0; a < N_QUARTER; a++)
 			for (int m = 0; m < VOX_MODE_COUNT; m++) {
+				if (m == VOX_MODE_ALPHA)
+					continue;       /* the reference has no alpha mode */
 				struct scene s = { .mode = (enum vox_mode)m,
 						   .rot = { quarter_turns[a][0], quarter_turns[a][1],
 							    quarter_turns[a][2] } };
@@ -94,6 +96,8 @@ static void check_ref_slabs_equal_unsplit(const struct vox_volume *v, const doub
 	static const uint32_t ns[] = { 2, 3, 7 };
 
 	for (int m = 0; m < VOX_MODE_COUNT; m++) {
+		if (m == VOX_MODE_ALPHA)
+			continue;       /* the reference has no alpha mode */
 		struct scene s = { .mode = (enum vox_mode)m, .rot = { rot[0], rot[1], rot[2] },
 				   .threshold = threshold };
 		uint32_t w, h, w2, h2;
@@ -136,6 +140,8 @@ static void test_linear_sampling_of_a_uniform_block_equals_nearest(void **state)
 	vox_volume_dst_changed(v);
 	for (size_t a = 0; a < sizeof(rot) / sizeof(rot[0]); a++)
 		for (int m = 0; m < VOX_MODE_COUNT; m++) {
+			if (m == VOX_MODE_ALPHA)
+				continue;       /* the reference has no alpha mode */
 			struct scene s = { .mode = (enum vox_mode)m,
 					   .rot = { rot[a][0], rot[a][1], rot[a][2] },
 					   .have_voi = true, .voi = { 1, 11, 0, 10, 2, 8 } };
@@ -267,6 +273,8 @@ static void test_forward_agrees_with_the_reference_at_oblique_angles(void **stat
 		const char *how = g->sampling ? "linear" : "nearest";
 
 		for (int m = 0; m < VOX_MODE_COUNT; m++) {
+			if (m == VOX_MODE_ALPHA)
+				continue;       /* the reference has no alpha mode */
 			struct scene s = { .mode = (enum vox_mode)m,
 					   .rot = { g->rot[0], g->rot[1], g->rot[2] },
 					   .threshold = g->threshold };
@@ -324,6 +332,8 @@ static void test_reference_slab_with_its_halo_renders_as_the_whole_volume(void *
 		for (int m = 0; m < VOX_MODE_COUNT; m++) {
 			struct vox_image *a, *b;
 
+			if (m == VOX_MODE_ALPHA)
+				continue;       /* the reference has no alpha mode */
 			if (m == VOX_MODE_LIT)
 				continue;       /* a wider halo: tests/node/test_shading.c */
 			p.mode = (enum vox_mode)m;

@@ -363,6 +363,8 @@ static void check_slabs_equal_unsplit(const struct vox_volume *v, const double r
 	static const uint32_t ns[] = { 2, 3, 4, 8, 16 };
 
 	for (int m = 0; m < VOX_MODE_COUNT; m++) {
+		if (m == VOX_MODE_ALPHA)
+			continue;       /* slabs within a tolerance: tests/node/test_alpha.c */
 		struct scene s = { .mode = (enum vox_mode)m, .rot = { rot[0], rot[1], rot[2] },
 				   .threshold = threshold };
 		uint32_t w, h, w2, h2;
@@ -542,7 +544,9 @@ static void test_node_slab_renders_the_same_as_the_whole_volume(void **state)
 		assert_int_equal(b->z0, 9);
 		assert_int_equal(b->z1, 16);
 		assert_memory_equal(a->mask, b->mask, (size_t)a->w * a->h);
-		if (a->val)
+		if (a->rgba)
+			assert_memory_equal(a->rgba, b->rgba, (size_t)a->w * a->h * 4 * sizeof(float));
+		else if (a->val)
 			assert_memory_equal(a->val, b->val, (size_t)a->w * a->h);
 		else
 			assert_memory_equal(a->count, b->count, (size_t)a->w * a->h * 4);

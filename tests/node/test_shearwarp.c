@@ -60,8 +60,8 @@ static void test_shearwarp_equals_forward_at_axis_aligned_angles(void **state)
 	scene_fill_random(v, 3, 30);
 	for (size_t a = 0; a < sizeof(turns) / sizeof(turns[0]); a++)
 		for (int m = 0; m < VOX_MODE_COUNT; m++) {
-			if (m == VOX_MODE_LIT)
-				continue;       /* shear-warp has no lit mode */
+			if (m == VOX_MODE_LIT || m == VOX_MODE_ALPHA)
+				continue;       /* shear-warp has no lit or alpha mode */
 			struct scene s = { .mode = (enum vox_mode)m, .threshold = 40, .zcut = 2,
 					   .rot = { turns[a][0], turns[a][1], turns[a][2] } };
 			uint32_t w, h, w2, h2;
@@ -95,8 +95,8 @@ static void test_shearwarp_slabs_composite_exactly_for_every_principal_axis(void
 	scene_fill_random(v, 7, 30);
 	for (size_t a = 0; a < sizeof(rot) / sizeof(rot[0]); a++)
 		for (int m = 0; m < VOX_MODE_COUNT; m++) {
-			if (m == VOX_MODE_LIT)
-				continue;       /* shear-warp has no lit mode */
+			if (m == VOX_MODE_LIT || m == VOX_MODE_ALPHA)
+				continue;       /* shear-warp has no lit or alpha mode */
 			struct scene s = { .mode = (enum vox_mode)m, .threshold = (uint8_t)(20 * a),
 					   .rot = { rot[a][0], rot[a][1], rot[a][2] }, .cue = 50 };
 			uint32_t w, h;

@@ -260,6 +260,8 @@ static void test_cli_run_renders_with_the_chosen_method(void **state)
 	assert_int_equal(vox_dataset_load("phantom:marker", &v, &err), 0);
 	snprintf(out, sizeof(out), "%s/ref.raw", tmpdir);
 	for (int m = 0; m < VOX_MODE_COUNT; m++) {
+		if (m == VOX_MODE_ALPHA)
+			continue;       /* the reference has no alpha mode */
 		uint8_t *want = scene_render(v, &(struct scene){ .mode = (enum vox_mode)m,
 								 .rot = { 0, 90, 0 }, .cue = 30 },
 					     1, &w, &h);

@@ -187,6 +187,8 @@ static void test_board_processes_over_tcp_and_uart_give_the_single_process_image
 
 		procs_up(&p, specs[i], v);
 		for (int m = 0; m < VOX_MODE_COUNT; m += 2) {
+			if (m == VOX_MODE_ALPHA)
+				continue;       /* alpha renders locally */
 			s.mode = (enum vox_mode)m;
 			free(want);
 			want = scene_render(v, &s, 1, &w1, &h1);
