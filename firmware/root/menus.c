@@ -48,12 +48,13 @@ static const struct vox_menu_entry render_menu[] = {
 	STATE("Rotate (arrows)", VOX_STATE_ROTATE),
 	STATE("Z-cut (Up/Down)", VOX_STATE_ZCUT),
 	STATE("Browse slices (Up/Down)", VOX_STATE_SLICE),
-	ASK_STRING("Mode", "mode %s", "Mode: view shade integrate layer mip minip mean cue lit"),
+	ASK_STRING("Mode", "mode %s", "Mode: view shade integrate layer mip minip mean cue lit alpha"),
 	ASK_STRING("Method", "method %s", "Method: forward splat shear-warp [raycast|reference][-linear]"),
 	ASK_INT("Threshold", "threshold %s", "Threshold", 0, 255),
 	ASK_INT("Cue", "cue %s", "Depth cue, percent", 0, 100),
 	ASK_INT("Image size", "size %s", "Image edge (0: the volume's)", 0, VOX_IMAGE_MAX),
 	ASK_STRING("VOI", "voi %s", "VOI x0:x1,y0:y1,z0:z1 or all"),
+	ASK_STRING("Transfer function", "tf %s", "Alpha: FILE, ramp:LO:HI[:OPACITY][:RRGGBB] or off"),
 };
 
 static const struct vox_menu_entry options_menu[] = {

@@ -29,6 +29,7 @@
 #include "common/kernel.h"
 #include "common/outfile.h"
 #include "common/png.h"
+#include "common/tf.h"
 #include "common/volume.h"
 #include "controller.h"
 #include "display.h"
@@ -58,6 +59,8 @@ struct vox_root {
 	vox_root_message_fn on_message;
 	void *on_message_arg;
 	struct vox_progress progress;
+	struct vox_tf tf;               /* what s.tf says (when it is not "") */
+	bool img_colour;                /* img is alpha through a colour function: saved as RGB */
 	vox_root_abort_fn on_abort;
 	void *on_abort_arg;
 	const volatile sig_atomic_t *abort_flag;
@@ -689,9 +692,32 @@ static int cmd_mode(struct vox_root *r, int argc, char **argv, struct vox_err *e
 	(void)argc;
 	if (m < 0)
 		return vox_err_set(err, -EINVAL,
-				   "'%s': not a mode (view, shade, integrate, layer, mip, minip, mean, cue, lit)",
+				   "'%s': not a mode (view, shade, integrate, layer, mip, minip, mean, cue, lit, "
+				   "alpha)",
 				   argv[1]);
 	r->s.mode = (enum vox_mode)m;
+	return 0;
+}
+
+/* tf FILE|ramp:LO:HI[:OPACITY][:RRGGBB] (and mode alpha) or tf off (the default function). */
+static int cmd_tf(struct vox_root *r, int argc, char **argv, struct vox_err *err)
+{
+	struct vox_tf tf;
+	int ret;
+
+	(void)argc;
+	if (!strcmp(argv[1], "off")) {
+		r->s.tf[0] = '\0';
+		return 0;
+	}
+	if (strlen(argv[1]) >= sizeof(r->s.tf))
+		return vox_err_set(err, -ENAMETOOLONG, "tf '%.40s...': too long", argv[1]);
+	ret = vox_tf_parse(argv[1], &tf, err);
+	if (ret)
+		return ret;
+	r->tf = tf;
+	strcpy(r->s.tf, argv[1]);
+	r->s.mode = VOX_MODE_ALPHA;
 	return 0;
 }
 
@@ -891,7 +917,11 @@ static int root_render(struct vox_root *r, bool coarse, struct vox_err *err)
 	p.eye = r->s.eye;
 	p.zcut = r->s.zcut;
 	p.skip_empty = r->s.skip_empty;
+	p.tf = r->s.tf[0] ? &r->tf : NULL;
 	ret = root_voi(r, &p.voi, err);
+	if (ret == 0 && p.mode == VOX_MODE_ALPHA && r->s.cluster[0])
+		ret = vox_err_set(err, -EINVAL, "mode alpha on a cluster: alpha renders here only "
+				  "(cluster none; slabs N for slab compositing)");
 	if (ret == 0 && p.eye && r->s.cluster[0])
 		ret = vox_err_set(err, -EINVAL, "eye %u on a cluster: perspective renders here only "
 				  "(eye 0 for parallel, or cluster none)", p.eye);
@@ -932,6 +962,7 @@ static int root_render(struct vox_root *r, bool coarse, struct vox_err *err)
 	vox_free(r->pix);
 	r->img = img;
 	r->pix = pix;
+	r->img_colour = p.mode == VOX_MODE_ALPHA && p.tf && p.tf->colour;
 	r->w = p.view.w;
 	r->h = p.view.h;
 	return ret;
@@ -986,6 +1017,17 @@ static int cmd_save(struct vox_root *r, int argc, char **argv, struct vox_err *e
 	(void)argc;
 	if (ret)
 		return ret;
+	if (strcmp(argv[0], "save-raw") && r->img && r->img_colour) {
+		uint8_t *rgb = vox_malloc((size_t)r->w * r->h * 3);
+
+		if (!rgb)
+			return vox_err_set(err, -ENOMEM, "out of memory for a %ux%u RGB image", r->w,
+					   r->h);
+		vox_image_final_rgb(r->img, rgb);
+		ret = vox_png_write_rgb(argv[1], rgb, r->w, r->h, err);
+		vox_free(rgb);
+		return ret;
+	}
 	if (strcmp(argv[0], "save-raw"))
 		return vox_png_write_lut(argv[1], r->pix, r->w, r->h, &r->lut, err);
 	ret = vox_outfile_open(&f, argv[1], err);
@@ -1401,6 +1443,7 @@ static const struct root_cmd root_cmds[] = {
 	{ "threshold", 1, 1, cmd_uint },     { "zcut", 1, 1, cmd_uint },
 	{ "cue", 1, 1, cmd_uint },           { "size", 1, 1, cmd_uint },
 	{ "light", 1, 1, cmd_light },        { "eye", 1, 1, cmd_uint },
+	{ "tf", 1, 1, cmd_tf },              /* issue 18 item 2 */
 	{ "slabs", 1, 1, cmd_slabs },        { "skip", 1, 1, cmd_flag },
 	{ "voi", 1, 1, cmd_voi },            { "render", 0, 3, cmd_render },
 	{ "rate", 1, 1, cmd_rate },          { "lod", 1, 1, cmd_flag },

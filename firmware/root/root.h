@@ -61,6 +61,8 @@ struct vox_root_settings {
 	char kernel[VOX_ROOT_SPEC_MAX];  /* conv kernel file, "" if none */
 	char table[VOX_ROOT_SPEC_MAX];   /* grey table file, "" if none */
 	double last_ms;                  /* the last render's time */
+	/* -- issue 18 item 2: transparency -- */
+	char tf[VOX_ROOT_SPEC_MAX];      /* alpha mode's transfer function spec, "" the default */
 };
 
 /*
