@@ -54,7 +54,6 @@ static const struct vox_menu_entry render_menu[] = {
 	ASK_INT("Cue", "cue %s", "Depth cue, percent", 0, 100),
 	ASK_INT("Image size", "size %s", "Image edge (0: the volume's)", 0, VOX_IMAGE_MAX),
 	ASK_STRING("VOI", "voi %s", "VOI x0:x1,y0:y1,z0:z1 or all"),
-	ASK_STRING("Transfer function", "tf %s", "Alpha: FILE, ramp:LO:HI[:OPACITY][:RRGGBB] or off"),
 };
 
 static const struct vox_menu_entry options_menu[] = {
@@ -79,6 +78,7 @@ static const struct vox_menu_entry color_menu[] = {
 	ASK_FILE_WRITE("Save LUT", "save-lut %s", "LUT file to write (768 bytes)"),
 	STATE("Edit LUT", VOX_STATE_LUT),
 	ASK_STRING("Display", "display %s", "Display: tcp:HOST:PORT png:FILE fbdev:DEV or none"),
+	ASK_STRING("Transfer function", "tf %s", "Alpha: FILE, ramp:LO:HI[:OPACITY][:RRGGBB] or off"),
 };
 
 static const struct vox_menu_entry grabber_menu[] = {
