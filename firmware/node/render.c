@@ -36,6 +36,7 @@
 #include <arm_neon.h>
 #endif
 
+#include "common/tf.h"
 #include "shading.h"
 
 #define RENDER_ID_MAX 7200u /* > vox_image_id(4096, 4096, 4096) */
@@ -76,6 +77,8 @@ struct render_ctx {
 	const uint8_t *shade;           /* shade[depth] */
 	const uint32_t *cue;            /* cue[depth]: 16.16 depth-cue weight */
 	bool skip;
+	float *rgba;                    /* alpha: the image's premultiplied planes */
+	const struct vox_tf_samples *ts; /* alpha: one sample per voxel */
 };
 
 /*
@@ -90,6 +93,8 @@ struct render_out {
 	const uint32_t *cue;
 	size_t w;
 	uint8_t threshold, layer;
+	float *rgba;
+	const struct vox_tf_samples *ts;
 };
 
 static inline __attribute__((always_inline)) void
@@ -144,6 +149,15 @@ render_draw(const struct render_out o, int mode, struct render_run *run, uint8_t
 		o.val[i] = vox_cue_value(v, o.cue[iz]);
 		o.mask[i] = 1;
 		break;
+	case VOX_MODE_ALPHA: {
+		/* back to front: the voxel over what lies behind it (premultiplied) */
+		float *px = o.rgba + 4 * i, t = 1.0f - o.ts->a[v];
+
+		for (int k = 0; k < 3; k++)
+			px[k] = o.ts->c[k][v] + t * px[k];
+		px[3] = o.ts->a[v] + t * px[3];
+		break;
+	}
 	case RENDER_MIP_RUN:
 	case RENDER_INTEGRATE_RUN:
 		if (i == run->i) {
@@ -364,7 +378,7 @@ render_row_mode(const struct render_ctx *c, const struct render_row *r, int mode
 {
 	struct render_run run = { 0, 0 };
 	const struct render_out o = { c->val, c->mask, c->count, c->sum, c->shade, c->cue, c->w,
-				      c->threshold, c->layer };
+				      c->threshold, c->layer, c->rgba, c->ts };
 	const uint8_t *d = r->d;
 	int32_t px = r->px, py = r->py, pz = r->pz;
 	const int32_t sx = r->sx, sy = r->sy, sz = r->sz;
@@ -432,6 +446,9 @@ static void render_row(const struct render_ctx *c, const struct render_row *r)
 		break;
 	case VOX_MODE_LIT:
 		ROW(VOX_MODE_LIT);
+		break;
+	case VOX_MODE_ALPHA:
+		ROW(VOX_MODE_ALPHA);
 		break;
 	case RENDER_MIP_RUN:
 		ROW(RENDER_MIP_RUN);
@@ -507,6 +524,9 @@ static void render_finish_mask(struct vox_image *img)
 	} else if (img->mode == VOX_MODE_LIT) {
 		for (size_t i = 0; i < n; i++)
 			img->mask[i] = img->depth[i] != 0; /* vox_shading_pack is never 0 */
+	} else if (img->mode == VOX_MODE_ALPHA) {
+		for (size_t i = 0; i < n; i++)
+			img->mask[i] = img->rgba[4 * i + 3] > 0;
 	} else if (img->mode == VOX_MODE_VIEW || img->mode == VOX_MODE_MIP ||
 		   img->mode == VOX_MODE_MINIP) {
 		/* values drawn are > threshold >= 0, so 0 means nothing landed */
@@ -548,6 +568,7 @@ static int render_walk(const struct vox_render_params *p, const struct vox_volum
 	const uint32_t round = (1u << sh) - 1;
 	uint8_t shade[RENDER_ID_MAX];
 	uint32_t cue[RENDER_ID_MAX];
+	struct vox_tf_samples ts;
 	uint32_t runs[VOX_DIM_MAX + 2];
 	struct render_ctx c;
 	int32_t ys, o[3], a3[3][3];
@@ -618,6 +639,15 @@ static int render_walk(const struct vox_render_params *p, const struct vox_volum
 		for (uint32_t d = 0; d < v->id; d++)
 			cue[d] = vox_cue_weight(d, v->id, p->cue);
 		c.cue = cue;
+	}
+	if (p->mode == VOX_MODE_ALPHA) {
+		struct vox_tf def;
+
+		if (!p->tf)
+			vox_tf_default(&def);
+		vox_tf_samples(p->tf ? p->tf : &def, 1, &ts);
+		c.rgba = img->rgba;
+		c.ts = &ts;
 	}
 
 	/* the visited index ranges: x' with x = x' << sh in the VOI and the slab */

@@ -48,7 +48,7 @@ static const struct vox_menu_entry render_menu[] = {
 	STATE("Rotate (arrows)", VOX_STATE_ROTATE),
 	STATE("Z-cut (Up/Down)", VOX_STATE_ZCUT),
 	STATE("Browse slices (Up/Down)", VOX_STATE_SLICE),
-	ASK_STRING("Mode", "mode %s", "Mode: view shade integrate layer mip minip mean cue lit"),
+	ASK_STRING("Mode", "mode %s", "Mode: view shade integrate layer mip minip mean cue lit alpha"),
 	ASK_STRING("Method", "method %s", "Method: forward splat shear-warp [raycast|reference][-linear]"),
 	ASK_INT("Threshold", "threshold %s", "Threshold", 0, 255),
 	ASK_INT("Cue", "cue %s", "Depth cue, percent", 0, 100),
@@ -78,6 +78,7 @@ static const struct vox_menu_entry color_menu[] = {
 	ASK_FILE_WRITE("Save LUT", "save-lut %s", "LUT file to write (768 bytes)"),
 	STATE("Edit LUT", VOX_STATE_LUT),
 	ASK_STRING("Display", "display %s", "Display: tcp:HOST:PORT png:FILE fbdev:DEV or none"),
+	ASK_STRING("Transfer function", "tf %s", "Alpha: FILE, ramp:LO:HI[:OPACITY][:RRGGBB] or off"),
 };
 
 static const struct vox_menu_entry grabber_menu[] = {
