@@ -320,7 +320,8 @@ FUZZ_NODE_SRC := $(sort $(FUZZ_LIB_SRC) $(wildcard firmware/common/*.c) \
 	$(filter-out firmware/node/voxnode.c,$(wildcard firmware/node/*.c)))
 FUZZ_NODE_OBJ := $(FUZZ_NODE_SRC:%.c=build/fuzz/obj/%.o)
 FUZZ_KINDS := hello setup request slice render histreq filter grey image histogram done \
-	lines byte box string line lut text lost params spans render_method
+	lines byte box string line lut text lost params spans render_method \
+	region region_sums
 FUZZ_TARGETS := frame chunk cobs arq nrrd cluster node $(FUZZ_KINDS:%=msg_%)
 FUZZ_BIN   := $(FUZZ_TARGETS:%=build/fuzz/fuzz_%)
 FUZZ_RUNS  ?= 60000

@@ -36,6 +36,8 @@ static const char *const kind_names[VOX_KIND_COUNT] = {
 	[VOX_KIND_LINE] = "line", [VOX_KIND_LUT] = "lut", [VOX_KIND_TEXT] = "text",
 	[VOX_KIND_LOST] = "lost", [VOX_KIND_PARAMS] = "params",
 	[VOX_KIND_SPANS] = "spans", [VOX_KIND_RENDER_METHOD] = "render_method",
+	/* region growing (v2) */
+	[VOX_KIND_REGION] = "region", [VOX_KIND_REGION_SUMS] = "region_sums",
 };
 
 static uint8_t bulk[1024];
@@ -128,6 +130,18 @@ static void sample(uint16_t type, struct vox_msg *m)
 		break;
 	case VOX_KIND_LOST:
 		m->u.lost = (struct vox_msg_lost){ 2, 4, 8, -ETIMEDOUT };
+		break;
+	/* region growing (v2) */
+	case VOX_KIND_REGION:
+		m->u.region = (struct vox_msg_region){ 11, 3, { { 5, 6, 7 }, 20, 200, 26,
+							      { 0, 16, 0, 12, 0, 8 } },
+						       VOX_REGION_MEASURE };
+		break;
+	case VOX_KIND_REGION_SUMS:
+		m->u.region_sums = (struct vox_msg_region_sums){ 12, 3, 40, { 100, { 60, 50, 40 }, 60,
+										  { 700, 800, 900 },
+										  { 1, 2, 3 },
+										  { 9, 10, 11 } } };
 		break;
 	case VOX_KIND_PARAMS:
 		m->u.params = (struct vox_msg_params){ { 3000, 4500, 0 }, VOX_MODE_VIEW, 10, 2, 0,

@@ -5,6 +5,9 @@
  * each voxel in the set, its 26 neighbours: an outside neighbour across a
  * face adds a face to the face count, and every outside neighbour adds a
  * line crossing to its direction's count.  Outside the volume is outside.
+ * Every figure is an integer sum over the voxels (the centroid's too), so
+ * slabs measured apart, each with its neighbours' border slices, add up
+ * to exactly the whole's (vox_measure_slab).
  */
 #include "measure.h"
 
@@ -19,15 +22,9 @@
 #define CROFTON_FACE  0.036981
 #define CROFTON_BODY  0.035194
 
-struct ms_acc {
-	uint64_t n, cross[4], faces;     /* cross[k]: crossings along directions with k non-zeros */
-	double sum[3];
-	uint32_t lo[3], hi[3];
-};
-
-/* The crossings of voxel (x, y, z), which is in. */
+/* The crossings of voxel (x, y, z), which is in; d[2] is the buffer's depth. */
 static void ms_voxel(const uint8_t *label, const uint32_t d[3], uint32_t x, uint32_t y, uint32_t z,
-		     struct ms_acc *a)
+		     struct vox_measure_sums *a)
 {
 	const size_t sy = d[0], sz = (size_t)d[0] * d[1];
 	const size_t i = (size_t)z * sz + (size_t)y * sy + x;
@@ -49,7 +46,7 @@ static void ms_voxel(const uint8_t *label, const uint32_t d[3], uint32_t x, uint
 					out = !label[(ptrdiff_t)i + dz * (ptrdiff_t)sz +
 						     dy * (ptrdiff_t)sy + dx];
 				if (out) {
-					a->cross[k]++;
+					a->cross[k - 1]++;
 					a->faces += k == 1;
 				}
 			}
@@ -76,58 +73,100 @@ static bool ms_interior(const uint8_t *label, const uint32_t d[3], size_t i, uin
 	return true;
 }
 
-static void ms_finish(const struct ms_acc *a, const double sp[3], struct vox_measure *m)
+void vox_measure_sums_init(struct vox_measure_sums *s)
+{
+	memset(s, 0, sizeof(*s));
+	for (int ax = 0; ax < 3; ax++)
+		s->lo[ax] = UINT32_MAX;
+}
+
+void vox_measure_sums_add(struct vox_measure_sums *a, const struct vox_measure_sums *b)
+{
+	a->voxels += b->voxels;
+	a->faces += b->faces;
+	for (int k = 0; k < 3; k++) {
+		a->cross[k] += b->cross[k];
+		a->sum[k] += b->sum[k];
+		a->lo[k] = b->lo[k] < a->lo[k] ? b->lo[k] : a->lo[k];
+		a->hi[k] = b->hi[k] > a->hi[k] ? b->hi[k] : a->hi[k];
+	}
+}
+
+void vox_measure_slab(const uint8_t *label, uint32_t dx, uint32_t dy, uint32_t nz, uint32_t z0,
+		      uint32_t z1, uint32_t zoff, struct vox_measure_sums *a)
+{
+	const uint32_t d[3] = { dx, dy, nz };
+
+	for (uint32_t z = z0; z < z1 && z < nz; z++) {
+		size_t i = (size_t)z * dx * dy;
+
+		for (uint32_t y = 0; y < dy; y++)
+			for (uint32_t x = 0; x < dx; x++, i++) {
+				const uint32_t p[3] = { x, y, z - z0 + zoff };
+
+				if (!label[i])
+					continue;
+				a->voxels++;
+				for (int ax = 0; ax < 3; ax++) {
+					a->sum[ax] += p[ax];
+					a->lo[ax] = p[ax] < a->lo[ax] ? p[ax] : a->lo[ax];
+					a->hi[ax] = p[ax] > a->hi[ax] ? p[ax] : a->hi[ax];
+				}
+				if (!ms_interior(label, d, i, x, y, z))
+					ms_voxel(label, d, x, y, z, a);
+			}
+	}
+}
+
+static int ms_check_spacing(const double sp[3], struct vox_err *err)
+{
+	if (!(sp[0] > 0) || sp[0] != sp[1] || sp[0] != sp[2])
+		return vox_err_set(err, -EINVAL,
+				   "measure: voxel size %g,%g,%g: the area needs cubic voxels",
+				   sp[0], sp[1], sp[2]);
+	return 0;
+}
+
+int vox_measure_finish(const struct vox_measure_sums *a, const double sp[3],
+		       struct vox_measure *m, struct vox_err *err)
 {
 	double s = sp[0];
+	int ret = ms_check_spacing(sp, err);
 
+	if (ret)
+		return ret;
 	memset(m, 0, sizeof(*m));
-	m->voxels = a->n;
-	if (!a->n)
-		return;
-	m->volume = (double)a->n * sp[0] * sp[1] * sp[2];
+	m->voxels = a->voxels;
+	if (!a->voxels)
+		return 0;
+	m->volume = (double)a->voxels * sp[0] * sp[1] * sp[2];
 	/* 6 axis directions at |d| 1, 12 face diagonals at sqrt 2, 8 body diagonals at sqrt 3 */
 	m->area = 4 * s * s *
-		  (CROFTON_AXIS * (double)a->cross[1] + CROFTON_FACE * (double)a->cross[2] / sqrt(2) +
-		   CROFTON_BODY * (double)a->cross[3] / sqrt(3));
+		  (CROFTON_AXIS * (double)a->cross[0] + CROFTON_FACE * (double)a->cross[1] / sqrt(2) +
+		   CROFTON_BODY * (double)a->cross[2] / sqrt(3));
 	m->area_faces = (double)a->faces * s * s;
 	for (int ax = 0; ax < 3; ax++) {
 		m->bbox[2 * ax] = a->lo[ax];
 		m->bbox[2 * ax + 1] = a->hi[ax] + 1;
-		m->centroid[ax] = a->sum[ax] / (double)a->n;
+		m->centroid[ax] = (double)a->sum[ax] / (double)a->voxels;
 	}
+	return 0;
 }
 
 int vox_measure_label(const uint8_t *label, uint32_t dx, uint32_t dy, uint32_t dz,
 		      const double spacing[3], struct vox_measure *m, struct vox_err *err)
 {
-	const uint32_t d[3] = { dx, dy, dz };
-	struct ms_acc a = { .lo = { UINT32_MAX, UINT32_MAX, UINT32_MAX } };
-	size_t i = 0;
+	struct vox_measure_sums a;
+	int ret;
 
 	if (!dx || !dy || !dz)
 		return vox_err_set(err, -EINVAL, "measure: empty volume %ux%ux%u", dx, dy, dz);
-	if (!(spacing[0] > 0) || spacing[0] != spacing[1] || spacing[0] != spacing[2])
-		return vox_err_set(err, -EINVAL,
-				   "measure: voxel size %g,%g,%g: the area needs cubic voxels",
-				   spacing[0], spacing[1], spacing[2]);
-	for (uint32_t z = 0; z < dz; z++)
-		for (uint32_t y = 0; y < dy; y++)
-			for (uint32_t x = 0; x < dx; x++, i++) {
-				const uint32_t p[3] = { x, y, z };
-
-				if (!label[i])
-					continue;
-				a.n++;
-				for (int ax = 0; ax < 3; ax++) {
-					a.sum[ax] += p[ax];
-					a.lo[ax] = p[ax] < a.lo[ax] ? p[ax] : a.lo[ax];
-					a.hi[ax] = p[ax] > a.hi[ax] || a.n == 1 ? p[ax] : a.hi[ax];
-				}
-				if (!ms_interior(label, d, i, x, y, z))
-					ms_voxel(label, d, x, y, z, &a);
-			}
-	ms_finish(&a, spacing, m);
-	return 0;
+	ret = ms_check_spacing(spacing, err);
+	if (ret)
+		return ret;
+	vox_measure_sums_init(&a);
+	vox_measure_slab(label, dx, dy, dz, 0, dz, 0, &a);
+	return vox_measure_finish(&a, spacing, m, err);
 }
 
 double vox_measure_distance(const double a[3], const double b[3], const double spacing[3])

@@ -50,6 +50,42 @@ int vox_measure_label(const uint8_t *label, uint32_t dx, uint32_t dy, uint32_t d
  */
 int vox_measure_format(const struct vox_measure *m, const char *unit, char *buf, size_t len);
 
+/*
+ * The sums a measurement is made from, exact integers, so the sums of
+ * slabs add up to the whole volume's (a cluster's nodes measure their
+ * slabs, the root adds them: the same figures as one process).
+ * cross[k-1]: line crossings along the directions with k non-zero
+ * components; box inclusive, lo UINT32_MAX and hi 0 while empty.
+ */
+struct vox_measure_sums {
+	uint64_t voxels, cross[3], faces, sum[3];
+	uint32_t lo[3], hi[3];
+};
+
+/* @s as it is before any voxel. */
+void vox_measure_sums_init(struct vox_measure_sums *s);
+
+/* Add @b to @a. */
+void vox_measure_sums_add(struct vox_measure_sums *a, const struct vox_measure_sums *b);
+
+/*
+ * Add the voxels of slices [@z0, @z1) of @label (dx*dy*nz bytes, non-zero =
+ * in; slices and voxels beyond the buffer are outside) to @s, slice z at
+ * global depth z - @z0 + @zoff.  Neighbours in slices outside [z0, z1) but
+ * inside the buffer are read: a slab with one halo slice each side
+ * (the neighbours' labels, or 0 at the volume's ends) gives the slab's
+ * exact share of the volume's sums.
+ */
+void vox_measure_slab(const uint8_t *label, uint32_t dx, uint32_t dy, uint32_t nz, uint32_t z0,
+		      uint32_t z1, uint32_t zoff, struct vox_measure_sums *s);
+
+/*
+ * The measurement of @s with voxel size @spacing (as vox_measure_label:
+ * -EINVAL for unequal spacings, else 0).
+ */
+int vox_measure_finish(const struct vox_measure_sums *s, const double spacing[3],
+		       struct vox_measure *m, struct vox_err *err);
+
 /* Distance between voxel positions @a and @b with voxel size @spacing (unit). */
 double vox_measure_distance(const double a[3], const double b[3], const double spacing[3]);
 

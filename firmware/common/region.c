@@ -104,14 +104,11 @@ static int rg_run(struct rg_ctx *c, struct rg_item it, unsigned conn)
 	return ret;
 }
 
-int vox_region_grow(const struct vox_volume *vol, const struct vox_region_params *p,
-		    uint8_t *label, uint64_t *count, struct vox_err *err)
+int vox_region_check(const struct vox_region_params *p, uint32_t dx, uint32_t dy, uint32_t dz,
+		     struct vox_err *err)
 {
-	struct rg_ctx c = { .v = vol->dst, .label = label, .sy = vol->dx,
-			    .sz = (size_t)vol->dx * vol->dy, .lo = p->lo, .hi = p->hi, .voi = p->voi };
-	int ret = vox_voi_check(&p->voi, vol->dx, vol->dy, vol->dz, err);
+	int ret = vox_voi_check(&p->voi, dx, dy, dz, err);
 
-	*count = 0;
 	if (ret)
 		return ret;
 	if (p->connectivity != 6 && p->connectivity != 26)
@@ -121,15 +118,96 @@ int vox_region_grow(const struct vox_volume *vol, const struct vox_region_params
 	if (p->seed[0] < p->voi.x0 || p->seed[0] >= p->voi.x1 || p->seed[1] < p->voi.y0 ||
 	    p->seed[1] >= p->voi.y1 || p->seed[2] < p->voi.z0 || p->seed[2] >= p->voi.z1)
 		return vox_err_set(err, -EINVAL, "region: seed %u,%u,%u outside the VOI (volume %ux%ux%u)",
-				   p->seed[0], p->seed[1], p->seed[2], vol->dx, vol->dy, vol->dz);
+				   p->seed[0], p->seed[1], p->seed[2], dx, dy, dz);
+	return 0;
+}
+
+/* Run the work list empty. */
+static int rg_drain(struct rg_ctx *c, unsigned conn)
+{
+	int ret = 0;
+
+	while (ret == 0 && c->n > 0)
+		ret = rg_run(c, c->stack[--c->n], conn);
+	return ret;
+}
+
+int vox_region_grow(const struct vox_volume *vol, const struct vox_region_params *p,
+		    uint8_t *label, uint64_t *count, struct vox_err *err)
+{
+	struct rg_ctx c = { .v = vol->dst, .label = label, .sy = vol->dx,
+			    .sz = (size_t)vol->dx * vol->dy, .lo = p->lo, .hi = p->hi, .voi = p->voi };
+	int ret = vox_region_check(p, vol->dx, vol->dy, vol->dz, err);
+
+	*count = 0;
+	if (ret)
+		return ret;
 	memset(label, 0, (size_t)vol->dx * vol->dy * vol->dz);
 	ret = rg_push(&c, p->seed[0], p->seed[1], p->seed[2]);
-	while (ret == 0 && c.n > 0)
-		ret = rg_run(&c, c.stack[--c.n], p->connectivity);
+	if (ret == 0)
+		ret = rg_drain(&c, p->connectivity);
 	vox_free(c.stack);
 	if (ret)
 		return vox_err_set(err, ret, "region: out of memory for the growing front");
 	*count = c.count;
+	return 0;
+}
+
+/*
+ * Push the voxels of slab slice @z that touch a labelled voxel of the
+ * neighbour's border slice @nb (x, y within one for 26, equal for 6).
+ */
+static int rg_seed_border(struct rg_ctx *c, const uint8_t *nb, uint32_t z, unsigned conn)
+{
+	const struct vox_voi *w = &c->voi;
+	const int64_t r = conn == 26 ? 1 : 0;
+	size_t row = (size_t)z * c->sz;
+	int ret = 0;
+
+	if (z < w->z0 || z >= w->z1)
+		return 0;
+	for (int64_t y = w->y0; y < w->y1 && !ret; y++)
+		for (int64_t x = w->x0; x < w->x1 && !ret; x++) {
+			bool touch = false;
+
+			if (!rg_in(c, row + (size_t)y * c->sy + (size_t)x))
+				continue;
+			for (int64_t ny = y - r; ny <= y + r && !touch; ny++)
+				for (int64_t nx = x - r; nx <= x + r && !touch; nx++)
+					touch = ny >= 0 && nx >= 0 && (size_t)ny * c->sy < c->sz &&
+						(size_t)nx < c->sy &&
+						nb[(size_t)ny * c->sy + (size_t)nx];
+			if (touch)
+				ret = rg_push(c, (uint32_t)x, (uint32_t)y, z);
+		}
+	return ret;
+}
+
+int vox_region_grow_slab(const uint8_t *values, uint8_t *label, uint32_t dx, uint32_t dy,
+			 uint32_t nz, const struct vox_region_params *p, bool seed_here,
+			 const uint8_t *below, const uint8_t *above, uint64_t *added,
+			 struct vox_err *err)
+{
+	struct rg_ctx c = { .v = values, .label = label, .sy = dx, .sz = (size_t)dx * dy,
+			    .lo = p->lo, .hi = p->hi, .voi = p->voi };
+	int ret = 0;
+
+	*added = 0;
+	c.voi.z1 = c.voi.z1 > nz ? nz : c.voi.z1;
+	if (c.voi.z0 >= c.voi.z1 || p->lo > p->hi)
+		return 0;
+	if (seed_here)
+		ret = rg_push(&c, p->seed[0], p->seed[1], p->seed[2]);
+	if (ret == 0 && below)
+		ret = rg_seed_border(&c, below, 0, p->connectivity);
+	if (ret == 0 && above)
+		ret = rg_seed_border(&c, above, nz - 1, p->connectivity);
+	if (ret == 0)
+		ret = rg_drain(&c, p->connectivity);
+	vox_free(c.stack);
+	if (ret)
+		return vox_err_set(err, ret, "region: out of memory for the growing front");
+	*added = c.count;
 	return 0;
 }
 

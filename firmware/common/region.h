@@ -11,6 +11,7 @@
 #ifndef VOX_REGION_H
 #define VOX_REGION_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "error.h"
@@ -33,6 +34,30 @@ struct vox_region_params {
  */
 int vox_region_grow(const struct vox_volume *vol, const struct vox_region_params *p,
 		    uint8_t *label, uint64_t *count, struct vox_err *err);
+
+/*
+ * Check @p against a volume of @dx x @dy x @dz: 0, or -EINVAL with the
+ * message vox_region_grow gives.
+ */
+int vox_region_check(const struct vox_region_params *p, uint32_t dx, uint32_t dy, uint32_t dz,
+		     struct vox_err *err);
+
+/*
+ * One slab's share of a region grown across slabs (a cluster node's round,
+ * docs/geometry.md "Regions on a cluster").  @values and @label hold @nz
+ * slices of @dx x @dy (the slab; @label is not cleared: it holds the
+ * region found so far).  The region grows inside the slab and @p->voi
+ * (here in slab coordinates: z relative to the slab, clipped to it) from
+ * (a) @p->seed (slab coordinates) when @seed_here, and (b) every voxel of
+ * the slab's first (last) slice that belongs and touches, under the
+ * connectivity, a labelled voxel of @below (@above): the neighbours' border
+ * slices of labels, NULL where there is none.  *@added is the number of
+ * voxels labelled now.  Returns 0 or -ENOMEM (said in @err).
+ */
+int vox_region_grow_slab(const uint8_t *values, uint8_t *label, uint32_t dx, uint32_t dy,
+			 uint32_t nz, const struct vox_region_params *p, bool seed_here,
+			 const uint8_t *below, const uint8_t *above, uint64_t *added,
+			 struct vox_err *err);
 
 /* Parse "LO:HI" (0..255, LO <= HI) for --@opt.  Returns 0 or -EINVAL naming @opt. */
 int vox_region_parse_range(const char *opt, const char *arg, uint8_t *lo, uint8_t *hi,

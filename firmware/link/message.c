@@ -698,6 +698,53 @@ static void k_params(struct cur *c, struct vox_msg_params *m)
 	c_check(c, padded, "params descriptor (bytes after its NUL)");
 }
 
+/* ---- region growing (v2): pe.region, merge.region ---------------------- */
+
+static void k_region(struct cur *c, struct vox_msg_region *m)
+{
+	uint8_t conn = (uint8_t)m->p.connectivity;
+
+	c_u32(c, &m->request);
+	c_u32(c, &m->round);
+	for (int a = 0; a < 3; a++)
+		c_u32(c, &m->p.seed[a]);
+	c_u8(c, &m->p.lo);
+	c_u8(c, &m->p.hi);
+	c_u8(c, &conn);
+	c_u8(c, &m->flags);
+	c_voi(c, &m->p.voi);
+	if (!c->writing)
+		m->p.connectivity = conn;
+	c_check(c, m->p.connectivity == 6 || m->p.connectivity == 26, "region connectivity");
+	c_check(c, m->p.lo <= m->p.hi, "region range");
+	c_check(c, !(m->flags & ~(VOX_REGION_MEASURE | VOX_REGION_LABELS)), "region flags");
+	c_check(c, m->p.seed[0] < VOX_DIM_MAX && m->p.seed[1] < VOX_DIM_MAX &&
+		   m->p.seed[2] < VOX_DIM_MAX, "region seed");
+}
+
+static void k_region_sums(struct cur *c, struct vox_msg_region_sums *m)
+{
+	struct vox_measure_sums *s = &m->s;
+	bool box = true;
+
+	c_u32(c, &m->request);
+	c_u32(c, &m->nodes);
+	c_u64(c, &m->added);
+	c_u64(c, &s->voxels);
+	for (int k = 0; k < 3; k++)
+		c_u64(c, &s->cross[k]);
+	c_u64(c, &s->faces);
+	for (int a = 0; a < 3; a++)
+		c_u64(c, &s->sum[a]);
+	for (int a = 0; a < 3; a++)
+		c_u32(c, &s->lo[a]);
+	for (int a = 0; a < 3; a++)
+		c_u32(c, &s->hi[a]);
+	for (int a = 0; a < 3; a++)
+		box = box && (!s->voxels || (s->lo[a] <= s->hi[a] && s->hi[a] < VOX_DIM_MAX));
+	c_check(c, box, "region box");
+}
+
 struct msg_info {
 	uint16_t type;
 	uint8_t kind;
@@ -721,6 +768,9 @@ static const struct msg_info msg_table[] = {
 	{ VOX_MSG_MERGE_DONE, VOX_KIND_DONE, "merge.done" },
 	{ VOX_MSG_MERGE_LOST, VOX_KIND_LOST, "merge.lost" },
 	{ VOX_MSG_MERGE_SPANS, VOX_KIND_SPANS, "merge.spans" },
+	/* region growing (v2) */
+	{ VOX_MSG_PE_REGION, VOX_KIND_REGION, "pe.region" },
+	{ VOX_MSG_MERGE_REGION, VOX_KIND_REGION_SUMS, "merge.region" },
 	{ VOX_MSG_TFG_LOAD_SLICE, VOX_KIND_SLICE, "tfg.load.slice" },
 	{ VOX_MSG_TFG_SEND_SLICE, VOX_KIND_REQUEST, "tfg.send.slice" },
 	{ VOX_MSG_TFG_SEND_IMAGE, VOX_KIND_REQUEST, "tfg.send.image" },
@@ -812,6 +862,8 @@ static int msg_walk(struct cur *c, int kind, struct vox_msg *m)
 	case VOX_KIND_PARAMS: k_params(c, &m->u.params); break;
 	case VOX_KIND_SPANS: k_spans(c, &m->u.spans); break;
 	case VOX_KIND_RENDER_METHOD: k_render_method(c, &m->u.render_method); break;
+	case VOX_KIND_REGION: k_region(c, &m->u.region); break;
+	case VOX_KIND_REGION_SUMS: k_region_sums(c, &m->u.region_sums); break;
 	default: return -ENOMSG;
 	}
 	return c->rc;
@@ -1070,6 +1122,9 @@ bool vox_msg_reply_request(const struct vox_msg *m, uint32_t *request)
 	case VOX_MSG_DATA_SLICE:
 		*request = m->u.slice.request;
 		return true;
+	case VOX_MSG_MERGE_REGION:
+		*request = m->u.region_sums.request;
+		return true;
 	default:
 		return false;
 	}
@@ -1097,6 +1152,17 @@ static int fmt_small(const struct vox_msg *m, char *b, size_t l)
 	case VOX_KIND_LOST:
 		return snprintf(b, l, " node=%u z=[%u,%u) error=%d", m->u.lost.node,
 				m->u.lost.z0, m->u.lost.z1, m->u.lost.error);
+	case VOX_KIND_REGION: {
+		const struct vox_msg_region *r = &m->u.region;
+		return snprintf(b, l, " request=%u round=%u seed=%u,%u,%u range=%u:%u connect=%u "
+				"flags=0x%x", r->request, r->round, r->p.seed[0], r->p.seed[1],
+				r->p.seed[2], r->p.lo, r->p.hi, r->p.connectivity, r->flags);
+	}
+	case VOX_KIND_REGION_SUMS:
+		return snprintf(b, l, " request=%u nodes=%u added=%llu voxels=%llu",
+				m->u.region_sums.request, m->u.region_sums.nodes,
+				(unsigned long long)m->u.region_sums.added,
+				(unsigned long long)m->u.region_sums.s.voxels);
 	case VOX_KIND_PARAMS: {
 		const struct vox_msg_params *p = &m->u.params;
 		const char *mode = vox_mode_name((enum vox_mode)p->mode);

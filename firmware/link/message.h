@@ -28,7 +28,9 @@
 #include "common/filter_params.h"
 #include "common/geometry.h"
 #include "common/image.h"
+#include "common/measure.h"
 #include "common/method.h"
+#include "common/region.h"
 
 /* Main tags (the seed's command, message, data, quit, plus link control). */
 enum vox_tag {
@@ -58,6 +60,9 @@ enum vox_msg_type {
 	VOX_MSG_MERGE_DONE         = VOX_MSG(VOX_TAG_COMMAND, 0x32),
 	VOX_MSG_MERGE_LOST         = VOX_MSG(VOX_TAG_COMMAND, 0x33),   /* v2 */
 	VOX_MSG_MERGE_SPANS        = VOX_MSG(VOX_TAG_COMMAND, 0x34),   /* v2 */
+	/* region growing on the slabs (v2, docs/protocol.md "pe.region") */
+	VOX_MSG_PE_REGION          = VOX_MSG(VOX_TAG_COMMAND, 0x20),   /* v2 */
+	VOX_MSG_MERGE_REGION       = VOX_MSG(VOX_TAG_COMMAND, 0x40),   /* v2 */
 	VOX_MSG_TFG_LOAD_SLICE     = VOX_MSG(VOX_TAG_COMMAND, 0x50),
 	VOX_MSG_TFG_SEND_SLICE     = VOX_MSG(VOX_TAG_COMMAND, 0x51),
 	VOX_MSG_TFG_SEND_IMAGE     = VOX_MSG(VOX_TAG_COMMAND, 0x52),
@@ -108,6 +113,9 @@ enum vox_msg_kind {
 	VOX_KIND_PARAMS,      /* v2 */
 	VOX_KIND_SPANS,       /* v2 */
 	VOX_KIND_RENDER_METHOD, /* v2 */
+	/* region growing (v2) */
+	VOX_KIND_REGION,        /* v2 */
+	VOX_KIND_REGION_SUMS,   /* v2 */
 	VOX_KIND_COUNT
 };
 
@@ -356,6 +364,30 @@ struct vox_msg_spans {
 	const struct vox_image *src;               /* encoding: the image the samples are in */
 };
 
+/*
+ * pe.region (v2): one round of region growing on every node (docs/protocol.md
+ * "pe.region"): round 0 clears the labels and grows from the seed, each
+ * round sends the slab's border slices of labels to the neighbours first
+ * and grows from theirs.
+ */
+#define VOX_REGION_MEASURE 0x1u    /* flags: measure the slab after the round */
+#define VOX_REGION_LABELS  0x2u    /* flags: send the slab's labels to the root (data.slice) */
+
+struct vox_msg_region {
+	uint32_t request;
+	uint32_t round;            /* 0: start again */
+	struct vox_region_params p;   /* seed, range, connectivity, VOI */
+	uint8_t flags;             /* VOX_REGION_* */
+};
+
+/* merge.region (v2): the merged answer of a round, summed over the nodes. */
+struct vox_msg_region_sums {
+	uint32_t request;
+	uint32_t nodes;            /* how many nodes' answers this one sums */
+	uint64_t added;            /* voxels labelled in this round */
+	struct vox_measure_sums s; /* with VOX_REGION_MEASURE, else zero (lo all 0xffffffff) */
+};
+
 struct vox_msg {
 	uint16_t type;             /* enum vox_msg_type */
 	union {
@@ -381,6 +413,8 @@ struct vox_msg {
 		struct vox_msg_lost lost;
 		struct vox_msg_params params;
 		struct vox_msg_spans spans;
+		struct vox_msg_region region;            /* v2 */
+		struct vox_msg_region_sums region_sums;  /* v2 */
 	} u;
 };
 

@@ -127,6 +127,14 @@ static int build_grey(struct vox_node *n, const struct vox_msg *m, struct work *
 	return w->u.grey ? 0 : -ENOMEM;
 }
 
+static int build_region(struct vox_node *n, const struct vox_msg *m, struct work *w)
+{
+	(void)n;
+	w->request = m->u.region.request;
+	w->u.region = m->u.region;
+	return 0;
+}
+
 static const struct dist_cmd dist_cmds[] = {
 	{ VOX_MSG_SETUP,            true,  JOB_DONE,   WORK_SETUP,  build_setup,   NULL },
 	{ VOX_MSG_PE_LOAD_SLICE,    false, JOB_NONE,   WORK_LOAD,   build_load,    slice_load },
@@ -139,6 +147,8 @@ static const struct dist_cmd dist_cmds[] = {
 	{ VOX_MSG_PE_FILTER,        true,  JOB_DONE,   WORK_FILTER, build_filter,  NULL },
 	{ VOX_MSG_PE_GREY_TRANSFORM, true, JOB_DONE,   WORK_GREY,   build_grey,    NULL },
 	{ VOX_MSG_QUIT,             true,  JOB_QUIT,   WORK_QUIT,   build_request, NULL },
+	/* region growing (v2) */
+	{ VOX_MSG_PE_REGION,        true,  JOB_REGION, WORK_REGION, build_region,  NULL },
 };
 
 static const struct dist_cmd *dist_find(uint16_t type)

@@ -483,6 +483,43 @@ static void merge_done(struct vox_node *n, const struct job *j)
 	vox_node_send_done(n, j->request, status, nodes);
 }
 
+/* ---- region growing (v2): merge.region, summed over the subtree -------- */
+
+static void fold_region(const struct vox_msg *m, void *acc, int *status)
+{
+	struct vox_msg_region_sums *out = acc;
+
+	if (m->type == VOX_MSG_MERGE_REGION) {
+		out->nodes += m->u.region_sums.nodes;
+		out->added += m->u.region_sums.added;
+		vox_measure_sums_add(&out->s, &m->u.region_sums.s);
+	} else if (!*status) {
+		*status = m->type == VOX_MSG_MERGE_DONE && m->u.done.status ? m->u.done.status
+									   : -EPROTO;
+	}
+}
+
+static void merge_region(struct vox_node *n, const struct job *j)
+{
+	struct item *own = merge_take_own(n, j->request);
+	struct vox_msg out = { .type = VOX_MSG_MERGE_REGION };
+	int status = 0;
+
+	if (!own || own->kind != ITEM_REGION)
+		status = own ? item_status(own) : -EPIPE;
+	else
+		out.u.region_sums = own->u.region;
+	if (own)
+		merge_drop_head(n, SRC_OWN);
+	status = merge_fold_children(n, j->request, status, fold_region, &out.u.region_sums);
+	if (status) {
+		vox_node_send_done(n, j->request, status, 0);
+		return;
+	}
+	out.u.region_sums.request = j->request;
+	vox_node_send(n, &out);
+}
+
 /* Pass on what @src holds until its quit (or, for a child, its loss or @timeout_ms of silence). */
 static void merge_until_quit(struct vox_node *n, unsigned src, int timeout_ms)
 {
@@ -520,6 +557,7 @@ static void (*const merge_jobs[])(struct vox_node *n, const struct job *j) = {
 	[JOB_RENDER] = merge_render,
 	[JOB_HIST] = merge_histogram,
 	[JOB_DONE] = merge_done,
+	[JOB_REGION] = merge_region,
 };
 #define MERGE_JOBS (sizeof(merge_jobs) / sizeof(merge_jobs[0]))
 

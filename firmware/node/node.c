@@ -104,6 +104,7 @@ void vox_node_item_free(void *p)
 	case ITEM_DONE:
 	case ITEM_QUIT:
 	case ITEM_LOST:
+	case ITEM_REGION:
 		break;
 	}
 	vox_free(it);
@@ -445,6 +446,7 @@ static void node_free(struct vox_node *n)
 		vox_image_free(n->child[k].img);
 	}
 	vox_volume_free(n->slab);
+	vox_free(n->region);
 	vox_free(n->topo);
 	pthread_mutex_destroy(&n->route_lock);
 	vox_free(n);

@@ -54,6 +54,7 @@ enum item_kind {
 	ITEM_DONE,    /* own status for a merge.done */
 	ITEM_QUIT,    /* the source has finished (own: subprocessor exited; child: echoed quit) */
 	ITEM_LOST,    /* the child's link failed */
+	ITEM_REGION,  /* own answer to a pe.region round */
 };
 
 struct item_msg {
@@ -71,12 +72,13 @@ struct item {
 		struct vox_histogram *hist;   /* ITEM_HIST, owned */
 		int status;                   /* ITEM_DONE */
 		int error;                    /* ITEM_LOST: the link's negative errno */
+		struct vox_msg_region_sums region;   /* ITEM_REGION */
 	} u;
 };
 
 /* ---- merger jobs: the reply to build, one per command that has one ----- */
 
-enum job_kind { JOB_NONE, JOB_RENDER, JOB_HIST, JOB_DONE, JOB_QUIT };
+enum job_kind { JOB_NONE, JOB_RENDER, JOB_HIST, JOB_DONE, JOB_QUIT, JOB_REGION };
 
 struct job {
 	enum job_kind kind;
@@ -87,7 +89,7 @@ struct job {
 /* ---- subprocessor work -------------------------------------------------- */
 
 enum work_kind { WORK_SETUP, WORK_LOAD, WORK_SEND, WORK_RELOAD, WORK_RESULT, WORK_RENDER,
-		 WORK_HIST, WORK_FILTER, WORK_GREY, WORK_QUIT };
+		 WORK_HIST, WORK_FILTER, WORK_GREY, WORK_QUIT, WORK_REGION };
 
 struct work_setup {
 	uint32_t dx, dy, dz, z0, z1;  /* z0 == z1: setup failed, answer -EINVAL */
@@ -120,6 +122,7 @@ struct work {
 		struct work_hist hist;
 		struct vox_msg_filter *filter;      /* owned */
 		struct vox_msg_grey *grey;          /* owned */
+		struct vox_msg_region region;       /* WORK_REGION */
 	} u;
 };
 
@@ -171,6 +174,7 @@ struct vox_node {
 	struct item *halo_later[HALO_QUEUED]; /* halos of a later request than the one waiting */
 	unsigned nhalo_later;
 	bool spans_stale;
+	uint8_t *region;              /* pe.region's labels: [halo below, slab, halo above]; NULL: none */
 
 	struct vox_mailbox *work;     /* distributor -> subprocessor, source 0 */
 	struct vox_mailbox *merge;    /* jobs, own results, child items -> merger */

@@ -15,6 +15,8 @@
 #include "common/alloc.h"
 #include "common/budget.h"
 #include "common/image.h"
+#include "common/measure.h"
+#include "common/region.h"
 #include "bricks.h"
 #include "filter.h"
 #include "method.h"
@@ -90,6 +92,8 @@ static int sub_setup(struct vox_node *n, const struct work_setup *w)
 		return err.code;
 	}
 	vox_volume_free(n->slab);
+	vox_free(n->region);
+	n->region = NULL;
 	n->slab = w->z1 > w->z0 ? vox_volume_new(w->dx, w->dy, w->z1 - w->z0) : NULL;
 	if (!n->slab)
 		return w->z1 > w->z0 ? -errno : -EINVAL;
@@ -458,6 +462,85 @@ static int sub_render(struct vox_node *n, const struct work *w, struct item *it,
 	return rc;
 }
 
+/* ---- region growing (v2, pe.region) ------------------------------------ */
+
+/*
+ * One round of pe.region (docs/protocol.md "pe.region"): our border slices
+ * of labels go to the neighbours, theirs come in as the halo slices of
+ * n->region = [halo below, slab labels, halo above], and the region grows
+ * in the slab from the seed (round 0) and from the halos.  The labels stay
+ * between rounds; a setup or a new round 0 starts them again.  The
+ * measurement reads the halos, so every voxel's 26 neighbours are the
+ * ones one process would see.
+ */
+static int sub_region(struct vox_node *n, const struct work *w, struct item *it,
+		      struct vox_err *err)
+{
+	const struct vox_msg_region *r = &w->u.region;
+	struct vox_volume *v = n->slab;
+	struct vox_region_params p = r->p;
+	uint32_t z1, nz, missing = 0;
+	bool below, above, seed_here;
+	size_t sz;
+	int ret;
+
+	if (!v)
+		return vox_err_set(err, -EINVAL, "no setup yet");
+	nz = v->dz;
+	z1 = n->sub_z0 + nz;
+	sz = (size_t)v->dx * v->dy;
+	if (r->round == 0 || !n->region) {
+		ret = vox_budget_check(n->mem_limit, vox_budget_slab(v->dx, v->dy, nz) +
+						     (uint64_t)(nz + 2) * sz, "region: the slab's labels",
+				       err);
+		if (ret)
+			return ret;
+		vox_free(n->region);
+		n->region = vox_calloc(nz + 2, sz);
+		if (!n->region)
+			return vox_err_set(err, -ENOMEM, "out of memory for the slab's labels");
+	}
+	below = n->sub_z0 > 0;
+	above = z1 < n->sub_dz;
+	if (below && n->sub_below)
+		sub_send_halo(n, w->request, n->region + sz, n->sub_z0, n->sub_below);
+	if (above && n->sub_above)
+		sub_send_halo(n, w->request, n->region + sz, z1 - 1, n->sub_above);
+	/* the buffer holds global slices [z0 - 1, z1 + 1); at the first slab z0 - 1 wraps,
+	 * and only differences of lo are taken there (below is false) */
+	struct halo_want h = { w->request, n->sub_z0 - 1, z1 + 1, n->region, below, above };
+	ret = sub_take_halos(n, &h, &missing);
+	if (ret)
+		return vox_err_set(err, ret, "no halo slice %u from its node within %d ms", missing,
+				   n->child_timeout_ms);
+	/* the VOI and the seed in slab coordinates */
+	seed_here = r->round == 0 && p.seed[2] >= n->sub_z0 && p.seed[2] < z1;
+	if (seed_here)
+		p.seed[2] -= n->sub_z0;
+	p.voi.z0 = p.voi.z0 > n->sub_z0 ? p.voi.z0 - n->sub_z0 : 0;
+	p.voi.z1 = p.voi.z1 > n->sub_z0 ? p.voi.z1 - n->sub_z0 : 0;
+	it->u.region = (struct vox_msg_region_sums){ .request = w->request, .nodes = 1 };
+	vox_measure_sums_init(&it->u.region.s);
+	ret = vox_region_grow_slab(v->dst, n->region + sz, v->dx, v->dy, nz, &p, seed_here,
+				   below ? n->region : NULL, above ? n->region + (nz + 1) * sz : NULL,
+				   &it->u.region.added, err);
+	if (ret)
+		return ret;
+	if (r->flags & VOX_REGION_MEASURE)
+		vox_measure_slab(n->region, v->dx, v->dy, nz + 2, 1, nz + 1, n->sub_z0,
+				 &it->u.region.s);
+	for (uint32_t z = 0; (r->flags & VOX_REGION_LABELS) && z < nz; z++) {
+		struct vox_msg m = { .type = VOX_MSG_DATA_SLICE };
+
+		m.u.slice = (struct vox_msg_slice){ w->request, n->sub_z0 + z, v->dx, v->dy,
+						    n->region + (z + 1) * sz };
+		ret = sub_post_to(n, &m, w->request, VOX_NODE_ROOT);
+		if (ret)
+			return vox_err_set(err, ret, "out of memory for the label slices");
+	}
+	return 0;
+}
+
 /* pe.grey.transform: per voxel, so no halo. */
 static int sub_grey(struct vox_node *n, const struct vox_msg_grey *g)
 {
@@ -525,6 +608,9 @@ static bool sub_execute(struct vox_node *n, const struct work *w, int *status)
 	case WORK_GREY:
 		*status = sub_grey(n, w->u.grey);
 		return true;
+	case WORK_REGION:
+		sub_result(n, w, ITEM_REGION, "region", sub_region);
+		return false;
 	case WORK_QUIT:
 		break;
 	}

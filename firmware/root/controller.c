@@ -480,6 +480,70 @@ int vox_ctl_send_slice(struct vox_ctl *c, uint32_t z, uint8_t *out, struct vox_e
 	return 0;
 }
 
+/* ---- region growing (v2) ------------------------------------------------ */
+
+/*
+ * One pe.region round: its merge.region into *@out, and with
+ * VOX_REGION_LABELS the label slices before it into @label.
+ */
+static int ctl_region_round(struct vox_ctl *c, const struct vox_region_params *p, uint32_t round,
+			    uint8_t flags, uint8_t *label, struct vox_msg_region_sums *out,
+			    struct vox_err *err)
+{
+	const size_t sz = (size_t)c->dx * c->dy;
+	struct vox_msg m = { .type = VOX_MSG_PE_REGION };
+	uint32_t slices = 0;
+	int rc;
+
+	m.u.region = (struct vox_msg_region){ ++c->request, round, *p, flags };
+	rc = ctl_ask(c, &m, err);
+	while (!rc && m.type == VOX_MSG_DATA_SLICE) {
+		if (!(flags & VOX_REGION_LABELS) || m.u.slice.z >= c->dz || m.u.slice.dx != c->dx ||
+		    m.u.slice.dy != c->dy)
+			return vox_err_set(err, -EPROTO, "region: unexpected label slice %u",
+					   m.u.slice.z);
+		if (label)
+			memcpy(label + m.u.slice.z * sz, m.u.slice.data, sz);
+		slices++;
+		rc = ctl_next(c, &m, err);
+	}
+	if (rc)
+		return rc;
+	if (m.type != VOX_MSG_MERGE_REGION)
+		return vox_err_set(err, -EPROTO, "region: got %s", vox_msg_name(m.type));
+	if (m.u.region_sums.nodes != c->nodes)
+		return vox_err_set(err, -EPROTO, "region: only %u of %u nodes answered",
+				   m.u.region_sums.nodes, c->nodes);
+	if ((flags & VOX_REGION_LABELS) && slices != c->dz)
+		return vox_err_set(err, -EPROTO, "region: %u of %u label slices came", slices, c->dz);
+	*out = m.u.region_sums;
+	return 0;
+}
+
+int vox_ctl_region(struct vox_ctl *c, const struct vox_region_params *p, uint8_t *label,
+		   struct vox_measure_sums *s, uint32_t *rounds, struct vox_err *err)
+{
+	struct vox_msg_region_sums r = { 0 };
+	uint32_t round = 0;
+	int rc = vox_region_check(p, c->dx, c->dy, c->dz, err);
+
+	/* until a round labels nothing anywhere: then every border is settled */
+	do
+		rc = rc ? rc : ctl_region_round(c, p, round++, 0, NULL, &r, err);
+	while (!rc && r.added > 0);
+	if (!rc)
+		rc = ctl_region_round(c, p, round++, VOX_REGION_MEASURE | VOX_REGION_LABELS, label,
+				      &r, err);
+	if (!rc && r.added)
+		rc = vox_err_set(err, -EPROTO, "region: the measuring round still grew %llu voxels",
+				 (unsigned long long)r.added);
+	if (rc)
+		return rc;
+	*s = r.s;
+	*rounds = round;
+	return 0;
+}
+
 int vox_ctl_quit(struct vox_ctl *c, struct vox_err *err)
 {
 	struct vox_msg m = { .type = VOX_MSG_QUIT };

@@ -21,7 +21,9 @@
 #include "common/filter_params.h"
 #include "common/geometry.h"
 #include "common/image.h"
+#include "common/measure.h"
 #include "common/method.h"
+#include "common/region.h"
 #include "common/progress.h"
 #include "common/topology.h"
 #include "common/volume.h"
@@ -116,6 +118,19 @@ int vox_ctl_send_slice(struct vox_ctl *c, uint32_t z, uint8_t *out, struct vox_e
 /* The seed's pe.reload.orig (src -> dst) and pe.result.as.orig (dst -> src) on every node. */
 int vox_ctl_reload_orig(struct vox_ctl *c, struct vox_err *err);
 int vox_ctl_result_as_orig(struct vox_ctl *c, struct vox_err *err);
+
+/*
+ * Region growing over the slabs (pe.region, v2; docs/geometry.md "Regions
+ * on a cluster"): rounds until no node labels a voxel more, each round's
+ * border labels crossing to the neighbouring slabs, then one round that
+ * measures.  @label (dx*dy*dz bytes, or NULL) receives the label set (1 in
+ * the region), *@s the summed measurement sums, *@rounds the rounds made
+ * (the final measuring one included).  The region, the labels and the sums
+ * are exactly one process's (vox_region_grow, vox_measure_slab).  Returns
+ * 0, -EINVAL (bad @p, as vox_region_check) or the failure of a node.
+ */
+int vox_ctl_region(struct vox_ctl *c, const struct vox_region_params *p, uint8_t *label,
+		   struct vox_measure_sums *s, uint32_t *rounds, struct vox_err *err);
 
 /* Quit: travels down, and returns when the echo has come back up. */
 int vox_ctl_quit(struct vox_ctl *c, struct vox_err *err);

@@ -27,6 +27,8 @@ struct exec_ops {
 	int (*reload_orig)(void *priv, struct vox_err *err);
 	int (*send_slice)(void *priv, uint32_t z, uint8_t *out, struct vox_err *err);
 	int (*close)(void *priv, struct vox_err *err);   /* frees @priv, even on failure */
+	int (*region)(void *priv, const struct vox_region_params *p, uint8_t *label,
+		      struct vox_measure_sums *s, uint32_t *rounds, struct vox_err *err);
 };
 
 struct vox_exec {
@@ -111,9 +113,33 @@ static int local_close(void *priv, struct vox_err *err)
 	return 0;
 }
 
+/* Region growing in one process: the whole volume is one slab, one round. */
+static int local_region(void *priv, const struct vox_region_params *p, uint8_t *label,
+			struct vox_measure_sums *s, uint32_t *rounds, struct vox_err *err)
+{
+	const struct vox_volume *v = ((struct local *)priv)->vol;
+	const size_t n = (size_t)v->dx * v->dy * v->dz;
+	uint8_t *own = label ? label : vox_malloc(n);
+	uint64_t count;
+	int ret;
+
+	if (!own)
+		return vox_err_set(err, -ENOMEM, "out of memory for the region's labels");
+	ret = vox_region_grow(v, p, own, &count, err);
+	if (ret == 0) {
+		vox_measure_sums_init(s);
+		vox_measure_slab(own, v->dx, v->dy, v->dz, 0, v->dz, 0, s);
+		*rounds = 1;
+	}
+	if (own != label)
+		vox_free(own);
+	return ret;
+}
+
 static const struct exec_ops local_ops = {
 	"local", local_render, local_filter, local_grey, local_histogram,
 	local_result_as_orig, local_reload_orig, local_send_slice, local_close,
+	local_region,
 };
 
 /* ---- a cluster session -------------------------------------------------- */
@@ -180,9 +206,18 @@ static int cluster_close(void *priv, struct vox_err *err)
 	return vox_session_stop(priv, err);
 }
 
+static int cluster_region(void *priv, const struct vox_region_params *p, uint8_t *label,
+			  struct vox_measure_sums *s, uint32_t *rounds, struct vox_err *err)
+{
+	int rc = vox_session_ready(priv, err);   /* a cluster left after a loss */
+
+	return rc ? rc : vox_ctl_region(ctl_of(priv), p, label, s, rounds, err);
+}
+
 static const struct exec_ops cluster_ops = {
 	"cluster", cluster_render, cluster_filter, cluster_grey, cluster_histogram,
 	cluster_result_as_orig, cluster_reload_orig, cluster_send_slice, cluster_close,
+	cluster_region,
 };
 
 /* ---- the generic calls ----------------------------------------------- */
@@ -436,4 +471,10 @@ int vox_exec_run_chain(struct vox_exec *x, const struct vox_exec_chain *c, struc
 			ret = exec_step(x, c, c->ops[i], err);
 	}
 	return ret;
+}
+
+int vox_exec_region(struct vox_exec *x, const struct vox_region_params *p, uint8_t *label,
+		    struct vox_measure_sums *s, uint32_t *rounds, struct vox_err *err)
+{
+	return x->ops->region(x->priv, p, label, s, rounds, err);
 }

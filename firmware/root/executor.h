@@ -29,6 +29,8 @@
 #include "common/geometry.h"
 #include "common/image.h"
 #include "common/kernel.h"
+#include "common/measure.h"
+#include "common/region.h"
 #include "common/progress.h"
 #include "common/volume.h"
 #include "local.h"
@@ -140,6 +142,15 @@ int vox_exec_parse_ops(const char *opt, const char *s, struct vox_exec_chain *c,
 
 /* Run the chain @c.  Returns 0 or a negative errno with a message. */
 int vox_exec_run_chain(struct vox_exec *x, const struct vox_exec_chain *c, struct vox_err *err);
+
+/*
+ * Grow the region of @p over the destination set: @label (dx*dy*dz bytes,
+ * or NULL) receives the label set, *@s the measurement sums
+ * (common/measure.h), *@rounds the rounds it took (1 in this process; on a
+ * cluster vox_ctl_region's).  The same labels and sums on either backend.
+ */
+int vox_exec_region(struct vox_exec *x, const struct vox_region_params *p, uint8_t *label,
+		    struct vox_measure_sums *s, uint32_t *rounds, struct vox_err *err);
 
 /* The cluster's controller (to set its message callback), NULL for this process. */
 struct vox_ctl *vox_exec_ctl(struct vox_exec *x);

@@ -28,6 +28,8 @@ static const char *const kind_names[VOX_KIND_COUNT] = {
 	[VOX_KIND_LINE] = "line", [VOX_KIND_LUT] = "lut", [VOX_KIND_TEXT] = "text",
 	[VOX_KIND_LOST] = "lost", [VOX_KIND_PARAMS] = "params",
 	[VOX_KIND_SPANS] = "spans", [VOX_KIND_RENDER_METHOD] = "render_method",
+	/* region growing (v2) */
+	[VOX_KIND_REGION] = "region", [VOX_KIND_REGION_SUMS] = "region_sums",
 };
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

@@ -140,6 +140,18 @@ static void sample(uint16_t type, struct vox_msg *m)
 	case VOX_KIND_LOST:
 		m->u.lost = (struct vox_msg_lost){ 3, 12, 19, -ECONNRESET };
 		break;
+	/* region growing (v2) */
+	case VOX_KIND_REGION:
+		m->u.region = (struct vox_msg_region){ 11, 3, { { 5, 6, 7 }, 20, 200, 26,
+							      { 0, 16, 0, 12, 0, 8 } },
+						       VOX_REGION_MEASURE };
+		break;
+	case VOX_KIND_REGION_SUMS:
+		m->u.region_sums = (struct vox_msg_region_sums){ 12, 3, 40, { 100, { 60, 50, 40 }, 60,
+										  { 700, 800, 900 },
+										  { 1, 2, 3 },
+										  { 9, 10, 11 } } };
+		break;
 	case VOX_KIND_PARAMS:
 		m->u.params = (struct vox_msg_params){ { -36000, 4500, 36000 }, VOX_MODE_CUE, 200, 3,
 						       8192, { { 16384, 0, 0 }, { 0, -16384, 5 },
