@@ -167,9 +167,20 @@ static void png_io_write(png_structp png, png_bytep data, size_t len)
 	}
 }
 
-/* @lut NULL: write @pix as grey; else RGB through @lut using @row (w * 3 bytes). */
+/* What a marked pixel @v shows: the mark's colour, shaded by @v (png.h). */
+void vox_png_mark_rgb(uint8_t v, const uint8_t colour[3], uint8_t rgb[3])
+{
+	for (int c = 0; c < 3; c++)
+		rgb[c] = (uint8_t)((colour[c] * (128u + v / 2u) + 127u) / 255u);
+}
+
+/*
+ * @lut NULL: write @pix as grey; else RGB through @lut using @row (w * 3
+ * bytes), the pixels where @mark (NULL: none) is set in @colour.
+ */
 static int png_write_run(struct png_io *io, const uint8_t *pix, uint32_t w, uint32_t h,
-			 const struct vox_lut *lut, uint8_t *row)
+			 const struct vox_lut *lut, uint8_t *row, const uint8_t *mark,
+			 const uint8_t *colour)
 {
 	if (setjmp(png_jmpbuf(io->png)))
 		return -1;
@@ -187,6 +198,10 @@ static int png_write_run(struct png_io *io, const uint8_t *pix, uint32_t w, uint
 			continue;
 		}
 		for (uint32_t x = 0; x < w; x++) {
+			if (mark && mark[(size_t)y * w + x]) {
+				vox_png_mark_rgb(in[x], colour, row + 3 * x);
+				continue;
+			}
 			row[3 * x] = lut->r[in[x]];
 			row[3 * x + 1] = lut->g[in[x]];
 			row[3 * x + 2] = lut->b[in[x]];
@@ -199,7 +214,8 @@ static int png_write_run(struct png_io *io, const uint8_t *pix, uint32_t w, uint
 }
 
 static int png_write_file(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
-			  const struct vox_lut *lut, struct vox_err *err)
+			  const struct vox_lut *lut, const uint8_t *mark, const uint8_t *colour,
+			  struct vox_err *err)
 {
 	struct png_io io;
 	struct vox_outfile out;
@@ -224,7 +240,7 @@ static int png_write_file(const char *path, const uint8_t *pix, uint32_t w, uint
 	ret = png_io_start(&io, true, path, err);
 	if (ret)
 		goto err_abort;
-	if (png_write_run(&io, pix, w, h, lut, row) < 0) {
+	if (png_write_run(&io, pix, w, h, lut, row, mark, colour) < 0) {
 		ret = png_io_code(&io);
 		if (ret == -ENOMEM)
 			vox_err_set(err, ret, "%s: out of memory", path);
@@ -254,7 +270,7 @@ err_free_row:
 int vox_png_write_grey(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
 		       struct vox_err *err)
 {
-	return png_write_file(path, pix, w, h, NULL, err);
+	return png_write_file(path, pix, w, h, NULL, NULL, NULL, err);
 }
 
 int vox_png_write_lut(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
@@ -262,7 +278,14 @@ int vox_png_write_lut(const char *path, const uint8_t *pix, uint32_t w, uint32_t
 {
 	if (lut && vox_lut_is_grey(lut))
 		lut = NULL;
-	return png_write_file(path, pix, w, h, lut, err);
+	return png_write_file(path, pix, w, h, lut, NULL, NULL, err);
+}
+
+int vox_png_write_marked(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
+			 const struct vox_lut *lut, const uint8_t *mark, const uint8_t colour[3],
+			 struct vox_err *err)
+{
+	return png_write_file(path, pix, w, h, lut ? lut : vox_lut_builtin(0), mark, colour, err);
 }
 
 /* ---- reading ---------------------------------------------------------- */

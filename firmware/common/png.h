@@ -40,6 +40,19 @@ int vox_png_write_lut(const char *path, const uint8_t *pix, uint32_t w, uint32_t
 		      const struct vox_lut *lut, struct vox_err *err);
 
 /*
+ * The region in its colour (docs/geometry.md "The region in its colour"):
+ * as vox_png_write_lut, but always RGB, and the pixels whose @mark (w*h
+ * bytes) is non-zero show @colour shaded by their value instead of the
+ * LUT's colour (vox_png_mark_rgb).  @lut NULL: grey.
+ */
+int vox_png_write_marked(const char *path, const uint8_t *pix, uint32_t w, uint32_t h,
+			 const struct vox_lut *lut, const uint8_t *mark, const uint8_t colour[3],
+			 struct vox_err *err);
+
+/* A marked pixel of value @v: channel c = round(colour[c] * (128 + v/2) / 255). */
+void vox_png_mark_rgb(uint8_t v, const uint8_t colour[3], uint8_t rgb[3]);
+
+/*
  * Read the PNG @path.  Accepted: 8-bit greyscale (*@channels = 1) and 8-bit
  * RGB (*@channels = 3), interlaced or not; ancillary chunks are ignored.
  * On success returns 0 and sets *@pix to a new buffer of w * h * channels

@@ -154,6 +154,12 @@ static void on_message(void *arg, uint16_t node, const char *sender, const char 
 	note_push(c, title, text ? text : "");
 }
 
+/* A command's results (region, distance) in a window, as a node's message is. */
+static void on_result(void *arg, const char *line)
+{
+	note_push(arg, "Result", line);
+}
+
 /* The open window, centred, its text wrapped at blanks where it can be. */
 static void draw_window(struct console *c)
 {
@@ -1073,6 +1079,7 @@ int vox_console_run(struct vox_root *r, struct vox_term *t, struct vox_err *err)
 	vox_keys_init(&c->keys);
 	c->demo = vox_autopilot(&c->ndemo);
 	vox_root_on_message(r, on_message, c);
+	vox_root_on_result(r, on_result, c);
 	vox_root_on_progress(r, on_progress, c);
 	vox_root_on_abort(r, console_abort, c);
 	while (!(rc = refresh(c, err)) && !vox_root_quitting(r) && !vox_root_interrupted(r)) {
@@ -1085,6 +1092,7 @@ int vox_console_run(struct vox_root *r, struct vox_term *t, struct vox_err *err)
 	vox_root_on_abort(r, NULL, NULL);
 	vox_root_on_progress(r, NULL, NULL);
 	vox_root_on_message(r, NULL, NULL);
+	vox_root_on_result(r, NULL, NULL);
 	if (rc == 0 && vox_root_interrupted(r))
 		rc = vox_err_set(err, -EINTR, "console: interrupted (a signal came)");
 	out(c, leave_seq, sizeof(leave_seq) - 1);

@@ -78,6 +78,9 @@ static const struct vox_menu_entry color_menu[] = {
 	ASK_FILE_WRITE("Save LUT", "save-lut %s", "LUT file to write (768 bytes)"),
 	STATE("Edit LUT", VOX_STATE_LUT),
 	ASK_STRING("Display", "display %s", "Display: tcp:HOST:PORT png:FILE fbdev:DEV or none"),
+	/* region growing: the region's measurements, then renders mark it in its colour */
+	ASK_STRING("Region (own colour)", "region %s", "Region: X,Y,Z LO:HI [6|26], or off"),
+	ASK_STRING("Distance", "distance %s", "Distance: X,Y,Z X,Y,Z"),
 };
 
 static const struct vox_menu_entry grabber_menu[] = {

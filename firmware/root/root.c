@@ -68,7 +68,15 @@ struct vox_root {
 	char shown_desc[VOX_ROOT_SPEC_MAX];
 	struct vox_grid orig;           /* the object's original samples, empty if none */
 	struct vox_dataset_info info;   /* how they became its voxels */
+	/* region growing: the label set of the last `region` (in dst), the last image's mark */
+	struct vox_volume *region;      /* NULL: none grown (or `region off`, or a new load) */
+	uint8_t *mark;                  /* w*h: 1 where the region projects; NULL without */
+	vox_root_result_fn on_result;
+	void *on_result_arg;
 };
+
+/* The region's colour in saved images (docs/geometry.md "The region in its colour"). */
+static const uint8_t root_region_colour[3] = { 255, 96, 0 };
 
 /* The batch tools' defaults: voxrender's with no options (voxfilter's agree: threshold 0). */
 static void root_defaults(struct vox_root_settings *s)
@@ -132,7 +140,22 @@ void vox_root_free(struct vox_root *r)
 	vox_grid_release(&r->orig);
 	vox_image_free(r->img);
 	vox_free(r->pix);
+	vox_volume_free(r->region);
+	vox_free(r->mark);
 	vox_free(r);
+}
+
+void vox_root_on_result(struct vox_root *r, vox_root_result_fn fn, void *arg)
+{
+	r->on_result = fn;
+	r->on_result_arg = arg;
+}
+
+const uint8_t *vox_root_region_mark(const struct vox_root *r, uint8_t colour[3])
+{
+	if (colour)
+		memcpy(colour, root_region_colour, sizeof(root_region_colour));
+	return r->mark;
 }
 
 void vox_root_on_progress(struct vox_root *r, vox_root_progress_fn fn, void *arg)
@@ -452,6 +475,8 @@ static int root_install(struct vox_root *r, struct vox_volume *v, struct vox_err
 	}
 	root_use(r, x, err);
 	vox_volume_free(r->vol);
+	vox_volume_free(r->region);   /* a new object: its region is to be grown again */
+	r->region = NULL;
 	r->vol = v;
 	r->s.dx = v->dx;
 	r->s.dy = v->dy;
@@ -870,6 +895,42 @@ static int root_exec_render(struct vox_root *r, const struct vox_render_params *
 }
 
 /*
+ * The region's mark for the image of @p (docs/geometry.md "The region in
+ * its colour"): the label set rendered here, by the same method and view,
+ * as a MIP above 0, so a pixel is marked where a ray of the render meets a
+ * region voxel.  Replaces r->mark (NULL without a region or after a failed
+ * render @rc); -ENOMEM if it could not be made.
+ */
+static int root_region_mark(struct vox_root *r, const struct vox_render_params *p, int rc)
+{
+	struct vox_render_params q = *p;
+	struct vox_image *img;
+	uint8_t *mark;
+	int ret;
+
+	vox_free(r->mark);
+	r->mark = NULL;
+	if (!r->region || rc)
+		return 0;
+	q.mode = VOX_MODE_MIP;
+	q.threshold = 0;
+	img = vox_image_new(q.view.w, q.view.h, q.mode);
+	mark = vox_malloc((size_t)q.view.w * q.view.h);
+	ret = img && mark ? 0 : -ENOMEM;
+	if (ret == 0)
+		ret = vox_local_render_rate(&q, r->s.method, r->s.rate, r->s.rot, r->region, 1, img,
+					    NULL);
+	if (ret == 0) {
+		vox_image_final(img, mark);
+		r->mark = mark;
+		mark = NULL;
+	}
+	vox_image_free(img);
+	vox_free(mark);
+	return ret;
+}
+
+/*
  * Render with the settings into a new image; swapped in when it worked, or
  * when a lost node left it incomplete (-ENOLINK: shown, and the error says
  * which slices are missing; the session went on, the next frame is whole).
@@ -922,6 +983,8 @@ static int root_render(struct vox_root *r, bool coarse, struct vox_err *err)
 	}
 	vox_image_final(img, pix);
 	r->s.last_ms = now_ms() - t0;
+	if (root_region_mark(r, &p, ret) && ret == 0)
+		ret = vox_err_set(err, -ENOMEM, "out of memory for the region's mark");
 	r->s.coarse = coarse && vox_lod_coarse(r->s.method, r->s.rate, &(enum vox_method){ 0 },
 					       &(uint32_t){ 0 });
 	r->shown = (struct vox_disp_params){ .mode = p.mode, .threshold = p.threshold,
@@ -986,6 +1049,9 @@ static int cmd_save(struct vox_root *r, int argc, char **argv, struct vox_err *e
 	(void)argc;
 	if (ret)
 		return ret;
+	if (strcmp(argv[0], "save-raw") && r->mark)
+		return vox_png_write_marked(argv[1], r->pix, r->w, r->h, &r->lut, r->mark,
+					    root_region_colour, err);
 	if (strcmp(argv[0], "save-raw"))
 		return vox_png_write_lut(argv[1], r->pix, r->w, r->h, &r->lut, err);
 	ret = vox_outfile_open(&f, argv[1], err);
@@ -1364,6 +1430,147 @@ static int cmd_histogram(struct vox_root *r, int argc, char **argv, struct vox_e
 	return argc > 1 ? vox_histogram_save(argv[1], &h, &voi, r->s.threshold, err) : 0;
 }
 
+/* ---- region growing and measurements --------------------------------------- */
+
+static void root_result(struct vox_root *r, const char *line)
+{
+	if (r->on_result)
+		r->on_result(r->on_result_arg, line);
+}
+
+#define ANSWER_WORDS 4
+
+/*
+ * A menu's answer comes as one quoted word ("12,30,40 100:255 26"): @out
+ * gets @argv, or argv[0] and the answer's blank-separated words (copied
+ * into @buf, so the command line stays as it was for --record), at most
+ * ANSWER_WORDS - 1.  Returns the new argc.
+ */
+static int root_split_answer(int argc, char **argv, char *buf, size_t len,
+			     char *out[ANSWER_WORDS])
+{
+	char *save = NULL;
+	int n = 1;
+
+	out[0] = argv[0];
+	if (argc != 2 || !strpbrk(argv[1], " \t")) {
+		for (int i = 1; i < argc && i < ANSWER_WORDS; i++)
+			out[i] = argv[i];
+		return argc < ANSWER_WORDS ? argc : ANSWER_WORDS;
+	}
+	snprintf(buf, len, "%s", argv[1]);
+	for (char *w = strtok_r(buf, " \t", &save); w; w = strtok_r(NULL, " \t", &save)) {
+		if (n == ANSWER_WORDS)
+			return n + 1;   /* too many: the command says so */
+		out[n++] = w;
+	}
+	return n;
+}
+
+/* "X,Y,Z": three whole voxel coordinates inside the object. */
+static int root_point(const struct vox_root *r, const char *what, const char *arg,
+		      uint32_t out[3], struct vox_err *err)
+{
+	const uint32_t d[3] = { r->vol->dx, r->vol->dy, r->vol->dz };
+	double v[3];
+	int ret = vox_arg_triple(what, arg, v, err);
+
+	for (int a = 0; ret == 0 && a < 3; a++) {
+		if (v[a] != (double)(uint32_t)v[a] || v[a] >= d[a])
+			return vox_err_set(err, -EINVAL, "%s '%s': expected whole voxel coordinates "
+					   "inside the %ux%ux%u object", what, arg, d[0], d[1], d[2]);
+		out[a] = (uint32_t)v[a];
+	}
+	return ret;
+}
+
+/*
+ * region X,Y,Z LO:HI [6|26]: grow the region where the object is (here or
+ * on the cluster), report its measurements, and mark it in the renders
+ * from now on; region off: no region.
+ */
+static int cmd_region(struct vox_root *r, int argc, char **words, struct vox_err *err)
+{
+	char buf[256], *argv[ANSWER_WORDS];
+	struct vox_region_params p = { .connectivity = 6 };
+	struct vox_measure_sums s;
+	struct vox_volume *lab;
+	struct vox_measure m;
+	char line[512];
+	uint32_t rounds;
+	size_t len;
+	double t0;
+	int ret = need_object(r, err);
+
+	if (ret)
+		return ret;
+	argc = root_split_answer(argc, words, buf, sizeof(buf), argv);
+	if (argc > 4)
+		return vox_err_set(err, -EINVAL, "too many arguments (X,Y,Z LO:HI [6|26], or off)");
+	if (argc == 2 && !strcmp(argv[1], "off")) {
+		vox_volume_free(r->region);
+		r->region = NULL;
+		return 0;
+	}
+	if (argc < 3)
+		return vox_err_set(err, -EINVAL, "expected X,Y,Z LO:HI [6|26], or off");
+	ret = root_point(r, "region", argv[1], p.seed, err);
+	if (ret == 0)
+		ret = vox_region_parse_range("region", argv[2], &p.lo, &p.hi, err);
+	if (ret == 0 && argc > 3 && strcmp(argv[3], "6") && strcmp(argv[3], "26"))
+		ret = vox_err_set(err, -EINVAL, "connectivity '%s': 6 or 26", argv[3]);
+	if (ret == 0 && argc > 3)
+		p.connectivity = (unsigned)atoi(argv[3]);
+	if (ret == 0)
+		ret = root_voi(r, &p.voi, err);
+	if (ret)
+		return ret;
+	lab = vox_volume_new(r->vol->dx, r->vol->dy, r->vol->dz);
+	if (!lab)
+		return vox_err_set(err, -ENOMEM, "out of memory for the region's labels");
+	t0 = now_ms();
+	ret = vox_exec_region(r->x, &p, lab->dst, &s, &rounds, err);
+	if (ret == 0)
+		ret = vox_measure_finish(&s, r->vol->spacing, &m, err);
+	if (ret) {
+		vox_volume_free(lab);
+		return ret;
+	}
+	vox_volume_dst_changed(lab);
+	vox_volume_free(r->region);
+	r->region = lab;
+	if (vox_measure_format(&m, r->vol->unit, line, sizeof(line)) > 0) {
+		len = strlen(line);
+		snprintf(line + len, sizeof(line) - len, ", %u round%s, %.1f ms", rounds,
+			 rounds == 1 ? "" : "s", now_ms() - t0);
+		root_result(r, line);
+	}
+	return 0;
+}
+
+/* distance X,Y,Z X,Y,Z: between two voxel positions, in the object's unit. */
+static int cmd_distance(struct vox_root *r, int argc, char **words, struct vox_err *err)
+{
+	char buf[256], *argv[ANSWER_WORDS];
+	double a[3], b[3];
+	char line[128];
+	int ret = need_object(r, err);
+
+	argc = root_split_answer(argc, words, buf, sizeof(buf), argv);
+	if (ret == 0 && argc != 3)
+		ret = vox_err_set(err, -EINVAL, "expected X,Y,Z X,Y,Z");
+	if (ret == 0)
+		ret = vox_arg_triple("distance", argv[1], a, err);
+	if (ret == 0)
+		ret = vox_arg_triple("distance", argv[2], b, err);
+	if (ret)
+		return ret;
+	snprintf(line, sizeof(line), "distance: %.6g %s",
+		 vox_measure_distance(a, b, r->vol->spacing), r->vol->unit[0] ? r->vol->unit : "voxels");
+	root_result(r, line);
+	return 0;
+}
+
 static int cmd_sets(struct vox_root *r, int argc, char **argv, struct vox_err *err)
 {
 	int ret = need_object(r, err);
@@ -1414,6 +1621,8 @@ static const struct root_cmd root_cmds[] = {
 	{ "display", 1, 1, cmd_display },    { "quit", 0, 0, cmd_quit },
 	{ "grab", 1, 1, cmd_grab },          { "grab-slice", 2, 2, cmd_grab_slice },
 	{ "grab-volume", 2, 3, cmd_grab_volume },
+	/* region growing and measurements */
+	{ "region", 1, 3, cmd_region },      { "distance", 1, 2, cmd_distance },
 };
 
 int vox_root_record(struct vox_root *r, const char *path, struct vox_err *err)

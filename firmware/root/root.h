@@ -74,6 +74,20 @@ typedef vox_progress_fn vox_root_progress_fn;
 typedef void (*vox_root_message_fn)(void *arg, uint16_t node, const char *sender,
 				    const char *text);
 
+/*
+ * Called with each line of results a command reports (`region`'s
+ * measurements, `distance`), without a newline.  NULL: not reported.
+ */
+typedef void (*vox_root_result_fn)(void *arg, const char *line);
+void vox_root_on_result(struct vox_root *r, vox_root_result_fn fn, void *arg);
+
+/*
+ * The last image's region mark (docs/geometry.md "The region in its
+ * colour"): w*h bytes, 1 where the grown region projects, or NULL when no
+ * region is grown; its colour into @colour (3 bytes) if not NULL.
+ */
+const uint8_t *vox_root_region_mark(const struct vox_root *r, uint8_t colour[3]);
+
 /* A root with nothing loaded, everything at the batch tools' defaults; NULL with errno. */
 struct vox_root *vox_root_new(void);
 

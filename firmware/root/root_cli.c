@@ -144,6 +144,13 @@ static int rootcli_command(struct vox_root *r, const char *cmd, const char *spec
 	return vox_root_run(r, line, err);
 }
 
+/* A command's results (region, distance): one line each on @arg, the output stream. */
+static void rootcli_result(void *arg, const char *line)
+{
+	fprintf(arg, "%s\n", line);
+	fflush(arg);
+}
+
 int vox_root_cli_run(const struct vox_root_cli *cli, FILE *out, struct vox_err *err)
 {
 	struct vox_root *r = vox_root_new();
@@ -153,6 +160,7 @@ int vox_root_cli_run(const struct vox_root_cli *cli, FILE *out, struct vox_err *
 	if (!r)
 		return vox_err_set(err, -ENOMEM, "out of memory");
 	vox_root_abort_flag(r, cli->stop);
+	vox_root_on_result(r, rootcli_result, out);
 	if (cli->record)
 		ret = vox_root_record(r, cli->record, err);
 	if (ret == 0 && cli->display)
