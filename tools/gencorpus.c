@@ -248,6 +248,16 @@ static int node_seeds(const char *dir)
 		node_record(out, sizeof(out), &n, &m);
 		rc |= write_file(dir, "node", seed++, out, n);
 	}
+	/* region growing (v2): two rounds, the second measuring and sending the labels */
+	n = base;
+	for (uint32_t round = 0; round < 2; round++) {
+		m.type = VOX_MSG_PE_REGION;
+		m.u.region = (struct vox_msg_region){ 5 + round, round, { { 3, 3, 3 }, 20, 200, 26,
+									 vox_voi_all(8, 8, 8) },
+						      round ? VOX_REGION_MEASURE | VOX_REGION_LABELS : 0 };
+		node_record(out, sizeof(out), &n, &m);
+	}
+	rc |= write_file(dir, "node", seed++, out, n);
 	return rc;
 }
 
