@@ -182,6 +182,7 @@ static void test_a_winding_path_across_the_borders_takes_many_rounds(void **stat
 		p.connectivity = 26;
 		snprintf(what, sizeof(what), "%s, 26-connected", specs[i]);
 		r26 = check_region(&cl, v, &p, what, &s26);
+		print_message("%s: %u rounds 6-connected, %u 26-connected\n", specs[i], r6, r26);
 		assert_int_equal(s6.voxels, 5 * 26 + 4 * 2);
 		assert_int_equal(s26.voxels, s6.voxels + 9);
 		/* five legs through every slab, one border at a time */
