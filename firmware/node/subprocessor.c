@@ -486,6 +486,10 @@ static int sub_region(struct vox_node *n, const struct work *w, struct item *it,
 
 	if (!v)
 		return vox_err_set(err, -EINVAL, "no setup yet");
+	/* the wire's values against our volume before any voxel is read */
+	ret = vox_region_check(&r->p, v->dx, v->dy, n->sub_dz, err);
+	if (ret)
+		return ret;
 	nz = v->dz;
 	z1 = n->sub_z0 + nz;
 	sz = (size_t)v->dx * v->dy;

@@ -109,6 +109,47 @@ static void test_subprocessor_answers_int32_min_steps_and_lives(void **state)
 	rig_quit(&r);
 }
 
+/* pe.region (v2): a seed or VOI beyond the node's volume is refused before a voxel is read. */
+static void test_subprocessor_refuses_a_region_outside_its_volume_and_lives(void **state)
+{
+	struct vox_msg m = { .type = VOX_MSG_PE_REGION };
+	struct vox_link_msg raw;
+	struct vox_msg got;
+	struct rig r;
+
+	(void)state;
+	rig_start(&r, 1, 0, NULL, 2000);
+	setup_and_load(&r, 100);
+	m.u.region = (struct vox_msg_region){ 2, 0, { { 4000, 1, 1 }, 1, 255, 6,
+						     { 0, 4096, 0, DY, 0, DZ } }, 0 };
+	rig_send(&r, r.parent, VOX_NODE_BROADCAST, &m);
+	rig_expect_text(&r, r.parent, "region", 1);
+	rig_expect_done(&r, r.parent, 2, -EINVAL, 0);
+	m.u.region.p.voi = vox_voi_all(DX, DY, DZ);
+	m.u.region.p.seed[0] = DX;
+	m.u.region.request = 3;
+	rig_send(&r, r.parent, VOX_NODE_BROADCAST, &m);
+	rig_expect_text(&r, r.parent, "outside the VOI", 1);
+	rig_expect_done(&r, r.parent, 3, -EINVAL, 0);
+	/* a good one after them: the whole volume of 100s, measured, its labels sent up */
+	m.u.region.p.seed[0] = 1;
+	m.u.region.request = 4;
+	m.u.region.flags = VOX_REGION_MEASURE | VOX_REGION_LABELS;
+	rig_send(&r, r.parent, VOX_NODE_BROADCAST, &m);
+	for (uint32_t z = 0; z < DZ; z++) {
+		rig_expect(&r, r.parent, VOX_MSG_DATA_SLICE, &raw, &got);
+		assert_int_equal(got.u.slice.z, z);
+		assert_int_equal(got.u.slice.data[0], 1);
+	}
+	rig_expect(&r, r.parent, VOX_MSG_MERGE_REGION, &raw, &got);
+	assert_int_equal(got.u.region_sums.request, 4);
+	assert_int_equal(got.u.region_sums.added, DX * DY * DZ);
+	assert_int_equal(got.u.region_sums.s.voxels, DX * DY * DZ);
+	assert_int_equal(got.u.region_sums.s.faces, 6 * DX * DY);
+	render_works(&r, 5);
+	rig_quit(&r);
+}
+
 static void test_subprocessor_refuses_a_render_above_its_memory_limit(void **state)
 {
 	struct vox_render_params p = { .mode = VOX_MODE_MEAN, .voi = vox_voi_all(DX, DY, DZ) };
@@ -164,6 +205,7 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_subprocessor_answers_an_int32_min_divisor_and_lives),
 		cmocka_unit_test(test_subprocessor_answers_int32_min_steps_and_lives),
+		cmocka_unit_test(test_subprocessor_refuses_a_region_outside_its_volume_and_lives),
 		cmocka_unit_test(test_subprocessor_refuses_a_render_above_its_memory_limit),
 		cmocka_unit_test(test_subprocessor_refuses_a_setup_above_its_memory_limit),
 		cmocka_unit_test(test_budget_sums_cannot_wrap_for_any_wire_value),
