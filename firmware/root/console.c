@@ -159,6 +159,12 @@ static void on_warning(void *arg, const char *text)
 	note_push(arg, "Warning", text);
 }
 
+/* A command's results (region, distance) in a window, as a node's message is. */
+static void on_result(void *arg, const char *line)
+{
+	note_push(arg, "Result", line);
+}
+
 /* The open window, centred, its text wrapped at blanks where it can be. */
 static void draw_window(struct console *c)
 {
@@ -1079,6 +1085,7 @@ int vox_console_run(struct vox_root *r, struct vox_term *t, struct vox_err *err)
 	c->demo = vox_autopilot(&c->ndemo);
 	vox_root_on_message(r, on_message, c);
 	vox_root_on_warning(r, on_warning, c);
+	vox_root_on_result(r, on_result, c);
 	vox_root_on_progress(r, on_progress, c);
 	vox_root_on_abort(r, console_abort, c);
 	while (!(rc = refresh(c, err)) && !vox_root_quitting(r) && !vox_root_interrupted(r)) {
@@ -1092,6 +1099,7 @@ int vox_console_run(struct vox_root *r, struct vox_term *t, struct vox_err *err)
 	vox_root_on_progress(r, NULL, NULL);
 	vox_root_on_warning(r, NULL, NULL);
 	vox_root_on_message(r, NULL, NULL);
+	vox_root_on_result(r, NULL, NULL);
 	if (rc == 0 && vox_root_interrupted(r))
 		rc = vox_err_set(err, -EINTR, "console: interrupted (a signal came)");
 	out(c, leave_seq, sizeof(leave_seq) - 1);

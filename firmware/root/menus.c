@@ -79,6 +79,9 @@ static const struct vox_menu_entry color_menu[] = {
 	STATE("Edit LUT", VOX_STATE_LUT),
 	ASK_STRING("Display", "display %s", "Display: tcp:HOST:PORT png:FILE fbdev:DEV or none"),
 	ASK_STRING("Transfer function", "tf %s", "Alpha: FILE, ramp:LO:HI[:OPACITY][:RRGGBB] or off"),
+	/* region growing: the region's measurements, then renders mark it in its colour */
+	ASK_STRING("Region (own colour)", "region %s", "Region: X,Y,Z LO:HI [6|26], or off"),
+	ASK_STRING("Distance", "distance %s", "Distance: X,Y,Z X,Y,Z"),
 };
 
 static const struct vox_menu_entry grabber_menu[] = {
