@@ -603,6 +603,9 @@ static int render_walk(const struct vox_render_params *p, const struct vox_volum
 	if (sh && p->mode == VOX_MODE_LIT)
 		return vox_err_set(err, -EINVAL, "forward-half: no lit mode (its shading reads the "
 				   "full volume's depth plane)");
+	if (sh && p->mode == VOX_MODE_ALPHA)
+		return vox_err_set(err, -EINVAL, "forward-half: no alpha mode (its 2x2 blocks copy "
+				   "the grey planes, not the colour ones)");
 	if (vox_voi_check(&p->voi, v->dx, v->dy, v->dz, err))
 		return err ? err->code : -EINVAL;
 

@@ -21,7 +21,7 @@ bool vox_lod_coarse(enum vox_method method, uint32_t rate, enum vox_mode mode,
 	*crate = rate;
 	switch (method) {
 	case VOX_METHOD_FORWARD:
-		if (mode == VOX_MODE_LIT)
+		if (mode == VOX_MODE_LIT || mode == VOX_MODE_ALPHA)
 			return false;
 		*cm = VOX_METHOD_FORWARD_HALF;
 		*crate = 0;

@@ -578,8 +578,8 @@ static void test_forward_half_in_n_slabs_equals_the_unsplit_render(void **state)
 				uint32_t w, h;
 				uint8_t *one, *many, *slow;
 
-				if (m == VOX_MODE_LIT)
-					continue;
+				if (m == VOX_MODE_LIT || m == VOX_MODE_ALPHA)
+					continue;       /* refused: test_forward_half_refuses_... */
 				one = scene_render(vols[i], &s, 1, &w, &h);
 				many = scene_render(vols[i], &s, 1 + (uint32_t)(a + m) % 5, &w, &h);
 				s.no_skip = true;
@@ -675,7 +675,7 @@ static void test_forward_half_puts_a_voxel_on_the_block_of_its_forward_pixel(voi
 	vox_volume_free(v);
 }
 
-static void test_forward_half_refuses_lit_and_a_wrong_image(void **state)
+static void test_forward_half_refuses_lit_alpha_and_a_wrong_image(void **state)
 {
 	struct vox_volume *v = scene_volume(8, 8, 8);
 	struct vox_render_params p = { .mode = VOX_MODE_LIT };
@@ -688,6 +688,11 @@ static void test_forward_half_refuses_lit_and_a_wrong_image(void **state)
 	img = vox_image_new(p.view.w, p.view.h, p.mode);
 	assert_int_equal(vox_render_half_slab(&p, v, 0, 0, 8, img, &err), -EINVAL);
 	assert_non_null(strstr(err.msg, "lit"));
+	vox_image_free(img);
+	p.mode = VOX_MODE_ALPHA;
+	img = vox_image_new(p.view.w, p.view.h, p.mode);
+	assert_int_equal(vox_render_half_slab(&p, v, 0, 0, 8, img, &err), -EINVAL);
+	assert_non_null(strstr(err.msg, "alpha"));
 	vox_image_free(img);
 	p.mode = VOX_MODE_MIP;
 	img = vox_image_new(p.view.w / 2, p.view.h / 2, p.mode);
@@ -743,7 +748,7 @@ int main(void)
 		cmocka_unit_test(test_forward_half_in_n_slabs_equals_the_unsplit_render),
 		cmocka_unit_test(test_forward_half_reads_even_voxels_into_2x2_blocks),
 		cmocka_unit_test(test_forward_half_puts_a_voxel_on_the_block_of_its_forward_pixel),
-		cmocka_unit_test(test_forward_half_refuses_lit_and_a_wrong_image),
+		cmocka_unit_test(test_forward_half_refuses_lit_alpha_and_a_wrong_image),
 		cmocka_unit_test(test_render_rejects_mismatched_requests),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

@@ -4,7 +4,7 @@
  * render (a second root told that method and rate), here and on a
  * cluster; the full render after it is a plain render's bytes; `rate`
  * gives voxrender --rate's bytes; forward-half (forward's coarse step)
- * has none, and forward has none in lit.
+ * has none, and forward has none in lit or alpha.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -59,6 +59,7 @@ static void test_lod_every_method_but_forward_half_has_a_cheaper_step(void **sta
 	assert_true(vox_lod_coarse(VOX_METHOD_FORWARD, 0, VOX_MODE_MIP, &m, &rate));
 	assert_int_equal(m, VOX_METHOD_FORWARD_HALF);
 	assert_false(vox_lod_coarse(VOX_METHOD_FORWARD, 0, VOX_MODE_LIT, &m, &rate));
+	assert_false(vox_lod_coarse(VOX_METHOD_FORWARD, 0, VOX_MODE_ALPHA, &m, &rate));
 	assert_int_equal(m, VOX_METHOD_FORWARD);
 	assert_false(vox_lod_coarse(VOX_METHOD_FORWARD_HALF, 0, VOX_MODE_MIP, &m, &rate));
 	assert_int_equal(m, VOX_METHOD_FORWARD_HALF);
