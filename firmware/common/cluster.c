@@ -30,6 +30,7 @@ struct parse {
 	int line;                               /* current line, 1-based */
 	int board_line[VOX_CLUSTER_BOARDS_MAX]; /* where each board was described, 0: not yet */
 	int topology_line;
+	int mesh_line;
 	int display_line;
 	int key_line, insecure_line, memory_line;
 	int bind_line[VOX_CLUSTER_BOARDS_MAX];
@@ -388,6 +389,15 @@ static int parse_line(struct parse *p, struct vox_cluster *c, char *line)
 		p->topology_line = p->line;
 		return 0;
 	}
+	if (strcmp(w[0], "mesh") == 0) {
+		if (p->mesh_line)
+			return perr(p, "mesh already given on line %d", p->mesh_line);
+		if (nw != 1)
+			return perr(p, "mesh takes no words");
+		c->mesh = true;
+		p->mesh_line = p->line;
+		return 0;
+	}
 	if (strcmp(w[0], "board") == 0)
 		return parse_board(p, c, w, nw);
 	if (strcmp(w[0], "display") == 0)
@@ -397,7 +407,7 @@ static int parse_line(struct parse *p, struct vox_cluster *c, char *line)
 		return parse_access(p, c, w, nw);
 	if (strcmp(w[0], "gpio") == 0 || strcmp(w[0], "stage") == 0)
 		return parse_gpio(p, c, w, nw);
-	return perr(p, "unknown keyword '%.40s' (topology, board, display, key, "
+	return perr(p, "unknown keyword '%.40s' (topology, mesh, board, display, key, "
 		    "insecure, bind, memory, gpio or stage)", w[0]);
 }
 
@@ -493,6 +503,32 @@ static int check_uarts(struct parse *p, const struct vox_cluster *c, const struc
 	return ret;
 }
 
+int vox_cluster_mesh_check(const struct vox_cluster *c, int *board, char *why, size_t n)
+{
+	*board = -1;
+	if (!c->mesh)
+		return 0;
+	for (int b = 0; b < c->boards; b++) {
+		enum vox_hop_kind k = c->board[b].up.kind;
+
+		*board = b;
+		if (k == VOX_HOP_UART) {
+			snprintf(why, n, "mesh: board %d's link is uart, and a cable carries one hop "
+				 "(a mesh links every node to every other: use tcp)", b);
+			return -EINVAL;
+		}
+		if (k != c->board[0].up.kind) {
+			snprintf(why, n, "mesh: board %d's link is %s but board 0's is %s (a mesh is "
+				 "all tcp or, in one process, all pair)", b,
+				 k == VOX_HOP_TCP ? "tcp" : "pair",
+				 c->board[0].up.kind == VOX_HOP_TCP ? "tcp" : "pair");
+			return -EINVAL;
+		}
+	}
+	*board = -1;
+	return 0;
+}
+
 static int parse_text(struct parse *p, struct vox_cluster *c, const char *text, size_t len)
 {
 	struct vox_topo *t;
@@ -545,6 +581,15 @@ static int parse_text(struct parse *p, struct vox_cluster *c, const char *text, 
 	if (!ret)
 		ret = check_uarts(p, c, t);
 	vox_free(t);
+	if (!ret) {
+		char why[VOX_ERR_LEN - 80];
+		int b;
+
+		if (vox_cluster_mesh_check(c, &b, why, sizeof(why))) {
+			p->line = b >= 0 && p->board_line[b] ? p->board_line[b] : p->mesh_line;
+			ret = perr(p, "%s", why);
+		}
+	}
 	return ret;
 }
 
@@ -640,10 +685,10 @@ static long short_num(const char **s)
 
 struct vox_cluster *vox_cluster_shorthand(const char *spec, struct vox_err *err)
 {
-	static const char *const usage = "want BxC[,tcp|uart|pair][,pipeline|tree], e.g. 2x4,tree";
+	static const char *const usage = "want BxC[,tcp|uart|pair][,pipeline|tree][,mesh], e.g. 2x4,tree";
 	enum vox_topo_kind kind = VOX_TOPO_KIND_PIPELINE;
 	enum vox_hop_kind link = VOX_HOP_TCP;
-	bool have_kind = false, have_link = false;
+	bool have_kind = false, have_link = false, mesh = false;
 	const char *s = spec;
 	struct vox_cluster *c;
 	long boards, cores;
@@ -667,7 +712,7 @@ struct vox_cluster *vox_cluster_shorthand(const char *spec, struct vox_err *err)
 
 		s += n;
 		if (n == 0 || n >= sizeof(word))
-			return short_err(err, spec, "unknown option '%.*s' (tcp, uart, pair, pipeline or tree)",
+			return short_err(err, spec, "unknown option '%.*s' (tcp, uart, pair, pipeline, tree or mesh)",
 					 (int)(n < 16 ? n : 16), opt);
 		memcpy(word, opt, n);
 		word[n] = '\0';
@@ -677,15 +722,21 @@ struct vox_cluster *vox_cluster_shorthand(const char *spec, struct vox_err *err)
 				return short_err(err, spec, "link given twice");
 			have_link = true;
 			link = word[0] == 't' ? VOX_HOP_TCP : word[0] == 'u' ? VOX_HOP_UART : VOX_HOP_PAIR;
+		} else if (strcmp(word, "mesh") == 0) {
+			if (mesh)
+				return short_err(err, spec, "mesh given twice");
+			mesh = true;
 		} else if (vox_topo_kind_parse(word, &kind) == 0) {
 			if (have_kind)
 				return short_err(err, spec, "topology given twice");
 			have_kind = true;
 		} else {
-			return short_err(err, spec, "unknown option '%s' (tcp, uart, pair, pipeline or tree)",
+			return short_err(err, spec, "unknown option '%s' (tcp, uart, pair, pipeline, tree or mesh)",
 					 word);
 		}
 	}
+	if (mesh && link == VOX_HOP_UART)
+		return short_err(err, spec, "mesh over uart: a cable carries one hop (use tcp or pair)");
 
 	c = vox_calloc(1, sizeof(*c));
 	if (!c) {
@@ -694,6 +745,7 @@ struct vox_cluster *vox_cluster_shorthand(const char *spec, struct vox_err *err)
 		return NULL;
 	}
 	c->topology = kind;
+	c->mesh = mesh;
 	c->boards = (int)boards;
 	c->nodes = (int)(boards * cores);
 	for (int b = 0; b < c->boards; b++) {
@@ -806,6 +858,8 @@ size_t vox_cluster_format(const struct vox_cluster *c, char *buf, size_t size)
 	out(buf, size, &len, "# voxproc cluster: %d nodes on %d boards (docs/cluster.md)\n",
 	    c->nodes, c->boards);
 	out(buf, size, &len, "topology %s\n", vox_topo_kind_name(c->topology));
+	if (c->mesh)
+		out(buf, size, &len, "mesh\n");
 	for (int b = 0; b < c->boards; b++) {
 		out(buf, size, &len, "board %d cores %d link ", b, c->board[b].cores);
 		format_hop(&c->board[b].up, buf, size, &len);
@@ -873,7 +927,7 @@ static bool hop_equal(const struct vox_cluster_hop *a, const struct vox_cluster_
 
 bool vox_cluster_equal(const struct vox_cluster *a, const struct vox_cluster *b)
 {
-	if (a->topology != b->topology || a->boards != b->boards || a->nodes != b->nodes ||
+	if (a->topology != b->topology || a->mesh != b->mesh || a->boards != b->boards || a->nodes != b->nodes ||
 	    a->has_display != b->has_display)
 		return false;
 	if (a->has_display && !hop_equal(&a->display, &b->display))

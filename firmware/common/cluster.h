@@ -12,6 +12,9 @@
  * The file format, one statement per line, '#' to the end of a line a
  * comment:
  *     topology pipeline|tree                       (optional, default pipeline)
+ *     mesh                                         (optional: the render composite by
+ *                                                   direct send between all nodes; tcp or
+ *                                                   pair boards only)
  *     board B cores C link tcp HOST:PORT           ([v6addr]:PORT too)
  *     board B cores C link uart DEVICE BAUD from PEER_DEVICE [rtscts]
  *     board B cores C link pair
@@ -103,6 +106,9 @@ enum vox_cluster_gpio_role {
 
 struct vox_cluster {
 	enum vox_topo_kind topology;
+	bool mesh;                  /* mesh: renders composite by direct send (node/compose.h),
+				       every node linked to every other; the rest keeps the
+				       topology's wiring */
 	bool has_display;           /* a display statement was given */
 	struct vox_cluster_hop display;  /* how the root reaches the display (tcp or uart) */
 	int boards;                 /* 1..VOX_CLUSTER_BOARDS_MAX */
@@ -131,14 +137,22 @@ struct vox_cluster *vox_cluster_parse(const char *text, size_t len, const char *
 struct vox_cluster *vox_cluster_load(const char *path, struct vox_err *err);
 
 /*
- * The voxrender shorthand "BxC[,tcp|uart|pair][,pipeline|tree]": B boards
+ * The voxrender shorthand "BxC[,tcp|uart|pair][,pipeline|tree][,mesh]": B boards
  * of C cores, every board's upstream hop (board 0's from the root
- * controller included) of the given kind, default tcp and pipeline; the two
- * options in either order, each at most once.  Addresses are left to the
+ * controller included) of the given kind, default tcp and pipeline, and
+ * with mesh the render composite by direct send (not with uart); the
+ * options in any order, each at most once.  Addresses are left to the
  * local launcher: tcp 127.0.0.1 port 0, uart devices "" at
  * VOX_CLUSTER_BAUD_DEFAULT.
  */
 struct vox_cluster *vox_cluster_shorthand(const char *spec, struct vox_err *err);
+
+/*
+ * Whether @c may have a mesh: 0 if it has none or every board's link is
+ * tcp (or every one pair), else -EINVAL with *@board the first board that
+ * refuses it and @why (@n bytes) the reason (a uart cable carries one hop).
+ */
+int vox_cluster_mesh_check(const struct vox_cluster *c, int *board, char *why, size_t n);
 
 /* Free @c; NULL is a no-op. */
 void vox_cluster_free(struct vox_cluster *c);

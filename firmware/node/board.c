@@ -12,9 +12,12 @@
  */
 #include "board.h"
 
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -41,6 +44,8 @@ struct board_build {
 	int lfd[VOX_TOPO_NODES_MAX];                      /* per core: tcp listener or -1 */
 	uint16_t port[VOX_TOPO_NODES_MAX];
 	int fd[VOX_TOPO_NODES_MAX];                       /* per node: hop_fd not yet used */
+	struct vox_link **mesh;                           /* mesh: [core * nodes + j] (node.h) */
+	int mesh_lfd[VOX_TOPO_NODES_MAX];                 /* per core: its mesh listener or -1 */
 	int link_ms;
 	uint64_t mem_limit;                               /* per instance, bytes */
 };
@@ -194,6 +199,48 @@ static int board_line_auth(struct board_build *bb, int k, struct vox_err *err)
 	return 0;
 }
 
+/*
+ * The mesh's tcp listeners (one per core, at HOST:PORT+cores+k, where the
+ * lower-numbered nodes of other boards connect): appended to the @n cores
+ * of @core as pseudo-cores cores+k, bound with the hop's own listeners so
+ * that a kernel-chosen PORT keeps every offset.  Returns how many.
+ */
+static int mesh_listen_cores(const struct board_build *bb, int *core, int n)
+{
+	int cores = bb->bd->cores;
+
+	if (!bb->c->mesh || bb->cfg->mesh || bb->bd->first == 0 || 2 * cores > VOX_TOPO_NODES_MAX)
+		return 0;
+	for (int k = 0; k < cores; k++)
+		core[n + k] = cores + k;
+	return cores;
+}
+
+/* Serving: the mesh listeners at the offsets from the caller's listener of core @core0. */
+static int mesh_listen_serving(struct board_build *bb, const struct vox_cluster_hop *bound,
+			       int core0, struct vox_err *err)
+{
+	struct vox_cluster_hop h = *bound;
+	int core[VOX_TOPO_NODES_MAX], lfd[VOX_TOPO_NODES_MAX], n = mesh_listen_cores(bb, core, 0);
+	uint16_t port[VOX_TOPO_NODES_MAX];
+	struct sockaddr_storage ss;
+	socklen_t len = sizeof(ss);
+	int rc;
+
+	if (n == 0)
+		return 0;
+	if (getsockname(bb->cfg->listen_fd[core0], (struct sockaddr *)&ss, &len))
+		return vox_err_set(err, -errno, "board %d: its listener: %s", bb->cfg->board,
+				   strerror(errno));
+	h.port = (uint16_t)(ntohs(ss.ss_family == AF_INET6
+					  ? ((struct sockaddr_in6 *)&ss)->sin6_port
+					  : ((struct sockaddr_in *)&ss)->sin_port) - core0);
+	rc = vox_hop_listen(&h, bb->bd->first, core, n, lfd, port, err);
+	for (int j = 0; j < n && !rc; j++)
+		bb->mesh_lfd[j] = lfd[j];
+	return rc;
+}
+
 /* The downstream ends of the hops from upstream (other boards or the root). */
 static int board_uplinks(struct board_build *bb, struct vox_err *err)
 {
@@ -229,9 +276,13 @@ static int board_uplinks(struct board_build *bb, struct vox_err *err)
 	}
 	/* serving (vox_board_listen): the listeners are the caller's and stay open */
 	struct vox_cluster_hop bound = board_bound_hop(bb->bd);
-	rc = serving ? 0 : vox_hop_listen(&bound, bb->bd->first, core, n, lfd, port, err);
+	int nmesh = mesh_listen_cores(bb, core, n);
+	rc = serving ? mesh_listen_serving(bb, &bound, core[0], err)
+		     : vox_hop_listen(&bound, bb->bd->first, core, n + nmesh, lfd, port, err);
 	if (rc)
 		return rc;
+	for (int j = 0; j < nmesh && !serving; j++)
+		bb->mesh_lfd[j] = lfd[n + j];
 	for (int j = 0; j < n && !serving; j++) {
 		node[j] = bb->bd->first + core[j];
 		bb->lfd[core[j]] = lfd[j];
@@ -309,6 +360,156 @@ static int board_downlinks(struct board_build *bb, bool off_board, struct vox_er
 	return 0;
 }
 
+/* ---- the mesh (docs/cluster.md): every node linked to every other ------- */
+
+/* Mesh links carry no heartbeats: nothing reads them between renders. */
+static struct vox_link_opts mesh_opts(const struct board_build *bb, int id)
+{
+	struct vox_link_opts o = link_opts(bb, id);
+
+	o.silence_ms = -1;
+	return o;
+}
+
+static struct vox_link **mesh_at(struct board_build *bb, int k, int j)
+{
+	return &bb->mesh[(size_t)k * (size_t)bb->c->nodes + (size_t)j];
+}
+
+/* The launcher's mesh (pair clusters, vox_mesh_links_local): our nodes' rows. */
+static void mesh_take(struct board_build *bb)
+{
+	int n = bb->c->nodes;
+
+	for (int k = 0; k < bb->bd->cores; k++)
+		for (int j = 0; j < n; j++) {
+			*mesh_at(bb, k, j) = bb->cfg->mesh[(size_t)(bb->bd->first + k) * n + j];
+			bb->cfg->mesh[(size_t)(bb->bd->first + k) * n + j] = NULL;
+		}
+}
+
+/* In-board pairs between our cores. */
+static int mesh_pairs(struct board_build *bb, struct vox_err *err)
+{
+	for (int k = 0; k < bb->bd->cores; k++)
+		for (int q = k + 1; q < bb->bd->cores; q++) {
+			int a = bb->bd->first + k, b = bb->bd->first + q;
+			struct vox_link_opts oa = mesh_opts(bb, a), ob = mesh_opts(bb, b);
+			struct vox_link *ends[2];
+			int rc = vox_pair_new(&oa, &ob, ends);
+
+			if (rc)
+				return vox_err_set(err, rc, "node %d: cannot make a mesh pair to node %d",
+						   vox_topo_wire_id(a), vox_topo_wire_id(b));
+			*mesh_at(bb, k, b) = ends[0];
+			*mesh_at(bb, q, a) = ends[1];
+		}
+	return 0;
+}
+
+/*
+ * Every lower-numbered node of the other boards connects to each of our
+ * cores' mesh listeners, authenticates as any hop from upstream does
+ * (board_accept: a stranger is dropped unanswered) and says hello, which
+ * names it.
+ */
+static int mesh_accept(struct board_build *bb, struct vox_err *err)
+{
+	for (int k = 0; k < bb->bd->cores && bb->mesh_lfd[k] >= 0; k++) {
+		int id = bb->bd->first + k;
+		struct vox_link_opts o = mesh_opts(bb, id);
+
+		for (int got = 0; got < bb->bd->first; got++) {
+			struct vox_err e = { 0 };
+			struct vox_msg_hello peer;
+			struct vox_link *l = board_accept(bb, bb->mesh_lfd[k], &o,
+							  bb->cfg->accept_timeout_ms, &e);
+			int from;
+
+			if (!l)
+				return vox_err_set(err, e.code ? e.code : -EIO,
+						   "node %d: mesh listener: %s", vox_topo_wire_id(id),
+						   e.msg);
+			if (vox_link_hello_answer(l, VOX_ROLE_NODE, -1, &peer, &e)) {
+				vox_link_free(l);
+				return vox_err_set(err, e.code ? e.code : -EPROTO,
+						   "node %d: mesh link: %s", vox_topo_wire_id(id), e.msg);
+			}
+			from = vox_topo_index(peer.node);
+			if (from < 0 || from >= bb->bd->first || *mesh_at(bb, k, from)) {
+				vox_link_free(l);
+				return vox_err_set(err, -EPROTO, "node %d: mesh link from node %u, "
+						   "which is not a lower board's or came twice",
+						   vox_topo_wire_id(id), peer.node);
+			}
+			*mesh_at(bb, k, from) = l;
+		}
+		close(bb->mesh_lfd[k]);
+		bb->mesh_lfd[k] = -1;
+	}
+	return 0;
+}
+
+/* Each of our nodes to every node of the higher-numbered boards, board by board. */
+static int mesh_connect(struct board_build *bb, struct vox_err *err)
+{
+	for (int cb = bb->cfg->board + 1; cb < bb->c->boards; cb++) {
+		const struct vox_cluster_board *to = &bb->c->board[cb];
+
+		for (int q = 0; q < to->cores; q++)
+			for (int k = 0; k < bb->bd->cores; k++) {
+				int id = bb->bd->first + k, j = to->first + q;
+				struct vox_link_opts o = mesh_opts(bb, id);
+				struct vox_err e = { 0 };
+				struct vox_msg_hello peer;
+				struct vox_link *l = vox_hop_up(&to->up, to->cores + q, -1, &o,
+								bb->cfg->connect_timeout_ms, &e);
+
+				if (l && vox_link_hello(l, VOX_ROLE_NODE, -1, &peer, &e)) {
+					vox_link_free(l);
+					l = NULL;
+				}
+				if (!l)
+					return vox_err_set(err, e.code ? e.code : -EIO,
+							   "node %d: mesh link to node %d on board %d: %s",
+							   vox_topo_wire_id(id), vox_topo_wire_id(j), cb,
+							   e.msg);
+				*mesh_at(bb, k, j) = l;
+			}
+	}
+	return 0;
+}
+
+/*
+ * The mesh of a cluster that has one, once the topology's hops are made
+ * (so the tree's wiring never waits on the mesh): the launcher's links,
+ * or in-board pairs, then the links from the lower boards accepted, then
+ * those to the higher boards made.  A board that finishes accepting has
+ * every lower board done with it, so boards started in any order come up.
+ */
+static int board_mesh(struct board_build *bb, struct vox_err *err)
+{
+	if (!bb->c->mesh)
+		return 0;
+	bb->mesh = vox_calloc((size_t)bb->bd->cores * (size_t)bb->c->nodes, sizeof(*bb->mesh));
+	if (!bb->mesh)
+		return vox_err_set(err, -ENOMEM, "out of memory for the mesh");
+	if (bb->cfg->mesh) {
+		mesh_take(bb);
+		return 0;
+	}
+	if (bb->bd->up.kind != VOX_HOP_TCP)
+		return vox_err_set(err, -EINVAL, "a mesh over %s links is the launcher's to make",
+				   bb->bd->up.kind == VOX_HOP_UART ? "uart" : "pair");
+	if (bb->bd->first > 0 && bb->mesh_lfd[0] < 0)
+		return vox_err_set(err, -EINVAL, "a mesh of boards of %d cores: at most %d",
+				   bb->bd->cores, VOX_TOPO_NODES_MAX / 2);
+	int rc = mesh_pairs(bb, err);
+	if (!rc)
+		rc = mesh_accept(bb, err);
+	return rc ? rc : mesh_connect(bb, err);
+}
+
 static void board_build_free(struct board_build *bb)
 {
 	for (int k = 0; k < VOX_TOPO_NODES_MAX; k++) {
@@ -317,7 +518,13 @@ static void board_build_free(struct board_build *bb)
 			vox_link_free(bb->down[k][j]);
 		if (bb->lfd[k] >= 0)
 			close(bb->lfd[k]);
+		if (bb->mesh_lfd[k] >= 0)
+			close(bb->mesh_lfd[k]);
 	}
+	if (bb->mesh)
+		for (size_t i = 0; i < (size_t)bb->bd->cores * (size_t)bb->c->nodes; i++)
+			vox_link_free(bb->mesh[i]);
+	vox_free(bb->mesh);
 	vox_free(bb);
 }
 
@@ -373,14 +580,14 @@ struct vox_board *vox_board_start(const struct vox_board_cfg *cfg, struct vox_er
 	bb->link_ms = cfg->node_timeout_ms > 5000 ? cfg->node_timeout_ms : 0;
 	bb->mem_limit = cfg->mem_limit ? cfg->mem_limit : vox_budget_default(bb->bd->cores);
 	for (k = 0; k < VOX_TOPO_NODES_MAX; k++)
-		bb->lfd[k] = bb->fd[k] = -1;
+		bb->lfd[k] = bb->fd[k] = bb->mesh_lfd[k] = -1;
 	if (vox_cluster_topo(c, &bb->topo)) {
 		vox_err_set(err, -EINVAL, "bad cluster description");
 		goto err_build;
 	}
 	board_take_fds(bb);
 	if (board_downlinks(bb, false, err) || board_uplinks(bb, err) ||
-	    board_downlinks(bb, true, err))
+	    board_downlinks(bb, true, err) || board_mesh(bb, err))
 		goto err_build;
 
 	b->first = bb->bd->first;
@@ -395,8 +602,14 @@ struct vox_board *vox_board_start(const struct vox_board_cfg *cfg, struct vox_er
 			nc.down[j] = bb->down[k][j];
 			bb->down[k][j] = NULL;
 		}
+		if (bb->mesh) {
+			nc.mesh = mesh_at(bb, k, 0);
+			nc.mesh_n = (unsigned)c->nodes;
+		}
 		bb->up[k] = NULL;
 		b->node[k] = vox_node_start(&nc, err);
+		for (int j = 0; bb->mesh && j < c->nodes; j++)
+			*mesh_at(bb, k, j) = NULL;   /* the instance's now, even on failure */
 		if (!b->node[k])
 			goto err_nodes;
 	}

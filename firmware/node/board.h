@@ -32,6 +32,15 @@
  * the children, then start the instances (whose hellos are answered at
  * once, since everything above is already running).
  *
+ * A cluster with a mesh (docs/cluster.md) links every node to every other
+ * before the instances start, once the hops above are made: in-board pairs
+ * between the board's cores; each core k also listens on HOST:PORT+C+k
+ * (C the board's cores; bound with the hop's own listeners, so PORT 0
+ * keeps the offsets) and takes one link from every node of the lower
+ * boards, authenticated as a hop from upstream and named by its hello;
+ * then each of its nodes connects to every core of the higher boards, in
+ * board order.  A pair cluster's mesh comes from the launcher (@mesh).
+ *
  * Threading: vox_board_start() and vox_board_join() from one thread
  * (vox_board_stats() from any).
  */
@@ -74,6 +83,11 @@ struct vox_board_cfg {
 	struct vox_busy *busy;               /* the board's busy LED (node/busy.h), lit while
 						any of its nodes renders or filters; borrowed;
 						NULL: none */
+	struct vox_link **mesh;              /* a cluster with a mesh over pairs (one
+						process): the launcher's links of the whole
+						mesh, vox_mesh_links_local's layout; the board
+						takes (and NULLs) its nodes' rows.  NULL: tcp
+						boards make the mesh themselves */
 	vox_board_ports_fn on_ports;         /* called once, before accepting; may be NULL */
 	void *on_ports_arg;
 };

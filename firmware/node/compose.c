@@ -14,6 +14,10 @@
  * per exchange), so compositing reads straight from the received buffers
  * once all are in, folding them in slab order: the fold needs every
  * piece of a lower slab first, and arrival order is the network's.
+ *
+ * A failed frame leaves pieces on some links (a member stops receiving at
+ * its first error): request ids only grow, so the next frame drops
+ * whatever carries an older one, and the mesh needs no rebuilding.
  */
 #include "compose.h"
 
@@ -183,12 +187,22 @@ static int compose_recv(struct vox_compose *c, unsigned from, uint32_t request, 
 {
 	struct vox_link_msg raw;
 	struct vox_msg m;
-	uint32_t row0, nrows;
-	int rc = vox_link_recv_msg(c->link[from], &raw, &m, c->timeout_ms);
+	uint32_t row0, nrows, req = 0;
+	int rc;
 
-	if (rc)
-		return vox_err_set(err, rc, "mesh member %u: no piece of frame %u (%s)", from,
-				   request, strerror(-rc));
+	for (;;) {
+		rc = vox_link_recv_msg(c->link[from], &raw, &m, c->timeout_ms);
+		if (rc)
+			return vox_err_set(err, rc, "mesh member %u: no piece of frame %u (%s)", from,
+					   request, strerror(-rc));
+		/* what a failed frame left on the link is older: dropped */
+		if (!vox_msg_reply_request(&m, &req) || (int32_t)(req - request) >= 0)
+			break;
+	}
+	if (m.type == VOX_MSG_MERGE_DONE && req == request)
+		return vox_err_set(err, m.u.done.status < 0 ? m.u.done.status : -EPROTO,
+				   "mesh member %u failed frame %u (%s)", from, request,
+				   strerror(m.u.done.status < 0 ? -m.u.done.status : EPROTO));
 	vox_compose_part(h, c->n, part, &row0, &nrows);
 	if (m.type != VOX_MSG_MERGE_SPANS || m.u.spans.request != request ||
 	    m.u.spans.row0 != row0 || m.u.spans.nrows != nrows || m.u.spans.z0 >= m.u.spans.z1)
@@ -313,6 +327,16 @@ int vox_compose_run(struct vox_compose *c, uint32_t request, const struct vox_vi
 		rc = vox_err_set(err, c->send_rc, "mesh: sending pieces of frame %u: %s", request,
 				 strerror(-c->send_rc));
 	return rc;
+}
+
+void vox_compose_fail(struct vox_compose *c, uint32_t request, int status)
+{
+	struct vox_msg m = { .type = VOX_MSG_MERGE_DONE };
+
+	m.u.done = (struct vox_msg_done){ request, status < 0 ? status : -EIO, 0 };
+	for (unsigned j = 0; j < c->n; j++)
+		if (j != c->self)
+			vox_link_send_msg(c->link[j], c->peer[j], &m, c->timeout_ms);
 }
 
 int vox_compose_gather(struct vox_compose *c, uint32_t request, const struct vox_view *view,

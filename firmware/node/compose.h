@@ -65,10 +65,11 @@ void vox_compose_free(struct vox_compose *c);
  * thread until the call returns.  Returns 0; -EINVAL (images of other
  * sizes, pieces whose slices overlap or leave a gap), -EPROTO (a peer sent
  * something other than its piece of this frame) with @err naming the
- * member; or a link's error (-ETIMEDOUT, -ECONNRESET, ...).  After a
- * failure the links may still hold pieces of the failed frame, which the
- * next frame would refuse as -EPROTO: a caller rebuilds the mesh (or
- * fails the session) rather than carry on.
+ * member; a member's failure it announced (vox_compose_fail: its
+ * status); or a link's error (-ETIMEDOUT, -ECONNRESET, ...).  After a
+ * failure the links may still hold pieces of the failed frame: a later
+ * frame (a larger @request, in the sense of serial numbers) drops every
+ * piece or failure of an earlier one, so the mesh carries on.
  */
 int vox_compose_run(struct vox_compose *c, uint32_t request, const struct vox_view *view,
 		    const struct vox_image *own, struct vox_image *out, struct vox_err *err);
@@ -81,6 +82,14 @@ int vox_compose_run(struct vox_compose *c, uint32_t request, const struct vox_vi
  */
 int vox_compose_gather(struct vox_compose *c, uint32_t request, const struct vox_view *view,
 		       struct vox_image *out, struct vox_err *err);
+
+/*
+ * This member cannot take part in frame @request (its own render failed
+ * with @status, a negative errno): tell every other member, whose
+ * vox_compose_run or vox_compose_gather of that frame then fails with
+ * @status at once instead of waiting for its piece.  Best effort.
+ */
+void vox_compose_fail(struct vox_compose *c, uint32_t request, int status);
 
 /* Bytes this member sent in its last run and gather (encoded payloads). */
 uint64_t vox_compose_bytes_sent(const struct vox_compose *c);

@@ -166,6 +166,14 @@ static void dist_job(struct vox_node *n, enum job_kind kind, uint32_t request,
 	j->request = request;
 	if (view)
 		j->view = *view;
+	/*
+	 * Every node takes the same setup, so all of them or none composite
+	 * this render on the mesh: the whole cluster's setup (a re-plan to
+	 * fewer nodes keeps the topology's merge).  The distributor writes
+	 * the topology, so it reads it without the lock.
+	 */
+	j->mesh = kind == JOB_RENDER && n->compose && n->topo &&
+		  (unsigned)n->topo->count == n->mesh_n;
 	if (vox_mailbox_put(n->merge, SRC_JOBS, j) < 0)
 		vox_free(j);
 }

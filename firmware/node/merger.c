@@ -30,6 +30,11 @@
  * sit at the head of any FIFO while the merger waits for another, so every
  * wait of the merger keeps passing items on from all sources (merge_peek);
  * without that, two neighbours' filters could wait on each other's halo.
+ * On a mesh (node.h) a render skips all of this: every node composites
+ * its part of the image from every node's piece, by direct send, and
+ * node 1 gathers the parts and sends the image up (merge_mesh); the
+ * children send nothing for it.
+ *
  * A child whose link fails, or that stays silent longer than its timeout
  * while a result is awaited, is lost: the merger tells the root which node
  * and slices (a merge.lost), answers the current and every later job
@@ -42,6 +47,7 @@
 
 #include "common/alloc.h"
 #include "common/image.h"
+#include "compose.h"
 
 static bool item_passes(const struct item *it)
 {
@@ -369,6 +375,71 @@ static int merge_bands(struct vox_node *n, const struct job *j, struct vox_image
 	return 0;
 }
 
+/* The image the mesh composites into, sized and moded like @own; NULL without memory. */
+static struct vox_image *mesh_image(struct vox_node *n, const struct vox_image *own)
+{
+	struct vox_image *img = n->mesh_img;
+
+	if (img && (img->w != own->w || img->h != own->h || img->mode != own->mode)) {
+		vox_image_free(img);
+		img = NULL;
+	}
+	if (!img)
+		img = vox_image_new(own->w, own->h, own->mode);
+	n->mesh_img = img;
+	return img;
+}
+
+/*
+ * The render job @j on the mesh (compose.h): our part composited from
+ * every node's piece, the parts gathered at node 1 (topology node 0),
+ * which sends the whole image up band by band as merge_bands does.  The
+ * children send nothing for it.  Returns 0, or the status to fail the
+ * job with; a node other than node 1 fails it silently but for a message
+ * saying why (its parent waits for nothing, and node 1 fails it too, its
+ * part or a piece missing).
+ */
+static int merge_mesh(struct vox_node *n, const struct job *j, const struct vox_image *own,
+		      uint8_t *spans)
+{
+	struct vox_image *img = mesh_image(n, own);
+	const uint32_t rows = band_rows(j->view.w, j->view.h, own->mode);
+	struct vox_err err = { 0 };
+	struct vox_msg m;
+	int rc;
+
+	if (!img)
+		return -ENOMEM;
+	rc = vox_compose_run(n->compose, j->request, &j->view, own, img, &err);
+	atomic_fetch_add(&n->st.mesh_bytes_sent, vox_compose_bytes_sent(n->compose));
+	if (rc) {
+		/* the others need our part or pieces: they fail now, not at their timeout */
+		vox_compose_fail(n->compose, j->request, rc);
+	} else {
+		rc = vox_compose_gather(n->compose, j->request, &j->view, img, &err);
+		atomic_fetch_add(&n->st.mesh_bytes_sent, vox_compose_bytes_sent(n->compose));
+	}
+	if (rc) {
+		if (vox_topo_index(n->id) == 0)
+			vox_node_say(n, "%s", err.msg);
+		return rc;
+	}
+	atomic_fetch_add(&n->st.mesh_renders, 1);
+	if (vox_topo_index(n->id) != 0)
+		return 0;
+	for (uint32_t row0 = 0; row0 < j->view.h; row0 += rows) {
+		uint32_t nrows = row0 + rows <= j->view.h ? rows : j->view.h - row0;
+
+		if (vox_msg_spans_from(&m, j->request, img, &j->view, row0, nrows, spans))
+			vox_msg_image_from(&m, j->request, img, &j->view, row0, nrows);
+		if (vox_node_send(n, &m) == 0) {
+			atomic_fetch_add(&n->st.bands_sent, 1);
+			atomic_fetch_add(&n->st.band_bytes_sent, vox_msg_size(&m));
+		}
+	}
+	return 0;
+}
+
 static void merge_render(struct vox_node *n, const struct job *j)
 {
 	struct item *own = merge_take_own(n, j->request);
@@ -376,6 +447,7 @@ static void merge_render(struct vox_node *n, const struct job *j)
 	uint32_t nbands, taken[VOX_NODE_CHILDREN_MAX] = { 0 };
 	uint8_t *spans;
 	enum vox_mode mode = own && own->kind == ITEM_IMAGE ? own->u.img->mode : VOX_MODE_VIEW;
+	bool spans_ok = false;
 	int status;
 
 	if (!own || own->kind != ITEM_IMAGE) {
@@ -383,7 +455,13 @@ static void merge_render(struct vox_node *n, const struct job *j)
 		goto fail;
 	}
 	spans = vox_malloc(vox_msg_spans_room(w, band_rows(w, h, mode)));
-	status = spans ? merge_bands(n, j, own->u.img, spans, taken) : -ENOMEM;
+	spans_ok = spans != NULL;
+	if (!spans)
+		status = -ENOMEM;
+	else if (j->mesh)
+		status = merge_mesh(n, j, own->u.img, spans);
+	else
+		status = merge_bands(n, j, own->u.img, spans, taken);
 	vox_free(spans);
 	if (!status) {
 		merge_drop_head(n, SRC_OWN);
@@ -392,6 +470,18 @@ static void merge_render(struct vox_node *n, const struct job *j)
 fail:
 	if (own)
 		merge_drop_head(n, SRC_OWN);
+	if (j->mesh) {
+		status = status ? status : -EIO;
+		/* only node 1 answers a render on the mesh (merge_mesh) */
+		if (!own || own->kind != ITEM_IMAGE || !spans_ok) {
+			vox_compose_fail(n->compose, j->request, status);
+			if (vox_topo_index(n->id) != 0)
+				vox_node_say(n, "render %u: %s", j->request, strerror(-status));
+		}
+		if (vox_topo_index(n->id) == 0)
+			vox_node_send_done(n, j->request, status, 0);
+		return;
+	}
 	nbands = (h + band_rows(w, h, mode) - 1) / band_rows(w, h, mode);
 	for (unsigned k = 0; k < n->nchild; k++)
 		if (!atomic_load(&n->child[k].lost) && taken[k] != UINT32_MAX)

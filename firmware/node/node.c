@@ -445,9 +445,49 @@ static void node_free(struct vox_node *n)
 		vox_image_free(n->child[k].img);
 	}
 	vox_volume_free(n->slab);
+	vox_compose_free(n->compose);
+	vox_image_free(n->mesh_img);
+	if (n->mesh)
+		for (unsigned j = 0; j < n->mesh_n; j++)
+			vox_link_free(n->mesh[j]);
+	vox_free(n->mesh);
 	vox_free(n->topo);
 	pthread_mutex_destroy(&n->route_lock);
 	vox_free(n);
+}
+
+/* Take the mesh of @cfg (its links even on failure): 0, or -errno with errno set. */
+static int node_mesh(struct vox_node *n, const struct vox_node_cfg *cfg, struct vox_err *err)
+{
+	uint16_t peer[VOX_COMPOSE_MAX];
+	int self = vox_topo_index(n->id);
+
+	if (!cfg->mesh)
+		return 0;
+	n->mesh = vox_calloc(cfg->mesh_n ? cfg->mesh_n : 1, sizeof(*n->mesh));
+	if (n->mesh) {
+		memcpy(n->mesh, cfg->mesh, cfg->mesh_n * sizeof(*n->mesh));
+		n->mesh_n = cfg->mesh_n;
+	} else {
+		for (unsigned j = 0; j < cfg->mesh_n; j++)
+			vox_link_free(cfg->mesh[j]);
+		errno = ENOMEM;
+		return vox_err_set(err, -ENOMEM, "node %u: out of memory", n->id);
+	}
+	if (cfg->mesh_n > VOX_COMPOSE_MAX || self < 0 || (unsigned)self >= cfg->mesh_n) {
+		errno = EINVAL;
+		return vox_err_set(err, -EINVAL, "node %u: not a member of a mesh of %u", n->id,
+				   cfg->mesh_n);
+	}
+	for (unsigned j = 0; j < n->mesh_n; j++)
+		peer[j] = vox_topo_wire_id((int)j);
+	/* a member waits for the slowest one's render, and then its piece */
+	n->compose = vox_compose_new(n->mesh_n, (unsigned)self, n->mesh, peer,
+				     2 * n->child_timeout_ms);
+	if (!n->compose)
+		return vox_err_set(err, -errno, "node %u: mesh of %u: %s", n->id, n->mesh_n,
+				   strerror(errno));
+	return 0;
 }
 
 struct vox_node *vox_node_start(const struct vox_node_cfg *cfg, struct vox_err *err)
@@ -460,6 +500,8 @@ struct vox_node *vox_node_start(const struct vox_node_cfg *cfg, struct vox_err *
 		vox_link_free(cfg->up);
 		for (unsigned k = 0; k < VOX_NODE_CHILDREN_MAX; k++)
 			vox_link_free(cfg->down[k]);
+		for (unsigned j = 0; cfg->mesh && j < cfg->mesh_n; j++)
+			vox_link_free(cfg->mesh[j]);
 		vox_err_set(err, -ENOMEM, "node %u: out of memory", cfg->id);
 		errno = ENOMEM;
 		return NULL;
@@ -481,6 +523,10 @@ struct vox_node *vox_node_start(const struct vox_node_cfg *cfg, struct vox_err *
 		c->link = cfg->down[k];
 		/* a child's bands: the streaming merge's back-pressure (merger.c) */
 		cap[SRC_CHILD0 + n->nchild++] = VOX_NODE_BANDS_QUEUED;
+	}
+	if (node_mesh(n, cfg, err)) {
+		node_free(n);
+		return NULL;
 	}
 	n->work = vox_mailbox_new(1, &work_cap);
 	n->merge = vox_mailbox_new(SRC_CHILD0 + n->nchild, cap);
@@ -564,6 +610,8 @@ void vox_node_stats(struct vox_node *n, struct vox_node_stats *st)
 	st->bands_sent = atomic_load(&n->st.bands_sent);
 	st->band_bytes_sent = atomic_load(&n->st.band_bytes_sent);
 	st->halo_bytes_sent = atomic_load(&n->st.halo_bytes_sent);
+	st->mesh_bytes_sent = atomic_load(&n->st.mesh_bytes_sent);
+	st->mesh_renders = atomic_load(&n->st.mesh_renders);
 	st->cpu_ns_link = t[NODE_T_DIST];
 	st->cpu_ns_compute = t[NODE_T_SUB];
 	st->cpu_ns_merge = t[NODE_T_MERGE];

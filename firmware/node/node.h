@@ -60,6 +60,17 @@ struct vox_node_cfg {
 	struct vox_busy *busy;                      /* the board's busy LED, lit while this node
 						       renders or filters (node/busy.h);
 						       borrowed; NULL: none */
+	/*
+	 * The mesh (docs/cluster.md): NULL, or @mesh_n links, mesh[j] to
+	 * topology node j (wire id j + 1; mesh[id - 1], our own, NULL).  The
+	 * array is copied, the links owned from start (even on failure).  A
+	 * render of a setup with mesh_n nodes then composites by direct send
+	 * (node/compose.h) and node 1 sends the whole image up; everything
+	 * else (and a render after a re-plan to fewer nodes) keeps the
+	 * topology's wiring.
+	 */
+	struct vox_link *const *mesh;
+	unsigned mesh_n;
 };
 
 /* Counters; safe to read while the node runs (vox_node_stats). */
@@ -68,6 +79,8 @@ struct vox_node_stats {
 	uint64_t bands_sent;
 	uint64_t band_bytes_sent;      /* payload bytes of the image bands sent up */
 	uint64_t halo_bytes_sent;      /* slice data of the halo slices sent to neighbours */
+	uint64_t mesh_bytes_sent;      /* payload bytes of the mesh exchanges (pieces and parts) */
+	uint64_t mesh_renders;         /* renders composited on the mesh */
 	uint64_t cpu_ns_compute;       /* subprocessor thread CPU time */
 	uint64_t cpu_ns_merge;         /* merger and child readers CPU time */
 	uint64_t cpu_ns_link;          /* distributor thread CPU time (commands, slices) */

@@ -24,6 +24,7 @@
 #include "histogram.h"
 #include "link/frame.h"
 #include "link/message.h"
+#include "compose.h"
 #include "mailbox.h"
 #include "node.h"
 
@@ -82,6 +83,7 @@ struct job {
 	enum job_kind kind;
 	uint32_t request;
 	struct vox_view view;         /* JOB_RENDER */
+	bool mesh;                    /* JOB_RENDER: composite on the mesh (every node does) */
 };
 
 /* ---- subprocessor work -------------------------------------------------- */
@@ -143,6 +145,8 @@ struct node_stats {
 	_Atomic uint64_t bands_sent;
 	_Atomic uint64_t band_bytes_sent;
 	_Atomic uint64_t halo_bytes_sent;
+	_Atomic uint64_t mesh_bytes_sent;
+	_Atomic uint64_t mesh_renders;
 };
 
 struct vox_node {
@@ -154,6 +158,12 @@ struct vox_node {
 	struct vox_link *up;
 	struct child child[VOX_NODE_CHILDREN_MAX];
 	unsigned nchild;
+
+	/* the mesh (node.h): links to every node, its compositor, the merger's part image */
+	struct vox_link **mesh;       /* mesh_n entries, ours NULL; NULL: no mesh */
+	unsigned mesh_n;
+	struct vox_compose *compose;  /* merger only */
+	struct vox_image *mesh_img;   /* merger only */
 
 	/* distributor only: the last setup */
 	uint32_t dx, dy, dz, z0, z1;

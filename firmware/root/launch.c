@@ -16,7 +16,9 @@
  *
  * The boards' hops are authenticated as a real cluster's are (tcp and
  * uart; pairs are this process): with the description's key file, or else
- * a random key made here that never leaves this process's memory.
+ * a random key made here that never leaves this process's memory.  A
+ * mesh over pairs is made here too (vox_mesh_links_local); tcp boards
+ * make their own mesh as voxnode's do.
  */
 #include "launch.h"
 
@@ -29,6 +31,7 @@
 #include "link/hop.h"
 #include "link/tcp.h"
 #include "node/board.h"
+#include "node/mesh.h"
 
 #define LAUNCH_ACCEPT_MS  60000   /* a backstop: every accept completes long before */
 #define LAUNCH_CONNECT_MS 10000
@@ -56,6 +59,7 @@ struct vox_launch {
 	struct launch_board *board;  /* c.boards entries */
 	struct vox_auth_key key;     /* the cluster's key */
 	const struct vox_auth_key *use;  /* &key, or NULL (insecure) */
+	struct vox_link **mesh;      /* a pair cluster's mesh (nodes^2 links), or NULL */
 };
 
 static void launch_on_ports(void *arg, int count, const int *node, const uint16_t *port)
@@ -135,6 +139,7 @@ static int launch_board(struct vox_launch *l, int b, int node_timeout_ms, struct
 	lb->cfg.on_ports_arg = lb;
 	lb->cfg.key = l->use;
 	lb->cfg.mem_limit = (uint64_t)l->c.memory_mib << 20;   /* 0: the board's default share */
+	lb->cfg.mesh = l->mesh;
 	for (int id = 0; id < l->topo.count; id++) {
 		enum vox_board_end end = vox_board_hop_end(&l->c, &l->topo, b, id);
 		if (end != VOX_BOARD_END_NONE)
@@ -198,8 +203,31 @@ static int launch_settle(struct vox_launch *l, struct vox_err *err)
 	return ret;
 }
 
+/*
+ * A mesh over pairs is this process's to make (tcp boards make theirs,
+ * node/board.h): every node's links, handed to the boards, which take
+ * their rows.
+ */
+static int launch_mesh(struct vox_launch *l, struct vox_err *err)
+{
+	uint16_t ids[VOX_TOPO_NODES_MAX];
+	size_t n = (size_t)l->c.nodes;
+
+	if (!l->c.mesh || l->c.board[0].up.kind != VOX_HOP_PAIR)
+		return 0;
+	l->mesh = vox_calloc(n * n, sizeof(*l->mesh));
+	if (!l->mesh)
+		return vox_err_set(err, -ENOMEM, "out of memory for the mesh");
+	for (size_t i = 0; i < n; i++)
+		ids[i] = vox_topo_wire_id((int)i);
+	return vox_mesh_links_local((unsigned)n, ids, false, NULL, 0, l->mesh, err);
+}
+
 static void launch_free(struct vox_launch *l)
 {
+	if (l->mesh)
+		vox_mesh_links_free((unsigned)l->c.nodes, l->mesh);
+	vox_free(l->mesh);
 	pthread_cond_destroy(&l->cond);
 	pthread_mutex_destroy(&l->lock);
 	vox_free(l->board);
@@ -227,7 +255,7 @@ struct vox_launch *vox_launch_start(const struct vox_cluster *c, int node_timeou
 		vox_err_set(err, -EINVAL, "bad cluster description");
 		goto err_free;
 	}
-	if (launch_key(l, err) || launch_fds(l, err))
+	if (launch_key(l, err) || launch_fds(l, err) || launch_mesh(l, err))
 		goto err_boards;
 	o.key = l->use;
 	for (b = c->boards - 1; b >= 0; b--)
