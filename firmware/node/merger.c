@@ -43,6 +43,7 @@
 #include "node_internal.h"
 
 #include <errno.h>
+#include <pthread.h>
 #include <string.h>
 
 #include "common/alloc.h"
@@ -120,7 +121,8 @@ static int merge_peek(struct vox_node *n, unsigned src, int timeout_ms, struct i
 		if (rc != -ETIMEDOUT)
 			return rc;
 		merge_pass(n);
-		if (src >= SRC_CHILD0 && atomic_load(&n->child[src - SRC_CHILD0].lost))
+		if (src >= SRC_CHILD0 && src < SRC_CHILD0 + n->nchild &&
+		    atomic_load(&n->child[src - SRC_CHILD0].lost))
 			return -ECONNRESET;   /* merge_pass took its loss */
 		if (timeout_ms >= 0) {
 			clock_gettime(CLOCK_MONOTONIC, &t);
@@ -390,39 +392,73 @@ static struct vox_image *mesh_image(struct vox_node *n, const struct vox_image *
 	return img;
 }
 
+/* One exchange on its own thread, so that the merger keeps routing meanwhile. */
+struct mesh_run {
+	struct vox_node *n;
+	const struct job *j;
+	const struct vox_image *own;
+	struct vox_image *img;
+	int rc;
+	struct vox_err err;
+};
+
+static void *mesh_main(void *arg)
+{
+	struct mesh_run *r = arg;
+	struct vox_node *n = r->n;
+	struct item *end;
+
+	r->rc = vox_compose_run(n->compose, r->j->request, &r->j->view, r->own, r->img, &r->err);
+	atomic_fetch_add(&n->st.mesh_bytes_sent, vox_compose_bytes_sent(n->compose));
+	if (r->rc) {
+		/* the others need our part or pieces: they fail now, not at their timeout */
+		vox_compose_fail(n->compose, r->j->request, r->rc);
+	} else {
+		r->rc = vox_compose_gather(n->compose, r->j->request, &r->j->view, r->img, &r->err);
+		atomic_fetch_add(&n->st.mesh_bytes_sent, vox_compose_bytes_sent(n->compose));
+	}
+	end = vox_node_item_new(ITEM_DONE, r->j->request);
+	if (!end || vox_mailbox_put(n->merge, node_src_mesh(n), end) < 0)
+		vox_node_item_free(end);
+	return NULL;
+}
+
 /*
  * The render job @j on the mesh (compose.h): our part composited from
  * every node's piece, the parts gathered at node 1 (topology node 0),
  * which sends the whole image up band by band as merge_bands does.  The
- * children send nothing for it.  Returns 0, or the status to fail the
- * job with; a node other than node 1 fails it silently but for a message
- * saying why (its parent waits for nothing, and node 1 fails it too, its
- * part or a piece missing).
+ * children send nothing for it.  The exchange runs on a thread of its
+ * own while the merger keeps passing items on (merge_peek): a shading
+ * render's halo slices travel the tree through the mergers, and a node
+ * still rendering may wait for one.  Returns 0, or the status to fail the
+ * job with; a node other than node 1 fails it silently (its parent waits
+ * for nothing, and node 1 fails it too, told by vox_compose_fail).
  */
 static int merge_mesh(struct vox_node *n, const struct job *j, const struct vox_image *own,
 		      uint8_t *spans)
 {
-	struct vox_image *img = mesh_image(n, own);
+	struct mesh_run r = { .n = n, .j = j, .own = own, .img = mesh_image(n, own) };
 	const uint32_t rows = band_rows(j->view.w, j->view.h, own->mode);
-	struct vox_err err = { 0 };
+	struct item *end;
 	struct vox_msg m;
-	int rc;
+	pthread_t t;
 
-	if (!img)
+	if (!r.img)
 		return -ENOMEM;
-	rc = vox_compose_run(n->compose, j->request, &j->view, own, img, &err);
-	atomic_fetch_add(&n->st.mesh_bytes_sent, vox_compose_bytes_sent(n->compose));
-	if (rc) {
-		/* the others need our part or pieces: they fail now, not at their timeout */
-		vox_compose_fail(n->compose, j->request, rc);
-	} else {
-		rc = vox_compose_gather(n->compose, j->request, &j->view, img, &err);
-		atomic_fetch_add(&n->st.mesh_bytes_sent, vox_compose_bytes_sent(n->compose));
+	if (pthread_create(&t, NULL, mesh_main, &r)) {
+		vox_compose_fail(n->compose, j->request, -EAGAIN);
+		return -EAGAIN;
 	}
-	if (rc) {
+	/* an error here is a closed mailbox: the exchange still ends by its timeouts */
+	if (merge_peek(n, node_src_mesh(n), -1, &end) == 0) {
+		vox_mailbox_pop(n->merge, node_src_mesh(n));
+		vox_node_item_free(end);
+	}
+	pthread_join(t, NULL);
+	if (r.rc) {
 		if (vox_topo_index(n->id) == 0)
-			vox_node_say(n, "%s", err.msg);
-		return rc;
+			vox_node_say(n, "%s", r.err.msg);
+		return r.rc;
 	}
 	atomic_fetch_add(&n->st.mesh_renders, 1);
 	if (vox_topo_index(n->id) != 0)
@@ -430,8 +466,8 @@ static int merge_mesh(struct vox_node *n, const struct job *j, const struct vox_
 	for (uint32_t row0 = 0; row0 < j->view.h; row0 += rows) {
 		uint32_t nrows = row0 + rows <= j->view.h ? rows : j->view.h - row0;
 
-		if (vox_msg_spans_from(&m, j->request, img, &j->view, row0, nrows, spans))
-			vox_msg_image_from(&m, j->request, img, &j->view, row0, nrows);
+		if (vox_msg_spans_from(&m, j->request, r.img, &j->view, row0, nrows, spans))
+			vox_msg_image_from(&m, j->request, r.img, &j->view, row0, nrows);
 		if (vox_node_send(n, &m) == 0) {
 			atomic_fetch_add(&n->st.bands_sent, 1);
 			atomic_fetch_add(&n->st.band_bytes_sent, vox_msg_size(&m));
@@ -447,7 +483,7 @@ static void merge_render(struct vox_node *n, const struct job *j)
 	uint32_t nbands, taken[VOX_NODE_CHILDREN_MAX] = { 0 };
 	uint8_t *spans;
 	enum vox_mode mode = own && own->kind == ITEM_IMAGE ? own->u.img->mode : VOX_MODE_VIEW;
-	bool spans_ok = false;
+	bool spans_ok = false, own_ok;
 	int status;
 
 	if (!own || own->kind != ITEM_IMAGE) {
@@ -468,12 +504,13 @@ static void merge_render(struct vox_node *n, const struct job *j)
 		return;
 	}
 fail:
+	own_ok = own && own->kind == ITEM_IMAGE;
 	if (own)
 		merge_drop_head(n, SRC_OWN);
 	if (j->mesh) {
 		status = status ? status : -EIO;
 		/* only node 1 answers a render on the mesh (merge_mesh) */
-		if (!own || own->kind != ITEM_IMAGE || !spans_ok) {
+		if (!own_ok || !spans_ok) {
 			vox_compose_fail(n->compose, j->request, status);
 			if (vox_topo_index(n->id) != 0)
 				vox_node_say(n, "render %u: %s", j->request, strerror(-status));

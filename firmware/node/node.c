@@ -493,7 +493,7 @@ static int node_mesh(struct vox_node *n, const struct vox_node_cfg *cfg, struct 
 struct vox_node *vox_node_start(const struct vox_node_cfg *cfg, struct vox_err *err)
 {
 	struct vox_node *n = vox_calloc(1, sizeof(*n));
-	unsigned cap[SRC_CHILD0 + VOX_NODE_CHILDREN_MAX] = { NODE_JOBS_QUEUED, NODE_OWN_QUEUED };
+	unsigned cap[SRC_CHILD0 + VOX_NODE_CHILDREN_MAX + 1] = { NODE_JOBS_QUEUED, NODE_OWN_QUEUED };
 	unsigned work_cap = NODE_WORK_QUEUED, halo_cap = HALO_QUEUED;
 
 	if (!n) {
@@ -529,7 +529,8 @@ struct vox_node *vox_node_start(const struct vox_node_cfg *cfg, struct vox_err *
 		return NULL;
 	}
 	n->work = vox_mailbox_new(1, &work_cap);
-	n->merge = vox_mailbox_new(SRC_CHILD0 + n->nchild, cap);
+	cap[node_src_mesh(n)] = 1;   /* the exchange's end (merger.c) */
+	n->merge = vox_mailbox_new(node_src_mesh(n) + (n->compose ? 1 : 0), cap);
 	n->halo = vox_mailbox_new(1, &halo_cap);
 	if (!n->up || !n->work || !n->merge || !n->halo ||
 	    pthread_create(&n->distributor, NULL, startup_main, n)) {

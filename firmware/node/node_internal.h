@@ -39,7 +39,11 @@ _Static_assert(VOX_NODE_ROOT == VOX_TOPO_WIRE_ROOT, "the root's wire id");
 #define MERGE_IDLE_MS    20     /* an idle merger's look at pass-through items */
 #define HALO_QUEUED      8      /* halo slices a subprocessor holds before it takes them */
 
-/* Mailbox sources of the merger, each with its own bound. */
+/*
+ * Mailbox sources of the merger, each with its own bound: the jobs, own
+ * results, one per child, and on a mesh the end of each exchange
+ * (node_src_mesh).
+ */
 enum { SRC_JOBS = 0, SRC_OWN = 1, SRC_CHILD0 = 2 };
 
 /* Threads, for their CPU clocks: the three loops, then one reader per child. */
@@ -197,6 +201,12 @@ struct vox_node {
 	atomic_int result;            /* 0 after an orderly quit */
 	struct node_stats st;
 };
+
+/* The merger's source that says a mesh exchange has ended (after the children's). */
+static inline unsigned node_src_mesh(const struct vox_node *n)
+{
+	return SRC_CHILD0 + n->nchild;
+}
 
 /* ---- node.c: items, threads, sending, routing --------------------------- */
 

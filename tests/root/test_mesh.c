@@ -98,11 +98,20 @@ static uint64_t check_views(struct cluster *cl, const struct vox_volume *v, cons
 	return renders;
 }
 
+/* A node's message (why a render failed): shown with the failure. */
+static void mesh_said(void *arg, uint16_t node, const char *sender, const char *text)
+{
+	(void)arg;
+	(void)sender;
+	print_message("node %u: %s\n", node, text);
+}
+
 static void check_cluster(const char *spec, const struct vox_volume *v, bool all_modes)
 {
 	struct cluster cl;
 
 	cluster_up(&cl, spec, v);
+	vox_ctl_on_message(cl.ctl, mesh_said, NULL);
 	mesh_down(&cl, spec, check_views(&cl, v, spec, all_modes));
 }
 
