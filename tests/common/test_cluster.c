@@ -452,6 +452,7 @@ static void test_cluster_shorthand_rejects_bad_specs_naming_them(void **state)
 		"", "2", "2x", "x4", "0x4", "2x0", "16x17", "2x4,udp", "2x4,tcp,uart",
 		"2x4,tree,pipeline", "2x4,", "2x4,,tree", "2x4;tree", "-2x4", "2x4 ", " 2x4",
 		"2x4,tree,", "99999999999999999999x1", "1x99999999999999999999", "2x4,treeeeeeeeeeeeeeeeeeeee",
+		"2x4,mesh,mesh", "2x4,uart,mesh", "2x4,mesh,uart,tree",
 	};
 
 	(void)state;
@@ -613,6 +614,69 @@ static void test_cluster_display_statement_parses_and_round_trips(void **state)
 	}
 }
 
+/* `mesh` (docs/cluster.md): parsed, written, compared; refused over uart, mixed links, twice. */
+static void test_cluster_mesh_statement_parses_round_trips_and_refuses_uart(void **state)
+{
+	static const char text[] = "topology tree\nmesh   # direct send\n"
+				   "board 0 cores 2 link tcp 10.0.0.1:7000\n"
+				   "board 1 cores 2 link tcp 10.0.0.2:7000\ninsecure\n";
+	const struct bad_case cases[] = {
+		{ "mesh\nboard 0 cores 1 link pair\nboard 1 cores 1 link uart - 115200 from -\n", 3,
+		  "mesh: board 1's link is uart, and a cable carries one hop" },
+		{ "board 0 cores 1 link uart /dev/a 115200 from /dev/b\nmesh\n", 1,
+		  "mesh: board 0's link is uart" },
+		{ "mesh\nboard 0 cores 1 link tcp h:1\nboard 1 cores 1 link pair\n", 3,
+		  "mesh: board 1's link is pair but board 0's is tcp" },
+		{ "mesh\nmesh\nboard 0 cores 1 link pair\n", 2, "mesh already given on line 1" },
+		{ "mesh on\nboard 0 cores 1 link pair\n", 1, "mesh takes no words" },
+	};
+	struct vox_cluster *c = parse_ok(text), *d;
+	struct vox_err err = { 0 };
+	char *out;
+
+	(void)state;
+	assert_true(c->mesh);
+	assert_int_equal(c->topology, VOX_TOPO_KIND_TREE);
+	out = format(c);
+	assert_non_null(strstr(out, "\nmesh\n"));
+	free(out);
+	assert_round_trips(c);
+	d = parse_ok("topology tree\nboard 0 cores 2 link tcp 10.0.0.1:7000\n"
+		     "board 1 cores 2 link tcp 10.0.0.2:7000\ninsecure\n");
+	assert_false(d->mesh);
+	assert_false(vox_cluster_equal(c, d));
+	out = format(d);
+	assert_null(strstr(out, "mesh"));
+	free(out);
+	vox_cluster_free(d);
+	vox_cluster_free(c);
+	for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
+		char want[VOX_ERR_LEN];
+
+		memset(&err, 0, sizeof(err));
+		errno = 0;
+		assert_null(vox_cluster_parse(cases[i].text, strlen(cases[i].text), "m.conf", &err));
+		assert_int_equal(errno, EINVAL);
+		snprintf(want, sizeof(want), "m.conf:%d: %s", cases[i].line, cases[i].says);
+		if (strncmp(err.msg, want, strlen(want)) != 0)
+			fail_msg("case %zu: got \"%s\", want \"%s...\"", i, err.msg, want);
+	}
+	/* the shorthand: in any place among the options */
+	c = vox_cluster_shorthand("2x3,mesh,tree", &err);
+	assert_non_null(c);
+	assert_true(c->mesh);
+	assert_int_equal(c->topology, VOX_TOPO_KIND_TREE);
+	assert_int_equal(c->board[1].up.kind, VOX_HOP_TCP);
+	assert_round_trips(c);
+	vox_cluster_free(c);
+	c = vox_cluster_shorthand("1x4,pair,mesh", &err);
+	assert_non_null(c);
+	assert_true(c->mesh);
+	vox_cluster_free(c);
+	assert_null(vox_cluster_shorthand("2x2,uart,mesh", &err));
+	assert_non_null(strstr(err.msg, "a cable carries one hop"));
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -632,6 +696,7 @@ int main(void)
 		cmocka_unit_test(test_cluster_numbers_nodes_board_major_and_picks_each_uplink),
 		cmocka_unit_test(test_cluster_equal_sees_every_difference),
 		cmocka_unit_test(test_cluster_display_statement_parses_and_round_trips),
+		cmocka_unit_test(test_cluster_mesh_statement_parses_round_trips_and_refuses_uart),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
