@@ -170,7 +170,9 @@ static void assert_no_children_left(void)
 
 static void test_board_processes_over_tcp_and_uart_give_the_single_process_image(void **state)
 {
-	static const char *const specs[] = { "3x1,tcp", "2x2,tcp,tree", "2x2,uart", "3x1,uart" };
+	/* with mesh, voxnode makes the mesh links between the processes (node/board.c) */
+	static const char *const specs[] = { "3x1,tcp", "2x2,tcp,tree", "2x2,uart", "3x1,uart",
+					     "3x2,tcp,tree,mesh", "4x1,tcp,mesh" };
 	struct vox_volume *v;
 	(void)state;
 
