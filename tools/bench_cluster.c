@@ -24,14 +24,16 @@
  * one band's latency, not one image's).
  *
  * Usage: bench_cluster [-s head|ct512] [-m mode,...] [-n N,...]
- *                      [-t pipeline|tree] [-l pair|tcp] [-f frames] [-q]
- * (-q: no seed table).  Without options: everything.
+ *                      [-t pipeline|tree] [-l pair|tcp] [-f frames] [-q] [-W]
+ * (-q: no seed table).  Without options: everything.  -W: only the
+ * whole-cluster figure, the last N of -n (default 16) on the pipeline,
+ * the tree and the mesh (the cluster's `mesh`), median wall times.
  *
  * Topology "mesh" is the direct-send composite of node/compose.c, measured
  * on its own: N member threads, each rendering its slab and then running
  * the exchange and the gather at member 0 over a full mesh of in-board
  * pairs or of TCP loopback links authenticated as board links are
- * (node/mesh.c; the node loops do not drive it yet); compute is
+ * (node/mesh.c; -W measures the node loops driving it); compute is
  * the slowest member's render CPU, merge the largest exchange + gather
  * CPU of any member; the model sends each member's off-board bytes
  * through its board's one GbE port.
@@ -79,6 +81,7 @@ struct opts {
 	int nlink;
 	int frames;
 	bool table;
+	bool whole;              /* -W: only the whole-cluster figure */
 };
 
 /* What one (scene, link, topology, N, mode) measured, per frame. */
@@ -162,12 +165,14 @@ static int cluster_start(struct cluster *c, const struct vox_volume *vol, int no
 	struct vox_link *root;
 	char spec[48];
 	struct vox_cluster *cl;
+	/* "cluster-mesh": the whole cluster's renders on the mesh, over the pipeline's wiring */
+	const char *t = strcmp(topo, "cluster-mesh") == 0 ? "pipeline,mesh" : topo;
 
 	/* tcp: one node per board, so every hop is a TCP connection over loopback */
 	if (strcmp(link, "tcp") == 0)
-		snprintf(spec, sizeof(spec), "%dx1,tcp,%s", nodes, topo);
+		snprintf(spec, sizeof(spec), "%dx1,tcp,%s", nodes, t);
 	else
-		snprintf(spec, sizeof(spec), "1x%d,pair,%s", nodes, topo);
+		snprintf(spec, sizeof(spec), "1x%d,pair,%s", nodes, t);
 	memset(c, 0, sizeof(*c));
 	cl = vox_cluster_shorthand(spec, &c->err);
 	c->l = cl ? vox_launch_start(cl, 20000, &root, &c->err) : NULL;
@@ -597,6 +602,91 @@ static int bench_compression(const struct opts *o)
 	return 0;
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+
+	return x < y ? -1 : x > y;
+}
+
+/*
+ * The whole-cluster figure (-W): N nodes of the launcher, the controller
+ * and the node loops, rendering on the pipeline, the tree and the mesh
+ * ("cluster-mesh": the same cluster with `mesh`), per scene and mode; the
+ * median, lowest and highest wall time of @frames renders at turning
+ * angles, and per frame the largest merge CPU and bytes sent of any node
+ * (on the mesh: its pieces and part, node 1 also the image up).
+ */
+static int bench_whole(const struct opts *o)
+{
+	static const char *const topos[] = { "pipeline", "tree", "cluster-mesh" };
+	int nodes = o->counts[o->ncount - 1];
+
+	printf("\nwhole cluster, %d nodes, %d frames: median [lowest, highest] wall ms per frame\n"
+	       "%-5s %-4s %-12s %-9s %8s %8s %8s %8s %9s\n", nodes, o->frames, "scene", "link",
+	       "topo", "mode", "median", "lowest", "highest", "merge", "kB max");
+	for (int s = 0; s < o->nscene; s++) {
+		struct vox_volume *vol = NULL;
+		struct vox_err err = { 0 };
+		char name[32];
+
+		snprintf(name, sizeof(name), "phantom:%s", o->scenes[s]);
+		if (vox_dataset_load(name, &vol, &err)) {
+			fprintf(stderr, "bench: %s\n", err.msg);
+			return 1;
+		}
+		for (int li = 0; li < o->nlink; li++)
+			for (int ti = 0; ti < 3; ti++) {
+				struct cluster c;
+
+				if (cluster_start(&c, vol, nodes, o->links[li], topos[ti]))
+					return 1;
+				for (int mi = 0; mi < o->nmode; mi++) {
+					struct vox_node_stats st0[MAX_N], st[MAX_N];
+					struct vox_render_params p = { .threshold = 40, .skip_empty = true,
+								       .mode = o->modes[mi] };
+					uint32_t e = vox_image_id(vol->dx, vol->dy, vol->dz);
+					struct vox_image *img = vox_image_new(e, e, p.mode);
+					double wall[64], merge = 0, bytes = 0;
+					int frames = o->frames < 64 ? o->frames : 64;
+
+					p.voi = vox_voi_all(vol->dx, vol->dy, vol->dz);
+					vox_launch_stats(c.l, st0);
+					for (int f = 0; f < frames; f++) {
+						double t0 = bench_now_ms();
+
+						vox_view_init(&p.view, vol->dx, vol->dy, vol->dz, 30, 10.0 * f,
+							      0, 0, NULL);
+						if (!img || vox_ctl_render(c.ctl, &p, img, &c.err)) {
+							fprintf(stderr, "bench: %s\n", c.err.msg);
+							return 1;
+						}
+						wall[f] = bench_now_ms() - t0;
+					}
+					vox_launch_stats(c.l, st);
+					for (int i = 0; i < nodes; i++) {
+						double m = (st[i].cpu_ns_merge - st0[i].cpu_ns_merge) / 1e6;
+						double b = (double)(st[i].band_bytes_sent - st0[i].band_bytes_sent +
+								    st[i].mesh_bytes_sent - st0[i].mesh_bytes_sent);
+
+						merge = m / frames > merge ? m / frames : merge;
+						bytes = b / frames > bytes ? b / frames : bytes;
+					}
+					qsort(wall, (size_t)frames, sizeof(wall[0]), cmp_double);
+					printf("%-5s %-4s %-12s %-9s %8.2f %8.2f %8.2f %8.3f %9.0f\n",
+					       o->scenes[s], o->links[li], topos[ti],
+					       vox_mode_name(p.mode), wall[frames / 2], wall[0],
+					       wall[frames - 1], merge, bytes / 1e3);
+					fflush(stdout);
+					vox_image_free(img);
+				}
+				cluster_stop(&c);
+			}
+		vox_volume_free(vol);
+	}
+	return 0;
+}
+
 /* Index of N in the counts, or -1. */
 static int count_index(const struct opts *o, int n)
 {
@@ -676,6 +766,10 @@ static int parse_opts(int argc, char **argv, struct opts *o)
 			o->table = false;
 			continue;
 		}
+		if (strcmp(a, "-W") == 0) {
+			o->whole = true;
+			continue;
+		}
 		if (!v || a[0] != '-' || strlen(a) != 2)
 			return -1;
 		i++;
@@ -711,9 +805,11 @@ int main(int argc, char **argv)
 
 	if (parse_opts(argc, argv, &o)) {
 		fprintf(stderr, "usage: bench_cluster [-s head,ct512] [-m view,mip,...] [-n 1,2,4,8,16]\n"
-				"                     [-t pipeline,tree,mesh] [-l pair,tcp] [-f frames] [-q]\n");
+				"                     [-t pipeline,tree,mesh] [-l pair,tcp] [-f frames] [-q] [-W]\n");
 		return 2;
 	}
+	if (o.whole)
+		return bench_whole(&o) ? 1 : 0;
 	printf("cluster bench: threshold 40, %d frames per row at turning angles; CRC-32: %s\n"
 	       "CPU ms per frame: slowest node's compute, largest merge and link of any node;\n"
 	       "kB per frame sent up by node 0 and by the busiest node;\n"
