@@ -33,7 +33,7 @@ const char vox_filter_cli_usage[] =
 	"                        its voxels change; histograms count only its voxels\n"
 	"  --threshold T         histogram and equalise count only values > T, 0..255 (default 0)\n"
 	"  --histogram FILE      write the result's VOI histogram (values > T): 256 lines 'V COUNT'\n"
-	"  --cluster BxC[,tcp|uart|pair][,pipeline|tree]\n"
+	"  --cluster BxC[,tcp|uart|pair][,pipeline|tree][,mesh]\n"
 	"                        run the chain on a cluster of B boards x C cores (docs/cluster.md);\n"
 	"                        the output is the same file as without it\n"
 	"  --cluster-file FILE   on the running boards a cluster file names (voxnode --serve)\n"

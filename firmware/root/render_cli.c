@@ -73,7 +73,7 @@ const char vox_render_cli_usage[] =
 	"  --display SPEC        show every frame on a display too (then -o is optional; default:\n"
 	"                        the --cluster-file's display statement, if it has one):\n"
 	"                        tcp:HOST:PORT | uart:DEV[,BAUD][,rtscts] | png:FILE[,WxH] | fbdev:PATH\n"
-	"  --cluster BxC[,tcp|uart|pair][,pipeline|tree]\n"
+	"  --cluster BxC[,tcp|uart|pair][,pipeline|tree][,mesh]\n"
 	"                        render on B boards of C cores: pair in this process, tcp/uart as\n"
 	"                        one voxnode process per board on this machine (default tcp, pipeline)\n"
 	"  --cluster-file FILE   on the running boards a cluster file names (voxnode --serve)\n"

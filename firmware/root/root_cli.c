@@ -25,7 +25,7 @@ const char vox_root_cli_usage[] =
 	"  --display SPEC        show every render, slice, histogram and LUT on a display:\n"
 	"                        tcp:HOST:PORT | uart:DEV[,BAUD][,rtscts] (a voxtfg), or png:FILE[,WxH] |\n"
 	"                        fbdev:/dev/fb0 (a display in this process; docs/display.md)\n"
-	"  --cluster SPEC        work on a cluster: BxC[,tcp|uart|pair][,pipeline|tree]\n"
+	"  --cluster SPEC        work on a cluster: BxC[,tcp|uart|pair][,pipeline|tree][,mesh]\n"
 	"  --cluster-file FILE   work on the running boards a cluster file names (docs/cluster.md)\n"
 	"  --nodes N             the same as --cluster 1xN,pair,pipeline\n"
 	"  --version, --help\n"

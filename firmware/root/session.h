@@ -2,7 +2,7 @@
  * session.h - a cluster to work with, its controller connected, set up for
  * a volume and loaded with it.  The front ends' one way to reach a cluster.
  * Two kinds of spec (docs/cluster.md):
- *   "BxC[,tcp|uart|pair][,pipeline|tree]"  the shorthand: a local cluster,
+ *   "BxC[,tcp|uart|pair][,pipeline|tree][,mesh]"  the shorthand: a local cluster,
  *         started in this process when its links are pairs (launch.h), else
  *         as one voxnode process per board on this machine (spawn.h);
  *   "file:PATH"  a cluster file naming boards that already run (`voxnode

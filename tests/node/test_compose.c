@@ -21,6 +21,7 @@
 
 #include "common/image.h"
 #include "common/slab.h"
+#include "link/fdio.h"
 #include "link/message.h"
 #include "link/pair.h"
 #include "link/auth.h"
@@ -41,6 +42,7 @@ struct member {
 	uint32_t request;
 	int rc;
 	struct vox_err err;
+	struct member *fail_at;      /* test_compose_carries_on_after_a_member_failed */
 };
 
 struct mesh {
@@ -323,11 +325,15 @@ static void test_compose_refuses_a_piece_of_another_frame(void **state)
 	params(&p, v, VOX_MODE_MIP, rots[1], 0);
 	mesh_links(mh, 2, false);
 	mesh_setup(mh, &p, v);
-	/* member 1 is played by the test: it sends frame 3's piece where frame 4's is awaited */
+	/*
+	 * member 1 is played by the test: it sends frame 5's piece where frame
+	 * 4's is awaited (an earlier frame's would be dropped as a failed
+	 * frame's leftover, test_compose_carries_on_after_a_member_failed)
+	 */
 	vox_compose_part(p.view.h, 2, 0, &row0, &nrows);
 	lists = malloc(vox_msg_spans_room(p.view.w, nrows));
 	assert_non_null(lists);
-	assert_int_equal(vox_msg_spans_from(&m, 3, mh->m[1].own, &p.view, row0, nrows, lists), 0);
+	assert_int_equal(vox_msg_spans_from(&m, 5, mh->m[1].own, &p.view, row0, nrows, lists), 0);
 	assert_int_equal(vox_link_send_msg(mh->links[1 * 2 + 0], 0, &m, 1000), 0);
 	mh->m[0].request = 4;
 	member_main(&mh->m[0]);
@@ -401,6 +407,71 @@ static void test_compose_counts_bytes_sent(void **state)
 	vox_volume_free(v);
 }
 
+/* Frame 1 runs without member 2, which failed to render it: the others ask for its piece. */
+static void *member_or_fail_main(void *arg)
+{
+	struct member *m = arg;
+
+	if (m->request == 1 && m == m->fail_at) {
+		vox_compose_fail(m->c, m->request, -ENOMEM);
+		m->rc = -ENOMEM;
+		return NULL;
+	}
+	return member_main(arg);
+}
+
+/*
+ * A member that cannot take part says so (vox_compose_fail): every other
+ * member's frame fails at once with its status, naming it, instead of at
+ * the timeout; the pieces the failed frame left on the links are dropped
+ * by the next frame, which equals one render.
+ */
+static void test_compose_carries_on_after_a_member_failed(void **state)
+{
+	struct vox_volume *v = volume();
+	struct vox_render_params p;
+	struct vox_err err = { 0 };
+	struct mesh *mh = calloc(1, sizeof(*mh));
+	struct vox_image *ref;
+	pthread_t t[4];
+	(void)state;
+
+	assert_non_null(mh);
+	params(&p, v, VOX_MODE_VIEW, rots[1], 0);
+	mesh_links(mh, 4, false);
+	mesh_setup(mh, &p, v);
+	for (uint32_t request = 1; request <= 2; request++) {
+		int64_t t0 = vox_now_ms();
+
+		for (unsigned i = 0; i < 4; i++) {
+			mh->m[i].request = request;
+			mh->m[i].fail_at = &mh->m[2];
+			assert_int_equal(pthread_create(&t[i], NULL, member_or_fail_main, &mh->m[i]), 0);
+		}
+		for (unsigned i = 0; i < 4; i++)
+			pthread_join(t[i], NULL);
+		if (request == 1) {
+			/* well before the 5 s timeout */
+			assert_true(vox_now_ms() - t0 < 4000);
+			for (unsigned i = 0; i < 4; i++)
+				assert_int_equal(mh->m[i].rc, -ENOMEM);
+			assert_non_null(strstr(mh->m[0].err.msg, "failed frame 1"));
+		} else {
+			for (unsigned i = 0; i < 4; i++)
+				if (mh->m[i].rc)
+					fail_msg("frame 2, member %u: %s", i, mh->m[i].err.msg);
+		}
+	}
+	ref = vox_image_new(p.view.w, p.view.h, p.mode);
+	assert_non_null(ref);
+	assert_int_equal(vox_render_slab(&p, v, 0, 0, DZ, ref, &err), 0);
+	assert_same_image(mh->m[0].out, ref, "the frame after a failed one");
+	vox_image_free(ref);
+	mesh_free(mh);
+	free(mh);
+	vox_volume_free(v);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -412,6 +483,7 @@ int main(void)
 		cmocka_unit_test(test_compose_refuses_a_piece_of_another_frame),
 		cmocka_unit_test(test_compose_gather_refuses_a_part_of_other_slices),
 		cmocka_unit_test(test_compose_counts_bytes_sent),
+		cmocka_unit_test(test_compose_carries_on_after_a_member_failed),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);

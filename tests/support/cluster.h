@@ -23,7 +23,7 @@ int cluster_time_scale(void);
 struct vox_auth_key;
 void cluster_write_key(const char *path, struct vox_auth_key *key);
 
-/* Start the cluster @spec ("BxC[,tcp|uart|pair][,pipeline|tree]"), set it up for @v and load it. */
+/* Start the cluster @spec ("BxC[,tcp|uart|pair][,pipeline|tree][,mesh]"), set it up for @v and load it. */
 void cluster_up(struct cluster *cl, const char *spec, const struct vox_volume *v);
 
 /* Quit in order and join every node (each must have quit cleanly). */
