@@ -24,6 +24,7 @@
 #include "histogram.h"
 #include "link/frame.h"
 #include "link/message.h"
+#include "compose.h"
 #include "mailbox.h"
 #include "node.h"
 
@@ -38,7 +39,11 @@ _Static_assert(VOX_NODE_ROOT == VOX_TOPO_WIRE_ROOT, "the root's wire id");
 #define MERGE_IDLE_MS    20     /* an idle merger's look at pass-through items */
 #define HALO_QUEUED      8      /* halo slices a subprocessor holds before it takes them */
 
-/* Mailbox sources of the merger, each with its own bound. */
+/*
+ * Mailbox sources of the merger, each with its own bound: the jobs, own
+ * results, one per child, and on a mesh the end of each exchange
+ * (node_src_mesh).
+ */
 enum { SRC_JOBS = 0, SRC_OWN = 1, SRC_CHILD0 = 2 };
 
 /* Threads, for their CPU clocks: the three loops, then one reader per child. */
@@ -84,6 +89,7 @@ struct job {
 	enum job_kind kind;
 	uint32_t request;
 	struct vox_view view;         /* JOB_RENDER */
+	bool mesh;                    /* JOB_RENDER: composite on the mesh (every node does) */
 };
 
 /* ---- subprocessor work -------------------------------------------------- */
@@ -146,6 +152,8 @@ struct node_stats {
 	_Atomic uint64_t bands_sent;
 	_Atomic uint64_t band_bytes_sent;
 	_Atomic uint64_t halo_bytes_sent;
+	_Atomic uint64_t mesh_bytes_sent;
+	_Atomic uint64_t mesh_renders;
 };
 
 struct vox_node {
@@ -157,6 +165,12 @@ struct vox_node {
 	struct vox_link *up;
 	struct child child[VOX_NODE_CHILDREN_MAX];
 	unsigned nchild;
+
+	/* the mesh (node.h): links to every node, its compositor, the merger's part image */
+	struct vox_link **mesh;       /* mesh_n entries, ours NULL; NULL: no mesh */
+	unsigned mesh_n;
+	struct vox_compose *compose;  /* merger only */
+	struct vox_image *mesh_img;   /* merger only */
 
 	/* distributor only: the last setup */
 	uint32_t dx, dy, dz, z0, z1;
@@ -191,6 +205,12 @@ struct vox_node {
 	atomic_int result;            /* 0 after an orderly quit */
 	struct node_stats st;
 };
+
+/* The merger's source that says a mesh exchange has ended (after the children's). */
+static inline unsigned node_src_mesh(const struct vox_node *n)
+{
+	return SRC_CHILD0 + n->nchild;
+}
 
 /* ---- node.c: items, threads, sending, routing --------------------------- */
 
