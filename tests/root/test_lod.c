@@ -24,16 +24,9 @@
 #include "root/root.h"
 #include "support/args.h"
 #include "support/fixture.h"
+#include "support/roots.h"
 
 #define SCENE "load phantom:head,noise=8; voi 24:104,20:108,30:100; threshold 20"
-
-static void root_line(struct vox_root *r, const char *line)
-{
-	struct vox_err err = { 0 };
-
-	if (vox_root_run(r, line, &err))
-		fail_msg("voxroot -c '%s': %s", line, err.msg);
-}
 
 /* The root's last image, copied (caller frees), its size in *@n. */
 static uint8_t *image_of(const struct vox_root *r, size_t *n)

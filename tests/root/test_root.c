@@ -1,8 +1,9 @@
 /*
- * test_root.c - the root controller's command language: the same bytes as
- * voxrender and voxfilter for every mode and filter, here and on clusters;
- * scripts named by line; quoting; a failed command keeps the state; the
- * voxroot program's exit status.
+ * test_root.c - the root controller's command language: the histogram;
+ * scripts named by line; quoting; a failed command keeps the state;
+ * recorded sessions and displays replay; progress and link counters; the
+ * LUT editor; the voxroot program's exit status.  Renders and filters
+ * against voxrender and voxfilter: test_root_render.c, test_root_filter.c.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -27,162 +28,7 @@
 #include "support/args.h"
 #include "support/fixture.h"
 #include "support/program.h"
-
-/* Parse "PROG LINE" with @parse into @cli (failing the test with its message). */
-#define PARSE_LINE(prog, line, cli, err, parse)                                      \
-	do {                                                                          \
-		char *argv_[48];                                                      \
-		int argc_ = args_split(prog, line, argv_, 48);                        \
-		if (parse(argc_, argv_, cli, err))                                    \
-			fail_msg("%s %s: %s", prog, line, (err)->msg);                \
-	} while (0)
-
-static void voxrender(const char *line)
-{
-	struct vox_render_cli cli;
-	struct vox_err err = { 0 };
-
-	PARSE_LINE("voxrender", line, &cli, &err, vox_render_cli_parse);
-	if (vox_render_cli_run(&cli, stdout, &err))
-		fail_msg("voxrender %s: %s", line, err.msg);
-}
-
-static void voxfilter(const char *line)
-{
-	struct vox_filter_cli cli;
-	struct vox_err err = { 0 };
-
-	PARSE_LINE("voxfilter", line, &cli, &err, vox_filter_cli_parse);
-	if (vox_filter_cli_run(&cli, &err))
-		fail_msg("voxfilter %s: %s", line, err.msg);
-}
-
-static void root_line(struct vox_root *r, const char *line)
-{
-	struct vox_err err = { 0 };
-
-	if (vox_root_run(r, line, &err))
-		fail_msg("voxroot -c '%s': %s", line, err.msg);
-}
-
-static void same_files(const char *a, const char *b)
-{
-	size_t na, nb;
-	uint8_t *x = fx_read_file(a, &na), *y = fx_read_file(b, &nb);
-
-	if (na != nb || memcmp(x, y, na))
-		fail_msg("%s and %s differ (%zu and %zu bytes)", a, b, na, nb);
-	free(x);
-	free(y);
-}
-
-/* Every mode at an oblique angle, through the command language and through voxrender. */
-static void renders_equal(void **state, const char *cluster)
-{
-	static const char *const modes[] = { "view", "shade", "integrate", "layer", "mip",
-					     "minip", "mean", "cue" };
-	char a[PATH_LEN], b[PATH_LEN], line[3 * PATH_LEN];
-	struct vox_root *r = vox_root_new();
-
-	assert_non_null(r);
-	if (cluster) {
-		snprintf(line, sizeof(line), "cluster %s", cluster);
-		root_line(r, line);
-	}
-	root_line(r, "load phantom:head,noise=8; threshold 30; voi 4:120,0:128,10:118; lut 2");
-	for (size_t i = 0; i < sizeof(modes) / sizeof(modes[0]); i++) {
-		fx_path(state, "root.png", a);
-		fx_path(state, "render.png", b);
-		snprintf(line, sizeof(line), "render %s 30,45,10; save %s", modes[i], a);
-		root_line(r, line);
-		snprintf(line, sizeof(line),
-			 "phantom:head,noise=8 --mode %s --rot 30,45,10 --threshold 30 --voi 4:120,0:128,10:118 --lut 2 -o %s%s%s",
-			 modes[i], b, cluster ? " --cluster " : "", cluster ? cluster : "");
-		voxrender(line);
-		same_files(a, b);
-	}
-	root_line(r, "quit");
-	assert_true(vox_root_quitting(r));
-	vox_root_free(r);
-}
-
-static void test_root_renders_as_voxrender_does_here(void **state)
-{
-	renders_equal(state, NULL);
-}
-
-static void test_root_renders_as_voxrender_does_on_a_cluster(void **state)
-{
-	renders_equal(state, "2x2,pair,tree");
-}
-
-static void test_root_renders_as_voxrender_does_on_tcp_and_uart_clusters(void **state)
-{
-	renders_equal(state, "2x2,tcp,tree");
-	renders_equal(state, "3x1,uart,pipeline");
-}
-
-/* Every filter op and a chain, through the command language and through voxfilter. */
-static void filters_equal(void **state, const char *cluster)
-{
-	static const char *const ops[] = { "mean", "median", "min", "max", "laplace", "sobel",
-					   "roberts", "conv", "equalise", "gamma", "table",
-					   "median,sobel" };
-	char a[PATH_LEN], b[PATH_LEN], k[PATH_LEN], t[PATH_LEN], line[4 * PATH_LEN];
-	char table[256 * 4 + 1] = "";
-
-	fx_path(state, "k.txt", k);
-	{
-		static const char kernel[] = "1 2 1 2 4 2 1 2 1 2 4 2 4 8 4 2 4 2 1 2 1 2 4 2 1 2 1 64";
-		fx_write_file(k, kernel, sizeof(kernel) - 1);
-	}
-	for (int v = 0; v < 256; v++)
-		snprintf(table + strlen(table), sizeof(table) - strlen(table), "%d ", 255 - v);
-	fx_path(state, "t.txt", t);
-	fx_write_file(t, table, strlen(table));
-	for (size_t i = 0; i < sizeof(ops) / sizeof(ops[0]); i++) {
-		struct vox_root *r = vox_root_new();
-
-		fx_path(state, "root.nrrd", a);
-		fx_path(state, "filter.nrrd", b);
-		if (cluster) {
-			snprintf(line, sizeof(line), "cluster %s", cluster);
-			root_line(r, line);
-		}
-		snprintf(line, sizeof(line),
-			 "load phantom:pollen; threshold 10; voi 8:200,0:256,2:30; add yes; kernel %s; gamma 0.5; table %s; filter %s; save-object %s",
-			 k, t, ops[i], a);
-		root_line(r, line);
-		/* voxfilter takes only the options its operations use */
-		snprintf(line, sizeof(line),
-			 "phantom:pollen %s --op %s --threshold 10 --voi 8:200,0:256,2:30%s%s%s%s%s%s%s%s",
-			 b, ops[i], strstr(ops[i], "sobel") || strstr(ops[i], "laplace") ||
-			 strstr(ops[i], "roberts") ? " --add" : "",
-			 strcmp(ops[i], "conv") ? "" : " --kernel ", strcmp(ops[i], "conv") ? "" : k,
-			 strcmp(ops[i], "gamma") ? "" : " --gamma 0.5",
-			 strcmp(ops[i], "table") ? "" : " --table ", strcmp(ops[i], "table") ? "" : t,
-			 cluster ? " --cluster " : "", cluster ? cluster : "");
-		voxfilter(line);
-		same_files(a, b);
-		vox_root_free(r);
-	}
-}
-
-static void test_root_filters_as_voxfilter_does_here(void **state)
-{
-	filters_equal(state, NULL);
-}
-
-static void test_root_filters_as_voxfilter_does_on_a_cluster(void **state)
-{
-	filters_equal(state, "1x3,pair,pipeline");
-}
-
-static void test_root_filters_as_voxfilter_does_on_tcp_and_uart_clusters(void **state)
-{
-	filters_equal(state, "2x1,tcp,tree");
-	filters_equal(state, "2x1,uart,pipeline");
-}
+#include "support/roots.h"
 
 static void test_root_histogram_is_voxfilters(void **state)
 {
@@ -195,7 +41,7 @@ static void test_root_histogram_is_voxfilters(void **state)
 	snprintf(line, sizeof(line), "load phantom:ic; threshold 5; filter mean; histogram %s", a);
 	root_line(r, line);
 	snprintf(line, sizeof(line), "phantom:ic %s --op mean --threshold 5 --histogram %s", out, b);
-	voxfilter(line);
+	run_voxfilter(line);
 	same_files(a, b);
 	vox_root_free(r);
 }
@@ -490,18 +336,6 @@ static void test_root_display_is_recorded_and_replays_to_the_same_screen(void **
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
-		cmocka_unit_test_setup_teardown(test_root_renders_as_voxrender_does_here, fx_setup,
-						fx_teardown),
-		cmocka_unit_test_setup_teardown(test_root_renders_as_voxrender_does_on_a_cluster,
-						fx_setup, fx_teardown),
-		cmocka_unit_test_setup_teardown(test_root_renders_as_voxrender_does_on_tcp_and_uart_clusters,
-						fx_setup, fx_teardown),
-		cmocka_unit_test_setup_teardown(test_root_filters_as_voxfilter_does_here, fx_setup,
-						fx_teardown),
-		cmocka_unit_test_setup_teardown(test_root_filters_as_voxfilter_does_on_tcp_and_uart_clusters,
-						fx_setup, fx_teardown),
-		cmocka_unit_test_setup_teardown(test_root_filters_as_voxfilter_does_on_a_cluster,
-						fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_root_histogram_is_voxfilters, fx_setup,
 						fx_teardown),
 		cmocka_unit_test_setup_teardown(test_root_failed_commands_keep_the_state, fx_setup,

@@ -19,38 +19,9 @@
 #include "root/root.h"
 #include "support/args.h"
 #include "support/fixture.h"
+#include "support/roots.h"
 
 #define LINE_LEN 4096
-
-static void voxrender(const char *line)
-{
-	struct vox_render_cli cli;
-	struct vox_err err = { 0 };
-	char *argv[48];
-	int argc = args_split("voxrender", line, argv, 48);
-
-	if (vox_render_cli_parse(argc, argv, &cli, &err) || vox_render_cli_run(&cli, stdout, &err))
-		fail_msg("voxrender %s: %s", line, err.msg);
-}
-
-static void root_line(struct vox_root *r, const char *line)
-{
-	struct vox_err err = { 0 };
-
-	if (vox_root_run(r, line, &err))
-		fail_msg("voxroot -c '%s': %s", line, err.msg);
-}
-
-static void same_files(const char *a, const char *b)
-{
-	size_t na, nb;
-	uint8_t *x = fx_read_file(a, &na), *y = fx_read_file(b, &nb);
-
-	if (na != nb || memcmp(x, y, na))
-		fail_msg("%s and %s differ (%zu and %zu bytes)", a, b, na, nb);
-	free(x);
-	free(y);
-}
 
 static void test_root_lit_renders_as_voxrender_does(void **state)
 {
@@ -68,7 +39,7 @@ static void test_root_lit_renders_as_voxrender_does(void **state)
 		root_line(r, line);
 		snprintf(line, sizeof(line), "phantom:head,noise=8 --mode lit --rot 30,45,10 "
 			 "--threshold 30%s -o %s", lights[i][1], b);
-		voxrender(line);
+		run_voxrender(line);
 		same_files(a, b);
 	}
 	vox_root_free(r);
@@ -88,7 +59,7 @@ static void test_root_eye_renders_as_voxrender_does(void **state)
 	root_line(r, line);
 	snprintf(line, sizeof(line), "phantom:head --method raycast --eye 200 --mode lit "
 		 "--rot 20,30,0 --threshold 40 -o %s", b);
-	voxrender(line);
+	run_voxrender(line);
 	same_files(a, b);
 	/* forward cannot: the method says so */
 	assert_int_equal(vox_root_run(r, "method forward; render", &err), -EINVAL);
@@ -131,10 +102,10 @@ static void test_voxrender_lit_on_a_cluster_is_forward_only(void **state)
 	fx_path(state, "here.png", b);
 	snprintf(line, sizeof(line), "phantom:head,noise=8 --mode lit --rot 30,45,10 --threshold 30 "
 		 "--light 1,2,-3 --nodes 5 -o %s", a);
-	voxrender(line);
+	run_voxrender(line);
 	snprintf(line, sizeof(line), "phantom:head,noise=8 --mode lit --rot 30,45,10 --threshold 30 "
 		 "--light 1,2,-3 -o %s", b);
-	voxrender(line);
+	run_voxrender(line);
 	same_files(a, b);
 }
 

@@ -24,18 +24,11 @@
 #include "root/root.h"
 #include "support/fixture.h"
 #include "support/volfile.h"
+#include "support/roots.h"
 
 #define DX 24
 #define DY 20
 #define DZ 12
-
-static void root_line(struct vox_root *r, const char *line)
-{
-	struct vox_err err = { 0 };
-
-	if (vox_root_run(r, line, &err))
-		fail_msg("voxroot -c '%s': %s", line, err.msg);
-}
 
 /* A 16-bit ball of 3000 in a ramp of 0..999 (0.5 x 0.5 x 1 mm), written by hand. */
 static void write_u16(void **state, char *path, uint16_t *samples)
