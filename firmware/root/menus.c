@@ -77,7 +77,6 @@ static const struct vox_menu_entry color_menu[] = {
 	ASK_FILE_READ("Load LUT", "lut %s", "LUT file to read (768 bytes)"),
 	ASK_FILE_WRITE("Save LUT", "save-lut %s", "LUT file to write (768 bytes)"),
 	STATE("Edit LUT", VOX_STATE_LUT),
-	ASK_STRING("Display", "display %s", "Display: tcp:HOST:PORT png:FILE fbdev:DEV or none"),
 	ASK_STRING("Transfer function", "tf %s", "Alpha: FILE, ramp:LO:HI[:OPACITY][:RRGGBB] or off"),
 	/* region growing: the region's measurements, then renders mark it in its colour */
 	ASK_STRING("Region (own colour)", "region %s", "Region: X,Y,Z LO:HI [6|26], or off"),
@@ -91,6 +90,8 @@ static const struct vox_menu_entry grabber_menu[] = {
 		VOX_DIM_MAX - 1),
 	ASK_FILE_WRITE("Save grab", "save %s", "Image file to write (.png)"),
 	GREY("Grabber settings", GRABBER_SET),
+	/* the display is the grabber's board (voxtfg serves both) */
+	ASK_STRING("Display", "display %s", "Display: tcp:HOST:PORT png:FILE fbdev:DEV or none"),
 };
 
 static const struct vox_menu_entry object_menu[] = {

@@ -87,8 +87,8 @@ static uint64_t check_views(struct cluster *cl, const struct vox_volume *v, cons
 
 	for (size_t a = 0; a < sizeof(rot) / sizeof(rot[0]); a++)
 		for (int m = 0; m < VOX_MODE_COUNT; m++) {
-			if ((!all_modes && (m + (int)a) % 2))
-				continue;
+			if ((!all_modes && (m + (int)a) % 2) || m == VOX_MODE_ALPHA)
+				continue;       /* alpha renders locally (no wire form) */
 			struct scene s = { .mode = (enum vox_mode)m,
 					   .rot = { rot[a][0], rot[a][1], rot[a][2] },
 					   .threshold = (uint8_t)(a * 30), .cue = (uint8_t)(40 + 20 * a) };
