@@ -24,48 +24,13 @@
 #include "support/cluster.h"
 #include "support/scene.h"
 
-/* Render @s on the cluster; compare with the single-process render, byte for byte. */
-static void check_render(struct cluster *cl, const struct vox_volume *v, const struct scene *s,
-			 const char *spec)
-{
-	struct vox_render_params p = { .mode = s->mode, .threshold = s->threshold, .zcut = s->zcut,
-				       .cue = s->cue ? s->cue : 100, .skip_empty = true };
-	struct vox_err err = { 0 };
-	struct vox_image *img;
-	uint32_t w, h;
-	uint8_t *want = scene_render(v, s, 1, &w, &h), *got;
-
-	p.voi = vox_voi_all(v->dx, v->dy, v->dz);
-	assert_int_equal(vox_view_init(&p.view, v->dx, v->dy, v->dz, s->rot[0], s->rot[1],
-				       s->rot[2], 0, NULL), 0);
-	img = vox_image_new(p.view.w, p.view.h, p.mode);
-	if (vox_ctl_render(cl->ctl, &p, img, &err))
-		fail_msg("%s: render: %s", spec, err.msg);
-	got = malloc((size_t)w * h);
-	vox_image_final(img, got);
-	if (scene_diff(want, got, w, h, spec))
-		fail_msg("%s: %s at (%g,%g,%g) differs from the single-process image", spec,
-			 vox_mode_name(s->mode), s->rot[0], s->rot[1], s->rot[2]);
-	free(got);
-	free(want);
-	vox_image_free(img);
-}
 
 static void check_cluster(const char *spec, const struct vox_volume *v, bool all_modes)
 {
-	static const double rot[][3] = { { 0, 0, 0 }, { 30, 45, 60 }, { 0, 90, 0 }, { 200, 10, 100 } };
 	struct cluster cl;
 
 	cluster_up(&cl, spec, v);
-	for (size_t a = 0; a < sizeof(rot) / sizeof(rot[0]); a++)
-		for (int m = 0; m < VOX_MODE_COUNT; m++) {
-			if ((!all_modes && (m + (int)a) % 2) || m == VOX_MODE_ALPHA)
-				continue;       /* alpha renders locally */
-			struct scene s = { .mode = (enum vox_mode)m,
-					   .rot = { rot[a][0], rot[a][1], rot[a][2] },
-					   .threshold = (uint8_t)(a * 30), .cue = (uint8_t)(40 + 20 * a) };
-			check_render(&cl, v, &s, spec);
-		}
+	cluster_check_views(&cl, v, spec, all_modes);
 	cluster_down(&cl, spec);
 }
 
@@ -211,7 +176,7 @@ static void test_the_root_refuses_a_render_above_the_node_budget_before_sending(
 	vox_image_free(img);
 	/* the cluster is as it was: a render that fits comes back whole */
 	struct scene s = { .mode = VOX_MODE_MIP, .rot = { 10, 20, 30 } };
-	check_render(&cl, v, &s, "memory 64");
+	cluster_check_render(&cl, v, &s, "memory 64");
 	cluster_down(&cl, "memory 64");
 	vox_volume_free(v);
 }

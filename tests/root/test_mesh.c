@@ -50,53 +50,7 @@ static void mesh_down(struct cluster *cl, const char *spec, uint64_t renders)
 	free(st);
 }
 
-/* Render @s on the cluster; compare with the single-process render, byte for byte. */
-static void check_render(struct cluster *cl, const struct vox_volume *v, const struct scene *s,
-			 const char *spec)
-{
-	struct vox_render_params p = { .mode = s->mode, .threshold = s->threshold, .zcut = s->zcut,
-				       .cue = s->cue ? s->cue : 100, .skip_empty = true };
-	struct vox_err err = { 0 };
-	struct vox_image *img;
-	uint32_t w, h;
-	uint8_t *want = scene_render(v, s, 1, &w, &h), *got;
 
-	p.voi = vox_voi_all(v->dx, v->dy, v->dz);
-	assert_int_equal(vox_view_init(&p.view, v->dx, v->dy, v->dz, s->rot[0], s->rot[1],
-				       s->rot[2], 0, NULL), 0);
-	img = vox_image_new(p.view.w, p.view.h, p.mode);
-	if (vox_ctl_render(cl->ctl, &p, img, &err))
-		fail_msg("%s: render: %s", spec, err.msg);
-	got = malloc((size_t)w * h);
-	vox_image_final(img, got);
-	if (scene_diff(want, got, w, h, spec))
-		fail_msg("%s: %s at (%g,%g,%g) differs from the single-process image", spec,
-			 vox_mode_name(s->mode), s->rot[0], s->rot[1], s->rot[2]);
-	free(got);
-	free(want);
-	vox_image_free(img);
-}
-
-/* Every mode (or every other one) at four views; returns the renders made. */
-static uint64_t check_views(struct cluster *cl, const struct vox_volume *v, const char *spec,
-			    bool all_modes)
-{
-	static const double rot[][3] = { { 0, 0, 0 }, { 30, 45, 60 }, { 0, 90, 0 },
-					 { 200, 10, 100 } };
-	uint64_t renders = 0;
-
-	for (size_t a = 0; a < sizeof(rot) / sizeof(rot[0]); a++)
-		for (int m = 0; m < VOX_MODE_COUNT; m++) {
-			if ((!all_modes && (m + (int)a) % 2) || m == VOX_MODE_ALPHA)
-				continue;       /* alpha renders locally (no wire form) */
-			struct scene s = { .mode = (enum vox_mode)m,
-					   .rot = { rot[a][0], rot[a][1], rot[a][2] },
-					   .threshold = (uint8_t)(a * 30), .cue = (uint8_t)(40 + 20 * a) };
-			check_render(cl, v, &s, spec);
-			renders++;
-		}
-	return renders;
-}
 
 /* A node's message (why a render failed): shown with the failure. */
 static void mesh_said(void *arg, uint16_t node, const char *sender, const char *text)
@@ -112,7 +66,7 @@ static void check_cluster(const char *spec, const struct vox_volume *v, bool all
 
 	cluster_up(&cl, spec, v);
 	vox_ctl_on_message(cl.ctl, mesh_said, NULL);
-	mesh_down(&cl, spec, check_views(&cl, v, spec, all_modes));
+	mesh_down(&cl, spec, cluster_check_views(&cl, v, spec, all_modes));
 }
 
 static void test_mesh_clusters_of_pairs_equal_the_single_process_image(void **state)
@@ -215,13 +169,13 @@ static void test_mesh_cluster_histogram_and_slices_travel_the_tree(void **state)
 		if (vox_ctl_histogram(cl.ctl, &voi, 30, bins, &err))
 			fail_msg("%s: histogram: %s", specs[i], err.msg);
 		assert_memory_equal(bins, want.bin, sizeof(bins));
-		check_render(&cl, v, &s, specs[i]);
+		cluster_check_render(&cl, v, &s, specs[i]);
 		for (uint32_t z = 0; z < v->dz; z++) {
 			if (vox_ctl_send_slice(cl.ctl, z, slice, &err))
 				fail_msg("%s: send slice %u: %s", specs[i], z, err.msg);
 			assert_memory_equal(slice, vox_volume_dst_at(v, 0, 0, z), sizeof(slice));
 		}
-		check_render(&cl, v, &s, specs[i]);
+		cluster_check_render(&cl, v, &s, specs[i]);
 		mesh_down(&cl, specs[i], 2);
 	}
 	vox_volume_free(v);
