@@ -38,6 +38,7 @@ static const char *const kind_names[VOX_KIND_COUNT] = {
 	[VOX_KIND_SPANS] = "spans", [VOX_KIND_RENDER_METHOD] = "render_method",
 	/* region growing (v2) */
 	[VOX_KIND_REGION] = "region", [VOX_KIND_REGION_SUMS] = "region_sums",
+	[VOX_KIND_RENDER_EYE] = "render_eye",
 };
 
 static uint8_t bulk[1024];
@@ -70,6 +71,10 @@ static void sample(uint16_t type, struct vox_msg *m)
 		m->u.render.p.threshold = 10;
 		m->u.render.p.skip_empty = true;
 		break;
+	case VOX_KIND_RENDER_EYE:
+		m->u.render_method.r.p.eye = 60;
+		m->u.render_method.r.p.eye_x = 8;
+		/* fall through */
 	case VOX_KIND_RENDER_METHOD:
 		vox_view_init(&m->u.render_method.r.p.view, 16, 12, 8, 30, 45.5, -60.25, 0, NULL);
 		m->u.render_method.r.request = 4;

@@ -117,6 +117,10 @@ struct vox_voi vox_voi_all(uint32_t dx, uint32_t dy, uint32_t dz);
 int vox_voi_check(const struct vox_voi *voi, uint32_t dx, uint32_t dy, uint32_t dz,
 		  struct vox_err *err);
 
+/* The eye's largest distance (voxels) and offset (1/16 voxel) a request may carry. */
+#define VOX_EYE_MAX   1000000u
+#define VOX_EYE_X_MAX (16 * 1000000)
+
 /* Everything a render request carries (the wire's pe.render, in integers). */
 struct vox_render_params {
 	enum vox_mode mode;

@@ -316,6 +316,22 @@ static void k_render_method(struct cur *c, struct vox_msg_render_method *m)
 	}
 }
 
+/*
+ * pe.render.eye: pe.render.method's payload, then the eye's distance (u32,
+ * 1..VOX_EYE_MAX voxels) and its offset along view x (i32, 1/16 voxel,
+ * |x| <= VOX_EYE_X_MAX): perspective and stereo on a cluster.  ray.c
+ * turns both into doubles, so no value here overflows there.
+ */
+static void k_render_eye(struct cur *c, struct vox_msg_render_method *m)
+{
+	k_render_method(c, m);
+	c_u32(c, &m->r.p.eye);
+	c_i32(c, &m->r.p.eye_x);
+	c_check(c, m->r.p.eye >= 1 && m->r.p.eye <= VOX_EYE_MAX, "render eye distance");
+	c_check(c, m->r.p.eye_x >= -VOX_EYE_X_MAX && m->r.p.eye_x <= VOX_EYE_X_MAX,
+		"render eye offset");
+}
+
 static void k_histreq(struct cur *c, struct vox_msg_histreq *m)
 {
 	c_u32(c, &m->request);
@@ -766,6 +782,7 @@ static const struct msg_info msg_table[] = {
 	{ VOX_MSG_PE_FILTER, VOX_KIND_FILTER, "pe.filter" },
 	{ VOX_MSG_PE_GREY_TRANSFORM, VOX_KIND_GREY, "pe.grey.transform" },
 	{ VOX_MSG_PE_RENDER_METHOD, VOX_KIND_RENDER_METHOD, "pe.render.method" },
+	{ VOX_MSG_PE_RENDER_EYE, VOX_KIND_RENDER_EYE, "pe.render.eye" },
 	{ VOX_MSG_MERGE_IMAGE, VOX_KIND_IMAGE, "merge.image" },
 	{ VOX_MSG_MERGE_HISTOGRAM, VOX_KIND_HISTOGRAM, "merge.histogram" },
 	{ VOX_MSG_MERGE_DONE, VOX_KIND_DONE, "merge.done" },
@@ -865,6 +882,7 @@ static int msg_walk(struct cur *c, int kind, struct vox_msg *m)
 	case VOX_KIND_PARAMS: k_params(c, &m->u.params); break;
 	case VOX_KIND_SPANS: k_spans(c, &m->u.spans); break;
 	case VOX_KIND_RENDER_METHOD: k_render_method(c, &m->u.render_method); break;
+	case VOX_KIND_RENDER_EYE: k_render_eye(c, &m->u.render_method); break;
 	case VOX_KIND_REGION: k_region(c, &m->u.region); break;
 	case VOX_KIND_REGION_SUMS: k_region_sums(c, &m->u.region_sums); break;
 	default: return -ENOMSG;
@@ -1211,7 +1229,8 @@ int vox_msg_format(const struct vox_msg *m, char *buf, size_t len)
 				    m->u.render.request, mode ? mode : "?", p->view.w, p->view.h,
 				    p->threshold, p->zcut);
 	}
-	case VOX_KIND_RENDER_METHOD: {
+	case VOX_KIND_RENDER_METHOD:
+	case VOX_KIND_RENDER_EYE: {
 		const struct vox_msg_render_method *rm = &m->u.render_method;
 		const char *mode = vox_mode_name(rm->r.p.mode), *how = vox_method_name(rm->how.method);
 		return n + snprintf(b, l, " request=%u mode=%s method=%s rate=%u image=%ux%u "

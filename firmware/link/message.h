@@ -55,6 +55,7 @@ enum vox_msg_type {
 	VOX_MSG_PE_FILTER          = VOX_MSG(VOX_TAG_COMMAND, 0x16),
 	VOX_MSG_PE_GREY_TRANSFORM  = VOX_MSG(VOX_TAG_COMMAND, 0x17),
 	VOX_MSG_PE_RENDER_METHOD   = VOX_MSG(VOX_TAG_COMMAND, 0x18),   /* v2 */
+	VOX_MSG_PE_RENDER_EYE      = VOX_MSG(VOX_TAG_COMMAND, 0x19),   /* v2: with the eye */
 	VOX_MSG_MERGE_IMAGE        = VOX_MSG(VOX_TAG_COMMAND, 0x30),
 	VOX_MSG_MERGE_HISTOGRAM    = VOX_MSG(VOX_TAG_COMMAND, 0x31),
 	VOX_MSG_MERGE_DONE         = VOX_MSG(VOX_TAG_COMMAND, 0x32),
@@ -116,6 +117,7 @@ enum vox_msg_kind {
 	/* region growing (v2) */
 	VOX_KIND_REGION,        /* v2 */
 	VOX_KIND_REGION_SUMS,   /* v2 */
+	VOX_KIND_RENDER_EYE,    /* v2: pe.render.method's, then the eye (perspective, stereo) */
 	VOX_KIND_COUNT
 };
 

@@ -83,7 +83,7 @@ static int build_request(struct vox_node *n, const struct vox_msg *m, struct wor
 static int build_render(struct vox_node *n, const struct vox_msg *m, struct work *w)
 {
 	(void)n;
-	if (m->type == VOX_MSG_PE_RENDER_METHOD) {
+	if (m->type == VOX_MSG_PE_RENDER_METHOD || m->type == VOX_MSG_PE_RENDER_EYE) {
 		w->request = m->u.render_method.r.request;
 		w->u.render = (struct work_render){ m->u.render_method.r.p, m->u.render_method.how };
 		return 0;
@@ -143,6 +143,7 @@ static const struct dist_cmd dist_cmds[] = {
 	{ VOX_MSG_PE_RESULT_AS_ORIG, true, JOB_DONE,   WORK_RESULT, build_request, NULL },
 	{ VOX_MSG_PE_RENDER,        true,  JOB_RENDER, WORK_RENDER, build_render,  NULL },
 	{ VOX_MSG_PE_RENDER_METHOD, true,  JOB_RENDER, WORK_RENDER, build_render,  NULL },
+	{ VOX_MSG_PE_RENDER_EYE,    true,  JOB_RENDER, WORK_RENDER, build_render,  NULL },
 	{ VOX_MSG_PE_HISTOGRAM,     true,  JOB_HIST,   WORK_HIST,   build_hist,    NULL },
 	{ VOX_MSG_PE_FILTER,        true,  JOB_DONE,   WORK_FILTER, build_filter,  NULL },
 	{ VOX_MSG_PE_GREY_TRANSFORM, true, JOB_DONE,   WORK_GREY,   build_grey,    NULL },

@@ -383,7 +383,14 @@ static int ctl_render_into(struct vox_ctl *c, const struct vox_render_params *p,
 		return rc;
 	if (img->w != w || img->h != h || img->mode != p->mode)
 		return vox_err_set(err, -EINVAL, "render: image does not match the request");
-	if (how && how->method != VOX_METHOD_FORWARD) {
+	if (p->eye) {
+		/* perspective (and stereo's offset eye) travel only in pe.render.eye */
+		m.type = VOX_MSG_PE_RENDER_EYE;
+		m.u.render_method = (struct vox_msg_render_method){
+			{ ++c->request, *p },
+			how ? *how : (struct vox_render_method){ VOX_METHOD_FORWARD, 0, { 0, 0, 0 } }
+		};
+	} else if (how && how->method != VOX_METHOD_FORWARD) {
 		m.type = VOX_MSG_PE_RENDER_METHOD;
 		m.u.render_method = (struct vox_msg_render_method){ { ++c->request, *p }, *how };
 	} else {

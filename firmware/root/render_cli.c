@@ -274,7 +274,7 @@ static int rcli_option(int c, const char *arg, void *ctx, struct vox_err *err)
 			ret = vox_err_set(err, -EINVAL, "--connect '%s': expected 6 or 26", arg);
 		return ret;
 	case OPT_UPPER: return vox_arg_uint("upper", arg, 0, 255, &cli->upper, err);
-	case OPT_EYE: return vox_arg_uint("eye", arg, 1, 1000000, &cli->eye, err);
+	case OPT_EYE: return vox_arg_uint("eye", arg, 1, VOX_EYE_MAX, &cli->eye, err);
 	case OPT_STEREO: return vox_arg_double("stereo", arg, 0.0625, 1000, &cli->stereo, err);
 	case OPT_DISTANCE:
 		cli->have_distance = true;
@@ -301,9 +301,6 @@ static int rcli_check(int argc, char **argv, struct vox_render_cli *cli, struct 
 	if (cli->common.cluster && cli->slabs != 1)
 		return vox_err_set(err, -EINVAL,
 				   "--slabs and --cluster/--nodes: a cluster renders one slab per node");
-	if (cli->eye && cli->common.cluster)
-		return vox_err_set(err, -EINVAL, "--eye and --cluster/--nodes: perspective renders "
-				   "here only (the cluster's requests carry no eye yet)");
 	if (cli->eye && !cli->method_auto && cli->method != VOX_METHOD_RAYCAST &&
 	    cli->method != VOX_METHOD_RAYCAST_LINEAR && cli->method != VOX_METHOD_REFERENCE &&
 	    cli->method != VOX_METHOD_REFERENCE_LINEAR)

@@ -850,7 +850,7 @@ static int cmd_uint(struct vox_root *r, int argc, char **argv, struct vox_err *e
 {
 	static const struct { const char *name; unsigned long max; } rows[] = {
 		{ "threshold", 255 }, { "zcut", 2 * VOX_DIM_MAX }, { "cue", 100 },
-		{ "size", 2 * VOX_DIM_MAX }, { "eye", 1000000 },
+		{ "size", 2 * VOX_DIM_MAX }, { "eye", VOX_EYE_MAX },
 	};
 	uint32_t *fields[] = { &r->s.threshold, &r->s.zcut, &r->s.cue, &r->s.size, &r->s.eye };
 
@@ -1001,9 +1001,6 @@ static int root_render(struct vox_root *r, bool coarse, struct vox_err *err)
 	if (ret == 0 && p.mode == VOX_MODE_ALPHA && r->s.cluster[0])
 		ret = vox_err_set(err, -EINVAL, "mode alpha on a cluster: alpha renders here only "
 				  "(cluster none; slabs N for slab compositing)");
-	if (ret == 0 && p.eye && r->s.cluster[0])
-		ret = vox_err_set(err, -EINVAL, "eye %u on a cluster: perspective renders here only "
-				  "(eye 0 for parallel, or cluster none)", p.eye);
 	if (ret == 0 && p.mode == VOX_MODE_LIT && r->s.cluster[0] &&
 	    r->s.method != VOX_METHOD_FORWARD)
 		ret = vox_err_set(err, -EINVAL, "mode lit, method %s on a cluster: on a cluster lit "

@@ -63,6 +63,10 @@ static void sample(uint16_t type, struct vox_msg *m)
 		p->skip_empty = true;
 		break;
 	}
+	case VOX_KIND_RENDER_EYE:
+		m->u.render_method.r.p.eye = 120;
+		m->u.render_method.r.p.eye_x = -40;
+		/* fall through */
 	case VOX_KIND_RENDER_METHOD: {
 		struct vox_msg_render_method *rm = &m->u.render_method;
 		rm->r.request = 7654321;
@@ -344,6 +348,48 @@ static void test_message_render_method_carries_exact_angles(void **state)
 	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
 	m.u.render_method.how.rot[1] = 0.0 / 0.0;
 	assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
+}
+
+static void put_le32(uint8_t *b, uint32_t v)
+{
+	for (int i = 0; i < 4; i++)
+		b[i] = (uint8_t)(v >> (8 * i));
+}
+
+/* pe.render.eye: pe.render.method's 148 bytes, then the eye's distance and offset. */
+static void test_message_render_eye_carries_the_eye(void **state)
+{
+	struct vox_msg m, back;
+	uint8_t buf[256];
+	(void)state;
+
+	sample(VOX_MSG_PE_RENDER_EYE, &m);
+	long n = vox_msg_encode(&m, buf, sizeof(buf));
+	assert_int_equal(n, 156);
+	assert_int_equal(vox_msg_parse(VOX_MSG_PE_RENDER_EYE, buf, (size_t)n, &back, NULL), 0);
+	assert_int_equal(back.u.render_method.r.p.eye, 120);
+	assert_int_equal(back.u.render_method.r.p.eye_x, -40);
+	assert_int_equal(back.u.render_method.how.method, VOX_METHOD_RAYCAST_LINEAR);
+	/* pe.render.method's own payload has no eye */
+	assert_int_equal(vox_msg_parse(VOX_MSG_PE_RENDER_EYE, buf, 148, &back, NULL), -EBADMSG);
+	/* no eye, one past the farthest, an offset past the widest: refused both ways */
+	for (int k = 0; k < 3; k++) {
+		sample(VOX_MSG_PE_RENDER_EYE, &m);
+		if (k == 0)
+			m.u.render_method.r.p.eye = 0;
+		else if (k == 1)
+			m.u.render_method.r.p.eye = VOX_EYE_MAX + 1;
+		else
+			m.u.render_method.r.p.eye_x = -VOX_EYE_X_MAX - 1;
+		assert_int_equal(vox_msg_encode(&m, buf, sizeof(buf)), -EINVAL);
+		m.type = VOX_MSG_PE_RENDER_METHOD;        /* the same fields, without the eye */
+		n = vox_msg_encode(&m, buf, sizeof(buf));
+		assert_int_equal(n, 148);
+		put_le32(buf + 148, k == 1 ? VOX_EYE_MAX + 1 : k == 0 ? 0 : 60);
+		put_le32(buf + 152, k == 2 ? (uint32_t)-(VOX_EYE_X_MAX + 1) : 0);
+		assert_int_equal(vox_msg_parse(VOX_MSG_PE_RENDER_EYE, buf, 156, &back, NULL),
+				 -EBADMSG);
+	}
 }
 
 static struct vox_image *random_image(enum vox_mode mode, uint32_t w, uint32_t h, unsigned seed)
@@ -815,6 +861,7 @@ int main(void)
 		cmocka_unit_test(test_message_text_tails_at_edge_lengths),
 		cmocka_unit_test(test_message_render_carries_the_exact_integer_view),
 		cmocka_unit_test(test_message_render_method_carries_exact_angles),
+		cmocka_unit_test(test_message_render_eye_carries_the_eye),
 		cmocka_unit_test(test_message_image_bands_rebuild_the_partial_image),
 		cmocka_unit_test(test_message_image_planes_leave_room_for_mean_mode),
 		cmocka_unit_test(test_message_spans_rebuild_bands_sparse_empty_and_full),

@@ -2,6 +2,8 @@
  * test_render_stereo.c - voxrender --eye D --stereo SEP: OUT.png is the
  * left and right eyes' pictures side by side, OUT-anaglyph.png their
  * red-cyan anaglyph (red the left eye, green and blue the right, 16 levels).
+ * Perspective and stereo on clusters (pe.render.eye) give the
+ * single-process files, from voxrender and from the root.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -23,6 +25,7 @@
 #include "root/render_cli.h"
 #include "support/args.h"
 #include "support/fixture.h"
+#include "support/roots.h"
 
 #define LINE_LEN 4096
 
@@ -116,12 +119,63 @@ static void test_voxrender_stereo_needs_perspective_and_a_png(void **state)
 	}
 }
 
+/* @opts here, then on @cluster: the same picture (and anaglyph with --stereo), byte for byte. */
+static void same_on_cluster(void **state, const char *opts, const char *cluster, bool stereo)
+{
+	char here[LINE_LEN], there[LINE_LEN], line[3 * LINE_LEN];
+
+	fx_path(state, "here.png", here);
+	fx_path(state, "there.png", there);
+	snprintf(line, sizeof(line), "phantom:head %s -o %s", opts, here);
+	run_voxrender(line);
+	snprintf(line, sizeof(line), "phantom:head %s --cluster %s -o %s", opts, cluster, there);
+	run_voxrender(line);
+	same_files(here, there);
+	if (stereo) {
+		char a[LINE_LEN + 16], b[LINE_LEN + 16];
+
+		snprintf(a, sizeof(a), "%.*s-anaglyph.png", (int)strlen(here) - 4, here);
+		snprintf(b, sizeof(b), "%.*s-anaglyph.png", (int)strlen(there) - 4, there);
+		same_files(a, b);
+	}
+}
+
+static void test_perspective_and_stereo_on_clusters_are_the_single_process_files(void **state)
+{
+	static const char *const clusters[] = { "1x3,pair", "1x4,pair,tree", "2x1,tcp,tree",
+						"2x1,uart" };
+	char out[LINE_LEN], keep[LINE_LEN], line[3 * LINE_LEN];
+	struct vox_root *r = vox_root_new();
+
+	for (size_t i = 0; i < sizeof(clusters) / sizeof(clusters[0]); i++) {
+		/* nearest and trilinear (the render halo), the front view's depth and mip */
+		same_on_cluster(state, "--method raycast --eye 150 --mode view --threshold 40 "
+				"--rot 20,30,10", clusters[i], false);
+		same_on_cluster(state, "--method raycast-linear --eye 130 --stereo 6 --mode mip "
+				"--rot 200,-40,15", clusters[i], true);
+	}
+	/* the root's eye on a cluster: voxrender's picture */
+	assert_non_null(r);
+	fx_path(state, "root.png", out);
+	fx_path(state, "keep.png", keep);
+	snprintf(line, sizeof(line), "cluster 1x3,pair; load phantom:head; method raycast-linear; "
+		 "eye 120; render mip 10,50,0; save %s", out);
+	root_line(r, line);
+	vox_root_free(r);
+	snprintf(line, sizeof(line), "phantom:head --method raycast-linear --mode mip --eye 120 "
+		 "--rot 10,50,0 -o %s", keep);
+	run_voxrender(line);
+	same_files(out, keep);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test_setup_teardown(test_voxrender_stereo_writes_the_pair_and_the_anaglyph,
 						fx_setup, fx_teardown),
 		cmocka_unit_test(test_voxrender_stereo_needs_perspective_and_a_png),
+		cmocka_unit_test_setup_teardown(test_perspective_and_stereo_on_clusters_are_the_single_process_files,
+						fx_setup, fx_teardown),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
