@@ -27,6 +27,18 @@ done
 "$vr" phantom:ct512 -o "$out/ct512-cluster.png" --mode mip --rot 90,0,30 --threshold 40 --cluster 4x2,uart
 "$vr" phantom:head -o "$out/head-local.png" --rot 20,30,0 --threshold 40
 cmp "$out/head-cluster.png" "$out/head-local.png" && echo "demo: the 8-node cluster's image equals the single-process one"
+# beyond the seed's pictures (docs/geometry.md): lit surfaces, a colour transfer function
+# composited front to back (an RGB PNG), perspective on the TCP cluster (the same bytes as
+# here), a stereo pair with its anaglyph, and a cluster compositing by direct send (mesh)
+"$vr" phantom:head -o "$out/head-lit.png" --mode lit --rot 20,30,0 --threshold 40
+"$vr" phantom:head -o "$out/head-alpha.png" --tf ramp:30:200:0.08:ffb070 --method raycast --rot 20,30,0
+"$vr" phantom:head -o "$out/head-eye-cluster.png" --method raycast --eye 150 --rot 20,30,0 \
+	--threshold 40 --cluster 2x2,tcp,tree
+"$vr" phantom:head -o "$out/head-eye.png" --method raycast --eye 150 --rot 20,30,0 --threshold 40
+cmp "$out/head-eye-cluster.png" "$out/head-eye.png" && echo "demo: the cluster's perspective image equals the single-process one"
+"$vr" phantom:head -o "$out/head-stereo.png" --method raycast --eye 150 --stereo 6 --mode mip --rot 20,30,0
+"$vr" phantom:head -o "$out/head-mesh.png" --rot 20,30,0 --threshold 40 --cluster 1x4,pair,mesh
+cmp "$out/head-mesh.png" "$out/head-local.png" && echo "demo: the mesh cluster's image (direct send) equals the single-process one"
 # a scripted root session on a local cluster (2 boards x 2 cores over TCP): the command
 # language of the menus (docs/root.md), a preview of the result on this console, and the
 # display (docs/display.md) in this process, its screen written to root-screen.png at quit:
