@@ -61,47 +61,10 @@ static int teardown(void **state)
 /* Start `voxnode --serve --config @conf --board @board`; its port report on *@report_fd if asked. */
 static pid_t serve_board(const char *conf, int board, int *report_fd)
 {
-	char path[PATH_LEN], b[16], fdarg[16], timeout[16];
-	int p[2] = { -1, -1 };
-	pid_t pid;
+	pid_t pid = program_serve_board(&(struct board_serve){
+		.conf = conf, .board = board, .timeout_ms = 3000 * cluster_time_scale(),
+		.report_fd = report_fd });
 
-	program_path("voxnode", path);
-	if (report_fd)
-		assert_int_equal(pipe(p), 0);
-	snprintf(b, sizeof(b), "%d", board);
-	snprintf(fdarg, sizeof(fdarg), "%d", p[1]);
-	snprintf(timeout, sizeof(timeout), "%d", 3000 * cluster_time_scale());
-	pid = fork();
-	assert_true(pid >= 0);
-	if (pid == 0) {
-		const char *qemu = getenv("QEMU_RUN");
-		const char *argv[16];
-		int n = 0;
-
-		if (p[0] >= 0)
-			close(p[0]);
-		if (qemu && qemu[0])
-			argv[n++] = qemu;
-		argv[n++] = path;
-		argv[n++] = "--serve";
-		argv[n++] = "--config";
-		argv[n++] = conf;
-		argv[n++] = "--board";
-		argv[n++] = b;
-		argv[n++] = "--timeout";
-		argv[n++] = timeout;
-		if (report_fd) {
-			argv[n++] = "--port-fd";
-			argv[n++] = fdarg;
-		}
-		argv[n] = NULL;
-		execvp(argv[0], (char **)argv);
-		_exit(127);
-	}
-	if (report_fd) {
-		close(p[1]);
-		*report_fd = p[0];
-	}
 	for (unsigned i = 0; i < sizeof(started) / sizeof(started[0]); i++)
 		if (started[i] == 0) {
 			started[i] = pid;

@@ -41,44 +41,15 @@ static int teardown(void **state)
 /* `voxnode --serve --config @conf --board 0`, its stderr into @errfile; its port. */
 static uint16_t serve(const char *conf, const char *errfile)
 {
-	char path[PATH_LEN], fdarg[16], timeout[16];
 	struct vox_port_report r = { 0 };
 	struct vox_err err = { 0 };
-	int p[2];
+	int fd;
 
-	program_path("voxnode", path);
-	assert_int_equal(pipe(p), 0);
-	snprintf(fdarg, sizeof(fdarg), "%d", p[1]);
-	snprintf(timeout, sizeof(timeout), "%d", 3000 * cluster_time_scale());
-	board = fork();
-	assert_true(board >= 0);
-	if (board == 0) {
-		const char *qemu = getenv("QEMU_RUN");
-		const char *argv[16];
-		int n = 0, fd = open(errfile, O_WRONLY | O_CREAT | O_TRUNC, 0600);
-
-		if (fd < 0 || dup2(fd, 2) < 0)
-			_exit(126);
-		close(p[0]);
-		if (qemu && qemu[0])
-			argv[n++] = qemu;
-		argv[n++] = path;
-		argv[n++] = "--serve";
-		argv[n++] = "--config";
-		argv[n++] = conf;
-		argv[n++] = "--board";
-		argv[n++] = "0";
-		argv[n++] = "--timeout";
-		argv[n++] = timeout;
-		argv[n++] = "--port-fd";
-		argv[n++] = fdarg;
-		argv[n] = NULL;
-		execvp(argv[0], (char **)argv);
-		_exit(127);
-	}
-	close(p[1]);
-	assert_int_equal(vox_portreport_read(p[0], 10000 * cluster_time_scale(), &r, &err), 0);
-	close(p[0]);
+	board = program_serve_board(&(struct board_serve){
+		.conf = conf, .timeout_ms = 3000 * cluster_time_scale(), .errfile = errfile,
+		.report_fd = &fd });
+	assert_int_equal(vox_portreport_read(fd, 10000 * cluster_time_scale(), &r, &err), 0);
+	close(fd);
 	if (!r.ready) {
 		size_t n;
 		char *said = (char *)fx_read_file(errfile, &n);

@@ -359,31 +359,7 @@ static uint16_t free_port(void)
 /* `voxnode --serve --config @conf --board @b` (its stderr kept out of the test's). */
 static void serve_board(const char *conf, int b)
 {
-	char path[PATH_LEN], board[16];
-	pid_t pid;
-
-	program_path("voxnode", path);
-	snprintf(board, sizeof(board), "%d", b);
-	pid = fork();
-	assert_true(pid >= 0);
-	if (pid == 0) {
-		const char *qemu = getenv("QEMU_RUN");
-		const char *argv[12];
-		int n = 0;
-
-		if (qemu && qemu[0])
-			argv[n++] = qemu;
-		argv[n++] = path;
-		argv[n++] = "--serve";
-		argv[n++] = "--config";
-		argv[n++] = conf;
-		argv[n++] = "--board";
-		argv[n++] = board;
-		argv[n] = NULL;
-		execvp(argv[0], (char **)argv);
-		_exit(127);
-	}
-	served[b] = pid;
+	served[b] = program_serve_board(&(struct board_serve){ .conf = conf, .board = b });
 }
 
 static void end_board(int b, int sig)

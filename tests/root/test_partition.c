@@ -108,34 +108,7 @@ static void make_namespaces(void)
 /* `ip netns exec NS [QEMU_RUN] voxnode --serve --config CONF --board 0` */
 static pid_t serve_in_namespace(const char *conf)
 {
-	char path[PATH_LEN];
-	pid_t pid;
-
-	program_path("voxnode", path);
-	pid = fork();
-	assert_true(pid >= 0);
-	if (pid == 0) {
-		const char *qemu = getenv("QEMU_RUN");
-		const char *argv[16];
-		int n = 0;
-
-		argv[n++] = "ip";
-		argv[n++] = "netns";
-		argv[n++] = "exec";
-		argv[n++] = ns_board;
-		if (qemu && qemu[0])
-			argv[n++] = qemu;
-		argv[n++] = path;
-		argv[n++] = "--serve";
-		argv[n++] = "--config";
-		argv[n++] = conf;
-		argv[n++] = "--board";
-		argv[n++] = "0";
-		argv[n] = NULL;
-		execvp(argv[0], (char **)argv);
-		_exit(127);
-	}
-	return pid;
+	return program_serve_board(&(struct board_serve){ .conf = conf, .netns = ns_board });
 }
 
 /*

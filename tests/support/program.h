@@ -8,6 +8,7 @@
 #define VOX_TEST_PROGRAM_H
 
 #include <stddef.h>
+#include <sys/types.h>
 
 #include "fixture.h"
 
@@ -16,5 +17,21 @@ void program_path(const char *name, char *buf);
 
 /* @buf (@len bytes) = the shell command running program @name with @args. */
 void program_command(char *buf, size_t len, const char *name, const char *args);
+
+/*
+ * A board serving roots: `[ip netns exec NETNS] [$QEMU_RUN] voxnode --serve
+ * --config CONF --board N [--timeout MS] [--port-fd FD]`.
+ */
+struct board_serve {
+	const char *conf;
+	int board;
+	int timeout_ms;          /* 0: voxnode's own */
+	const char *netns;       /* NULL: this namespace */
+	const char *errfile;     /* NULL: the test's stderr */
+	int *report_fd;          /* not NULL: the read end of its --port-fd pipe into it */
+};
+
+/* Fork and exec @b's board; its pid (the caller waits for it). */
+pid_t program_serve_board(const struct board_serve *b);
 
 #endif
