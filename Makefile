@@ -321,7 +321,7 @@ FUZZ_NODE_SRC := $(sort $(FUZZ_LIB_SRC) $(wildcard firmware/common/*.c) \
 FUZZ_NODE_OBJ := $(FUZZ_NODE_SRC:%.c=build/fuzz/obj/%.o)
 FUZZ_KINDS := hello setup request slice render histreq filter grey image histogram done \
 	lines byte box string line lut text lost params spans render_method \
-	region region_sums render_eye
+	region region_sums render_eye lines_rgb
 FUZZ_TARGETS := frame chunk cobs arq nrrd cluster node $(FUZZ_KINDS:%=msg_%)
 FUZZ_BIN   := $(FUZZ_TARGETS:%=build/fuzz/fuzz_%)
 FUZZ_RUNS  ?= 60000

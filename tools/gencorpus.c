@@ -38,7 +38,7 @@ static const char *const kind_names[VOX_KIND_COUNT] = {
 	[VOX_KIND_SPANS] = "spans", [VOX_KIND_RENDER_METHOD] = "render_method",
 	/* region growing (v2) */
 	[VOX_KIND_REGION] = "region", [VOX_KIND_REGION_SUMS] = "region_sums",
-	[VOX_KIND_RENDER_EYE] = "render_eye",
+	[VOX_KIND_RENDER_EYE] = "render_eye", [VOX_KIND_LINES_RGB] = "lines_rgb",
 };
 
 static uint8_t bulk[1024];
@@ -112,6 +112,7 @@ static void sample(uint16_t type, struct vox_msg *m)
 		m->u.done = (struct vox_msg_done){ 8, 0, 2 };
 		break;
 	case VOX_KIND_LINES:
+	case VOX_KIND_LINES_RGB:
 		m->u.lines = (struct vox_msg_lines){ 9, 8, 8, 0, 2, bulk };
 		break;
 	case VOX_KIND_BYTE:

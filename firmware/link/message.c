@@ -589,7 +589,8 @@ static void k_done(struct cur *c, struct vox_msg_done *m)
 	c_check(c, m->status <= 0, "done status");
 }
 
-static void k_lines(struct cur *c, struct vox_msg_lines *m)
+/* LINES: @bpp bytes a pixel (1 grey, 3 RGB); w * nrows * 3 < 2^36 cannot wrap a u64. */
+static void k_lines_of(struct cur *c, struct vox_msg_lines *m, unsigned bpp)
 {
 	c_u32(c, &m->request);
 	c_u32(c, &m->w);
@@ -598,7 +599,12 @@ static void k_lines(struct cur *c, struct vox_msg_lines *m)
 	c_u32(c, &m->nrows);
 	c_check(c, edge_ok(m->w) && edge_ok(m->h), "lines image size");
 	if (c_check(c, m->row0 <= m->h && m->nrows <= m->h - m->row0, "lines band"))
-		c_bytes(c, &m->data, (uint64_t)m->w * m->nrows);
+		c_bytes(c, &m->data, (uint64_t)m->w * m->nrows * bpp);
+}
+
+static void k_lines(struct cur *c, struct vox_msg_lines *m)
+{
+	k_lines_of(c, m, 1);
 }
 
 static void k_byte(struct cur *c, struct vox_msg_byte *m)
@@ -795,6 +801,7 @@ static const struct msg_info msg_table[] = {
 	{ VOX_MSG_TFG_SEND_SLICE, VOX_KIND_REQUEST, "tfg.send.slice" },
 	{ VOX_MSG_TFG_SEND_IMAGE, VOX_KIND_REQUEST, "tfg.send.image" },
 	{ VOX_MSG_TFG_LOAD_IMAGE, VOX_KIND_LINES, "tfg.load.image" },
+	{ VOX_MSG_TFG_LOAD_IMAGE_RGB, VOX_KIND_LINES_RGB, "tfg.load.image.rgb" },
 	{ VOX_MSG_TFG_MEM_PRESET, VOX_KIND_BYTE, "tfg.mem.preset" },
 	{ VOX_MSG_TFG_LOAD_HISTOGRAM, VOX_KIND_HISTOGRAM, "tfg.load.histogram" },
 	{ VOX_MSG_TFG_SLICE_BORDER, VOX_KIND_BOX, "tfg.slice.border" },
@@ -872,6 +879,7 @@ static int msg_walk(struct cur *c, int kind, struct vox_msg *m)
 	case VOX_KIND_HISTOGRAM: k_histogram(c, &m->u.histogram); break;
 	case VOX_KIND_DONE: k_done(c, &m->u.done); break;
 	case VOX_KIND_LINES: k_lines(c, &m->u.lines); break;
+	case VOX_KIND_LINES_RGB: k_lines_of(c, &m->u.lines, 3); break;
 	case VOX_KIND_BYTE: k_byte(c, &m->u.byte); break;
 	case VOX_KIND_BOX: k_box(c, &m->u.box); break;
 	case VOX_KIND_STRING: k_string(c, &m->u.string); break;
@@ -1274,6 +1282,7 @@ int vox_msg_format(const struct vox_msg *m, char *buf, size_t len)
 		return n + snprintf(b, l, " request=%u status=%d nodes=%u", m->u.done.request,
 				    m->u.done.status, m->u.done.nodes);
 	case VOX_KIND_LINES:
+	case VOX_KIND_LINES_RGB:
 		return n + snprintf(b, l, " request=%u %ux%u rows=[%u,%u)", m->u.lines.request,
 				    m->u.lines.w, m->u.lines.h, m->u.lines.row0,
 				    m->u.lines.row0 + m->u.lines.nrows);

@@ -84,6 +84,7 @@ enum vox_msg_type {
 	VOX_MSG_TFG_STOP_GRAB      = VOX_MSG(VOX_TAG_COMMAND, 0x61),   /* v2 */
 	VOX_MSG_TFG_STAGE_MOVE     = VOX_MSG(VOX_TAG_COMMAND, 0x62),   /* v2 */
 	VOX_MSG_TFG_STAGE_HOME     = VOX_MSG(VOX_TAG_COMMAND, 0x63),   /* v2 */
+	VOX_MSG_TFG_LOAD_IMAGE_RGB = VOX_MSG(VOX_TAG_COMMAND, 0x64),   /* v2: a colour image */
 	VOX_MSG_MESSAGE            = VOX_MSG(VOX_TAG_MESSAGE, 0x01),
 	VOX_MSG_DATA_SLICE         = VOX_MSG(VOX_TAG_DATA, 0x01),
 	VOX_MSG_DATA_IMAGE         = VOX_MSG(VOX_TAG_DATA, 0x02),
@@ -118,6 +119,7 @@ enum vox_msg_kind {
 	VOX_KIND_REGION,        /* v2 */
 	VOX_KIND_REGION_SUMS,   /* v2 */
 	VOX_KIND_RENDER_EYE,    /* v2: pe.render.method's, then the eye (perspective, stereo) */
+	VOX_KIND_LINES_RGB,     /* v2: LINES with 3 bytes (R, G, B) a pixel */
 	VOX_KIND_COUNT
 };
 

@@ -303,11 +303,11 @@ static int disp_send(struct vox_disp *d, const struct vox_msg *m, struct vox_err
  * In bands of at most DISP_BAND_BYTES, as nodes stream rows: any image
  * the root can render stays far below every object limit on the way.
  */
-int vox_disp_image(struct vox_disp *d, const uint8_t *pix, uint32_t w, uint32_t h,
-		   struct vox_err *err)
+static int disp_bands(struct vox_disp *d, uint16_t type, const uint8_t *pix, uint32_t w,
+		      uint32_t h, unsigned bpp, struct vox_err *err)
 {
-	struct vox_msg m = { .type = VOX_MSG_TFG_LOAD_IMAGE };
-	uint32_t band = w ? DISP_BAND_BYTES / w : 1;
+	struct vox_msg m = { .type = type };
+	uint32_t band = w ? DISP_BAND_BYTES / ((size_t)w * bpp) : 1;
 	int rc = 0;
 
 	if (band == 0)
@@ -315,10 +315,22 @@ int vox_disp_image(struct vox_disp *d, const uint8_t *pix, uint32_t w, uint32_t 
 	for (uint32_t r = 0; r < h && rc == 0; r += band) {
 		uint32_t n = h - r < band ? h - r : band;
 
-		m.u.lines = (struct vox_msg_lines){ 0, w, h, r, n, pix + (size_t)r * w };
+		m.u.lines = (struct vox_msg_lines){ 0, w, h, r, n, pix + (size_t)r * w * bpp };
 		rc = disp_send(d, &m, err);
 	}
 	return rc;
+}
+
+int vox_disp_image(struct vox_disp *d, const uint8_t *pix, uint32_t w, uint32_t h,
+		   struct vox_err *err)
+{
+	return disp_bands(d, VOX_MSG_TFG_LOAD_IMAGE, pix, w, h, 1, err);
+}
+
+int vox_disp_image_rgb(struct vox_disp *d, const uint8_t *rgb, uint32_t w, uint32_t h,
+		       struct vox_err *err)
+{
+	return disp_bands(d, VOX_MSG_TFG_LOAD_IMAGE_RGB, rgb, w, h, 3, err);
 }
 
 static int32_t disp_cdeg(double deg)

@@ -59,6 +59,10 @@ struct vox_disp *vox_disp_hop(const struct vox_cluster_hop *hop, struct vox_err 
 /* The spec it was opened with ("tcp:10.0.0.20:7100" for a cluster file's). */
 const char *vox_disp_spec(const struct vox_disp *d);
 
+/* A colour result, w x h RGB pixels (3 bytes each): tfg.load.image.rgb (v2). */
+int vox_disp_image_rgb(struct vox_disp *d, const uint8_t *rgb, uint32_t w, uint32_t h,
+		       struct vox_err *err);
+
 /* A rendered (or loaded) image, w x h 8-bit pixels: tfg.load.image. */
 int vox_disp_image(struct vox_disp *d, const uint8_t *pix, uint32_t w, uint32_t h,
 		   struct vox_err *err);

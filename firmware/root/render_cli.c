@@ -523,7 +523,8 @@ static int rcli_show(struct rcli_job *j, const double rot[3], struct vox_err *er
 {
 	struct vox_disp_params p = { .mode = j->p.mode, .threshold = j->p.threshold,
 				     .zcut = j->p.zcut, .desc = j->cli->input };
-	int ret = vox_disp_image(j->disp, j->pix, j->img->w, j->img->h, err);
+	int ret = j->rgb ? vox_disp_image_rgb(j->disp, j->rgb, j->img->w, j->img->h, err) :
+			   vox_disp_image(j->disp, j->pix, j->img->w, j->img->h, err);
 
 	memcpy(p.rot, rot, sizeof(p.rot));
 	return ret ? ret : vox_disp_params(j->disp, &p, err);
@@ -589,6 +590,26 @@ static int rcli_anaglyph_path(const char *out, char *buf, size_t len)
  * turn, written side by side (left | right) through the job's LUT to OUT
  * and as a red-cyan anaglyph to OUT-anaglyph.png.
  */
+/* The anaglyph @ana (through @lut) on the display, in its colours (tfg.load.image.rgb). */
+static int rcli_show_anaglyph(struct rcli_job *j, const uint8_t *ana, const struct vox_lut *lut,
+			      struct vox_err *err)
+{
+	const size_t n = (size_t)j->p.view.w * j->p.view.h;
+	uint8_t *rgb = vox_malloc(n * 3);
+	int ret;
+
+	if (!rgb)
+		return vox_err_set(err, -ENOMEM, "out of memory for the anaglyph's RGB");
+	for (size_t i = 0; i < n; i++) {
+		rgb[3 * i] = lut->r[ana[i]];
+		rgb[3 * i + 1] = lut->g[ana[i]];
+		rgb[3 * i + 2] = lut->b[ana[i]];
+	}
+	ret = vox_disp_image_rgb(j->disp, rgb, j->p.view.w, j->p.view.h, err);
+	vox_free(rgb);
+	return ret;
+}
+
 static int rcli_stereo(struct rcli_job *j, const double rot[3], struct vox_err *err)
 {
 	const uint32_t w = j->p.view.w, h = j->p.view.h;
@@ -617,6 +638,8 @@ static int rcli_stereo(struct rcli_job *j, const double rot[3], struct vox_err *
 		      ? vox_err_set(err, -ENAMETOOLONG, "%s: output name too long", j->cli->output)
 		      : vox_png_write_lut(path, ana, w, h, &lut, err);
 	}
+	if (ret == 0 && j->disp)
+		ret = rcli_show_anaglyph(j, ana, &lut, err);
 	vox_free(pair);
 	vox_free(ana);
 	return ret;
@@ -635,14 +658,16 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 	if (ret)
 		return ret;
 	if (!j->img) {
+		/* a colour transfer function: the PNG is RGB, and so is the display's image */
+		bool want_rgb = cli->tf_spec && cli->tf.colour &&
+				((cli->output && !cli->raw && rcli_ends(cli->output, ".png")) ||
+				 j->disp);
+
 		j->img = vox_image_new(j->p.view.w, j->p.view.h, j->p.mode);
 		j->pix = vox_malloc((size_t)j->p.view.w * j->p.view.h);
-		/* a colour transfer function: the PNG is RGB */
-		if (cli->tf_spec && cli->tf.colour && cli->output && !cli->raw &&
-		    rcli_ends(cli->output, ".png"))
+		if (want_rgb)
 			j->rgb = vox_malloc((size_t)j->p.view.w * j->p.view.h * 3);
-		if (!j->img || !j->pix || (cli->tf_spec && cli->tf.colour && cli->output &&
-					   !cli->raw && rcli_ends(cli->output, ".png") && !j->rgb))
+		if (!j->img || !j->pix || (want_rgb && !j->rgb))
 			return vox_err_set(err, -ENOMEM, "out of memory for a %ux%u image",
 					   j->p.view.w, j->p.view.h);
 	}
@@ -670,7 +695,7 @@ static int rcli_frame(struct rcli_job *j, uint32_t k, FILE *out, struct vox_err 
 		return vox_gif_add(j->gif, j->pix, j->img->w, j->img->h, err);
 	if (vox_render_cli_frame_path(cli, k, path, sizeof(path)))
 		return vox_err_set(err, -ENAMETOOLONG, "%s: output name too long", cli->output);
-	if (!cli->raw && j->rgb)
+	if (!cli->raw && j->rgb && rcli_ends(cli->output, ".png"))
 		return vox_png_write_rgb(path, j->rgb, j->img->w, j->img->h, err);
 	if (!cli->raw)
 		return vox_png_write_lut(path, j->pix, j->img->w, j->img->h, &j->lut, err);

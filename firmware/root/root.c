@@ -328,7 +328,20 @@ static void root_show_image(struct vox_root *r, bool rendered, struct vox_err *e
 
 	if (!r->disp || !r->pix)
 		return;
-	rc = vox_disp_image(r->disp, r->pix, r->w, r->h, &e);
+	if (rendered && r->img && r->img_colour) {
+		/* a colour transfer function's picture: in its own colours */
+		uint8_t *rgb = vox_malloc((size_t)r->w * r->h * 3);
+
+		rc = rgb ? 0 : vox_err_set(&e, -ENOMEM, "out of memory for a %ux%u RGB image", r->w,
+					   r->h);
+		if (rgb) {
+			vox_image_final_rgb(r->img, rgb);
+			rc = vox_disp_image_rgb(r->disp, rgb, r->w, r->h, &e);
+			vox_free(rgb);
+		}
+	} else {
+		rc = vox_disp_image(r->disp, r->pix, r->w, r->h, &e);
+	}
 	if (rc == 0 && rendered)
 		rc = root_show_params(r, &e);
 	root_shown(r, rc, &e, err);

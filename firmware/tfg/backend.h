@@ -16,9 +16,13 @@
  *            its bit length, v * (2^len - 1) / 255 rounded)
  *   update   show the rectangle (x, y, w, h) of the 8-bit memory @mem
  *            (row stride @stride bytes) through the current table; the
- *            rectangle lies inside the backend's width x height
+ *            rectangle lies inside the backend's width x height.  Where it
+ *            meets the direct-colour layer @dc (NULL: none), those pixels
+ *            show @dc's RGB instead (fbdev: each channel scaled as the
+ *            table's are)
  *   flush    make what was shown permanent: png writes the whole @mem
- *            (width x height) through @lut to its file; fbdev does nothing
+ *            (width x height) through @lut, and @dc's rectangle in its RGB,
+ *            to its file; fbdev does nothing
  *   close    release everything (the PNG is not written here: the display
  *            flushes before it closes)
  */
@@ -37,15 +41,25 @@
 
 struct vox_backend;
 struct fb_var_screeninfo;
+
+/*
+ * The display's direct-colour layer (display.h): a rectangle of the screen
+ * shown in its own RGB (w * h * 3 bytes, row-major), not through a table.
+ */
+struct vox_direct {
+	uint32_t x, y, w, h;
+	const uint8_t *rgb;
+};
 struct fb_fix_screeninfo;
 
 struct vox_backend_ops {
 	const char *name;      /* "fbdev", "png" */
 	int (*set_lut)(struct vox_backend *be, const struct vox_lut *lut, struct vox_err *err);
 	int (*update)(struct vox_backend *be, const uint8_t *mem, uint32_t stride, uint32_t x,
-		      uint32_t y, uint32_t w, uint32_t h, struct vox_err *err);
+		      uint32_t y, uint32_t w, uint32_t h, const struct vox_direct *dc,
+		      struct vox_err *err);
 	int (*flush)(struct vox_backend *be, const uint8_t *mem, const struct vox_lut *lut,
-		     struct vox_err *err);
+		     const struct vox_direct *dc, struct vox_err *err);
 	void (*close)(struct vox_backend *be);
 };
 

@@ -54,8 +54,50 @@ static int fb_set_lut(struct vox_backend *be, const struct vox_lut *lut, struct 
 }
 
 /* The hot loop: one look-up and one store per pixel, little-endian bytes. */
+/* One pixel value @v at @dst in the device's 2, 3 or 4 little-endian bytes. */
+static void fb_store(const struct fb_backend *fb, uint8_t *dst, uint32_t v)
+{
+	if (fb->bytes == 4) {
+		memcpy(dst, &v, 4);
+	} else if (fb->bytes == 2) {
+		uint16_t s = (uint16_t)v;
+
+		memcpy(dst, &s, 2);
+	} else {
+		dst[0] = (uint8_t)v;
+		dst[1] = (uint8_t)(v >> 8);
+		dst[2] = (uint8_t)(v >> 16);
+	}
+}
+
+/*
+ * The pixels of the direct-colour layer @dc inside (x, y, w, h), over what
+ * the table put there: each channel scaled to its bit length, as fb_set_lut
+ * scales a table's.
+ */
+static void fb_direct(struct fb_backend *fb, const struct vox_direct *dc, uint32_t x, uint32_t y,
+		      uint32_t w, uint32_t h)
+{
+	uint32_t x0 = x > dc->x ? x : dc->x, y0 = y > dc->y ? y : dc->y;
+	uint64_t x1 = (uint64_t)x + w < (uint64_t)dc->x + dc->w ? (uint64_t)x + w :
+								   (uint64_t)dc->x + dc->w;
+	uint64_t y1 = (uint64_t)y + h < (uint64_t)dc->y + dc->h ? (uint64_t)y + h :
+								   (uint64_t)dc->y + dc->h;
+
+	for (uint32_t r = y0; r < y1; r++) {
+		const uint8_t *src = dc->rgb + ((size_t)(r - dc->y) * dc->w + (x0 - dc->x)) * 3;
+		uint8_t *dst = fb->pix0 + (size_t)r * fb->line + (size_t)x0 * fb->bytes;
+
+		for (uint32_t c = x0; c < x1; c++, src += 3, dst += fb->bytes)
+			fb_store(fb, dst, fb_scale(src[0], &fb->chan[0]) |
+						  fb_scale(src[1], &fb->chan[1]) |
+						  fb_scale(src[2], &fb->chan[2]));
+	}
+}
+
 static int fb_update(struct vox_backend *be, const uint8_t *mem, uint32_t stride, uint32_t x,
-		     uint32_t y, uint32_t w, uint32_t h, struct vox_err *err)
+		     uint32_t y, uint32_t w, uint32_t h, const struct vox_direct *dc,
+		     struct vox_err *err)
 {
 	struct fb_backend *fb = (struct fb_backend *)be;
 	const uint32_t *nat = fb->native;
@@ -87,15 +129,18 @@ static int fb_update(struct vox_backend *be, const uint8_t *mem, uint32_t stride
 			}
 		}
 	}
+	if (dc && dc->w && dc->h)
+		fb_direct(fb, dc, x, y, w, h);
 	return 0;
 }
 
 static int fb_flush(struct vox_backend *be, const uint8_t *mem, const struct vox_lut *lut,
-		    struct vox_err *err)
+		    const struct vox_direct *dc, struct vox_err *err)
 {
 	(void)be;
 	(void)mem;
 	(void)lut;
+	(void)dc;
 	(void)err;
 	return 0;
 }

@@ -4,6 +4,8 @@
  *
  * Invariant: the backend's current table is always luts[active] (set_lut is
  * called whenever either changes), so present only has to push damage.
+ * The direct-colour layer goes with every update and flush (the backend
+ * shows its pixels over the table's).
  */
 #include "tfg/display.h"
 
@@ -20,7 +22,14 @@ struct vox_display {
 	struct vox_rect damage;
 	struct vox_font *font;   /* owned; NULL = the built-in font */
 	struct vox_rect image;
+	struct vox_direct dc;    /* w == 0: no direct-colour layer */
+	uint8_t *dc_rgb;         /* its pixels, owned */
 };
+
+static const struct vox_direct *display_dc(const struct vox_display *d)
+{
+	return d->dc.w ? &d->dc : NULL;
+}
 
 struct vox_display *vox_display_new(struct vox_backend *be, struct vox_err *err)
 {
@@ -42,7 +51,7 @@ struct vox_display *vox_display_new(struct vox_backend *be, struct vox_err *err)
 		d->luts[n] = *vox_lut_builtin(n);
 	rc = be->ops->set_lut(be, &d->luts[0], err);
 	if (!rc)
-		rc = be->ops->update(be, d->mem, d->w, 0, 0, d->w, d->h, err);
+		rc = be->ops->update(be, d->mem, d->w, 0, 0, d->w, d->h, NULL, err);
 	if (rc) {
 		errno = -rc;
 		goto err_free;
@@ -77,6 +86,7 @@ int vox_display_close(struct vox_display *d, struct vox_err *err)
 	rc = vox_display_flush(d, err);
 	vox_backend_close(d->be);
 	vox_font_free(d->font);
+	vox_free(d->dc_rgb);
 	vox_free(d->mem);
 	vox_free(d);
 	return rc;
@@ -121,7 +131,7 @@ int vox_display_present(struct vox_display *d, struct vox_err *err)
 	if (r.w == 0 || r.h == 0)
 		return 0;
 	rc = d->be->ops->update(d->be, d->mem + (size_t)r.y * d->w + r.x, d->w, r.x, r.y, r.w, r.h,
-				err);
+				display_dc(d), err);
 	if (!rc)
 		d->damage = (struct vox_rect){ 0, 0, 0, 0 };
 	return rc;
@@ -133,11 +143,60 @@ int vox_display_flush(struct vox_display *d, struct vox_err *err)
 
 	if (rc)
 		return rc;
-	return d->be->ops->flush(d->be, d->mem, &d->luts[d->active], err);
+	return d->be->ops->flush(d->be, d->mem, &d->luts[d->active], display_dc(d), err);
+}
+
+int vox_display_put_rgb(struct vox_display *d, struct vox_rect r, uint32_t row0, uint32_t nrows,
+			const uint8_t *rgb, struct vox_err *err)
+{
+	if (r.w == 0 || r.h == 0 || nrows == 0)
+		return vox_err_set(err, -EINVAL, "colour image: empty %ux%u, or a band of %u rows",
+				   r.w, r.h, nrows);
+	if (r.x >= d->w || r.y >= d->h || r.w > d->w - r.x || r.h > d->h - r.y ||
+	    row0 >= r.h || nrows > r.h - row0)
+		return vox_err_set(err, -ERANGE, "colour image %ux%u at (%u,%u), rows %u+%u: not "
+				   "inside the %ux%u screen", r.w, r.h, r.x, r.y, row0, nrows, d->w,
+				   d->h);
+	if (d->dc.x != r.x || d->dc.y != r.y || d->dc.w != r.w || d->dc.h != r.h) {
+		uint8_t *buf = vox_calloc((size_t)r.w * r.h, 3);
+
+		if (!buf)
+			return vox_err_set(err, -ENOMEM, "colour image: out of memory for %ux%u RGB",
+					   r.w, r.h);
+		vox_display_drop_rgb(d);
+		d->dc_rgb = buf;
+		d->dc = (struct vox_direct){ r.x, r.y, r.w, r.h, buf };
+	}
+	memcpy(d->dc_rgb + (size_t)row0 * r.w * 3, rgb, (size_t)nrows * r.w * 3);
+	for (uint32_t i = 0; i < nrows; i++) {
+		const uint8_t *s = rgb + (size_t)i * r.w * 3;
+		uint8_t *m = d->mem + (size_t)(r.y + row0 + i) * d->w + r.x;
+
+		for (uint32_t x = 0; x < r.w; x++, s += 3)     /* Rec. 601 luma, rounded */
+			m[x] = (uint8_t)((77u * s[0] + 150u * s[1] + 29u * s[2] + 128u) >> 8);
+	}
+	vox_display_damage(d, r.x, r.y + row0, r.w, nrows);
+	return 0;
+}
+
+void vox_display_drop_rgb(struct vox_display *d)
+{
+	if (!d->dc.w)
+		return;
+	vox_display_damage(d, d->dc.x, d->dc.y, d->dc.w, d->dc.h);
+	vox_free(d->dc_rgb);
+	d->dc_rgb = NULL;
+	d->dc = (struct vox_direct){ 0, 0, 0, 0, NULL };
+}
+
+struct vox_rect vox_display_rgb_rect(const struct vox_display *d)
+{
+	return (struct vox_rect){ d->dc.x, d->dc.y, d->dc.w, d->dc.h };
 }
 
 void vox_display_preset(struct vox_display *d, uint8_t colour)
 {
+	vox_display_drop_rgb(d);
 	memset(d->mem, colour, (size_t)d->w * d->h);
 	vox_display_damage(d, 0, 0, d->w, d->h);
 }

@@ -82,7 +82,27 @@ int vox_display_present(struct vox_display *d, struct vox_err *err);
 /* Present, then the backend's flush (png: the file is written now). */
 int vox_display_flush(struct vox_display *d, struct vox_err *err);
 
-/* tfg.mem.preset: fill the whole memory with @colour (damages the screen). */
+/*
+ * The direct-colour layer: colour results (alpha mode with a colour
+ * transfer function) are shown in their own RGB, not through a table.
+ * vox_display_put_rgb writes rows @row0..@row0+@nrows-1 of the @r.w x @r.h
+ * image placed at @r (@rgb: nrows * r.w * 3 bytes); a new rectangle starts
+ * a new layer (black until its rows come).  The memory under it gets each
+ * pixel's luma (Rec. 601), so a read-back or a table shows the grey
+ * picture.  Drawing inside the rectangle changes the memory, which the layer
+ * covers while it is shown.  -EINVAL for an empty image or band, -ERANGE
+ * outside the screen, -ENOMEM.  A grey image or slice, a preset or
+ * vox_display_drop_rgb end the layer (its rectangle is shown through the
+ * table again).
+ */
+int vox_display_put_rgb(struct vox_display *d, struct vox_rect r, uint32_t row0, uint32_t nrows,
+			const uint8_t *rgb, struct vox_err *err);
+void vox_display_drop_rgb(struct vox_display *d);
+
+/* The direct-colour layer's rectangle (w == 0: none). */
+struct vox_rect vox_display_rgb_rect(const struct vox_display *d);
+
+/* tfg.mem.preset: fill the whole memory with @colour (damages the screen; ends the colour layer). */
 void vox_display_preset(struct vox_display *d, uint8_t colour);
 
 /*

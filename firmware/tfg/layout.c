@@ -149,8 +149,9 @@ int vox_tfg_place(uint32_t w, uint32_t h, struct vox_rect *out, struct vox_err *
 	return 0;
 }
 
-int vox_tfg_load_image(struct vox_display *d, uint32_t w, uint32_t h, uint32_t row0,
-		       uint32_t nrows, const uint8_t *data, struct vox_err *err)
+/* A band of a grey (@rgb false) or colour image at the image's place. */
+static int load_band(struct vox_display *d, uint32_t w, uint32_t h, uint32_t row0, uint32_t nrows,
+		     const uint8_t *data, bool rgb, struct vox_err *err)
 {
 	struct vox_rect r, last = vox_display_image_rect(d);
 	uint8_t *mem = vox_display_mem(d);
@@ -170,11 +171,30 @@ int vox_tfg_load_image(struct vox_display *d, uint32_t w, uint32_t h, uint32_t r
 	if (row0 == 0 && (last.w != w || last.h != h))
 		vox_draw_fill(d, VOX_TFG_IMAGE_X, VOX_TFG_IMAGE_Y, VOX_TFG_IMAGE_W, VOX_TFG_IMAGE_H,
 			      VOX_TFG_BG, NULL);
-	for (uint32_t i = 0; i < nrows; i++)
-		memcpy(mem + (size_t)(r.y + row0 + i) * sw + r.x, data + (size_t)i * w, w);
-	vox_display_damage(d, r.x, r.y + row0, w, nrows);
+	if (rgb) {
+		rc = vox_display_put_rgb(d, r, row0, nrows, data, err);
+		if (rc)
+			return rc;
+	} else {
+		vox_display_drop_rgb(d);
+		for (uint32_t i = 0; i < nrows; i++)
+			memcpy(mem + (size_t)(r.y + row0 + i) * sw + r.x, data + (size_t)i * w, w);
+		vox_display_damage(d, r.x, r.y + row0, w, nrows);
+	}
 	vox_display_set_image_rect(d, r);
 	return 0;
+}
+
+int vox_tfg_load_image(struct vox_display *d, uint32_t w, uint32_t h, uint32_t row0,
+		       uint32_t nrows, const uint8_t *data, struct vox_err *err)
+{
+	return load_band(d, w, h, row0, nrows, data, false, err);
+}
+
+int vox_tfg_load_image_rgb(struct vox_display *d, uint32_t w, uint32_t h, uint32_t row0,
+			   uint32_t nrows, const uint8_t *rgb, struct vox_err *err)
+{
+	return load_band(d, w, h, row0, nrows, rgb, true, err);
 }
 
 int vox_tfg_load_slice(struct vox_display *d, uint32_t dx, uint32_t dy, const uint8_t *data,

@@ -125,6 +125,14 @@ int vox_tfg_place(uint32_t w, uint32_t h, struct vox_rect *out, struct vox_err *
 int vox_tfg_load_image(struct vox_display *d, uint32_t w, uint32_t h, uint32_t row0,
 		       uint32_t nrows, const uint8_t *data, struct vox_err *err);
 
+/*
+ * tfg.load.image.rgb (v2): the same for a colour image (@rgb: nrows * w * 3
+ * bytes), shown through the display's direct-colour layer (display.h), not
+ * a table; a grey image or slice placed later ends the layer.
+ */
+int vox_tfg_load_image_rgb(struct vox_display *d, uint32_t w, uint32_t h, uint32_t row0,
+			   uint32_t nrows, const uint8_t *rgb, struct vox_err *err);
+
 /* tfg.load.slice: the @dx x @dy slice @data, placed like a whole image. */
 int vox_tfg_load_slice(struct vox_display *d, uint32_t dx, uint32_t dy, const uint8_t *data,
 		       struct vox_err *err);

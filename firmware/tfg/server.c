@@ -105,6 +105,9 @@ static int draw(struct vox_display *d, const struct vox_msg *m, struct vox_err *
 	case VOX_MSG_TFG_LOAD_IMAGE:
 		return vox_tfg_load_image(d, m->u.lines.w, m->u.lines.h, m->u.lines.row0,
 					  m->u.lines.nrows, m->u.lines.data, err);
+	case VOX_MSG_TFG_LOAD_IMAGE_RGB:
+		return vox_tfg_load_image_rgb(d, m->u.lines.w, m->u.lines.h, m->u.lines.row0,
+					      m->u.lines.nrows, m->u.lines.data, err);
 	case VOX_MSG_TFG_MEM_PRESET:
 		vox_display_preset(d, m->u.byte.value);
 		return 0;

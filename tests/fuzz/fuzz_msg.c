@@ -30,7 +30,7 @@ static const char *const kind_names[VOX_KIND_COUNT] = {
 	[VOX_KIND_SPANS] = "spans", [VOX_KIND_RENDER_METHOD] = "render_method",
 	/* region growing (v2) */
 	[VOX_KIND_REGION] = "region", [VOX_KIND_REGION_SUMS] = "region_sums",
-	[VOX_KIND_RENDER_EYE] = "render_eye",
+	[VOX_KIND_RENDER_EYE] = "render_eye", [VOX_KIND_LINES_RGB] = "lines_rgb",
 };
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

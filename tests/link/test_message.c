@@ -114,6 +114,7 @@ static void sample(uint16_t type, struct vox_msg *m)
 		m->u.done = (struct vox_msg_done){ 3, -EIO, 4 };
 		break;
 	case VOX_KIND_LINES:
+	case VOX_KIND_LINES_RGB:
 		m->u.lines = (struct vox_msg_lines){ 2, 20, 10, 4, 6, bulk };
 		break;
 	case VOX_KIND_BYTE:

@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/alloc.h"
 #include "common/dataset.h"
 #include "common/image.h"
 #include "common/png.h"
@@ -25,6 +26,7 @@
 #include "root/root.h"
 #include "support/args.h"
 #include "support/fixture.h"
+#include "tfg/layout.h"
 
 #define LINE_LEN 4096
 
@@ -138,6 +140,56 @@ static void test_root_tf_renders_and_saves_as_voxrender_does(void **state)
 	vox_root_free(r);
 }
 
+/* The screen PNG @screen shows the RGB PNG @image at the image's place (tfg/layout.h). */
+static void screen_shows(const char *screen, const char *image)
+{
+	struct vox_err err = { 0 };
+	uint8_t *s, *p;
+	uint32_t sw, sh, w, h;
+	unsigned sc, pc;
+	struct vox_rect r;
+
+	assert_int_equal(vox_png_read(screen, &s, &sw, &sh, &sc, &err), 0);
+	assert_int_equal(vox_png_read(image, &p, &w, &h, &pc, &err), 0);
+	assert_int_equal(sc, 3);
+	assert_int_equal(pc, 3);
+	assert_int_equal(vox_tfg_place(w, h, &r, &err), 0);
+	for (uint32_t y = 0; y < h; y++)
+		assert_memory_equal(s + ((size_t)(r.y + y) * sw + r.x) * 3, p + (size_t)y * w * 3,
+				    (size_t)w * 3);
+	vox_free(s);
+	vox_free(p);
+}
+
+/* A colour function's picture reaches the display in its own colours (tfg.load.image.rgb). */
+static void test_colour_pictures_are_shown_in_their_colours(void **state)
+{
+	char out[LINE_LEN], screen[LINE_LEN], line[3 * LINE_LEN];
+	struct vox_root *r = vox_root_new();
+	struct vox_err err = { 0 };
+
+	fx_path(state, "out.png", out);
+	fx_path(state, "screen.png", screen);
+	snprintf(line, sizeof(line), "phantom:head --method raycast --tf ramp:30:200:0.1:ff8040 "
+		 "--rot 20,30,0 --lut 3 --display png:%s -o %s", screen, out);
+	if (voxrender(line, &err))
+		fail_msg("voxrender %s: %s", line, err.msg);
+	screen_shows(screen, out);
+	/* the root: the same picture on its display; a grey render after it through the LUT */
+	snprintf(line, sizeof(line), "display png:%s; load phantom:head; method raycast; "
+		 "tf ramp:30:200:0.1:ff8040; lut 2; render alpha 20,30,0; save %s; display none",
+		 screen, out);
+	if (vox_root_run(r, line, &err))
+		fail_msg("%s: %s", line, err.msg);
+	screen_shows(screen, out);
+	snprintf(line, sizeof(line), "display png:%s; render alpha 20,30,0; render mip 20,30,0; "
+		 "save %s; display none", screen, out);
+	if (vox_root_run(r, line, &err))
+		fail_msg("%s: %s", line, err.msg);
+	screen_shows(screen, out);        /* LUT 2's colours: the colour layer ended */
+	vox_root_free(r);
+}
+
 static void test_what_alpha_cannot_do_is_refused_by_name(void **state)
 {
 	static const struct {
@@ -174,6 +226,8 @@ int main(void)
 		cmocka_unit_test_setup_teardown(test_voxrender_tf_writes_rgb_for_colour_and_grey_for_grey,
 						fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_root_tf_renders_and_saves_as_voxrender_does,
+						fx_setup, fx_teardown),
+		cmocka_unit_test_setup_teardown(test_colour_pictures_are_shown_in_their_colours,
 						fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_what_alpha_cannot_do_is_refused_by_name,
 						fx_setup, fx_teardown),

@@ -3,7 +3,8 @@
  * left and right eyes' pictures side by side, OUT-anaglyph.png their
  * red-cyan anaglyph (red the left eye, green and blue the right, 16 levels).
  * Perspective and stereo on clusters (pe.render.eye) give the
- * single-process files, from voxrender and from the root.
+ * single-process files, from voxrender and from the root; the anaglyph is
+ * shown on the display in its colours.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -26,6 +27,7 @@
 #include "support/args.h"
 #include "support/fixture.h"
 #include "support/roots.h"
+#include "tfg/layout.h"
 
 #define LINE_LEN 4096
 
@@ -153,6 +155,33 @@ static void test_perspective_and_stereo_on_clusters_are_the_single_process_files
 				"--rot 20,30,10", clusters[i], false);
 		same_on_cluster(state, "--method raycast-linear --eye 130 --stereo 6 --mode mip "
 				"--rot 200,-40,15", clusters[i], true);
+	}
+	/* the anaglyph on the display, in its colours, at the image's place */
+	{
+		char ana[LINE_LEN + 16];
+		struct vox_err err = { 0 };
+		uint8_t *s, *a;
+		uint32_t sw, sh, aw, ah;
+		unsigned sc, ac;
+		struct vox_rect place;
+
+		fx_path(state, "screen.png", keep);
+		fx_path(state, "st.png", out);
+		snprintf(line, sizeof(line), "phantom:head --method raycast --eye 150 --stereo 6 "
+			 "--mode mip --rot 20,30,0 --cluster 1x2,pair --display png:%s -o %s", keep,
+			 out);
+		run_voxrender(line);
+		snprintf(ana, sizeof(ana), "%.*s-anaglyph.png", (int)strlen(out) - 4, out);
+		assert_int_equal(vox_png_read(keep, &s, &sw, &sh, &sc, &err), 0);
+		assert_int_equal(vox_png_read(ana, &a, &aw, &ah, &ac, &err), 0);
+		assert_int_equal(sc, 3);
+		assert_int_equal(ac, 3);
+		assert_int_equal(vox_tfg_place(aw, ah, &place, &err), 0);
+		for (uint32_t y = 0; y < ah; y++)
+			assert_memory_equal(s + ((size_t)(place.y + y) * sw + place.x) * 3,
+					    a + (size_t)y * aw * 3, (size_t)aw * 3);
+		vox_free(s);
+		vox_free(a);
 	}
 	/* the root's eye on a cluster: voxrender's picture */
 	assert_non_null(r);

@@ -4,6 +4,7 @@
  * through the active table, the backend spec and its errors.
  */
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <setjmp.h>
@@ -76,6 +77,77 @@ static void expect_png(const char *path, const uint8_t *mem, uint32_t w, uint32_
 		assert_int_equal(pix[3 * i + 2], l->b[mem[i]]);
 	}
 	vox_free(pix);
+}
+
+/* A colour test picture: pixel i's channels all differ and none is grey. */
+static void colour_picture(uint8_t *rgb, size_t n)
+{
+	for (size_t i = 0; i < n; i++) {
+		rgb[3 * i] = (uint8_t)(i * 37 + 200);
+		rgb[3 * i + 1] = (uint8_t)(i * 11 + 3);
+		rgb[3 * i + 2] = (uint8_t)(i * 5 + 90);
+	}
+}
+
+/*
+ * The direct-colour layer: its rectangle is its own RGB in the PNG through
+ * any table (its rows in bands), the rest of the screen the table's; the
+ * memory under it holds the luma; a grey band ends it; a preset too.
+ */
+static void test_display_colour_layer_shows_its_rgb_through_every_lut(void **state)
+{
+	char path[PATH_LEN];
+	struct vox_display *d = png_screen(state, "s.png", 23, 17, path);
+	struct vox_rect r = { 5, 3, 9, 7 };
+	struct vox_err err = { 0 };
+	uint8_t rgb[9 * 7 * 3], copy[23 * 17], *pix;
+	uint32_t pw, ph;
+	unsigned ch;
+
+	fill_pattern(d);
+	colour_picture(rgb, 9 * 7);
+	assert_int_equal(vox_display_put_rgb(d, r, 0, 4, rgb, &err), 0);        /* two bands */
+	assert_int_equal(vox_display_put_rgb(d, r, 4, 3, rgb + 4 * 9 * 3, &err), 0);
+	assert_int_equal(vox_display_rgb_rect(d).w, 9);
+	for (unsigned n = 0; n < 4; n++) {
+		assert_int_equal(vox_display_select_lut(d, n, &err), 0);
+		assert_int_equal(vox_display_flush(d, &err), 0);
+		assert_int_equal(vox_png_read(path, &pix, &pw, &ph, &ch, &err), 0);
+		assert_int_equal(ch, 3);
+		for (uint32_t y = 0; y < 17; y++)
+			for (uint32_t x = 0; x < 23; x++) {
+				const uint8_t *got = pix + 3 * ((size_t)y * 23 + x);
+				uint8_t m = vox_display_cmem(d)[y * 23 + x];
+				bool in = x >= 5 && x < 14 && y >= 3 && y < 10;
+				const uint8_t *want = in ? rgb + 3 * ((y - 3) * 9 + (x - 5)) :
+							   (const uint8_t[3]){ vox_display_lut(d, n)->r[m],
+									       vox_display_lut(d, n)->g[m],
+									       vox_display_lut(d, n)->b[m] };
+
+				assert_memory_equal(got, want, 3);
+				if (in)   /* the luma under it */
+					assert_int_equal(m, (77 * want[0] + 150 * want[1] + 29 * want[2] + 128) >> 8);
+			}
+		vox_free(pix);
+	}
+	/* outside the screen, an empty band: refused, the layer kept */
+	assert_int_equal(vox_display_put_rgb(d, (struct vox_rect){ 20, 3, 9, 7 }, 0, 7, rgb, &err),
+			 -ERANGE);
+	assert_int_equal(vox_display_put_rgb(d, r, 7, 1, rgb, &err), -ERANGE);
+	assert_int_equal(vox_display_put_rgb(d, r, 0, 0, rgb, &err), -EINVAL);
+	assert_int_equal(vox_display_rgb_rect(d).w, 9);
+	/* ended: the whole screen through the table again */
+	vox_display_drop_rgb(d);
+	assert_int_equal(vox_display_rgb_rect(d).w, 0);
+	memcpy(copy, vox_display_cmem(d), sizeof(copy));
+	assert_int_equal(vox_display_flush(d, &err), 0);
+	expect_png(path, copy, 23, 17, vox_display_lut(d, 3));
+	assert_int_equal(vox_display_put_rgb(d, r, 0, 7, rgb, &err), 0);
+	vox_display_preset(d, 9);
+	assert_int_equal(vox_display_rgb_rect(d).w, 0);
+	memcpy(copy, vox_display_cmem(d), sizeof(copy));
+	assert_int_equal(vox_display_close(d, &err), 0);
+	expect_png(path, copy, 23, 17, vox_lut_builtin(3));
 }
 
 static void test_display_starts_black_with_the_four_builtin_luts(void **state)
@@ -301,6 +373,7 @@ int main(void)
 #define T(f) cmocka_unit_test_setup_teardown(f, fx_setup, fx_teardown)
 	const struct CMUnitTest tests[] = {
 		T(test_display_starts_black_with_the_four_builtin_luts),
+		T(test_display_colour_layer_shows_its_rgb_through_every_lut),
 		T(test_display_png_is_the_screen_through_the_active_lut),
 		T(test_display_load_lut_replaces_a_table_and_shows_it_if_active),
 		T(test_display_lut_4_is_refused_and_nothing_changes),

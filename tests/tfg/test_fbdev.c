@@ -178,6 +178,55 @@ static void run_depth(void **state, unsigned bpp, unsigned yoff)
 	fake_free(&f);
 }
 
+/*
+ * The direct-colour layer on each depth: its rectangle holds its RGB packed
+ * as the table's entries are (each channel scaled to its length), the rest
+ * the table's; a table switch keeps it; ended, the table shows there again.
+ */
+static void test_fbdev_colour_layer_packs_its_rgb_at_every_depth(void **state)
+{
+	static const unsigned depths[] = { 16, 24, 32 };
+
+	for (size_t k = 0; k < sizeof(depths) / sizeof(depths[0]); k++) {
+		struct vox_rect r = { 4, 2, 10, 6 };
+		struct vox_err err = { 0 };
+		uint8_t rgb[10 * 6 * 3];
+		struct fake f;
+		struct vox_display *d;
+
+		fake_init(state, &f, depths[k], 37, 11, 1);
+		d = fake_display(&f);
+		pattern(d);
+		for (size_t i = 0; i < sizeof(rgb); i++)
+			rgb[i] = (uint8_t)(i * 29 + 11);
+		assert_int_equal(vox_display_put_rgb(d, r, 0, 6, rgb, &err), 0);
+		for (unsigned n = 0; n < 4; n += 3) {
+			if (n)
+				assert_int_equal(vox_display_select_lut(d, n, &err), 0);
+			else
+				assert_int_equal(vox_display_present(d, &err), 0);
+			for (unsigned y = 0; y < 11; y++)
+				for (unsigned x = 0; x < 37; x++) {
+					bool in = x >= 4 && x < 14 && y >= 2 && y < 8;
+					const uint8_t *c = rgb + 3 * ((y - 2) * 10 + (x - 4));
+					uint32_t want = in ?
+						chan(c[0], f.var.red.length) << f.var.red.offset |
+						chan(c[1], f.var.green.length) << f.var.green.offset |
+						chan(c[2], f.var.blue.length) << f.var.blue.offset :
+						expect_pixel(&f, vox_lut_builtin(n),
+							     vox_display_cmem(d)[y * 37 + x]);
+
+					assert_int_equal(read_pixel(&f, x, y), want);
+				}
+		}
+		vox_display_drop_rgb(d);
+		assert_int_equal(vox_display_present(d, &err), 0);
+		check_screen(&f, vox_display_cmem(d), vox_lut_builtin(3));
+		assert_int_equal(vox_display_close(d, &err), 0);
+		fake_free(&f);
+	}
+}
+
 static void test_fbdev_16bpp_565_shows_every_pixel_through_each_lut(void **state)
 {
 	run_depth(state, 16, 0);
@@ -360,6 +409,8 @@ static void test_fbdev_open_of_a_framebuffer_node_without_a_device_fails_clearly
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
+		cmocka_unit_test_setup_teardown(test_fbdev_colour_layer_packs_its_rgb_at_every_depth,
+						fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_fbdev_16bpp_565_shows_every_pixel_through_each_lut, fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_fbdev_24bpp_shows_every_pixel_through_each_lut, fx_setup, fx_teardown),
 		cmocka_unit_test_setup_teardown(test_fbdev_32bpp_shows_every_pixel_through_each_lut, fx_setup, fx_teardown),
