@@ -296,9 +296,9 @@ render_span(const struct render_out o, int mode, struct render_run *run, const u
 	    const int dir)
 {
 #if defined(__SSE2__) || defined(__aarch64__)
-	/* lit keeps the positions' fractions (render_voxel), so it walks one by one */
-	if (n >= 8 && mode != VOX_MODE_LIT) {
-		uint32_t idx[8], iz[8] = { 0 }, done = 0;
+	/* lit stores the packed positions (vox_shading_pack), computed in the lanes too */
+	if (n >= 8) {
+		uint32_t idx[8], iz[8] = { 0 }, pk[8] = { 0 }, done = 0;
 #if defined(__SSE2__)
 		const __m128i hi = _mm_set1_epi32((int32_t)0xffff0000u);
 		const __m128i wm = _mm_set1_epi32((int32_t)((uint32_t)o.w << 16 | 1u));
@@ -309,11 +309,24 @@ render_span(const struct render_out o, int mode, struct render_run *run, const u
 		__m128i vz = _mm_setr_epi32(pz, pz + sz, pz + 2 * sz, pz + 3 * sz);
 #define RENDER_IDX4(X, Y) _mm_madd_epi16(_mm_or_si128(_mm_and_si128(Y, hi), \
 						       _mm_srli_epi32(X, VOX_FIX_SHIFT)), wm)
+		/* vox_shading_pack of four positions */
+		const __m128i top = _mm_set1_epi32((int32_t)(1u << 31)), m31 = _mm_set1_epi32(31);
+#define RENDER_PACK4(X, Y, Z)                                                            \
+	_mm_or_si128(_mm_or_si128(top, _mm_slli_epi32(_mm_srli_epi32(Z, 11), 10)),     \
+		     _mm_or_si128(_mm_slli_epi32(_mm_and_si128(_mm_srli_epi32(X, 11), m31), 5), \
+				  _mm_and_si128(_mm_srli_epi32(Y, 11), m31)))
 		for (; done < n; done += 8) {
 			__m128i vx1 = _mm_add_epi32(vx, s4x), vy1 = _mm_add_epi32(vy, s4y);
 
 			_mm_storeu_si128((__m128i *)(void *)idx, RENDER_IDX4(vx, vy));
 			_mm_storeu_si128((__m128i *)(void *)(idx + 4), RENDER_IDX4(vx1, vy1));
+			if (mode == VOX_MODE_LIT) {
+				__m128i vz1 = _mm_add_epi32(vz, s4z);
+
+				_mm_storeu_si128((__m128i *)(void *)pk, RENDER_PACK4(vx, vy, vz));
+				_mm_storeu_si128((__m128i *)(void *)(pk + 4), RENDER_PACK4(vx1, vy1, vz1));
+				vz = _mm_add_epi32(vz1, s4z);
+			}
 			if (RENDER_NEEDS_Z(mode)) {
 				__m128i vz1 = _mm_add_epi32(vz, s4z);
 
@@ -325,6 +338,7 @@ render_span(const struct render_out o, int mode, struct render_run *run, const u
 			vx = _mm_add_epi32(vx1, s4x);
 			vy = _mm_add_epi32(vy1, s4y);
 #undef RENDER_IDX4
+#undef RENDER_PACK4
 #else
 		const uint32x4_t s4x = vdupq_n_u32((uint32_t)(4 * sx)), s4y = vdupq_n_u32((uint32_t)(4 * sy));
 		const uint32x4_t s4z = vdupq_n_u32((uint32_t)(4 * sz));
@@ -335,11 +349,24 @@ render_span(const struct render_out o, int mode, struct render_run *run, const u
 		uint32x4_t vz = vmlaq_n_u32(vdupq_n_u32((uint32_t)pz), k, (uint32_t)sz);
 #define RENDER_IDX4(X, Y) vmlaq_n_u32(vshrq_n_u32(X, VOX_FIX_SHIFT), \
 				      vshrq_n_u32(Y, VOX_FIX_SHIFT), (uint32_t)o.w)
+		/* vox_shading_pack of four positions */
+		const uint32x4_t top = vdupq_n_u32(1u << 31), m31 = vdupq_n_u32(31);
+#define RENDER_PACK4(X, Y, Z)                                                             \
+	vorrq_u32(vorrq_u32(top, vshlq_n_u32(vshrq_n_u32(Z, 11), 10)),                   \
+		  vorrq_u32(vshlq_n_u32(vandq_u32(vshrq_n_u32(X, 11), m31), 5),           \
+			    vandq_u32(vshrq_n_u32(Y, 11), m31)))
 		for (; done < n; done += 8) {
 			uint32x4_t vx1 = vaddq_u32(vx, s4x), vy1 = vaddq_u32(vy, s4y);
 
 			vst1q_u32(idx, RENDER_IDX4(vx, vy));
 			vst1q_u32(idx + 4, RENDER_IDX4(vx1, vy1));
+			if (mode == VOX_MODE_LIT) {
+				uint32x4_t vz1 = vaddq_u32(vz, s4z);
+
+				vst1q_u32(pk, RENDER_PACK4(vx, vy, vz));
+				vst1q_u32(pk + 4, RENDER_PACK4(vx1, vy1, vz1));
+				vz = vaddq_u32(vz1, s4z);
+			}
 			if (RENDER_NEEDS_Z(mode)) {
 				uint32x4_t vz1 = vaddq_u32(vz, s4z);
 
@@ -350,7 +377,18 @@ render_span(const struct render_out o, int mode, struct render_run *run, const u
 			vx = vaddq_u32(vx1, s4x);
 			vy = vaddq_u32(vy1, s4y);
 #undef RENDER_IDX4
+#undef RENDER_PACK4
 #endif
+			if (mode == VOX_MODE_LIT) {   /* the painter's order: the nearer lane last */
+				uint32_t m = n - done < 8 ? n - done : 8;
+
+				for (uint32_t j = 0; j < m; j++)
+					o.count[idx[j]] = pk[j];
+				if (m < 8)
+					return;
+				d += 8 * dir;
+				continue;
+			}
 			if (n - done < 8) {   /* the run's last voxels: a block too */
 				for (uint32_t j = 0; j < n - done; j++)
 					render_draw(o, mode, run, d[(int)j * dir], idx[j], iz[j]);
