@@ -11,6 +11,7 @@
 #include <cmocka.h>
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "root/root.h"
@@ -80,7 +81,14 @@ static void test_root_filters_as_voxfilter_does_here(void **state)
 
 static void test_root_filters_as_voxfilter_does_on_a_cluster(void **state)
 {
-	filters_equal(state, "1x3,pair,pipeline", all_ops);
+	/*
+	 * Emulated (QEMU_RUN: the Pi's builds under qemu-user, 5-10x slower) the
+	 * pairs take only the wire's ops: every op still runs in one process
+	 * (the test above) on that build, and on pairs natively.
+	 */
+	const char *qemu = getenv("QEMU_RUN");
+
+	filters_equal(state, "1x3,pair,pipeline", qemu && *qemu ? wire_ops : all_ops);
 }
 
 static void test_root_filters_as_voxfilter_does_on_tcp_and_uart_clusters(void **state)
