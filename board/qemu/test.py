@@ -128,10 +128,10 @@ def host_reference(host_bin, scripts, mri, refdir):
 # What each variant loads.  The head's 2 MiB cross the emulated 16550s at some
 # 30 KB/s while QEMU's chardev sockets take the sender's bytes at once: the root's
 # writes end long before board 0 has read them and its reply bound runs out
-# (docs/qemu.md), so the UART run loads the built-in marker and the MRI.  The MRI
-# first: loaded by a second voxroot right after a first one's session on the same
-# UART boards, its load is not answered within the bound (docs/qemu.md "Known").
-VOLUMES = {"tcp": ("head", "mri"), "uart": ("mri", "marker")}
+# (docs/qemu.md), so the UART run loads the built-in marker only: the MRI's load
+# over the emulated UARTs is open (docs/qemu.md "Known": not answered after another
+# session, or the root's 3 s silence bound run out during the load).
+VOLUMES = {"tcp": ("head", "mri"), "uart": ("marker",)}
 
 # The display board (TCP run): voxtfg on the generic kernel's virtio-gpu framebuffer, its
 # screen (the monitor's screendump) against the png backend's for the same commands.
